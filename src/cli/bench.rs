@@ -1,0 +1,283 @@
+//! `gaitopt bench`: solve time, iterations, factorisations and W⁺ for the
+//! standard cases (fig. 4a walking, fig. 4d running) from each start, and —
+//! when a Python with CasADi is available — the same transcription from the
+//! same starting points solved by CasADi + Ipopt (MUMPS), side by side.
+
+use crate::gait::structure::Structure;
+use crate::nlp::{self, Nlp};
+use crate::spec::ProblemSpec;
+use crate::transcription::{start_spec, transcribe, GaitNlp};
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Instant;
+
+/// `gaitopt bench` flags.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Collocation intervals per single-stance phase.
+    #[arg(long, default_value_t = 240)]
+    pub intervals: usize,
+    /// Starts per case (the physical families first).
+    #[arg(long, default_value_t = 3)]
+    pub starts: usize,
+    /// Repetitions per start (the minimum time is reported).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Python interpreter with `casadi` installed, for the Ipopt comparison.
+    /// Without it the comparison is skipped.
+    #[arg(long, value_name = "PYTHON")]
+    pub casadi_python: Option<PathBuf>,
+    /// The CasADi transcription script.
+    #[arg(long, default_value = "bench/casadi_gait.py")]
+    pub casadi_script: PathBuf,
+    /// Write all measurements as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+/// The transcription handed to the CasADi script: the layout, the bounds'
+/// parameters and the exact starting point gaitopt uses.
+#[derive(Debug, Serialize)]
+pub struct ExportedProblem {
+    /// Structure string.
+    pub structure: String,
+    /// V.
+    pub speed: f64,
+    /// D.
+    pub stride_length: f64,
+    /// T.
+    pub period: f64,
+    /// F_max.
+    pub max_leg_force: f64,
+    /// l_max.
+    pub max_leg_length: f64,
+    /// ε_t.
+    pub min_stance_time: f64,
+    /// ε of the work smoothing.
+    pub smoothing: f64,
+    /// b1.
+    pub b1: f64,
+    /// b2.
+    pub b2: f64,
+    /// Per phase: kind, duration index, first node index, intervals, contacts.
+    pub phases: Vec<serde_json::Value>,
+    /// Indices of x_c1, x_c2.
+    pub foot: [usize; 2],
+    /// Number of variables.
+    pub n: usize,
+    /// Number of constraints.
+    pub m: usize,
+    /// Starting point.
+    pub x0: Vec<f64>,
+}
+
+/// Export `problem` for the CasADi script.
+pub fn export(spec: &ProblemSpec, problem: &GaitNlp) -> ExportedProblem {
+    let lay = &problem.layout;
+    ExportedProblem {
+        structure: lay.structure.to_string(),
+        speed: spec.speed,
+        stride_length: spec.stride_length,
+        period: lay.period,
+        max_leg_force: spec.max_leg_force,
+        max_leg_length: spec.max_leg_length,
+        min_stance_time: spec.min_stance_time,
+        smoothing: spec.smoothing,
+        b1: spec.b1,
+        b2: spec.b2,
+        phases: lay
+            .phases
+            .iter()
+            .map(|p| {
+                serde_json::json!({
+                    "kind": p.kind,
+                    "duration": p.duration,
+                    "first_node": p.first_node,
+                    "intervals": p.intervals,
+                    "contacts": p.contacts.iter().map(|c| serde_json::json!({"leg": c.leg, "foot_shift": c.foot_shift})).collect::<Vec<_>>(),
+                })
+            })
+            .collect(),
+        foot: lay.foot,
+        n: problem.num_variables(),
+        m: problem.num_constraints(),
+        x0: problem.x0.clone(),
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct Row {
+    case: String,
+    start: usize,
+    solver: String,
+    status: String,
+    iterations: usize,
+    factorizations: Option<usize>,
+    wall_time_s: f64,
+    objective: f64,
+    positive_work: f64,
+}
+
+/// The benchmark cases: (name, V, D, structure).
+pub fn cases() -> Vec<(&'static str, f64, f64, Structure)> {
+    vec![
+        ("fig4a-walk", 0.39, 1.36, Structure::walking()),
+        ("fig4d-run", 1.2, 2.8, Structure::running()),
+    ]
+}
+
+fn casadi(args: &BenchArgs, py: &PathBuf, exported: &ExportedProblem) -> Result<Row, String> {
+    let dir = std::env::temp_dir().join(format!("gaitopt-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let file = dir.join("problem.json");
+    std::fs::write(
+        &file,
+        serde_json::to_string(exported).map_err(|e| e.to_string())?,
+    )
+    .map_err(|e| e.to_string())?;
+    let out = Command::new(py)
+        .arg(&args.casadi_script)
+        .arg(&file)
+        .arg("--repeat")
+        .arg(args.repeat.to_string())
+        .output()
+        .map_err(|e| format!("running {}: {e}", py.display()))?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).to_string());
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("bad JSON from the CasADi script: {e}"))?;
+    Ok(Row {
+        case: String::new(),
+        start: 0,
+        solver: "casadi+ipopt".into(),
+        status: v["status"].as_str().unwrap_or("?").to_string(),
+        iterations: v["iterations"].as_u64().unwrap_or(0) as usize,
+        factorizations: None,
+        wall_time_s: v["wall_time_s"].as_f64().unwrap_or(f64::NAN),
+        objective: v["objective"].as_f64().unwrap_or(f64::NAN),
+        positive_work: v["positive_work"].as_f64().unwrap_or(f64::NAN),
+    })
+}
+
+/// Run the benchmark; returns the exit code.
+pub fn run(args: BenchArgs) -> i32 {
+    if !(4..=crate::spec::MAX_INTERVALS).contains(&args.intervals)
+        || args.starts == 0
+        || args.repeat == 0
+    {
+        eprintln!("error: --intervals must be in [4, 2000], --starts and --repeat at least 1");
+        return super::EXIT_BAD_INPUT;
+    }
+    let mut rows = Vec::new();
+    println!(
+        "{:<11} {:>5} {:<13} {:<11} {:>6} {:>6} {:>10} {:>11} {:>11}",
+        "case", "start", "solver", "status", "iter", "fact", "time [s]", "objective", "W+"
+    );
+    let mut ratios = Vec::new();
+    for (name, v, d, structure) in cases() {
+        let mut spec = ProblemSpec::new(v, d);
+        spec.intervals = args.intervals;
+        for i in 0..args.starts {
+            let problem = transcribe(&spec, &structure, start_spec(i, spec.seed));
+            let opts = nlp::Options::default();
+            let mut best: Option<(f64, nlp::Report)> = None;
+            for _ in 0..args.repeat {
+                let t0 = Instant::now();
+                let r = match nlp::solve(&problem, &opts) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return 1;
+                    }
+                };
+                let t = t0.elapsed().as_secs_f64();
+                if best.as_ref().is_none_or(|(b, _)| t < *b) {
+                    best = Some((t, r));
+                }
+            }
+            let (t, r) = best.expect("repeat >= 1");
+            let (wp, _) = problem.work(&r.x);
+            let row = Row {
+                case: name.into(),
+                start: i,
+                solver: "gaitopt".into(),
+                status: r.status.to_string(),
+                iterations: r.stats.iterations,
+                factorizations: Some(r.stats.factorizations),
+                wall_time_s: t,
+                objective: r.objective,
+                positive_work: wp,
+            };
+            print_row(&row);
+            if let Some(py) = &args.casadi_python {
+                match casadi(&args, py, &export(&spec, &problem)) {
+                    Ok(mut c) => {
+                        c.case = name.into();
+                        c.start = i;
+                        print_row(&c);
+                        if c.status == "converged" && r.status.is_success() {
+                            let same = (c.positive_work - wp).abs() <= 0.005 * wp.abs().max(1e-9);
+                            println!(
+                                "{:<11} {:>5} ratio gaitopt/ipopt = {:.3}{}",
+                                name,
+                                i,
+                                t / c.wall_time_s,
+                                if same {
+                                    ""
+                                } else {
+                                    "  (different local optima: W+ differs by > 0.5 %)"
+                                }
+                            );
+                            if same {
+                                ratios.push(t / c.wall_time_s);
+                            }
+                        }
+                        rows.push(c);
+                    }
+                    Err(e) => eprintln!("casadi comparison failed: {e}"),
+                }
+            }
+            rows.push(row);
+        }
+    }
+    if !ratios.is_empty() {
+        let mut s = ratios.clone();
+        s.sort_by(f64::total_cmp);
+        let geo = (s.iter().map(|r| r.ln()).sum::<f64>() / s.len() as f64).exp();
+        println!(
+            "time ratio gaitopt/ipopt at equal W+: geometric mean {:.3}, median {:.3}, max {:.3} over {} starts",
+            geo,
+            s[s.len() / 2],
+            s[s.len() - 1],
+            s.len()
+        );
+    }
+    if let Some(p) = &args.json {
+        let text = serde_json::to_string_pretty(&rows).unwrap_or_default();
+        if let Err(e) = std::fs::write(p, text) {
+            eprintln!("error: writing {}: {e}", p.display());
+            return super::EXIT_BAD_INPUT;
+        }
+    }
+    0
+}
+
+fn print_row(r: &Row) {
+    println!(
+        "{:<11} {:>5} {:<13} {:<11} {:>6} {:>6} {:>10.4} {:>11.6} {:>11.6}",
+        r.case,
+        r.start,
+        r.solver,
+        r.status,
+        r.iterations,
+        r.factorizations
+            .map(|f| f.to_string())
+            .unwrap_or_else(|| "-".into()),
+        r.wall_time_s,
+        r.objective,
+        r.positive_work
+    );
+}

@@ -1,0 +1,402 @@
+//! The `gaitopt` command line.
+
+pub mod bench;
+pub mod output;
+
+use crate::search::{optimize, ProgressEvent, SearchError, SearchOptions, Solution};
+use crate::spec::{ProblemSpec, SpecError, StructureChoice};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+/// Exit code for a bad flag, config file or spec value.
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code when no gait was found (infeasible, or no start converged).
+pub const EXIT_NO_GAIT: i32 = 1;
+
+/// Energy-optimal gaits of simple biped models (Srinivasan 2011).
+///
+/// All quantities are non-dimensional: leg length, body mass and gravity are 1,
+/// so speeds are in √(g l), lengths in leg lengths, forces in body weights and
+/// times in √(l/g).
+#[derive(Debug, Parser)]
+#[command(name = "gaitopt", version, about, allow_negative_numbers = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Find the energy-optimal periodic gait for one speed and stride length.
+    Solve(SolveArgs),
+    /// Benchmark the standard cases (figs 4a and 4d), optionally against CasADi + Ipopt.
+    Bench(bench::BenchArgs),
+}
+
+/// Problem flags shared by every command that poses a problem. Each overrides
+/// the same field of `--config`.
+#[derive(Debug, Args, Clone, Default)]
+pub struct ProblemArgs {
+    /// TOML problem spec (e.g. config/cases/fig04a_walk.toml). Flags override its fields.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Leg model: telescoping. [default: telescoping]
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Cost model: work. [default: work]
+    #[arg(long)]
+    pub cost: Option<String>,
+    /// Average speed V in √(g·l), in (0, 10]. [default: 0.39 without --config]
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Stride length D in leg lengths, in (0, 10]. [default: 1.36 without --config]
+    #[arg(long, visible_alias = "stride-length")]
+    pub stride: Option<f64>,
+    /// Maximum leg force F_max in body weights, in (0, 100]. [default: 3]
+    #[arg(long, visible_alias = "max-leg-force")]
+    pub fmax: Option<f64>,
+    /// Maximum leg length l_max in leg lengths, in [0.5, 1]. [default: 1]
+    #[arg(long, visible_alias = "max-leg-length")]
+    pub lmax: Option<f64>,
+    /// Gait structure: auto, or a primary structure such as "s1 d s2 d". [default: auto]
+    #[arg(long)]
+    pub structure: Option<String>,
+    /// Collocation intervals per single-stance phase, in [4, 2000]. [default: 120]
+    #[arg(long)]
+    pub intervals: Option<usize>,
+    /// Collocation intervals per double-stance phase. [default: max(4, intervals/4)]
+    #[arg(long)]
+    pub double_intervals: Option<usize>,
+    /// Starts per structure, in [1, 256]. [default: 3]
+    #[arg(long)]
+    pub starts: Option<usize>,
+    /// Seed for the perturbed starts beyond the first three. [default: 0]
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Smoothing ε of [P]± (dimensionless power), in (0, 1]. [default: 0.01]
+    #[arg(long, visible_alias = "epsilon")]
+    pub smoothing: Option<f64>,
+    /// Inverse efficiency of positive work, ≥ 0. [default: 1]
+    #[arg(long)]
+    pub b1: Option<f64>,
+    /// Inverse efficiency of negative work, ≥ 0. [default: 1]
+    #[arg(long)]
+    pub b2: Option<f64>,
+    /// Shortest single stance ε_t in √(l/g). [default: 0.01]
+    #[arg(long)]
+    pub min_stance_time: Option<f64>,
+    /// Interior-point iteration limit per start. [default: 3000]
+    #[arg(long)]
+    pub max_iter: Option<usize>,
+    /// Wall-time limit per start, seconds. [default: none]
+    #[arg(long, value_name = "SECS")]
+    pub time_limit: Option<f64>,
+}
+
+/// `gaitopt solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    #[command(flatten)]
+    pub problem: ProblemArgs,
+    /// Write gait.json, gait.csv and gait.svg into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write the full result as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write the sampled trajectories as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Write an SVG plot (COM path and leg forces).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// Worker threads for the multi-start search. [default: all cores]
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print the interior-point iteration log of every start (stderr).
+    #[arg(long)]
+    pub verbose: bool,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn bad(field: &'static str, value: &str, allowed: &str) -> SpecError {
+    SpecError::Invalid {
+        field,
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
+impl ProblemArgs {
+    /// The spec these flags describe: `--config` (or the built-in default
+    /// case) with every given flag applied, validated.
+    pub fn to_spec(&self) -> Result<ProblemSpec, SpecError> {
+        let mut s = match &self.config {
+            Some(p) => ProblemSpec::from_toml_file(p)?,
+            None => ProblemSpec::default_case(),
+        };
+        let flags_change_case = self.speed.is_some() || self.stride.is_some();
+        if self.config.is_none() && flags_change_case {
+            s.meta = None;
+        }
+        if let Some(m) = &self.model {
+            s.model = serde_json::from_value(serde_json::Value::String(m.clone()))
+                .map_err(|_| bad("model", m, "must be one of: telescoping"))?;
+        }
+        if let Some(c) = &self.cost {
+            s.cost = serde_json::from_value(serde_json::Value::String(c.clone()))
+                .map_err(|_| bad("cost", c, "must be one of: work"))?;
+        }
+        macro_rules! set {
+            ($flag:ident, $field:ident) => {
+                if let Some(v) = self.$flag {
+                    s.$field = v;
+                }
+            };
+        }
+        set!(speed, speed);
+        set!(stride, stride_length);
+        set!(fmax, max_leg_force);
+        set!(lmax, max_leg_length);
+        set!(intervals, intervals);
+        set!(starts, starts);
+        set!(seed, seed);
+        set!(smoothing, smoothing);
+        set!(b1, b1);
+        set!(b2, b2);
+        set!(min_stance_time, min_stance_time);
+        set!(max_iter, max_iterations);
+        if let Some(d) = self.double_intervals {
+            s.double_intervals = Some(d);
+        }
+        if let Some(t) = self.time_limit {
+            s.time_limit_s = Some(t);
+        }
+        if let Some(st) = &self.structure {
+            s.structure = st
+                .parse::<StructureChoice>()
+                .map_err(|e| bad("structure", st, &e))?;
+        }
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+/// Run the CLI; returns the process exit code.
+pub fn run(cli: Cli) -> i32 {
+    match cli.command {
+        Command::Solve(a) => solve(a),
+        Command::Bench(a) => bench::run(a),
+    }
+}
+
+fn solve(args: SolveArgs) -> i32 {
+    let spec = match args.problem.to_spec() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    if let Some(0) = args.threads {
+        eprintln!("error: invalid `threads` = 0: must be at least 1");
+        return EXIT_BAD_INPUT;
+    }
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(0)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} starts {msg}",
+        )
+        .expect("static template"),
+    );
+    let progress = |ev: &ProgressEvent| match ev {
+        ProgressEvent::Started { total } => bar.set_length(*total as u64),
+        ProgressEvent::StartFinished { best, outcome, .. } => {
+            bar.inc(1);
+            if let Some((c, s)) = best {
+                bar.set_message(format!(
+                    "best {c:.5} ({s}); last: {} {}",
+                    outcome.structure, outcome.status
+                ));
+            }
+        }
+    };
+    let opts = SearchOptions {
+        threads: args.threads,
+        verbose: args.verbose,
+        cancel: None,
+    };
+    let result = optimize(&spec, &opts, &progress);
+    bar.finish_and_clear();
+    let sol = match result {
+        Ok(s) => s,
+        Err(SearchError::Spec(e)) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+        Err(e) => {
+            eprintln!("status: {}", e.status());
+            eprintln!("error: {e}");
+            // record the failure where the result would have gone; no fake gait
+            let path = args
+                .json
+                .clone()
+                .or_else(|| args.out.as_ref().map(|d| d.join("gait.json")));
+            if let Some(p) = path {
+                let doc = serde_json::json!({"status": e.status(), "message": e.to_string(), "spec": spec});
+                if let Err(err) = output::write_value(&doc, &p) {
+                    eprintln!("error: {err:#}");
+                }
+            }
+            return EXIT_NO_GAIT;
+        }
+    };
+    if !args.quiet {
+        print!("{}", summary(&sol));
+    }
+    let mut outputs = Vec::new();
+    if let Some(dir) = &args.out {
+        outputs.push((dir.join("gait.json"), 0));
+        outputs.push((dir.join("gait.csv"), 1));
+        outputs.push((dir.join("gait.svg"), 2));
+    }
+    if let Some(p) = &args.json {
+        outputs.push((p.clone(), 0));
+    }
+    if let Some(p) = &args.csv {
+        outputs.push((p.clone(), 1));
+    }
+    if let Some(p) = &args.plot {
+        outputs.push((p.clone(), 2));
+    }
+    let title = spec
+        .meta
+        .as_ref()
+        .map(|m| m.name.clone())
+        .filter(|n| !n.is_empty())
+        .unwrap_or_else(|| format!("V = {}, D = {}", spec.speed, spec.stride_length));
+    for (path, kind) in outputs {
+        let r = match kind {
+            0 => output::write_json(&sol, &path),
+            1 => output::write_csv(&sol.gait, &path),
+            _ => output::write_plot(&sol.gait, &title, &path),
+        };
+        match r {
+            Ok(()) => {
+                if !args.quiet {
+                    println!("wrote {}", path.display());
+                }
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                return EXIT_BAD_INPUT;
+            }
+        }
+    }
+    0
+}
+
+/// The human-readable summary of a solution.
+pub fn summary(sol: &Solution) -> String {
+    use std::fmt::Write;
+    let g = &sol.gait;
+    let v = sol.speed;
+    let d = sol.stride_length;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "gaitopt: {} biped, {} cost, V = {v}, D = {d} (T = {:.4})",
+        sol.model, sol.cost_model, sol.period
+    );
+    if let Some(m) = &sol.spec.meta {
+        if !m.claim.is_empty() {
+            let _ = writeln!(
+                o,
+                "  case         {} (fig. {}): {}",
+                m.name, m.figure, m.claim
+            );
+        }
+    }
+    let _ = writeln!(
+        o,
+        "  structure    {}   ({} of {} starts within 0.1 % of the best)",
+        g.structure,
+        sol.starts_at_best,
+        sol.starts.len()
+    );
+    let _ = writeln!(
+        o,
+        "  cost         {:.6} per stride (smoothed), cost of transport {:.6}",
+        g.cost, g.cost_of_transport
+    );
+    let walk = v * v * d * d / 16.0;
+    let run = d * d / (16.0 * v * v);
+    let _ = writeln!(
+        o,
+        "  W+ / W-      {:.6} / {:.6}   (impulsive limits: walking V²D²/16 = {walk:.6}, running D²/16V² = {run:.6})",
+        g.positive_work, g.negative_work
+    );
+    let phases: Vec<String> = g
+        .phases
+        .iter()
+        .map(|p| format!("{} {:.4}", p.kind, p.duration))
+        .collect();
+    let _ = writeln!(
+        o,
+        "  phases       {}   (double support {:.2} %, flight {:.2} % of T)",
+        phases.join(", "),
+        100.0 * g.double_support_fraction,
+        100.0 * g.flight_fraction
+    );
+    let _ = writeln!(
+        o,
+        "  feet         x_c1 = {:.5}, x_c2 = {:.5};  peak leg force {:.4}",
+        g.foot_positions[0], g.foot_positions[1], g.peak_leg_force
+    );
+    let _ = writeln!(
+        o,
+        "  symmetric    {} (asymmetry {:.2} %)",
+        if g.symmetric { "yes" } else { "no" },
+        100.0 * g.symmetry_error
+    );
+    let s = &sol.solver;
+    let _ = writeln!(
+        o,
+        "  solver       {} in {} iterations, {} factorizations; KKT error {:.1e}, infeasibility {:.1e}; {:.3} s ({:.3} s eval, {:.3} s linear algebra); n = {}, m = {}",
+        s.status, s.iterations, s.factorizations, s.kkt_residual, s.primal_infeasibility,
+        s.wall_time_s, s.eval_time_s, s.linear_solver_time_s, s.variables, s.constraints
+    );
+    let r = &sol.resimulation;
+    let rel = if g.positive_work > 0.0 {
+        100.0 * (r.positive_work - g.positive_work) / g.positive_work
+    } else {
+        0.0
+    };
+    let _ = writeln!(
+        o,
+        "  resimulation max defect {:.2e}; W+ {:.6} ({rel:+.2} % vs collocation)",
+        r.max_defect, r.positive_work
+    );
+    for st in &sol.structures_tried {
+        let c = st
+            .best_cost
+            .map(|c| format!("{c:.6}"))
+            .unwrap_or_else(|| "no converged start".into());
+        let _ = writeln!(
+            o,
+            "  tried        {:<10} {}  ({}/{} starts succeeded)",
+            st.structure, c, st.successful_starts, st.starts
+        );
+    }
+    let _ = writeln!(o, "  total time   {:.3} s", sol.total_wall_time_s);
+    o
+}

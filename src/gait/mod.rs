@@ -1,0 +1,2 @@
+//! Gait structure vocabulary.
+pub mod structure;

@@ -1,0 +1,365 @@
+//! Multi-start structure search (supplement §1): every requested structure
+//! from every start, in parallel (rayon); the lowest-cost converged optimum
+//! wins.
+
+use crate::gait::structure::Structure;
+use crate::nlp::{self, Status};
+use crate::resimulate::{resimulate, Resimulation};
+use crate::solution::{decode, Gait};
+use crate::spec::{ProblemSpec, SpecError};
+use crate::transcription::{start_spec, transcribe, GuessKind};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Relative cost window within which a start counts as reaching the best.
+pub const SAME_OPTIMUM_TOLERANCE: f64 = 1e-3;
+
+/// Options of a search that are not part of the problem.
+#[derive(Debug, Clone, Default)]
+pub struct SearchOptions {
+    /// Worker threads; `None` uses rayon's global pool (all cores).
+    pub threads: Option<usize>,
+    /// Print the solver's iteration log (stderr).
+    pub verbose: bool,
+    /// Set to stop the search early; running solves end as interrupted.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+/// Progress reported while the search runs.
+#[derive(Debug, Clone)]
+pub enum ProgressEvent {
+    /// The search starts `total` solves.
+    Started {
+        /// Number of (structure, start) solves.
+        total: usize,
+    },
+    /// One solve ended.
+    StartFinished {
+        /// Its outcome.
+        outcome: StartOutcome,
+        /// Solves finished so far.
+        finished: usize,
+        /// Total solves.
+        total: usize,
+        /// Best successful cost so far, with its structure.
+        best: Option<(f64, String)>,
+    },
+}
+
+/// The outcome of one start.
+#[derive(Debug, Clone, Serialize)]
+pub struct StartOutcome {
+    /// Structure solved.
+    pub structure: String,
+    /// Start index within the structure.
+    pub start: usize,
+    /// The start's family.
+    pub guess: GuessKind,
+    /// Whether the start was randomly perturbed.
+    pub perturbed: bool,
+    /// Solver status.
+    pub status: Status,
+    /// Objective at the end (only meaningful when `status` is a success).
+    pub cost: f64,
+    /// Interior-point iterations.
+    pub iterations: usize,
+    /// Wall time of this solve.
+    pub wall_time_s: f64,
+}
+
+/// Best result per structure.
+#[derive(Debug, Clone, Serialize)]
+pub struct StructureResult {
+    /// The structure.
+    pub structure: String,
+    /// Lowest successful cost, if any start succeeded.
+    pub best_cost: Option<f64>,
+    /// Starts that converged (or ended acceptable).
+    pub successful_starts: usize,
+    /// Starts tried.
+    pub starts: usize,
+}
+
+/// Convergence figures of the start that produced the optimum.
+#[derive(Debug, Clone, Serialize)]
+pub struct SolverSummary {
+    /// Final status.
+    pub status: Status,
+    /// Interior-point iterations.
+    pub iterations: usize,
+    /// KKT factorisations (including inertia-correction retries).
+    pub factorizations: usize,
+    /// Iterations whose KKT matrix needed inertia correction.
+    pub inertia_corrections: usize,
+    /// Scaled KKT error E_0 at the end (Ipopt's termination measure).
+    pub kkt_residual: f64,
+    /// Unscaled max constraint violation.
+    pub primal_infeasibility: f64,
+    /// Unscaled dual infeasibility.
+    pub dual_infeasibility: f64,
+    /// Complementarity.
+    pub complementarity: f64,
+    /// Wall time of this one start.
+    pub wall_time_s: f64,
+    /// Of which in function and derivative evaluation.
+    pub eval_time_s: f64,
+    /// Of which in KKT factorisation and solves.
+    pub linear_solver_time_s: f64,
+    /// NLP size: variables.
+    pub variables: usize,
+    /// NLP size: constraints.
+    pub constraints: usize,
+}
+
+/// The search result.
+#[derive(Debug, Clone, Serialize)]
+pub struct Solution {
+    /// `converged` or `acceptable`.
+    pub status: Status,
+    /// Leg model.
+    pub model: String,
+    /// Cost model.
+    pub cost_model: String,
+    /// V.
+    pub speed: f64,
+    /// D.
+    pub stride_length: f64,
+    /// T = D/V.
+    pub period: f64,
+    /// The optimal gait.
+    #[serde(flatten)]
+    pub gait: Gait,
+    /// Starts (over all structures) within 0.1 % of the best cost.
+    pub starts_at_best: usize,
+    /// Solver figures of the winning start.
+    pub solver: SolverSummary,
+    /// Wall time of the whole search.
+    pub total_wall_time_s: f64,
+    /// RK45 re-simulation check.
+    pub resimulation: Resimulation,
+    /// Best cost per structure tried.
+    pub structures_tried: Vec<StructureResult>,
+    /// Every start's outcome.
+    pub starts: Vec<StartOutcome>,
+    /// The spec solved.
+    pub spec: ProblemSpec,
+}
+
+/// Why a search produced no gait.
+#[derive(Debug, thiserror::Error)]
+pub enum SearchError {
+    /// The spec failed validation.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// Every start ended locally infeasible: no periodic gait satisfies the constraints.
+    #[error("infeasible: no start found a gait satisfying the constraints ({0})")]
+    Infeasible(String),
+    /// No start converged, for other reasons (iteration/time limit, numerical failure).
+    #[error("no start converged: {0}")]
+    NotConverged(String),
+    /// The search was cancelled.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+impl SearchError {
+    /// Short status word, as used in service responses.
+    pub fn status(&self) -> &'static str {
+        match self {
+            SearchError::Spec(_) => "invalid_request",
+            SearchError::Infeasible(_) => "infeasible",
+            SearchError::NotConverged(_) => "not_converged",
+            SearchError::Cancelled => "cancelled",
+        }
+    }
+}
+
+struct Job {
+    structure: Structure,
+    start: usize,
+}
+
+struct Done {
+    outcome: StartOutcome,
+    report: nlp::Report,
+    job: usize,
+}
+
+fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
+    nlp::Options {
+        max_iter: spec.max_iterations,
+        max_wall_time: spec.time_limit_s.map(Duration::from_secs_f64),
+        verbose: opts.verbose,
+        cancel: opts.cancel.clone(),
+        ..nlp::Options::default()
+    }
+}
+
+/// Solve `spec`: every structure × every start, keep the cheapest.
+pub fn optimize(
+    spec: &ProblemSpec,
+    opts: &SearchOptions,
+    progress: &(dyn Fn(&ProgressEvent) + Sync),
+) -> Result<Solution, SearchError> {
+    spec.validate()?;
+    let t_all = Instant::now();
+    let structures = spec.structures();
+    let jobs: Vec<Job> = structures
+        .iter()
+        .flat_map(|s| {
+            (0..spec.starts).map(move |i| Job {
+                structure: s.clone(),
+                start: i,
+            })
+        })
+        .collect();
+    let total = jobs.len();
+    progress(&ProgressEvent::Started { total });
+    let nlp_opts = solver_options(spec, opts);
+    let state = Mutex::new((0usize, None::<(f64, String)>));
+    let run = |(j, job): (usize, &Job)| -> Done {
+        let start = start_spec(job.start, spec.seed);
+        let problem = transcribe(spec, &job.structure, start);
+        let t0 = Instant::now();
+        let report = match nlp::solve(&problem, &nlp_opts) {
+            Ok(r) => r,
+            Err(e) => panic!("transcription produced an invalid NLP: {e}"),
+        };
+        let outcome = StartOutcome {
+            structure: job.structure.to_string(),
+            start: job.start,
+            guess: start.kind,
+            perturbed: start.perturbation.is_some(),
+            status: report.status,
+            cost: report.objective,
+            iterations: report.stats.iterations,
+            wall_time_s: t0.elapsed().as_secs_f64(),
+        };
+        {
+            let mut st = state.lock().expect("progress lock");
+            st.0 += 1;
+            if report.status.is_success()
+                && st.1.as_ref().is_none_or(|(c, _)| report.objective < *c)
+            {
+                st.1 = Some((report.objective, outcome.structure.clone()));
+            }
+            progress(&ProgressEvent::StartFinished {
+                outcome: outcome.clone(),
+                finished: st.0,
+                total,
+                best: st.1.clone(),
+            });
+        }
+        Done {
+            outcome,
+            report,
+            job: j,
+        }
+    };
+    let done: Vec<Done> = match opts.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(|e| SearchError::NotConverged(format!("thread pool: {e}")))?
+            .install(|| jobs.par_iter().enumerate().map(run).collect()),
+        None => jobs.par_iter().enumerate().map(run).collect(),
+    };
+    if opts
+        .cancel
+        .as_ref()
+        .is_some_and(|c| c.load(Ordering::Relaxed))
+    {
+        return Err(SearchError::Cancelled);
+    }
+
+    let structures_tried: Vec<StructureResult> = structures
+        .iter()
+        .map(|s| {
+            let name = s.to_string();
+            let mine: Vec<&Done> = done
+                .iter()
+                .filter(|d| d.outcome.structure == name)
+                .collect();
+            let ok: Vec<&&Done> = mine
+                .iter()
+                .filter(|d| d.report.status.is_success())
+                .collect();
+            StructureResult {
+                structure: name,
+                best_cost: ok.iter().map(|d| d.report.objective).reduce(f64::min),
+                successful_starts: ok.len(),
+                starts: mine.len(),
+            }
+        })
+        .collect();
+    let best = done
+        .iter()
+        .filter(|d| d.report.status.is_success())
+        .min_by(|a, b| a.report.objective.total_cmp(&b.report.objective));
+    let Some(best) = best else {
+        let summary: Vec<String> = done
+            .iter()
+            .map(|d| {
+                format!(
+                    "{} #{}: {}",
+                    d.outcome.structure, d.outcome.start, d.outcome.status
+                )
+            })
+            .collect();
+        if done
+            .iter()
+            .all(|d| d.report.status == Status::LocallyInfeasible)
+        {
+            return Err(SearchError::Infeasible(summary.join(", ")));
+        }
+        return Err(SearchError::NotConverged(summary.join(", ")));
+    };
+    let c_best = best.report.objective;
+    let starts_at_best = done
+        .iter()
+        .filter(|d| {
+            d.report.status.is_success()
+                && (d.report.objective - c_best).abs() <= SAME_OPTIMUM_TOLERANCE * c_best.abs()
+        })
+        .count();
+    // rebuild the winning NLP to decode and check it
+    let job = &jobs[best.job];
+    let problem = transcribe(spec, &job.structure, start_spec(job.start, spec.seed));
+    let x = &best.report.x;
+    let gait = decode(&problem, x, c_best);
+    let resim = resimulate(&problem, x);
+    let r = &best.report;
+    Ok(Solution {
+        status: r.status,
+        model: spec.model.to_string(),
+        cost_model: spec.cost.to_string(),
+        speed: spec.speed,
+        stride_length: spec.stride_length,
+        period: spec.period(),
+        gait,
+        starts_at_best,
+        solver: SolverSummary {
+            status: r.status,
+            iterations: r.stats.iterations,
+            factorizations: r.stats.factorizations,
+            inertia_corrections: r.stats.inertia_corrections,
+            kkt_residual: r.kkt.scaled_error,
+            primal_infeasibility: r.kkt.primal_infeasibility,
+            dual_infeasibility: r.kkt.dual_infeasibility,
+            complementarity: r.kkt.complementarity,
+            wall_time_s: r.stats.total_time.as_secs_f64(),
+            eval_time_s: r.stats.eval_time.as_secs_f64(),
+            linear_solver_time_s: r.stats.linear_solver_time.as_secs_f64(),
+            variables: nlp::Nlp::num_variables(&problem),
+            constraints: nlp::Nlp::num_constraints(&problem),
+        },
+        total_wall_time_s: t_all.elapsed().as_secs_f64(),
+        resimulation: resim,
+        structures_tried,
+        starts: done.into_iter().map(|d| d.outcome).collect(),
+        spec: spec.clone(),
+    })
+}

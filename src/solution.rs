@@ -1,0 +1,239 @@
+//! A solved NLP decoded into a gait: phases, foot positions, sampled
+//! trajectories and the summary metrics a locomotion researcher reads.
+
+use crate::gait::structure::PhaseKind;
+use crate::model::leg_length_and_rate;
+use crate::transcription::GaitNlp;
+use serde::{Deserialize, Serialize};
+
+/// One phase of the optimal stride.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Phase {
+    /// `s1`, `s2`, `d` or `f`.
+    pub kind: PhaseKind,
+    /// Start time within the stride.
+    pub start: f64,
+    /// Duration.
+    pub duration: f64,
+}
+
+/// Trajectories sampled at the collocation nodes (and along flight arcs).
+///
+/// `t` is non-decreasing. A boundary between two stance phases appears twice,
+/// once as the left and once as the right limit, because leg forces may jump
+/// at touchdown and lift-off.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Samples {
+    /// Time since stride start.
+    pub t: Vec<f64>,
+    /// Body (centre of mass) horizontal position.
+    pub x: Vec<f64>,
+    /// Body height.
+    pub y: Vec<f64>,
+    /// Horizontal velocity.
+    pub vx: Vec<f64>,
+    /// Vertical velocity.
+    pub vy: Vec<f64>,
+    /// Compressive force of leg 1 (0 when off the ground).
+    pub leg_force_1: Vec<f64>,
+    /// Compressive force of leg 2 (0 when off the ground).
+    pub leg_force_2: Vec<f64>,
+    /// Length of leg 1 while on the ground, else NaN-free 0.
+    pub leg_length_1: Vec<f64>,
+    /// Length of leg 2 while on the ground, else 0.
+    pub leg_length_2: Vec<f64>,
+}
+
+/// The decoded optimal gait.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Gait {
+    /// Winning primary structure, e.g. `s1 d s2 d`.
+    pub structure: String,
+    /// Objective value (smoothed cost per stride).
+    pub cost: f64,
+    /// Unsmoothed positive muscle work per stride, W⁺.
+    pub positive_work: f64,
+    /// Unsmoothed negative muscle work per stride, W⁻ (reported positive).
+    pub negative_work: f64,
+    /// Cost of transport: cost per unit weight and distance, C/D.
+    pub cost_of_transport: f64,
+    /// Phases in stride order.
+    pub phases: Vec<Phase>,
+    /// Horizontal foot positions x_c1, x_c2 (x(0) = 0).
+    pub foot_positions: [f64; 2],
+    /// Largest leg force over the stride.
+    pub peak_leg_force: f64,
+    /// Fraction of the period with both feet down.
+    pub double_support_fraction: f64,
+    /// Fraction of the period with no foot down.
+    pub flight_fraction: f64,
+    /// Left–right asymmetry measure (0 = perfectly symmetric); see [`Gait::symmetric`].
+    pub symmetry_error: f64,
+    /// Whether stance 2 equals stance 1 shifted by half a stride, within 2 %.
+    pub symmetric: bool,
+    /// Sampled trajectories.
+    pub samples: Samples,
+}
+
+/// Tolerance on [`Gait::symmetry_error`] for calling a gait symmetric.
+pub const SYMMETRY_TOLERANCE: f64 = 0.02;
+
+/// Decode the solution vector `x` of `nlp` with objective `cost`.
+pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
+    let lay = &nlp.layout;
+    let t_total = lay.period;
+    let mut phases = Vec::new();
+    let mut t0 = 0.0;
+    for ph in &lay.phases {
+        let d = x[ph.duration];
+        phases.push(Phase {
+            kind: ph.kind,
+            start: t0,
+            duration: d,
+        });
+        t0 += d;
+    }
+    let foot = [x[lay.foot[0]], x[lay.foot[1]]];
+    let mut s = Samples::default();
+    let mut peak: f64 = 0.0;
+    let push = |s: &mut Samples, t: f64, st: [f64; 4], f: [f64; 2], l: [f64; 2]| {
+        s.t.push(t);
+        s.x.push(st[0]);
+        s.y.push(st[1]);
+        s.vx.push(st[2]);
+        s.vy.push(st[3]);
+        s.leg_force_1.push(f[0]);
+        s.leg_force_2.push(f[1]);
+        s.leg_length_1.push(l[0]);
+        s.leg_length_2.push(l[1]);
+    };
+    for (p, ph) in lay.phases.iter().enumerate() {
+        let tp = phases[p].start;
+        let dur = phases[p].duration;
+        if ph.is_collocated() {
+            let h = dur / ph.intervals as f64;
+            for k in 0..ph.nodes() {
+                let b = ph.node(k);
+                let st = [x[b], x[b + 1], x[b + 2], x[b + 3]];
+                let mut f = [0.0; 2];
+                let mut l = [0.0; 2];
+                for (c, ct) in ph.contacts.iter().enumerate() {
+                    f[ct.leg] = x[ph.force(k, c)];
+                    let dx = st[0] - (foot[ct.leg] + ct.foot_shift);
+                    l[ct.leg] = (dx * dx + st[1] * st[1]).sqrt();
+                    peak = peak.max(f[ct.leg]);
+                }
+                push(&mut s, tp + k as f64 * h, st, f, l);
+            }
+        } else {
+            // sample the ballistic arc, endpoints included
+            let b = ph.node(0);
+            let m = 16;
+            for i in 0..=m {
+                let t = dur * i as f64 / m as f64;
+                let st = [
+                    x[b] + x[b + 2] * t,
+                    x[b + 1] + x[b + 3] * t - 0.5 * t * t,
+                    x[b + 2],
+                    x[b + 3] - t,
+                ];
+                push(&mut s, tp + t, st, [0.0; 2], [0.0; 2]);
+            }
+        }
+    }
+    let (wp, wn) = nlp.work(x);
+    let frac = |k: PhaseKind| {
+        phases
+            .iter()
+            .filter(|p| p.kind == k)
+            .map(|p| p.duration)
+            .sum::<f64>()
+            / t_total
+    };
+    let symmetry_error = symmetry_error(nlp, x);
+    Gait {
+        structure: lay.structure.to_string(),
+        cost,
+        positive_work: wp,
+        negative_work: wn,
+        cost_of_transport: cost / lay.stride_length,
+        double_support_fraction: frac(PhaseKind::Double),
+        flight_fraction: frac(PhaseKind::Flight),
+        phases,
+        foot_positions: foot,
+        peak_leg_force: peak,
+        symmetry_error,
+        symmetric: symmetry_error < SYMMETRY_TOLERANCE,
+        samples: s,
+    }
+}
+
+/// One leg's stance as (time since touchdown, force, leg length, l̇) samples.
+fn stance_profile(nlp: &GaitNlp, x: &[f64], leg: usize) -> (f64, Vec<(f64, f64, f64)>) {
+    let lay = &nlp.layout;
+    let (block, _) = lay.structure.contact_block(leg);
+    let mut t = 0.0;
+    let mut out = Vec::new();
+    for &p in &block {
+        let ph = &lay.phases[p];
+        if !ph.is_collocated() {
+            continue;
+        }
+        let c = ph.contact_index(leg).expect("leg in contact");
+        let h = x[ph.duration] / ph.intervals as f64;
+        for k in 0..ph.nodes() {
+            let b = ph.node(k);
+            let dx = x[b] - (x[lay.foot[leg]] + ph.contacts[c].foot_shift);
+            let (l, _) = leg_length_and_rate(dx, x[b + 1], x[b + 2], x[b + 3]);
+            out.push((t + k as f64 * h, x[ph.force(k, c)], l));
+        }
+        t += x[ph.duration];
+    }
+    (t, out)
+}
+
+/// Left–right asymmetry: the largest of (a) the stance-duration difference
+/// over T, (b) the step-length imbalance |(x_c2 − x_c1) − D/2| / D and (c) the
+/// largest force difference between the two stances on normalised stance
+/// time, over the peak force.
+pub fn symmetry_error(nlp: &GaitNlp, x: &[f64]) -> f64 {
+    let lay = &nlp.layout;
+    let (t1, p1) = stance_profile(nlp, x, 0);
+    let (t2, p2) = stance_profile(nlp, x, 1);
+    if p1.is_empty() || p2.is_empty() || t1 <= 0.0 || t2 <= 0.0 {
+        return 1.0;
+    }
+    let d = lay.stride_length;
+    let step = (x[lay.foot[1]] - x[lay.foot[0]]).rem_euclid(d);
+    let step_err = (step - 0.5 * d).abs() / d;
+    let dur_err = (t1 - t2).abs() / lay.period;
+    let interp = |p: &[(f64, f64, f64)], t: f64| -> f64 {
+        match p.iter().position(|q| q.0 >= t) {
+            Some(0) => p[0].1,
+            Some(i) => {
+                let (a, b) = (p[i - 1], p[i]);
+                if b.0 > a.0 {
+                    a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
+                } else {
+                    b.1
+                }
+            }
+            None => p.last().expect("non-empty").1,
+        }
+    };
+    let peak = p1
+        .iter()
+        .chain(p2.iter())
+        .map(|q| q.1)
+        .fold(0.0, f64::max)
+        .max(1e-9);
+    let m = 200;
+    let mut f_err: f64 = 0.0;
+    for i in 0..=m {
+        let s = i as f64 / m as f64;
+        f_err = f_err.max((interp(&p1, s * t1) - interp(&p2, s * t2)).abs() / peak);
+    }
+    // Forces near a jump are sensitive to the sampling; a 5 % force mismatch
+    // weighs like a 1 % timing mismatch.
+    dur_err.max(step_err).max(0.2 * f_err)
+}

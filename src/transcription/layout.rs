@@ -1,0 +1,179 @@
+//! Variable layout of the transcribed NLP.
+//!
+//! Per phase: its duration τ, then its nodes. A collocated phase (single or
+//! double stance) has `intervals + 1` nodes, each `[x, y, vx, vy, F_c...]`
+//! with one force per leg in contact; a flight phase has one node, its start
+//! state `[x, y, vx, vy]`, and is mapped to its end by the exact ballistic arc.
+//! Last come the two foot positions x_c1, x_c2.
+
+use crate::gait::structure::{PhaseKind, Structure};
+
+/// Number of state variables per node: x, y, vx, vy.
+pub const STATE: usize = 4;
+
+/// A leg in contact during a phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// 0 or 1.
+    pub leg: usize,
+    /// The foot sits at x_c[leg] + foot_shift; D for the part of a wrapped
+    /// stance that belongs to the next stride's footfall, else 0.
+    pub foot_shift: f64,
+}
+
+/// One phase's slice of the variable vector.
+#[derive(Debug, Clone)]
+pub struct PhaseLayout {
+    /// The phase kind.
+    pub kind: PhaseKind,
+    /// Index of the duration variable τ.
+    pub duration: usize,
+    /// Collocation intervals; 0 for flight.
+    pub intervals: usize,
+    /// Index of the first variable of node 0.
+    pub first_node: usize,
+    /// Legs in contact, in increasing leg order.
+    pub contacts: Vec<Contact>,
+}
+
+impl PhaseLayout {
+    /// Number of nodes: intervals + 1, or 1 for flight.
+    pub fn nodes(&self) -> usize {
+        self.intervals + 1
+    }
+    /// Variables per node.
+    pub fn node_stride(&self) -> usize {
+        STATE + self.contacts.len()
+    }
+    /// Index of the first variable (x) of node `k`.
+    pub fn node(&self, k: usize) -> usize {
+        self.first_node + k * self.node_stride()
+    }
+    /// Index of the force of contact `c` at node `k`.
+    pub fn force(&self, k: usize, c: usize) -> usize {
+        self.node(k) + STATE + c
+    }
+    /// Index of the last node's x.
+    pub fn last_node(&self) -> usize {
+        self.node(self.intervals)
+    }
+    /// Whether the phase is collocated (has stance dynamics).
+    pub fn is_collocated(&self) -> bool {
+        self.kind != PhaseKind::Flight
+    }
+    /// Position of `leg` among the contacts, if in contact.
+    pub fn contact_index(&self, leg: usize) -> Option<usize> {
+        self.contacts.iter().position(|c| c.leg == leg)
+    }
+}
+
+/// The whole variable layout.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// The structure transcribed.
+    pub structure: Structure,
+    /// Phases in stride order.
+    pub phases: Vec<PhaseLayout>,
+    /// Indices of x_c1 and x_c2.
+    pub foot: [usize; 2],
+    /// Total number of variables.
+    pub n: usize,
+    /// Stride length D.
+    pub stride_length: f64,
+    /// Period T.
+    pub period: f64,
+}
+
+impl Layout {
+    /// Lay out the variables for `structure`.
+    pub fn new(
+        structure: &Structure,
+        single_intervals: usize,
+        double_intervals: usize,
+        stride_length: f64,
+        period: f64,
+    ) -> Self {
+        let kinds = structure.phases();
+        // Foot shifts: phases of a wrapped contact block that precede the wrap
+        // (in block order from touchdown) lie at the end of the stride and use
+        // the next footfall, x_c + D.
+        let mut shift = vec![[0.0f64; 2]; kinds.len()];
+        for (leg, _) in [0usize, 1].iter().enumerate() {
+            let (block, wraps) = structure.contact_block(leg);
+            if wraps {
+                for w in block.windows(2) {
+                    shift[w[0]][leg] = stride_length;
+                    if w[1] < w[0] {
+                        break;
+                    }
+                }
+            }
+        }
+        let mut phases = Vec::with_capacity(kinds.len());
+        let mut next = 0usize;
+        for (p, &kind) in kinds.iter().enumerate() {
+            let intervals = match kind {
+                PhaseKind::Flight => 0,
+                PhaseKind::Double => double_intervals,
+                _ => single_intervals,
+            };
+            let contacts: Vec<Contact> = kind
+                .contacts()
+                .iter()
+                .map(|&leg| Contact {
+                    leg,
+                    foot_shift: shift[p][leg],
+                })
+                .collect();
+            let duration = next;
+            let first_node = next + 1;
+            let layout = PhaseLayout {
+                kind,
+                duration,
+                intervals,
+                first_node,
+                contacts,
+            };
+            next = first_node + layout.nodes() * layout.node_stride();
+            phases.push(layout);
+        }
+        let foot = [next, next + 1];
+        Layout {
+            structure: structure.clone(),
+            phases,
+            foot,
+            n: next + 2,
+            stride_length,
+            period,
+        }
+    }
+
+    /// The phase after `p` (cyclically) and the x-shift across the boundary:
+    /// D when `p` is the last phase (periodicity), else 0.
+    pub fn successor(&self, p: usize) -> (usize, f64) {
+        if p + 1 == self.phases.len() {
+            (0, self.stride_length)
+        } else {
+            (p + 1, 0.0)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn walking_layout_shifts_the_wrapped_foot_and_counts_variables() {
+        let s = Structure::walking();
+        let l = Layout::new(&s, 10, 4, 1.4, 3.5);
+        // s1: 1 + 11*5, d: 1 + 5*6, s2: 1 + 11*5, d: 1 + 5*6, feet 2
+        assert_eq!(l.n, 56 + 31 + 56 + 31 + 2);
+        let last = &l.phases[3];
+        assert_eq!(last.contacts[0].leg, 0);
+        assert_eq!(last.contacts[0].foot_shift, 1.4);
+        assert_eq!(last.contacts[1].foot_shift, 0.0);
+        assert_eq!(l.phases[1].contacts[0].foot_shift, 0.0);
+        assert_eq!(l.phases[0].contacts[0].foot_shift, 0.0);
+    }
+}
