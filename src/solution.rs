@@ -148,6 +148,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
             .filter(|p| p.kind == k)
             .map(|p| p.duration)
             .sum::<f64>()
+            .max(0.0)
             / t_total
     };
     let symmetry_error = symmetry_error(nlp, x);
@@ -168,7 +169,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
     }
 }
 
-/// One leg's stance as (time since touchdown, force, leg length, l̇) samples.
+/// One leg's stance as (time since touchdown, force, leg length) samples.
 fn stance_profile(nlp: &GaitNlp, x: &[f64], leg: usize) -> (f64, Vec<(f64, f64, f64)>) {
     let lay = &nlp.layout;
     let (block, _) = lay.structure.contact_block(leg);

@@ -97,7 +97,7 @@ pub struct ProblemSpec {
     /// The structures that `auto` tries. Default running, walking, skipping.
     #[serde(default = "Structure::default_search_set")]
     pub auto_structures: Vec<Structure>,
-    /// Collocation intervals per single-stance phase, in [4, 2000]. Default 120.
+    /// Collocation intervals per single-stance phase, in [4, 2000]. Default 240.
     #[serde(default = "defaults::intervals")]
     pub intervals: usize,
     /// Collocation intervals per double-stance phase. Default max(4, intervals/4).
@@ -141,7 +141,7 @@ mod defaults {
         StructureChoice::Auto
     }
     pub fn intervals() -> usize {
-        120
+        240
     }
     pub fn starts() -> usize {
         3

@@ -35,6 +35,10 @@ pub struct BenchArgs {
     /// Write all measurements as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Only export each case's first start as `<DIR>/<case>.json` (for the
+    /// CasADi script) and exit.
+    #[arg(long, value_name = "DIR")]
+    pub export: Option<PathBuf>,
 }
 
 /// The transcription handed to the CasADi script: the layout, the bounds'
@@ -71,11 +75,34 @@ pub struct ExportedProblem {
     pub m: usize,
     /// Starting point.
     pub x0: Vec<f64>,
+    /// Variable bounds (±1e20 for none, Ipopt's convention).
+    pub x_l: Vec<f64>,
+    /// Upper variable bounds.
+    pub x_u: Vec<f64>,
+    /// Constraint bounds, rows in gaitopt's order.
+    pub g_l: Vec<f64>,
+    /// Upper constraint bounds.
+    pub g_u: Vec<f64>,
+    /// gaitopt's objective at x0, for an exactness check of the re-implementation.
+    pub f0: f64,
+    /// gaitopt's constraints at x0, same purpose.
+    pub g0: Vec<f64>,
 }
 
 /// Export `problem` for the CasADi script.
 pub fn export(spec: &ProblemSpec, problem: &GaitNlp) -> ExportedProblem {
     let lay = &problem.layout;
+    let (n, m) = (problem.num_variables(), problem.num_constraints());
+    let (mut x_l, mut x_u, mut g_l, mut g_u) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+    problem.bounds(&mut x_l, &mut x_u, &mut g_l, &mut g_u);
+    let clip = |v: &mut Vec<f64>| v.iter_mut().for_each(|b| *b = b.clamp(-1e20, 1e20));
+    clip(&mut x_l);
+    clip(&mut x_u);
+    clip(&mut g_l);
+    clip(&mut g_u);
+    let mut g0 = vec![0.0; m];
+    problem.constraints(&problem.x0, &mut g0);
     ExportedProblem {
         structure: lay.structure.to_string(),
         speed: spec.speed,
@@ -101,9 +128,15 @@ pub fn export(spec: &ProblemSpec, problem: &GaitNlp) -> ExportedProblem {
             })
             .collect(),
         foot: lay.foot,
-        n: problem.num_variables(),
-        m: problem.num_constraints(),
+        n,
+        m,
         x0: problem.x0.clone(),
+        x_l,
+        x_u,
+        g_l,
+        g_u,
+        f0: problem.objective(&problem.x0),
+        g0,
     }
 }
 
@@ -170,6 +203,26 @@ pub fn run(args: BenchArgs) -> i32 {
     {
         eprintln!("error: --intervals must be in [4, 2000], --starts and --repeat at least 1");
         return super::EXIT_BAD_INPUT;
+    }
+    if let Some(dir) = &args.export {
+        for (name, v, d, structure) in cases() {
+            let mut spec = ProblemSpec::new(v, d);
+            spec.intervals = args.intervals;
+            let problem = transcribe(&spec, &structure, start_spec(0, spec.seed));
+            let path = dir.join(format!("{name}.json"));
+            let r = std::fs::create_dir_all(dir).and_then(|_| {
+                std::fs::write(
+                    &path,
+                    serde_json::to_string(&export(&spec, &problem)).unwrap_or_default(),
+                )
+            });
+            if let Err(e) = r {
+                eprintln!("error: writing {}: {e}", path.display());
+                return super::EXIT_BAD_INPUT;
+            }
+            println!("wrote {}", path.display());
+        }
+        return 0;
     }
     let mut rows = Vec::new();
     println!(

@@ -20,7 +20,7 @@ pub const EXIT_NO_GAIT: i32 = 1;
 /// so speeds are in √(g l), lengths in leg lengths, forces in body weights and
 /// times in √(l/g).
 #[derive(Debug, Parser)]
-#[command(name = "gaitopt", version, about, allow_negative_numbers = true)]
+#[command(name = "gaitopt", version, about)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -31,7 +31,8 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Find the energy-optimal periodic gait for one speed and stride length.
-    Solve(SolveArgs),
+    #[command(allow_negative_numbers = true)]
+    Solve(Box<SolveArgs>),
     /// Benchmark the standard cases (figs 4a and 4d), optionally against CasADi + Ipopt.
     Bench(bench::BenchArgs),
 }
@@ -64,7 +65,7 @@ pub struct ProblemArgs {
     /// Gait structure: auto, or a primary structure such as "s1 d s2 d". [default: auto]
     #[arg(long)]
     pub structure: Option<String>,
-    /// Collocation intervals per single-stance phase, in [4, 2000]. [default: 120]
+    /// Collocation intervals per single-stance phase, in [4, 2000]. [default: 240]
     #[arg(long)]
     pub intervals: Option<usize>,
     /// Collocation intervals per double-stance phase. [default: max(4, intervals/4)]
@@ -190,7 +191,7 @@ impl ProblemArgs {
 /// Run the CLI; returns the process exit code.
 pub fn run(cli: Cli) -> i32 {
     match cli.command {
-        Command::Solve(a) => solve(a),
+        Command::Solve(a) => solve(*a),
         Command::Bench(a) => bench::run(a),
     }
 }

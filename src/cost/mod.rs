@@ -76,14 +76,14 @@ mod tests {
             b2: 2.0,
             smoothing: 1e-6,
         };
-        assert!((c.rate(2.0, 0.5) - 1.0).abs() < 1e-9);
-        assert!((c.rate(2.0, -0.5) - 2.0).abs() < 1e-9);
+        assert!((c.rate(2.0f64, 0.5) - 1.0).abs() < 1e-9);
+        assert!((c.rate(2.0f64, -0.5) - 2.0).abs() < 1e-9);
         // at P = 0 the smoothing floor is (b1 + b2) ε / 2
         let c = CostModel::Work {
             b1: 1.0,
             b2: 1.0,
             smoothing: 0.01,
         };
-        assert!((c.rate(1.0, 0.0) - 0.01).abs() < 1e-15);
+        assert!((c.rate(1.0f64, 0.0) - 0.01).abs() < 1e-15);
     }
 }

@@ -9,6 +9,9 @@
 //! numbers (num-dual): first order for the Jacobian, second order for the
 //! Lagrangian Hessian, one pass per node and leg.
 
+// Index loops mirror the block formulas of the derivation.
+#![allow(clippy::needless_range_loop)]
+
 use super::layout::{Layout, PhaseLayout, STATE};
 use crate::cost::CostModel;
 use crate::model::{leg_length_and_rate, LegModel};
@@ -98,8 +101,8 @@ struct NodeSecond {
 }
 
 fn unpack2(d: &Dual2SVec64<5>) -> (f64, [f64; 5], [[f64; 5]; 5]) {
-    let g = d.v1.clone().unwrap_generic(U1, Const::<5>);
-    let h = d.v2.clone().unwrap_generic(Const::<5>, Const::<5>);
+    let g = d.v1.unwrap_generic(U1, Const::<5>);
+    let h = d.v2.unwrap_generic(Const::<5>, Const::<5>);
     (
         d.re,
         std::array::from_fn(|i| g[i]),

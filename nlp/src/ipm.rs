@@ -1,0 +1,903 @@
+//! The primal-dual interior-point main loop (W&B 2006, Algorithm A).
+
+use std::time::Instant;
+
+use crate::filter::Filter;
+use crate::kkt::KktSystem;
+use crate::options::{MuStrategy, Options};
+use crate::problem::Nlp;
+use crate::reformulation::Problem;
+use crate::restoration::{self, RestoOutcome};
+use crate::status::{SolveError, Stats, Status};
+
+// W&B 2006 §2.1 / §2.3 / §3 constants (Ipopt defaults).
+const KAPPA_EPS: f64 = 10.0;
+const KAPPA_MU: f64 = 0.2;
+const THETA_MU: f64 = 1.5;
+const TAU_MIN: f64 = 0.99;
+const KAPPA_SIGMA: f64 = 1e10;
+const DELTA: f64 = 1.0;
+const S_THETA: f64 = 1.1;
+const S_PHI: f64 = 2.3;
+const ETA_PHI: f64 = 1e-8;
+pub(crate) const GAMMA_THETA: f64 = 1e-5;
+pub(crate) const GAMMA_PHI: f64 = 1e-8;
+const GAMMA_ALPHA: f64 = 0.05;
+const KAPPA_SOC: f64 = 0.99;
+const P_MAX: usize = 4;
+/// Ipopt's `kappa_d`: linear damping of the barrier for one-sided bounds.
+const KAPPA_D: f64 = 1e-5;
+const S_MAX: f64 = 100.0;
+/// Ipopt's `bound_relax_factor`.
+const BOUND_RELAX: f64 = 1e-8;
+/// Ipopt's `constr_mult_init_max`.
+const MULT_INIT_MAX: f64 = 1e3;
+/// Ipopt's `bound_mult_reset_threshold` (after restoration).
+const BOUND_MULT_RESET: f64 = 1e3;
+/// Ipopt's `acceptable_constr_viol_tol`.
+const ACCEPTABLE_CONSTR_VIOL: f64 = 1e-2;
+
+/// Starting point given by the restoration phase (skips the bound push).
+pub(crate) struct WarmStart {
+    pub x: Vec<f64>,
+    pub z_l: Vec<f64>,
+    pub z_u: Vec<f64>,
+    pub y: Vec<f64>,
+}
+
+pub(crate) type Hook<'h> = &'h mut dyn FnMut(&[f64]) -> bool;
+
+pub(crate) struct Context<'h> {
+    pub start: Instant,
+    pub restoration: bool,
+    pub warm: Option<WarmStart>,
+    pub mu_init: f64,
+    pub max_iter: usize,
+    /// Restoration-phase exit test on the current user-space point.
+    pub hook: Option<Hook<'h>>,
+}
+
+pub(crate) struct Outcome {
+    pub status: Status,
+    /// user-space x (not yet projected onto the bounds)
+    pub x: Vec<f64>,
+    pub z_l: Vec<f64>,
+    pub z_u: Vec<f64>,
+    pub lambda: Vec<f64>,
+    pub scaled_error: f64,
+    pub complementarity: f64,
+    pub stats: Stats,
+    pub hook_fired: bool,
+}
+
+/// Barrier function φ_μ (W&B 2006 eq. (3b)) plus Ipopt's κ_d damping.
+pub(crate) fn barrier(lo: &[f64], hi: &[f64], v: &[f64], f: f64, mu: f64) -> f64 {
+    let mut phi = f;
+    for i in 0..v.len() {
+        let (hl, hu) = (lo[i].is_finite(), hi[i].is_finite());
+        if hl {
+            let s = v[i] - lo[i];
+            if s <= 0.0 {
+                return f64::INFINITY;
+            }
+            phi -= mu * s.ln();
+            if !hu {
+                phi += KAPPA_D * mu * s;
+            }
+        }
+        if hu {
+            let s = hi[i] - v[i];
+            if s <= 0.0 {
+                return f64::INFINITY;
+            }
+            phi -= mu * s.ln();
+            if !hl {
+                phi += KAPPA_D * mu * s;
+            }
+        }
+    }
+    phi
+}
+
+/// Fraction-to-the-boundary rule for the primal variables (W&B 2006 eq. (15a)).
+fn ftb_primal(lo: &[f64], hi: &[f64], v: &[f64], dv: &[f64], tau: f64) -> f64 {
+    let mut a: f64 = 1.0;
+    for i in 0..v.len() {
+        if dv[i] < 0.0 && lo[i].is_finite() {
+            a = a.min(-tau * (v[i] - lo[i]) / dv[i]);
+        } else if dv[i] > 0.0 && hi[i].is_finite() {
+            a = a.min(tau * (hi[i] - v[i]) / dv[i]);
+        }
+    }
+    a
+}
+
+/// Fraction-to-the-boundary rule for the bound multipliers (W&B 2006 eq. (15b)).
+fn ftb_dual(bnd: &[f64], z: &[f64], dz: &[f64], tau: f64) -> f64 {
+    let mut a: f64 = 1.0;
+    for i in 0..z.len() {
+        if bnd[i].is_finite() && dz[i] < 0.0 {
+            a = a.min(-tau * z[i] / dz[i]);
+        }
+    }
+    a
+}
+
+fn norm_inf(x: &[f64]) -> f64 {
+    x.iter().fold(0.0, |a, v| a.max(v.abs()))
+}
+fn norm_1(x: &[f64]) -> f64 {
+    x.iter().map(|v| v.abs()).sum()
+}
+fn all_finite(x: &[f64]) -> bool {
+    x.iter().all(|v| v.is_finite())
+}
+
+/// `out = Jᵀ y`.
+fn jt_mul(jac: &[(usize, usize)], vals: &[f64], y: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for (k, &(r, c)) in jac.iter().enumerate() {
+        out[c] += vals[k] * y[r];
+    }
+}
+
+/// Push a point into its bounds (W&B 2006 §3.6, Ipopt `bound_push`/`bound_frac`).
+fn push_into_bounds(x: f64, l: f64, u: f64, k1: f64, k2: f64) -> f64 {
+    match (l.is_finite(), u.is_finite()) {
+        (true, true) => {
+            let pl = (k1 * l.abs().max(1.0)).min(k2 * (u - l));
+            let pu = (k1 * u.abs().max(1.0)).min(k2 * (u - l));
+            let (a, b) = (l + pl, u - pu);
+            if a > b {
+                0.5 * (l + u)
+            } else {
+                x.clamp(a, b)
+            }
+        }
+        (true, false) => x.max(l + k1 * l.abs().max(1.0)),
+        (false, true) => x.min(u - k1 * u.abs().max(1.0)),
+        (false, false) => x,
+    }
+}
+
+struct Errors {
+    e0: f64,
+    e_mu: f64,
+    dual_inf: f64,
+    c_inf: f64,
+    viol: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn compute_errors(
+    prob: &Problem,
+    v: &[f64],
+    c: &[f64],
+    y: &[f64],
+    zl: &[f64],
+    zu: &[f64],
+    dual_res: &[f64],
+    mu: f64,
+) -> Errors {
+    let (mut nb, mut zsum) = (0usize, 0.0);
+    let mut comp0: f64 = 0.0;
+    let mut compmu: f64 = 0.0;
+    for i in 0..v.len() {
+        if prob.lo[i].is_finite() {
+            nb += 1;
+            zsum += zl[i].abs();
+            let p = (v[i] - prob.lo[i]) * zl[i];
+            comp0 = comp0.max(p.abs());
+            compmu = compmu.max((p - mu).abs());
+        }
+        if prob.hi[i].is_finite() {
+            nb += 1;
+            zsum += zu[i].abs();
+            let p = (prob.hi[i] - v[i]) * zu[i];
+            comp0 = comp0.max(p.abs());
+            compmu = compmu.max((p - mu).abs());
+        }
+    }
+    let m = prob.m;
+    // W&B 2006 eq. (6): s_d, s_c
+    let s_d = if m + nb > 0 {
+        (S_MAX.max((norm_1(y) + zsum) / (m + nb) as f64)) / S_MAX
+    } else {
+        1.0
+    };
+    let s_c = if nb > 0 {
+        (S_MAX.max(zsum / nb as f64)) / S_MAX
+    } else {
+        1.0
+    };
+    let dual_inf = norm_inf(dual_res);
+    let c_inf = norm_inf(c);
+    // unscaled violation of g_l <= g <= g_u
+    let mut viol: f64 = 0.0;
+    for i in 0..m {
+        let k = prob.row_slack[i];
+        if k == usize::MAX {
+            viol = viol.max(c[i].abs() / prob.row_scale[i]);
+        } else {
+            let g = (c[i] + v[prob.nx + k]) / prob.row_scale[i];
+            viol = viol.max(prob.g_l[i] - g).max(g - prob.g_u[i]);
+        }
+    }
+    // W&B 2006 eq. (5)
+    let e0 = (dual_inf / s_d).max(c_inf).max(comp0 / s_c);
+    let e_mu = (dual_inf / s_d).max(c_inf).max(compmu / s_c);
+    Errors {
+        e0,
+        e_mu,
+        dual_inf,
+        c_inf,
+        viol,
+    }
+}
+
+/// Run the interior-point algorithm on `nlp`.
+pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Outcome, SolveError> {
+    let is_resto = ctx.restoration;
+    let prob = Problem::new(
+        nlp,
+        if is_resto {
+            None
+        } else {
+            opts.nlp_scaling_max_gradient
+        },
+        if is_resto { 0.0 } else { BOUND_RELAX },
+    )?;
+    let (nv, m, nx) = (prob.nv, prob.m, prob.nx);
+    if nv == 0 {
+        return Ok(all_fixed(&prob, opts));
+    }
+    let lo = prob.lo.clone();
+    let hi = prob.hi.clone();
+    let mut stats = Stats::default();
+    let mut kkt = KktSystem::new(nv, m, &prob.hess, &prob.jac, opts.max_refinement_steps)
+        .map_err(SolveError::LinearSolver)?;
+
+    // ---- work vectors (allocated once) ----
+    let mut v = vec![0.0; nv];
+    let mut y = vec![0.0; m];
+    let mut zl = vec![0.0; nv];
+    let mut zu = vec![0.0; nv];
+    let mut grad = vec![0.0; nv];
+    let mut c = vec![0.0; m];
+    let mut jac = vec![0.0; prob.jac.len()];
+    let mut hess = vec![0.0; prob.hess.len()];
+    let mut jty = vec![0.0; nv];
+    let mut dual_res = vec![0.0; nv];
+    let mut grad_phi = vec![0.0; nv];
+    let mut sigma = vec![0.0; nv];
+    let mut rhs = vec![0.0; nv + m];
+    let mut dv = vec![0.0; nv];
+    let mut dy = vec![0.0; m];
+    let mut dzl = vec![0.0; nv];
+    let mut dzu = vec![0.0; nv];
+    let mut vt = vec![0.0; nv];
+    let mut ct = vec![0.0; m];
+    let mut vsoc = vec![0.0; nv];
+    let mut csoc = vec![0.0; m];
+    let mut c_soc_rhs = vec![0.0; m];
+    let mut x_user = vec![0.0; prob.n_user];
+
+    // ---- initial point (W&B 2006 §3.6) ----
+    let warm = ctx.warm.take();
+    let has_warm = warm.is_some();
+    if let Some(w) = &warm {
+        for (k, &i) in prob.free.iter().enumerate() {
+            v[k] = w.x[i];
+            zl[k] = w.z_l[i];
+            zu[k] = w.z_u[i];
+        }
+        y.copy_from_slice(&w.y);
+    } else {
+        for (k, &i) in prob.free.iter().enumerate() {
+            v[k] = push_into_bounds(
+                prob.x0_user[i],
+                lo[k],
+                hi[k],
+                opts.bound_push,
+                opts.bound_frac,
+            );
+        }
+        // slacks from g(x0)
+        prob.eval_c(&v, &mut c);
+        for k in 0..prob.ns {
+            let r = prob.slack_row[k];
+            let j = nx + k;
+            v[j] = push_into_bounds(c[r], lo[j], hi[j], opts.bound_push, opts.bound_frac);
+        }
+    }
+    for k in 0..nv {
+        if lo[k].is_finite() {
+            if warm.is_none() || zl[k] <= 0.0 {
+                zl[k] = 1.0;
+            }
+        } else {
+            zl[k] = 0.0;
+        }
+        if hi[k].is_finite() {
+            if warm.is_none() || zu[k] <= 0.0 {
+                zu[k] = 1.0;
+            }
+        } else {
+            zu[k] = 0.0;
+        }
+    }
+    let mut f = prob.eval_f(&v);
+    if !f.is_finite() {
+        return Err(SolveError::NonFiniteAtStart { what: "objective" });
+    }
+    prob.eval_grad(&v, &mut grad);
+    if !all_finite(&grad) {
+        return Err(SolveError::NonFiniteAtStart { what: "gradient" });
+    }
+    prob.eval_c(&v, &mut c);
+    if !all_finite(&c) {
+        return Err(SolveError::NonFiniteAtStart {
+            what: "constraints",
+        });
+    }
+    prob.eval_jac(&v, &mut jac);
+    if !all_finite(&jac) {
+        return Err(SolveError::NonFiniteAtStart { what: "jacobian" });
+    }
+    if !has_warm && m > 0 {
+        least_squares_y(&mut kkt, &jac, &grad, &zl, &zu, &mut rhs, &mut y, nv);
+    }
+
+    let mut mu = ctx.mu_init;
+    let mut tau = TAU_MIN.max(1.0 - mu);
+    let theta0 = norm_1(&c);
+    let theta_max = 1e4 * theta0.max(1.0);
+    let theta_min = 1e-4 * theta0.max(1.0);
+    let mut filter = Filter::new(theta_max);
+    let mut adaptive = opts.mu_strategy == MuStrategy::Adaptive && !is_resto;
+    let mu_min = opts.tol / 10.0;
+
+    let mut acceptable_count = 0usize;
+    let mut iter = 0usize;
+    let mut force_mu_decrease = false;
+    let mut tiny_count = 0usize;
+    let mut last_alpha = 0.0;
+    let mut last_alpha_z = 0.0;
+    let mut last_ls = 0usize;
+    let mut last_soc = false;
+    let mut last_dnorm = 0.0;
+    let mut hook_fired = false;
+    let status: Status;
+    let mut errs;
+
+    loop {
+        // ---- residuals and convergence tests ----
+        jt_mul(&prob.jac, &jac, &y, &mut jty);
+        for i in 0..nv {
+            dual_res[i] = grad[i] + jty[i] - zl[i] + zu[i];
+        }
+        errs = compute_errors(&prob, &v, &c, &y, &zl, &zu, &dual_res, mu);
+        if opts.verbose {
+            if iter % 10 == 0 {
+                eprintln!(
+                    "{}iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls",
+                    if is_resto { " " } else { "" }
+                );
+            }
+            let lg_rg = if kkt.delta_w > 0.0 {
+                format!("{:5.1}", kkt.delta_w.log10())
+            } else {
+                "    -".to_string()
+            };
+            eprintln!(
+                "{}{:4} {:14.7e} {:8.2e} {:8.2e} {:5.1} {:8.2e} {} {:8.2e} {:8.2e} {:3}{}",
+                if is_resto { "r" } else { "" },
+                iter,
+                f / prob.obj_scale,
+                errs.c_inf,
+                errs.dual_inf,
+                mu.log10(),
+                last_dnorm,
+                lg_rg,
+                last_alpha_z,
+                last_alpha,
+                last_ls,
+                if last_soc { "s" } else { "" }
+            );
+        }
+        if errs.e0 <= opts.tol && errs.viol <= opts.constr_viol_tol {
+            status = Status::Converged;
+            break;
+        }
+        if errs.e0 <= opts.acceptable_tol && errs.viol <= ACCEPTABLE_CONSTR_VIOL {
+            acceptable_count += 1;
+        } else {
+            acceptable_count = 0;
+        }
+        if opts.acceptable_iter > 0 && acceptable_count >= opts.acceptable_iter {
+            status = Status::Acceptable;
+            break;
+        }
+        if iter > 0 {
+            if let Some(h) = ctx.hook.as_mut() {
+                prob.user_x(&v, &mut x_user);
+                if h(&x_user) {
+                    hook_fired = true;
+                    status = Status::Converged;
+                    break;
+                }
+            }
+        }
+        if iter + stats.restoration_iterations >= ctx.max_iter {
+            status = Status::IterationLimit;
+            break;
+        }
+        if let Some(t) = opts.max_wall_time {
+            if ctx.start.elapsed() >= t {
+                status = Status::TimeLimit;
+                break;
+            }
+        }
+        if let Some(flag) = &opts.cancel {
+            if flag.load(std::sync::atomic::Ordering::Relaxed) {
+                status = Status::Interrupted;
+                break;
+            }
+        }
+
+        // ---- barrier parameter update ----
+        if adaptive {
+            // LOQO rule (Vanderbei & Shanno 1999)
+            let (mut sum, mut mn, mut cnt) = (0.0, f64::INFINITY, 0usize);
+            for i in 0..nv {
+                if lo[i].is_finite() {
+                    let p = (v[i] - lo[i]) * zl[i];
+                    sum += p;
+                    mn = mn.min(p);
+                    cnt += 1;
+                }
+                if hi[i].is_finite() {
+                    let p = (hi[i] - v[i]) * zu[i];
+                    sum += p;
+                    mn = mn.min(p);
+                    cnt += 1;
+                }
+            }
+            if cnt > 0 {
+                let avg = sum / cnt as f64;
+                let xi = (mn / avg).clamp(1e-12, 1.0);
+                let sig = 0.1 * (0.05 * (1.0 - xi) / xi).min(2.0).powi(3);
+                let new_mu = (sig * avg).max(mu_min).min(1e5);
+                if (new_mu - mu).abs() > 1e-3 * mu {
+                    mu = new_mu;
+                    filter.reset();
+                }
+                tau = TAU_MIN.max(1.0 - mu);
+            }
+        } else {
+            // W&B 2006 Algorithm A step A-3, eq. (7); repeated while satisfied.
+            let mut e_mu = errs.e_mu;
+            while (e_mu <= KAPPA_EPS * mu || force_mu_decrease) && mu > mu_min {
+                force_mu_decrease = false;
+                mu = mu_min.max((KAPPA_MU * mu).min(mu.powf(THETA_MU)));
+                tau = TAU_MIN.max(1.0 - mu);
+                filter.reset();
+                e_mu = compute_errors(&prob, &v, &c, &y, &zl, &zu, &dual_res, mu).e_mu;
+            }
+            force_mu_decrease = false;
+        }
+
+        // ---- Newton step (W&B 2006 eq. (13)) ----
+        prob.eval_hess(&v, 1.0, &y, &mut hess);
+        for i in 0..nv {
+            let mut gp = grad[i];
+            let mut sg = 0.0;
+            let (hl, hu) = (lo[i].is_finite(), hi[i].is_finite());
+            if hl {
+                let s = v[i] - lo[i];
+                gp -= mu / s;
+                sg += zl[i] / s;
+                if !hu {
+                    gp += KAPPA_D * mu;
+                }
+            }
+            if hu {
+                let s = hi[i] - v[i];
+                gp += mu / s;
+                sg += zu[i] / s;
+                if !hl {
+                    gp -= KAPPA_D * mu;
+                }
+            }
+            grad_phi[i] = gp;
+            sigma[i] = sg;
+        }
+        let mut step_ok = kkt.factorize(Some(&hess), &sigma, &jac);
+        if step_ok {
+            for i in 0..nv {
+                rhs[i] = -(grad_phi[i] + jty[i]);
+            }
+            for i in 0..m {
+                rhs[nv + i] = -c[i];
+            }
+            kkt.solve(&mut rhs);
+            step_ok = all_finite(&rhs);
+        }
+        let mut need_restoration = !step_ok;
+        let mut accepted = false;
+        if step_ok {
+            dv.copy_from_slice(&rhs[..nv]);
+            dy.copy_from_slice(&rhs[nv..]);
+            // W&B 2006 eq. (11)
+            for i in 0..nv {
+                dzl[i] = 0.0;
+                dzu[i] = 0.0;
+                if lo[i].is_finite() {
+                    let s = v[i] - lo[i];
+                    dzl[i] = mu / s - zl[i] - zl[i] / s * dv[i];
+                }
+                if hi[i].is_finite() {
+                    let s = hi[i] - v[i];
+                    dzu[i] = mu / s - zu[i] + zu[i] / s * dv[i];
+                }
+            }
+            let alpha_max = ftb_primal(&lo, &hi, &v, &dv, tau);
+            let alpha_z = ftb_dual(&lo, &zl, &dzl, tau).min(ftb_dual(&hi, &zu, &dzu, tau));
+            last_dnorm = norm_inf(&dv);
+
+            // Tiny step detection (Ipopt `tiny_step_tol`)
+            let tiny = (0..nv).all(|i| dv[i].abs() / (1.0 + v[i].abs()) < 10.0 * f64::EPSILON)
+                && errs.c_inf < 1e-4;
+            let theta = norm_1(&c);
+            let phi = barrier(&lo, &hi, &v, f, mu);
+            let dphi: f64 = grad_phi.iter().zip(&dv).map(|(a, b)| a * b).sum();
+            let mut alpha = alpha_max;
+            let mut ls = 0usize;
+            let mut soc_used = false;
+            let mut augment = false;
+            let mut ft = f;
+            if tiny {
+                tiny_count += 1;
+                if mu <= mu_min * (1.0 + 1e-12) && tiny_count >= 2 {
+                    status = if errs.e0 <= opts.acceptable_tol {
+                        Status::Acceptable
+                    } else {
+                        Status::NumericalFailure
+                    };
+                    break;
+                }
+                force_mu_decrease = true;
+                for i in 0..nv {
+                    vt[i] = v[i] + alpha * dv[i];
+                }
+                ft = prob.eval_f(&vt);
+                prob.eval_c(&vt, &mut ct);
+                accepted = ft.is_finite() && all_finite(&ct);
+            } else {
+                tiny_count = 0;
+                // W&B 2006 eq. (23)
+                let alpha_min = GAMMA_ALPHA
+                    * if dphi < 0.0 {
+                        if theta <= theta_min {
+                            GAMMA_THETA
+                                .min(GAMMA_PHI * theta / -dphi)
+                                .min(DELTA * theta.powf(S_THETA) / (-dphi).powf(S_PHI))
+                        } else {
+                            GAMMA_THETA.min(GAMMA_PHI * theta / -dphi)
+                        }
+                    } else {
+                        GAMMA_THETA
+                    };
+                let eps_phi = 10.0 * f64::EPSILON * phi.abs();
+                // Acceptance test of W&B 2006 A-5.3/A-5.4; returns Some(augment?)
+                let test = |theta_t: f64, phi_t: f64, a: f64| -> Option<bool> {
+                    if !filter.acceptable(theta_t, phi_t) {
+                        return None;
+                    }
+                    // switching condition, eq. (19)
+                    let switching =
+                        dphi < 0.0 && a * (-dphi).powf(S_PHI) > DELTA * theta.powf(S_THETA);
+                    // Armijo condition, eq. (20)
+                    let armijo = phi_t - phi - ETA_PHI * a * dphi <= eps_phi;
+                    let ok = if theta <= theta_min && switching {
+                        armijo
+                    } else {
+                        // sufficient reduction of θ or φ, eq. (18)
+                        theta_t <= (1.0 - GAMMA_THETA) * theta
+                            || phi_t - (phi - GAMMA_PHI * theta) <= eps_phi
+                    };
+                    // A-7: augment the filter unless (19) and (20) both hold
+                    ok.then_some(!(switching && armijo))
+                };
+                loop {
+                    if alpha < alpha_min {
+                        need_restoration = true;
+                        break;
+                    }
+                    for i in 0..nv {
+                        vt[i] = v[i] + alpha * dv[i];
+                    }
+                    ft = prob.eval_f(&vt);
+                    prob.eval_c(&vt, &mut ct);
+                    if ft.is_finite() && all_finite(&ct) {
+                        let theta_t = norm_1(&ct);
+                        let phi_t = barrier(&lo, &hi, &vt, ft, mu);
+                        if let Some(a) = test(theta_t, phi_t, alpha) {
+                            augment = a;
+                            accepted = true;
+                            break;
+                        }
+                        // Second-order correction, W&B 2006 A-5.5–A-5.10
+                        if ls == 0 && theta_t >= theta && m > 0 {
+                            for i in 0..m {
+                                c_soc_rhs[i] = alpha * c[i] + ct[i];
+                            }
+                            let mut theta_old = theta;
+                            for _p in 0..P_MAX {
+                                for i in 0..nv {
+                                    rhs[i] = -(grad_phi[i] + jty[i]);
+                                }
+                                for i in 0..m {
+                                    rhs[nv + i] = -c_soc_rhs[i];
+                                }
+                                kkt.solve(&mut rhs);
+                                if !all_finite(&rhs) {
+                                    break;
+                                }
+                                let a_soc = ftb_primal(&lo, &hi, &v, &rhs[..nv], tau);
+                                for i in 0..nv {
+                                    vsoc[i] = v[i] + a_soc * rhs[i];
+                                }
+                                let fs = prob.eval_f(&vsoc);
+                                prob.eval_c(&vsoc, &mut csoc);
+                                if !fs.is_finite() || !all_finite(&csoc) {
+                                    break;
+                                }
+                                let theta_s = norm_1(&csoc);
+                                let phi_s = barrier(&lo, &hi, &vsoc, fs, mu);
+                                if let Some(a) = test(theta_s, phi_s, alpha_max) {
+                                    augment = a;
+                                    accepted = true;
+                                    soc_used = true;
+                                    vt.copy_from_slice(&vsoc);
+                                    ct.copy_from_slice(&csoc);
+                                    ft = fs;
+                                    alpha = a_soc;
+                                    break;
+                                }
+                                if theta_s > KAPPA_SOC * theta_old {
+                                    break;
+                                }
+                                theta_old = theta_s;
+                                for i in 0..m {
+                                    c_soc_rhs[i] = a_soc * c_soc_rhs[i] + csoc[i];
+                                }
+                            }
+                            if accepted {
+                                stats.second_order_corrections += 1;
+                                break;
+                            }
+                        }
+                    }
+                    alpha *= 0.5;
+                    ls += 1;
+                }
+                if ls > 5 && adaptive {
+                    adaptive = false; // fall back to monotone mode
+                }
+            }
+            if accepted {
+                // W&B 2006 A-7: augment the filter
+                if augment {
+                    filter.augment(theta, phi, GAMMA_THETA, GAMMA_PHI);
+                }
+                // A-8: accept the trial point, eq. (14)
+                v.copy_from_slice(&vt);
+                c.copy_from_slice(&ct);
+                f = ft;
+                for i in 0..m {
+                    y[i] += alpha * dy[i];
+                }
+                for i in 0..nv {
+                    zl[i] += alpha_z * dzl[i];
+                    zu[i] += alpha_z * dzu[i];
+                }
+                prob.eval_grad(&v, &mut grad);
+                prob.eval_jac(&v, &mut jac);
+                if !all_finite(&grad) || !all_finite(&jac) {
+                    status = Status::NumericalFailure;
+                    break;
+                }
+                // W&B 2006 eq. (16): keep z within κ_Σ of μ/s
+                for i in 0..nv {
+                    if lo[i].is_finite() {
+                        let s = v[i] - lo[i];
+                        zl[i] = zl[i].min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
+                    }
+                    if hi[i].is_finite() {
+                        let s = hi[i] - v[i];
+                        zu[i] = zu[i].min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
+                    }
+                }
+                last_alpha = alpha;
+                last_alpha_z = alpha_z;
+                last_ls = ls;
+                last_soc = soc_used;
+            } else if !need_restoration {
+                // non-finite values at the tiny step: treat as failure
+                need_restoration = true;
+            }
+        }
+
+        if need_restoration {
+            // W&B 2006 A-9: feasibility restoration
+            adaptive = false;
+            if is_resto || m == 0 || errs.c_inf <= opts.tol {
+                status = if errs.e0 <= opts.acceptable_tol && errs.viol <= ACCEPTABLE_CONSTR_VIOL {
+                    Status::Acceptable
+                } else {
+                    Status::NumericalFailure
+                };
+                break;
+            }
+            let theta = norm_1(&c);
+            let phi = barrier(&lo, &hi, &v, f, mu);
+            filter.augment(theta, phi, GAMMA_THETA, GAMMA_PHI);
+            stats.restoration_phases += 1;
+            let budget = ctx
+                .max_iter
+                .saturating_sub(iter + stats.restoration_iterations);
+            let res = restoration::restore(
+                &prob, &v, &zl, &zu, mu, &filter, opts, ctx.start, budget, &mut stats,
+            );
+            match res {
+                RestoOutcome::Success {
+                    v: vnew,
+                    z_l,
+                    z_u,
+                    reset_filter,
+                } => {
+                    v.copy_from_slice(&vnew);
+                    for i in 0..nv {
+                        zl[i] = if lo[i].is_finite() {
+                            if z_l[i] > BOUND_MULT_RESET || z_l[i] <= 0.0 {
+                                1.0
+                            } else {
+                                z_l[i]
+                            }
+                        } else {
+                            0.0
+                        };
+                        zu[i] = if hi[i].is_finite() {
+                            if z_u[i] > BOUND_MULT_RESET || z_u[i] <= 0.0 {
+                                1.0
+                            } else {
+                                z_u[i]
+                            }
+                        } else {
+                            0.0
+                        };
+                    }
+                    if reset_filter {
+                        filter.reset();
+                    }
+                    f = prob.eval_f(&v);
+                    prob.eval_grad(&v, &mut grad);
+                    prob.eval_c(&v, &mut c);
+                    prob.eval_jac(&v, &mut jac);
+                    if !f.is_finite() || !all_finite(&grad) || !all_finite(&c) || !all_finite(&jac)
+                    {
+                        status = Status::NumericalFailure;
+                        break;
+                    }
+                    least_squares_y(&mut kkt, &jac, &grad, &zl, &zu, &mut rhs, &mut y, nv);
+                    last_alpha = 1.0;
+                    last_alpha_z = 1.0;
+                    last_ls = 0;
+                    last_soc = false;
+                }
+                RestoOutcome::Failed(s) => {
+                    status = s;
+                    break;
+                }
+            }
+        }
+        iter += 1;
+    }
+
+    // ---- outputs in user space ----
+    stats.iterations = iter;
+    stats.factorizations += kkt.factorizations;
+    stats.inertia_corrections += kkt.inertia_corrections;
+    stats.linear_solver_time += kkt.time;
+    let df = prob.obj_scale;
+    let mut x = vec![0.0; prob.n_user];
+    prob.user_x(&v, &mut x);
+    let mut z_l = vec![0.0; prob.n_user];
+    let mut z_u = vec![0.0; prob.n_user];
+    for (k, &i) in prob.free.iter().enumerate() {
+        z_l[i] = zl[k] / df;
+        z_u[i] = zu[k] / df;
+    }
+    let lambda: Vec<f64> = (0..m).map(|i| y[i] * prob.row_scale[i] / df).collect();
+    let mut comp: f64 = 0.0;
+    for i in 0..nv {
+        if lo[i].is_finite() {
+            comp = comp.max(((v[i] - lo[i]) * zl[i]).abs());
+        }
+        if hi[i].is_finite() {
+            comp = comp.max(((hi[i] - v[i]) * zu[i]).abs());
+        }
+    }
+    Ok(Outcome {
+        status,
+        x,
+        z_l,
+        z_u,
+        lambda,
+        scaled_error: errs.e0,
+        complementarity: comp / df,
+        stats,
+        hook_fired,
+    })
+}
+
+/// Least-squares multiplier estimate (W&B 2006 §3.6):
+/// `[I Jᵀ; J 0] [w; y] = [−(∇f − z_l + z_u); 0]`, discarded if `‖y‖∞ > 1e3`.
+#[allow(clippy::too_many_arguments)]
+fn least_squares_y(
+    kkt: &mut KktSystem,
+    jac: &[f64],
+    grad: &[f64],
+    zl: &[f64],
+    zu: &[f64],
+    rhs: &mut [f64],
+    y: &mut [f64],
+    nv: usize,
+) {
+    let ones = vec![1.0; nv];
+    y.iter_mut().for_each(|v| *v = 0.0);
+    if !kkt.factorize(None, &ones, jac) {
+        return;
+    }
+    for i in 0..nv {
+        rhs[i] = -(grad[i] - zl[i] + zu[i]);
+    }
+    for r in rhs[nv..].iter_mut() {
+        *r = 0.0;
+    }
+    kkt.solve(rhs);
+    let sol = &rhs[nv..];
+    if all_finite(sol) && norm_inf(sol) <= MULT_INIT_MAX {
+        y.copy_from_slice(sol);
+    }
+}
+
+/// Every variable is fixed and there are no inequality rows: nothing to
+/// optimise, only feasibility to report.
+fn all_fixed(prob: &Problem, opts: &Options) -> Outcome {
+    let m = prob.m;
+    let mut c = vec![0.0; m];
+    prob.eval_c(&[], &mut c);
+    let viol = (0..m).fold(0.0f64, |a, i| a.max(c[i].abs() / prob.row_scale[i]));
+    let status = if viol <= opts.constr_viol_tol {
+        Status::Converged
+    } else {
+        Status::LocallyInfeasible
+    };
+    Outcome {
+        status,
+        x: prob.x0_user.clone(),
+        z_l: vec![0.0; prob.n_user],
+        z_u: vec![0.0; prob.n_user],
+        lambda: vec![0.0; m],
+        scaled_error: if viol.is_finite() {
+            viol
+        } else {
+            f64::INFINITY
+        },
+        complementarity: 0.0,
+        stats: Stats::default(),
+        hook_fired: false,
+    }
+}

@@ -1,0 +1,87 @@
+//! Solver options (names and defaults follow Ipopt where an Ipopt option exists).
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Barrier-parameter update strategy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MuStrategy {
+    /// Fiacco–McCormick monotone decrease (W&B 2006 §2.1, eq. (7)). Default.
+    #[default]
+    Monotone,
+    /// LOQO-style adaptive rule `μ = σ · (sᵀz)/N` with
+    /// `σ = 0.1 · min(0.05 · (1 − ξ)/ξ, 2)³`, `ξ = min_i(s_i z_i)/(sᵀz/N)`.
+    /// Falls back to [`MuStrategy::Monotone`] for the rest of the solve as soon
+    /// as the filter line search needs more than a few backtracks or the
+    /// restoration phase is entered.
+    Adaptive,
+}
+
+/// Options of [`crate::solve`].
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Desired convergence tolerance on the scaled NLP error `E_0`
+    /// (W&B 2006 eq. (5), `s_max = 100`). Default `1e-8`.
+    pub tol: f64,
+    /// "Acceptable" tolerance on `E_0`. Default `1e-6`.
+    pub acceptable_tol: f64,
+    /// Number of consecutive iterations with `E_0 <= acceptable_tol` after
+    /// which the solver stops with [`crate::Status::Acceptable`]; `0`
+    /// disables the acceptable stop. Default `15`.
+    pub acceptable_iter: usize,
+    /// Tolerance on the unscaled constraint violation `max |violation|`
+    /// required for [`crate::Status::Converged`] (Ipopt's `constr_viol_tol`).
+    /// Default `1e-4`.
+    pub constr_viol_tol: f64,
+    /// Maximum number of (regular plus restoration) iterations. Default `3000`.
+    pub max_iter: usize,
+    /// Wall-clock limit for the whole solve. Default `None` (no limit).
+    pub max_wall_time: Option<Duration>,
+    /// Initial barrier parameter `μ_0`. Default `0.1`.
+    pub mu_init: f64,
+    /// Barrier update strategy. Default [`MuStrategy::Monotone`].
+    pub mu_strategy: MuStrategy,
+    /// Absolute push `κ_1` of the starting point into the bounds
+    /// (W&B 2006 §3.6). Default `1e-2`.
+    pub bound_push: f64,
+    /// Relative push `κ_2` of the starting point into the bounds
+    /// (W&B 2006 §3.6). Default `1e-2`.
+    pub bound_frac: f64,
+    /// Gradient-based scaling: objective and constraint rows are scaled so
+    /// that their gradients at the starting point have `‖·‖∞ <= value`
+    /// (Ipopt's `nlp_scaling_max_gradient`). `None` disables scaling.
+    /// Default `Some(100.0)`.
+    pub nlp_scaling_max_gradient: Option<f64>,
+    /// Maximum number of iterative-refinement steps after each KKT solve.
+    /// Default `3`.
+    pub max_refinement_steps: usize,
+    /// Print an Ipopt-like per-iteration table to stderr. Default `false`.
+    pub verbose: bool,
+    /// Cooperative cancellation flag, checked once per iteration; when it is
+    /// `true` the solver stops with [`crate::Status::Interrupted`].
+    /// Default `None`.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            tol: 1e-8,
+            acceptable_tol: 1e-6,
+            acceptable_iter: 15,
+            constr_viol_tol: 1e-4,
+            max_iter: 3000,
+            max_wall_time: None,
+            mu_init: 0.1,
+            mu_strategy: MuStrategy::Monotone,
+            bound_push: 1e-2,
+            bound_frac: 1e-2,
+            nlp_scaling_max_gradient: Some(100.0),
+            max_refinement_steps: 3,
+            verbose: false,
+            cancel: None,
+        }
+    }
+}

@@ -1,0 +1,351 @@
+//! Internal slack reformulation of the user problem (W&B 2006 §3.4):
+//!
+//! ```text
+//!   min  σ_f f(x)   s.t.  c_i(x) = σ_i (g_i(x) − g_l,i) = 0        (equality rows)
+//!                         c_i(x,s) = σ_i g_i(x) − s_k = 0         (inequality rows)
+//!                         x_l <= x <= x_u,  σ_i g_l,i <= s_k <= σ_i g_u,i
+//! ```
+//!
+//! with gradient-based scale factors σ. Variables with `x_l == x_u` are
+//! removed (kept fixed at their value, Ipopt's `fixed_variable_treatment =
+//! make_parameter`); their bound multipliers are recovered at the end from the
+//! stationarity residual. Internal primal variables are `v = (x_free, s)`.
+//! All finite bounds are relaxed by `bound_relax · max(1, |bound|)` (Ipopt's
+//! `bound_relax_factor`, 1e-8); the final `x` is projected back.
+
+use std::cell::RefCell;
+
+use crate::problem::Nlp;
+use crate::scaling;
+use crate::status::SolveError;
+
+/// Bounds at or beyond this magnitude are treated as infinite (Ipopt's
+/// `nlp_lower_bound_inf` / `nlp_upper_bound_inf`).
+pub(crate) const INF_BOUND: f64 = 1e19;
+
+pub(crate) struct Problem<'a> {
+    pub nlp: &'a dyn Nlp,
+    pub n_user: usize,
+    pub m: usize,
+    /// internal x index -> user index
+    pub free: Vec<usize>,
+    pub nx: usize,
+    pub ns: usize,
+    pub nv: usize,
+    /// slack k -> row
+    pub slack_row: Vec<usize>,
+    /// row -> slack k (usize::MAX for equality rows)
+    pub row_slack: Vec<usize>,
+    /// relaxed internal bounds
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    pub g_l: Vec<f64>,
+    pub g_u: Vec<f64>,
+    pub obj_scale: f64,
+    pub row_scale: Vec<f64>,
+    /// user starting point (fixed variables at their value)
+    pub x0_user: Vec<f64>,
+    /// internal Jacobian structure (user entries on free columns, then slacks)
+    pub jac: Vec<(usize, usize)>,
+    jac_src: Vec<usize>,
+    pub hess: Vec<(usize, usize)>,
+    hess_src: Vec<usize>,
+    n_user_jac: usize,
+    n_user_hess: usize,
+    scratch: RefCell<Scratch>,
+}
+
+struct Scratch {
+    x: Vec<f64>,
+    grad: Vec<f64>,
+    g: Vec<f64>,
+    jac: Vec<f64>,
+    hess: Vec<f64>,
+    lam: Vec<f64>,
+}
+
+impl<'a> Problem<'a> {
+    /// Validate the user problem and build the reformulation.
+    pub fn new(
+        nlp: &'a dyn Nlp,
+        max_gradient: Option<f64>,
+        bound_relax: f64,
+    ) -> Result<Self, SolveError> {
+        let n = nlp.num_variables();
+        let m = nlp.num_constraints();
+        if n == 0 {
+            return Err(SolveError::NoVariables);
+        }
+        let mut x_l = vec![f64::NEG_INFINITY; n];
+        let mut x_u = vec![f64::INFINITY; n];
+        let mut g_l = vec![f64::NEG_INFINITY; m];
+        let mut g_u = vec![f64::INFINITY; m];
+        nlp.bounds(&mut x_l, &mut x_u, &mut g_l, &mut g_u);
+        // Ipopt convention: |bound| >= 1e19 means "no bound".
+        for b in x_l.iter_mut().chain(g_l.iter_mut()) {
+            if *b <= -INF_BOUND {
+                *b = f64::NEG_INFINITY;
+            }
+        }
+        for b in x_u.iter_mut().chain(g_u.iter_mut()) {
+            if *b >= INF_BOUND {
+                *b = f64::INFINITY;
+            }
+        }
+        for i in 0..n {
+            let (l, u) = (x_l[i], x_u[i]);
+            if l.is_nan() || u.is_nan() || l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
+                return Err(SolveError::InvalidVariableBounds {
+                    index: i,
+                    lower: l,
+                    upper: u,
+                });
+            }
+        }
+        for i in 0..m {
+            let (l, u) = (g_l[i], g_u[i]);
+            if l.is_nan() || u.is_nan() || l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
+                return Err(SolveError::InvalidConstraintBounds {
+                    index: i,
+                    lower: l,
+                    upper: u,
+                });
+            }
+        }
+        let user_jac = nlp.jacobian_structure();
+        for (k, &(r, c)) in user_jac.iter().enumerate() {
+            if r >= m || c >= n {
+                return Err(SolveError::JacobianIndexOutOfRange {
+                    index: k,
+                    row: r,
+                    col: c,
+                    m,
+                    n,
+                });
+            }
+        }
+        let user_hess = nlp.hessian_structure();
+        for (k, &(r, c)) in user_hess.iter().enumerate() {
+            if r >= n || c >= n {
+                return Err(SolveError::HessianIndexOutOfRange {
+                    index: k,
+                    row: r,
+                    col: c,
+                    n,
+                });
+            }
+            if r < c {
+                return Err(SolveError::HessianUpperTriangle {
+                    index: k,
+                    row: r,
+                    col: c,
+                });
+            }
+        }
+        let mut x0 = vec![0.0; n];
+        nlp.initial_point(&mut x0);
+        if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
+            return Err(SolveError::NonFiniteInitialPoint { index: i });
+        }
+        let mut free = Vec::with_capacity(n);
+        let mut user_to_free = vec![usize::MAX; n];
+        for i in 0..n {
+            if x_l[i] == x_u[i] {
+                x0[i] = x_l[i];
+            } else {
+                user_to_free[i] = free.len();
+                free.push(i);
+            }
+        }
+        let nx = free.len();
+        let mut slack_row = Vec::new();
+        let mut row_slack = vec![usize::MAX; m];
+        for i in 0..m {
+            if g_l[i] != g_u[i] {
+                row_slack[i] = slack_row.len();
+                slack_row.push(i);
+            }
+        }
+        let ns = slack_row.len();
+        let nv = nx + ns;
+
+        // Scaling at the starting point clipped into the bounds.
+        let mut xs = x0.clone();
+        for i in 0..n {
+            xs[i] = xs[i].clamp(x_l[i], x_u[i]);
+        }
+        let (obj_scale, row_scale) = match max_gradient {
+            Some(mg) => {
+                let mut grad = vec![0.0; n];
+                nlp.gradient(&xs, &mut grad);
+                if grad.iter().any(|v| !v.is_finite()) {
+                    return Err(SolveError::NonFiniteAtStart { what: "gradient" });
+                }
+                let mut jv = vec![0.0; user_jac.len()];
+                nlp.jacobian_values(&xs, &mut jv);
+                if jv.iter().any(|v| !v.is_finite()) {
+                    return Err(SolveError::NonFiniteAtStart { what: "jacobian" });
+                }
+                (
+                    scaling::objective_scale(&grad, mg),
+                    scaling::row_scales(m, &user_jac, &jv, mg),
+                )
+            }
+            None => (1.0, vec![1.0; m]),
+        };
+
+        let relax = |b: f64, sign: f64| {
+            if b.is_finite() {
+                b + sign * bound_relax * b.abs().max(1.0)
+            } else {
+                b
+            }
+        };
+        let mut lo = Vec::with_capacity(nv);
+        let mut hi = Vec::with_capacity(nv);
+        for &i in &free {
+            lo.push(relax(x_l[i], -1.0));
+            hi.push(relax(x_u[i], 1.0));
+        }
+        for &r in &slack_row {
+            lo.push(relax(g_l[r] * row_scale[r], -1.0));
+            hi.push(relax(g_u[r] * row_scale[r], 1.0));
+        }
+
+        let mut jac = Vec::new();
+        let mut jac_src = Vec::new();
+        for (k, &(r, c)) in user_jac.iter().enumerate() {
+            let f = user_to_free[c];
+            if f != usize::MAX {
+                jac.push((r, f));
+                jac_src.push(k);
+            }
+        }
+        for (k, &r) in slack_row.iter().enumerate() {
+            jac.push((r, nx + k));
+        }
+        let mut hess = Vec::new();
+        let mut hess_src = Vec::new();
+        for (k, &(r, c)) in user_hess.iter().enumerate() {
+            let (fr, fc) = (user_to_free[r], user_to_free[c]);
+            if fr != usize::MAX && fc != usize::MAX {
+                hess.push((fr, fc));
+                hess_src.push(k);
+            }
+        }
+        let scratch = Scratch {
+            x: x0.clone(),
+            grad: vec![0.0; n],
+            g: vec![0.0; m],
+            jac: vec![0.0; user_jac.len()],
+            hess: vec![0.0; user_hess.len()],
+            lam: vec![0.0; m],
+        };
+        Ok(Problem {
+            nlp,
+            n_user: n,
+            m,
+            free,
+            nx,
+            ns,
+            nv,
+            slack_row,
+            row_slack,
+            lo,
+            hi,
+            g_l,
+            g_u,
+            obj_scale,
+            row_scale,
+            x0_user: x0,
+            n_user_jac: user_jac.len(),
+            n_user_hess: user_hess.len(),
+            jac,
+            jac_src,
+            hess,
+            hess_src,
+            scratch: RefCell::new(scratch),
+        })
+    }
+
+    /// Internal `v` (length nv) -> user `x` (length n).
+    pub fn user_x(&self, v: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(&self.x0_user);
+        for (k, &i) in self.free.iter().enumerate() {
+            out[i] = v[k];
+        }
+    }
+
+    fn load_x(&self, sc: &mut Scratch, v: &[f64]) {
+        for (k, &i) in self.free.iter().enumerate() {
+            sc.x[i] = v[k];
+        }
+    }
+
+    pub fn eval_f(&self, v: &[f64]) -> f64 {
+        let mut sc = self.scratch.borrow_mut();
+        self.load_x(&mut sc, v);
+        self.obj_scale * self.nlp.objective(&sc.x)
+    }
+
+    pub fn eval_grad(&self, v: &[f64], out: &mut [f64]) {
+        let mut guard = self.scratch.borrow_mut();
+        let sc = &mut *guard;
+        self.load_x(sc, v);
+        self.nlp.gradient(&sc.x, &mut sc.grad);
+        for (k, &i) in self.free.iter().enumerate() {
+            out[k] = self.obj_scale * sc.grad[i];
+        }
+        for o in out[self.nx..].iter_mut() {
+            *o = 0.0;
+        }
+    }
+
+    pub fn eval_c(&self, v: &[f64], out: &mut [f64]) {
+        let mut guard = self.scratch.borrow_mut();
+        let sc = &mut *guard;
+        self.load_x(sc, v);
+        self.nlp.constraints(&sc.x, &mut sc.g);
+        for i in 0..self.m {
+            let k = self.row_slack[i];
+            out[i] = if k == usize::MAX {
+                self.row_scale[i] * (sc.g[i] - self.g_l[i])
+            } else {
+                self.row_scale[i] * sc.g[i] - v[self.nx + k]
+            };
+        }
+    }
+
+    pub fn eval_jac(&self, v: &[f64], out: &mut [f64]) {
+        let mut guard = self.scratch.borrow_mut();
+        let sc = &mut *guard;
+        self.load_x(sc, v);
+        if self.n_user_jac > 0 {
+            self.nlp.jacobian_values(&sc.x, &mut sc.jac);
+        }
+        let nu = self.jac_src.len();
+        for k in 0..nu {
+            out[k] = self.row_scale[self.jac[k].0] * sc.jac[self.jac_src[k]];
+        }
+        for o in out[nu..].iter_mut() {
+            *o = -1.0;
+        }
+    }
+
+    /// Values of `∇²(σ σ_f f + Σ y_i c_i)` on [`Problem::hess`].
+    pub fn eval_hess(&self, v: &[f64], sigma: f64, y: &[f64], out: &mut [f64]) {
+        let mut guard = self.scratch.borrow_mut();
+        let sc = &mut *guard;
+        self.load_x(sc, v);
+        for i in 0..self.m {
+            sc.lam[i] = y[i] * self.row_scale[i];
+        }
+        if self.n_user_hess > 0 {
+            self.nlp
+                .hessian_values(&sc.x, sigma * self.obj_scale, &sc.lam, &mut sc.hess);
+        }
+        for (k, &src) in self.hess_src.iter().enumerate() {
+            out[k] = sc.hess[src];
+        }
+    }
+}
