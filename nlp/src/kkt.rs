@@ -49,6 +49,12 @@ pub(crate) struct KktSystem {
     pub delta_w: f64,
     /// `δ_w^last` (W&B Algorithm IC).
     delta_w_last: f64,
+    /// Scratch for the primal diagonal values.
+    diag_tmp: Vec<f64>,
+    /// δ_w currently added to the values loaded into the factorisation.
+    loaded_delta_w: f64,
+    /// max |K_ij|, for the refinement's relative residual.
+    vals_max: f64,
     pub factorizations: usize,
     pub inertia_corrections: usize,
     pub time: Duration,
@@ -67,35 +73,52 @@ impl KktSystem {
     ) -> Result<Self, String> {
         let t0 = Instant::now();
         let dim = nv + m;
-        // (col, row, source) with source: 0..dim diag, then hess, then jac.
+        // Sources: 0..dim diagonals, then Hessian, then Jacobian triplets, each
+        // mapped to an upper-triangle (row, col). Bucket by column (counting
+        // sort), then sort each column by row and merge duplicates.
         let nsrc = dim + hess.len() + jac.len();
-        let mut keys: Vec<(usize, usize, usize)> = Vec::with_capacity(nsrc);
-        for i in 0..dim {
-            keys.push((i, i, i));
-        }
-        for (k, &(r, c)) in hess.iter().enumerate() {
-            // lower (r, c), r >= c  ->  upper (row c, col r)
-            keys.push((r, c, dim + k));
-        }
-        for (k, &(r, c)) in jac.iter().enumerate() {
-            // J at (nv + r, c)  ->  upper (row c, col nv + r)
-            keys.push((nv + r, c, dim + hess.len() + k));
-        }
-        keys.sort_unstable();
-        let mut slot_of = vec![0usize; nsrc];
-        let mut colptr = vec![0usize; dim + 1];
-        let mut rowval = Vec::with_capacity(keys.len());
-        let mut last: Option<(usize, usize)> = None;
-        for &(c, r, src) in &keys {
-            if last != Some((c, r)) {
-                rowval.push(r);
-                colptr[c + 1] += 1;
-                last = Some((c, r));
+        let upper = |src: usize| -> (usize, usize) {
+            if src < dim {
+                (src, src)
+            } else if src < dim + hess.len() {
+                // lower (r, c), r >= c  ->  upper (row c, col r)
+                let (r, c) = hess[src - dim];
+                (c, r)
+            } else {
+                // J at (nv + r, c)  ->  upper (row c, col nv + r)
+                let (r, c) = jac[src - dim - hess.len()];
+                (c, nv + r)
             }
-            slot_of[src] = rowval.len() - 1;
+        };
+        let mut count = vec![0usize; dim + 1];
+        for src in 0..nsrc {
+            count[upper(src).1 + 1] += 1;
         }
         for c in 0..dim {
-            colptr[c + 1] += colptr[c];
+            count[c + 1] += count[c];
+        }
+        let mut bucket = vec![(0usize, 0usize); nsrc];
+        let mut fill = count.clone();
+        for src in 0..nsrc {
+            let (r, c) = upper(src);
+            bucket[fill[c]] = (r, src);
+            fill[c] += 1;
+        }
+        let mut slot_of = vec![0usize; nsrc];
+        let mut colptr = vec![0usize; dim + 1];
+        let mut rowval = Vec::with_capacity(nsrc);
+        for c in 0..dim {
+            let col = &mut bucket[count[c]..count[c + 1]];
+            col.sort_unstable();
+            let mut last = usize::MAX;
+            for &(r, src) in col.iter() {
+                if r != last {
+                    rowval.push(r);
+                    last = r;
+                }
+                slot_of[src] = rowval.len() - 1;
+            }
+            colptr[c + 1] = rowval.len();
         }
         let nnz = rowval.len();
         let vals = vec![0.0; nnz];
@@ -132,6 +155,9 @@ impl KktSystem {
             xt: vec![0.0; dim],
             delta_w: 0.0,
             delta_w_last: 0.0,
+            loaded_delta_w: 0.0,
+            vals_max: 0.0,
+            diag_tmp: vec![0.0; nv],
             factorizations: 0,
             inertia_corrections: 0,
             time: t0.elapsed(),
@@ -139,13 +165,8 @@ impl KktSystem {
         })
     }
 
-    fn try_factor(
-        &mut self,
-        hess: Option<&[f64]>,
-        diag: &[f64],
-        jac: &[f64],
-        delta_w: f64,
-    ) -> bool {
+    /// Write K's values for `δ_w = 0` and load them into the factorisation.
+    fn assemble(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
         self.vals.iter_mut().for_each(|v| *v = 0.0);
         if let Some(h) = hess {
             for (k, &hv) in h.iter().enumerate() {
@@ -156,7 +177,7 @@ impl KktSystem {
             self.vals[self.jac_slot[k]] += jv;
         }
         for i in 0..self.nv {
-            self.vals[self.diag_slot[i]] += diag[i] + delta_w;
+            self.vals[self.diag_slot[i]] += diag[i];
         }
         for i in self.nv..self.dim {
             self.vals[self.diag_slot[i]] -= DELTA_C;
@@ -165,6 +186,26 @@ impl KktSystem {
             return false;
         }
         self.factor.update_values(&self.all_idx, &self.vals);
+        self.loaded_delta_w = 0.0;
+        self.vals_max = self.vals.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        true
+    }
+
+    /// Factorise K + δ_w I (primal block) and test its inertia. Only the
+    /// primal diagonal changes between trials, so retries shift it in place.
+    fn try_factor(&mut self, delta_w: f64) -> bool {
+        if delta_w != self.loaded_delta_w {
+            let shift = delta_w - self.loaded_delta_w;
+            for i in 0..self.nv {
+                self.vals[self.diag_slot[i]] += shift;
+            }
+            for (t, &k) in self.diag_tmp.iter_mut().zip(&self.diag_slot[..self.nv]) {
+                *t = self.vals[k];
+            }
+            self.factor
+                .update_values(&self.diag_slot[..self.nv], &self.diag_tmp);
+            self.loaded_delta_w = delta_w;
+        }
         self.factorizations += 1;
         match self.factor.refactor() {
             Ok(()) => {
@@ -185,8 +226,11 @@ impl KktSystem {
     }
 
     fn factorize_inner(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
+        if !self.assemble(hess, diag, jac) {
+            return false;
+        }
         // IC-1: δ_w = 0 (δ_c fixed > 0, see DELTA_C).
-        if self.try_factor(hess, diag, jac, 0.0) {
+        if self.try_factor(0.0) {
             self.delta_w = 0.0;
             return true;
         }
@@ -199,7 +243,7 @@ impl KktSystem {
         loop {
             self.inertia_corrections += 1;
             // IC-3
-            if self.try_factor(hess, diag, jac, dw) {
+            if self.try_factor(dw) {
                 self.delta_w_last = dw;
                 self.delta_w = dw;
                 return true;
@@ -269,9 +313,17 @@ impl KktSystem {
         self.b.copy_from_slice(rhs);
         self.factor.solve(rhs);
         if self.max_refinement > 0 {
+            let bnorm = self.b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            // Ipopt's residual ratio ‖r‖ / (‖b‖ + ‖K‖‖x‖); stop below 1e-10
+            // after at least one refinement step.
+            let ratio = |res: f64, x: &[f64], kmax: f64| {
+                let xn = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                res / (bnorm + kmax * xn).max(f64::MIN_POSITIVE)
+            };
+            let kmax = self.vals_max;
             let mut res = self.residual(rhs);
-            for _ in 0..self.max_refinement {
-                if res == 0.0 || !res.is_finite() {
+            for step in 0..self.max_refinement {
+                if res == 0.0 || !res.is_finite() || (step > 0 && ratio(res, rhs, kmax) <= 1e-10) {
                     break;
                 }
                 self.d.copy_from_slice(&self.r);

@@ -66,17 +66,30 @@ pub struct GaitNlp {
 }
 
 /// Per-(node, contact) leg terms: horizontal and vertical acceleration
-/// contributions (F dx/l, F y/l, eq. 2.1) and the cost rate.
+/// contributions (F dx/l, F y/l, eq. 2.1), the cost rate, and the muscle
+/// force and velocity it came from.
+#[inline]
+fn leg_terms_full<T: DualNum<Primitive = f64> + Copy>(
+    model: LegModel,
+    cost: &CostModel,
+    z: [T; 5],
+) -> [T; 5] {
+    let [dx, y, vx, vy, f] = z;
+    let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
+    let (fm, vm) = model.muscle(f, l, ldot);
+    let il = l.recip();
+    [f * dx * il, f * y * il, cost.rate(fm, vm), fm, vm]
+}
+
+/// [`leg_terms_full`] without the muscle quantities.
 #[inline]
 fn leg_terms<T: DualNum<Primitive = f64> + Copy>(
     model: LegModel,
     cost: &CostModel,
     z: [T; 5],
 ) -> [T; 3] {
-    let [dx, y, vx, vy, f] = z;
-    let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
-    let (fm, vm) = model.muscle(f, l, ldot);
-    [f * dx / l, f * y / l, cost.rate(fm, vm)]
+    let [ax, ay, r, _, _] = leg_terms_full(model, cost, z);
+    [ax, ay, r]
 }
 
 /// Values and gradients (w.r.t. dx, y, vx, vy, F) of the leg terms.
@@ -115,8 +128,7 @@ fn unpack2(d: &Dual2SVec64<5>) -> (f64, [f64; 5], [[f64; 5]; 5]) {
 fn node_second(model: LegModel, cost: &CostModel, v: [f64; 5], w: [f64; 3]) -> NodeSecond {
     let z: [Dual2SVec64<5>; 5] =
         std::array::from_fn(|i| Dual2SVec64::<5>::from_re(v[i]).derivative(i));
-    let [ax, ay, r] = leg_terms(model, cost, z);
-    let (fm, vm) = node_muscle(model, z);
+    let [ax, ay, r, fm, vm] = leg_terms_full(model, cost, z);
     let psi = ax * w[0] + ay * w[1] + r * w[2];
     let (_, g5, h5) = unpack2(&psi);
     NodeSecond {
