@@ -42,6 +42,18 @@ pub struct Samples {
     pub leg_length_1: Vec<f64>,
     /// Length of leg 2 while on the ground, else 0.
     pub leg_length_2: Vec<f64>,
+    /// Knee angle α of leg 1 (kneed models only; l = cos(α/2)), else empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub knee_angle_1: Vec<f64>,
+    /// Knee angle α of leg 2 (kneed models only), else empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub knee_angle_2: Vec<f64>,
+    /// Knee moment M = −(F/2) sin(α/2) of leg 1 (kneed models only), else empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub knee_moment_1: Vec<f64>,
+    /// Knee moment of leg 2 (kneed models only), else empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub knee_moment_2: Vec<f64>,
 }
 
 /// The decoded optimal gait.
