@@ -15,7 +15,8 @@ pub struct Resimulation {
     /// Largest state mismatch (any of x, y, vx, vy) between the integrated
     /// end of an interval and the collocated node.
     pub max_defect: f64,
-    /// Positive muscle work per stride from the integrated trajectory.
+    /// Positive muscle work per stride from the integrated trajectory (for
+    /// springy legs the actuator's, not the spring's).
     pub positive_work: f64,
     /// Negative muscle work per stride from the integrated trajectory.
     pub negative_work: f64,
@@ -23,23 +24,44 @@ pub struct Resimulation {
 
 struct Interval {
     model: LegModel,
-    t0: f64,
     h: f64,
-    /// (foot x, F at t0, F at t0 + h) per contact
-    legs: Vec<(f64, f64, f64)>,
+    /// Per contact: foot x, F and Ḟ at both ends. Springless legs have
+    /// piecewise-linear F; springy legs piecewise-linear Ḟ (so quadratic F).
+    legs: Vec<LegInterval>,
+}
+
+struct LegInterval {
+    foot: f64,
+    f0: f64,
+    f1: f64,
+    r0: f64,
+    r1: f64,
+    springy: bool,
+}
+
+impl LegInterval {
+    /// Force and force rate at time t into the interval of length h.
+    fn at(&self, t: f64, h: f64) -> (f64, f64) {
+        if self.springy {
+            let a = (self.r1 - self.r0) / h;
+            (self.f0 + self.r0 * t + 0.5 * a * t * t, self.r0 + a * t)
+        } else {
+            let s = (t / h).clamp(0.0, 1.0);
+            (self.f0 + s * (self.f1 - self.f0), (self.f1 - self.f0) / h)
+        }
+    }
 }
 
 impl System<f64, Vector6<f64>> for Interval {
     fn system(&self, t: f64, s: &Vector6<f64>, ds: &mut Vector6<f64>) {
-        let a = ((t - self.t0) / self.h).clamp(0.0, 1.0);
         let (mut ax, mut ay, mut pp, mut pn) = (0.0, -1.0, 0.0, 0.0);
-        for &(foot, f0, f1) in &self.legs {
-            let f = f0 + a * (f1 - f0);
-            let dx = s[0] - foot;
+        for leg in &self.legs {
+            let (f, fdot) = leg.at(t, self.h);
+            let dx = s[0] - leg.foot;
             let (l, ldot) = leg_length_and_rate(dx, s[1], s[2], s[3]);
             ax += f * dx / l;
             ay += f * s[1] / l;
-            let (fm, vm) = self.model.muscle(f, l, ldot);
+            let (fm, vm) = self.model.muscle(f, fdot, l, ldot);
             let p = fm * vm;
             pp += p.max(0.0);
             pn += (-p).max(0.0);
@@ -72,17 +94,17 @@ pub fn resimulate(nlp: &GaitNlp, x: &[f64]) -> Resimulation {
                 .contacts
                 .iter()
                 .enumerate()
-                .map(|(c, ct)| {
-                    (
-                        x[lay.foot[ct.leg]] + ct.foot_shift,
-                        x[ph.force(k, c)],
-                        x[ph.force(k + 1, c)],
-                    )
+                .map(|(c, ct)| LegInterval {
+                    foot: x[lay.foot[ct.leg]] + ct.foot_shift,
+                    f0: x[ph.force(k, c)],
+                    f1: x[ph.force(k + 1, c)],
+                    r0: ph.force_rate(k, c).map_or(0.0, |i| x[i]),
+                    r1: ph.force_rate(k + 1, c).map_or(0.0, |i| x[i]),
+                    springy: ph.force_rate(k, c).is_some(),
                 })
                 .collect();
             let sys = Interval {
                 model: nlp.model,
-                t0: 0.0,
                 h,
                 legs,
             };

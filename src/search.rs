@@ -62,8 +62,11 @@ pub struct StartOutcome {
     pub perturbed: bool,
     /// Solver status.
     pub status: Status,
-    /// Objective at the end (only meaningful when `status` is a success).
+    /// Cost at the end, without the control smoothing (meaningful when
+    /// `status` is a success).
     pub cost: f64,
+    /// Objective at the end (cost + control smoothing).
+    pub objective: f64,
     /// Interior-point iterations.
     pub iterations: usize,
     /// Wall time of this solve.
@@ -220,31 +223,33 @@ pub fn optimize(
     progress(&ProgressEvent::Started { total });
     let nlp_opts = solver_options(spec, opts);
     let state = Mutex::new((0usize, None::<(f64, String)>));
-    let run = |(j, job): (usize, &Job)| -> Done {
+    let run = |(j, job): (usize, &Job)| -> Result<Done, String> {
         let start = start_spec(job.start, spec.seed);
         let problem = transcribe(spec, &job.structure, start);
         let t0 = Instant::now();
-        let report = match nlp::solve(&problem, &nlp_opts) {
-            Ok(r) => r,
-            Err(e) => panic!("transcription produced an invalid NLP: {e}"),
-        };
+        // A rejected NLP would be a transcription bug; report it, don't panic.
+        let report = nlp::solve(&problem, &nlp_opts).map_err(|e| {
+            format!(
+                "internal error: {} #{}: invalid NLP: {e}",
+                job.structure, job.start
+            )
+        })?;
         let outcome = StartOutcome {
             structure: job.structure.to_string(),
             start: job.start,
             guess: start.kind,
             perturbed: start.perturbation.is_some(),
             status: report.status,
-            cost: report.objective,
+            cost: report.objective - problem.regularization(&report.x),
+            objective: report.objective,
             iterations: report.stats.iterations,
             wall_time_s: t0.elapsed().as_secs_f64(),
         };
         {
             let mut st = state.lock().expect("progress lock");
             st.0 += 1;
-            if report.status.is_success()
-                && st.1.as_ref().is_none_or(|(c, _)| report.objective < *c)
-            {
-                st.1 = Some((report.objective, outcome.structure.clone()));
+            if report.status.is_success() && st.1.as_ref().is_none_or(|(c, _)| outcome.cost < *c) {
+                st.1 = Some((outcome.cost, outcome.structure.clone()));
             }
             progress(&ProgressEvent::StartFinished {
                 outcome: outcome.clone(),
@@ -253,13 +258,13 @@ pub fn optimize(
                 best: st.1.clone(),
             });
         }
-        Done {
+        Ok(Done {
             outcome,
             report,
             job: j,
-        }
+        })
     };
-    let done: Vec<Done> = match opts.threads {
+    let done: Vec<Result<Done, String>> = match opts.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
@@ -274,6 +279,10 @@ pub fn optimize(
     {
         return Err(SearchError::Cancelled);
     }
+    let done: Vec<Done> = done
+        .into_iter()
+        .collect::<Result<_, _>>()
+        .map_err(SearchError::NotConverged)?;
 
     let structures_tried: Vec<StructureResult> = structures
         .iter()
@@ -289,7 +298,7 @@ pub fn optimize(
                 .collect();
             StructureResult {
                 structure: name,
-                best_cost: ok.iter().map(|d| d.report.objective).reduce(f64::min),
+                best_cost: ok.iter().map(|d| d.outcome.cost).reduce(f64::min),
                 successful_starts: ok.len(),
                 starts: mine.len(),
             }
@@ -298,7 +307,7 @@ pub fn optimize(
     let best = done
         .iter()
         .filter(|d| d.report.status.is_success())
-        .min_by(|a, b| a.report.objective.total_cmp(&b.report.objective));
+        .min_by(|a, b| a.outcome.cost.total_cmp(&b.outcome.cost));
     let Some(best) = best else {
         let summary: Vec<String> = done
             .iter()
@@ -317,19 +326,19 @@ pub fn optimize(
         }
         return Err(SearchError::NotConverged(summary.join(", ")));
     };
-    let c_best = best.report.objective;
+    let c_best = best.outcome.cost;
     let starts_at_best = done
         .iter()
         .filter(|d| {
             d.report.status.is_success()
-                && (d.report.objective - c_best).abs() <= SAME_OPTIMUM_TOLERANCE * c_best.abs()
+                && (d.outcome.cost - c_best).abs() <= SAME_OPTIMUM_TOLERANCE * c_best.abs()
         })
         .count();
     // rebuild the winning NLP to decode and check it
     let job = &jobs[best.job];
     let problem = transcribe(spec, &job.structure, start_spec(job.start, spec.seed));
     let x = &best.report.x;
-    let gait = decode(&problem, x, c_best);
+    let gait = decode(&problem, x, best.report.objective);
     let resim = resimulate(&problem, x);
     let r = &best.report;
     Ok(Solution {

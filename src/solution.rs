@@ -61,12 +61,20 @@ pub struct Samples {
 pub struct Gait {
     /// Winning primary structure, e.g. `s1 d s2 d`.
     pub structure: String,
-    /// Objective value (smoothed cost per stride).
+    /// Cost per stride (ε-smoothed, as minimised, without the control smoothing).
     pub cost: f64,
+    /// The control-smoothing penalty in the objective (objective = cost + this).
+    pub regularization: f64,
     /// Unsmoothed positive muscle work per stride, W⁺.
     pub positive_work: f64,
     /// Unsmoothed negative muscle work per stride, W⁻ (reported positive).
     pub negative_work: f64,
+    /// Positive work of the legs on the body, ∫ [F l̇]⁺ (equals W⁺ without
+    /// springs; with springs it includes what the springs return).
+    pub leg_positive_work: f64,
+    /// Whether the muscles are (nearly) isometric while the legs do work: muscle
+    /// W⁺ + W⁻ below 1 % of the legs' (a spring-mass, "work-free" gait, §9).
+    pub work_free: bool,
     /// Cost of transport: cost per unit weight and distance, C/D.
     pub cost_of_transport: f64,
     /// Phases in stride order.
@@ -83,15 +91,31 @@ pub struct Gait {
     pub symmetry_error: f64,
     /// Whether stance 2 equals stance 1 shifted by half a stride, within 2 %.
     pub symmetric: bool,
+    /// Share of stance nodes at which each constraint is active (within 0.5 %).
+    pub active_constraints: Vec<ActiveConstraint>,
     /// Sampled trajectories.
     pub samples: Samples,
 }
 
+/// One constraint and how much of the stance it binds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActiveConstraint {
+    /// e.g. `max_leg_force`, `force_velocity_linear`, `force_rate_max`.
+    pub name: String,
+    /// Share of stance nodes (all legs) at which it is active.
+    pub active_fraction: f64,
+}
+
+/// Relative tolerance for calling a constraint active.
+pub const ACTIVE_TOLERANCE: f64 = 5e-3;
+
 /// Tolerance on [`Gait::symmetry_error`] for calling a gait symmetric.
 pub const SYMMETRY_TOLERANCE: f64 = 0.02;
 
-/// Decode the solution vector `x` of `nlp` with objective `cost`.
-pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
+/// Decode the solution vector `x` of `nlp` with objective value `objective`.
+pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
+    let regularization = nlp.regularization(x);
+    let cost = objective - regularization;
     let lay = &nlp.layout;
     let t_total = lay.period;
     let mut phases = Vec::new();
@@ -108,6 +132,8 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
     let foot = [x[lay.foot[0]], x[lay.foot[1]]];
     let mut s = Samples::default();
     let mut peak: f64 = 0.0;
+    let kneed = nlp.model.is_kneed();
+    let mut knee: [(Vec<f64>, Vec<f64>); 2] = Default::default();
     let push = |s: &mut Samples, t: f64, st: [f64; 4], f: [f64; 2], l: [f64; 2]| {
         s.t.push(t);
         s.x.push(st[0]);
@@ -136,6 +162,17 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
                     peak = peak.max(f[ct.leg]);
                 }
                 push(&mut s, tp + k as f64 * h, st, f, l);
+                if kneed {
+                    for leg in 0..2 {
+                        let (alpha, moment) = if l[leg] > 0.0 {
+                            nlp.model.knee(f[leg], l[leg]).unwrap_or((0.0, 0.0))
+                        } else {
+                            (0.0, 0.0)
+                        };
+                        knee[leg].0.push(alpha);
+                        knee[leg].1.push(moment);
+                    }
+                }
             }
         } else {
             // sample the ballistic arc, endpoints included
@@ -150,10 +187,32 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
                     x[b + 3] - t,
                 ];
                 push(&mut s, tp + t, st, [0.0; 2], [0.0; 2]);
+                if kneed {
+                    for k in knee.iter_mut() {
+                        k.0.push(0.0);
+                        k.1.push(0.0);
+                    }
+                }
             }
         }
     }
+    if kneed {
+        let [(a1, m1), (a2, m2)] = knee;
+        s.knee_angle_1 = a1;
+        s.knee_moment_1 = m1;
+        s.knee_angle_2 = a2;
+        s.knee_moment_2 = m2;
+    }
     let (wp, wn) = nlp.work(x);
+    let (lp, ln) = nlp.leg_work(x);
+    let active_constraints = nlp
+        .active_constraints(x, ACTIVE_TOLERANCE)
+        .into_iter()
+        .map(|(name, active_fraction)| ActiveConstraint {
+            name,
+            active_fraction,
+        })
+        .collect();
     let frac = |k: PhaseKind| {
         phases
             .iter()
@@ -167,8 +226,11 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
     Gait {
         structure: lay.structure.to_string(),
         cost,
+        regularization,
         positive_work: wp,
         negative_work: wn,
+        leg_positive_work: lp,
+        work_free: lp + ln > 0.0 && wp + wn < 0.01 * (lp + ln),
         cost_of_transport: cost / lay.stride_length,
         double_support_fraction: frac(PhaseKind::Double),
         flight_fraction: frac(PhaseKind::Flight),
@@ -177,6 +239,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], cost: f64) -> Gait {
         peak_leg_force: peak,
         symmetry_error,
         symmetric: symmetry_error < SYMMETRY_TOLERANCE,
+        active_constraints,
         samples: s,
     }
 }

@@ -4,14 +4,27 @@
 //!
 //! All quantities are non-dimensional (leg length, body mass and g are 1).
 
-use crate::cost::{CostKind, CostModel};
+use crate::cost::{CostExpr, CostModel, CostTerm, GFunction, MinettiAlexander, TermKind};
 use crate::gait::structure::Structure;
-use crate::model::LegModel;
+use crate::model::{ModelKind, ModelSpec};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Largest accepted number of collocation intervals per stance phase.
 pub const MAX_INTERVALS: usize = 2000;
+/// Force-rate bound of the springy models when none is given (the paper's 20).
+pub const DEFAULT_SPRINGY_FORCE_RATE_MAX: f64 = 20.0;
+
+/// Force–velocity relation of the muscle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ForceVelocityKind {
+    /// F_m ≤ F0 (1 − v_m / v_max).
+    Linear,
+    /// F_m ≤ F0 φ(v_m / v_max) (Alexander–Minetti).
+    MinettiAlexander,
+}
+
 /// Largest accepted number of starts per structure.
 pub const MAX_STARTS: usize = 256;
 
@@ -75,12 +88,15 @@ pub struct ProblemSpec {
     /// Preset metadata; ignored by the optimiser.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub meta: Option<CaseMeta>,
-    /// Leg model. Default `telescoping`.
+    /// Leg model: `telescoping`, `kneed`, `springy-telescoping`,
+    /// `springy-kneed`, or a table with `kind`, `stiffness`,
+    /// `knee_regularization`. Default `telescoping`.
     #[serde(default)]
-    pub model: LegModel,
-    /// Cost model. Default `work`.
+    pub model: ModelSpec,
+    /// Cost: a weighted sum of `work`, `generalized`, `minetti-alexander`,
+    /// `force-power`, e.g. `"0.9*work + 0.1*force-power"`. Default `work`.
     #[serde(default)]
-    pub cost: CostKind,
+    pub cost: CostExpr,
     /// Average forward speed V (non-dimensional, Froude-like), in (0, 10].
     pub speed: f64,
     /// Stride length D (leg lengths), in (0, 10]. The period is T = D/V.
@@ -118,6 +134,56 @@ pub struct ProblemSpec {
     /// Inverse efficiency of negative work b2, ≥ 0. Default 1.
     #[serde(default = "defaults::one")]
     pub b2: f64,
+    /// Exponent β of the force-power cost ∫ F_m^β, in [1, 4]. Default 2.
+    #[serde(default = "defaults::beta")]
+    pub beta: f64,
+    /// g(v) of the generalized cost: `v^2`, `(v-c)^2`, a polynomial such as
+    /// `0.5 + v^2` (or its coefficient list), or `minetti-alexander`. Default `v^2`.
+    #[serde(default)]
+    pub g: GFunction,
+    /// Constant added to g of the generalized and Minetti–Alexander costs
+    /// (a linear force cost). Default 0.
+    #[serde(default)]
+    pub g_constant: f64,
+    /// Muscle isometric force F0 (force–velocity bounds and C_AM).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f0: Option<f64>,
+    /// Muscle maximum shortening velocity v_max (force–velocity bounds and C_AM).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vmax: Option<f64>,
+    /// Hill curvature G of the Minetti–Alexander muscle, in (0, 20]. Default 4.
+    #[serde(default = "defaults::curvature")]
+    pub curvature: f64,
+    /// Force–velocity bound on the muscle: `linear` (F_m ≤ F0 (1 − v_m/v_max);
+    /// for a kneed leg this is eq. 8.1 on the knee moment) or
+    /// `minetti-alexander` (F_m ≤ F0 φ(v_m/v_max)). The Minetti–Alexander cost
+    /// always applies its own bound.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_velocity: Option<ForceVelocityKind>,
+    /// Bound on the knee moment |M| (kneed models).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_knee_moment: Option<f64>,
+    /// Minimum leg length l_min during stance (springy optima drift to deep
+    /// crouches without it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_leg_length: Option<f64>,
+    /// Force-rate bound |Ḟ| ≤ r (body weights per time unit); forces then start
+    /// and end every stance at 0. Springy models always have one (default 20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_rate_max: Option<f64>,
+    /// Second-derivative bound |F̈| ≤ q; forces then start and end every
+    /// stance at 0 with zero slope outside it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_accel_max: Option<f64>,
+    /// ρ of the control smoothing ρ Σ (u_{i+1} − 2u_i + u_{i−1})² that removes
+    /// trapezoidal collocation's alternating-force null space (u = F, or Ḟ for
+    /// springy legs), in [0, 1e-2]. Reported apart from the cost. Default 1e-6.
+    #[serde(default = "defaults::force_regularization")]
+    pub force_regularization: f64,
+    /// Impose left–right symmetry: stance 2 is stance 1 shifted by half a
+    /// stride (only for the symmetric structures `s1 f s2 f`, `s1 d s2 d`).
+    #[serde(default)]
+    pub symmetric: bool,
     /// Shortest allowed single-stance phase ε_t (time units), in (0, T/4). Default 0.01.
     #[serde(default = "defaults::min_stance_time")]
     pub min_stance_time: f64,
@@ -157,6 +223,15 @@ mod defaults {
     }
     pub fn max_iterations() -> usize {
         3000
+    }
+    pub fn beta() -> f64 {
+        2.0
+    }
+    pub fn force_regularization() -> f64 {
+        1e-6
+    }
+    pub fn curvature() -> f64 {
+        4.0
     }
 }
 
@@ -216,8 +291,8 @@ impl ProblemSpec {
     pub fn new(speed: f64, stride_length: f64) -> Self {
         ProblemSpec {
             meta: None,
-            model: LegModel::default(),
-            cost: CostKind::default(),
+            model: ModelSpec::default(),
+            cost: CostExpr::default(),
             speed,
             stride_length,
             max_leg_force: defaults::max_leg_force(),
@@ -231,6 +306,19 @@ impl ProblemSpec {
             smoothing: defaults::smoothing(),
             b1: 1.0,
             b2: 1.0,
+            beta: 2.0,
+            g: GFunction::default(),
+            g_constant: 0.0,
+            f0: None,
+            vmax: None,
+            curvature: 4.0,
+            force_velocity: None,
+            max_knee_moment: None,
+            min_leg_length: None,
+            force_rate_max: None,
+            force_accel_max: None,
+            force_regularization: defaults::force_regularization(),
+            symmetric: false,
             min_stance_time: defaults::min_stance_time(),
             max_iterations: defaults::max_iterations(),
             time_limit_s: None,
@@ -281,19 +369,89 @@ impl ProblemSpec {
     /// The structures to solve.
     pub fn structures(&self) -> Vec<Structure> {
         match &self.structure {
-            StructureChoice::Auto => self.auto_structures.clone(),
+            // with imposed symmetry, `auto` tries only the symmetric-capable structures
+            StructureChoice::Auto => self
+                .auto_structures
+                .iter()
+                .filter(|s| !self.symmetric || s.half_stride_swap().is_some())
+                .cloned()
+                .collect(),
             StructureChoice::Fixed(s) => vec![s.clone()],
         }
     }
 
-    /// The cost model with its parameters.
+    /// The Minetti–Alexander muscle, if F0 and v_max are set.
+    pub fn muscle(&self) -> Option<MinettiAlexander> {
+        match (self.f0, self.vmax) {
+            (Some(f0), Some(vmax)) => Some(MinettiAlexander::new(f0, vmax, self.curvature)),
+            _ => None,
+        }
+    }
+
+    /// The cost model with its parameters (call after [`ProblemSpec::validate`]).
     pub fn cost_model(&self) -> CostModel {
-        match self.cost {
-            CostKind::Work => CostModel::Work {
-                b1: self.b1,
-                b2: self.b2,
-                smoothing: self.smoothing,
-            },
+        let muscle = self
+            .muscle()
+            .unwrap_or_else(|| MinettiAlexander::new(1.0, 1.0, 4.0));
+        let terms = self
+            .cost
+            .terms
+            .iter()
+            .map(|&(w, kind)| {
+                let term = match kind {
+                    TermKind::Work => CostTerm::Work {
+                        b1: self.b1,
+                        b2: self.b2,
+                        smoothing: self.smoothing,
+                    },
+                    TermKind::Generalized => match &self.g {
+                        GFunction::Polynomial(c) => CostTerm::Polynomial {
+                            coeffs: c.clone(),
+                            constant: self.g_constant,
+                        },
+                        GFunction::MinettiAlexander => CostTerm::MinettiAlexander {
+                            muscle,
+                            constant: self.g_constant,
+                        },
+                    },
+                    TermKind::MinettiAlexander => CostTerm::MinettiAlexander {
+                        muscle,
+                        constant: self.g_constant,
+                    },
+                    TermKind::ForcePower => CostTerm::ForcePower { beta: self.beta },
+                };
+                (w, term)
+            })
+            .collect();
+        CostModel { terms }
+    }
+
+    /// The force–velocity bounds in force (linear: F0, v_max) and the
+    /// Minetti–Alexander capacity, as they apply (the C_AM cost implies its own).
+    pub fn force_velocity_bounds(&self) -> (Option<(f64, f64)>, Option<MinettiAlexander>) {
+        let linear = match (self.force_velocity, self.f0, self.vmax) {
+            (Some(ForceVelocityKind::Linear), Some(f0), Some(v)) => Some((f0, v)),
+            _ => None,
+        };
+        let uses_ma_cost = self.cost.uses(TermKind::MinettiAlexander)
+            || (self.cost.uses(TermKind::Generalized) && self.g == GFunction::MinettiAlexander);
+        let ma = if self.force_velocity == Some(ForceVelocityKind::MinettiAlexander) || uses_ma_cost
+        {
+            self.muscle()
+        } else {
+            None
+        };
+        (linear, ma)
+    }
+
+    /// The force-rate bound in effect: the spec's, or 20 for springy models.
+    pub fn effective_force_rate_max(&self) -> Option<f64> {
+        match self.model.kind {
+            ModelKind::SpringyTelescoping | ModelKind::SpringyKneed => Some(
+                self.force_rate_max
+                    .unwrap_or(DEFAULT_SPRINGY_FORCE_RATE_MAX),
+            ),
+            _ => self.force_rate_max,
         }
     }
 
@@ -348,6 +506,96 @@ impl ProblemSpec {
         if let Some(tl) = self.time_limit_s {
             check_range("time_limit_s", tl, 0.0, 1e6, true)?;
         }
+        check_range("beta", self.beta, 1.0, 4.0, false)?;
+        check_range(
+            "force_regularization",
+            self.force_regularization,
+            0.0,
+            1e-2,
+            false,
+        )?;
+        check_range("g_constant", self.g_constant, -1e3, 1e3, false)?;
+        check_range("curvature", self.curvature, 0.0, 20.0, true)?;
+        if let GFunction::Polynomial(c) = &self.g {
+            if c.is_empty() || c.iter().any(|v| !v.is_finite()) {
+                return Err(SpecError::Invalid {
+                    field: "g",
+                    value: self.g.to_string(),
+                    allowed: "polynomial coefficients must be finite and at least one".into(),
+                });
+            }
+        }
+        if let Some(f0) = self.f0 {
+            check_range("f0", f0, 0.0, 100.0, true)?;
+        }
+        if let Some(v) = self.vmax {
+            check_range("vmax", v, 0.0, 100.0, true)?;
+        }
+        let needs_muscle = self.force_velocity.is_some()
+            || self.cost.uses(TermKind::MinettiAlexander)
+            || (self.cost.uses(TermKind::Generalized) && self.g == GFunction::MinettiAlexander);
+        if needs_muscle && (self.f0.is_none() || self.vmax.is_none()) {
+            return Err(SpecError::Invalid {
+                field: if self.f0.is_none() { "f0" } else { "vmax" },
+                value: "unset".into(),
+                allowed:
+                    "force–velocity bounds and the Minetti–Alexander cost need both f0 and vmax"
+                        .into(),
+            });
+        }
+        if let Some(k) = self.model.stiffness {
+            check_range("model.stiffness", k, 0.0, 1e5, true)?;
+        }
+        if let Some(e) = self.model.knee_regularization {
+            check_range("model.knee_regularization", e, 0.0, 1e-2, true)?;
+        }
+        if let Some(m) = self.max_knee_moment {
+            check_range("max_knee_moment", m, 0.0, 100.0, true)?;
+            if !matches!(self.model.kind, ModelKind::Kneed | ModelKind::SpringyKneed) {
+                return Err(SpecError::Invalid {
+                    field: "max_knee_moment",
+                    value: m.to_string(),
+                    allowed: "only applies to the kneed models".into(),
+                });
+            }
+        }
+        if let Some(l) = self.min_leg_length {
+            check_range("min_leg_length", l, 0.1, self.max_leg_length, true)?;
+            if l >= self.max_leg_length {
+                return Err(SpecError::Invalid {
+                    field: "min_leg_length",
+                    value: l.to_string(),
+                    allowed: format!("must be below max_leg_length = {}", self.max_leg_length),
+                });
+            }
+        }
+        if let Some(r) = self.force_rate_max {
+            check_range("force_rate_max", r, 0.0, 1e4, true)?;
+        }
+        if let Some(q) = self.force_accel_max {
+            check_range("force_accel_max", q, 0.0, 1e6, true)?;
+        }
+        if self.symmetric {
+            let candidates = match &self.structure {
+                StructureChoice::Auto => self.auto_structures.clone(),
+                StructureChoice::Fixed(s) => vec![s.clone()],
+            };
+            let bad: Vec<String> = candidates
+                .iter()
+                .filter(|s| s.half_stride_swap().is_none())
+                .map(|s| s.to_string())
+                .collect();
+            if self.structures().is_empty() {
+                return Err(SpecError::Invalid {
+                    field: "symmetric",
+                    value: "true".into(),
+                    allowed: format!(
+                        "left–right symmetry needs structures that map onto themselves under a leg swap and a half-stride shift (s1 f s2 f, s1 d s2 d); not: {}",
+                        bad.join(", ")
+                    ),
+                });
+            }
+        }
         if matches!(self.structure, StructureChoice::Auto) && self.auto_structures.is_empty() {
             return Err(SpecError::Invalid {
                 field: "auto_structures",
@@ -396,7 +644,7 @@ mod tests {
         let e = ProblemSpec::from_toml_str("model = \"wheel\"\nspeed = 1\nstride_length = 2", "x")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("wheel") && e.contains("telescoping"), "{e}");
+        assert!(e.contains("wheel") && e.contains("springy-kneed"), "{e}");
         let e =
             ProblemSpec::from_toml_str("speed = 1\nstride_length = 2\nstructure = \"s1 q\"", "x")
                 .unwrap_err()

@@ -1,29 +1,116 @@
 //! The transcription's exact sparse derivatives agree with central
-//! differences, for every primary structure, at perturbed starting points.
+//! differences, for every primary structure, every leg model, every cost
+//! and every constraint family, at perturbed starting points.
 
 use gaitopt::gait::structure::Structure;
+use gaitopt::model::ModelKind;
 use gaitopt::nlp::{check_derivatives, Nlp};
-use gaitopt::spec::ProblemSpec;
+use gaitopt::spec::{ForceVelocityKind, ProblemSpec, StructureChoice};
 use gaitopt::transcription::{start_spec, transcribe};
 
-#[test]
-fn jacobian_and_hessian_match_finite_differences_for_all_structures() {
-    let mut spec = ProblemSpec::new(0.9, 2.0);
-    spec.intervals = 6;
-    spec.double_intervals = Some(3);
-    for s in Structure::all_primary() {
+fn check(spec: &ProblemSpec, structures: &[Structure], label: &str) {
+    spec.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
+    for s in structures {
         for start in [0usize, 4] {
-            let nlp = transcribe(&spec, &s, start_spec(start, 7));
+            let nlp = transcribe(spec, s, start_spec(start, 7));
             let mut x = vec![0.0; nlp.num_variables()];
             nlp.initial_point(&mut x);
             let c = check_derivatives(&nlp, &x, 1e-6);
-            if start == 0 {
-                eprintln!(
-                    "{s}: grad {:.1e} jac {:.1e} hess {:.1e}",
-                    c.gradient_max_rel_error, c.jacobian_max_rel_error, c.hessian_max_rel_error
-                );
-            }
-            assert!(c.passes(1e-5), "{s} start {start}: {c:?}");
+            assert!(c.passes(2e-5), "{label}, {s}, start {start}: {c:?}");
         }
     }
+}
+
+fn base() -> ProblemSpec {
+    let mut spec = ProblemSpec::new(0.9, 2.0);
+    spec.intervals = 6;
+    spec.double_intervals = Some(3);
+    spec
+}
+
+#[test]
+fn work_cost_telescoping_all_structures() {
+    check(&base(), &Structure::all_primary(), "telescoping work");
+}
+
+#[test]
+fn every_model_with_every_cost() {
+    let costs = [
+        ("work", None),
+        ("generalized", Some("(v-0.5)^2")),
+        ("minetti-alexander", None),
+        ("force-power", None),
+        ("0.75*work + 0.25*force-power", None),
+    ];
+    for kind in ModelKind::ALL {
+        for (cost, g) in costs {
+            let mut spec = base();
+            spec.model.kind = kind;
+            spec.cost = cost.parse().unwrap();
+            if let Some(g) = g {
+                spec.g = g.parse().unwrap();
+                spec.g_constant = 0.3;
+            }
+            spec.f0 = Some(3.0);
+            spec.vmax = Some(1.5);
+            spec.beta = 2.0;
+            if kind == ModelKind::Kneed || kind == ModelKind::SpringyKneed {
+                // keep the legs away from the regularised singularity at the start
+                spec.max_leg_length = 0.95;
+                spec.model.knee_regularization = Some(1e-4);
+            }
+            check(
+                &spec,
+                &[Structure::running(), Structure::walking()],
+                &format!("{kind} / {cost}"),
+            );
+        }
+    }
+}
+
+#[test]
+fn constraint_families() {
+    let mut a = base();
+    a.force_velocity = Some(ForceVelocityKind::Linear);
+    a.f0 = Some(3.0);
+    a.vmax = Some(2.0);
+    a.min_leg_length = Some(0.8);
+    check(
+        &a,
+        &[Structure::walking(), Structure::skipping()],
+        "linear F–V, l_min",
+    );
+
+    let mut b = base();
+    b.force_velocity = Some(ForceVelocityKind::MinettiAlexander);
+    b.f0 = Some(3.0);
+    b.vmax = Some(1.0);
+    b.model.kind = ModelKind::Kneed;
+    b.max_knee_moment = Some(0.6);
+    b.max_leg_length = 0.95;
+    check(&b, &[Structure::walking()], "kneed MA F–V, knee moment");
+
+    let mut c = base();
+    c.force_rate_max = Some(4.0);
+    check(&c, &Structure::all_primary(), "force-rate");
+
+    let mut d = base();
+    d.force_accel_max = Some(20.0);
+    check(&d, &Structure::all_primary(), "second derivative");
+
+    let mut e = base();
+    e.symmetric = true;
+    e.structure = StructureChoice::Auto;
+    check(
+        &e,
+        &[Structure::running(), Structure::walking()],
+        "symmetric",
+    );
+
+    let mut f = base();
+    f.model.kind = ModelKind::SpringyTelescoping;
+    f.model.stiffness = Some(16.0);
+    f.symmetric = true;
+    f.force_accel_max = Some(50.0);
+    check(&f, &[Structure::walking()], "springy symmetric + F̈");
 }

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod output;
+pub mod reproduce;
 
 use crate::search::{optimize, ProgressEvent, SearchError, SearchOptions, Solution};
 use crate::spec::{ProblemSpec, SpecError, StructureChoice};
@@ -35,6 +36,9 @@ pub enum Command {
     Solve(Box<SolveArgs>),
     /// Benchmark the standard cases (figs 4a and 4d), optionally against CasADi + Ipopt.
     Bench(bench::BenchArgs),
+    /// Reproduce the paper's figure cases (config/cases) in parallel: JSON,
+    /// SVG and a summary.md of each claim beside the measured numbers.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// Problem flags shared by every command that poses a problem. Each overrides
@@ -44,12 +48,59 @@ pub struct ProblemArgs {
     /// TOML problem spec (e.g. config/cases/fig04a_walk.toml). Flags override its fields.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Leg model: telescoping. [default: telescoping]
+    /// Leg model: telescoping, kneed, springy-telescoping, springy-kneed. [default: telescoping]
     #[arg(long)]
     pub model: Option<String>,
-    /// Cost model: work. [default: work]
+    /// Series spring stiffness k of the springy models, in m·g/l (leg force per
+    /// unit compression; for springy-kneed, knee moment per radian). [default: 16]
+    #[arg(long, visible_alias = "k")]
+    pub stiffness: Option<f64>,
+    /// ε of the knee-singularity regularisation (supplement §2.3). [default: 1e-6]
+    #[arg(long)]
+    pub knee_regularization: Option<f64>,
+    /// Cost: work, generalized, minetti-alexander, force-power, or a weighted
+    /// sum such as "0.9*work + 0.1*force-power". [default: work]
     #[arg(long)]
     pub cost: Option<String>,
+    /// Exponent β of the force-power cost ∫ F_m^β dt (on |M| for kneed legs). [default: 2]
+    #[arg(long)]
+    pub beta: Option<f64>,
+    /// g(v) of the generalized cost ∫ F_m g(v_m) dt: "v^2", "(v-0.5)^2", a
+    /// polynomial like "0.1 + v^2", or "minetti-alexander". [default: v^2]
+    #[arg(long)]
+    pub g: Option<String>,
+    /// Constant added to g (a linear force cost), per unit force. [default: 0]
+    #[arg(long)]
+    pub g_constant: Option<f64>,
+    /// Muscle isometric force F0 (body weights; knee moment for kneed legs). [no default]
+    #[arg(long)]
+    pub f0: Option<f64>,
+    /// Muscle maximum shortening velocity v_max (√(g l); rad·√(g/l) for kneed legs). [no default]
+    #[arg(long)]
+    pub vmax: Option<f64>,
+    /// Hill curvature G of the Minetti–Alexander muscle. [default: 4]
+    #[arg(long)]
+    pub curvature: Option<f64>,
+    /// Force–velocity bound: linear (F_m ≤ F0 (1 − v_m/v_max); eq. 8.1 for the
+    /// knee) or minetti-alexander. Needs --f0 and --vmax. [default: none]
+    #[arg(long)]
+    pub force_velocity: Option<String>,
+    /// Bound on the knee moment |M| (kneed models), body weight × leg length. [default: none]
+    #[arg(long)]
+    pub max_knee_moment: Option<f64>,
+    /// Minimum leg length l_min during stance, leg lengths. [default: none]
+    #[arg(long, visible_alias = "min-leg-length")]
+    pub lmin: Option<f64>,
+    /// Force-rate bound |Ḟ| ≤ r, body weights per √(l/g); forces then start and
+    /// end each stance at 0. [default: none; 20 for springy models]
+    #[arg(long)]
+    pub force_rate_max: Option<f64>,
+    /// Second-derivative bound |F̈| ≤ q, body weights per (l/g). [default: none]
+    #[arg(long)]
+    pub force_accel_max: Option<f64>,
+    /// Impose left–right symmetry (stance 2 = stance 1 shifted by D/2).
+    #[arg(long)]
+    pub symmetric: bool,
     /// Average speed V in √(g·l), in (0, 10]. [default: 0.39 without --config]
     #[arg(long)]
     pub speed: Option<f64>,
@@ -146,12 +197,54 @@ impl ProblemArgs {
             s.meta = None;
         }
         if let Some(m) = &self.model {
-            s.model = serde_json::from_value(serde_json::Value::String(m.clone()))
-                .map_err(|_| bad("model", m, "must be one of: telescoping"))?;
+            s.model.kind = crate::model::ModelKind::parse(m).ok_or_else(|| {
+                bad(
+                    "model",
+                    m,
+                    "must be one of: telescoping, kneed, springy-telescoping, springy-kneed",
+                )
+            })?;
         }
         if let Some(c) = &self.cost {
-            s.cost = serde_json::from_value(serde_json::Value::String(c.clone()))
-                .map_err(|_| bad("cost", c, "must be one of: work"))?;
+            s.cost = c.parse().map_err(|e: String| bad("cost", c, &e))?;
+        }
+        if let Some(g) = &self.g {
+            s.g = g.parse().map_err(|e: String| bad("g", g, &e))?;
+        }
+        if let Some(fv) = &self.force_velocity {
+            s.force_velocity = Some(match fv.as_str() {
+                "linear" => crate::spec::ForceVelocityKind::Linear,
+                "minetti-alexander" => crate::spec::ForceVelocityKind::MinettiAlexander,
+                _ => {
+                    return Err(bad(
+                        "force_velocity",
+                        fv,
+                        "must be linear or minetti-alexander",
+                    ))
+                }
+            });
+        }
+        if self.stiffness.is_some() {
+            s.model.stiffness = self.stiffness;
+        }
+        if self.knee_regularization.is_some() {
+            s.model.knee_regularization = self.knee_regularization;
+        }
+        macro_rules! set_opt {
+            ($flag:ident, $field:ident) => {
+                if self.$flag.is_some() {
+                    s.$field = self.$flag;
+                }
+            };
+        }
+        set_opt!(f0, f0);
+        set_opt!(vmax, vmax);
+        set_opt!(max_knee_moment, max_knee_moment);
+        set_opt!(lmin, min_leg_length);
+        set_opt!(force_rate_max, force_rate_max);
+        set_opt!(force_accel_max, force_accel_max);
+        if self.symmetric {
+            s.symmetric = true;
         }
         macro_rules! set {
             ($flag:ident, $field:ident) => {
@@ -172,6 +265,9 @@ impl ProblemArgs {
         set!(b2, b2);
         set!(min_stance_time, min_stance_time);
         set!(max_iter, max_iterations);
+        set!(beta, beta);
+        set!(g_constant, g_constant);
+        set!(curvature, curvature);
         if let Some(d) = self.double_intervals {
             s.double_intervals = Some(d);
         }
@@ -193,6 +289,7 @@ pub fn run(cli: Cli) -> i32 {
     match cli.command {
         Command::Solve(a) => solve(*a),
         Command::Bench(a) => bench::run(a),
+        Command::Reproduce(a) => reproduce::run(a),
     }
 }
 
@@ -289,7 +386,7 @@ fn solve(args: SolveArgs) -> i32 {
         let r = match kind {
             0 => output::write_json(&sol, &path),
             1 => output::write_csv(&sol.gait, &path),
-            _ => output::write_plot(&sol.gait, &title, &path),
+            _ => output::write_plot(&sol, &title, &path),
         };
         match r {
             Ok(()) => {

@@ -1,6 +1,7 @@
 //! Result files: JSON (the full [`Solution`]), CSV (the samples) and an SVG
 //! plot (COM path y(x) and leg forces against t).
 
+use crate::model::ModelKind;
 use crate::search::Solution;
 use crate::solution::Gait;
 use anyhow::{Context, Result};
@@ -66,20 +67,37 @@ pub fn write_csv(gait: &Gait, path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Plot the COM path y(x) and both leg forces against time as SVG.
-pub fn write_plot(gait: &Gait, title: &str, path: &Path) -> Result<()> {
+/// Plot the COM path y(x) and both leg forces against time as SVG; springy
+/// models add leg force against leg compression, kneed models the knee moments.
+pub fn write_plot(sol: &Solution, title: &str, path: &Path) -> Result<()> {
     ensure_parent(path)?;
-    let root = SVGBackend::new(path, (900, 720)).into_drawing_area();
+    let gait = &sol.gait;
+    let kind = sol.spec.model.kind;
+    let springy = matches!(
+        kind,
+        ModelKind::SpringyTelescoping | ModelKind::SpringyKneed
+    );
+    let kneed = !gait.samples.knee_moment_1.is_empty();
+    let panels = 2 + springy as u32 + kneed as u32;
+    let root = SVGBackend::new(path, (900, 330 * panels + 30)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (top, bottom) = root.split_vertically(360);
+    let areas = root.split_evenly((panels as usize, 1));
     let s = &gait.samples;
-    let xmin = s.x.iter().cloned().fold(f64::INFINITY, f64::min);
-    let xmax = s.x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let ymin = s.y.iter().cloned().fold(f64::INFINITY, f64::min);
-    let ymax = s.y.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let fold = |v: &[f64], init: f64, f: fn(f64, f64) -> f64| v.iter().cloned().fold(init, f);
+    let (xmin, xmax) = (
+        fold(&s.x, f64::INFINITY, f64::min),
+        fold(&s.x, f64::NEG_INFINITY, f64::max),
+    );
+    let (ymin, ymax) = (
+        fold(&s.y, f64::INFINITY, f64::min),
+        fold(&s.y, f64::NEG_INFINITY, f64::max),
+    );
     let pad = 0.1 * (ymax - ymin).max(0.02);
-    let mut c = ChartBuilder::on(&top)
-        .caption(format!("{title}: centre-of-mass path"), ("sans-serif", 18))
+    let mut c = ChartBuilder::on(&areas[0])
+        .caption(
+            format!("{title}: centre-of-mass path ({})", gait.structure),
+            ("sans-serif", 18),
+        )
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(56)
@@ -93,14 +111,14 @@ pub fn write_plot(gait: &Gait, title: &str, path: &Path) -> Result<()> {
         BLUE.stroke_width(2),
     ))?;
     let tmax = s.t.last().copied().unwrap_or(1.0);
-    let fmax = s
-        .leg_force_1
-        .iter()
-        .chain(&s.leg_force_2)
-        .cloned()
-        .fold(0.0, f64::max)
+    let fmax = fold(&s.leg_force_1, 0.0, f64::max)
+        .max(fold(&s.leg_force_2, 0.0, f64::max))
         .max(1e-3);
-    let mut c = ChartBuilder::on(&bottom)
+    let legs = [
+        (&s.leg_force_1, &s.leg_length_1, RED, "leg 1"),
+        (&s.leg_force_2, &s.leg_length_2, GREEN, "leg 2"),
+    ];
+    let mut c = ChartBuilder::on(&areas[1])
         .caption("leg forces", ("sans-serif", 18))
         .margin(12)
         .x_label_area_size(36)
@@ -110,10 +128,7 @@ pub fn write_plot(gait: &Gait, title: &str, path: &Path) -> Result<()> {
         .x_desc("t (√(l/g))")
         .y_desc("F (body weights)")
         .draw()?;
-    for (f, color, name) in [
-        (&s.leg_force_1, RED, "leg 1"),
-        (&s.leg_force_2, GREEN, "leg 2"),
-    ] {
+    for (f, _, color, name) in legs {
         c.draw_series(LineSeries::new(
             s.t.iter().zip(f.iter()).map(|(a, b)| (*a, *b)),
             color.stroke_width(2),
@@ -125,6 +140,62 @@ pub fn write_plot(gait: &Gait, title: &str, path: &Path) -> Result<()> {
         .border_style(BLACK)
         .background_style(WHITE.mix(0.8))
         .draw()?;
+    let mut next = 2;
+    if springy {
+        // leg force against leg compression 1 − l (stance samples only)
+        let comp: Vec<Vec<(f64, f64)>> = legs
+            .iter()
+            .map(|(f, l, _, _)| {
+                f.iter()
+                    .zip(l.iter())
+                    .filter(|(_, l)| **l > 0.0)
+                    .map(|(f, l)| (1.0 - l, *f))
+                    .collect()
+            })
+            .collect();
+        let cmax = comp.iter().flatten().map(|p| p.0).fold(1e-3, f64::max);
+        let mut c = ChartBuilder::on(&areas[next])
+            .caption("leg force against leg compression", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..(1.05 * cmax), 0.0..(1.1 * fmax))?;
+        c.configure_mesh()
+            .x_desc("1 − l (leg lengths)")
+            .y_desc("F (body weights)")
+            .draw()?;
+        for (pts, (_, _, color, _)) in comp.into_iter().zip(legs) {
+            c.draw_series(pts.into_iter().map(|p| Circle::new(p, 2, color.filled())))?;
+        }
+        next += 1;
+    }
+    if kneed {
+        let mm = [&s.knee_moment_1, &s.knee_moment_2];
+        let lo = mm
+            .iter()
+            .map(|v| fold(v, 0.0, f64::min))
+            .fold(0.0, f64::min);
+        let hi = mm
+            .iter()
+            .map(|v| fold(v, 0.0, f64::max))
+            .fold(1e-3, f64::max);
+        let mut c = ChartBuilder::on(&areas[next])
+            .caption("knee moments", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..tmax, (1.1 * lo)..(1.1 * hi))?;
+        c.configure_mesh()
+            .x_desc("t (√(l/g))")
+            .y_desc("M (m g l)")
+            .draw()?;
+        for (m, (_, _, color, _)) in mm.into_iter().zip(legs) {
+            c.draw_series(LineSeries::new(
+                s.t.iter().zip(m.iter()).map(|(a, b)| (*a, *b)),
+                color.stroke_width(2),
+            ))?;
+        }
+    }
     root.present()?;
     Ok(())
 }

@@ -1,55 +1,372 @@
-//! Metabolic cost models (§5.1), as a cost *rate* in terms of the muscle force
-//! F_m and signed shortening velocity v_m. Generic over the scalar for AD.
+//! Metabolic cost models (§5.1) as a cost *rate* in terms of the muscle force
+//! F_m and signed shortening velocity v_m, so every cost works with every leg
+//! model. Generic over the scalar for forward-mode AD.
+//!
+//! A cost is a weighted sum of terms, written like `"0.9*work + 0.1*force-power"`.
+
+pub mod minetti_alexander;
 
 use num_dual::DualNum;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// Which cost is minimised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub use minetti_alexander::MinettiAlexander;
+
+/// One cost term's kind, as named on the command line and in TOML.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum CostKind {
-    /// Work cost C_w = ∫ (b1 [P]⁺ + b2 [P]⁻) dt, eq. (5.1).
-    #[default]
+pub enum TermKind {
+    /// C_w = ∫ (b1 [P]⁺ + b2 [P]⁻) dt, eq. (5.1).
     Work,
+    /// C_g = ∫ F_m g(v_m) dt, eq. (5.2), with `g` and `g_constant`.
+    Generalized,
+    /// C_AM: Alexander–Minetti quasi-steady cost, C_g with g = v_max γ/φ.
+    MinettiAlexander,
+    /// C_Fβ = ∫ |F_m|^β dt, eq. (5.3); ∫ M² for a kneed leg with β = 2.
+    ForcePower,
 }
 
-impl CostKind {
-    /// Name as used on the command line and in TOML.
-    pub fn name(&self) -> &'static str {
+impl TermKind {
+    /// CLI/TOML name.
+    pub fn name(self) -> &'static str {
         match self {
-            CostKind::Work => "work",
+            TermKind::Work => "work",
+            TermKind::Generalized => "generalized",
+            TermKind::MinettiAlexander => "minetti-alexander",
+            TermKind::ForcePower => "force-power",
+        }
+    }
+    const ALL: [TermKind; 4] = [
+        TermKind::Work,
+        TermKind::Generalized,
+        TermKind::MinettiAlexander,
+        TermKind::ForcePower,
+    ];
+}
+
+/// A weighted sum of cost terms, e.g. `0.9*work + 0.1*force-power`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostExpr {
+    /// (weight, kind) pairs.
+    pub terms: Vec<(f64, TermKind)>,
+}
+
+impl Default for CostExpr {
+    fn default() -> Self {
+        CostExpr {
+            terms: vec![(1.0, TermKind::Work)],
         }
     }
 }
 
-impl fmt::Display for CostKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+impl CostExpr {
+    /// Whether any term is of `kind`.
+    pub fn uses(&self, kind: TermKind) -> bool {
+        self.terms.iter().any(|(_, k)| *k == kind)
     }
 }
 
-/// A cost model with its parameters resolved.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum CostModel {
-    /// Work cost with inverse efficiencies b1 (positive work) and b2
-    /// (negative work) and the supplement's ε-smoothing of [·]±.
-    Work { b1: f64, b2: f64, smoothing: f64 },
+impl std::str::FromStr for CostExpr {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let names = TermKind::ALL.map(|k| k.name()).join(", ");
+        let mut terms = Vec::new();
+        for raw in s.split('+') {
+            let t = raw.trim();
+            if t.is_empty() {
+                return Err(format!("empty term in cost `{s}`"));
+            }
+            let (w, name) = match t.split_once('*') {
+                Some((w, n)) => {
+                    let w: f64 = w.trim().parse().map_err(|_| {
+                        format!("weight `{}` in cost `{s}` is not a number", w.trim())
+                    })?;
+                    (w, n.trim())
+                }
+                None => (1.0, t),
+            };
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(format!("weight {w} in cost `{s}` must be finite and ≥ 0"));
+            }
+            let kind = TermKind::ALL
+                .into_iter()
+                .find(|k| k.name() == name)
+                .ok_or_else(|| format!("unknown cost `{name}`, expected one of: {names}"))?;
+            terms.push((w, kind));
+        }
+        if terms.iter().all(|(w, _)| *w == 0.0) {
+            return Err(format!("cost `{s}` has no positive weight"));
+        }
+        Ok(CostExpr { terms })
+    }
+}
+
+impl fmt::Display for CostExpr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.terms.len() == 1 && self.terms[0].0 == 1.0 {
+            return f.write_str(self.terms[0].1.name());
+        }
+        let parts: Vec<String> = self
+            .terms
+            .iter()
+            .map(|(w, k)| format!("{w}*{}", k.name()))
+            .collect();
+        f.write_str(&parts.join(" + "))
+    }
+}
+
+impl Serialize for CostExpr {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.to_string())
+    }
+}
+
+impl<'de> Deserialize<'de> for CostExpr {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        String::deserialize(d)?
+            .parse()
+            .map_err(serde::de::Error::custom)
+    }
+}
+
+/// The cost-per-unit-force function g(v) of C_g.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GFunction {
+    /// Σ c_i v^i.
+    Polynomial(Vec<f64>),
+    /// Alexander–Minetti g = v_max γ(v/v_max)/φ(v/v_max) (uses f0/vmax/curvature).
+    MinettiAlexander,
+}
+
+impl Default for GFunction {
+    fn default() -> Self {
+        GFunction::Polynomial(vec![0.0, 0.0, 1.0])
+    }
+}
+
+fn parse_number(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| format!("`{}` is not a number", s.trim()))
+}
+
+impl std::str::FromStr for GFunction {
+    type Err = String;
+
+    /// Accepts `v^2`, `(v-c)^2`, `(v+c)^2`, `minetti-alexander`, or a
+    /// polynomial such as `0.5 + 0.1*v + 2*v^2`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let t: String = s.chars().filter(|c| !c.is_whitespace()).collect();
+        if t == "minetti-alexander" {
+            return Ok(GFunction::MinettiAlexander);
+        }
+        if let Some(inner) = t.strip_prefix("(v").and_then(|r| r.strip_suffix(")^2")) {
+            let c = parse_number(inner).map_err(|e| format!("g `{s}`: {e}"))?;
+            // (v + c)² = c² + 2c v + v²
+            return Ok(GFunction::Polynomial(vec![c * c, 2.0 * c, 1.0]));
+        }
+        // polynomial: terms separated by + or - (a leading sign allowed)
+        let mut coeffs = vec![0.0; 1];
+        let mut term = String::new();
+        let mut terms = Vec::new();
+        for (i, ch) in t.chars().enumerate() {
+            if (ch == '+' || ch == '-') && i > 0 && !term.ends_with('e') && !term.ends_with('^') {
+                terms.push(std::mem::take(&mut term));
+            }
+            term.push(ch);
+        }
+        terms.push(term);
+        for raw in terms {
+            let (sign, body) = match raw.strip_prefix('-') {
+                Some(b) => (-1.0, b.to_string()),
+                None => (1.0, raw.trim_start_matches('+').to_string()),
+            };
+            if body.is_empty() {
+                return Err(format!("g `{s}`: empty term"));
+            }
+            let (coef, power) = if let Some(pos) = body.find('v') {
+                let c = body[..pos].trim_end_matches('*');
+                let c = if c.is_empty() {
+                    1.0
+                } else {
+                    parse_number(c).map_err(|e| format!("g `{s}`: {e}"))?
+                };
+                let rest = &body[pos + 1..];
+                let p = if rest.is_empty() {
+                    1
+                } else {
+                    rest.strip_prefix('^')
+                        .and_then(|r| r.parse::<usize>().ok())
+                        .filter(|p| *p <= 8)
+                        .ok_or_else(|| format!("g `{s}`: bad power in `{body}` (use v^n, n ≤ 8)"))?
+                };
+                (c, p)
+            } else {
+                (parse_number(&body).map_err(|e| format!("g `{s}`: {e}"))?, 0)
+            };
+            if coeffs.len() <= power {
+                coeffs.resize(power + 1, 0.0);
+            }
+            coeffs[power] += sign * coef;
+        }
+        Ok(GFunction::Polynomial(coeffs))
+    }
+}
+
+impl fmt::Display for GFunction {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GFunction::MinettiAlexander => f.write_str("minetti-alexander"),
+            GFunction::Polynomial(c) => {
+                let parts: Vec<String> = c
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| **v != 0.0)
+                    .map(|(i, v)| match i {
+                        0 => format!("{v}"),
+                        1 => format!("{v}*v"),
+                        _ => format!("{v}*v^{i}"),
+                    })
+                    .collect();
+                if parts.is_empty() {
+                    f.write_str("0")
+                } else {
+                    f.write_str(&parts.join(" + "))
+                }
+            }
+        }
+    }
+}
+
+impl Serialize for GFunction {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.to_string())
+    }
+}
+
+impl<'de> Deserialize<'de> for GFunction {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Either {
+            Text(String),
+            Coefficients(Vec<f64>),
+        }
+        match Either::deserialize(d)? {
+            Either::Text(s) => s.parse().map_err(serde::de::Error::custom),
+            Either::Coefficients(c) => Ok(GFunction::Polynomial(c)),
+        }
+    }
+}
+
+/// One resolved cost term.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CostTerm {
+    /// Work with inverse efficiencies and the supplement's ε-smoothing of [·]±.
+    Work {
+        /// Positive-work inverse efficiency.
+        b1: f64,
+        /// Negative-work inverse efficiency.
+        b2: f64,
+        /// ε.
+        smoothing: f64,
+    },
+    /// F_m (Σ c_i v_m^i + constant).
+    Polynomial {
+        /// Coefficients.
+        coeffs: Vec<f64>,
+        /// Additive constant of g.
+        constant: f64,
+    },
+    /// F_m (v_max γ/φ + constant).
+    MinettiAlexander {
+        /// The muscle.
+        muscle: MinettiAlexander,
+        /// Additive constant of g (fig. 19 adds 0.5).
+        constant: f64,
+    },
+    /// |F_m|^β.
+    ForcePower {
+        /// β ≥ 1.
+        beta: f64,
+    },
+}
+
+/// A resolved cost model: Σ weight · term.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostModel {
+    /// (weight, term).
+    pub terms: Vec<(f64, CostTerm)>,
+}
+
+/// Smoothed positive part (x + √(x² + ε²))/2 (supplement §2.1).
+#[inline]
+pub fn smooth_positive<T: DualNum<Primitive = f64> + Copy>(x: T, eps: f64) -> T {
+    (x + (x * x + eps * eps).sqrt()) * 0.5
 }
 
 impl CostModel {
-    /// Metabolic rate for muscle force `fm` and shortening velocity `vm`.
+    /// The plain work cost.
+    pub fn work(b1: f64, b2: f64, smoothing: f64) -> Self {
+        CostModel {
+            terms: vec![(1.0, CostTerm::Work { b1, b2, smoothing })],
+        }
+    }
+
+    /// Metabolic rate for muscle force `fm` (≥ 0) and shortening velocity `vm`.
     #[inline]
     pub fn rate<T: DualNum<Primitive = f64> + Copy>(&self, fm: T, vm: T) -> T {
-        match *self {
-            CostModel::Work { b1, b2, smoothing } => {
-                // eq. (5.1) with P = F_m v_m, smoothed as in supplement §2.1:
-                // [P]⁺ ≈ (P + sqrt(P² + ε²))/2, [P]⁻ ≈ (−P + sqrt(P² + ε²))/2.
-                let p = fm * vm;
-                let r = (p * p + smoothing * smoothing).sqrt();
-                (p + r) * (0.5 * b1) + (r - p) * (0.5 * b2)
-            }
+        let mut total = T::from(0.0);
+        for (w, term) in &self.terms {
+            let r = match term {
+                CostTerm::Work { b1, b2, smoothing } => {
+                    // eq. (5.1) with P = F_m v_m, smoothed as in supplement §2.1
+                    let p = fm * vm;
+                    let r = (p * p + smoothing * smoothing).sqrt();
+                    (p + r) * (0.5 * b1) + (r - p) * (0.5 * b2)
+                }
+                CostTerm::Polynomial { coeffs, constant } => {
+                    // eq. (5.2): F_m g(v_m), Horner
+                    let mut g = T::from(0.0);
+                    for c in coeffs.iter().rev() {
+                        g = g * vm + *c;
+                    }
+                    fm * (g + *constant)
+                }
+                CostTerm::MinettiAlexander { muscle, constant } => fm * (muscle.g(vm) + *constant),
+                CostTerm::ForcePower { beta } => {
+                    // eq. (5.3); F_m ≥ 0 for every model
+                    if *beta == 2.0 {
+                        fm * fm
+                    } else {
+                        (fm * fm + 1e-12).powf(0.5 * beta)
+                    }
+                }
+            };
+            total += r * *w;
         }
+        total
+    }
+
+    /// The rate with every smoothing removed, for reporting (only the work
+    /// term is smoothed).
+    pub fn rate_unsmoothed(&self, fm: f64, vm: f64) -> f64 {
+        let mut total = 0.0;
+        for (w, term) in &self.terms {
+            let r = match term {
+                CostTerm::Work { b1, b2, .. } => {
+                    let p = fm * vm;
+                    b1 * p.max(0.0) + b2 * (-p).max(0.0)
+                }
+                other => CostModel {
+                    terms: vec![(1.0, other.clone())],
+                }
+                .rate(fm, vm),
+            };
+            total += w * r;
+        }
+        total
     }
 }
 
@@ -71,19 +388,55 @@ mod tests {
 
     #[test]
     fn smoothed_work_rate_approaches_the_exact_positive_and_negative_parts() {
-        let c = CostModel::Work {
-            b1: 1.0,
-            b2: 2.0,
-            smoothing: 1e-6,
-        };
+        let c = CostModel::work(1.0, 2.0, 1e-6);
         assert!((c.rate(2.0f64, 0.5) - 1.0).abs() < 1e-9);
         assert!((c.rate(2.0f64, -0.5) - 2.0).abs() < 1e-9);
         // at P = 0 the smoothing floor is (b1 + b2) ε / 2
-        let c = CostModel::Work {
-            b1: 1.0,
-            b2: 1.0,
-            smoothing: 0.01,
-        };
+        let c = CostModel::work(1.0, 1.0, 0.01);
         assert!((c.rate(1.0f64, 0.0) - 0.01).abs() < 1e-15);
+    }
+
+    #[test]
+    fn cost_expressions_and_g_functions_parse() {
+        let e: CostExpr = "0.9*work + 0.1*force-power".parse().unwrap();
+        assert_eq!(
+            e.terms,
+            vec![(0.9, TermKind::Work), (0.1, TermKind::ForcePower)]
+        );
+        assert_eq!(e.to_string().parse::<CostExpr>().unwrap(), e);
+        assert!("0.5*joy"
+            .parse::<CostExpr>()
+            .unwrap_err()
+            .contains("unknown cost"));
+        assert!("x*work".parse::<CostExpr>().is_err());
+        let g: GFunction = "(v-0.5)^2".parse().unwrap();
+        assert_eq!(g, GFunction::Polynomial(vec![0.25, -1.0, 1.0]));
+        let g: GFunction = "(v + 0.5)^2".parse().unwrap();
+        assert_eq!(g, GFunction::Polynomial(vec![0.25, 1.0, 1.0]));
+        let g: GFunction = "v^2".parse().unwrap();
+        assert_eq!(g, GFunction::Polynomial(vec![0.0, 0.0, 1.0]));
+        let g: GFunction = "0.5 - 2*v + 3v^2".parse().unwrap();
+        assert_eq!(g, GFunction::Polynomial(vec![0.5, -2.0, 3.0]));
+        assert!("v^x".parse::<GFunction>().is_err());
+        assert!("banana".parse::<GFunction>().is_err());
+    }
+
+    #[test]
+    fn generalized_cost_is_force_times_g() {
+        let c = CostModel {
+            terms: vec![(
+                1.0,
+                CostTerm::Polynomial {
+                    coeffs: vec![0.25, -1.0, 1.0],
+                    constant: 0.5,
+                },
+            )],
+        };
+        // F (v - 0.5)² + 0.5 F at F = 2, v = 1.5: 2 (1 + 0.5) = 3
+        assert!((c.rate(2.0f64, 1.5) - 3.0).abs() < 1e-12);
+        let fp = CostModel {
+            terms: vec![(1.0, CostTerm::ForcePower { beta: 2.0 })],
+        };
+        assert_eq!(fp.rate(3.0f64, 7.0), 9.0);
     }
 }

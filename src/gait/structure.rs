@@ -128,6 +128,24 @@ impl Structure {
         &self.phases
     }
 
+    /// If the structure maps onto itself under a leg swap combined with a
+    /// half-stride shift (phase i + n/2 is phase i with the legs swapped),
+    /// the shift n/2. This is what imposed left–right symmetry needs.
+    pub fn half_stride_swap(&self) -> Option<usize> {
+        let n = self.phases.len();
+        if n % 2 != 0 {
+            return None;
+        }
+        let swap = |p: PhaseKind| match p {
+            PhaseKind::Stance1 => PhaseKind::Stance2,
+            PhaseKind::Stance2 => PhaseKind::Stance1,
+            other => other,
+        };
+        (0..n / 2)
+            .all(|i| self.phases[i + n / 2] == swap(self.phases[i]))
+            .then_some(n / 2)
+    }
+
     /// For leg `leg`, the indices of the phases in which it is on the ground,
     /// in cyclic order starting at touchdown. Also returns whether the contact
     /// block wraps past the end of the stride (then the phases before the
@@ -248,6 +266,16 @@ mod tests {
             "s1 s1 d".parse::<Structure>(),
             Err(StructureError::Repeated(PhaseKind::Stance1))
         );
+    }
+
+    #[test]
+    fn only_running_and_walking_are_half_stride_symmetric() {
+        let sym: Vec<String> = Structure::all_primary()
+            .into_iter()
+            .filter(|s| s.half_stride_swap().is_some())
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(sym, ["s1 f s2 f", "s1 d s2 d"]);
     }
 
     #[test]

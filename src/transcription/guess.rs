@@ -4,8 +4,10 @@
 //! perturbations of these. Forces come from inverse dynamics of the guessed
 //! body path, so every start is close to dynamically consistent.
 
-use super::layout::{Layout, STATE};
+use super::layout::Layout;
+use super::nlp::TranscriptionOptions;
 use crate::gait::structure::PhaseKind;
+use crate::spec::ProblemSpec;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -51,12 +53,14 @@ pub fn start_spec(index: usize, seed: u64) -> StartSpec {
 /// Build the starting vector for `layout` at speed `speed`.
 pub fn initial_point(
     layout: &Layout,
-    speed: f64,
-    max_leg_force: f64,
-    max_leg_length: f64,
-    min_stance_time: f64,
+    spec: &ProblemSpec,
+    options: &TranscriptionOptions,
     start: StartSpec,
 ) -> Vec<f64> {
+    let speed = spec.speed;
+    let max_leg_force = options.max_leg_force;
+    let max_leg_length = options.max_leg_length;
+    let min_stance_time = options.min_stance_time;
     let t_total = layout.period;
     let d = layout.stride_length;
     let kinds: Vec<PhaseKind> = layout.phases.iter().map(|p| p.kind).collect();
@@ -204,7 +208,7 @@ pub fn initial_point(
                 if let Some(r) = rng.as_mut() {
                     f *= r.random_range(0.8..1.2);
                 }
-                x[b + STATE + c] = f.clamp(0.02 * max_leg_force, 0.98 * max_leg_force);
+                x[ph.force(k, c)] = f.clamp(0.02 * max_leg_force, 0.98 * max_leg_force);
             }
             if let Some(r) = rng.as_mut() {
                 x[b + 1] += r.random_range(-0.01..0.01);
@@ -212,5 +216,72 @@ pub fn initial_point(
             }
         }
     }
+    let ends_zero = layout.per_contact == 2
+        || options.force_rate_max.is_some()
+        || options.force_accel_max.is_some();
+    if ends_zero {
+        shape_stance_forces(layout, &mut x, &t_start, options);
+    }
     x
+}
+
+/// When forces must rise from and return to zero (springy legs, force-rate
+/// or second-derivative bounds), window each stance's inverse-dynamics force
+/// with (π/2) sin(π s), which keeps its impulse, and give springy legs the
+/// matching force rate.
+fn shape_stance_forces(layout: &Layout, x: &mut [f64], t_start: &[f64], o: &TranscriptionOptions) {
+    for leg in 0..2 {
+        let chain = layout.stance_chain(leg);
+        if chain.len() < 2 {
+            continue;
+        }
+        let time = |n: &(usize, usize, usize)| {
+            let ph = &layout.phases[n.0];
+            t_start[n.0] + n.1 as f64 * x[ph.duration] / ph.intervals as f64
+        };
+        let t: Vec<f64> = chain.iter().map(time).collect();
+        let (t0, t1) = (t[0], *t.last().expect("non-empty"));
+        let span = (t1 - t0).max(1e-9);
+        let mut f: Vec<f64> = chain
+            .iter()
+            .zip(&t)
+            .map(|(n, ti)| {
+                let s = ((ti - t0) / span).clamp(0.0, 1.0);
+                let v = x[layout.phases[n.0].force(n.1, n.2)];
+                (v * std::f64::consts::FRAC_PI_2 * (std::f64::consts::PI * s).sin())
+                    .clamp(0.0, 0.98 * o.max_leg_force)
+            })
+            .collect();
+        f[0] = 0.0;
+        *f.last_mut().expect("non-empty") = 0.0;
+        let rate: Vec<f64> = (0..f.len())
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(f.len() - 1));
+                let dt = (t[b] - t[a]).max(1e-9);
+                let r = (f[b] - f[a]) / dt;
+                match o.force_rate_max {
+                    Some(m) => r.clamp(-0.95 * m, 0.95 * m),
+                    None => r,
+                }
+            })
+            .collect();
+        for (i, n) in chain.iter().enumerate() {
+            let ph = &layout.phases[n.0];
+            x[ph.force(n.1, n.2)] = f[i];
+            if let Some(j) = ph.force_rate(n.1, n.2) {
+                x[j] = rate[i];
+            }
+            // the next phase's first node duplicates a phase's last node
+            if n.1 == ph.intervals {
+                let (q, _) = layout.successor(n.0);
+                let nq = &layout.phases[q];
+                if let Some(cq) = nq.contact_index(leg) {
+                    x[nq.force(0, cq)] = f[i];
+                    if let Some(j) = nq.force_rate(0, cq) {
+                        x[j] = rate[i];
+                    }
+                }
+            }
+        }
+    }
 }

@@ -1,10 +1,11 @@
 //! Variable layout of the transcribed NLP.
 //!
 //! Per phase: its duration τ, then its nodes. A collocated phase (single or
-//! double stance) has `intervals + 1` nodes, each `[x, y, vx, vy, F_c...]`
-//! with one force per leg in contact; a flight phase has one node, its start
-//! state `[x, y, vx, vy]`, and is mapped to its end by the exact ballistic arc.
-//! Last come the two foot positions x_c1, x_c2.
+//! double stance) has `intervals + 1` nodes, each `[x, y, vx, vy, (F_c[, Ḟ_c])...]`
+//! with the force (and, for springy legs, the force rate) of each leg in
+//! contact; a flight phase has one node, its start state `[x, y, vx, vy]`, and
+//! is mapped to its end by the exact ballistic arc. Last come the two foot
+//! positions x_c1, x_c2.
 
 use crate::gait::structure::{PhaseKind, Structure};
 
@@ -34,6 +35,8 @@ pub struct PhaseLayout {
     pub first_node: usize,
     /// Legs in contact, in increasing leg order.
     pub contacts: Vec<Contact>,
+    /// Variables per contact per node: 1 (F) or 2 (F, Ḟ).
+    pub per_contact: usize,
 }
 
 impl PhaseLayout {
@@ -43,7 +46,7 @@ impl PhaseLayout {
     }
     /// Variables per node.
     pub fn node_stride(&self) -> usize {
-        STATE + self.contacts.len()
+        STATE + self.per_contact * self.contacts.len()
     }
     /// Index of the first variable (x) of node `k`.
     pub fn node(&self, k: usize) -> usize {
@@ -51,7 +54,11 @@ impl PhaseLayout {
     }
     /// Index of the force of contact `c` at node `k`.
     pub fn force(&self, k: usize, c: usize) -> usize {
-        self.node(k) + STATE + c
+        self.node(k) + STATE + self.per_contact * c
+    }
+    /// Index of the force rate Ḟ of contact `c` at node `k` (springy legs).
+    pub fn force_rate(&self, k: usize, c: usize) -> Option<usize> {
+        (self.per_contact == 2).then(|| self.force(k, c) + 1)
     }
     /// Index of the last node's x.
     pub fn last_node(&self) -> usize {
@@ -82,7 +89,12 @@ pub struct Layout {
     pub stride_length: f64,
     /// Period T.
     pub period: f64,
+    /// Variables per contact per node (1, or 2 for springy legs).
+    pub per_contact: usize,
 }
+
+/// One node of a leg's stance, in time order: (phase, node index, contact index).
+pub type ChainNode = (usize, usize, usize);
 
 impl Layout {
     /// Lay out the variables for `structure`.
@@ -92,6 +104,7 @@ impl Layout {
         double_intervals: usize,
         stride_length: f64,
         period: f64,
+        per_contact: usize,
     ) -> Self {
         let kinds = structure.phases();
         // Foot shifts: phases of a wrapped contact block that precede the wrap
@@ -133,6 +146,7 @@ impl Layout {
                 intervals,
                 first_node,
                 contacts,
+                per_contact,
             };
             next = first_node + layout.nodes() * layout.node_stride();
             phases.push(layout);
@@ -145,7 +159,27 @@ impl Layout {
             n: next + 2,
             stride_length,
             period,
+            per_contact,
         }
+    }
+
+    /// The nodes of `leg`'s stance from touchdown to lift-off, each shared
+    /// phase boundary once (the force is continuous across it).
+    pub fn stance_chain(&self, leg: usize) -> Vec<ChainNode> {
+        let (block, _) = self.structure.contact_block(leg);
+        let mut chain = Vec::new();
+        for (i, &p) in block.iter().enumerate() {
+            let ph = &self.phases[p];
+            if !ph.is_collocated() {
+                continue;
+            }
+            let c = ph.contact_index(leg).expect("leg in contact");
+            let first = if i == 0 { 0 } else { 1 };
+            for k in first..ph.nodes() {
+                chain.push((p, k, c));
+            }
+        }
+        chain
     }
 
     /// The phase after `p` (cyclically) and the x-shift across the boundary:
@@ -166,7 +200,7 @@ mod tests {
     #[test]
     fn walking_layout_shifts_the_wrapped_foot_and_counts_variables() {
         let s = Structure::walking();
-        let l = Layout::new(&s, 10, 4, 1.4, 3.5);
+        let l = Layout::new(&s, 10, 4, 1.4, 3.5, 1);
         // s1: 1 + 11*5, d: 1 + 5*6, s2: 1 + 11*5, d: 1 + 5*6, feet 2
         assert_eq!(l.n, 56 + 31 + 56 + 31 + 2);
         let last = &l.phases[3];
@@ -175,5 +209,18 @@ mod tests {
         assert_eq!(last.contacts[1].foot_shift, 0.0);
         assert_eq!(l.phases[1].contacts[0].foot_shift, 0.0);
         assert_eq!(l.phases[0].contacts[0].foot_shift, 0.0);
+        // leg 1's stance: final d, s1, first d; boundaries once
+        let chain = l.stance_chain(0);
+        assert_eq!(chain.len(), 5 + 10 + 4);
+        assert_eq!(chain[0], (3, 0, 0));
+        assert_eq!(chain[5], (0, 1, 0));
+        assert_eq!(*chain.last().unwrap(), (1, 4, 0));
+        // springy legs carry F and Ḟ
+        let l2 = Layout::new(&s, 10, 4, 1.4, 3.5, 2);
+        assert_eq!(l2.phases[1].node_stride(), 8);
+        assert_eq!(
+            l2.phases[1].force_rate(0, 1),
+            Some(l2.phases[1].first_node + 7)
+        );
     }
 }

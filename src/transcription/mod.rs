@@ -14,30 +14,29 @@ use crate::spec::ProblemSpec;
 
 /// Transcribe `spec` for one `structure`, starting from `start`.
 pub fn transcribe(spec: &ProblemSpec, structure: &Structure, start: StartSpec) -> GaitNlp {
+    let model = spec.model.leg_model();
     let layout = Layout::new(
         structure,
         spec.intervals,
         spec.double_stance_intervals(),
         spec.stride_length,
         spec.period(),
+        if model.has_force_rate() { 2 } else { 1 },
     );
-    let x0 = guess::initial_point(
-        &layout,
-        spec.speed,
-        spec.max_leg_force,
-        spec.max_leg_length,
-        spec.min_stance_time,
-        start,
-    );
-    GaitNlp::new(
-        layout,
-        spec.model,
-        spec.cost_model(),
-        TranscriptionOptions {
-            max_leg_force: spec.max_leg_force,
-            max_leg_length: spec.max_leg_length,
-            min_stance_time: spec.min_stance_time,
-        },
-        x0,
-    )
+    let (linear, ma) = spec.force_velocity_bounds();
+    let options = TranscriptionOptions {
+        max_leg_force: spec.max_leg_force,
+        max_leg_length: spec.max_leg_length,
+        min_leg_length: spec.min_leg_length,
+        min_stance_time: spec.min_stance_time,
+        force_rate_max: spec.effective_force_rate_max(),
+        force_accel_max: spec.force_accel_max,
+        force_velocity_linear: linear,
+        force_velocity_ma: ma,
+        max_knee_moment: spec.max_knee_moment,
+        symmetric: spec.symmetric,
+        control_regularization: spec.force_regularization,
+    };
+    let x0 = guess::initial_point(&layout, spec, &options, start);
+    GaitNlp::new(layout, model, spec.cost_model(), options, x0)
 }

@@ -1,23 +1,45 @@
 //! The transcribed gait NLP: trapezoidal direct collocation of eq. (2.1) in
 //! every stance phase, exact ballistic arcs in flight, piecewise-linear leg
-//! forces, and exact sparse derivatives.
+//! forces (springless legs) or piecewise-linear force rates (springy legs,
+//! supplement §1.3), and exact sparse derivatives.
 //!
 //! Derivatives: every nonlinear term is either a hand-differentiated
-//! polynomial (defect kinematics, ballistic arcs, leg-length constraints) or a
-//! per-(node, leg) function of five local variables (dx = x − x_c, y, vx, vy,
-//! F) — accelerations and cost rate — differentiated by forward-mode dual
-//! numbers (num-dual): first order for the Jacobian, second order for the
-//! Lagrangian Hessian, one pass per node and leg.
+//! polynomial (defect kinematics, ballistic arcs, leg-length constraints,
+//! force-rate and second-derivative bounds) or a per-(node, leg) function of
+//! the leg's local variables (dx = x − x_c, y, vx, vy, F[, Ḟ]) — accelerations,
+//! muscle quantities, cost rate and force–velocity bounds — differentiated by
+//! forward-mode dual numbers (num-dual): first order for the Jacobian, second
+//! order for the Lagrangian Hessian, one pass per node and leg.
+//!
+//! The cost integral uses Simpson's rule with the midpoint evaluated at the
+//! average of the two nodes' local variables (so F̄ = (F_k + F_{k+1})/2): for
+//! the product P = F l̇ of two near-linear signals it is exact to second order,
+//! so the optimiser cannot hide work between nodes, as a trapezoid lets it.
+//!
+//! Trapezoidal collocation is blind to forces that alternate node to node
+//! (the impulse per interval is unchanged), which leaves a null space wherever
+//! the cost is flat in F (e.g. a straight leg with l̇ = 0). A tiny penalty
+//! ρ Σ (u_{i+1} − 2u_i + u_{i−1})² on each stance's controls (F, or Ḟ for
+//! springy legs) removes it; it is reported apart from the cost.
 
 // Index loops mirror the block formulas of the derivation.
 #![allow(clippy::needless_range_loop)]
 
-use super::layout::{Layout, PhaseLayout, STATE};
-use crate::cost::CostModel;
+use super::layout::{ChainNode, Layout, PhaseLayout, STATE};
+use crate::cost::{smooth_positive, CostModel, MinettiAlexander};
 use crate::model::{leg_length_and_rate, LegModel};
 use crate::nlp::Nlp;
 use nalgebra::{Const, U1};
 use num_dual::{Dual2SVec64, DualNum, DualSVec64};
+
+/// Smoothing of the positive part in the linear force–velocity capacity.
+const FV_SMOOTHING: f64 = 0.01;
+/// Largest number of per-node path constraints (force–velocity ×2, knee moment).
+const MAX_PATH: usize = 3;
+/// Outputs of the node function: ax, ay, rate, F_m, v_m, then path rows.
+const NOUT: usize = 5 + MAX_PATH;
+/// Leg locals: dx, y, vx, vy, F, Ḟ (Ḟ only for springy legs).
+const NLOC: usize = 6;
 
 /// Bounds and options the transcription needs besides the layout.
 #[derive(Debug, Clone)]
@@ -26,132 +48,200 @@ pub struct TranscriptionOptions {
     pub max_leg_force: f64,
     /// l_max.
     pub max_leg_length: f64,
+    /// l_min, if any.
+    pub min_leg_length: Option<f64>,
     /// ε_t, the shortest single stance.
     pub min_stance_time: f64,
+    /// |Ḟ| ≤ r: rows for springless legs, variable bounds for springy legs.
+    pub force_rate_max: Option<f64>,
+    /// |F̈| ≤ q.
+    pub force_accel_max: Option<f64>,
+    /// Linear force–velocity bound (F0, v_max) on the muscle.
+    pub force_velocity_linear: Option<(f64, f64)>,
+    /// Minetti–Alexander force–velocity capacity.
+    pub force_velocity_ma: Option<MinettiAlexander>,
+    /// |M| ≤ M_max for kneed legs.
+    pub max_knee_moment: Option<f64>,
+    /// Impose left–right symmetry (stance 2 = stance 1 shifted by D/2).
+    pub symmetric: bool,
+    /// ρ of the control smoothing penalty (0 to disable).
+    pub control_regularization: f64,
 }
 
-/// Row offsets of one phase's constraint groups.
-#[derive(Debug, Clone, Default)]
-struct PhaseRows {
-    /// 4 defects per interval: x, y, vx, vy.
-    defects: usize,
-    /// One leg-length row per node and contact.
-    node_length: usize,
-    /// One mid-interval leg-length row per interval and contact.
-    mid_length: usize,
-    /// 4 state-continuity rows into the next phase.
-    continuity: usize,
-    /// One force-continuity row per contact shared with the next phase.
-    force_continuity: usize,
-    /// (contact index here, contact index in the next phase).
-    shared: Vec<(usize, usize)>,
+impl TranscriptionOptions {
+    /// Options with only the core bounds.
+    pub fn basic(max_leg_force: f64, max_leg_length: f64, min_stance_time: f64) -> Self {
+        TranscriptionOptions {
+            max_leg_force,
+            max_leg_length,
+            min_leg_length: None,
+            min_stance_time,
+            force_rate_max: None,
+            force_accel_max: None,
+            force_velocity_linear: None,
+            force_velocity_ma: None,
+            max_knee_moment: None,
+            symmetric: false,
+            control_regularization: 0.0,
+        }
+    }
 }
 
-/// The gait NLP for one structure.
+/// Which per-node path constraint a path row is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PathKind {
+    /// F_m ≤ F0 [1 − v_m/v_max]⁺.
+    LinearForceVelocity,
+    /// F_m ≤ F0 [φ(v_m/v_max)]⁺.
+    MinettiAlexanderForceVelocity,
+    /// |M| ≤ M_max.
+    KneeMoment,
+}
+
+/// The per-(node, leg) function: everything local to one leg at one node.
 #[derive(Debug, Clone)]
-pub struct GaitNlp {
-    /// Variable layout.
-    pub layout: Layout,
+pub struct NodeModel {
     /// Leg model.
     pub model: LegModel,
     /// Cost model.
     pub cost: CostModel,
-    /// Options.
-    pub options: TranscriptionOptions,
-    rows: Vec<PhaseRows>,
-    duration_row: usize,
-    m: usize,
-    /// Starting point.
-    pub x0: Vec<f64>,
+    /// Path rows in order.
+    pub path: Vec<PathKind>,
+    fv_linear: Option<(f64, f64)>,
+    fv_ma: Option<MinettiAlexander>,
+    max_moment: f64,
 }
 
-/// Per-(node, contact) leg terms: horizontal and vertical acceleration
-/// contributions (F dx/l, F y/l, eq. 2.1), the cost rate, and the muscle
-/// force and velocity it came from.
-#[inline]
-fn leg_terms_full<T: DualNum<Primitive = f64> + Copy>(
-    model: LegModel,
-    cost: &CostModel,
-    z: [T; 5],
-) -> [T; 5] {
-    let [dx, y, vx, vy, f] = z;
-    let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
-    let (fm, vm) = model.muscle(f, l, ldot);
-    let il = l.recip();
-    [f * dx * il, f * y * il, cost.rate(fm, vm), fm, vm]
-}
+impl NodeModel {
+    fn new(model: LegModel, cost: CostModel, o: &TranscriptionOptions) -> Self {
+        let mut path = Vec::new();
+        if o.force_velocity_linear.is_some() {
+            path.push(PathKind::LinearForceVelocity);
+        }
+        if o.force_velocity_ma.is_some() {
+            path.push(PathKind::MinettiAlexanderForceVelocity);
+        }
+        if o.max_knee_moment.is_some() {
+            path.push(PathKind::KneeMoment);
+        }
+        NodeModel {
+            model,
+            cost,
+            path,
+            fv_linear: o.force_velocity_linear,
+            fv_ma: o.force_velocity_ma,
+            max_moment: o.max_knee_moment.unwrap_or(f64::INFINITY),
+        }
+    }
 
-/// [`leg_terms_full`] without the muscle quantities.
-#[inline]
-fn leg_terms<T: DualNum<Primitive = f64> + Copy>(
-    model: LegModel,
-    cost: &CostModel,
-    z: [T; 5],
-) -> [T; 3] {
-    let [ax, ay, r, _, _] = leg_terms_full(model, cost, z);
-    [ax, ay, r]
-}
-
-/// Values and gradients (w.r.t. dx, y, vx, vy, F) of the leg terms.
-#[inline]
-fn leg_terms_grad(model: LegModel, cost: &CostModel, v: [f64; 5]) -> [(f64, [f64; 5]); 3] {
-    let z: [DualSVec64<5>; 5] =
-        std::array::from_fn(|i| DualSVec64::<5>::from_re(v[i]).derivative(i));
-    let out = leg_terms(model, cost, z);
-    out.map(|o| {
-        let g = o.eps.unwrap_generic(Const::<5>, U1);
-        (o.re, std::array::from_fn(|i| g[i]))
-    })
-}
-
-/// Second-order data of one node and contact: ∇ψ and ∇²ψ for
-/// ψ = a·ax + b·ay + c·rate, and (value, gradient, Hessian) of F_m and v_m.
-struct NodeSecond {
-    g5: [f64; 5],
-    h5: [[f64; 5]; 5],
-    fm: (f64, [f64; 5], [[f64; 5]; 5]),
-    vm: (f64, [f64; 5], [[f64; 5]; 5]),
-}
-
-fn unpack2(d: &Dual2SVec64<5>) -> (f64, [f64; 5], [[f64; 5]; 5]) {
-    let g = d.v1.unwrap_generic(U1, Const::<5>);
-    let h = d.v2.unwrap_generic(Const::<5>, Const::<5>);
-    (
-        d.re,
-        std::array::from_fn(|i| g[i]),
-        std::array::from_fn(|i| std::array::from_fn(|j| h[(i, j)])),
-    )
-}
-
-/// One second-order dual pass per node and contact (five locals).
-#[inline]
-fn node_second(model: LegModel, cost: &CostModel, v: [f64; 5], w: [f64; 3]) -> NodeSecond {
-    let z: [Dual2SVec64<5>; 5] =
-        std::array::from_fn(|i| Dual2SVec64::<5>::from_re(v[i]).derivative(i));
-    let [ax, ay, r, fm, vm] = leg_terms_full(model, cost, z);
-    let psi = ax * w[0] + ay * w[1] + r * w[2];
-    let (_, g5, h5) = unpack2(&psi);
-    NodeSecond {
-        g5,
-        h5,
-        fm: unpack2(&fm),
-        vm: unpack2(&vm),
+    /// Outputs [ax, ay, rate, F_m, v_m, path...] for leg locals `z`
+    /// (5 entries, or 6 with Ḟ for springy legs). Path rows are written as
+    /// g ≤ 0.
+    #[inline]
+    pub fn eval<T: DualNum<Primitive = f64> + Copy>(&self, z: &[T]) -> [T; NOUT] {
+        let (dx, y, vx, vy, f) = (z[0], z[1], z[2], z[3], z[4]);
+        let fdot = if z.len() > 5 { z[5] } else { T::from(0.0) };
+        let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
+        let (fm, vm) = self.model.muscle(f, fdot, l, ldot);
+        let il = l.recip();
+        let mut out = [T::from(0.0); NOUT];
+        out[0] = f * dx * il;
+        out[1] = f * y * il;
+        out[2] = self.cost.rate(fm, vm);
+        out[3] = fm;
+        out[4] = vm;
+        for (j, kind) in self.path.iter().enumerate() {
+            out[5 + j] = match kind {
+                PathKind::LinearForceVelocity => {
+                    let (f0, vmax) = self.fv_linear.expect("set with the row");
+                    fm - smooth_positive(-(vm / vmax) + 1.0, FV_SMOOTHING) * f0
+                }
+                PathKind::MinettiAlexanderForceVelocity => {
+                    fm - self.fv_ma.expect("set with the row").capacity(vm)
+                }
+                PathKind::KneeMoment => fm - self.max_moment,
+            };
+        }
+        out
     }
 }
 
-/// Gradient and Hessian of the cost rate R(F_m, v_m).
-#[inline]
-fn rate_second(cost: &CostModel, fm: f64, vm: f64) -> ([f64; 2], [[f64; 2]; 2]) {
-    let f = Dual2SVec64::<2>::from_re(fm).derivative(0);
-    let v = Dual2SVec64::<2>::from_re(vm).derivative(1);
-    let r = cost.rate(f, v);
-    let g = r.v1.unwrap_generic(U1, Const::<2>);
-    let h = r.v2.unwrap_generic(Const::<2>, Const::<2>);
-    (
-        [g[0], g[1]],
-        [[h[(0, 0)], h[(0, 1)]], [h[(1, 0)], h[(1, 1)]]],
-    )
+/// First-order data of one node and contact: values and gradients of every output.
+struct NodeFirst {
+    val: [f64; NOUT],
+    grad: [[f64; NLOC]; NOUT],
 }
+
+/// Second-order data of one node and contact.
+struct NodeSecond {
+    /// ∇ψ_τ where ψ_τ = α ax + β ay + c rate (the τ-scaled part).
+    g_tau: [f64; NLOC],
+    /// ∇²ψ_τ, to be scaled by τ, plus the Simpson midpoint contributions.
+    h_tau: [[f64; NLOC]; NLOC],
+    /// ∇² of the path rows' multiplier-weighted sum (not τ-scaled).
+    h_path: [[f64; NLOC]; NLOC],
+}
+
+macro_rules! first_pass {
+    ($name:ident, $n:literal) => {
+        fn $name(node: &NodeModel, v: &[f64]) -> NodeFirst {
+            let z: [DualSVec64<$n>; $n] =
+                std::array::from_fn(|i| DualSVec64::<$n>::from_re(v[i]).derivative(i));
+            let out = node.eval(&z);
+            let mut r = NodeFirst {
+                val: [0.0; NOUT],
+                grad: [[0.0; NLOC]; NOUT],
+            };
+            for (j, o) in out.iter().enumerate() {
+                r.val[j] = o.re;
+                let g = o.eps.unwrap_generic(Const::<$n>, U1);
+                for i in 0..$n {
+                    r.grad[j][i] = g[i];
+                }
+            }
+            r
+        }
+    };
+}
+first_pass!(first_pass5, 5);
+first_pass!(first_pass6, 6);
+
+macro_rules! second_pass {
+    ($name:ident, $n:literal) => {
+        fn $name(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64]) -> NodeSecond {
+            type D = Dual2SVec64<$n>;
+            let z: [D; $n] = std::array::from_fn(|i| D::from_re(v[i]).derivative(i));
+            let out = node.eval(&z);
+            let psi = out[0] * w_tau[0] + out[1] * w_tau[1] + out[2] * w_tau[2];
+            let mut path = D::from_re(0.0);
+            for (j, w) in w_path.iter().enumerate() {
+                path += out[5 + j] * *w;
+            }
+            let unpack = |d: &D| {
+                let g = d.v1.unwrap_generic(U1, Const::<$n>);
+                let h = d.v2.unwrap_generic(Const::<$n>, Const::<$n>);
+                let mut gg = [0.0; NLOC];
+                let mut hh = [[0.0; NLOC]; NLOC];
+                for i in 0..$n {
+                    gg[i] = g[i];
+                    for j in 0..$n {
+                        hh[i][j] = h[(i, j)];
+                    }
+                }
+                (d.re, gg, hh)
+            };
+            let (_, g_tau, h_tau) = unpack(&psi);
+            let (_, _, h_path) = unpack(&path);
+            NodeSecond {
+                g_tau,
+                h_tau,
+                h_path,
+            }
+        }
+    };
+}
+second_pass!(second_pass5, 5);
+second_pass!(second_pass6, 6);
 
 /// A sink for sparse entries: records the pattern, or writes values in order.
 enum Emit<'a> {
@@ -179,6 +269,27 @@ impl Emit<'_> {
             self.push(j, i, value)
         }
     }
+    /// The lower triangle of a local symmetric block `h` over global indices
+    /// `g` (entries with `usize::MAX` are absent). Two locals may share one
+    /// global (then their cross term lands on the diagonal twice).
+    fn push_block<const N: usize>(&mut self, g: &[usize; N], h: &[[f64; N]; N]) {
+        for a in 0..N {
+            if g[a] == usize::MAX {
+                continue;
+            }
+            for b in 0..=a {
+                if g[b] == usize::MAX {
+                    continue;
+                }
+                let v = if a != b && g[a] == g[b] {
+                    2.0 * h[a][b]
+                } else {
+                    h[a][b]
+                };
+                self.push_sym(g[a], g[b], v);
+            }
+        }
+    }
 }
 
 /// Simpson weight of node k out of n intervals (times h): each interval
@@ -195,28 +306,116 @@ fn node_weight(k: usize, n: usize) -> f64 {
 /// Simpson weight of an interval midpoint (times h).
 const MID_WEIGHT: f64 = 2.0 / 3.0;
 
-/// Muscle force and velocity at a node from the five leg locals.
-#[inline]
-fn node_muscle<T: DualNum<Primitive = f64> + Copy>(model: LegModel, z: [T; 5]) -> (T, T) {
-    let [dx, y, vx, vy, f] = z;
-    let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
-    model.muscle(f, l, ldot)
+/// Row offsets of one phase's constraint groups.
+#[derive(Debug, Clone, Default)]
+struct PhaseRows {
+    /// Per interval: x, y, vx, vy defects, then one F defect per contact (springy).
+    defects: usize,
+    defects_per_interval: usize,
+    /// Path rows per node and contact.
+    path: usize,
+    /// One leg-length row per node and contact.
+    node_length: usize,
+    /// One mid-interval leg-length row per interval and contact.
+    mid_length: usize,
+    /// Two force-rate rows per interval and contact (springless with |Ḟ| ≤ r).
+    force_rate: usize,
+    force_rate_rows: usize,
+    /// 4 state-continuity rows into the next phase.
+    continuity: usize,
+    /// Force (and force-rate) continuity rows per contact shared with the next phase.
+    force_continuity: usize,
+    /// (contact index here, contact index in the next phase).
+    shared: Vec<(usize, usize)>,
 }
 
-/// Cost rate at an interval midpoint from the two nodes' leg locals: the
-/// muscle force and velocity are averaged, so that for piecewise-linear F
-/// and v_m the midpoint power is exact and Simpson's rule integrates
-/// P = F_m v_m exactly. (A trapezoid rule would let the optimiser hide work
-/// between nodes, e.g. F at a node where l̇ = 0 and l̇ at the next where F = 0.)
-#[inline]
-fn mid_rate<T: DualNum<Primitive = f64> + Copy>(
-    model: LegModel,
-    cost: &CostModel,
-    z: [T; 10],
-) -> T {
-    let (fa, va) = node_muscle(model, [z[0], z[1], z[2], z[3], z[4]]);
-    let (fb, vb) = node_muscle(model, [z[5], z[6], z[7], z[8], z[9]]);
-    cost.rate((fa + fb) * 0.5, (va + vb) * 0.5)
+/// A second-derivative row: neighbours a (or a virtual zero), b, c (or zero)
+/// along a stance chain, with the durations and interval counts of the
+/// phases holding the intervals before and after b.
+#[derive(Debug, Clone)]
+struct AccelRow {
+    fa: Option<usize>,
+    fb: usize,
+    fc: Option<usize>,
+    tau1: usize,
+    n1: f64,
+    tau2: usize,
+    n2: f64,
+}
+
+impl AccelRow {
+    /// Globals of the locals (F_a, F_b, F_c, τ1, τ2); absent neighbours are MAX.
+    fn globals(&self) -> [usize; 5] {
+        [
+            self.fa.unwrap_or(usize::MAX),
+            self.fb,
+            self.fc.unwrap_or(usize::MAX),
+            self.tau1,
+            self.tau2,
+        ]
+    }
+
+    fn locals(&self, x: &[f64]) -> [f64; 5] {
+        [
+            self.fa.map_or(0.0, |k| x[k]),
+            x[self.fb],
+            self.fc.map_or(0.0, |k| x[k]),
+            x[self.tau1],
+            x[self.tau2],
+        ]
+    }
+
+    /// F̈ ≈ 2[(F_c − F_b)/h2 − (F_b − F_a)/h1]/(h1 + h2); a missing neighbour
+    /// is a virtual zero force (the force and its slope start from zero).
+    fn eval<T: DualNum<Primitive = f64> + Copy>(&self, z: [T; 5]) -> T {
+        let h1 = z[3] / self.n1;
+        let h2 = z[4] / self.n2;
+        ((z[2] - z[1]) / h2 - (z[1] - z[0]) / h1) * 2.0 / (h1 + h2)
+    }
+
+    fn first(&self, x: &[f64]) -> (f64, [f64; 5]) {
+        let v = self.locals(x);
+        let z: [DualSVec64<5>; 5] =
+            std::array::from_fn(|i| DualSVec64::<5>::from_re(v[i]).derivative(i));
+        let r = self.eval(z);
+        let g = r.eps.unwrap_generic(Const::<5>, U1);
+        (r.re, std::array::from_fn(|i| g[i]))
+    }
+
+    fn second(&self, x: &[f64], lambda: f64) -> [[f64; 5]; 5] {
+        let v = self.locals(x);
+        let z: [Dual2SVec64<5>; 5] =
+            std::array::from_fn(|i| Dual2SVec64::<5>::from_re(v[i]).derivative(i));
+        let r = self.eval(z);
+        let h = r.v2.unwrap_generic(Const::<5>, Const::<5>);
+        std::array::from_fn(|i| std::array::from_fn(|j| lambda * h[(i, j)]))
+    }
+}
+
+/// The gait NLP for one structure.
+#[derive(Debug, Clone)]
+pub struct GaitNlp {
+    /// Variable layout.
+    pub layout: Layout,
+    /// The per-node leg function (model, cost, path constraints).
+    pub node: NodeModel,
+    /// Leg model.
+    pub model: LegModel,
+    /// Cost model.
+    pub cost: CostModel,
+    /// Options.
+    pub options: TranscriptionOptions,
+    rows: Vec<PhaseRows>,
+    /// Per leg, the control variables (F, or Ḟ for springy legs) along its stance.
+    control_chains: Vec<Vec<usize>>,
+    accel: Vec<AccelRow>,
+    accel_row: usize,
+    symmetry_row: usize,
+    symmetry_rows: usize,
+    duration_row: usize,
+    m: usize,
+    /// Starting point.
+    pub x0: Vec<f64>,
 }
 
 impl GaitNlp {
@@ -228,21 +427,31 @@ impl GaitNlp {
         options: TranscriptionOptions,
         x0: Vec<f64>,
     ) -> Self {
+        let node = NodeModel::new(model, cost.clone(), &options);
+        let npath = node.path.len();
+        let springy = model.has_force_rate();
         let mut rows = Vec::with_capacity(layout.phases.len());
         let mut r = 0usize;
         for (p, ph) in layout.phases.iter().enumerate() {
             let mut pr = PhaseRows::default();
             let nc = ph.contacts.len();
             pr.defects = r;
-            r += STATE * ph.intervals;
+            pr.defects_per_interval = STATE + if springy { nc } else { 0 };
+            r += pr.defects_per_interval * ph.intervals;
+            let collocated_nodes = if ph.is_collocated() { ph.nodes() } else { 0 };
+            pr.path = r;
+            r += npath * nc * collocated_nodes;
             pr.node_length = r;
-            r += if ph.is_collocated() {
-                nc * ph.nodes()
+            r += nc * collocated_nodes;
+            pr.mid_length = r;
+            r += nc * ph.intervals;
+            pr.force_rate = r;
+            pr.force_rate_rows = if !springy && options.force_rate_max.is_some() {
+                2 * nc * ph.intervals
             } else {
                 0
             };
-            pr.mid_length = r;
-            r += nc * ph.intervals;
+            r += pr.force_rate_rows;
             pr.continuity = r;
             r += STATE;
             pr.force_continuity = r;
@@ -253,22 +462,88 @@ impl GaitNlp {
                     pr.shared.push((c, cq));
                 }
             }
-            r += pr.shared.len();
+            r += pr.shared.len() * layout.per_contact;
             rows.push(pr);
         }
+        // second-derivative rows along each leg's stance chain
+        let mut accel = Vec::new();
+        if options.force_accel_max.is_some() {
+            for leg in 0..2 {
+                let chain = layout.stance_chain(leg);
+                let force = |n: &ChainNode| layout.phases[n.0].force(n.1, n.2);
+                // the interval before chain node i lies in the phase of node i
+                // (for i > 0), the one after in the phase of node i + 1
+                let dur = |n: &ChainNode| {
+                    let ph = &layout.phases[n.0];
+                    (ph.duration, ph.intervals as f64)
+                };
+                for i in 0..chain.len() {
+                    let (t2, n2) = if i + 1 < chain.len() {
+                        dur(&chain[i + 1])
+                    } else {
+                        dur(&chain[i])
+                    };
+                    let (t1, n1) = if i > 0 { dur(&chain[i]) } else { (t2, n2) };
+                    accel.push(AccelRow {
+                        fa: (i > 0).then(|| force(&chain[i - 1])),
+                        fb: force(&chain[i]),
+                        fc: (i + 1 < chain.len()).then(|| force(&chain[i + 1])),
+                        tau1: t1,
+                        n1,
+                        tau2: t2,
+                        n2,
+                    });
+                }
+            }
+        }
+        let accel_row = r;
+        r += accel.len();
+        let control_chains = (0..2)
+            .map(|leg| {
+                layout
+                    .stance_chain(leg)
+                    .iter()
+                    .map(|n| {
+                        let ph = &layout.phases[n.0];
+                        ph.force_rate(n.1, n.2)
+                            .unwrap_or_else(|| ph.force(n.1, n.2))
+                    })
+                    .collect()
+            })
+            .collect();
+        let symmetry_row = r;
+        let symmetry_rows = if options.symmetric {
+            symmetry_row_count(&layout)
+        } else {
+            0
+        };
+        r += symmetry_rows;
         let duration_row = r;
         r += 1;
         assert_eq!(x0.len(), layout.n);
         GaitNlp {
             layout,
+            node,
             model,
             cost,
             options,
             rows,
+            control_chains,
+            accel,
+            accel_row,
+            symmetry_row,
+            symmetry_rows,
             duration_row,
             m: r,
             x0,
         }
+    }
+
+    /// Whether forces start and end each stance at zero.
+    pub fn force_ends_zero(&self) -> bool {
+        self.model.has_force_rate()
+            || self.options.force_rate_max.is_some()
+            || self.options.force_accel_max.is_some()
     }
 
     /// Foot position of contact `c` in phase `ph`.
@@ -278,22 +553,45 @@ impl GaitNlp {
         x[self.layout.foot[contact.leg]] + contact.foot_shift
     }
 
-    /// The five leg-local values at node k, contact c.
+    /// Leg locals at node k, contact c: dx, y, vx, vy, F (, Ḟ). Returns the
+    /// array and how many entries are used.
     #[inline]
-    fn leg_locals(&self, x: &[f64], ph: &PhaseLayout, k: usize, c: usize) -> [f64; 5] {
+    pub fn leg_locals(
+        &self,
+        x: &[f64],
+        ph: &PhaseLayout,
+        k: usize,
+        c: usize,
+    ) -> ([f64; NLOC], usize) {
         let b = ph.node(k);
-        [
+        let mut v = [
             x[b] - self.foot(x, ph, c),
             x[b + 1],
             x[b + 2],
             x[b + 3],
             x[ph.force(k, c)],
-        ]
+            0.0,
+        ];
+        match ph.force_rate(k, c) {
+            Some(i) => {
+                v[5] = x[i];
+                (v, 6)
+            }
+            None => (v, 5),
+        }
     }
 
-    /// Global indices of (x, y, vx, vy, F, x_c) for node k, contact c.
+    /// Leg locals at the midpoint of interval k: the average of both nodes'.
     #[inline]
-    fn leg_globals(&self, ph: &PhaseLayout, k: usize, c: usize) -> [usize; 6] {
+    fn mid_locals(&self, x: &[f64], ph: &PhaseLayout, k: usize, c: usize) -> ([f64; NLOC], usize) {
+        let (a, n) = self.leg_locals(x, ph, k, c);
+        let (b, _) = self.leg_locals(x, ph, k + 1, c);
+        (std::array::from_fn(|i| 0.5 * (a[i] + b[i])), n)
+    }
+
+    /// Global indices of (x, y, vx, vy, F, Ḟ or MAX, x_c) for node k, contact c.
+    #[inline]
+    fn leg_globals(&self, ph: &PhaseLayout, k: usize, c: usize) -> [usize; 7] {
         let b = ph.node(k);
         [
             b,
@@ -301,26 +599,31 @@ impl GaitNlp {
             b + 2,
             b + 3,
             ph.force(k, c),
+            ph.force_rate(k, c).unwrap_or(usize::MAX),
             self.layout.foot[ph.contacts[c].leg],
         ]
     }
 
-    /// The ten locals of interval k, contact c: node k's then node k+1's leg locals.
-    #[inline]
-    fn mid_locals(&self, x: &[f64], ph: &PhaseLayout, k: usize, c: usize) -> [f64; 10] {
-        let a = self.leg_locals(x, ph, k, c);
-        let b = self.leg_locals(x, ph, k + 1, c);
-        [a[0], a[1], a[2], a[3], a[4], b[0], b[1], b[2], b[3], b[4]]
+    fn first(&self, v: &[f64; NLOC], nloc: usize) -> NodeFirst {
+        if nloc == 6 {
+            first_pass6(&self.node, v)
+        } else {
+            first_pass5(&self.node, &v[..5])
+        }
     }
 
-    /// Globals of [`Self::mid_locals`] (x in place of dx), then x_c.
-    #[inline]
-    fn mid_globals(&self, ph: &PhaseLayout, k: usize, c: usize) -> [usize; 11] {
-        let a = self.leg_globals(ph, k, c);
-        let b = self.leg_globals(ph, k + 1, c);
-        [
-            a[0], a[1], a[2], a[3], a[4], b[0], b[1], b[2], b[3], b[4], a[5],
-        ]
+    fn second(&self, v: &[f64; NLOC], nloc: usize, w: [f64; 3], wp: &[f64]) -> NodeSecond {
+        if nloc == 6 {
+            second_pass6(&self.node, v, w, wp)
+        } else {
+            second_pass5(&self.node, &v[..5], w, wp)
+        }
+    }
+
+    /// Node function outputs at plain values (no derivatives).
+    pub fn node_values(&self, x: &[f64], ph: &PhaseLayout, k: usize, c: usize) -> [f64; NOUT] {
+        let (v, n) = self.leg_locals(x, ph, k, c);
+        self.node.eval(&v[..n])
     }
 
     /// Midpoint (Hermite cubic) position of interval k: x_m, y_m.
@@ -355,6 +658,7 @@ impl GaitNlp {
     /// pattern and the values can never disagree.
     fn traverse_constraints(&self, x: &[f64], mut g: Option<&mut [f64]>, mut jac: Option<Emit>) {
         let lay = &self.layout;
+        let npath = self.node.path.len();
         let mut set = |row: usize, v: f64| {
             if let Some(g) = g.as_deref_mut() {
                 g[row] = v;
@@ -375,16 +679,17 @@ impl GaitNlp {
                 let n = ph.intervals;
                 let inv2n = 0.5 / n as f64;
                 let h2 = tau * inv2n;
-                // leg terms at every node, once
-                let terms: Vec<[(f64, [f64; 5]); 3]> = (0..ph.nodes())
+                // node functions at every node, once
+                let terms: Vec<NodeFirst> = (0..ph.nodes())
                     .flat_map(|k| (0..nc).map(move |c| (k, c)))
                     .map(|(k, c)| {
-                        leg_terms_grad(self.model, &self.cost, self.leg_locals(x, ph, k, c))
+                        let (v, nl) = self.leg_locals(x, ph, k, c);
+                        self.first(&v, nl)
                     })
                     .collect();
                 for k in 0..n {
                     let (a, b) = (ph.node(k), ph.node(k + 1));
-                    let r = pr.defects + STATE * k;
+                    let r = pr.defects + pr.defects_per_interval * k;
                     // position defects: x_{k+1} − x_k − h/2 (v_k + v_{k+1})
                     for d in 0..2 {
                         let vs = x[a + 2 + d] + x[b + 2 + d];
@@ -401,7 +706,7 @@ impl GaitNlp {
                         let mut acc = 2.0 * gravity;
                         for kk in [k, k + 1] {
                             for c in 0..nc {
-                                acc += terms[kk * nc + c][d].0;
+                                acc += terms[kk * nc + c].val[d];
                             }
                         }
                         set(r + 2 + d, x[b + 2 + d] - x[a + 2 + d] - h2 * acc);
@@ -410,26 +715,64 @@ impl GaitNlp {
                         for kk in [k, k + 1] {
                             for c in 0..nc {
                                 let gi = self.leg_globals(ph, kk, c);
-                                let gr = &terms[kk * nc + c][d].1;
-                                // locals: dx(→x, −x_c), y, F (accelerations don't depend on v)
+                                let gr = &terms[kk * nc + c].grad[d];
+                                // accelerations depend on dx (→ x, −x_c), y and F only
                                 j!(r + 2 + d, gi[0], -h2 * gr[0]);
-                                j!(r + 2 + d, gi[5], h2 * gr[0]);
+                                j!(r + 2 + d, gi[6], h2 * gr[0]);
                                 j!(r + 2 + d, gi[1], -h2 * gr[1]);
                                 j!(r + 2 + d, gi[4], -h2 * gr[4]);
                             }
                         }
                         j!(r + 2 + d, ph.duration, -inv2n * acc);
                     }
+                    // force defects (springy): F_{k+1} − F_k − h/2 (Ḟ_k + Ḟ_{k+1})
+                    if pr.defects_per_interval > STATE {
+                        for c in 0..nc {
+                            let row = r + STATE + c;
+                            let (fa, fb) = (ph.force(k, c), ph.force(k + 1, c));
+                            let (ra, rb) = (
+                                ph.force_rate(k, c).expect("springy"),
+                                ph.force_rate(k + 1, c).expect("springy"),
+                            );
+                            let rs = x[ra] + x[rb];
+                            set(row, x[fb] - x[fa] - h2 * rs);
+                            j!(row, fb, 1.0);
+                            j!(row, fa, -1.0);
+                            j!(row, ra, -h2);
+                            j!(row, rb, -h2);
+                            j!(row, ph.duration, -inv2n * rs);
+                        }
+                    }
                 }
-                // leg length at nodes: (x − x_c)² + y² ≤ l_max²
+                // path rows (force–velocity, knee moment) at nodes
+                for k in 0..ph.nodes() {
+                    for c in 0..nc {
+                        let t = &terms[k * nc + c];
+                        let gi = self.leg_globals(ph, k, c);
+                        for j in 0..npath {
+                            let row = pr.path + (k * nc + c) * npath + j;
+                            let gr = &t.grad[5 + j];
+                            set(row, t.val[5 + j]);
+                            j!(row, gi[0], gr[0]);
+                            j!(row, gi[6], -gr[0]);
+                            for i in 1..5 {
+                                j!(row, gi[i], gr[i]);
+                            }
+                            if gi[5] != usize::MAX {
+                                j!(row, gi[5], gr[5]);
+                            }
+                        }
+                    }
+                }
+                // leg length at nodes: l_min² ≤ (x − x_c)² + y² ≤ l_max²
                 for k in 0..ph.nodes() {
                     for c in 0..nc {
                         let row = pr.node_length + k * nc + c;
-                        let v = self.leg_locals(x, ph, k, c);
+                        let (v, _) = self.leg_locals(x, ph, k, c);
                         let gi = self.leg_globals(ph, k, c);
                         set(row, v[0] * v[0] + v[1] * v[1]);
                         j!(row, gi[0], 2.0 * v[0]);
-                        j!(row, gi[5], -2.0 * v[0]);
+                        j!(row, gi[6], -2.0 * v[0]);
                         j!(row, gi[1], 2.0 * v[1]);
                     }
                 }
@@ -457,6 +800,22 @@ impl GaitNlp {
                             ph.duration,
                             inv8n * (ex * (x[a + 2] - x[b + 2]) + ey * (x[a + 3] - x[b + 3]))
                         );
+                    }
+                }
+                // force-rate bound of piecewise-linear forces: ±(F_{k+1} − F_k) − r τ/N ≤ 0
+                if pr.force_rate_rows > 0 {
+                    let rmax = self.options.force_rate_max.expect("rows exist");
+                    for k in 0..n {
+                        for c in 0..nc {
+                            let (fa, fb) = (ph.force(k, c), ph.force(k + 1, c));
+                            for (s, sign) in [1.0f64, -1.0].iter().enumerate() {
+                                let row = pr.force_rate + 2 * (k * nc + c) + s;
+                                set(row, sign * (x[fb] - x[fa]) - rmax * tau / n as f64);
+                                j!(row, fb, *sign);
+                                j!(row, fa, -sign);
+                                j!(row, ph.duration, -rmax / n as f64);
+                            }
+                        }
                     }
                 }
             }
@@ -491,15 +850,46 @@ impl GaitNlp {
                 j!(r + 3, b + 3, -1.0);
                 j!(r + 3, ph.duration, 1.0);
             }
-            // force continuity within a leg's stance across the boundary
+            // force (and force-rate) continuity within a leg's stance
             for (i, &(c, cq)) in pr.shared.iter().enumerate() {
-                let row = pr.force_continuity + i;
-                let fq = lay.phases[q].force(0, cq);
-                let fp = ph.force(ph.intervals, c);
-                set(row, x[fq] - x[fp]);
-                j!(row, fq, 1.0);
-                j!(row, fp, -1.0);
+                let nq = &lay.phases[q];
+                let pairs = [
+                    (nq.force(0, cq), ph.force(ph.intervals, c)),
+                    (
+                        nq.force_rate(0, cq).unwrap_or(usize::MAX),
+                        ph.force_rate(ph.intervals, c).unwrap_or(usize::MAX),
+                    ),
+                ];
+                for (s, &(fq, fp)) in pairs.iter().take(lay.per_contact).enumerate() {
+                    let row = pr.force_continuity + i * lay.per_contact + s;
+                    set(row, x[fq] - x[fp]);
+                    j!(row, fq, 1.0);
+                    j!(row, fp, -1.0);
+                }
             }
+        }
+        // second-derivative bound: F̈ ≈ 2[(F_c − F_b)/h2 − (F_b − F_a)/h1]/(h1 + h2) ∈ [−q, q]
+        for (i, a) in self.accel.iter().enumerate() {
+            let row = self.accel_row + i;
+            let (v, g) = a.first(x);
+            set(row, v);
+            for (k, gi) in a.globals().iter().enumerate() {
+                if *gi != usize::MAX {
+                    j!(row, *gi, g[k]);
+                }
+            }
+        }
+        // left–right symmetry: phase i + n/2 is phase i with legs swapped, shifted by D/2
+        if self.symmetry_rows > 0 {
+            let mut row = self.symmetry_row;
+            self.for_each_symmetry_pair(|a, b, rhs| {
+                set(row, x[b] - a.map_or(0.0, |a| x[a]) - rhs);
+                j!(row, b, 1.0);
+                if let Some(a) = a {
+                    j!(row, a, -1.0);
+                }
+                row += 1;
+            });
         }
         // Σ τ = T
         let mut sum = 0.0;
@@ -510,9 +900,46 @@ impl GaitNlp {
         set(self.duration_row, sum);
     }
 
+    /// Visit the symmetry equalities x[b] − x[a] = rhs (a = None: x[b] = rhs).
+    fn for_each_symmetry_pair(&self, mut f: impl FnMut(Option<usize>, usize, f64)) {
+        let lay = &self.layout;
+        let n = lay.phases.len();
+        let half = n / 2;
+        let d2 = 0.5 * lay.stride_length;
+        let mut foot_done = false;
+        for i in 0..half {
+            let (pa, pb) = (&lay.phases[i], &lay.phases[i + half]);
+            f(Some(pa.duration), pb.duration, 0.0);
+            for k in 0..pa.nodes() {
+                let (a, b) = (pa.node(k), pb.node(k));
+                for s in 0..STATE {
+                    f(Some(a + s), b + s, if s == 0 { d2 } else { 0.0 });
+                }
+                for (c, ct) in pa.contacts.iter().enumerate() {
+                    let cb = pb
+                        .contact_index(1 - ct.leg)
+                        .expect("swapped leg in contact");
+                    f(Some(pa.force(k, c)), pb.force(k, cb), 0.0);
+                    if let (Some(ra), Some(rb)) = (pa.force_rate(k, c), pb.force_rate(k, cb)) {
+                        f(Some(ra), rb, 0.0);
+                    }
+                    if !foot_done && k == 0 {
+                        // foot of the swapped leg in b = foot of this leg in a + D/2
+                        let sb = pb.contacts[cb].foot_shift;
+                        let (fa, fb) = (lay.foot[ct.leg], lay.foot[1 - ct.leg]);
+                        f(Some(fa), fb, ct.foot_shift + d2 - sb);
+                        foot_done = true;
+                    }
+                }
+            }
+        }
+    }
+
     /// Lagrangian Hessian entries (values or pattern).
     fn traverse_hessian(&self, x: &[f64], sigma: f64, lambda: &[f64], mut e: Emit) {
         let lay = &self.layout;
+        let npath = self.node.path.len();
+        let mut wp = [0.0f64; MAX_PATH];
         for (p, ph) in lay.phases.iter().enumerate() {
             let pr = &self.rows[p];
             let nc = ph.contacts.len();
@@ -520,112 +947,96 @@ impl GaitNlp {
             if ph.is_collocated() {
                 let n = ph.intervals;
                 let inv2n = 0.5 / n as f64;
-                // Per node and contact: ψ = α ax + β ay + σ w/N rate, where α, β
+                let dpi = pr.defects_per_interval;
+                // Per node and contact: ψ_τ = α ax + β ay + σ w/N rate, where α, β
                 // collect the velocity-defect multipliers of the two intervals
-                // sharing the node; ψ contributes τ∇²ψ (zz) and ∇ψ (zτ). The
-                // Simpson midpoint terms σ (2/3)(τ/N) R(F̄_m, v̄_m) are added by
-                // the chain rule through the nodes' F_m and v_m.
+                // sharing the node; ψ_τ contributes τ∇²ψ_τ (zz) and ∇ψ_τ (zτ).
+                // Path rows add λ∇²g. The Simpson midpoint terms
+                // σ (2/3)(τ/N) R(F̄_m, v̄_m) are added by the chain rule through
+                // the nodes' F_m and v_m.
                 let cm = sigma * MID_WEIGHT / n as f64;
                 let mut second: Vec<NodeSecond> = Vec::with_capacity(ph.nodes() * nc);
                 for k in 0..ph.nodes() {
                     let (mut al, mut be) = (0.0, 0.0);
                     if k > 0 {
-                        al -= lambda[pr.defects + STATE * (k - 1) + 2] * inv2n;
-                        be -= lambda[pr.defects + STATE * (k - 1) + 3] * inv2n;
+                        al -= lambda[pr.defects + dpi * (k - 1) + 2] * inv2n;
+                        be -= lambda[pr.defects + dpi * (k - 1) + 3] * inv2n;
                     }
                     if k < n {
-                        al -= lambda[pr.defects + STATE * k + 2] * inv2n;
-                        be -= lambda[pr.defects + STATE * k + 3] * inv2n;
+                        al -= lambda[pr.defects + dpi * k + 2] * inv2n;
+                        be -= lambda[pr.defects + dpi * k + 3] * inv2n;
                     }
                     let cw = sigma * node_weight(k, n) / n as f64;
                     for c in 0..nc {
-                        let v = self.leg_locals(x, ph, k, c);
-                        second.push(node_second(self.model, &self.cost, v, [al, be, cw]));
+                        for j in 0..npath {
+                            wp[j] = lambda[pr.path + (k * nc + c) * npath + j];
+                        }
+                        let (v, nl) = self.leg_locals(x, ph, k, c);
+                        second.push(self.second(&v, nl, [al, be, cw], &wp[..npath]));
                     }
                 }
-                let mut cross: Vec<[[f64; 5]; 5]> = Vec::with_capacity(n * nc);
+                // midpoint terms σ (2/3)(τ/N) R(z̄), z̄ = (z_k + z_{k+1})/2: one pass
+                // at z̄; each node gets ∇/2 and ∇²/4, and the node pair ∇²/4
+                let mut cross: Vec<[[f64; NLOC]; NLOC]> = Vec::with_capacity(n * nc);
                 for k in 0..n {
                     for c in 0..nc {
-                        let (ia, ib) = (k * nc + c, (k + 1) * nc + c);
-                        let fbar = 0.5 * (second[ia].fm.0 + second[ib].fm.0);
-                        let vbar = 0.5 * (second[ia].vm.0 + second[ib].vm.0);
-                        let (rg, rh) = rate_second(&self.cost, fbar, vbar);
-                        let rg = [cm * rg[0], cm * rg[1]];
-                        let rh = [
-                            [cm * rh[0][0], cm * rh[0][1]],
-                            [cm * rh[1][0], cm * rh[1][1]],
-                        ];
-                        for side in [ia, ib] {
+                        let (v, nl) = self.mid_locals(x, ph, k, c);
+                        let md = self.second(&v, nl, [0.0, 0.0, cm], &[]);
+                        for side in [k * nc + c, (k + 1) * nc + c] {
                             let nd = &mut second[side];
-                            for i in 0..5 {
-                                let ji = [nd.fm.1[i], nd.vm.1[i]];
-                                nd.g5[i] += 0.5 * (rg[0] * nd.fm.1[i] + rg[1] * nd.vm.1[i]);
-                                for j in 0..5 {
-                                    let jj = [nd.fm.1[j], nd.vm.1[j]];
-                                    let mut q = 0.0;
-                                    for u in 0..2 {
-                                        for w in 0..2 {
-                                            q += ji[u] * rh[u][w] * jj[w];
-                                        }
-                                    }
-                                    nd.h5[i][j] += 0.25 * q
-                                        + 0.5 * (rg[0] * nd.fm.2[i][j] + rg[1] * nd.vm.2[i][j]);
+                            for i in 0..NLOC {
+                                nd.g_tau[i] += 0.5 * md.g_tau[i];
+                                for j in 0..NLOC {
+                                    nd.h_tau[i][j] += 0.25 * md.h_tau[i][j];
                                 }
                             }
                         }
-                        let (a, b) = (&second[ia], &second[ib]);
-                        let mut hab = [[0.0; 5]; 5];
-                        for (i, row) in hab.iter_mut().enumerate() {
-                            let ji = [a.fm.1[i], a.vm.1[i]];
-                            for (j, h) in row.iter_mut().enumerate() {
-                                let jj = [b.fm.1[j], b.vm.1[j]];
-                                let mut q = 0.0;
-                                for u in 0..2 {
-                                    for w in 0..2 {
-                                        q += ji[u] * rh[u][w] * jj[w];
-                                    }
-                                }
-                                *h = 0.25 * q;
-                            }
-                        }
+                        let mut hab = md.h_tau;
+                        hab.iter_mut().flatten().for_each(|h| *h *= 0.25);
                         cross.push(hab);
                     }
                 }
-                // dx maps to (x, +1) and (x_c, −1); local 7 is x, y, vx, vy, F, x_c, τ
-                let map: [&[(usize, f64)]; 5] = [
-                    &[(0, 1.0), (5, -1.0)],
-                    &[(1, 1.0)],
-                    &[(2, 1.0)],
-                    &[(3, 1.0)],
-                    &[(4, 1.0)],
-                ];
+                // locals dx, y, vx, vy, F, Ḟ → globals x, y, vx, vy, F, Ḟ, x_c, τ;
+                // dx maps to (x, +1) and (x_c, −1)
+                let map = |i: usize| -> [(usize, f64); 2] {
+                    if i == 0 {
+                        [(0, 1.0), (6, -1.0)]
+                    } else {
+                        [(i, 1.0), (usize::MAX, 0.0)]
+                    }
+                };
                 for k in 0..ph.nodes() {
                     for c in 0..nc {
                         let nd = &second[k * nc + c];
                         let lam_len = lambda[pr.node_length + k * nc + c];
                         let gi = self.leg_globals(ph, k, c);
-                        let mut h7 = [[0.0f64; 7]; 7];
-                        for i in 0..5 {
-                            for &(a, sa) in map[i] {
-                                for j in 0..5 {
-                                    for &(b, sb) in map[j] {
-                                        h7[a][b] += sa * sb * tau * nd.h5[i][j];
+                        let mut h8 = [[0.0f64; 8]; 8];
+                        for i in 0..NLOC {
+                            for (a, sa) in map(i) {
+                                if a == usize::MAX {
+                                    continue;
+                                }
+                                for j in 0..NLOC {
+                                    for (b, sb) in map(j) {
+                                        if b != usize::MAX {
+                                            h8[a][b] +=
+                                                sa * sb * (tau * nd.h_tau[i][j] + nd.h_path[i][j]);
+                                        }
                                     }
                                 }
-                                h7[6][a] += sa * nd.g5[i];
+                                h8[7][a] += sa * nd.g_tau[i];
+                                h8[a][7] += sa * nd.g_tau[i];
                             }
                         }
                         // node leg-length row: λ (dx² + y²)
-                        h7[0][0] += 2.0 * lam_len;
-                        h7[5][5] += 2.0 * lam_len;
-                        h7[5][0] -= 2.0 * lam_len;
-                        h7[1][1] += 2.0 * lam_len;
-                        let globals = [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], ph.duration];
-                        for a in 0..7 {
-                            for b in 0..=a {
-                                e.push_sym(globals[a], globals[b], h7[a][b]);
-                            }
-                        }
+                        h8[0][0] += 2.0 * lam_len;
+                        h8[6][6] += 2.0 * lam_len;
+                        h8[6][0] -= 2.0 * lam_len;
+                        h8[0][6] -= 2.0 * lam_len;
+                        h8[1][1] += 2.0 * lam_len;
+                        let globals =
+                            [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], gi[6], ph.duration];
+                        e.push_block(&globals, &h8);
                     }
                 }
                 // node-to-node blocks of the midpoint terms
@@ -634,38 +1045,54 @@ impl GaitNlp {
                         let ga = self.leg_globals(ph, k, c);
                         let gb = self.leg_globals(ph, k + 1, c);
                         let hab = &cross[k * nc + c];
-                        let la = [ga[0], ga[1], ga[2], ga[3], ga[4], ga[5]];
-                        let lb = [gb[0], gb[1], gb[2], gb[3], gb[4], gb[5]];
-                        // fold x_c into a 6×6 block over (x, y, vx, vy, F, x_c)
-                        let mut h6 = [[0.0f64; 6]; 6];
-                        for i in 0..5 {
-                            for &(a, sa) in map[i] {
-                                for j in 0..5 {
-                                    for &(b, sb) in map[j] {
-                                        h6[a][b] += sa * sb * tau * hab[i][j];
+                        // fold x_c in: a 7×7 block over (x, y, vx, vy, F, Ḟ, x_c)
+                        let mut h7 = [[0.0f64; 7]; 7];
+                        for i in 0..NLOC {
+                            for (a, sa) in map(i) {
+                                if a == usize::MAX {
+                                    continue;
+                                }
+                                for j in 0..NLOC {
+                                    for (b, sb) in map(j) {
+                                        if b != usize::MAX {
+                                            h7[a][b] += sa * sb * tau * hab[i][j];
+                                        }
                                     }
                                 }
                             }
                         }
-                        for a in 0..6 {
-                            for b in 0..6 {
-                                if a == 5 && b == 5 {
-                                    // x_c with itself: both H_ab and H_ba land on the diagonal
-                                    e.push_sym(la[5], lb[5], 2.0 * h6[5][5]);
+                        for a in 0..7 {
+                            if ga[a] == usize::MAX {
+                                continue;
+                            }
+                            for b in 0..7 {
+                                if gb[b] == usize::MAX {
+                                    continue;
+                                }
+                                if a == 6 && b == 6 {
+                                    // x_c with itself: H_ab and H_ba both land on the diagonal
+                                    e.push_sym(ga[6], gb[6], 2.0 * h7[6][6]);
                                 } else {
-                                    e.push_sym(la[a], lb[b], h6[a][b]);
+                                    e.push_sym(ga[a], gb[b], h7[a][b]);
                                 }
                             }
                         }
                     }
                 }
-                // position defects: −λ/(2N) τ (v_k + v_{k+1}) → cross terms (τ, v)
+                // bilinear defects −λ/(2N) τ (v_k + v_{k+1}) and (springy) −λ/(2N) τ (Ḟ_k + Ḟ_{k+1})
                 for k in 0..n {
                     let (a, b) = (ph.node(k), ph.node(k + 1));
                     for d in 0..2 {
-                        let l = -lambda[pr.defects + STATE * k + d] * inv2n;
+                        let l = -lambda[pr.defects + dpi * k + d] * inv2n;
                         e.push_sym(ph.duration, a + 2 + d, l);
                         e.push_sym(ph.duration, b + 2 + d, l);
+                    }
+                    if dpi > STATE {
+                        for c in 0..nc {
+                            let l = -lambda[pr.defects + dpi * k + STATE + c] * inv2n;
+                            e.push_sym(ph.duration, ph.force_rate(k, c).expect("springy"), l);
+                            e.push_sym(ph.duration, ph.force_rate(k + 1, c).expect("springy"), l);
+                        }
                     }
                 }
                 // midpoint leg length: λ [(x_m − x_c)² + y_m²]
@@ -722,39 +1149,152 @@ impl GaitNlp {
                 e.push_sym(ph.duration, ph.duration, ly);
             }
         }
+        // second-derivative rows
+        for (i, a) in self.accel.iter().enumerate() {
+            let h = a.second(x, lambda[self.accel_row + i]);
+            e.push_block(&a.globals(), &h);
+        }
+        // control smoothing ρ (a − 2b + c)²: Hessian 2ρσ [1 −2 1]ᵀ[1 −2 1]
+        let rho = sigma * self.options.control_regularization;
+        for chain in &self.control_chains {
+            for w in chain.windows(3) {
+                let c = [1.0, -2.0, 1.0];
+                let h: [[f64; 3]; 3] =
+                    std::array::from_fn(|i| std::array::from_fn(|j| 2.0 * rho * c[i] * c[j]));
+                e.push_block(&[w[0], w[1], w[2]], &h);
+            }
+        }
     }
 
-    /// Positive and negative work per stride, unsmoothed, by the same
+    /// Positive and negative muscle work per stride, unsmoothed, by the same
     /// Simpson quadrature as the objective: (W⁺, W⁻).
     pub fn work(&self, x: &[f64]) -> (f64, f64) {
+        self.integrate_power(x, |out, _| (out[3], out[4]))
+    }
+
+    /// Positive and negative work of the legs on the body (P = F l̇), which
+    /// for springy legs includes the springs' work: (W⁺, W⁻).
+    pub fn leg_work(&self, x: &[f64]) -> (f64, f64) {
+        self.integrate_power(x, |_, v| {
+            let (_, ldot) = leg_length_and_rate(v[0], v[1], v[2], v[3]);
+            (v[4], ldot)
+        })
+    }
+
+    /// Simpson quadrature of the positive and negative parts of a power
+    /// force × velocity, evaluated at the nodes and at the averaged midpoint
+    /// state (as in the objective).
+    fn integrate_power(
+        &self,
+        x: &[f64],
+        power: impl Fn(&[f64; NOUT], &[f64; NLOC]) -> (f64, f64),
+    ) -> (f64, f64) {
         let (mut wp, mut wn) = (0.0, 0.0);
+        let mut add = |w: f64, (f, v): (f64, f64)| {
+            let p = f * v;
+            wp += w * p.max(0.0);
+            wn += w * (-p).max(0.0);
+        };
         for ph in self.layout.phases.iter().filter(|p| p.is_collocated()) {
             let n = ph.intervals;
             let h = x[ph.duration] / n as f64;
-            for k in 0..ph.nodes() {
-                for c in 0..ph.contacts.len() {
-                    let [dx, y, vx, vy, f] = self.leg_locals(x, ph, k, c);
-                    let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
-                    let (fm, vm) = self.model.muscle(f, l, ldot);
-                    let pw = fm * vm;
-                    let w = node_weight(k, n) * h;
-                    wp += w * pw.max(0.0);
-                    wn += w * (-pw).max(0.0);
+            for c in 0..ph.contacts.len() {
+                for k in 0..ph.nodes() {
+                    let (v, nl) = self.leg_locals(x, ph, k, c);
+                    add(node_weight(k, n) * h, power(&self.node.eval(&v[..nl]), &v));
                 }
-            }
-            for k in 0..n {
-                for c in 0..ph.contacts.len() {
-                    let z = self.mid_locals(x, ph, k, c);
-                    let (fa, va) = node_muscle(self.model, [z[0], z[1], z[2], z[3], z[4]]);
-                    let (fb, vb) = node_muscle(self.model, [z[5], z[6], z[7], z[8], z[9]]);
-                    let pw = 0.25 * (fa + fb) * (va + vb);
-                    wp += MID_WEIGHT * h * pw.max(0.0);
-                    wn += MID_WEIGHT * h * (-pw).max(0.0);
+                for k in 0..n {
+                    let (v, nl) = self.mid_locals(x, ph, k, c);
+                    add(MID_WEIGHT * h, power(&self.node.eval(&v[..nl]), &v));
                 }
             }
         }
         (wp, wn)
     }
+
+    /// The control-smoothing term ρ Σ (u_{i+1} − 2u_i + u_{i−1})² included in
+    /// the objective (not part of the physical cost).
+    pub fn regularization(&self, x: &[f64]) -> f64 {
+        let rho = self.options.control_regularization;
+        if rho == 0.0 {
+            return 0.0;
+        }
+        self.control_chains
+            .iter()
+            .flat_map(|c| c.windows(3))
+            .map(|w| (x[w[0]] - 2.0 * x[w[1]] + x[w[2]]).powi(2))
+            .sum::<f64>()
+            * rho
+    }
+
+    /// Fraction of stance nodes (over all legs) at which each constraint is
+    /// active within a relative tolerance `tol`, by name.
+    pub fn active_constraints(&self, x: &[f64], tol: f64) -> Vec<(String, f64)> {
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        let mut add = |name: &str, active: bool| {
+            if let Some(e) = counts.iter_mut().find(|e| e.0 == name) {
+                e.1 += active as usize;
+            } else {
+                counts.push((name.to_string(), active as usize));
+            }
+        };
+        let mut total = 0usize;
+        let o = &self.options;
+        for ph in self.layout.phases.iter().filter(|p| p.is_collocated()) {
+            for k in 0..ph.nodes() {
+                for c in 0..ph.contacts.len() {
+                    total += 1;
+                    let (v, nl) = self.leg_locals(x, ph, k, c);
+                    let out = self.node.eval(&v[..nl]);
+                    let f = v[4];
+                    add("max_leg_force", f >= o.max_leg_force * (1.0 - tol));
+                    let l = (v[0] * v[0] + v[1] * v[1]).sqrt();
+                    add("max_leg_length", l >= o.max_leg_length * (1.0 - tol));
+                    if let Some(lmin) = o.min_leg_length {
+                        add("min_leg_length", l <= lmin * (1.0 + tol));
+                    }
+                    for (j, kind) in self.node.path.iter().enumerate() {
+                        let name = match kind {
+                            PathKind::LinearForceVelocity => "force_velocity_linear",
+                            PathKind::MinettiAlexanderForceVelocity => {
+                                "force_velocity_minetti_alexander"
+                            }
+                            PathKind::KneeMoment => "max_knee_moment",
+                        };
+                        // g = F_m − capacity ≤ 0, active when within tol of the capacity
+                        let cap = out[3] - out[5 + j];
+                        add(name, out[5 + j] >= -tol * cap.abs().max(tol));
+                    }
+                    if let Some(r) = o.force_rate_max {
+                        let rate = match ph.force_rate(k, c) {
+                            Some(i) => x[i].abs(),
+                            None if k < ph.intervals => {
+                                (x[ph.force(k + 1, c)] - x[ph.force(k, c)]).abs()
+                                    * ph.intervals as f64
+                                    / x[ph.duration].max(1e-300)
+                            }
+                            None => 0.0,
+                        };
+                        add("force_rate_max", rate >= r * (1.0 - tol));
+                    }
+                }
+            }
+        }
+        counts
+            .into_iter()
+            .map(|(n, c)| (n, c as f64 / total.max(1) as f64))
+            .collect()
+    }
+}
+
+/// Number of symmetry equalities for `layout`.
+fn symmetry_row_count(layout: &Layout) -> usize {
+    let half = layout.phases.len() / 2;
+    let mut n = 1; // feet
+    for ph in &layout.phases[..half] {
+        n += 1 + ph.nodes() * (STATE + layout.per_contact * ph.contacts.len());
+    }
+    n
 }
 
 impl Nlp for GaitNlp {
@@ -768,12 +1308,13 @@ impl Nlp for GaitNlp {
 
     fn bounds(&self, x_l: &mut [f64], x_u: &mut [f64], g_l: &mut [f64], g_u: &mut [f64]) {
         let lay = &self.layout;
+        let o = &self.options;
         let t = lay.period;
         x_l.fill(f64::NEG_INFINITY);
         x_u.fill(f64::INFINITY);
         for ph in &lay.phases {
             x_l[ph.duration] = if ph.kind.is_single_stance() {
-                self.options.min_stance_time
+                o.min_stance_time
             } else {
                 0.0
             };
@@ -785,7 +1326,23 @@ impl Nlp for GaitNlp {
                 x_u[b + 1] = 3.0;
                 for c in 0..ph.contacts.len() {
                     x_l[ph.force(k, c)] = 0.0;
-                    x_u[ph.force(k, c)] = self.options.max_leg_force;
+                    x_u[ph.force(k, c)] = o.max_leg_force;
+                    if let Some(i) = ph.force_rate(k, c) {
+                        let r = o.force_rate_max.unwrap_or(f64::INFINITY);
+                        x_l[i] = -r;
+                        x_u[i] = r;
+                    }
+                }
+            }
+        }
+        // forces rise from and return to zero in every stance
+        if self.force_ends_zero() {
+            for leg in 0..2 {
+                let chain = lay.stance_chain(leg);
+                for n in [chain.first(), chain.last()].into_iter().flatten() {
+                    let i = lay.phases[n.0].force(n.1, n.2);
+                    x_l[i] = 0.0;
+                    x_u[i] = 0.0;
                 }
             }
         }
@@ -796,27 +1353,37 @@ impl Nlp for GaitNlp {
 
         g_l.fill(0.0);
         g_u.fill(0.0);
-        let l2 = self.options.max_leg_length.powi(2);
+        let l2 = o.max_leg_length.powi(2);
+        let lmin2 = o.min_leg_length.map_or(f64::NEG_INFINITY, |l| l * l);
+        let npath = self.node.path.len();
         for (p, ph) in lay.phases.iter().enumerate() {
             let pr = &self.rows[p];
             let nc = ph.contacts.len();
-            let nlen = if ph.is_collocated() {
-                nc * ph.nodes()
-            } else {
-                0
-            };
-            for r in pr.node_length..pr.node_length + nlen {
+            let nodes = if ph.is_collocated() { ph.nodes() } else { 0 };
+            for r in pr.path..pr.path + npath * nc * nodes {
                 g_l[r] = f64::NEG_INFINITY;
+            }
+            for r in pr.node_length..pr.node_length + nc * nodes {
+                g_l[r] = lmin2;
                 g_u[r] = l2;
             }
             for r in pr.mid_length..pr.mid_length + nc * ph.intervals {
-                g_l[r] = f64::NEG_INFINITY;
+                g_l[r] = lmin2;
                 g_u[r] = l2;
+            }
+            for r in pr.force_rate..pr.force_rate + pr.force_rate_rows {
+                g_l[r] = f64::NEG_INFINITY;
             }
             // start_q.x − end_p.x = −D across the stride end (periodicity)
             let (_, shift) = lay.successor(p);
             g_l[pr.continuity] = -shift;
             g_u[pr.continuity] = -shift;
+        }
+        if let Some(q) = o.force_accel_max {
+            for r in self.accel_row..self.accel_row + self.accel.len() {
+                g_l[r] = -q;
+                g_u[r] = q;
+            }
         }
         g_l[self.duration_row] = t;
         g_u[self.duration_row] = t;
@@ -831,21 +1398,17 @@ impl Nlp for GaitNlp {
         for ph in self.layout.phases.iter().filter(|p| p.is_collocated()) {
             let n = ph.intervals;
             let h = x[ph.duration] / n as f64;
-            for k in 0..ph.nodes() {
-                for c in 0..ph.contacts.len() {
-                    let [_, _, r] = leg_terms(self.model, &self.cost, self.leg_locals(x, ph, k, c));
-                    f += node_weight(k, n) * h * r;
+            for c in 0..ph.contacts.len() {
+                for k in 0..ph.nodes() {
+                    f += node_weight(k, n) * h * self.node_values(x, ph, k, c)[2];
                 }
-            }
-            for k in 0..n {
-                for c in 0..ph.contacts.len() {
-                    f += MID_WEIGHT
-                        * h
-                        * mid_rate(self.model, &self.cost, self.mid_locals(x, ph, k, c));
+                for k in 0..n {
+                    let (v, nl) = self.mid_locals(x, ph, k, c);
+                    f += MID_WEIGHT * h * self.node.eval(&v[..nl])[2];
                 }
             }
         }
-        f
+        f + self.regularization(x)
     }
 
     fn gradient(&self, x: &[f64], grad: &mut [f64]) {
@@ -853,35 +1416,49 @@ impl Nlp for GaitNlp {
         for ph in self.layout.phases.iter().filter(|p| p.is_collocated()) {
             let n = ph.intervals;
             let tau = x[ph.duration];
-            for k in 0..ph.nodes() {
-                let w = node_weight(k, n) / n as f64;
-                for c in 0..ph.contacts.len() {
-                    let [_, _, (r, g)] =
-                        leg_terms_grad(self.model, &self.cost, self.leg_locals(x, ph, k, c));
+            for c in 0..ph.contacts.len() {
+                let firsts: Vec<NodeFirst> = (0..ph.nodes())
+                    .map(|k| {
+                        let (v, nl) = self.leg_locals(x, ph, k, c);
+                        self.first(&v, nl)
+                    })
+                    .collect();
+                let scatter = |grad: &mut [f64], k: usize, g: &[f64; NLOC], s: f64| {
                     let gi = self.leg_globals(ph, k, c);
-                    grad[gi[0]] += w * tau * g[0];
-                    grad[gi[5]] -= w * tau * g[0];
+                    grad[gi[0]] += s * g[0];
+                    grad[gi[6]] -= s * g[0];
                     for i in 1..5 {
-                        grad[gi[i]] += w * tau * g[i];
+                        grad[gi[i]] += s * g[i];
                     }
-                    grad[ph.duration] += w * r;
+                    if gi[5] != usize::MAX {
+                        grad[gi[5]] += s * g[5];
+                    }
+                };
+                for (k, nf) in firsts.iter().enumerate() {
+                    let w = node_weight(k, n) / n as f64;
+                    scatter(grad, k, &nf.grad[2], w * tau);
+                    grad[ph.duration] += w * nf.val[2];
+                }
+                let w = MID_WEIGHT / n as f64;
+                for k in 0..n {
+                    let (v, nl) = self.mid_locals(x, ph, k, c);
+                    let md = self.first(&v, nl);
+                    let half: [f64; NLOC] = std::array::from_fn(|i| 0.5 * md.grad[2][i]);
+                    scatter(grad, k, &half, w * tau);
+                    scatter(grad, k + 1, &half, w * tau);
+                    grad[ph.duration] += w * md.val[2];
                 }
             }
-            let w = MID_WEIGHT / n as f64;
-            for k in 0..n {
-                for c in 0..ph.contacts.len() {
-                    let v = self.mid_locals(x, ph, k, c);
-                    let z: [DualSVec64<10>; 10] =
-                        std::array::from_fn(|i| DualSVec64::<10>::from_re(v[i]).derivative(i));
-                    let r = mid_rate(self.model, &self.cost, z);
-                    let g = r.eps.unwrap_generic(Const::<10>, U1);
-                    let gi = self.mid_globals(ph, k, c);
-                    for i in 0..10 {
-                        grad[gi[i]] += w * tau * g[i];
-                    }
-                    // dx_k and dx_{k+1} also move with −x_c
-                    grad[gi[10]] -= w * tau * (g[0] + g[5]);
-                    grad[ph.duration] += w * r.re;
+        }
+        // control smoothing: ρ Σ (u_{i+1} − 2u_i + u_{i−1})²
+        let rho = self.options.control_regularization;
+        if rho > 0.0 {
+            for chain in &self.control_chains {
+                for w in chain.windows(3) {
+                    let d = x[w[0]] - 2.0 * x[w[1]] + x[w[2]];
+                    grad[w[0]] += 2.0 * rho * d;
+                    grad[w[1]] -= 4.0 * rho * d;
+                    grad[w[2]] += 2.0 * rho * d;
                 }
             }
         }
