@@ -11,6 +11,7 @@ pub mod gait;
 pub mod model;
 pub mod resimulate;
 pub mod search;
+pub mod shm;
 pub mod solution;
 pub mod spec;
 pub mod transcription;

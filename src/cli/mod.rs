@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod output;
+pub mod shm;
 
 use crate::search::{optimize, ProgressEvent, SearchError, SearchOptions, Solution};
 use crate::spec::{ProblemSpec, SpecError, StructureChoice};
@@ -123,6 +124,15 @@ pub struct SolveArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Publish the gait zero-copy on an iceoryx2 shared-memory service (docs/shm.md), then serve late consumers for --linger seconds. Exit code 3 if publishing fails.
+    #[arg(long)]
+    pub publish_shm: bool,
+    /// Service name for --publish-shm. [default: gaitopt/optimal_gait]
+    #[arg(long, value_name = "NAME", requires = "publish_shm")]
+    pub shm_service: Option<String>,
+    /// With --publish-shm: seconds to stay up after publishing, serving consumers that connect late; 0 exits at once, inf waits for SIGINT/SIGTERM. [default: 5]
+    #[arg(long, value_name = "SECS", requires = "publish_shm")]
+    pub linger: Option<f64>,
 }
 
 fn bad(field: &'static str, value: &str, allowed: &str) -> SpecError {
@@ -203,6 +213,17 @@ fn solve(args: SolveArgs) -> i32 {
             eprintln!("error: {e}");
             return EXIT_BAD_INPUT;
         }
+    };
+    let shm_plan = if args.publish_shm {
+        match shm::plan(args.shm_service.as_deref(), args.linger, &spec) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return EXIT_BAD_INPUT;
+            }
+        }
+    } else {
+        None
     };
     if let Some(0) = args.threads {
         eprintln!("error: invalid `threads` = 0: must be at least 1");
@@ -302,6 +323,9 @@ fn solve(args: SolveArgs) -> i32 {
                 return EXIT_BAD_INPUT;
             }
         }
+    }
+    if let Some(plan) = &shm_plan {
+        return shm::publish(plan, &sol, args.quiet);
     }
     0
 }

@@ -1,0 +1,130 @@
+/* gaitopt shared-memory gait message, layout version 1.
+ *
+ * C mirror of gaitopt::shm::GaitMessage (src/shm/layout.rs); see docs/shm.md
+ * for the meaning of every field. Little-endian x86_64/aarch64, natural
+ * alignment, no packing pragmas needed: every field is naturally aligned and
+ * the compiler inserts no padding (checked by the static asserts below and by
+ * gaitopt's unit tests).
+ *
+ * iceoryx2 service settings every consumer must request (open or create):
+ *   messaging pattern: publish-subscribe
+ *   payload type name: GAITOPT_SHM_TYPE_NAME, size sizeof(gaitopt_gait_message),
+ *                      alignment 8; user header "()" (size 0, alignment 1)
+ *   history_size, subscriber_max_buffer_size, max_publishers,
+ *   max_subscribers, max_nodes: the GAITOPT_SHM_* values below.
+ */
+#ifndef GAITOPT_SHM_H
+#define GAITOPT_SHM_H
+
+#include <stdint.h>
+#include <stddef.h>
+
+#define GAITOPT_SHM_DEFAULT_SERVICE_NAME "gaitopt/optimal_gait"
+#define GAITOPT_SHM_TYPE_NAME "gaitopt::GaitMessage::v1"
+#define GAITOPT_SHM_LAYOUT_VERSION 1
+#define GAITOPT_SHM_MAX_SAMPLES 4096
+#define GAITOPT_SHM_MAX_PHASES 8
+#define GAITOPT_SHM_NAME_CAPACITY 32
+
+#define GAITOPT_SHM_HISTORY_SIZE 1
+#define GAITOPT_SHM_SUBSCRIBER_MAX_BUFFER_SIZE 4
+#define GAITOPT_SHM_MAX_PUBLISHERS 1
+#define GAITOPT_SHM_MAX_SUBSCRIBERS 8
+#define GAITOPT_SHM_MAX_NODES 20
+
+/* flags */
+#define GAITOPT_SHM_FLAG_KNEE_DATA 0x1u /* knee_* arrays hold data (kneed model); else all 0 */
+#define GAITOPT_SHM_FLAG_SYMMETRIC 0x2u /* left-right symmetric gait */
+
+/* gaitopt_gait_phase.kind */
+#define GAITOPT_SHM_PHASE_NONE 0u     /* unused slot (index >= phase_count) */
+#define GAITOPT_SHM_PHASE_STANCE_1 1u /* s1 */
+#define GAITOPT_SHM_PHASE_STANCE_2 2u /* s2 */
+#define GAITOPT_SHM_PHASE_DOUBLE 3u   /* d  */
+#define GAITOPT_SHM_PHASE_FLIGHT 4u   /* f  */
+
+/* model_code (model_name holds the name in any case) */
+#define GAITOPT_SHM_MODEL_OTHER 0u
+#define GAITOPT_SHM_MODEL_TELESCOPING 1u
+#define GAITOPT_SHM_MODEL_KNEED 2u
+
+/* cost_code (cost_name holds the name in any case) */
+#define GAITOPT_SHM_COST_OTHER 0u
+#define GAITOPT_SHM_COST_WORK 1u
+
+/* structure_code (structure_name and the phase table hold it in any case) */
+#define GAITOPT_SHM_STRUCTURE_OTHER 0u
+#define GAITOPT_SHM_STRUCTURE_RUN 1u       /* "s1 f s2 f" */
+#define GAITOPT_SHM_STRUCTURE_WALK 2u      /* "s1 d s2 d" */
+#define GAITOPT_SHM_STRUCTURE_SKIP 3u      /* "f s1 d s2" */
+#define GAITOPT_SHM_STRUCTURE_S1_D_S1_F 4u /* "s1 d s1 f" */
+#define GAITOPT_SHM_STRUCTURE_S2_D_S1_F 5u /* "s2 d s1 f" */
+#define GAITOPT_SHM_STRUCTURE_S2_D_S2_F 6u /* "s2 d s2 f" */
+
+/* status_code */
+#define GAITOPT_SHM_STATUS_OTHER 0u
+#define GAITOPT_SHM_STATUS_CONVERGED 1u
+#define GAITOPT_SHM_STATUS_ACCEPTABLE 2u
+
+typedef struct gaitopt_gait_phase {
+    uint32_t kind;     /*  0 */
+    uint32_t reserved; /*  4, always 0 */
+    double start;      /*  8 */
+    double duration;   /* 16 */
+} gaitopt_gait_phase;  /* 24 bytes */
+
+typedef struct gaitopt_gait_header {
+    uint32_t layout_version;                       /*   0 */
+    uint32_t flags;                                /*   4 */
+    uint64_t sequence;                             /*   8 */
+    uint64_t stamp_ns;                             /*  16, ns since UNIX epoch */
+    uint32_t model_code;                           /*  24 */
+    uint32_t cost_code;                            /*  28 */
+    uint32_t structure_code;                       /*  32 */
+    uint32_t status_code;                          /*  36 */
+    double speed;                                  /*  40, V */
+    double stride_length;                          /*  48, D */
+    double period;                                 /*  56, T = D/V */
+    double cost;                                   /*  64 */
+    double positive_work;                          /*  72, W+ */
+    double negative_work;                          /*  80, W- */
+    double cost_of_transport;                      /*  88 */
+    double foot_positions[2];                      /*  96 */
+    double peak_leg_force;                         /* 112 */
+    double double_support_fraction;                /* 120 */
+    double flight_fraction;                        /* 128 */
+    double symmetry_error;                         /* 136 */
+    uint32_t sample_count;                         /* 144 */
+    uint32_t phase_count;                          /* 148 */
+    gaitopt_gait_phase phases[GAITOPT_SHM_MAX_PHASES]; /* 152 */
+    char structure_name[GAITOPT_SHM_NAME_CAPACITY];    /* 344, NUL-padded ASCII */
+    char model_name[GAITOPT_SHM_NAME_CAPACITY];        /* 376 */
+    char cost_name[GAITOPT_SHM_NAME_CAPACITY];         /* 408 */
+} gaitopt_gait_header; /* 440 bytes */
+
+typedef struct gaitopt_gait_message {
+    gaitopt_gait_header header;                    /*      0 */
+    double t[GAITOPT_SHM_MAX_SAMPLES];             /*    440 */
+    double x[GAITOPT_SHM_MAX_SAMPLES];             /*  33208 */
+    double y[GAITOPT_SHM_MAX_SAMPLES];             /*  65976 */
+    double vx[GAITOPT_SHM_MAX_SAMPLES];            /*  98744 */
+    double vy[GAITOPT_SHM_MAX_SAMPLES];            /* 131512 */
+    double leg_force_1[GAITOPT_SHM_MAX_SAMPLES];   /* 164280 */
+    double leg_force_2[GAITOPT_SHM_MAX_SAMPLES];   /* 197048 */
+    double leg_length_1[GAITOPT_SHM_MAX_SAMPLES];  /* 229816 */
+    double leg_length_2[GAITOPT_SHM_MAX_SAMPLES];  /* 262584 */
+    double knee_angle_1[GAITOPT_SHM_MAX_SAMPLES];  /* 295352 */
+    double knee_angle_2[GAITOPT_SHM_MAX_SAMPLES];  /* 328120 */
+    double knee_moment_1[GAITOPT_SHM_MAX_SAMPLES]; /* 360888 */
+    double knee_moment_2[GAITOPT_SHM_MAX_SAMPLES]; /* 393656 */
+} gaitopt_gait_message; /* 426424 bytes */
+
+_Static_assert(sizeof(gaitopt_gait_phase) == 24, "gaitopt_gait_phase layout");
+_Static_assert(sizeof(gaitopt_gait_header) == 440, "gaitopt_gait_header layout");
+_Static_assert(offsetof(gaitopt_gait_header, phases) == 152, "gaitopt_gait_header layout");
+_Static_assert(offsetof(gaitopt_gait_header, cost_name) == 408, "gaitopt_gait_header layout");
+_Static_assert(offsetof(gaitopt_gait_message, t) == 440, "gaitopt_gait_message layout");
+_Static_assert(offsetof(gaitopt_gait_message, knee_moment_2) == 393656, "gaitopt_gait_message layout");
+_Static_assert(sizeof(gaitopt_gait_message) == 426424, "gaitopt_gait_message layout");
+
+#endif /* GAITOPT_SHM_H */
