@@ -9,3 +9,17 @@ echo "== cargo test"
 cargo test --release --workspace
 
 # == python end-to-end suites (each section sets up what it needs)
+
+# == shm end-to-end (issue 5)
+# iceoryx2 shared-memory output: `gaitopt solve --publish-shm` and the Rust
+# examples against tools/shm_consumer.py (PyPI iceoryx2 + numpy). Any setup
+# failure fails the suite (set -e); nothing is skipped.
+echo "== shm end-to-end (issue 5)"
+if [ ! -x .venv/bin/python ]; then
+    python3.11 -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/shm/requirements.txt
+.venv/bin/python -c "import iceoryx2, numpy, pytest" # fail loudly if the install is broken
+cargo build --release --bins --examples
+.venv/bin/python -m pytest tests/shm -q
+# == end shm end-to-end (issue 5)

@@ -427,6 +427,19 @@ impl GaitMessage {
         Ok(m)
     }
 
+    /// Overwrite `self` with `sol` (as [`GaitMessage::write_uninit`]).
+    pub fn fill(
+        &mut self,
+        sol: &Solution,
+        sequence: u64,
+        stamp_ns: u64,
+    ) -> Result<(), ShmPublishError> {
+        // SAFETY: MaybeUninit<T> has the layout of T, and write_uninit either
+        // leaves the memory untouched (error) or a valid GaitMessage.
+        let slot = unsafe { &mut *std::ptr::from_mut(self).cast::<MaybeUninit<GaitMessage>>() };
+        Self::write_uninit(slot, sol, sequence, stamp_ns).map(|_| ())
+    }
+
     /// A zeroed message on the heap (for tests and tools).
     pub fn boxed_zeroed() -> Box<GaitMessage> {
         let b = Box::<GaitMessage>::new_uninit();

@@ -80,6 +80,7 @@ pub const DEFAULT_UPDATE_PERIOD: Duration = Duration::from_millis(50);
 pub type ShmService = ipc_threadsafe::Service;
 
 type GaitPort = Publisher<ShmService, GaitMessage, ()>;
+type GaitService = PubSubFactory<ShmService, GaitMessage, ()>;
 
 /// Errors of opening a publisher or subscriber.
 #[derive(Debug, thiserror::Error)]
@@ -283,7 +284,7 @@ fn open_service(
     name: &str,
     node_name: &str,
     handle_signals: bool,
-) -> Result<(Node<ShmService>, PubSubFactory<ShmService, GaitMessage, ()>), ShmOpenError> {
+) -> Result<(Node<ShmService>, GaitService), ShmOpenError> {
     let sname = service_name(name)?;
     let mode = if handle_signals {
         SignalHandlingMode::HandleTerminationRequests
@@ -366,7 +367,7 @@ pub struct GaitPublisher {
     // field order is drop order: thread, port, service, node
     updater: Option<Updater>,
     port: Arc<GaitPort>,
-    service: PubSubFactory<ShmService, GaitMessage, ()>,
+    service: GaitService,
     node: Node<ShmService>,
     name: String,
     sequence: AtomicU64,
@@ -560,7 +561,7 @@ impl std::fmt::Debug for GaitSample {
 /// A Rust consumer of the gait service (see `examples/shm_consumer.rs`).
 pub struct GaitSubscriber {
     port: Subscriber<ShmService, GaitMessage, ()>,
-    _service: PubSubFactory<ShmService, GaitMessage, ()>,
+    _service: GaitService,
     node: Node<ShmService>,
 }
 
