@@ -315,3 +315,19 @@ fn the_predicted_sample_count_matches_the_solution() {
         sol.gait.samples.t.len()
     );
 }
+
+#[test]
+fn the_publisher_can_move_to_another_thread() {
+    fn assert_send<T: Send>() {}
+    assert_send::<GaitPublisher>();
+    let name = service("moved");
+    let publisher = GaitPublisher::new(&name).unwrap();
+    let sub = GaitSubscriber::new(&name).unwrap();
+    let sol = solution().clone();
+    std::thread::spawn(move || publisher.publish(&sol).unwrap())
+        .join()
+        .unwrap();
+    // the publisher was dropped with the thread; the gait was delivered before
+    let got = receive_within(&sub, Duration::from_secs(2));
+    assert!(got.is_some_and(|g| g.header.sequence == 1));
+}
