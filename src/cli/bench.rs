@@ -83,6 +83,10 @@ pub struct ExportedProblem {
     pub g_l: Vec<f64>,
     /// Upper constraint bounds.
     pub g_u: Vec<f64>,
+    /// ρ of the control smoothing ρ Σ (u_{i+1} − 2u_i + u_{i−1})² in the objective.
+    pub force_regularization: f64,
+    /// Per leg, the control variables (forces) along its stance, in time order.
+    pub control_chains: Vec<Vec<usize>>,
     /// gaitopt's objective at x0, for an exactness check of the re-implementation.
     pub f0: f64,
     /// gaitopt's constraints at x0, same purpose.
@@ -135,6 +139,8 @@ pub fn export(spec: &ProblemSpec, problem: &GaitNlp) -> ExportedProblem {
         x_u,
         g_l,
         g_u,
+        force_regularization: spec.force_regularization,
+        control_chains: problem.control_chains().to_vec(),
         f0: problem.objective(&problem.x0),
         g0,
     }

@@ -1212,6 +1212,12 @@ impl GaitNlp {
         (wp, wn)
     }
 
+    /// Per leg, the control variable indices along its stance (F, or Ḟ for
+    /// springy legs), in time order, shared phase boundaries once.
+    pub fn control_chains(&self) -> &[Vec<usize>] {
+        &self.control_chains
+    }
+
     /// The control-smoothing term ρ Σ (u_{i+1} − 2u_i + u_{i−1})² included in
     /// the objective (not part of the physical cost).
     pub fn regularization(&self, x: &[f64]) -> f64 {
