@@ -6,7 +6,8 @@ Usage: python bench/casadi_gait.py PROBLEM.json [--repeat R] [--check-only]
 PROBLEM.json is written by `gaitopt bench` (see `export()` in
 src/cli/bench.rs). The script rebuilds exactly the transcription of
 src/transcription/nlp.rs (same variables, same rows in the same order, same
-objective quadrature) as CasADi SX expressions, checks it against gaitopt's own
+objective quadrature: Simpson with the midpoint at the averaged leg locals,
+plus the control-smoothing term) as CasADi SX expressions, checks it against gaitopt's own
 values f0 and g0 at the exported starting point x0, and solves it with Ipopt
 from that same x0 with the same bounds.
 
@@ -146,20 +147,22 @@ def build(prob, X):
                 mids.append(dxm * dxm + ym * ym)
             g_rows.append(ca.reshape(ca.horzcat(*mids).T, nc * n, 1))
 
-            # objective and W+: Simpson in time, nodes and interval midpoints
+            # objective and W+: Simpson in time, at the nodes and at interval
+            # midpoints, where the node function is evaluated at the averaged
+            # leg locals z̄ = ((dx_k+dx_{k+1})/2, ȳ, v̄x, v̄y, F̄) (mid_locals)
             h = tau / n
             w = np.full(n + 1, 1.0 / 3.0)
             w[0] = w[-1] = 1.0 / 6.0
+            ym, vxm, vym = 0.5 * (ys[ia] + ys[ib]), 0.5 * (vxs[ia] + vxs[ib]), 0.5 * (vys[ia] + vys[ib])
             for c in range(nc):
-                fm, vm = fs[c], ldots[c]
-                fbar = (fm[ia] + fm[ib]) * 0.5
-                vbar = (vm[ia] + vm[ib]) * 0.5
+                fm, vm = fs[c], ldots[c]  # telescoping leg: F_m = F, v_m = l̇
+                dxm = 0.5 * (dxs[c][ia] + dxs[c][ib])
+                fbar = 0.5 * (fm[ia] + fm[ib])
+                vbar = (dxm * vxm + ym * vym) / ca.sqrt(dxm * dxm + ym * ym)  # l̇(z̄)
                 f_terms.append(h * ca.dot(ca.DM(w), cost_rate(prob, fm, vm)))
                 f_terms.append((2.0 / 3.0) * h * ca.sum1(cost_rate(prob, fbar, vbar)))
-                pn = fm * vm
-                pm = 0.25 * (fm[ia] + fm[ib]) * (vm[ia] + vm[ib])
-                wp_terms.append(h * ca.dot(ca.DM(w), ca.fmax(pn, 0)))
-                wp_terms.append((2.0 / 3.0) * h * ca.sum1(ca.fmax(pm, 0)))
+                wp_terms.append(h * ca.dot(ca.DM(w), ca.fmax(fm * vm, 0)))
+                wp_terms.append((2.0 / 3.0) * h * ca.sum1(ca.fmax(fbar * vbar, 0)))
 
         # 2. state continuity into the next phase (cyclic)
         q = (p + 1) % P
@@ -182,6 +185,15 @@ def build(prob, X):
     # Σ τ = T
     g_rows.append(sum([X[ph["duration"]] for ph in phases[1:]], X[phases[0]["duration"]]))
 
+    # control smoothing ρ Σ_legs Σ_i (u_{i+1} − 2u_i + u_{i−1})² (regularization)
+    rho = float(prob["force_regularization"])
+    if rho != 0.0:
+        for chain in prob["control_chains"]:
+            if len(chain) >= 3:
+                u = col(X, chain)
+                d2 = u[2:] - 2.0 * u[1:-1] + u[:-2]
+                f_terms.append(rho * ca.sumsqr(d2))
+
     f = sum(f_terms[1:], f_terms[0]) if f_terms else ca.SX(0)
     wp = sum(wp_terms[1:], wp_terms[0]) if wp_terms else ca.SX(0)
     return f, ca.vertcat(*g_rows), wp
@@ -202,6 +214,11 @@ def main():
 
     with open(args.problem) as fh:
         prob = json.load(fh)
+    missing = [k for k in ("force_regularization", "control_chains") if k not in prob]
+    if missing:
+        log(f"error: {args.problem} lacks {', '.join(missing)}; "
+            f"it was written by an older gaitopt, export it again")
+        return 2
     n, m = int(prob["n"]), int(prob["m"])
     x0 = np.asarray(prob["x0"], dtype=float)
 

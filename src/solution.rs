@@ -91,6 +91,10 @@ pub struct Gait {
     pub symmetry_error: f64,
     /// Whether stance 2 equals stance 1 shifted by half a stride, within 2 %.
     pub symmetric: bool,
+    /// Fore–aft (time-reversal) asymmetry of the stance forces: the largest
+    /// |F(s) − F(1 − s)| over normalised stance time s, over the peak force (0
+    /// for a stance that looks the same run backwards, §12 obs. 9).
+    pub time_reversal_asymmetry: f64,
     /// Share of stance nodes at which each constraint is active (within 0.5 %).
     pub active_constraints: Vec<ActiveConstraint>,
     /// Sampled trajectories.
@@ -223,6 +227,12 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
             / t_total
     };
     let symmetry_error = symmetry_error(nlp, x);
+    let time_reversal_asymmetry = (0..2)
+        .map(|leg| {
+            let (t, p) = stance_profile(nlp, x, leg);
+            time_reversal(&p, t)
+        })
+        .fold(0.0, f64::max);
     Gait {
         structure: lay.structure.to_string(),
         cost,
@@ -239,6 +249,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         peak_leg_force: peak,
         symmetry_error,
         symmetric: symmetry_error < SYMMETRY_TOLERANCE,
+        time_reversal_asymmetry,
         active_constraints,
         samples: s,
     }
@@ -268,6 +279,37 @@ fn stance_profile(nlp: &GaitNlp, x: &[f64], leg: usize) -> (f64, Vec<(f64, f64, 
     (t, out)
 }
 
+/// Force of a stance profile at time `t` since touchdown (linear interpolation).
+fn interp(p: &[(f64, f64, f64)], t: f64) -> f64 {
+    match p.iter().position(|q| q.0 >= t) {
+        Some(0) => p[0].1,
+        Some(i) => {
+            let (a, b) = (p[i - 1], p[i]);
+            if b.0 > a.0 {
+                a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
+            } else {
+                b.1
+            }
+        }
+        None => p.last().map_or(0.0, |q| q.1),
+    }
+}
+
+/// max over s of |F(s) − F(1 − s)| / peak for one stance of duration `t`.
+fn time_reversal(p: &[(f64, f64, f64)], t: f64) -> f64 {
+    if p.is_empty() || t <= 0.0 {
+        return 0.0;
+    }
+    let peak = p.iter().map(|q| q.1).fold(0.0, f64::max).max(1e-9);
+    let m = 200;
+    (0..=m)
+        .map(|i| {
+            let s = i as f64 / m as f64;
+            (interp(p, s * t) - interp(p, (1.0 - s) * t)).abs() / peak
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Left–right asymmetry: the largest of (a) the stance-duration difference
 /// over T, (b) the step-length imbalance |(x_c2 − x_c1) − D/2| / D and (c) the
 /// largest force difference between the two stances on normalised stance
@@ -283,20 +325,6 @@ pub fn symmetry_error(nlp: &GaitNlp, x: &[f64]) -> f64 {
     let step = (x[lay.foot[1]] - x[lay.foot[0]]).rem_euclid(d);
     let step_err = (step - 0.5 * d).abs() / d;
     let dur_err = (t1 - t2).abs() / lay.period;
-    let interp = |p: &[(f64, f64, f64)], t: f64| -> f64 {
-        match p.iter().position(|q| q.0 >= t) {
-            Some(0) => p[0].1,
-            Some(i) => {
-                let (a, b) = (p[i - 1], p[i]);
-                if b.0 > a.0 {
-                    a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
-                } else {
-                    b.1
-                }
-            }
-            None => p.last().expect("non-empty").1,
-        }
-    };
     let peak = p1
         .iter()
         .chain(p2.iter())

@@ -327,6 +327,8 @@ struct PhaseRows {
     force_continuity: usize,
     /// (contact index here, contact index in the next phase).
     shared: Vec<(usize, usize)>,
+    /// False for the second half of a symmetric gait: no rows of its own.
+    active: bool,
 }
 
 /// A second-derivative row: neighbours a (or a virtual zero), b, c (or zero)
@@ -435,6 +437,13 @@ impl GaitNlp {
         for (p, ph) in layout.phases.iter().enumerate() {
             let mut pr = PhaseRows::default();
             let nc = ph.contacts.len();
+            // With imposed symmetry the second half's rows are images of the
+            // first half's; keeping them would make the Jacobian rank-deficient.
+            pr.active = !(options.symmetric && p >= layout.phases.len() / 2);
+            if !pr.active {
+                rows.push(pr);
+                continue;
+            }
             pr.defects = r;
             pr.defects_per_interval = STATE + if springy { nc } else { 0 };
             r += pr.defects_per_interval * ph.intervals;
@@ -468,7 +477,9 @@ impl GaitNlp {
         // second-derivative rows along each leg's stance chain
         let mut accel = Vec::new();
         if options.force_accel_max.is_some() {
-            for leg in 0..2 {
+            // with imposed symmetry leg 2's stance is the image of leg 1's
+            let legs = if options.symmetric { 1 } else { 2 };
+            for leg in 0..legs {
                 let chain = layout.stance_chain(leg);
                 let force = |n: &ChainNode| layout.phases[n.0].force(n.1, n.2);
                 // the interval before chain node i lies in the phase of node i
@@ -673,6 +684,9 @@ impl GaitNlp {
         }
         for (p, ph) in lay.phases.iter().enumerate() {
             let pr = &self.rows[p];
+            if !pr.active {
+                continue;
+            }
             let nc = ph.contacts.len();
             let tau = x[ph.duration];
             if ph.is_collocated() {
@@ -940,8 +954,16 @@ impl GaitNlp {
         let lay = &self.layout;
         let npath = self.node.path.len();
         let mut wp = [0.0f64; MAX_PATH];
+        // rows of inactive (symmetric second-half) phases don't exist: zero multipliers
+        let zeros = if self.options.symmetric {
+            vec![0.0; self.m]
+        } else {
+            Vec::new()
+        };
+        let all_lambda = lambda;
         for (p, ph) in lay.phases.iter().enumerate() {
             let pr = &self.rows[p];
+            let lambda: &[f64] = if pr.active { all_lambda } else { &zeros };
             let nc = ph.contacts.len();
             let tau = x[ph.duration];
             if ph.is_collocated() {
@@ -1253,7 +1275,9 @@ impl GaitNlp {
                     let (v, nl) = self.leg_locals(x, ph, k, c);
                     let out = self.node.eval(&v[..nl]);
                     let f = v[4];
-                    add("max_leg_force", f >= o.max_leg_force * (1.0 - tol));
+                    let at_fmax = f >= o.max_leg_force * (1.0 - tol);
+                    add("max_leg_force", at_fmax);
+                    let mut on_bound = at_fmax;
                     let l = (v[0] * v[0] + v[1] * v[1]).sqrt();
                     add("max_leg_length", l >= o.max_leg_length * (1.0 - tol));
                     if let Some(lmin) = o.min_leg_length {
@@ -1269,8 +1293,12 @@ impl GaitNlp {
                         };
                         // g = F_m − capacity ≤ 0, active when within tol of the capacity
                         let cap = out[3] - out[5 + j];
-                        add(name, out[5 + j] >= -tol * cap.abs().max(tol));
+                        let active = out[5 + j] >= -tol * cap.abs().max(tol);
+                        on_bound |= active;
+                        add(name, active);
                     }
+                    // the force rides some force bound (F_max, force–velocity, knee moment)
+                    add("any_force_bound", on_bound);
                     if let Some(r) = o.force_rate_max {
                         let rate = match ph.force_rate(k, c) {
                             Some(i) => x[i].abs(),
@@ -1364,6 +1392,9 @@ impl Nlp for GaitNlp {
         let npath = self.node.path.len();
         for (p, ph) in lay.phases.iter().enumerate() {
             let pr = &self.rows[p];
+            if !pr.active {
+                continue;
+            }
             let nc = ph.contacts.len();
             let nodes = if ph.is_collocated() { ph.nodes() } else { 0 };
             for r in pr.path..pr.path + npath * nc * nodes {
