@@ -1,0 +1,433 @@
+//! One test per figure preset of `config/cases/`, asserting the paper's claim
+//! (Srinivasan 2011, §7–§10) in numbers, plus the cross-checks of issue 3:
+//! the stiff-spring limit and time reversal of g(v).
+//!
+//! Presets are solved at 120 intervals per stance (the presets use 240) to
+//! keep the suite quick; the claims are qualitative and hold at both.
+
+use gaitopt::gait::structure::PhaseKind;
+use gaitopt::search::{optimize, SearchOptions, Solution};
+use gaitopt::solution::Gait;
+use gaitopt::spec::{ProblemSpec, StructureChoice};
+use std::path::Path;
+
+fn preset(name: &str) -> ProblemSpec {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("config/cases/{name}.toml"));
+    let mut spec = ProblemSpec::from_toml_file(&p).unwrap();
+    spec.intervals = 120;
+    spec
+}
+
+fn solve(spec: &ProblemSpec) -> Solution {
+    optimize(spec, &SearchOptions::default(), &|_| {}).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn active(g: &Gait, name: &str) -> f64 {
+    g.active_constraints
+        .iter()
+        .find(|a| a.name == name)
+        .map_or(0.0, |a| a.active_fraction)
+}
+
+/// (time, force, leg length) of `leg`'s stance samples, touchdown to lift-off.
+fn stance(g: &Gait, leg: usize) -> Vec<(f64, f64, f64)> {
+    let s = &g.samples;
+    let (f, l) = if leg == 0 {
+        (&s.leg_force_1, &s.leg_length_1)
+    } else {
+        (&s.leg_force_2, &s.leg_length_2)
+    };
+    let on: Vec<bool> = l.iter().map(|v| *v > 0.0).collect();
+    // rotate so the stance is contiguous (it may wrap the stride end)
+    let n = on.len();
+    let start = (0..n).find(|&i| on[i] && !on[(i + n - 1) % n]).unwrap_or(0);
+    let period = s.t[n - 1];
+    (0..n)
+        .map(|k| (start + k) % n)
+        .take_while(|&i| on[i])
+        .map(|i| {
+            let t = if i < start { s.t[i] + period } else { s.t[i] };
+            (t, f[i], l[i])
+        })
+        .collect()
+}
+
+/// Local maxima of a force profile that stand out by `prominence` × peak.
+fn humps(p: &[(f64, f64, f64)], prominence: f64) -> usize {
+    let peak = p.iter().map(|q| q.1).fold(0.0, f64::max);
+    let mut count = 0;
+    let mut low = f64::INFINITY;
+    let mut rising = true;
+    let mut high = 0.0f64;
+    for q in p {
+        if rising {
+            high = high.max(q.1);
+            if q.1 < high - prominence * peak {
+                count += 1;
+                rising = false;
+                low = q.1;
+            }
+        } else {
+            low = low.min(q.1);
+            if q.1 > low + prominence * peak {
+                rising = true;
+                high = q.1;
+            }
+        }
+    }
+    // a profile that ends on a rise ends on a maximum
+    if rising && high > 0.0 {
+        count += 1;
+    }
+    count
+}
+
+/// Pearson correlation of force with leg compression 1 − l over a stance.
+fn force_compression_correlation(p: &[(f64, f64, f64)]) -> f64 {
+    let n = p.len() as f64;
+    let (mx, my) = (
+        p.iter().map(|q| 1.0 - q.2).sum::<f64>() / n,
+        p.iter().map(|q| q.1).sum::<f64>() / n,
+    );
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for q in p {
+        let (dx, dy) = (1.0 - q.2 - mx, q.1 - my);
+        sxy += dx * dy;
+        sxx += dx * dx;
+        syy += dy * dy;
+    }
+    sxy / (sxx * syy).sqrt()
+}
+
+fn assert_walking(g: &Gait, label: &str) {
+    assert!(
+        g.flight_fraction < 0.01,
+        "{label}: flight {}",
+        g.flight_fraction
+    );
+    // inverted-pendulum-like: a leg of constant length vaults the body in mid-stance
+    for leg in 0..2 {
+        let st = stance(g, leg);
+        let (t0, t1) = (st[0].0, st.last().unwrap().0);
+        let mid: Vec<f64> = st
+            .iter()
+            .filter(|q| q.0 > t0 + 0.3 * (t1 - t0) && q.0 < t0 + 0.7 * (t1 - t0))
+            .map(|q| q.2)
+            .collect();
+        let (lo, hi) = mid
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), l| (a.min(*l), b.max(*l)));
+        assert!(
+            hi - lo < 2e-3 && lo > 0.97,
+            "{label}: mid-stance leg length {lo}..{hi}"
+        );
+    }
+}
+
+#[test]
+fn fig06a_walking_hugs_the_force_velocity_bound() {
+    let spec = preset("fig06a_fv_walk");
+    let g = solve(&spec).gait;
+    assert_walking(&g, "fig6a");
+    assert!(
+        active(&g, "force_velocity_linear") > 0.05,
+        "{:?}",
+        g.active_constraints
+    );
+    let (v, d) = (spec.speed, spec.stride_length);
+    assert!(g.positive_work > v * v * d * d / 16.0 && g.positive_work < 3.0 * v * v * d * d / 16.0);
+}
+
+#[test]
+fn fig06d_running_rides_a_force_bound_through_stance() {
+    let g = solve(&preset("fig06d_fv_run")).gait;
+    assert!(g.flight_fraction > 0.3, "flight {}", g.flight_fraction);
+    assert!(
+        active(&g, "any_force_bound") > 0.9,
+        "{:?}",
+        g.active_constraints
+    );
+    assert!(
+        active(&g, "force_velocity_linear") > 0.2,
+        "{:?}",
+        g.active_constraints
+    );
+    // the F–V bound is lower while the leg pushes: force asymmetric about mid-stance
+    assert!(
+        g.time_reversal_asymmetry > 0.05,
+        "{}",
+        g.time_reversal_asymmetry
+    );
+}
+
+#[test]
+fn fig07_generalized_and_minetti_alexander_costs_walk_like_fig4a() {
+    for name in [
+        "fig07a_minetti_alexander",
+        "fig07c_g_v2",
+        "fig07e_g_v_minus_half",
+    ] {
+        let g = solve(&preset(name)).gait;
+        assert_walking(&g, name);
+        assert!(
+            g.double_support_fraction < 0.03,
+            "{name}: {}",
+            g.double_support_fraction
+        );
+    }
+}
+
+#[test]
+fn fig08_force_squared_cost_runs_with_flight() {
+    let g = solve(&preset("fig08_force_squared_run")).gait;
+    assert!(g.flight_fraction > 0.1, "flight {}", g.flight_fraction);
+}
+
+#[test]
+fn fig09a_force_rate_bound_makes_double_support_optimal() {
+    let spec = preset("fig09a_force_rate");
+    let g = solve(&spec).gait;
+    assert!(
+        g.double_support_fraction > 0.05,
+        "ds {}",
+        g.double_support_fraction
+    );
+    assert!(
+        g.peak_leg_force < 0.99 * spec.max_leg_force,
+        "peak {}",
+        g.peak_leg_force
+    );
+    assert!(active(&g, "force_rate_max") > 0.2);
+    // and the bound holds on the samples: |ΔF/Δt| ≤ r
+    for leg in 0..2 {
+        let st = stance(&g, leg);
+        for w in st.windows(2) {
+            if w[1].0 > w[0].0 + 1e-9 {
+                let r = (w[1].1 - w[0].1).abs() / (w[1].0 - w[0].0);
+                assert!(r <= 4.0 * (1.0 + 1e-4), "rate {r}");
+            }
+        }
+        assert!(st[0].1.abs() < 1e-9 && st.last().unwrap().1.abs() < 1e-9);
+    }
+}
+
+#[test]
+fn fig09e_second_derivative_bound_gives_smooth_double_humped_force() {
+    let spec = preset("fig09e_force_second_derivative");
+    let g = solve(&spec).gait;
+    assert!(
+        g.double_support_fraction > 0.05,
+        "ds {}",
+        g.double_support_fraction
+    );
+    assert!(g.peak_leg_force < 0.99 * spec.max_leg_force);
+    for leg in 0..2 {
+        assert!(
+            humps(&stance(&g, leg), 0.05) >= 2,
+            "leg {leg} not double-humped"
+        );
+    }
+}
+
+#[test]
+fn fig10_rate_limited_running_has_a_unimodal_spring_like_force() {
+    for name in [
+        "fig10a_force_rate_run",
+        "fig10d_force_second_derivative_run",
+    ] {
+        let g = solve(&preset(name)).gait;
+        assert!(
+            g.flight_fraction > 0.01,
+            "{name}: flight {}",
+            g.flight_fraction
+        );
+        for leg in 0..2 {
+            let st = stance(&g, leg);
+            assert_eq!(humps(&st, 0.05), 1, "{name}: leg {leg} force not unimodal");
+            let r = force_compression_correlation(&st);
+            assert!(r > 0.9, "{name}: force vs compression correlation {r}");
+        }
+        if name.starts_with("fig10a") {
+            assert!(
+                active(&g, "force_rate_max") > 0.8,
+                "{:?}",
+                g.active_constraints
+            );
+        }
+    }
+}
+
+#[test]
+fn fig11_kneed_force_squared_walks_on_straight_legs() {
+    let g = solve(&preset("fig11_kneed_walk")).gait;
+    assert!(g.flight_fraction < 0.01 && g.double_support_fraction < 0.02);
+    for leg in 0..2 {
+        let st = stance(&g, leg);
+        let straight = st.iter().filter(|q| q.2 > 0.99).count() as f64 / st.len() as f64;
+        assert!(
+            straight > 0.6,
+            "leg {leg}: straight for {straight} of stance"
+        );
+    }
+    assert!(!g.samples.knee_moment_1.is_empty());
+}
+
+#[test]
+fn fig12_kneed_force_squared_runs_with_flight() {
+    let g = solve(&preset("fig12_kneed_run")).gait;
+    assert!(g.flight_fraction > 0.1, "flight {}", g.flight_fraction);
+}
+
+#[test]
+fn fig13_knee_force_velocity_bound() {
+    let g = solve(&preset("fig13a_kneed_fv_walk")).gait;
+    assert!(g.flight_fraction < 0.01);
+    assert!(
+        active(&g, "force_velocity_linear") < 0.05,
+        "{:?}",
+        g.active_constraints
+    );
+    let g = solve(&preset("fig13g_kneed_fv_run")).gait;
+    assert!(g.flight_fraction > 0.1);
+    assert!(
+        active(&g, "force_velocity_linear") > 0.2,
+        "{:?}",
+        g.active_constraints
+    );
+    assert!(
+        g.time_reversal_asymmetry > 0.1,
+        "{}",
+        g.time_reversal_asymmetry
+    );
+}
+
+#[test]
+fn fig14_springy_running_is_work_free_and_fig16_fig17_respond_to_the_force_cost() {
+    let spec = preset("fig14_springy_work_free");
+    let s14 = solve(&spec);
+    // the springless telescoping biped at the same V and D (fig. 4d-like running)
+    let mut springless = ProblemSpec::new(spec.speed, spec.stride_length);
+    springless.intervals = 120;
+    springless.structure = StructureChoice::Fixed("s1 f s2 f".parse().unwrap());
+    let w_springless = solve(&springless).gait.positive_work;
+    assert!(
+        s14.gait.positive_work < 0.01 * w_springless,
+        "muscle W+ {} vs springless {w_springless}",
+        s14.gait.positive_work
+    );
+    assert!(s14.gait.work_free && s14.gait.flight_fraction > 0.1);
+    let s16 = solve(&preset("fig16_springy_mixed_09"));
+    assert!(s16.gait.positive_work < 0.01 * w_springless);
+    assert!(s16.gait.symmetric, "{}", s16.gait.symmetry_error);
+    let s17 = solve(&preset("fig17_springy_mixed_075"));
+    let (m16, m17) = (
+        s16.gait.positive_work + s16.gait.negative_work,
+        s17.gait.positive_work + s17.gait.negative_work,
+    );
+    assert!(m17 > 10.0 * m16, "muscle work {m17} vs {m16}");
+    assert!(!s17.gait.work_free);
+}
+
+#[test]
+fn fig15_springy_walking_is_work_free_with_a_double_humped_linear_spring_force() {
+    let g = solve(&preset("fig15_springy_walk")).gait;
+    assert!(
+        g.work_free,
+        "muscle {} vs leg {}",
+        g.positive_work, g.leg_positive_work
+    );
+    assert!(g.flight_fraction < 0.01 && g.symmetric);
+    for leg in 0..2 {
+        let st = stance(&g, leg);
+        assert!(humps(&st, 0.05) >= 2, "leg {leg} not double-humped");
+        let r = force_compression_correlation(&st);
+        assert!(r > 0.95, "force vs compression correlation {r}");
+    }
+}
+
+#[test]
+fn fig18_stiff_spring_approaches_the_springless_biped() {
+    let spec = preset("fig18_springy_stiff");
+    let stiff = solve(&spec).gait;
+    let mut springless = spec.clone();
+    springless.model = Default::default();
+    let rigid = solve(&springless).gait;
+    let rel = (stiff.positive_work - rigid.positive_work).abs() / rigid.positive_work;
+    assert!(
+        rel < 0.15,
+        "k = 500: W+ {} vs springless {}",
+        stiff.positive_work,
+        rigid.positive_work
+    );
+    assert!(stiff.flight_fraction < 0.01);
+}
+
+#[test]
+fn fig19_springy_kneed_is_nearly_muscle_work_free() {
+    let g = solve(&preset("fig19_springy_kneed_ma")).gait;
+    assert!(
+        g.positive_work < 0.05 * g.leg_positive_work,
+        "muscle {} vs leg {}",
+        g.positive_work,
+        g.leg_positive_work
+    );
+    for leg in 0..2 {
+        let r = force_compression_correlation(&stance(&g, leg));
+        assert!(r > 0.8, "force vs compression correlation {r}");
+    }
+}
+
+#[test]
+fn time_reversal_maps_the_optimum_for_g_of_v_onto_g_of_minus_v() {
+    let mut costs = vec![];
+    for g in ["(v-0.5)^2", "(v+0.5)^2"] {
+        let mut spec = ProblemSpec::new(0.39, 1.38);
+        spec.intervals = 120;
+        spec.cost = "generalized".parse().unwrap();
+        spec.g = g.parse().unwrap();
+        let sol = solve(&spec);
+        costs.push((sol.gait.cost, sol.gait));
+    }
+    let (a, b) = (&costs[0], &costs[1]);
+    assert!((a.0 - b.0).abs() < 0.01 * a.0, "C_g: {} vs {}", a.0, b.0);
+    // time reversal swaps push-off and heel-strike: peak force of the first
+    // tenth of stance under g(v) matches the last tenth under g(−v)
+    let edge = |g: &Gait, late: bool| {
+        let st = stance(g, 0);
+        let (t0, t1) = (st[0].0, st.last().unwrap().0);
+        st.iter()
+            .filter(|q| {
+                let s = (q.0 - t0) / (t1 - t0);
+                if late {
+                    s > 0.9
+                } else {
+                    s < 0.1
+                }
+            })
+            .map(|q| q.1)
+            .fold(0.0, f64::max)
+    };
+    assert!((edge(&a.1, false) - edge(&b.1, true)).abs() < 0.05 * edge(&a.1, false));
+    assert_ne!(a.1.phases[0].kind, PhaseKind::Flight);
+}
+
+#[test]
+fn hump_counter_and_correlation_helpers_measure_what_they_claim() {
+    let prof = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64, f64)> {
+        (0..=100)
+            .map(|i| i as f64 / 100.0)
+            .map(|s| (s, f(s), 1.0 - 0.1 * f(s)))
+            .collect()
+    };
+    let pi = std::f64::consts::PI;
+    assert_eq!(humps(&prof(&|s| (pi * s).sin()), 0.05), 1);
+    assert_eq!(
+        humps(
+            &prof(&|s| (pi * s).sin() * (1.0 - 0.8 * (pi * s).sin())),
+            0.05
+        ),
+        2
+    );
+    assert_eq!(humps(&prof(&|s| 3.0 * (1.0 - s) + 0.1), 0.05), 1);
+    assert!((force_compression_correlation(&prof(&|s| (pi * s).sin())) - 1.0).abs() < 1e-12);
+}
