@@ -30,7 +30,7 @@ use crate::cost::{smooth_positive, CostModel, MinettiAlexander};
 use crate::model::{leg_length_and_rate, LegModel};
 use crate::nlp::Nlp;
 use nalgebra::{Const, U1};
-use num_dual::{Dual2SVec64, DualNum, DualSVec64};
+use num_dual::{Dual2SVec64, DualNum, DualSVec64, HyperDual64};
 
 /// Smoothing of the positive part in the linear force–velocity capacity.
 const FV_SMOOTHING: f64 = 0.01;
@@ -139,19 +139,49 @@ impl NodeModel {
     /// g ≤ 0.
     #[inline]
     pub fn eval<T: DualNum<Primitive = f64> + Copy>(&self, z: &[T]) -> [T; NOUT] {
+        let mut out = [T::from(0.0); NOUT];
+        self.visit(z, |j, v| out[j] = v);
+        out
+    }
+
+    /// The weighted sums ψ_τ = w·(ax, ay, rate) and Σ w_path·path of the
+    /// outputs, without materialising them (large dual numbers are costly to move).
+    #[inline]
+    fn eval_weighted<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        z: &[T],
+        w_tau: [f64; 3],
+        w_path: &[f64],
+    ) -> (T, T) {
+        let mut psi = T::from(0.0);
+        let mut path = T::from(0.0);
+        self.visit(z, |j, v| {
+            if j < 3 {
+                if w_tau[j] != 0.0 {
+                    psi += v * w_tau[j];
+                }
+            } else if let Some(w) = j.checked_sub(5).and_then(|i| w_path.get(i)) {
+                path += v * *w;
+            }
+        });
+        (psi, path)
+    }
+
+    /// Compute every output and hand it to `sink(index, value)`.
+    #[inline]
+    fn visit<T: DualNum<Primitive = f64> + Copy>(&self, z: &[T], mut sink: impl FnMut(usize, T)) {
         let (dx, y, vx, vy, f) = (z[0], z[1], z[2], z[3], z[4]);
         let fdot = if z.len() > 5 { z[5] } else { T::from(0.0) };
         let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
         let (fm, vm) = self.model.muscle(f, fdot, l, ldot);
         let il = l.recip();
-        let mut out = [T::from(0.0); NOUT];
-        out[0] = f * dx * il;
-        out[1] = f * y * il;
-        out[2] = self.cost.rate(fm, vm);
-        out[3] = fm;
-        out[4] = vm;
+        sink(0, f * dx * il);
+        sink(1, f * y * il);
+        sink(2, self.cost.rate(fm, vm));
+        sink(3, fm);
+        sink(4, vm);
         for (j, kind) in self.path.iter().enumerate() {
-            out[5 + j] = match kind {
+            let g = match kind {
                 PathKind::LinearForceVelocity => {
                     let (f0, vmax) = self.fv_linear.expect("set with the row");
                     fm - smooth_positive(-(vm / vmax) + 1.0, FV_SMOOTHING) * f0
@@ -161,8 +191,8 @@ impl NodeModel {
                 }
                 PathKind::KneeMoment => fm - self.max_moment,
             };
+            sink(5 + j, g);
         }
-        out
     }
 }
 
@@ -206,42 +236,39 @@ macro_rules! first_pass {
 first_pass!(first_pass5, 5);
 first_pass!(first_pass6, 6);
 
-macro_rules! second_pass {
-    ($name:ident, $n:literal) => {
-        fn $name(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64]) -> NodeSecond {
-            type D = Dual2SVec64<$n>;
-            let z: [D; $n] = std::array::from_fn(|i| D::from_re(v[i]).derivative(i));
-            let out = node.eval(&z);
-            let psi = out[0] * w_tau[0] + out[1] * w_tau[1] + out[2] * w_tau[2];
-            let mut path = D::from_re(0.0);
-            for (j, w) in w_path.iter().enumerate() {
-                path += out[5 + j] * *w;
+/// Gradient and Hessian of ψ_τ and the Hessian of the path sum by
+/// hyper-dual numbers: one evaluation per pair i ≤ j of locals, with
+/// z_i + ε1 and z_j + ε2, gives ∂²/∂z_i∂z_j in ε1ε2 and ∂/∂z_i in ε1. The
+/// numbers stay four floats wide, so the n(n+1)/2 passes run in registers
+/// (a vector second-order dual of n locals is n² + n + 1 floats wide and its
+/// arithmetic is dominated by moving it around).
+fn second_pass(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64]) -> NodeSecond {
+    let n = v.len();
+    let mut r = NodeSecond {
+        g_tau: [0.0; NLOC],
+        h_tau: [[0.0; NLOC]; NLOC],
+        h_path: [[0.0; NLOC]; NLOC],
+    };
+    let mut z = [HyperDual64::from_re(0.0); NLOC];
+    for i in 0..n {
+        for j in i..n {
+            for k in 0..n {
+                z[k] = HyperDual64::new(v[k], 0.0, 0.0, 0.0);
             }
-            let unpack = |d: &D| {
-                let g = d.v1.unwrap_generic(U1, Const::<$n>);
-                let h = d.v2.unwrap_generic(Const::<$n>, Const::<$n>);
-                let mut gg = [0.0; NLOC];
-                let mut hh = [[0.0; NLOC]; NLOC];
-                for i in 0..$n {
-                    gg[i] = g[i];
-                    for j in 0..$n {
-                        hh[i][j] = h[(i, j)];
-                    }
-                }
-                (d.re, gg, hh)
-            };
-            let (_, g_tau, h_tau) = unpack(&psi);
-            let (_, _, h_path) = unpack(&path);
-            NodeSecond {
-                g_tau,
-                h_tau,
-                h_path,
+            z[i].eps1 = 1.0;
+            z[j].eps2 = 1.0;
+            let (psi, path) = node.eval_weighted(&z[..n], w_tau, w_path);
+            r.h_tau[i][j] = psi.eps1eps2;
+            r.h_tau[j][i] = psi.eps1eps2;
+            r.h_path[i][j] = path.eps1eps2;
+            r.h_path[j][i] = path.eps1eps2;
+            if j == i {
+                r.g_tau[i] = psi.eps1;
             }
         }
-    };
+    }
+    r
 }
-second_pass!(second_pass5, 5);
-second_pass!(second_pass6, 6);
 
 /// A sink for sparse entries: records the pattern, or writes values in order.
 enum Emit<'a> {
@@ -624,11 +651,7 @@ impl GaitNlp {
     }
 
     fn second(&self, v: &[f64; NLOC], nloc: usize, w: [f64; 3], wp: &[f64]) -> NodeSecond {
-        if nloc == 6 {
-            second_pass6(&self.node, v, w, wp)
-        } else {
-            second_pass5(&self.node, &v[..5], w, wp)
-        }
+        second_pass(&self.node, &v[..nloc], w, wp)
     }
 
     /// Node function outputs at plain values (no derivatives).
@@ -693,12 +716,21 @@ impl GaitNlp {
                 let n = ph.intervals;
                 let inv2n = 0.5 / n as f64;
                 let h2 = tau * inv2n;
-                // node functions at every node, once
+                // node functions at every node, once (plain values when no
+                // Jacobian is wanted: line-search trial points)
+                let want_jac = jac.is_some();
                 let terms: Vec<NodeFirst> = (0..ph.nodes())
                     .flat_map(|k| (0..nc).map(move |c| (k, c)))
                     .map(|(k, c)| {
                         let (v, nl) = self.leg_locals(x, ph, k, c);
-                        self.first(&v, nl)
+                        if want_jac {
+                            self.first(&v, nl)
+                        } else {
+                            NodeFirst {
+                                val: self.node.eval(&v[..nl]),
+                                grad: [[0.0; NLOC]; NOUT],
+                            }
+                        }
                     })
                     .collect();
                 for k in 0..n {
