@@ -8,8 +8,9 @@
 //! force-rate and second-derivative bounds) or a per-(node, leg) function of
 //! the leg's local variables (dx = x − x_c, y, vx, vy, F[, Ḟ]) — accelerations,
 //! muscle quantities, cost rate and force–velocity bounds — differentiated by
-//! forward-mode dual numbers (num-dual): first order for the Jacobian, second
-//! order for the Lagrangian Hessian, one pass per node and leg.
+//! forward-mode dual numbers (num-dual): one vector-dual pass per node and leg
+//! for the Jacobian, and hyper-dual passes over pairs of locals for the
+//! multiplier-weighted Lagrangian Hessian.
 //!
 //! The cost integral uses Simpson's rule with the midpoint evaluated at the
 //! average of the two nodes' local variables (so F̄ = (F_k + F_{k+1})/2): for
