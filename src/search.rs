@@ -71,6 +71,10 @@ pub struct StartOutcome {
     pub iterations: usize,
     /// Wall time of this solve.
     pub wall_time_s: f64,
+    /// Phase durations reached, in stride order.
+    pub durations: Vec<f64>,
+    /// Foot positions reached.
+    pub foot_positions: [f64; 2],
 }
 
 /// Best result per structure.
@@ -137,6 +141,11 @@ pub struct Solution {
     pub gait: Gait,
     /// Starts (over all structures) within 0.1 % of the best cost.
     pub starts_at_best: usize,
+    /// How many different gaits (same structure, phase durations or foot
+    /// placement differing by more than 1 % of T or D) those starts reached.
+    /// More than one flags a degenerate optimum, e.g. the family of work-free
+    /// spring-mass gaits of a springy biped (§9).
+    pub distinct_gaits_at_best: usize,
     /// Solver figures of the winning start.
     pub solver: SolverSummary,
     /// Wall time of the whole search.
@@ -201,6 +210,34 @@ fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
     }
 }
 
+/// Cluster starts into distinct gaits: same structure, durations within 1 %
+/// of T, feet within 1 % of D (modulo the stride).
+fn distinct_gaits(starts: &[&StartOutcome], period: f64, stride: f64) -> usize {
+    let same = |a: &StartOutcome, b: &StartOutcome| {
+        let close_feet = a
+            .foot_positions
+            .iter()
+            .zip(&b.foot_positions)
+            .all(|(p, q)| {
+                let d = (p - q).rem_euclid(stride);
+                d.min(stride - d) <= 0.01 * stride
+            });
+        a.structure == b.structure
+            && close_feet
+            && a.durations
+                .iter()
+                .zip(&b.durations)
+                .all(|(p, q)| (p - q).abs() <= 0.01 * period)
+    };
+    let mut reps: Vec<&StartOutcome> = Vec::new();
+    for s in starts {
+        if !reps.iter().any(|r| same(r, s)) {
+            reps.push(s);
+        }
+    }
+    reps.len()
+}
+
 /// Solve `spec`: every structure × every start, keep the cheapest.
 pub fn optimize(
     spec: &ProblemSpec,
@@ -244,6 +281,13 @@ pub fn optimize(
             objective: report.objective,
             iterations: report.stats.iterations,
             wall_time_s: t0.elapsed().as_secs_f64(),
+            durations: problem
+                .layout
+                .phases
+                .iter()
+                .map(|p| report.x[p.duration])
+                .collect(),
+            foot_positions: problem.layout.foot.map(|i| report.x[i]),
         };
         {
             let mut st = state.lock().expect("progress lock");
@@ -334,6 +378,15 @@ pub fn optimize(
                 && (d.outcome.cost - c_best).abs() <= SAME_OPTIMUM_TOLERANCE * c_best.abs()
         })
         .count();
+    let at_best: Vec<&StartOutcome> = done
+        .iter()
+        .filter(|d| {
+            d.report.status.is_success()
+                && (d.outcome.cost - c_best).abs() <= SAME_OPTIMUM_TOLERANCE * c_best.abs()
+        })
+        .map(|d| &d.outcome)
+        .collect();
+    let distinct_gaits_at_best = distinct_gaits(&at_best, spec.period(), spec.stride_length);
     // rebuild the winning NLP to decode and check it
     let job = &jobs[best.job];
     let problem = transcribe(spec, &job.structure, start_spec(job.start, spec.seed));
@@ -350,6 +403,7 @@ pub fn optimize(
         period: spec.period(),
         gait,
         starts_at_best,
+        distinct_gaits_at_best,
         solver: SolverSummary {
             status: r.status,
             iterations: r.stats.iterations,

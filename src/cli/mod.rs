@@ -450,10 +450,18 @@ pub fn summary(sol: &Solution) -> String {
     }
     let _ = writeln!(
         o,
-        "  structure    {}   ({} of {} starts within 0.1 % of the best)",
+        "  structure    {}   ({} of {} starts within 0.1 % of the best{})",
         g.structure,
         sol.starts_at_best,
-        sol.starts.len()
+        sol.starts.len(),
+        if sol.distinct_gaits_at_best > 1 {
+            format!(
+                ", reaching {} different gaits at equal cost: a degenerate optimum",
+                sol.distinct_gaits_at_best
+            )
+        } else {
+            String::new()
+        }
     );
     let _ = writeln!(
         o,
@@ -472,6 +480,29 @@ pub fn summary(sol: &Solution) -> String {
         .iter()
         .map(|p| format!("{} {:.4}", p.kind, p.duration))
         .collect();
+    if g.leg_positive_work > g.positive_work * 1.01 + 1e-12 || g.work_free {
+        let _ = writeln!(
+            o,
+            "  muscle work  W+ {:.6}, W- {:.6} vs the legs' {:.6}{}",
+            g.positive_work,
+            g.negative_work,
+            g.leg_positive_work,
+            if g.work_free {
+                " — work-free: the springs do the work (a spring-mass gait)"
+            } else {
+                ""
+            }
+        );
+    }
+    let bound: Vec<String> = g
+        .active_constraints
+        .iter()
+        .filter(|a| a.active_fraction > 0.0)
+        .map(|a| format!("{} {:.0} %", a.name, 100.0 * a.active_fraction))
+        .collect();
+    if !bound.is_empty() {
+        let _ = writeln!(o, "  active       {} of stance nodes", bound.join(", "));
+    }
     let _ = writeln!(
         o,
         "  phases       {}   (double support {:.2} %, flight {:.2} % of T)",
