@@ -320,6 +320,47 @@ impl Emit<'_> {
     }
 }
 
+/// Map a block over leg locals (dx, y, vx, vy, F, Ḟ) to one over
+/// (x, y, vx, vy, F, Ḟ, x_c): dx = x − x_c, so dx's rows and columns go to x
+/// with +1 and to x_c with −1.
+fn fold_foot(h: &[[f64; NLOC]; NLOC]) -> [[f64; 7]; 7] {
+    let map = |i: usize| -> &'static [(usize, f64)] {
+        const DX: [(usize, f64); 2] = [(0, 1.0), (6, -1.0)];
+        const IDS: [[(usize, f64); 1]; NLOC] = [
+            [(0, 1.0)],
+            [(1, 1.0)],
+            [(2, 1.0)],
+            [(3, 1.0)],
+            [(4, 1.0)],
+            [(5, 1.0)],
+        ];
+        if i == 0 {
+            &DX
+        } else {
+            &IDS[i]
+        }
+    };
+    let mut out = [[0.0; 7]; 7];
+    for i in 0..NLOC {
+        for &(a, sa) in map(i) {
+            for j in 0..NLOC {
+                for &(b, sb) in map(j) {
+                    out[a][b] += sa * sb * h[i][j];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// [`fold_foot`] for a gradient.
+fn fold_foot_gradient(g: &[f64; NLOC]) -> [f64; 7] {
+    let mut out = [0.0; 7];
+    out[..NLOC].copy_from_slice(g);
+    out[6] = -g[0];
+    out
+}
+
 /// Simpson weight of node k out of n intervals (times h): each interval
 /// contributes h/6 at both ends and 4h/6 at its midpoint.
 #[inline]
@@ -1051,43 +1092,25 @@ impl GaitNlp {
                         cross.push(hab);
                     }
                 }
-                // locals dx, y, vx, vy, F, Ḟ → globals x, y, vx, vy, F, Ḟ, x_c, τ;
-                // dx maps to (x, +1) and (x_c, −1)
-                let map = |i: usize| -> [(usize, f64); 2] {
-                    if i == 0 {
-                        [(0, 1.0), (6, -1.0)]
-                    } else {
-                        [(i, 1.0), (usize::MAX, 0.0)]
-                    }
-                };
                 for k in 0..ph.nodes() {
                     for c in 0..nc {
                         let nd = &second[k * nc + c];
                         let lam_len = lambda[pr.node_length + k * nc + c];
                         let gi = self.leg_globals(ph, k, c);
+                        let h7 = fold_foot(&std::array::from_fn(|i| {
+                            std::array::from_fn(|j| tau * nd.h_tau[i][j] + nd.h_path[i][j])
+                        }));
+                        let g7 = fold_foot_gradient(&nd.g_tau);
+                        // (x, y, vx, vy, F, Ḟ, x_c) plus τ, whose row is ∇ψ_τ
                         let mut h8 = [[0.0f64; 8]; 8];
-                        for i in 0..NLOC {
-                            for (a, sa) in map(i) {
-                                if a == usize::MAX {
-                                    continue;
-                                }
-                                for j in 0..NLOC {
-                                    for (b, sb) in map(j) {
-                                        if b != usize::MAX {
-                                            h8[a][b] +=
-                                                sa * sb * (tau * nd.h_tau[i][j] + nd.h_path[i][j]);
-                                        }
-                                    }
-                                }
-                                h8[7][a] += sa * nd.g_tau[i];
-                                h8[a][7] += sa * nd.g_tau[i];
-                            }
+                        for a in 0..7 {
+                            h8[a][..7].copy_from_slice(&h7[a]);
+                            h8[7][a] = g7[a];
                         }
                         // node leg-length row: λ (dx² + y²)
                         h8[0][0] += 2.0 * lam_len;
                         h8[6][6] += 2.0 * lam_len;
                         h8[6][0] -= 2.0 * lam_len;
-                        h8[0][6] -= 2.0 * lam_len;
                         h8[1][1] += 2.0 * lam_len;
                         let globals =
                             [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], gi[6], ph.duration];
@@ -1100,22 +1123,9 @@ impl GaitNlp {
                         let ga = self.leg_globals(ph, k, c);
                         let gb = self.leg_globals(ph, k + 1, c);
                         let hab = &cross[k * nc + c];
-                        // fold x_c in: a 7×7 block over (x, y, vx, vy, F, Ḟ, x_c)
-                        let mut h7 = [[0.0f64; 7]; 7];
-                        for i in 0..NLOC {
-                            for (a, sa) in map(i) {
-                                if a == usize::MAX {
-                                    continue;
-                                }
-                                for j in 0..NLOC {
-                                    for (b, sb) in map(j) {
-                                        if b != usize::MAX {
-                                            h7[a][b] += sa * sb * tau * hab[i][j];
-                                        }
-                                    }
-                                }
-                            }
-                        }
+                        let h7 = fold_foot(&std::array::from_fn(|i| {
+                            std::array::from_fn(|j| tau * hab[i][j])
+                        }));
                         for a in 0..7 {
                             if ga[a] == usize::MAX {
                                 continue;
