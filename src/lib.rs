@@ -10,6 +10,7 @@ pub mod cost;
 pub mod gait;
 pub mod model;
 pub mod resimulate;
+pub mod ros;
 pub mod search;
 pub mod solution;
 pub mod spec;

@@ -1,0 +1,26 @@
+# Parameters of gaitopt_node (ROS 2 params-file form). Start with
+#   gaitopt_node --ros-args --params-file config/gaitopt_node.yaml [-p name:=value]
+# All problem quantities are non-dimensional (leg length, body mass, g = 1).
+gaitopt:
+  ros__parameters:
+    # Defaults of requests whose typed field is unset ("" or 0).
+    model: telescoping          # leg model
+    cost: work                  # cost model
+    structure: auto             # "auto" or a primary structure such as "s1 d s2 d"
+    speed: 0.0                  # V; 0.0 = no default, requests must set it
+    stride_length: 0.0          # D; 0.0 = no default, requests must set it
+    max_leg_force: 3.0          # F_max, body weights
+    intervals: 240              # collocation intervals per single stance, [4, 2000]
+    starts: 3                   # starts per structure, [1, 256]
+    seed: 0                     # seed of the perturbed starts
+    options: ""                 # TOML defaults of any other ProblemSpec field, e.g. "smoothing = 0.001"
+
+    # Serving
+    max_concurrent_solves: 2    # solves at once (service + action); more are answered "busy"
+    time_limit_s: 300.0         # wall-time limit per request, s; then status "time_limit"; 0 = none
+    threads: 0                  # worker threads per solve; 0 = all cores
+    frame_id: world             # header.frame_id of published messages
+    time_scale_s: 1.0           # seconds per time unit sqrt(l/g) in the knee JointTrajectory
+    publish_shm: false          # also publish results by shared memory (src/shm/, when merged)
+    loopback_only: false        # talk on 127.0.0.1 only (tests); env GAITOPT_LOOPBACK_ONLY=1 too
+    reply_match_timeout_s: 2.0  # max wait for a new client's reply reader before its first reply

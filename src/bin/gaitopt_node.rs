@@ -1,0 +1,149 @@
+//! `gaitopt_node`: the gaitopt ROS 2 node.
+//!
+//! ```text
+//! gaitopt_node [--ros-args --params-file config/gaitopt_node.yaml -p name:=value -r __ns:=/ns -r __node:=name]
+//! ```
+//!
+//! The DDS domain is `ROS_DOMAIN_ID` (default 0). `GAITOPT_LOOPBACK_ONLY=1`
+//! (or the parameter `loopback_only`) keeps all traffic on 127.0.0.1.
+
+use gaitopt::ros::args::parse_ros_args;
+use gaitopt::ros::node::{run, NodeConfig, ResultHook};
+use gaitopt::ros::params::NodeParams;
+
+const DEFAULT_NODE: &str = "gaitopt";
+
+fn env_flag(name: &str) -> bool {
+    std::env::var(name)
+        .map(|v| {
+            matches!(
+                v.trim().to_ascii_lowercase().as_str(),
+                "1" | "true" | "yes" | "on"
+            )
+        })
+        .unwrap_or(false)
+}
+
+fn main() {
+    std::process::exit(real_main());
+}
+
+fn real_main() -> i32 {
+    let args = match parse_ros_args(std::env::args().skip(1), DEFAULT_NODE) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("gaitopt_node: {e}");
+            return 2;
+        }
+    };
+    if args.other.iter().any(|a| a == "--help" || a == "-h") {
+        println!(
+            "gaitopt_node: the gaitopt ROS 2 node\n\nusage: gaitopt_node [--ros-args --params-file FILE -p NAME:=VALUE -r __ns:=/NS -r __node:=NAME --log-level LEVEL]\n\nenvironment: ROS_DOMAIN_ID (default 0), GAITOPT_LOOPBACK_ONLY=1 (127.0.0.1 only), RUST_LOG\nparameters: see config/gaitopt_node.yaml"
+        );
+        return 0;
+    }
+    let filter = std::env::var("RUST_LOG").unwrap_or_else(|_| {
+        let level = args.log_level.clone().unwrap_or_else(|| "info".into());
+        format!(
+            "gaitopt={},rustdds=error,ros2_client=warn,warn",
+            level.to_ascii_lowercase()
+        )
+    });
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
+        .with_writer(std::io::stderr)
+        .init();
+    if std::env::var_os("ROS_DISTRO").is_none() {
+        // ros2-client compares it with the distro it was built for (kilted)
+        std::env::set_var("ROS_DISTRO", "kilted");
+    }
+    let node_name = args
+        .node_name
+        .clone()
+        .unwrap_or_else(|| DEFAULT_NODE.into());
+    let namespace = args.namespace.clone().unwrap_or_else(|| "/".into());
+    let full_name = format!("{}/{}", namespace.trim_end_matches('/'), node_name);
+    let (mut params, warnings) = match NodeParams::resolve(&args, &full_name) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("gaitopt_node: {e}");
+            return 2;
+        }
+    };
+    for w in warnings {
+        tracing::warn!("{w}");
+    }
+    if env_flag("GAITOPT_LOOPBACK_ONLY") {
+        params.loopback_only = true;
+    }
+    let domain_id = match std::env::var("ROS_DOMAIN_ID") {
+        Ok(v) if !v.trim().is_empty() => match v.trim().parse::<u16>() {
+            Ok(d) if d <= 232 => d,
+            _ => {
+                eprintln!("gaitopt_node: ROS_DOMAIN_ID = `{v}`: must be an integer in [0, 232]");
+                return 2;
+            }
+        },
+        _ => 0,
+    };
+    // == shared-memory publisher hook (src/shm/, another branch) ==
+    // When merged, build the shm publisher here and pass its publish function:
+    //   let on_result: Option<ResultHook> = params.publish_shm.then(|| -> ResultHook {
+    //       let publisher = gaitopt::shm::GaitPublisher::new(...)?;
+    //       Box::new(move |sol| publisher.publish(sol))
+    //   });
+    let on_result: Option<ResultHook> = None;
+    if params.publish_shm && on_result.is_none() {
+        tracing::warn!("publish_shm is set, but this build has no shared-memory publisher");
+    }
+    let config = NodeConfig {
+        params,
+        node_name,
+        namespace,
+        remaps: args.remaps.clone(),
+        domain_id,
+    };
+    let rt = match tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+    {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("gaitopt_node: cannot start the async runtime: {e}");
+            return 1;
+        }
+    };
+    let result = rt.block_on(run(config, on_result, shutdown_signal()));
+    rt.shutdown_timeout(std::time::Duration::from_secs(2));
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("gaitopt_node: {e}");
+            1
+        }
+    }
+}
+
+async fn shutdown_signal() {
+    let ctrl_c = tokio::signal::ctrl_c();
+    #[cfg(unix)]
+    {
+        let mut term =
+            match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+                Ok(s) => s,
+                Err(_) => {
+                    let _ = ctrl_c.await;
+                    return;
+                }
+            };
+        tokio::select! {
+            _ = ctrl_c => {}
+            _ = term.recv() => {}
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = ctrl_c.await;
+    }
+}

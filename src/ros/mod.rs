@@ -1,0 +1,13 @@
+//! The ROS 2 node (`gaitopt_node`): a service, an action and two latched
+//! topics over ros2-client (DDS, interoperable with rclpy/rclcpp on Fast DDS).
+//!
+//! - [`msgs`]: Rust mirrors of `msg/` (`gaitopt_msgs`) and the standard messages used.
+//! - [`args`]: `--ros-args` parsing; [`params`]: the node's parameters.
+//! - [`request`]: request → `ProblemSpec`, solution → messages.
+//! - [`node`]: the runtime.
+
+pub mod args;
+pub mod msgs;
+pub mod node;
+pub mod params;
+pub mod request;

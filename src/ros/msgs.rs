@@ -1,0 +1,248 @@
+//! Rust mirrors of the ROS 2 interfaces of `msg/` (package `gaitopt_msgs`)
+//! and of the standard messages the node publishes.
+//!
+//! CDR has no field names: serde serialises the fields in declaration order,
+//! so every struct here lists its fields exactly in the order of its `.msg`,
+//! `.srv` or `.action` file. The ROS type names are attached where the
+//! endpoints are created ([`crate::ros::node`]), from
+//! `MessageTypeName`/`ServiceTypeName`/`ActionTypeName`.
+
+use ros2_client::Message;
+use serde::{Deserialize, Serialize};
+
+/// ROS package of the gaitopt interfaces.
+pub const PACKAGE: &str = "gaitopt_msgs";
+
+/// `builtin_interfaces/Time`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Time {
+    /// Seconds since the Unix epoch.
+    pub sec: i32,
+    /// Nanoseconds, [0, 1e9).
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// The current system time.
+    pub fn now() -> Self {
+        let d = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap_or_default();
+        Time {
+            sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX),
+            nanosec: d.subsec_nanos(),
+        }
+    }
+}
+
+/// `builtin_interfaces/Duration`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RosDuration {
+    /// Whole seconds.
+    pub sec: i32,
+    /// Nanoseconds, [0, 1e9).
+    pub nanosec: u32,
+}
+
+impl RosDuration {
+    /// A non-negative duration in seconds (negative or NaN inputs give 0),
+    /// rounded to the nearest nanosecond.
+    pub fn from_secs_f64(s: f64) -> Self {
+        let ns = if s.is_finite() && s > 0.0 {
+            (s * 1e9).round().min(i32::MAX as f64 * 1e9) as i64
+        } else {
+            0
+        };
+        RosDuration {
+            sec: (ns / 1_000_000_000) as i32,
+            nanosec: (ns % 1_000_000_000) as u32,
+        }
+    }
+
+    /// Total nanoseconds.
+    pub fn as_nanos(&self) -> i64 {
+        self.sec as i64 * 1_000_000_000 + self.nanosec as i64
+    }
+}
+
+/// `std_msgs/Header`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// Time stamp.
+    pub stamp: Time,
+    /// Coordinate frame.
+    pub frame_id: String,
+}
+
+/// `gaitopt_msgs/msg/GaitPhase`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct GaitPhase {
+    /// `s1`, `s2`, `d` or `f`.
+    pub kind: String,
+    /// Start time within the stride.
+    pub start: f64,
+    /// Duration.
+    pub duration: f64,
+}
+
+/// `gaitopt_msgs/msg/GaitTrajectory`: one optimal gait (see the `.msg` for units).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct GaitTrajectory {
+    /// Stamp (solve end) and frame.
+    pub header: Header,
+    /// Leg model.
+    pub model: String,
+    /// Cost model.
+    pub cost_model: String,
+    /// V.
+    pub speed: f64,
+    /// D.
+    pub stride_length: f64,
+    /// T = D/V.
+    pub period: f64,
+    /// Winning structure.
+    pub structure: String,
+    /// Objective per stride (smoothed).
+    pub cost: f64,
+    /// W⁺ per stride.
+    pub positive_work: f64,
+    /// W⁻ per stride (positive).
+    pub negative_work: f64,
+    /// cost / D.
+    pub cost_of_transport: f64,
+    /// Largest leg force.
+    pub peak_leg_force: f64,
+    /// Phases in stride order.
+    pub phases: Vec<GaitPhase>,
+    /// `[x_c1, x_c2]`.
+    pub foot_positions: Vec<f64>,
+    /// Sample times, strictly increasing.
+    pub t: Vec<f64>,
+    /// Body x.
+    pub x: Vec<f64>,
+    /// Body y.
+    pub y: Vec<f64>,
+    /// Body vx.
+    pub vx: Vec<f64>,
+    /// Body vy.
+    pub vy: Vec<f64>,
+    /// Leg 1 force.
+    pub leg_force_1: Vec<f64>,
+    /// Leg 2 force.
+    pub leg_force_2: Vec<f64>,
+    /// Leg 1 length (0 off the ground).
+    pub leg_length_1: Vec<f64>,
+    /// Leg 2 length (0 off the ground).
+    pub leg_length_2: Vec<f64>,
+    /// Knee moment of leg 1 (kneed models), else empty.
+    pub knee_moment_1: Vec<f64>,
+    /// Knee moment of leg 2 (kneed models), else empty.
+    pub knee_moment_2: Vec<f64>,
+    /// Knee angle of leg 1 (kneed models), else empty.
+    pub knee_angle_1: Vec<f64>,
+    /// Knee angle of leg 2 (kneed models), else empty.
+    pub knee_angle_2: Vec<f64>,
+    /// `converged` or `acceptable`.
+    pub solver_status: String,
+    /// Interior-point iterations of the winning start.
+    pub iterations: u32,
+    /// Wall time of the whole search.
+    pub solve_time_s: f64,
+}
+impl Message for GaitTrajectory {}
+
+/// The request of `gaitopt_msgs/srv/OptimizeGait`, also the action's goal.
+///
+/// "Unset" typed fields (empty string, 0) take the node's default parameter of
+/// the same name; `options` (TOML) is applied last.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct OptimizeGaitRequest {
+    /// Leg model; "" = default.
+    pub model: String,
+    /// Cost model; "" = default.
+    pub cost: String,
+    /// V; 0 = default.
+    pub speed: f64,
+    /// D; 0 = default.
+    pub stride_length: f64,
+    /// F_max; 0 = default.
+    pub max_leg_force: f64,
+    /// `auto` or a structure; "" = default.
+    pub structure: String,
+    /// Intervals per single stance; 0 = default.
+    pub intervals: u32,
+    /// Starts per structure; 0 = default.
+    pub starts: u32,
+    /// Seed; 0 = default.
+    pub seed: u64,
+    /// TOML table of further `ProblemSpec` fields.
+    pub options: String,
+}
+impl Message for OptimizeGaitRequest {}
+
+/// The response of `gaitopt_msgs/srv/OptimizeGait`, also the action's result.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct OptimizeGaitResponse {
+    /// Whether `trajectory` holds a gait.
+    pub success: bool,
+    /// Status word (see the `.srv`).
+    pub status: String,
+    /// Human-readable explanation.
+    pub message: String,
+    /// The gait, default unless `success`.
+    pub trajectory: GaitTrajectory,
+}
+impl Message for OptimizeGaitResponse {}
+
+impl OptimizeGaitResponse {
+    /// A failure response.
+    pub fn failure(status: &str, message: impl Into<String>) -> Self {
+        OptimizeGaitResponse {
+            success: false,
+            status: status.to_string(),
+            message: message.into(),
+            trajectory: GaitTrajectory::default(),
+        }
+    }
+}
+
+/// The feedback of `gaitopt_msgs/action/OptimizeGait`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct OptimizeGaitFeedback {
+    /// Solves finished so far.
+    pub starts_finished: u32,
+    /// Solves in this search.
+    pub starts_total: u32,
+    /// Best successful cost so far, NaN if none yet.
+    pub best_cost: f64,
+    /// Structure of the best so far, else of the last finished start.
+    pub current_structure: String,
+}
+impl Message for OptimizeGaitFeedback {}
+
+/// `trajectory_msgs/JointTrajectoryPoint`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct JointTrajectoryPoint {
+    /// Joint positions (here knee angles, rad).
+    pub positions: Vec<f64>,
+    /// Joint velocities (empty here).
+    pub velocities: Vec<f64>,
+    /// Joint accelerations (empty here).
+    pub accelerations: Vec<f64>,
+    /// Joint efforts (here knee moments).
+    pub effort: Vec<f64>,
+    /// Time since the trajectory start.
+    pub time_from_start: RosDuration,
+}
+
+/// `trajectory_msgs/JointTrajectory`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct JointTrajectory {
+    /// Stamp and frame.
+    pub header: Header,
+    /// Joint names, in the order of every point's arrays.
+    pub joint_names: Vec<String>,
+    /// Points with strictly increasing `time_from_start`.
+    pub points: Vec<JointTrajectoryPoint>,
+}
+impl Message for JointTrajectory {}

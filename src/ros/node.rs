@@ -1,0 +1,705 @@
+//! The `gaitopt_node` runtime: a ros2-client node on a tokio runtime with
+//! the `optimize_gait` service, the `optimize_gait_action` action and the two
+//! latched topics. Solves run on tokio's blocking pool (the search itself on
+//! rayon), never on the tasks that serve DDS.
+
+use super::msgs::{
+    GaitTrajectory, JointTrajectory, OptimizeGaitFeedback, OptimizeGaitRequest,
+    OptimizeGaitResponse, PACKAGE,
+};
+use super::params::NodeParams;
+use super::request::{build_spec, knee_trajectory, trajectory_message};
+use crate::search::{optimize, ProgressEvent, SearchError, SearchOptions, Solution};
+use ros2_client::action::{
+    ActionServerQosPolicies, AsyncActionServer, CancelHandle, ExecutingGoalHandle, GoalEndStatus,
+    GoalId, NewGoalHandle,
+};
+use ros2_client::qos::{Durability, History, WhenFull};
+use ros2_client::{
+    ActionTypeName, Context, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue,
+    Publisher, QosProfile, RmwRequestId, Server, ServiceMapping, ServiceTypeName,
+};
+use rustdds::{DomainParticipant, DomainParticipantBuilder, GUID};
+use std::collections::{BTreeMap, HashSet};
+use std::net::{IpAddr, Ipv4Addr};
+use std::panic::AssertUnwindSafe;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use tokio::sync::{mpsc, Semaphore};
+use tracing::{debug, info, warn};
+
+/// What the node does with every solution besides publishing it on the ROS
+/// topics.
+///
+/// **Merge hook for the shared-memory publisher (`src/shm/`)**: when the
+/// `publish_shm` parameter is true, `gaitopt_node` passes the shm publisher's
+/// `publish` here (see `src/bin/gaitopt_node.rs`). It is called on a
+/// blocking-pool thread, once per successful solve, in completion order.
+pub type ResultHook = Box<dyn Fn(&Solution) + Send + Sync>;
+
+/// Where and how the node runs.
+#[derive(Debug, Clone)]
+pub struct NodeConfig {
+    /// Parameters (from `--params-file` and `-p`).
+    pub params: NodeParams,
+    /// Node name (default `gaitopt`).
+    pub node_name: String,
+    /// Namespace, `/` or `/a/b`.
+    pub namespace: String,
+    /// Topic/service remaps `from:=to` (full names or `~/x`).
+    pub remaps: Vec<(String, String)>,
+    /// DDS domain (ROS_DOMAIN_ID).
+    pub domain_id: u16,
+}
+
+/// Why the node could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// A name is not a valid ROS name.
+    #[error("invalid ROS name `{name}`: {message}")]
+    Name {
+        /// The name.
+        name: String,
+        /// The problem.
+        message: String,
+    },
+    /// DDS or ros2-client refused to create an entity.
+    #[error("cannot create {what}: {message}")]
+    Create {
+        /// What.
+        what: &'static str,
+        /// The middleware's message.
+        message: String,
+    },
+}
+
+fn create_err<E: std::fmt::Debug>(what: &'static str) -> impl FnOnce(E) -> NodeError {
+    move |e| NodeError::Create {
+        what,
+        message: format!("{e:?}"),
+    }
+}
+
+/// Resolved names of the node's endpoints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Endpoints {
+    /// Fully qualified node name, e.g. `/gaitopt`.
+    pub node: String,
+    /// The service, e.g. `/gaitopt/optimize_gait`.
+    pub service: String,
+    /// The action, e.g. `/gaitopt/optimize_gait_action`.
+    pub action: String,
+    /// The latched gait topic.
+    pub reference_trajectory: String,
+    /// The latched knee joint trajectory topic.
+    pub knee_joint_trajectory: String,
+}
+
+impl Endpoints {
+    /// Private names `~/x` of node `name` in `namespace`, after `remaps`.
+    pub fn resolve(namespace: &str, name: &str, remaps: &[(String, String)]) -> Self {
+        let ns = namespace.trim_end_matches('/');
+        let node = format!("{ns}/{name}");
+        let private = |base: &str| {
+            let full = format!("{node}/{base}");
+            for (from, to) in remaps {
+                if *from == full || *from == format!("~/{base}") || *from == base {
+                    return if to.starts_with('/') {
+                        to.clone()
+                    } else if let Some(rest) = to.strip_prefix("~/") {
+                        format!("{node}/{rest}")
+                    } else {
+                        format!("{ns}/{to}")
+                    };
+                }
+            }
+            full
+        };
+        Endpoints {
+            service: private("optimize_gait"),
+            action: private("optimize_gait_action"),
+            reference_trajectory: private("reference_trajectory"),
+            knee_joint_trajectory: private("knee_joint_trajectory"),
+            node,
+        }
+    }
+}
+
+fn ros_name(full: &str) -> Result<Name, NodeError> {
+    let err = |m: String| NodeError::Name {
+        name: full.to_string(),
+        message: m,
+    };
+    let (ns, base) = full
+        .rsplit_once('/')
+        .ok_or_else(|| err("not absolute".into()))?;
+    Name::new(if ns.is_empty() { "/" } else { ns }, base).map_err(|e| err(format!("{e:?}")))
+}
+
+/// Reliable, transient-local, keep-last-1: late subscribers get the last gait.
+pub fn latched_qos() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::Wait(Duration::from_millis(100)))
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1 })
+}
+
+/// rclpy's service default: reliable, volatile, keep-last 10.
+fn service_qos() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::Wait(Duration::from_millis(100)))
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 10 })
+}
+
+struct Shared {
+    params: NodeParams,
+    permits: Arc<Semaphore>,
+    trajectory_pub: Publisher<GaitTrajectory>,
+    knee_pub: Publisher<JointTrajectory>,
+    on_result: Option<Arc<ResultHook>>,
+    participant: DomainParticipant,
+    /// DDS topic of the service replies, `rr/<service>Reply`.
+    reply_topic: String,
+    /// Client participants whose reply reader has been seen.
+    known_clients: Mutex<HashSet<[u8; 12]>>,
+}
+
+impl Shared {
+    /// Wait (at most `reply_match_timeout_s`) until our participant has
+    /// discovered the reply reader of the client that sent `req`, so that the
+    /// reply is not written before the reply writer matched it (a reply written
+    /// before would reach the client only on a later heartbeat, or never).
+    async fn wait_for_reply_reader(&self, req: &RmwRequestId) -> Duration {
+        let t0 = Instant::now();
+        let prefix = GUID::from(req.writer_gid).prefix;
+        let mut key = [0u8; 12];
+        key.copy_from_slice(&req.writer_gid.as_bytes()[..12]);
+        if self.known_clients.lock().is_ok_and(|k| k.contains(&key)) {
+            return Duration::ZERO;
+        }
+        let limit = Duration::from_secs_f64(self.params.reply_match_timeout_s);
+        loop {
+            let found = self.participant.discovered_readers().iter().any(|r| {
+                r.reader_proxy.remote_reader_guid.prefix == prefix
+                    && r.subscription_topic_data.topic_name == self.reply_topic
+            });
+            if found {
+                if let Ok(mut k) = self.known_clients.lock() {
+                    k.insert(key);
+                }
+                // discovery hands the reader to the writer through a channel
+                tokio::time::sleep(Duration::from_millis(2)).await;
+                return t0.elapsed();
+            }
+            if t0.elapsed() >= limit {
+                warn!(
+                    "reply reader of client {prefix:?} not discovered within {limit:?}; replying anyway"
+                );
+                return t0.elapsed();
+            }
+            tokio::time::sleep(Duration::from_millis(2)).await;
+        }
+    }
+
+    fn publish(&self, sol: &Solution, traj: &GaitTrajectory) {
+        if let Err(e) = self.trajectory_pub.publish(traj.clone()) {
+            warn!("publishing reference_trajectory failed: {e:?}");
+        }
+        if let Some(k) = knee_trajectory(traj, self.params.time_scale_s) {
+            if let Err(e) = self.knee_pub.publish(k) {
+                warn!("publishing knee_joint_trajectory failed: {e:?}");
+            }
+        }
+        if let Some(hook) = &self.on_result {
+            let hook = Arc::clone(hook);
+            let sol = sol.clone();
+            // the hook may block (shared memory); keep it off the async workers
+            tokio::task::spawn_blocking(move || {
+                if std::panic::catch_unwind(AssertUnwindSafe(|| hook(&sol))).is_err() {
+                    warn!("the result hook panicked");
+                }
+            });
+        }
+    }
+
+    /// Validate, admit, solve (off the async workers) and publish one request.
+    async fn solve(
+        self: &Arc<Self>,
+        req: OptimizeGaitRequest,
+        cancel: Arc<AtomicBool>,
+        progress: Option<mpsc::UnboundedSender<ProgressEvent>>,
+    ) -> OptimizeGaitResponse {
+        let spec = match build_spec(&self.params, &req) {
+            Ok(s) => s,
+            Err(e) => return OptimizeGaitResponse::failure("invalid_request", e.to_string()),
+        };
+        let Ok(permit) = Arc::clone(&self.permits).try_acquire_owned() else {
+            return OptimizeGaitResponse::failure(
+                "busy",
+                format!(
+                    "busy: {} solve(s) running (parameter max_concurrent_solves); try again later",
+                    self.params.max_concurrent_solves
+                ),
+            );
+        };
+        let opts = SearchOptions {
+            threads: (self.params.threads > 0).then_some(self.params.threads as usize),
+            verbose: false,
+            cancel: Some(Arc::clone(&cancel)),
+        };
+        let frame = self.params.frame_id.clone();
+        let t0 = Instant::now();
+        let mut job = tokio::task::spawn_blocking(move || {
+            let _permit = permit;
+            let report = |ev: &ProgressEvent| {
+                if let Some(tx) = &progress {
+                    let _ = tx.send(ev.clone());
+                }
+            };
+            let r = std::panic::catch_unwind(AssertUnwindSafe(|| optimize(&spec, &opts, &report)));
+            r.map(|r| {
+                r.map(|sol| {
+                    let traj = trajectory_message(&sol, &frame);
+                    (sol, traj)
+                })
+            })
+        });
+        let limit = self.params.time_limit_s;
+        let mut timed_out = false;
+        let joined = if limit > 0.0 {
+            tokio::select! {
+                j = &mut job => j,
+                _ = tokio::time::sleep(Duration::from_secs_f64(limit)) => {
+                    timed_out = true;
+                    cancel.store(true, Ordering::Relaxed);
+                    job.await
+                }
+            }
+        } else {
+            job.await
+        };
+        match joined {
+            Ok(Ok(Ok((sol, traj)))) => {
+                info!(
+                    "solved {} V={} D={}: {} cost {:.6} in {:.2} s",
+                    sol.model,
+                    sol.speed,
+                    sol.stride_length,
+                    sol.gait.structure,
+                    sol.gait.cost,
+                    t0.elapsed().as_secs_f64()
+                );
+                self.publish(&sol, &traj);
+                OptimizeGaitResponse {
+                    success: true,
+                    status: sol.status.to_string(),
+                    message: format!(
+                        "{} gait, cost {:.6} per stride, W+ {:.6}, {} iterations, {:.3} s",
+                        sol.gait.structure,
+                        sol.gait.cost,
+                        sol.gait.positive_work,
+                        sol.solver.iterations,
+                        sol.total_wall_time_s
+                    ),
+                    trajectory: traj,
+                }
+            }
+            Ok(Ok(Err(SearchError::Cancelled))) if timed_out => OptimizeGaitResponse::failure(
+                "time_limit",
+                format!(
+                    "stopped after the node's time limit of {limit} s (parameter time_limit_s)"
+                ),
+            ),
+            Ok(Ok(Err(e))) => OptimizeGaitResponse::failure(e.status(), e.to_string()),
+            Ok(Err(_)) | Err(_) => OptimizeGaitResponse::failure(
+                "internal_error",
+                "the solver failed unexpectedly (panic); the node keeps serving",
+            ),
+        }
+    }
+}
+
+type GoalServer =
+    AsyncActionServer<OptimizeGaitRequest, OptimizeGaitResponse, OptimizeGaitFeedback>;
+
+/// Run the node until `shutdown` resolves.
+pub async fn run(
+    config: NodeConfig,
+    on_result: Option<ResultHook>,
+    shutdown: impl std::future::Future<Output = ()>,
+) -> Result<(), NodeError> {
+    let p = &config.params;
+    let ep = Endpoints::resolve(&config.namespace, &config.node_name, &config.remaps);
+    let mut builder = DomainParticipantBuilder::new(config.domain_id);
+    if p.loopback_only {
+        builder = builder
+            .with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)])
+            .same_host_loopback(true);
+    }
+    let participant = builder.build().map_err(create_err("DDS participant"))?;
+    let context =
+        Context::from_domain_participant(participant.clone()).map_err(create_err("ROS context"))?;
+    let mut options = NodeOptions::new().enable_rosout(true);
+    for (k, v) in parameter_values(p) {
+        options = options.declare_parameter(k, v);
+    }
+    let ns = if config.namespace.is_empty() {
+        "/"
+    } else {
+        config.namespace.as_str()
+    };
+    let node_name = NodeName::new(ns, &config.node_name).map_err(|e| NodeError::Name {
+        name: ep.node.clone(),
+        message: format!("{e:?}"),
+    })?;
+    let mut node = context
+        .new_node(node_name, options)
+        .map_err(create_err("ROS node"))?;
+    let spinner = node.spinner().map_err(create_err("node spinner"))?;
+    tokio::spawn(async move {
+        if let Err(e) = spinner.spin().await {
+            warn!("node spinner ended: {e:?}");
+        }
+    });
+
+    let traj_topic = node
+        .create_topic(
+            &ros_name(&ep.reference_trajectory)?,
+            MessageTypeName::new(PACKAGE, "GaitTrajectory"),
+            &latched_qos(),
+        )
+        .map_err(create_err("reference_trajectory topic"))?;
+    let trajectory_pub = node
+        .create_publisher::<GaitTrajectory>(&traj_topic, None)
+        .map_err(create_err("reference_trajectory publisher"))?;
+    let knee_topic = node
+        .create_topic(
+            &ros_name(&ep.knee_joint_trajectory)?,
+            MessageTypeName::new("trajectory_msgs", "JointTrajectory"),
+            &latched_qos(),
+        )
+        .map_err(create_err("knee_joint_trajectory topic"))?;
+    let knee_pub = node
+        .create_publisher::<JointTrajectory>(&knee_topic, None)
+        .map_err(create_err("knee_joint_trajectory publisher"))?;
+
+    let service_name = ros_name(&ep.service)?;
+    let server: Server<OptimizeGaitRequest, OptimizeGaitResponse> = node
+        .create_server(
+            ServiceMapping::Enhanced,
+            &service_name,
+            &ServiceTypeName::new(PACKAGE, "OptimizeGait"),
+            service_qos(),
+            service_qos(),
+        )
+        .map_err(create_err("optimize_gait service"))?;
+    let server = Arc::new(server);
+    let reply_topic = format!("rr{}Reply", ep.service);
+
+    let action_qos = ActionServerQosPolicies {
+        goal_service: service_qos(),
+        result_service: service_qos(),
+        cancel_service: service_qos(),
+        feedback_publisher: service_qos(),
+        status_publisher: latched_qos(),
+    };
+    let action_server: Arc<GoalServer> = Arc::new(AsyncActionServer::new(
+        node.create_action_server(
+            ServiceMapping::Enhanced,
+            &ros_name(&ep.action)?,
+            &ActionTypeName::new(PACKAGE, "OptimizeGait"),
+            action_qos,
+        )
+        .map_err(create_err("optimize_gait_action action"))?,
+    ));
+
+    let shared = Arc::new(Shared {
+        params: p.clone(),
+        permits: Arc::new(Semaphore::new(p.max_concurrent_solves as usize)),
+        trajectory_pub,
+        knee_pub,
+        on_result: on_result.map(Arc::new),
+        participant,
+        reply_topic,
+        known_clients: Mutex::new(HashSet::new()),
+    });
+    info!(
+        "{} ready on domain {}: service {}, action {}, topics {} and {}",
+        ep.node,
+        config.domain_id,
+        ep.service,
+        ep.action,
+        ep.reference_trajectory,
+        ep.knee_joint_trajectory
+    );
+
+    let service_loop = {
+        let shared = Arc::clone(&shared);
+        let server = Arc::clone(&server);
+        async move {
+            loop {
+                match server.async_receive_request().await {
+                    Ok((id, req)) => {
+                        let shared = Arc::clone(&shared);
+                        let server = Arc::clone(&server);
+                        tokio::spawn(async move {
+                            let t0 = Instant::now();
+                            let resp = shared
+                                .solve(req, Arc::new(AtomicBool::new(false)), None)
+                                .await;
+                            let waited = shared.wait_for_reply_reader(&id).await;
+                            debug!(
+                                "request {} answered `{}` after {:?} (waited {:?} for the reply reader)",
+                                id.sequence_number,
+                                resp.status,
+                                t0.elapsed(),
+                                waited
+                            );
+                            if let Err(e) = server.async_send_response(id, resp).await {
+                                warn!("sending a response failed: {e:?}");
+                            }
+                        });
+                    }
+                    Err(e) => {
+                        warn!("receiving a request failed: {e:?}");
+                        tokio::time::sleep(Duration::from_millis(10)).await;
+                    }
+                }
+            }
+        }
+    };
+
+    let goals: Arc<Mutex<BTreeMap<GoalId, Arc<AtomicBool>>>> = Arc::default();
+    let results_lock = Arc::new(tokio::sync::Mutex::new(()));
+    let goal_loop = {
+        let shared = Arc::clone(&shared);
+        let server = Arc::clone(&action_server);
+        let goals = Arc::clone(&goals);
+        async move {
+            loop {
+                match server.receive_new_goal().await {
+                    Ok(handle) => {
+                        tokio::spawn(run_goal(
+                            Arc::clone(&shared),
+                            Arc::clone(&server),
+                            Arc::clone(&goals),
+                            Arc::clone(&results_lock),
+                            handle,
+                        ));
+                    }
+                    Err(e) => {
+                        warn!("receiving a goal failed: {e:?}");
+                        tokio::time::sleep(Duration::from_millis(10)).await;
+                    }
+                }
+            }
+        }
+    };
+    let cancel_loop = {
+        let server = Arc::clone(&action_server);
+        let goals = Arc::clone(&goals);
+        async move {
+            loop {
+                match server.receive_cancel_request().await {
+                    Ok(handle) => cancel_goals(&server, &goals, handle).await,
+                    Err(e) => {
+                        warn!("receiving a cancel request failed: {e:?}");
+                        tokio::time::sleep(Duration::from_millis(10)).await;
+                    }
+                }
+            }
+        }
+    };
+    let service_task = tokio::spawn(service_loop);
+    let goal_task = tokio::spawn(goal_loop);
+    let cancel_task = tokio::spawn(cancel_loop);
+    shutdown.await;
+    info!("shutting down");
+    for (_, flag) in goals.lock().map(|g| g.clone()).unwrap_or_default() {
+        flag.store(true, Ordering::Relaxed);
+    }
+    service_task.abort();
+    goal_task.abort();
+    cancel_task.abort();
+    drop(node);
+    Ok(())
+}
+
+async fn cancel_goals(
+    server: &GoalServer,
+    goals: &Mutex<BTreeMap<GoalId, Arc<AtomicBool>>>,
+    handle: CancelHandle,
+) {
+    let running: Vec<(GoalId, Arc<AtomicBool>)> = {
+        let g = goals.lock().map(|g| g.clone()).unwrap_or_default();
+        handle
+            .goals()
+            .filter_map(|id| g.get(&id).map(|f| (id, Arc::clone(f))))
+            .collect()
+    };
+    let ids: Vec<GoalId> = running.iter().map(|(id, _)| *id).collect();
+    if let Err(e) = server
+        .respond_to_cancel_requests(&handle, ids.into_iter())
+        .await
+    {
+        warn!("answering a cancel request failed: {e:?}");
+    }
+    for (_, flag) in running {
+        flag.store(true, Ordering::Relaxed);
+    }
+}
+
+async fn run_goal(
+    shared: Arc<Shared>,
+    server: Arc<GoalServer>,
+    goals: Arc<Mutex<BTreeMap<GoalId, Arc<AtomicBool>>>>,
+    results_lock: Arc<tokio::sync::Mutex<()>>,
+    handle: NewGoalHandle<OptimizeGaitRequest>,
+) {
+    let id = handle.goal_id();
+    let Some(goal) = server.get_new_goal(handle.clone()) else {
+        warn!("goal {id:?} vanished before it was accepted");
+        return;
+    };
+    let accepted = match server.accept_goal(handle).await {
+        Ok(a) => a,
+        Err(e) => {
+            warn!("accepting goal {id:?} failed: {e:?}");
+            return;
+        }
+    };
+    let executing: ExecutingGoalHandle<OptimizeGaitRequest> =
+        match server.start_executing_goal(accepted).await {
+            Ok(x) => x,
+            Err(e) => {
+                warn!("starting goal {id:?} failed: {e:?}");
+                return;
+            }
+        };
+    let cancel = Arc::new(AtomicBool::new(false));
+    if let Ok(mut g) = goals.lock() {
+        g.insert(id, Arc::clone(&cancel));
+    }
+    let (tx, mut rx) = mpsc::unbounded_channel::<ProgressEvent>();
+    let solve = {
+        let shared = Arc::clone(&shared);
+        let cancel = Arc::clone(&cancel);
+        tokio::spawn(async move { shared.solve(goal, cancel, Some(tx)).await })
+    };
+    // forward progress until the solve drops its sender
+    while let Some(ev) = rx.recv().await {
+        let fb = match ev {
+            ProgressEvent::Started { total } => OptimizeGaitFeedback {
+                starts_finished: 0,
+                starts_total: total as u32,
+                best_cost: f64::NAN,
+                current_structure: String::new(),
+            },
+            ProgressEvent::StartFinished {
+                outcome,
+                finished,
+                total,
+                best,
+            } => OptimizeGaitFeedback {
+                starts_finished: finished as u32,
+                starts_total: total as u32,
+                best_cost: best.as_ref().map_or(f64::NAN, |b| b.0),
+                current_structure: best.map_or(outcome.structure, |b| b.1),
+            },
+        };
+        if let Err(e) = server.publish_feedback(executing.clone(), fb).await {
+            debug!("feedback for goal {id:?} not sent: {e:?}");
+        }
+    }
+    let resp = solve.await.unwrap_or_else(|_| {
+        OptimizeGaitResponse::failure("internal_error", "the solve task failed unexpectedly")
+    });
+    let end = if resp.success {
+        GoalEndStatus::Succeeded
+    } else if resp.status == "cancelled"
+        || cancel.load(Ordering::Relaxed) && resp.status != "time_limit"
+    {
+        GoalEndStatus::Canceled
+    } else {
+        GoalEndStatus::Aborted
+    };
+    let resp = if end == GoalEndStatus::Canceled && !resp.success {
+        OptimizeGaitResponse::failure("cancelled", "the goal was canceled by the client")
+    } else {
+        resp
+    };
+    {
+        // one result at a time: each waits for its own GetResult request and
+        // stores the others' (AsyncActionServer's design)
+        let _one = results_lock.lock().await;
+        match tokio::time::timeout(
+            Duration::from_secs(10),
+            server.send_result_response(executing, end, resp),
+        )
+        .await
+        {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => warn!("sending the result of goal {id:?} failed: {e:?}"),
+            Err(_) => warn!("no client asked for the result of goal {id:?} within 10 s"),
+        }
+    }
+    if let Ok(mut g) = goals.lock() {
+        g.remove(&id);
+    }
+}
+
+/// The parameters as ROS parameter values (declared on the node, so that
+/// `ros2 param list /gaitopt` shows them; they are read once, at start-up).
+pub fn parameter_values(p: &NodeParams) -> Vec<(&'static str, ParameterValue)> {
+    use ParameterValue::{Boolean, Double, Integer, String as S};
+    vec![
+        ("model", S(p.model.clone())),
+        ("cost", S(p.cost.clone())),
+        ("structure", S(p.structure.clone())),
+        ("speed", Double(p.speed)),
+        ("stride_length", Double(p.stride_length)),
+        ("max_leg_force", Double(p.max_leg_force)),
+        ("intervals", Integer(p.intervals.into())),
+        ("starts", Integer(p.starts.into())),
+        ("seed", Integer(i64::try_from(p.seed).unwrap_or(i64::MAX))),
+        ("options", S(p.options.clone())),
+        (
+            "max_concurrent_solves",
+            Integer(p.max_concurrent_solves.into()),
+        ),
+        ("time_limit_s", Double(p.time_limit_s)),
+        ("threads", Integer(p.threads.into())),
+        ("frame_id", S(p.frame_id.clone())),
+        ("time_scale_s", Double(p.time_scale_s)),
+        ("publish_shm", Boolean(p.publish_shm)),
+        ("loopback_only", Boolean(p.loopback_only)),
+        ("reply_match_timeout_s", Double(p.reply_match_timeout_s)),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn endpoint_names_follow_namespace_node_and_remaps() {
+        let e = Endpoints::resolve("/", "gaitopt", &[]);
+        assert_eq!(e.service, "/gaitopt/optimize_gait");
+        assert_eq!(e.action, "/gaitopt/optimize_gait_action");
+        assert_eq!(e.reference_trajectory, "/gaitopt/reference_trajectory");
+        let e = Endpoints::resolve(
+            "/robot",
+            "planner",
+            &[("reference_trajectory".into(), "/ref".into())],
+        );
+        assert_eq!(e.node, "/robot/planner");
+        assert_eq!(
+            e.knee_joint_trajectory,
+            "/robot/planner/knee_joint_trajectory"
+        );
+        assert_eq!(e.reference_trajectory, "/ref");
+        assert!(ros_name(&e.service).is_ok());
+    }
+}

@@ -1,0 +1,132 @@
+"""Fixtures of the rclpy end-to-end tests: a real gaitopt_node on loopback,
+each test on its own ROS_DOMAIN_ID, and a fresh rclpy context per test."""
+
+import itertools
+import os
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from rclpy.executors import MultiThreadedExecutor
+
+ROOT = Path(__file__).resolve().parents[2]
+TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+NODE_BIN = Path(os.environ.get("GAITOPT_NODE_BIN", TARGET / "release" / "gaitopt_node"))
+GAITOPT_BIN = Path(os.environ.get("GAITOPT_BIN", TARGET / "release" / "gaitopt"))
+PARAMS = ROOT / "config" / "gaitopt_node.yaml"
+
+# Domain ids 0..232 are valid for Fast DDS; start away from 0 (real robots)
+# and leave room for several test processes (GAITOPT_TEST_DOMAIN_BASE).
+_domains = itertools.count(int(os.environ.get("GAITOPT_TEST_DOMAIN_BASE", "60")))
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "needs_kneed: needs the kneed leg model (merged from main later)"
+    )
+
+
+def next_domain():
+    d = next(_domains)
+    assert d <= 232, "ran out of ROS domain ids"
+    return d
+
+
+class NodeProcess:
+    """A running gaitopt_node."""
+
+    def __init__(self, domain, params=(), log=None):
+        assert NODE_BIN.exists(), f"{NODE_BIN} missing: cargo build --release first"
+        self.domain = domain
+        env = dict(os.environ)
+        env.update(
+            ROS_DOMAIN_ID=str(domain),
+            GAITOPT_LOOPBACK_ONLY="1",
+            ROS_DISTRO="kilted",
+        )
+        env.setdefault("RUST_LOG", "gaitopt=debug,rustdds=error,warn")
+        args = [str(NODE_BIN), "--ros-args", "--params-file", str(PARAMS)]
+        for p in params:
+            args += ["-p", p]
+        self.log_path = log
+        self.log = open(log, "w") if log else subprocess.DEVNULL
+        self.started = time.monotonic()
+        self.proc = subprocess.Popen(args, env=env, stdout=self.log, stderr=self.log)
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if self.log is not subprocess.DEVNULL:
+            self.log.close()
+
+    def alive(self):
+        return self.proc.poll() is None
+
+
+class Ros:
+    """An rclpy context, node and background executor on one domain."""
+
+    def __init__(self, domain):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node(f"gaitopt_test_{domain}", context=self.context)
+        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self):
+        try:
+            self.executor.spin()
+        except Exception:  # shutdown
+            pass
+
+    def close(self):
+        self.executor.shutdown(timeout_sec=2)
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+@pytest.fixture
+def domain():
+    return next_domain()
+
+
+@pytest.fixture
+def start_node(tmp_path):
+    """start_node(domain, params=[...]) -> NodeProcess, stopped after the test."""
+    started = []
+
+    def start(domain, params=()):
+        n = NodeProcess(domain, params, log=tmp_path / f"node-{domain}-{len(started)}.log")
+        started.append(n)
+        return n
+
+    yield start
+    for n in started:
+        alive = n.alive()
+        n.stop()
+        assert alive, f"gaitopt_node died during the test; log: {n.log_path.read_text()[-3000:]}"
+
+
+@pytest.fixture
+def ros_factory():
+    made = []
+
+    def make(domain):
+        r = Ros(domain)
+        made.append(r)
+        return r
+
+    yield make
+    for r in made:
+        r.close()
