@@ -21,6 +21,7 @@ gaitopt:
     threads: 0                  # worker threads per solve; 0 = all cores
     frame_id: world             # header.frame_id of published messages
     time_scale_s: 1.0           # seconds per time unit sqrt(l/g) in the knee JointTrajectory
-    publish_shm: false          # also publish results by shared memory (src/shm/, when merged)
+    publish_shm: false          # also publish every gait on iceoryx2 shared memory (docs/shm.md)
+    shm_service: gaitopt/optimal_gait  # iceoryx2 service name of publish_shm
     loopback_only: false        # talk on 127.0.0.1 only (tests); env GAITOPT_LOOPBACK_ONLY=1 too
     reply_match_timeout_s: 2.0  # max wait for a new client's reply reader before its first reply

@@ -12,6 +12,7 @@ pub mod model;
 pub mod resimulate;
 pub mod ros;
 pub mod search;
+pub mod shm;
 pub mod solution;
 pub mod spec;
 pub mod transcription;

@@ -10,6 +10,20 @@ cargo test --release --workspace
 
 # == python end-to-end suites (each section sets up what it needs)
 
+# == shm end-to-end (issue 5)
+# iceoryx2 shared-memory output: `gaitopt solve --publish-shm` and the Rust
+# examples against tools/shm_consumer.py (PyPI iceoryx2 + numpy). Any setup
+# failure fails the suite (set -e); nothing is skipped.
+echo "== shm end-to-end (issue 5)"
+if [ ! -x .venv/bin/python ]; then
+    python3.11 -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/shm/requirements.txt
+.venv/bin/python -c "import iceoryx2, numpy, pytest" # fail loudly if the install is broken
+cargo build --release --bins --examples
+.venv/bin/python -m pytest tests/shm -q
+# == end shm end-to-end (issue 5)
+
 # == rclpy end-to-end (issue 4)
 # A real rclpy client (PyPI ROS 2 Kilted wheels, Fast DDS) against the real
 # gaitopt_node on loopback. setup.sh builds .venv and msg/ (gaitopt_msgs); any
@@ -20,7 +34,5 @@ cargo build --release --bins
 tests/rclpy/setup.sh
 # shellcheck disable=SC1091
 . target/ros_msgs_install/env.sh
-# needs_kneed: the kneed model arrives with the merge of main; enable then by
-# dropping the -m filter.
-(cd tests/rclpy && python -m pytest -v -p no:cacheprovider -m "not needs_kneed" .)
+(cd tests/rclpy && python -m pytest -v -p no:cacheprovider .)
 echo "rclpy end-to-end: $((SECONDS - rclpy_t0)) s"

@@ -10,6 +10,9 @@
 use gaitopt::ros::args::parse_ros_args;
 use gaitopt::ros::node::{run, NodeConfig, ResultHook};
 use gaitopt::ros::params::NodeParams;
+use gaitopt::shm::GaitPublisher;
+use std::sync::Mutex;
+use std::time::Duration;
 
 const DEFAULT_NODE: &str = "gaitopt";
 
@@ -86,16 +89,11 @@ fn real_main() -> i32 {
         },
         _ => 0,
     };
-    // == shared-memory publisher hook (src/shm/, another branch) ==
-    // When merged, build the shm publisher here and pass its publish function:
-    //   let on_result: Option<ResultHook> = params.publish_shm.then(|| -> ResultHook {
-    //       let publisher = gaitopt::shm::GaitPublisher::new(...)?;
-    //       Box::new(move |sol| publisher.publish(sol))
-    //   });
-    let on_result: Option<ResultHook> = None;
-    if params.publish_shm && on_result.is_none() {
-        tracing::warn!("publish_shm is set, but this build has no shared-memory publisher");
-    }
+    let on_result: Option<ResultHook> = if params.publish_shm {
+        shm_hook(&params.shm_service)
+    } else {
+        None
+    };
     let config = NodeConfig {
         params,
         node_name,
@@ -123,6 +121,36 @@ fn real_main() -> i32 {
             1
         }
     }
+}
+
+/// The shared-memory publisher of `publish_shm` as a result hook. The node
+/// handles SIGINT/SIGTERM itself; a background thread serves late
+/// subscribers. Failing to open the service is logged and the node runs
+/// without it; a failed publish is logged, never fatal.
+fn shm_hook(service: &str) -> Option<ResultHook> {
+    let mut publisher = match GaitPublisher::with_signal_handling(service, false) {
+        Ok(p) => p,
+        Err(e) => {
+            tracing::error!("publish_shm: {e}; running without shared-memory output");
+            return None;
+        }
+    };
+    if let Err(e) = publisher.start_background_updates(Duration::from_millis(100)) {
+        tracing::warn!("publish_shm: cannot start the connection updates for late subscribers: {e}");
+    }
+    tracing::info!("publishing every gait on shared-memory service `{service}`");
+    // GaitPublisher is Send, not Sync
+    let publisher = Mutex::new(publisher);
+    Some(Box::new(move |sol| {
+        let Ok(p) = publisher.lock() else {
+            tracing::warn!("publish_shm: publisher lock poisoned; gait not published");
+            return;
+        };
+        match p.publish(sol) {
+            Ok(seq) => tracing::debug!("published gait {seq} on shared memory `{}`", p.service_name()),
+            Err(e) => tracing::warn!("publish_shm: gait not published: {e}"),
+        }
+    }))
 }
 
 async fn shutdown_signal() {

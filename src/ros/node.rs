@@ -32,10 +32,9 @@ use tracing::{debug, info, warn};
 /// What the node does with every solution besides publishing it on the ROS
 /// topics.
 ///
-/// **Merge hook for the shared-memory publisher (`src/shm/`)**: when the
-/// `publish_shm` parameter is true, `gaitopt_node` passes the shm publisher's
-/// `publish` here (see `src/bin/gaitopt_node.rs`). It is called on a
-/// blocking-pool thread, once per successful solve, in completion order.
+/// With the `publish_shm` parameter, `gaitopt_node` passes the shared-memory
+/// publisher's `publish` here (see `src/bin/gaitopt_node.rs`). It is called
+/// on a blocking-pool thread, once per successful solve.
 pub type ResultHook = Box<dyn Fn(&Solution) + Send + Sync>;
 
 /// Where and how the node runs.
@@ -674,6 +673,7 @@ pub fn parameter_values(p: &NodeParams) -> Vec<(&'static str, ParameterValue)> {
         ("frame_id", S(p.frame_id.clone())),
         ("time_scale_s", Double(p.time_scale_s)),
         ("publish_shm", Boolean(p.publish_shm)),
+        ("shm_service", S(p.shm_service.clone())),
         ("loopback_only", Boolean(p.loopback_only)),
         ("reply_match_timeout_s", Double(p.reply_match_timeout_s)),
     ]

@@ -42,8 +42,11 @@ pub struct NodeParams {
     /// Seconds per non-dimensional time unit √(l/g), for `time_from_start` of
     /// the knee joint trajectory (1 = publish non-dimensional time).
     pub time_scale_s: f64,
-    /// Also publish each result through the shared-memory publisher (`src/shm/`, when merged).
+    /// Also publish each successful result on the iceoryx2 shared-memory
+    /// service `shm_service` (`gaitopt::shm`, docs/shm.md).
     pub publish_shm: bool,
+    /// iceoryx2 service name of `publish_shm`.
+    pub shm_service: String,
     /// Discover and talk on 127.0.0.1 only (tests; also env `GAITOPT_LOOPBACK_ONLY=1`).
     pub loopback_only: bool,
     /// Longest wait, in seconds, for a new client's reply reader to be
@@ -71,6 +74,7 @@ impl Default for NodeParams {
             frame_id: "world".into(),
             time_scale_s: 1.0,
             publish_shm: false,
+            shm_service: crate::shm::DEFAULT_SERVICE_NAME.into(),
             loopback_only: false,
             reply_match_timeout_s: 2.0,
         }
@@ -95,6 +99,7 @@ pub const PARAMETER_NAMES: &[&str] = &[
     "frame_id",
     "time_scale_s",
     "publish_shm",
+    "shm_service",
     "loopback_only",
     "reply_match_timeout_s",
 ];
@@ -285,6 +290,11 @@ impl NodeParams {
         }
         if !(self.reply_match_timeout_s.is_finite() && self.reply_match_timeout_s >= 0.0) {
             return bad("reply_match_timeout_s", "must be a finite number ≥ 0");
+        }
+        if self.publish_shm {
+            if let Err(e) = crate::shm::service_name(&self.shm_service) {
+                return bad("shm_service", &e.to_string());
+            }
         }
         if let Err(e) = self.options.parse::<toml::Table>() {
             return bad(

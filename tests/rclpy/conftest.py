@@ -24,12 +24,6 @@ PARAMS = ROOT / "config" / "gaitopt_node.yaml"
 _domains = itertools.count(int(os.environ.get("GAITOPT_TEST_DOMAIN_BASE", "60")))
 
 
-def pytest_configure(config):
-    config.addinivalue_line(
-        "markers", "needs_kneed: needs the kneed leg model (merged from main later)"
-    )
-
-
 def next_domain():
     d = next(_domains)
     assert d <= 232, "ran out of ROS domain ids"

@@ -106,7 +106,6 @@ def test_service_matches_cli_and_topic_is_latched(domain, start_node, ros_factor
     assert got[-1].positive_work == t.positive_work and got[-1].structure == t.structure
 
 
-@pytest.mark.needs_kneed
 def test_knee_joint_trajectory(domain, start_node, ros_factory):
     start_node(domain)
     ros = ros_factory(domain)
