@@ -136,7 +136,9 @@ fn shm_hook(service: &str) -> Option<ResultHook> {
         }
     };
     if let Err(e) = publisher.start_background_updates(Duration::from_millis(100)) {
-        tracing::warn!("publish_shm: cannot start the connection updates for late subscribers: {e}");
+        tracing::warn!(
+            "publish_shm: cannot start the connection updates for late subscribers: {e}"
+        );
     }
     tracing::info!("publishing every gait on shared-memory service `{service}`");
     // GaitPublisher is Send, not Sync
@@ -147,7 +149,10 @@ fn shm_hook(service: &str) -> Option<ResultHook> {
             return;
         };
         match p.publish(sol) {
-            Ok(seq) => tracing::debug!("published gait {seq} on shared memory `{}`", p.service_name()),
+            Ok(seq) => tracing::debug!(
+                "published gait {seq} on shared memory `{}`",
+                p.service_name()
+            ),
             Err(e) => tracing::warn!("publish_shm: gait not published: {e}"),
         }
     }))

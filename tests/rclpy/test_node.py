@@ -8,8 +8,10 @@ import math
 import os
 import statistics
 import subprocess
+import sys
 import threading
 import time
+import uuid
 
 import pytest
 from action_msgs.msg import GoalStatus
@@ -20,7 +22,7 @@ from rclpy.action import ActionClient
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory
 
-from conftest import GAITOPT_BIN, TARGET, next_domain
+from conftest import GAITOPT_BIN, ROOT, TARGET, next_domain
 
 SERVICE = "/gaitopt/optimize_gait"
 ACTION = "/gaitopt/optimize_gait_action"
@@ -124,6 +126,37 @@ def test_knee_joint_trajectory(domain, start_node, ros_factory):
     ns = [p.time_from_start.sec * 10**9 + p.time_from_start.nanosec for p in jt.points]
     assert all(b > a for a, b in zip(ns, ns[1:]))
     assert all(len(p.positions) == 2 and len(p.effort) == 2 for p in jt.points)
+
+
+def test_large_reply_arrives(domain, start_node, ros_factory):
+    """A reply of ~75 kB (1001 samples), far beyond one datagram: sent as
+    DATA_FRAGs with inline QoS (the related sample identity), which Fast DDS
+    dropped before the rustdds fix in vendor/rustdds/GAITOPT_PATCH.md."""
+    start_node(domain)
+    ros = ros_factory(domain)
+    resp = call(client(ros), timeout=30, **dict(FIG4A, intervals=400))
+    assert resp.success, resp.message
+    assert len(resp.trajectory.t) > 900 and resp.trajectory.positive_work > 0
+
+
+def test_node_publishes_to_shm(domain, start_node, ros_factory):
+    """publish_shm: every successful gait also goes to iceoryx2 shared memory;
+    a consumer started after the call gets it (history 1)."""
+    service = f"gaitopt_test/ros_{uuid.uuid4().hex[:12]}"
+    start_node(domain, ["publish_shm:=true", f"shm_service:={service}"])
+    ros = ros_factory(domain)
+    resp = call(client(ros), **FIG4A)
+    assert resp.success, resp.message
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "shm_consumer.py"), "--service", service,
+         "--count", "1", "--timeout", "10", "--json"],
+        capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    [g] = [json.loads(line) for line in r.stdout.splitlines() if line.startswith("{")]
+    t = resp.trajectory
+    assert g["sequence"] == 1
+    assert g["positive_work"] == t.positive_work and g["cost"] == t.cost
+    assert g["structure"] == t.structure and g["model"] == t.model
 
 
 def test_graph_lists_service_type(domain, start_node, ros_factory):
