@@ -254,6 +254,31 @@ mod tests {
     }
 
     #[test]
+    fn model_and_cost_strings_and_model_tables() {
+        use crate::cost::TermKind;
+        use crate::model::ModelKind;
+        let p = NodeParams::default();
+        let mut r = req();
+        r.model = "kneed".into();
+        r.cost = "0.9*work + 0.1*force-power".into();
+        let s = build_spec(&p, &r).unwrap();
+        assert_eq!(s.model.kind, ModelKind::Kneed);
+        assert_eq!(
+            s.cost.terms,
+            vec![(0.9, TermKind::Work), (0.1, TermKind::ForcePower)]
+        );
+        // a table model through `options` replaces the typed string
+        r.options = "model = { kind = \"springy-telescoping\", stiffness = 12.0 }".into();
+        let s = build_spec(&p, &r).unwrap();
+        assert_eq!(s.model.kind, ModelKind::SpringyTelescoping);
+        assert_eq!(s.model.stiffness, Some(12.0));
+        r.options.clear();
+        r.cost = "work + walking".into();
+        let e = build_spec(&p, &r).unwrap_err().to_string();
+        assert!(e.contains("walking"), "{e}");
+    }
+
+    #[test]
     fn bad_requests_name_the_field() {
         let p = NodeParams::default();
         let check = |r: OptimizeGaitRequest, needle: &str| {
