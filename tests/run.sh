@@ -23,3 +23,16 @@ fi
 cargo build --release --bins --examples
 .venv/bin/python -m pytest tests/shm -q
 # == end shm end-to-end (issue 5)
+
+# == rclpy end-to-end (issue 4)
+# A real rclpy client (PyPI ROS 2 Kilted wheels, Fast DDS) against the real
+# gaitopt_node on loopback. setup.sh builds .venv and msg/ (gaitopt_msgs); any
+# failure there fails the suite, never skips it.
+echo "== rclpy end-to-end (issue 4)"
+rclpy_t0=$SECONDS
+cargo build --release --bins
+tests/rclpy/setup.sh
+# shellcheck disable=SC1091
+. target/ros_msgs_install/env.sh
+(cd tests/rclpy && python -m pytest -v -p no:cacheprovider .)
+echo "rclpy end-to-end: $((SECONDS - rclpy_t0)) s"
