@@ -210,29 +210,42 @@ fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
     }
 }
 
-/// Cluster starts into distinct gaits: same structure, durations within 1 %
-/// of T, feet within 1 % of D (modulo the stride).
+/// Cluster starts into physically distinct gaits. Phases shorter than 1 % of
+/// T are dropped first (so `s1 f s2 f` with no flight and `s1 d s2 d` with no
+/// double support are the same `s1 s2` gait); then gaits match when their
+/// phase sequences agree up to rotation, their sorted durations within 1 % of
+/// T, and their step lengths |x_c2 − x_c1| (mod D) within 1 % of D.
 fn distinct_gaits(starts: &[&StartOutcome], period: f64, stride: f64) -> usize {
-    let same = |a: &StartOutcome, b: &StartOutcome| {
-        let close_feet = a
-            .foot_positions
-            .iter()
-            .zip(&b.foot_positions)
-            .all(|(p, q)| {
-                let d = (p - q).rem_euclid(stride);
-                d.min(stride - d) <= 0.01 * stride
-            });
-        a.structure == b.structure
-            && close_feet
-            && a.durations
-                .iter()
-                .zip(&b.durations)
-                .all(|(p, q)| (p - q).abs() <= 0.01 * period)
+    let reduced = |s: &StartOutcome| -> (Vec<String>, Vec<f64>, f64) {
+        let kinds: Vec<&str> = s.structure.split_whitespace().collect();
+        let (mut k, mut d) = (Vec::new(), Vec::new());
+        for (kind, dur) in kinds.iter().zip(&s.durations) {
+            if *dur >= 0.01 * period {
+                k.push(kind.to_string());
+                d.push(*dur);
+            }
+        }
+        d.sort_by(f64::total_cmp);
+        let step = (s.foot_positions[1] - s.foot_positions[0]).rem_euclid(stride);
+        (k, d, step)
     };
-    let mut reps: Vec<&StartOutcome> = Vec::new();
+    let same = |a: &(Vec<String>, Vec<f64>, f64), b: &(Vec<String>, Vec<f64>, f64)| {
+        let n = a.0.len();
+        let rotation =
+            n == b.0.len() && (0..n.max(1)).any(|r| (0..n).all(|i| a.0[i] == b.0[(i + r) % n]));
+        let step = (a.2 - b.2).abs();
+        rotation
+            && a.1
+                .iter()
+                .zip(&b.1)
+                .all(|(p, q)| (p - q).abs() <= 0.01 * period)
+            && step.min(stride - step) <= 0.01 * stride
+    };
+    let mut reps: Vec<(Vec<String>, Vec<f64>, f64)> = Vec::new();
     for s in starts {
-        if !reps.iter().any(|r| same(r, s)) {
-            reps.push(s);
+        let r = reduced(s);
+        if !reps.iter().any(|q| same(q, &r)) {
+            reps.push(r);
         }
     }
     reps.len()
@@ -425,4 +438,38 @@ pub fn optimize(
         starts: done.into_iter().map(|d| d.outcome).collect(),
         spec: spec.clone(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn start(structure: &str, durations: &[f64], feet: [f64; 2]) -> StartOutcome {
+        StartOutcome {
+            structure: structure.into(),
+            start: 0,
+            guess: GuessKind::Pendular,
+            perturbed: false,
+            status: Status::Converged,
+            cost: 1.0,
+            objective: 1.0,
+            iterations: 1,
+            wall_time_s: 0.0,
+            durations: durations.to_vec(),
+            foot_positions: feet,
+        }
+    }
+
+    #[test]
+    fn zero_length_phases_do_not_make_gaits_distinct_but_different_timing_does() {
+        // s1 s2 walking reached through three structures is one gait
+        let a = start("s1 f s2 f", &[1.7, 0.0001, 1.7, 0.0001], [0.34, 1.02]);
+        let b = start("s1 d s2 d", &[1.7, 0.0002, 1.7, 0.0002], [0.34, 1.02]);
+        let c = start("f s1 d s2", &[0.0001, 1.7, 0.0001, 1.7], [0.34, 1.02]);
+        assert_eq!(distinct_gaits(&[&a, &b, &c], 3.4, 1.36), 1);
+        // a skip-like running gait with unequal flights is another
+        let d = start("s1 f s2 f", &[0.73, 0.0, 0.73, 0.94], [0.2, 1.3]);
+        let e = start("s1 f s2 f", &[0.73, 0.47, 0.73, 0.47], [0.2, 1.4]);
+        assert_eq!(distinct_gaits(&[&d, &e], 2.4, 2.4), 2);
+    }
 }
