@@ -348,38 +348,6 @@ impl CostModel {
         }
         total
     }
-
-    /// The rate with every smoothing removed, for reporting (only the work
-    /// term is smoothed).
-    pub fn rate_unsmoothed(&self, fm: f64, vm: f64) -> f64 {
-        let mut total = 0.0;
-        for (w, term) in &self.terms {
-            let r = match term {
-                CostTerm::Work { b1, b2, .. } => {
-                    let p = fm * vm;
-                    b1 * p.max(0.0) + b2 * (-p).max(0.0)
-                }
-                other => CostModel {
-                    terms: vec![(1.0, other.clone())],
-                }
-                .rate(fm, vm),
-            };
-            total += w * r;
-        }
-        total
-    }
-}
-
-/// Unsmoothed positive part [x]⁺.
-#[inline]
-pub fn positive_part(x: f64) -> f64 {
-    x.max(0.0)
-}
-
-/// Unsmoothed negative part [x]⁻ = [−x]⁺.
-#[inline]
-pub fn negative_part(x: f64) -> f64 {
-    (-x).max(0.0)
 }
 
 #[cfg(test)]

@@ -69,25 +69,6 @@ pub struct TranscriptionOptions {
     pub control_regularization: f64,
 }
 
-impl TranscriptionOptions {
-    /// Options with only the core bounds.
-    pub fn basic(max_leg_force: f64, max_leg_length: f64, min_stance_time: f64) -> Self {
-        TranscriptionOptions {
-            max_leg_force,
-            max_leg_length,
-            min_leg_length: None,
-            min_stance_time,
-            force_rate_max: None,
-            force_accel_max: None,
-            force_velocity_linear: None,
-            force_velocity_ma: None,
-            max_knee_moment: None,
-            symmetric: false,
-            control_regularization: 0.0,
-        }
-    }
-}
-
 /// Which per-node path constraint a path row is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PathKind {
