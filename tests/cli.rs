@@ -27,6 +27,14 @@ fn bad_input_exits_2_with_a_message_naming_the_field() {
             "nonexistent",
         ),
         (vec!["solve", "--speed", "fast"], "speed"),
+        (vec!["solve", "--threads", "100000"], "threads"),
+        (
+            vec!["solve", "--model", "kneed", "--max-knee-moment", "-1"],
+            "max_knee_moment",
+        ),
+        (vec!["solve", "--cost", "0*work"], "cost"),
+        (vec!["solve", "--g", "v^x", "--cost", "generalized"], "g"),
+        (vec!["solve", "--force-velocity", "linear"], "f0"),
     ] {
         let out = gaitopt(&args);
         let err = String::from_utf8_lossy(&out.stderr);

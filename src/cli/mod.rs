@@ -166,7 +166,7 @@ pub struct SolveArgs {
     /// Write an SVG plot (COM path and leg forces).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
-    /// Worker threads for the multi-start search. [default: all cores]
+    /// Worker threads for the multi-start search, in [1, 256]. [default: all cores]
     #[arg(long)]
     pub threads: Option<usize>,
     /// Print the interior-point iteration log of every start (stderr).
@@ -322,8 +322,8 @@ fn solve(args: SolveArgs) -> i32 {
     } else {
         None
     };
-    if let Some(0) = args.threads {
-        eprintln!("error: invalid `threads` = 0: must be at least 1");
+    if let Some(t) = args.threads.filter(|t| !(1..=256).contains(t)) {
+        eprintln!("error: invalid `threads` = {t}: must be an integer in [1, 256]");
         return EXIT_BAD_INPUT;
     }
     let bar = if args.quiet {
