@@ -168,3 +168,52 @@ fn solve_writes_consistent_json_csv_and_svg() {
     let svg = std::fs::read_to_string(dir.join("gait.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("polyline"));
 }
+
+#[test]
+fn reproduce_writes_json_svg_and_a_summary_row_per_selected_case() {
+    let dir = std::env::temp_dir().join(format!("gaitopt-repro-{}", std::process::id()));
+    let out = gaitopt(&[
+        "reproduce",
+        "fig04d",
+        "10a",
+        "--out",
+        dir.to_str().unwrap(),
+        "--intervals",
+        "40",
+        "--starts",
+        "1",
+        "-q",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    let rows: Vec<&str> = summary.lines().filter(|l| l.starts_with("| fig")).collect();
+    assert_eq!(rows.len(), 2, "{summary}");
+    assert!(
+        rows[0].contains("fig04d_run") && rows[0].contains("s1 f s2 f"),
+        "{}",
+        rows[0]
+    );
+    assert!(
+        rows[1].contains("fig10a_force_rate_run") && rows[1].contains("force_rate_max"),
+        "{}",
+        rows[1]
+    );
+    for case in ["fig04d_run", "fig10a_force_rate_run"] {
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(format!("{case}.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(v["status"], "converged");
+        assert!(std::fs::read_to_string(dir.join(format!("{case}.svg")))
+            .unwrap()
+            .contains("<svg"));
+    }
+    // an unknown figure is a clear error, not an empty run
+    let bad = gaitopt(&["reproduce", "fig99", "--out", dir.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no preset matches"));
+}
