@@ -56,6 +56,29 @@ pub struct Samples {
     pub knee_moment_2: Vec<f64>,
 }
 
+impl Samples {
+    /// Every sample array with its name, in a fixed order: the JSON keys, the
+    /// CSV columns and the shared-memory layout all follow it. Knee arrays are
+    /// empty unless the legs have knees.
+    pub fn columns(&self) -> [(&'static str, &Vec<f64>); 13] {
+        [
+            ("t", &self.t),
+            ("x", &self.x),
+            ("y", &self.y),
+            ("vx", &self.vx),
+            ("vy", &self.vy),
+            ("leg_force_1", &self.leg_force_1),
+            ("leg_force_2", &self.leg_force_2),
+            ("leg_length_1", &self.leg_length_1),
+            ("leg_length_2", &self.leg_length_2),
+            ("knee_angle_1", &self.knee_angle_1),
+            ("knee_angle_2", &self.knee_angle_2),
+            ("knee_moment_1", &self.knee_moment_1),
+            ("knee_moment_2", &self.knee_moment_2),
+        ]
+    }
+}
+
 /// The decoded optimal gait.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Gait {

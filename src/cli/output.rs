@@ -32,36 +32,22 @@ pub fn write_value(value: &serde_json::Value, path: &Path) -> Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
-/// Write the sampled trajectories as CSV, one row per sample.
+/// Write the sampled trajectories as CSV, one row per sample and one column
+/// per non-empty [`crate::solution::Samples::columns`] array.
 pub fn write_csv(gait: &Gait, path: &Path) -> Result<()> {
     ensure_parent(path)?;
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
-    w.write_record([
-        "t",
-        "x",
-        "y",
-        "vx",
-        "vy",
-        "leg_force_1",
-        "leg_force_2",
-        "leg_length_1",
-        "leg_length_2",
-    ])?;
-    let s = &gait.samples;
-    for i in 0..s.t.len() {
-        let row = [
-            s.t[i],
-            s.x[i],
-            s.y[i],
-            s.vx[i],
-            s.vy[i],
-            s.leg_force_1[i],
-            s.leg_force_2[i],
-            s.leg_length_1[i],
-            s.leg_length_2[i],
-        ];
-        w.write_record(row.iter().map(|v| format!("{v:.10e}")))?;
+    // every non-empty sample array (knee columns only for kneed legs)
+    let cols: Vec<(&str, &Vec<f64>)> = gait
+        .samples
+        .columns()
+        .into_iter()
+        .filter(|(_, v)| !v.is_empty())
+        .collect();
+    w.write_record(cols.iter().map(|(name, _)| *name))?;
+    for i in 0..gait.samples.t.len() {
+        w.write_record(cols.iter().map(|(_, v)| format!("{:.10e}", v[i])))?;
     }
     w.flush()?;
     Ok(())

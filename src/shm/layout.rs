@@ -271,21 +271,7 @@ pub const SAMPLE_FIELDS: [&str; 13] = [
 ];
 
 fn arrays(s: &Samples) -> [&Vec<f64>; 13] {
-    [
-        &s.t,
-        &s.x,
-        &s.y,
-        &s.vx,
-        &s.vy,
-        &s.leg_force_1,
-        &s.leg_force_2,
-        &s.leg_length_1,
-        &s.leg_length_2,
-        &s.knee_angle_1,
-        &s.knee_angle_2,
-        &s.knee_moment_1,
-        &s.knee_moment_2,
-    ]
+    s.columns().map(|(_, v)| v)
 }
 
 fn name(field: &'static str, value: &str) -> Result<[u8; NAME_CAPACITY], ShmPublishError> {
@@ -553,6 +539,13 @@ fn text(b: &[u8; NAME_CAPACITY]) -> &str {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn layout_order_is_the_samples_column_order() {
+        let names: Vec<&str> = Samples::default().columns().map(|(n, _)| n).to_vec();
+        assert_eq!(names, SAMPLE_FIELDS);
+    }
+
     use super::*;
     use std::mem::{align_of, offset_of, size_of};
 
