@@ -466,6 +466,9 @@ pub struct GaitNlp {
     symmetry_rows: usize,
     duration_row: usize,
     m: usize,
+    /// All-zero multipliers for the row-less second half of a symmetric gait
+    /// (allocated once, not per Hessian evaluation).
+    zero_multipliers: Vec<f64>,
     /// Starting point.
     pub x0: Vec<f64>,
 }
@@ -581,6 +584,11 @@ impl GaitNlp {
         r += symmetry_rows;
         let duration_row = r;
         r += 1;
+        let zero_multipliers = if options.symmetric {
+            vec![0.0; r]
+        } else {
+            Vec::new()
+        };
         assert_eq!(x0.len(), layout.n);
         GaitNlp {
             layout,
@@ -596,6 +604,7 @@ impl GaitNlp {
             symmetry_rows,
             duration_row,
             m: r,
+            zero_multipliers,
             x0,
         }
     }
@@ -1010,15 +1019,14 @@ impl GaitNlp {
         let npath = self.node.path.len();
         let mut wp = [0.0f64; MAX_PATH];
         // rows of inactive (symmetric second-half) phases don't exist: zero multipliers
-        let zeros = if self.options.symmetric {
-            vec![0.0; self.m]
-        } else {
-            Vec::new()
-        };
         let all_lambda = lambda;
         for (p, ph) in lay.phases.iter().enumerate() {
             let pr = &self.rows[p];
-            let lambda: &[f64] = if pr.active { all_lambda } else { &zeros };
+            let lambda: &[f64] = if pr.active {
+                all_lambda
+            } else {
+                &self.zero_multipliers
+            };
             let nc = ph.contacts.len();
             let tau = x[ph.duration];
             if ph.is_collocated() {
