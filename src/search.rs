@@ -24,8 +24,14 @@ pub struct SearchOptions {
     pub threads: Option<usize>,
     /// Print the solver's iteration log (stderr).
     pub verbose: bool,
-    /// Set to stop the search early; running solves end as interrupted.
+    /// Set to stop the search early: running solves end as interrupted and
+    /// no further start is transcribed or launched.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Wall-clock deadline of the whole search (all structures and starts).
+    /// A start that has not begun by then is skipped, and a running one stops
+    /// with `time_limit`; each start's own limit is the sooner of this and the
+    /// spec's `time_limit_s`.
+    pub deadline: Option<Instant>,
 }
 
 /// Progress reported while the search runs.
@@ -154,7 +160,10 @@ pub struct Solution {
     pub resimulation: Resimulation,
     /// Best cost per structure tried.
     pub structures_tried: Vec<StructureResult>,
-    /// Every start's outcome.
+    /// Starts skipped because the search's deadline passed before they began
+    /// (0 for a complete search: the optimum is then the best of every start).
+    pub starts_not_run: usize,
+    /// Every start's outcome (starts that ran).
     pub starts: Vec<StartOutcome>,
     /// The spec solved.
     pub spec: ProblemSpec,
@@ -175,6 +184,10 @@ pub enum SearchError {
     /// The search was cancelled.
     #[error("cancelled")]
     Cancelled,
+    /// The search's deadline ([`SearchOptions::deadline`]) passed before any
+    /// start converged.
+    #[error("time limit: {0}")]
+    TimeLimit(String),
 }
 
 impl SearchError {
@@ -185,6 +198,7 @@ impl SearchError {
             SearchError::Infeasible(_) => "infeasible",
             SearchError::NotConverged(_) => "not_converged",
             SearchError::Cancelled => "cancelled",
+            SearchError::TimeLimit(_) => "time_limit",
         }
     }
 }
@@ -194,10 +208,12 @@ struct Job {
     start: usize,
 }
 
-struct Done {
-    outcome: StartOutcome,
-    report: nlp::Report,
+/// The lowest-cost successful start so far: its job and its full report (the
+/// only report kept; every other start keeps just its [`StartOutcome`]).
+struct Best {
     job: usize,
+    cost: f64,
+    report: nlp::Report,
 }
 
 fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
@@ -210,6 +226,13 @@ fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
     }
 }
 
+/// Why a start was not run to its end.
+enum Skipped {
+    /// Cancelled or past the deadline before it began.
+    NotStarted,
+    /// The transcription was rejected by the solver (a bug, reported as such).
+    Internal(String),
+}
 /// Cluster starts into physically distinct gaits. Phases shorter than 1 % of
 /// T are dropped first (so `s1 f s2 f` with no flight and `s1 d s2 d` with no
 /// double support are the same `s1 s2` gait); then gaits match when their
@@ -252,6 +275,11 @@ fn distinct_gaits(starts: &[&StartOutcome], period: f64, stride: f64) -> usize {
 }
 
 /// Solve `spec`: every structure × every start, keep the cheapest.
+///
+/// The work is bounded: once [`SearchOptions::cancel`] is set or
+/// [`SearchOptions::deadline`] has passed, no further start is transcribed or
+/// launched and running ones stop at their next iteration; only the best
+/// start's solver report is kept in memory.
 pub fn optimize(
     spec: &ProblemSpec,
     opts: &SearchOptions,
@@ -271,18 +299,36 @@ pub fn optimize(
         .collect();
     let total = jobs.len();
     progress(&ProgressEvent::Started { total });
-    let nlp_opts = solver_options(spec, opts);
+    let base_opts = solver_options(spec, opts);
+    let cancelled = || {
+        opts.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+    };
+    let past_deadline = || opts.deadline.is_some_and(|d| Instant::now() >= d);
     let state = Mutex::new((0usize, None::<(f64, String)>));
-    let run = |(j, job): (usize, &Job)| -> Result<Done, String> {
+    let best: Mutex<Option<Best>> = Mutex::new(None);
+    let run = |(j, job): (usize, &Job)| -> Result<StartOutcome, Skipped> {
+        if cancelled() || past_deadline() {
+            return Err(Skipped::NotStarted);
+        }
+        let mut nlp_opts = base_opts.clone();
+        if let Some(d) = opts.deadline {
+            let left = d.saturating_duration_since(Instant::now());
+            nlp_opts.max_wall_time = Some(nlp_opts.max_wall_time.map_or(left, |t| t.min(left)));
+        }
         let start = start_spec(job.start, spec.seed);
         let problem = transcribe(spec, &job.structure, start);
+        if cancelled() || past_deadline() {
+            return Err(Skipped::NotStarted);
+        }
         let t0 = Instant::now();
         // A rejected NLP would be a transcription bug; report it, don't panic.
         let report = nlp::solve(&problem, &nlp_opts).map_err(|e| {
-            format!(
+            Skipped::Internal(format!(
                 "internal error: {} #{}: invalid NLP: {e}",
                 job.structure, job.start
-            )
+            ))
         })?;
         let outcome = StartOutcome {
             structure: job.structure.to_string(),
@@ -302,10 +348,20 @@ pub fn optimize(
                 .collect(),
             foot_positions: problem.layout.foot.map(|i| report.x[i]),
         };
+        if report.status.is_success() {
+            let mut b = best.lock().expect("best lock");
+            if b.as_ref().is_none_or(|b| outcome.cost < b.cost) {
+                *b = Some(Best {
+                    job: j,
+                    cost: outcome.cost,
+                    report,
+                });
+            }
+        }
         {
             let mut st = state.lock().expect("progress lock");
             st.0 += 1;
-            if report.status.is_success() && st.1.as_ref().is_none_or(|(c, _)| outcome.cost < *c) {
+            if outcome.status.is_success() && st.1.as_ref().is_none_or(|(c, _)| outcome.cost < *c) {
                 st.1 = Some((outcome.cost, outcome.structure.clone()));
             }
             progress(&ProgressEvent::StartFinished {
@@ -315,13 +371,9 @@ pub fn optimize(
                 best: st.1.clone(),
             });
         }
-        Ok(Done {
-            outcome,
-            report,
-            job: j,
-        })
+        Ok(outcome)
     };
-    let done: Vec<Result<Done, String>> = match opts.threads {
+    let results: Vec<Result<StartOutcome, Skipped>> = match opts.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
@@ -329,76 +381,61 @@ pub fn optimize(
             .install(|| jobs.par_iter().enumerate().map(run).collect()),
         None => jobs.par_iter().enumerate().map(run).collect(),
     };
-    if opts
-        .cancel
-        .as_ref()
-        .is_some_and(|c| c.load(Ordering::Relaxed))
-    {
+    if cancelled() {
         return Err(SearchError::Cancelled);
     }
-    let done: Vec<Done> = done
-        .into_iter()
-        .collect::<Result<_, _>>()
-        .map_err(SearchError::NotConverged)?;
+    let mut done: Vec<StartOutcome> = Vec::with_capacity(results.len());
+    let mut not_started = 0usize;
+    for r in results {
+        match r {
+            Ok(o) => done.push(o),
+            Err(Skipped::NotStarted) => not_started += 1,
+            Err(Skipped::Internal(e)) => return Err(SearchError::NotConverged(e)),
+        }
+    }
 
     let structures_tried: Vec<StructureResult> = structures
         .iter()
         .map(|s| {
             let name = s.to_string();
-            let mine: Vec<&Done> = done
-                .iter()
-                .filter(|d| d.outcome.structure == name)
-                .collect();
-            let ok: Vec<&&Done> = mine
-                .iter()
-                .filter(|d| d.report.status.is_success())
-                .collect();
+            let mine: Vec<&StartOutcome> = done.iter().filter(|d| d.structure == name).collect();
+            let ok: Vec<&&StartOutcome> = mine.iter().filter(|d| d.status.is_success()).collect();
             StructureResult {
                 structure: name,
-                best_cost: ok.iter().map(|d| d.outcome.cost).reduce(f64::min),
+                best_cost: ok.iter().map(|d| d.cost).reduce(f64::min),
                 successful_starts: ok.len(),
                 starts: mine.len(),
             }
         })
         .collect();
-    let best = done
-        .iter()
-        .filter(|d| d.report.status.is_success())
-        .min_by(|a, b| a.outcome.cost.total_cmp(&b.outcome.cost));
+    let best = best.into_inner().expect("best lock");
     let Some(best) = best else {
         let summary: Vec<String> = done
             .iter()
-            .map(|d| {
-                format!(
-                    "{} #{}: {}",
-                    d.outcome.structure, d.outcome.start, d.outcome.status
-                )
-            })
+            .map(|d| format!("{} #{}: {}", d.structure, d.start, d.status))
             .collect();
-        if done
-            .iter()
-            .all(|d| d.report.status == Status::LocallyInfeasible)
-        {
+        let timed_out = not_started > 0 || done.iter().any(|d| d.status == Status::TimeLimit);
+        if timed_out && opts.deadline.is_some() && past_deadline() {
+            return Err(SearchError::TimeLimit(format!(
+                "{} of {total} starts finished before the deadline, none converged ({})",
+                done.len(),
+                summary.join(", ")
+            )));
+        }
+        if !done.is_empty() && done.iter().all(|d| d.status == Status::LocallyInfeasible) {
             return Err(SearchError::Infeasible(summary.join(", ")));
         }
         return Err(SearchError::NotConverged(summary.join(", ")));
     };
-    let c_best = best.outcome.cost;
-    let starts_at_best = done
-        .iter()
-        .filter(|d| {
-            d.report.status.is_success()
-                && (d.outcome.cost - c_best).abs() <= SAME_OPTIMUM_TOLERANCE * c_best.abs()
-        })
-        .count();
+    let c_best = best.cost;
     let at_best: Vec<&StartOutcome> = done
         .iter()
         .filter(|d| {
-            d.report.status.is_success()
-                && (d.outcome.cost - c_best).abs() <= SAME_OPTIMUM_TOLERANCE * c_best.abs()
+            d.status.is_success()
+                && (d.cost - c_best).abs() <= SAME_OPTIMUM_TOLERANCE * c_best.abs()
         })
-        .map(|d| &d.outcome)
         .collect();
+    let starts_at_best = at_best.len();
     let distinct_gaits_at_best = distinct_gaits(&at_best, spec.period(), spec.stride_length);
     // rebuild the winning NLP to decode and check it
     let job = &jobs[best.job];
@@ -435,7 +472,8 @@ pub fn optimize(
         total_wall_time_s: t_all.elapsed().as_secs_f64(),
         resimulation: resim,
         structures_tried,
-        starts: done.into_iter().map(|d| d.outcome).collect(),
+        starts_not_run: not_started,
+        starts: done,
         spec: spec.clone(),
     })
 }

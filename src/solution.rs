@@ -84,8 +84,15 @@ impl Samples {
 pub struct Gait {
     /// Winning primary structure, e.g. `s1 d s2 d`.
     pub structure: String,
-    /// Cost per stride (ε-smoothed, as minimised, without the control smoothing).
+    /// Cost per stride as minimised: ε-smoothed ([P]± ≈ (±P + √(P² + ε²))/2),
+    /// without the control smoothing. Not the metabolic cost: see
+    /// [`Gait::metabolic_cost`].
     pub cost: f64,
+    /// The exact cost per stride of the chosen cost model at this gait,
+    /// unsmoothed (b1 W⁺ + b2 W⁻ for the work cost, eq. 5.1).
+    pub metabolic_cost: f64,
+    /// The solver's objective: `cost` + `regularization`.
+    pub objective: f64,
     /// The control-smoothing penalty in the objective (objective = cost + this).
     pub regularization: f64,
     /// Unsmoothed positive muscle work per stride, W⁺.
@@ -98,7 +105,8 @@ pub struct Gait {
     /// Whether the muscles are (nearly) isometric while the legs do work: muscle
     /// W⁺ + W⁻ below 1 % of the legs' (a spring-mass, "work-free" gait, §9).
     pub work_free: bool,
-    /// Cost of transport: cost per unit weight and distance, C/D.
+    /// Cost of transport: the exact metabolic cost per unit weight and
+    /// distance, `metabolic_cost` / D.
     pub cost_of_transport: f64,
     /// Phases in stride order.
     pub phases: Vec<Phase>,
@@ -143,6 +151,7 @@ pub const SYMMETRY_TOLERANCE: f64 = 0.02;
 pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
     let regularization = nlp.regularization(x);
     let cost = objective - regularization;
+    let metabolic_cost = nlp.metabolic_cost(x);
     let lay = &nlp.layout;
     let t_total = lay.period;
     let mut phases = Vec::new();
@@ -264,7 +273,9 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         negative_work: wn,
         leg_positive_work: lp,
         work_free: lp + ln > 0.0 && wp + wn < 0.01 * (lp + ln),
-        cost_of_transport: cost / lay.stride_length,
+        metabolic_cost,
+        objective,
+        cost_of_transport: metabolic_cost / lay.stride_length,
         double_support_fraction: frac(PhaseKind::Double),
         flight_fraction: frac(PhaseKind::Flight),
         phases,

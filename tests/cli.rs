@@ -143,9 +143,19 @@ fn solve_writes_consistent_json_csv_and_svg() {
     assert_eq!(kinds, ["s1", "f", "s2", "f"]);
     let total: f64 = phases.iter().map(|p| p["duration"].as_f64().unwrap()).sum();
     assert!((total - 2.8 / 1.2).abs() < 1e-8, "durations sum to {total}");
-    // cost of transport is cost per distance
-    let c = v["cost"].as_f64().unwrap();
-    assert!((v["cost_of_transport"].as_f64().unwrap() - c / 2.8).abs() < 1e-12);
+    // the metabolic cost is the exact b1 W⁺ + b2 W⁻ (b1 = b2 = 1), the
+    // reported cost its ε-smoothed value, which is larger by about ε per unit
+    // stance time; the cost of transport uses the exact cost per distance
+    let f = |k: &str| v[k].as_f64().unwrap();
+    let exact = f("positive_work") + f("negative_work");
+    assert!(
+        (f("metabolic_cost") - exact).abs() < 1e-9 * exact,
+        "metabolic cost {} vs W± {exact}",
+        f("metabolic_cost")
+    );
+    assert!(f("cost") > f("metabolic_cost"));
+    assert!((f("objective") - f("cost") - f("regularization")).abs() < 1e-12);
+    assert!((f("cost_of_transport") - f("metabolic_cost") / 2.8).abs() < 1e-12);
     // the CSV carries the same samples as the JSON
     let csv = std::fs::read_to_string(dir.join("gait.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();

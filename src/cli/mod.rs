@@ -353,6 +353,7 @@ fn solve(args: SolveArgs) -> i32 {
         threads: args.threads,
         verbose: args.verbose,
         cancel: None,
+        deadline: None,
     };
     let result = optimize(&spec, &opts, &progress);
     bar.finish_and_clear();

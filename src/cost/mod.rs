@@ -314,6 +314,19 @@ impl CostModel {
         }
     }
 
+    /// The same cost without the ε-smoothing of [P]± (ε = 0: the exact
+    /// b1 [P]⁺ + b2 [P]⁻ of eq. (5.1)), for reporting the metabolic cost of
+    /// an optimum found with the smoothed one. Other terms are unchanged.
+    pub fn unsmoothed(&self) -> Self {
+        let mut c = self.clone();
+        for (_, t) in &mut c.terms {
+            if let CostTerm::Work { smoothing, .. } = t {
+                *smoothing = 0.0;
+            }
+        }
+        c
+    }
+
     /// Metabolic rate for muscle force `fm` (≥ 0) and shortening velocity `vm`.
     #[inline]
     pub fn rate<T: DualNum<Primitive = f64> + Copy>(&self, fm: T, vm: T) -> T {

@@ -247,6 +247,7 @@ impl Shared {
             threads: (self.params.threads > 0).then_some(self.params.threads as usize),
             verbose: false,
             cancel: Some(Arc::clone(&cancel)),
+            deadline: None,
         };
         let frame = self.params.frame_id.clone();
         let t0 = Instant::now();

@@ -1266,6 +1266,32 @@ impl GaitNlp {
         (wp, wn)
     }
 
+    /// The exact (unsmoothed, [`CostModel::unsmoothed`]) cost per stride,
+    /// by the same Simpson quadrature as the objective, without the control
+    /// smoothing: b1 W⁺ + b2 W⁻ for the work cost.
+    pub fn metabolic_cost(&self, x: &[f64]) -> f64 {
+        let exact = NodeModel {
+            cost: self.cost.unsmoothed(),
+            ..self.node.clone()
+        };
+        let mut f = 0.0;
+        for ph in self.layout.phases.iter().filter(|p| p.is_collocated()) {
+            let n = ph.intervals;
+            let h = x[ph.duration] / n as f64;
+            for c in 0..ph.contacts.len() {
+                for k in 0..ph.nodes() {
+                    let (v, nl) = self.leg_locals(x, ph, k, c);
+                    f += node_weight(k, n) * h * exact.eval(&v[..nl])[2];
+                }
+                for k in 0..n {
+                    let (v, nl) = self.mid_locals(x, ph, k, c);
+                    f += MID_WEIGHT * h * exact.eval(&v[..nl])[2];
+                }
+            }
+        }
+        f
+    }
+
     /// Per leg, the control variable indices along its stance (F, or Ḟ for
     /// springy legs), in time order, shared phase boundaries once.
     pub fn control_chains(&self) -> &[Vec<usize>] {
