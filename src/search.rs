@@ -7,7 +7,7 @@ use crate::nlp::{self, Status};
 use crate::resimulate::{resimulate, Resimulation};
 use crate::solution::{decode, Gait};
 use crate::spec::{ProblemSpec, SpecError};
-use crate::transcription::{start_spec, transcribe, GuessKind};
+use crate::transcription::{start_spec, transcribe, GuessKind, TranscriptionError};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -181,6 +181,10 @@ pub enum SearchError {
     /// No start converged, for other reasons (iteration/time limit, numerical failure).
     #[error("no start converged: {0}")]
     NotConverged(String),
+    /// The spec cannot be transcribed (e.g. imposed symmetry on a structure
+    /// that is not its own mirror image).
+    #[error(transparent)]
+    Transcription(#[from] TranscriptionError),
     /// The search was cancelled.
     #[error("cancelled")]
     Cancelled,
@@ -194,7 +198,7 @@ impl SearchError {
     /// Short status word, as used in service responses.
     pub fn status(&self) -> &'static str {
         match self {
-            SearchError::Spec(_) => "invalid_request",
+            SearchError::Spec(_) | SearchError::Transcription(_) => "invalid_request",
             SearchError::Infeasible(_) => "infeasible",
             SearchError::NotConverged(_) => "not_converged",
             SearchError::Cancelled => "cancelled",
@@ -232,6 +236,8 @@ enum Skipped {
     NotStarted,
     /// The transcription was rejected by the solver (a bug, reported as such).
     Internal(String),
+    /// The spec cannot be transcribed for this structure.
+    Invalid(TranscriptionError),
 }
 /// Cluster starts into physically distinct gaits. Phases shorter than 1 % of
 /// T are dropped first (so `s1 f s2 f` with no flight and `s1 d s2 d` with no
@@ -318,7 +324,7 @@ pub fn optimize(
             nlp_opts.max_wall_time = Some(nlp_opts.max_wall_time.map_or(left, |t| t.min(left)));
         }
         let start = start_spec(job.start, spec.seed);
-        let problem = transcribe(spec, &job.structure, start);
+        let problem = transcribe(spec, &job.structure, start).map_err(Skipped::Invalid)?;
         if cancelled() || past_deadline() {
             return Err(Skipped::NotStarted);
         }
@@ -391,6 +397,7 @@ pub fn optimize(
             Ok(o) => done.push(o),
             Err(Skipped::NotStarted) => not_started += 1,
             Err(Skipped::Internal(e)) => return Err(SearchError::NotConverged(e)),
+            Err(Skipped::Invalid(e)) => return Err(SearchError::Transcription(e)),
         }
     }
 
@@ -439,7 +446,7 @@ pub fn optimize(
     let distinct_gaits_at_best = distinct_gaits(&at_best, spec.period(), spec.stride_length);
     // rebuild the winning NLP to decode and check it
     let job = &jobs[best.job];
-    let problem = transcribe(spec, &job.structure, start_spec(job.start, spec.seed));
+    let problem = transcribe(spec, &job.structure, start_spec(job.start, spec.seed))?;
     let x = &best.report.x;
     let gait = decode(&problem, x, best.report.objective);
     let resim = resimulate(&problem, x);

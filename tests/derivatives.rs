@@ -12,12 +12,40 @@ fn check(spec: &ProblemSpec, structures: &[Structure], label: &str) {
     spec.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
     for s in structures {
         for start in [0usize, 4] {
-            let nlp = transcribe(spec, s, start_spec(start, 7));
+            let nlp = transcribe(spec, s, start_spec(start, 7))
+                .unwrap_or_else(|e| panic!("{label}, {s}: {e}"));
             let mut x = vec![0.0; nlp.num_variables()];
             nlp.initial_point(&mut x);
             let c = check_derivatives(&nlp, &x, 1e-6);
             assert!(c.passes(2e-5), "{label}, {s}, start {start}: {c:?}");
+            hessian_is_linear_in_sigma_and_lambda(&nlp, &x, &format!("{label}, {s}"));
         }
+    }
+}
+
+/// H(σ, λ) = σ H(1, 0) + H(0, λ) entry by entry. The solver calls the
+/// Hessian with σ = 0 in feasibility restoration; an entry whose emission
+/// depended on σ or λ would shift every later value in the pattern, which a
+/// derivative check at σ = 1 cannot see.
+fn hessian_is_linear_in_sigma_and_lambda(nlp: &impl Nlp, x: &[f64], label: &str) {
+    let nnz = nlp.hessian_structure().len();
+    let m = nlp.num_constraints();
+    let lambda: Vec<f64> = (0..m)
+        .map(|i| ((i * 7919) % 13) as f64 / 6.5 - 1.0)
+        .collect();
+    let h = |sigma: f64, l: &[f64]| {
+        let mut v = vec![f64::NAN; nnz];
+        nlp.hessian_values(x, sigma, l, &mut v);
+        v
+    };
+    let (full, obj, cons) = (h(0.7, &lambda), h(1.0, &vec![0.0; m]), h(0.0, &lambda));
+    for i in 0..nnz {
+        let want = 0.7 * obj[i] + cons[i];
+        assert!(
+            (full[i] - want).abs() <= 1e-9 * (1.0 + want.abs()),
+            "{label}: Hessian entry {i} of {nnz} is {} at σ = 0.7, but 0.7 H(1, 0) + H(0, λ) = {want}",
+            full[i]
+        );
     }
 }
 

@@ -214,7 +214,13 @@ pub fn run(args: BenchArgs) -> i32 {
         for (name, v, d, structure) in cases() {
             let mut spec = ProblemSpec::new(v, d);
             spec.intervals = args.intervals;
-            let problem = transcribe(&spec, &structure, start_spec(0, spec.seed));
+            let problem = match transcribe(&spec, &structure, start_spec(0, spec.seed)) {
+                Ok(p) => p,
+                Err(e) => {
+                    eprintln!("error: {name}: {e}");
+                    return super::EXIT_BAD_INPUT;
+                }
+            };
             let path = dir.join(format!("{name}.json"));
             let r = std::fs::create_dir_all(dir).and_then(|_| {
                 std::fs::write(
@@ -240,7 +246,13 @@ pub fn run(args: BenchArgs) -> i32 {
         let mut spec = ProblemSpec::new(v, d);
         spec.intervals = args.intervals;
         for i in 0..args.starts {
-            let problem = transcribe(&spec, &structure, start_spec(i, spec.seed));
+            let problem = match transcribe(&spec, &structure, start_spec(i, spec.seed)) {
+                Ok(p) => p,
+                Err(e) => {
+                    eprintln!("error: {name}: {e}");
+                    return super::EXIT_BAD_INPUT;
+                }
+            };
             let opts = nlp::Options::default();
             let mut best: Option<(f64, nlp::Report)> = None;
             for _ in 0..args.repeat {

@@ -5,7 +5,7 @@
 //! body path, so every start is close to dynamically consistent.
 
 use super::layout::Layout;
-use super::nlp::TranscriptionOptions;
+use super::options::TranscriptionOptions;
 use crate::gait::structure::PhaseKind;
 use crate::spec::ProblemSpec;
 use rand::{Rng, SeedableRng};

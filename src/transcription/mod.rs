@@ -1,19 +1,49 @@
 //! Transcription of a problem spec into a sparse NLP: phases, trapezoidal
 //! collocation, ballistic flight, constraints and starting points.
 
+pub mod emit;
+pub mod families;
 pub mod guess;
 pub mod layout;
 pub mod nlp;
+pub mod node;
+pub mod options;
 
 pub use guess::{start_spec, GuessKind, StartSpec};
 pub use layout::{Layout, PhaseLayout};
-pub use nlp::{GaitNlp, TranscriptionOptions};
+pub use nlp::GaitNlp;
+pub use options::TranscriptionOptions;
 
 use crate::gait::structure::Structure;
 use crate::spec::ProblemSpec;
 
+/// Why a spec could not be transcribed. Validation of the spec catches these
+/// first; they are errors here so that no input can reach a panic.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TranscriptionError {
+    /// Imposed symmetry needs a structure whose second half is its first
+    /// half with the legs swapped (`s1 f s2 f`, `s1 d s2 d`).
+    #[error("symmetric: structure `{structure}` is not its own mirror image with the legs swapped (imposed symmetry applies to `s1 f s2 f` and `s1 d s2 d`)")]
+    NotSymmetric {
+        /// The structure.
+        structure: String,
+    },
+    /// A starting point of the wrong length (a bug in the caller).
+    #[error("starting point has {got} entries, the layout {expected}")]
+    StartLength {
+        /// Variables of the layout.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+}
+
 /// Transcribe `spec` for one `structure`, starting from `start`.
-pub fn transcribe(spec: &ProblemSpec, structure: &Structure, start: StartSpec) -> GaitNlp {
+pub fn transcribe(
+    spec: &ProblemSpec,
+    structure: &Structure,
+    start: StartSpec,
+) -> Result<GaitNlp, TranscriptionError> {
     let model = spec.model.leg_model();
     let layout = Layout::new(
         structure,

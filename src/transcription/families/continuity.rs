@@ -1,0 +1,172 @@
+//! Continuity and periodicity: each phase's end state (its last node, or the
+//! exact ballistic arc of flight) is the next phase's start, shifted by −D
+//! across the stride end; a leg's force (and force rate) is continuous
+//! within its stance; the phase durations sum to the period, Σ τ = T, with
+//! single stances at least ε_t; and x(0) = 0 removes the sliding symmetry.
+
+use super::{ConstraintFamily, PhaseStarts, RowCounter, Setup};
+use crate::transcription::emit::{Emit, Rows};
+use crate::transcription::layout::STATE;
+use crate::transcription::nlp::GaitNlp;
+use crate::transcription::node::NodeFirst;
+
+/// Per phase: 4 state rows into the next phase, then the force-continuity
+/// rows of each contact shared with it; one global duration row.
+#[derive(Debug)]
+pub struct Continuity {
+    start: PhaseStarts,
+    /// Per phase, (contact index here, contact index in the next phase).
+    shared: Vec<Vec<(usize, usize)>>,
+    duration_row: usize,
+}
+
+impl Continuity {
+    /// Size the family for `setup`.
+    pub fn new(setup: &Setup) -> Self {
+        let lay = setup.layout;
+        let shared = (0..lay.phases.len())
+            .map(|p| {
+                let (q, _) = lay.successor(p);
+                let next = &lay.phases[q];
+                lay.phases[p]
+                    .contacts
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(c, contact)| next.contact_index(contact.leg).map(|cq| (c, cq)))
+                    .collect()
+            })
+            .collect();
+        Continuity {
+            start: vec![None; lay.phases.len()],
+            shared,
+            duration_row: 0,
+        }
+    }
+}
+
+impl ConstraintFamily for Continuity {
+    fn name(&self) -> &'static str {
+        "continuity"
+    }
+
+    fn allocate(&mut self, setup: &Setup, phase: Option<usize>, rows: &mut RowCounter) {
+        match phase {
+            Some(p) if setup.active[p] => {
+                let per = setup.layout.per_contact;
+                self.start[p] = Some(rows.take(STATE + self.shared[p].len() * per));
+            }
+            Some(_) => {}
+            None => self.duration_row = rows.take(1),
+        }
+    }
+
+    fn bounds(
+        &self,
+        nlp: &GaitNlp,
+        x_l: &mut [f64],
+        x_u: &mut [f64],
+        g_l: &mut [f64],
+        g_u: &mut [f64],
+    ) {
+        let lay = &nlp.layout;
+        let t = lay.period;
+        for ph in &lay.phases {
+            x_l[ph.duration] = if ph.kind.is_single_stance() {
+                nlp.options.min_stance_time
+            } else {
+                0.0
+            };
+            x_u[ph.duration] = t;
+        }
+        let x0 = lay.phases[0].node(0);
+        x_l[x0] = 0.0;
+        x_u[x0] = 0.0;
+        for (p, start) in self.start.iter().enumerate() {
+            if let Some(s) = start {
+                // start_q.x − end_p.x = −D across the stride end (periodicity)
+                let (_, shift) = lay.successor(p);
+                g_l[*s] = -shift;
+                g_u[*s] = -shift;
+            }
+        }
+        g_l[self.duration_row] = t;
+        g_u[self.duration_row] = t;
+    }
+
+    fn phase_rows(&self, nlp: &GaitNlp, x: &[f64], p: usize, _nodes: &[NodeFirst], out: &mut Rows) {
+        let Some(start) = self.start[p] else { return };
+        let lay = &nlp.layout;
+        let ph = &lay.phases[p];
+        let tau = x[ph.duration];
+        // state: start_q − end_p = (−shift, 0, 0, 0)
+        let (q, _) = lay.successor(p);
+        let sq = lay.phases[q].node(0);
+        let end = nlp.end_state(x, ph);
+        for i in 0..STATE {
+            out.set(start + i, x[sq + i] - end[i]);
+            out.jac(start + i, sq + i, 1.0);
+        }
+        if ph.is_collocated() {
+            let e = ph.last_node();
+            for i in 0..STATE {
+                out.jac(start + i, e + i, -1.0);
+            }
+        } else {
+            let b = ph.node(0);
+            let r = start;
+            // x + vx τ
+            out.jac(r, b, -1.0);
+            out.jac(r, b + 2, -tau);
+            out.jac(r, ph.duration, -x[b + 2]);
+            // y + vy τ − τ²/2
+            out.jac(r + 1, b + 1, -1.0);
+            out.jac(r + 1, b + 3, -tau);
+            out.jac(r + 1, ph.duration, -(x[b + 3] - tau));
+            // vx
+            out.jac(r + 2, b + 2, -1.0);
+            // vy − τ
+            out.jac(r + 3, b + 3, -1.0);
+            out.jac(r + 3, ph.duration, 1.0);
+        }
+        // force (and force-rate) continuity within a leg's stance
+        let nq = &lay.phases[q];
+        for (i, &(c, cq)) in self.shared[p].iter().enumerate() {
+            let pairs = [
+                (Some(nq.force(0, cq)), Some(ph.force(ph.intervals, c))),
+                (nq.force_rate(0, cq), ph.force_rate(ph.intervals, c)),
+            ];
+            for (s, pair) in pairs.iter().take(lay.per_contact).enumerate() {
+                let row = start + STATE + i * lay.per_contact + s;
+                if let (Some(fq), Some(fp)) = *pair {
+                    out.set(row, x[fq] - x[fp]);
+                    out.jac(row, fq, 1.0);
+                    out.jac(row, fp, -1.0);
+                }
+            }
+        }
+    }
+
+    /// Σ τ = T.
+    fn global_rows(&self, nlp: &GaitNlp, x: &[f64], out: &mut Rows) {
+        let mut sum = 0.0;
+        for ph in &nlp.layout.phases {
+            sum += x[ph.duration];
+            out.jac(self.duration_row, ph.duration, 1.0);
+        }
+        out.set(self.duration_row, sum);
+    }
+
+    /// Ballistic rows −(x + vx τ) and −(y + vy τ − τ²/2).
+    fn hessian(&self, nlp: &GaitNlp, _x: &[f64], _sigma: f64, lambda: &[f64], e: &mut Emit) {
+        for (p, ph) in nlp.layout.phases.iter().enumerate() {
+            let Some(start) = self.start[p].filter(|_| !ph.is_collocated()) else {
+                continue;
+            };
+            let b = ph.node(0);
+            let (lx, ly) = (lambda[start], lambda[start + 1]);
+            e.push_sym(ph.duration, b + 2, -lx);
+            e.push_sym(ph.duration, b + 3, -ly);
+            e.push_sym(ph.duration, ph.duration, ly);
+        }
+    }
+}

@@ -1,0 +1,403 @@
+//! The per-(node, leg) function and the fused second-order pass over it.
+//!
+//! Everything local to one leg at one node — accelerations (eq. 2.1), muscle
+//! force and velocity (§5.2), cost rate (§5.1) and the path constraints — is
+//! one function of the leg's locals (dx = x − x_c, y, vx, vy, F[, Ḟ]),
+//! differentiated by forward-mode dual numbers. Several constraint families
+//! read its outputs (the velocity defects read the accelerations, the
+//! force–velocity rows their path outputs, the cost its rate), so the
+//! Lagrangian Hessian of all of them is taken in one hyper-dual pass per
+//! node and leg, weighted by what each family declares
+//! ([`super::families::ConstraintFamily::node_weights`]).
+
+// Index loops mirror the block formulas of the derivation.
+#![allow(clippy::needless_range_loop)]
+
+use super::emit::Emit;
+use super::nlp::GaitNlp;
+use super::options::TranscriptionOptions;
+use crate::cost::{smooth_positive, CostModel, MinettiAlexander};
+use crate::model::{leg_length_and_rate, LegModel};
+use nalgebra::{Const, U1};
+use num_dual::{DualNum, DualSVec64, HyperDual64};
+
+/// Smoothing of the positive part in the linear force–velocity capacity.
+const FV_SMOOTHING: f64 = 0.01;
+/// Largest number of per-node path constraints (force–velocity ×2, knee moment).
+pub const MAX_PATH: usize = 3;
+/// Outputs of the node function: ax, ay, rate, F_m, v_m, then path rows.
+pub const NOUT: usize = 5 + MAX_PATH;
+/// Leg locals: dx, y, vx, vy, F, Ḟ (Ḟ only for springy legs).
+pub const NLOC: usize = 6;
+
+/// Which per-node path constraint a path row is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PathKind {
+    /// F_m ≤ F0 [1 − v_m/v_max]⁺.
+    LinearForceVelocity,
+    /// F_m ≤ F0 [φ(v_m/v_max)]⁺.
+    MinettiAlexanderForceVelocity,
+    /// |M| ≤ M_max.
+    KneeMoment,
+}
+
+/// The per-(node, leg) function: everything local to one leg at one node.
+#[derive(Debug, Clone)]
+pub struct NodeModel {
+    /// Leg model.
+    pub model: LegModel,
+    /// Cost model.
+    pub cost: CostModel,
+    /// Path rows in order.
+    pub path: Vec<PathKind>,
+    fv_linear: Option<(f64, f64)>,
+    fv_ma: Option<MinettiAlexander>,
+    max_moment: f64,
+}
+
+impl NodeModel {
+    /// The same function with another cost (e.g. its unsmoothed form).
+    pub fn with_cost(&self, cost: CostModel) -> Self {
+        NodeModel {
+            cost,
+            ..self.clone()
+        }
+    }
+
+    /// The node function of `model` and `cost` with the path rows `o` asks for.
+    pub fn new(model: LegModel, cost: CostModel, o: &TranscriptionOptions) -> Self {
+        let mut path = Vec::new();
+        if o.force_velocity_linear.is_some() {
+            path.push(PathKind::LinearForceVelocity);
+        }
+        if o.force_velocity_ma.is_some() {
+            path.push(PathKind::MinettiAlexanderForceVelocity);
+        }
+        if o.max_knee_moment.is_some() {
+            path.push(PathKind::KneeMoment);
+        }
+        NodeModel {
+            model,
+            cost,
+            path,
+            fv_linear: o.force_velocity_linear,
+            fv_ma: o.force_velocity_ma,
+            max_moment: o.max_knee_moment.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// Outputs [ax, ay, rate, F_m, v_m, path...] for leg locals `z`
+    /// (5 entries, or 6 with Ḟ for springy legs). Path rows are written as
+    /// g ≤ 0.
+    #[inline]
+    pub fn eval<T: DualNum<Primitive = f64> + Copy>(&self, z: &[T]) -> [T; NOUT] {
+        let mut out = [T::from(0.0); NOUT];
+        self.visit(z, |j, v| out[j] = v);
+        out
+    }
+
+    /// The weighted sums ψ_τ = w·(ax, ay, rate) and Σ w_path·path of the
+    /// outputs, without materialising them (large dual numbers are costly to move).
+    #[inline]
+    pub fn eval_weighted<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        z: &[T],
+        w_tau: [f64; 3],
+        w_path: &[f64],
+    ) -> (T, T) {
+        let mut psi = T::from(0.0);
+        let mut path = T::from(0.0);
+        self.visit(z, |j, v| {
+            if j < 3 {
+                if w_tau[j] != 0.0 {
+                    psi += v * w_tau[j];
+                }
+            } else if let Some(w) = j.checked_sub(5).and_then(|i| w_path.get(i)) {
+                path += v * *w;
+            }
+        });
+        (psi, path)
+    }
+
+    /// Compute every output and hand it to `sink(index, value)`.
+    #[inline]
+    fn visit<T: DualNum<Primitive = f64> + Copy>(&self, z: &[T], mut sink: impl FnMut(usize, T)) {
+        let (dx, y, vx, vy, f) = (z[0], z[1], z[2], z[3], z[4]);
+        let fdot = if z.len() > 5 { z[5] } else { T::from(0.0) };
+        let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
+        let (fm, vm) = self.model.muscle(f, fdot, l, ldot);
+        let il = l.recip();
+        sink(0, f * dx * il);
+        sink(1, f * y * il);
+        sink(2, self.cost.rate(fm, vm));
+        sink(3, fm);
+        sink(4, vm);
+        for (j, kind) in self.path.iter().enumerate() {
+            let g = match kind {
+                PathKind::LinearForceVelocity => {
+                    let (f0, vmax) = self.fv_linear.expect("set with the row");
+                    fm - smooth_positive(-(vm / vmax) + 1.0, FV_SMOOTHING) * f0
+                }
+                PathKind::MinettiAlexanderForceVelocity => {
+                    fm - self.fv_ma.expect("set with the row").capacity(vm)
+                }
+                PathKind::KneeMoment => fm - self.max_moment,
+            };
+            sink(5 + j, g);
+        }
+    }
+}
+
+/// First-order data of one node and contact: values and gradients of every output.
+pub struct NodeFirst {
+    /// Output values.
+    pub val: [f64; NOUT],
+    /// Output gradients over the locals.
+    pub grad: [[f64; NLOC]; NOUT],
+}
+
+/// Second-order data of one node and contact.
+pub struct NodeSecond {
+    /// ∇ψ_τ where ψ_τ = α ax + β ay + c rate (the τ-scaled part).
+    pub g_tau: [f64; NLOC],
+    /// ∇²ψ_τ, to be scaled by τ, plus the Simpson midpoint contributions.
+    pub h_tau: [[f64; NLOC]; NLOC],
+    /// ∇² of the path rows' multiplier-weighted sum (not τ-scaled).
+    pub h_path: [[f64; NLOC]; NLOC],
+}
+
+macro_rules! first_pass {
+    ($name:ident, $n:literal) => {
+        fn $name(node: &NodeModel, v: &[f64]) -> NodeFirst {
+            let z: [DualSVec64<$n>; $n] =
+                std::array::from_fn(|i| DualSVec64::<$n>::from_re(v[i]).derivative(i));
+            let out = node.eval(&z);
+            let mut r = NodeFirst {
+                val: [0.0; NOUT],
+                grad: [[0.0; NLOC]; NOUT],
+            };
+            for (j, o) in out.iter().enumerate() {
+                r.val[j] = o.re;
+                let g = o.eps.unwrap_generic(Const::<$n>, U1);
+                for i in 0..$n {
+                    r.grad[j][i] = g[i];
+                }
+            }
+            r
+        }
+    };
+}
+first_pass!(first_pass5, 5);
+first_pass!(first_pass6, 6);
+
+/// Values and gradients of every node output at locals `v` (the first `nloc`
+/// entries used): one vector-dual pass.
+pub fn first_pass(node: &NodeModel, v: &[f64; NLOC], nloc: usize) -> NodeFirst {
+    if nloc == 6 {
+        first_pass6(node, v)
+    } else {
+        first_pass5(node, &v[..5])
+    }
+}
+
+/// Gradient and Hessian of ψ_τ and the Hessian of the path sum by
+/// hyper-dual numbers: one evaluation per pair i ≤ j of locals, with
+/// z_i + ε1 and z_j + ε2, gives ∂²/∂z_i∂z_j in ε1ε2 and ∂/∂z_i in ε1. The
+/// numbers stay four floats wide, so the n(n+1)/2 passes run in registers
+/// (a vector second-order dual of n locals is n² + n + 1 floats wide and its
+/// arithmetic is dominated by moving it around).
+pub fn second_pass(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64]) -> NodeSecond {
+    let n = v.len();
+    let mut r = NodeSecond {
+        g_tau: [0.0; NLOC],
+        h_tau: [[0.0; NLOC]; NLOC],
+        h_path: [[0.0; NLOC]; NLOC],
+    };
+    let mut z = [HyperDual64::from_re(0.0); NLOC];
+    for i in 0..n {
+        for j in i..n {
+            for k in 0..n {
+                z[k] = HyperDual64::new(v[k], 0.0, 0.0, 0.0);
+            }
+            z[i].eps1 = 1.0;
+            z[j].eps2 = 1.0;
+            let (psi, path) = node.eval_weighted(&z[..n], w_tau, w_path);
+            r.h_tau[i][j] = psi.eps1eps2;
+            r.h_tau[j][i] = psi.eps1eps2;
+            r.h_path[i][j] = path.eps1eps2;
+            r.h_path[j][i] = path.eps1eps2;
+            if j == i {
+                r.g_tau[i] = psi.eps1;
+            }
+        }
+    }
+    r
+}
+
+/// Map a block over leg locals (dx, y, vx, vy, F, Ḟ) to one over
+/// (x, y, vx, vy, F, Ḟ, x_c): dx = x − x_c, so dx's rows and columns go to x
+/// with +1 and to x_c with −1.
+pub fn fold_foot(h: &[[f64; NLOC]; NLOC]) -> [[f64; 7]; 7] {
+    let map = |i: usize| -> &'static [(usize, f64)] {
+        const DX: [(usize, f64); 2] = [(0, 1.0), (6, -1.0)];
+        const IDS: [[(usize, f64); 1]; NLOC] = [
+            [(0, 1.0)],
+            [(1, 1.0)],
+            [(2, 1.0)],
+            [(3, 1.0)],
+            [(4, 1.0)],
+            [(5, 1.0)],
+        ];
+        if i == 0 {
+            &DX
+        } else {
+            &IDS[i]
+        }
+    };
+    let mut out = [[0.0; 7]; 7];
+    for i in 0..NLOC {
+        for &(a, sa) in map(i) {
+            for j in 0..NLOC {
+                for &(b, sb) in map(j) {
+                    out[a][b] += sa * sb * h[i][j];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// [`fold_foot`] for a gradient.
+pub fn fold_foot_gradient(g: &[f64; NLOC]) -> [f64; 7] {
+    let mut out = [0.0; 7];
+    out[..NLOC].copy_from_slice(g);
+    out[6] = -g[0];
+    out
+}
+
+/// Simpson weight of node k out of n intervals (times h): each interval
+/// contributes h/6 at both ends and 4h/6 at its midpoint.
+#[inline]
+pub fn node_weight(k: usize, n: usize) -> f64 {
+    if k == 0 || k == n {
+        1.0 / 6.0
+    } else {
+        1.0 / 3.0
+    }
+}
+
+/// Simpson weight of an interval midpoint (times h).
+pub const MID_WEIGHT: f64 = 2.0 / 3.0;
+
+/// What the families ask of the fused pass at one node and contact: weights
+/// of the outputs (ax, ay, rate), which are scaled by the phase duration τ,
+/// and the multipliers of the path rows, which are not.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NodeWeights {
+    /// Weights of ax, ay and the cost rate in ψ_τ (τ-scaled).
+    pub tau: [f64; 3],
+    /// Multipliers of the path rows.
+    pub path: [f64; MAX_PATH],
+}
+
+/// The Hessian blocks of every node function in every stance phase: at each
+/// node and contact, τ∇²ψ_τ + ∇²(path sum) over the locals, folded onto the
+/// globals (x, y, vx, vy, F, Ḟ, x_c) and bordered by τ (whose row is ∇ψ_τ);
+/// plus, where a family declares a Simpson midpoint weight, the midpoint
+/// terms c·τ·R(z̄) with z̄ = (z_k + z_{k+1})/2, which reach both nodes and
+/// couple them.
+pub(super) fn hessian(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64], e: &mut Emit) {
+    let lay = &nlp.layout;
+    let npath = nlp.node.path.len();
+    for (p, ph) in lay.phases.iter().enumerate() {
+        if !ph.is_collocated() {
+            continue;
+        }
+        let nc = ph.contacts.len();
+        let n = ph.intervals;
+        let tau = x[ph.duration];
+        let mut second: Vec<NodeSecond> = Vec::with_capacity(ph.nodes() * nc);
+        for k in 0..ph.nodes() {
+            for c in 0..nc {
+                let mut w = NodeWeights::default();
+                for f in nlp.families() {
+                    f.node_weights(nlp, p, k, c, sigma, lambda, &mut w);
+                }
+                let (v, nl) = nlp.leg_locals(x, ph, k, c);
+                second.push(second_pass(&nlp.node, &v[..nl], w.tau, &w.path[..npath]));
+            }
+        }
+        // midpoint terms: one pass at z̄; each node gets ∇/2 and ∇²/4, the pair ∇²/4
+        // (emitted whenever a family has midpoint terms, whatever their
+        // weight, so that the pattern never depends on values)
+        let cm: Option<f64> = nlp
+            .families()
+            .filter_map(|f| f.midpoint_rate_weight(nlp, p, sigma))
+            .reduce(|a, b| a + b);
+        let mut cross: Vec<[[f64; NLOC]; NLOC]> = Vec::new();
+        if let Some(cm) = cm {
+            cross.reserve(n * nc);
+            for k in 0..n {
+                for c in 0..nc {
+                    let (v, nl) = nlp.mid_locals(x, ph, k, c);
+                    let md = second_pass(&nlp.node, &v[..nl], [0.0, 0.0, cm], &[]);
+                    for side in [k * nc + c, (k + 1) * nc + c] {
+                        let nd = &mut second[side];
+                        for i in 0..NLOC {
+                            nd.g_tau[i] += 0.5 * md.g_tau[i];
+                            for j in 0..NLOC {
+                                nd.h_tau[i][j] += 0.25 * md.h_tau[i][j];
+                            }
+                        }
+                    }
+                    let mut hab = md.h_tau;
+                    hab.iter_mut().flatten().for_each(|h| *h *= 0.25);
+                    cross.push(hab);
+                }
+            }
+        }
+        for k in 0..ph.nodes() {
+            for c in 0..nc {
+                let nd = &second[k * nc + c];
+                let gi = nlp.leg_globals(ph, k, c);
+                let h7 = fold_foot(&std::array::from_fn(|i| {
+                    std::array::from_fn(|j| tau * nd.h_tau[i][j] + nd.h_path[i][j])
+                }));
+                let g7 = fold_foot_gradient(&nd.g_tau);
+                // (x, y, vx, vy, F, Ḟ, x_c) plus τ, whose row is ∇ψ_τ
+                let mut h8 = [[0.0f64; 8]; 8];
+                for a in 0..7 {
+                    h8[a][..7].copy_from_slice(&h7[a]);
+                    h8[7][a] = g7[a];
+                }
+                let globals = [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], gi[6], ph.duration];
+                e.push_block(&globals, &h8);
+            }
+        }
+        // node-to-node blocks of the midpoint terms
+        for (kc, hab) in cross.iter().enumerate() {
+            let (k, c) = (kc / nc, kc % nc);
+            let ga = nlp.leg_globals(ph, k, c);
+            let gb = nlp.leg_globals(ph, k + 1, c);
+            let h7 = fold_foot(&std::array::from_fn(|i| {
+                std::array::from_fn(|j| tau * hab[i][j])
+            }));
+            for a in 0..7 {
+                if ga[a] == usize::MAX {
+                    continue;
+                }
+                for b in 0..7 {
+                    if gb[b] == usize::MAX {
+                        continue;
+                    }
+                    if a == 6 && b == 6 {
+                        // x_c with itself: H_ab and H_ba both land on the diagonal
+                        e.push_sym(ga[6], gb[6], 2.0 * h7[6][6]);
+                    } else {
+                        e.push_sym(ga[a], gb[b], h7[a][b]);
+                    }
+                }
+            }
+        }
+    }
+}
