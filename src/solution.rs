@@ -1,7 +1,9 @@
 //! A solved NLP decoded into a gait: phases, foot positions, sampled
 //! trajectories and the summary metrics a locomotion researcher reads.
 
+use crate::gait::classify::classify;
 use crate::gait::structure::PhaseKind;
+use crate::gait::GaitClass;
 use crate::model::leg_length_and_rate;
 use crate::transcription::GaitNlp;
 use serde::{Deserialize, Serialize};
@@ -82,8 +84,12 @@ impl Samples {
 /// The decoded optimal gait.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Gait {
-    /// Winning primary structure, e.g. `s1 d s2 d`.
+    /// Winning primary structure, e.g. `s1 d s2 d` (the template solved).
     pub structure: String,
+    /// What the gait is by its actual phases (phases shorter than 1 % of T
+    /// dropped): `walk`, `run`, `grounded_run`, `skip`, `gallop`, `hop` or
+    /// `other` ([`GaitClass`]).
+    pub gait_class: GaitClass,
     /// Cost per stride as minimised: ε-smoothed ([P]± ≈ (±P + √(P² + ε²))/2),
     /// without the control smoothing. Not the metabolic cost: see
     /// [`Gait::metabolic_cost`].
@@ -241,8 +247,31 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
     }
     let (wp, wn) = nlp.work(x);
     let (lp, ln) = nlp.leg_work(x);
-    let active_constraints = nlp
-        .active_constraints(x, ACTIVE_TOLERANCE)
+    let spans: Vec<(PhaseKind, f64, f64)> = phases
+        .iter()
+        .map(|p| (p.kind, p.start, p.duration))
+        .collect();
+    let gait_class = classify(&spans, t_total, |start, dur| {
+        let y = |t: f64| interpolate(&s.t, &s.y, t);
+        y(start + 0.5 * dur) > 0.5 * (y(start) + y(start + dur))
+    });
+    // ε_t binds when a single stance is as short as allowed
+    let eps_t = nlp.options.min_stance_time;
+    let singles: Vec<f64> = phases
+        .iter()
+        .filter(|p| p.kind.is_single_stance())
+        .map(|p| p.duration)
+        .collect();
+    let at_eps = singles
+        .iter()
+        .filter(|&&d| d <= eps_t * (1.0 + ACTIVE_TOLERANCE))
+        .count();
+    let mut active_constraints: Vec<(String, f64)> = nlp.active_constraints(x, ACTIVE_TOLERANCE);
+    active_constraints.push((
+        "min_stance_time".to_string(),
+        at_eps as f64 / singles.len().max(1) as f64,
+    ));
+    let active_constraints = active_constraints
         .into_iter()
         .map(|(name, active_fraction)| ActiveConstraint {
             name,
@@ -267,6 +296,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         .fold(0.0, f64::max);
     Gait {
         structure: lay.structure.to_string(),
+        gait_class,
         cost,
         regularization,
         positive_work: wp,
@@ -374,4 +404,20 @@ pub fn symmetry_error(nlp: &GaitNlp, x: &[f64]) -> f64 {
     // Forces near a jump are sensitive to the sampling; a 5 % force mismatch
     // weighs like a 1 % timing mismatch.
     dur_err.max(step_err).max(0.2 * f_err)
+}
+
+/// Linear interpolation of samples (ts non-decreasing) at t, clamped.
+fn interpolate(ts: &[f64], vs: &[f64], t: f64) -> f64 {
+    match ts.iter().position(|&ti| ti >= t) {
+        None => vs.last().copied().unwrap_or(0.0),
+        Some(0) => vs.first().copied().unwrap_or(0.0),
+        Some(i) => {
+            let (t0, t1) = (ts[i - 1], ts[i]);
+            if t1 <= t0 {
+                vs[i]
+            } else {
+                vs[i - 1] + (vs[i] - vs[i - 1]) * (t - t0) / (t1 - t0)
+            }
+        }
+    }
 }

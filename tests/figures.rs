@@ -6,6 +6,7 @@
 //! keep the suite quick; the claims are qualitative and hold at both.
 
 use gaitopt::gait::structure::PhaseKind;
+use gaitopt::gait::GaitClass;
 use gaitopt::search::{optimize, SearchOptions, Solution};
 use gaitopt::solution::Gait;
 use gaitopt::spec::{ProblemSpec, StructureChoice};
@@ -100,6 +101,7 @@ fn force_compression_correlation(p: &[(f64, f64, f64)]) -> f64 {
 }
 
 fn assert_walking(g: &Gait, label: &str) {
+    assert_eq!(g.gait_class, GaitClass::Walk, "{label}");
     assert!(
         g.flight_fraction < 0.01,
         "{label}: flight {}",
@@ -179,8 +181,23 @@ fn fig07_generalized_and_minetti_alexander_costs_walk_like_fig4a() {
 
 #[test]
 fn fig08_force_squared_cost_runs_with_flight() {
-    let g = solve(&preset("fig08_force_squared_run")).gait;
+    let sol = solve(&preset("fig08_force_squared_run"));
+    let g = &sol.gait;
     assert!(g.flight_fraction > 0.1, "flight {}", g.flight_fraction);
+    // Beyond the paper, which shows the alternating run: under ∫F² two legs
+    // that share the load pay half of one leg's F², so the cheapest gait is a
+    // two-legged hop (found through `f s1 d s2` with both single stances at
+    // ε_t), measured 5 % below the best run at 240 intervals (test at 120).
+    assert_eq!(g.gait_class, GaitClass::Hop, "phases {:?}", g.phases);
+    let run = sol
+        .structures_tried
+        .iter()
+        .find(|s| s.structure == "s1 f s2 f")
+        .and_then(|s| s.best_cost)
+        .expect("the run converged");
+    assert!(run > 1.02 * g.cost, "run {run} vs hop {}", g.cost);
+    let eps_t = active(g, "min_stance_time");
+    assert_eq!(eps_t, 1.0, "both single stances at ε_t");
 }
 
 #[test]
@@ -260,6 +277,14 @@ fn fig10_rate_limited_running_has_a_unimodal_spring_like_force() {
 #[test]
 fn fig11_kneed_force_squared_walks_on_straight_legs() {
     let g = solve(&preset("fig11_kneed_walk")).gait;
+    // found through the running template: a flight of zero length is no phase
+    assert_eq!(
+        g.gait_class,
+        GaitClass::Walk,
+        "{} {:?}",
+        g.structure,
+        g.phases
+    );
     assert!(g.flight_fraction < 0.01 && g.double_support_fraction < 0.02);
     for leg in 0..2 {
         let st = stance(&g, leg);
@@ -275,6 +300,7 @@ fn fig11_kneed_force_squared_walks_on_straight_legs() {
 #[test]
 fn fig12_kneed_force_squared_runs_with_flight() {
     let g = solve(&preset("fig12_kneed_run")).gait;
+    assert_eq!(g.gait_class, GaitClass::Run);
     assert!(g.flight_fraction > 0.1, "flight {}", g.flight_fraction);
 }
 

@@ -2,6 +2,7 @@
 //! cost (§7, figs 4a–f, Appendix C), asserted in numbers.
 
 use gaitopt::gait::structure::{PhaseKind, Structure};
+use gaitopt::gait::GaitClass;
 use gaitopt::search::{optimize, SearchOptions, Solution};
 use gaitopt::solution::Gait;
 use gaitopt::spec::{ProblemSpec, StructureChoice};
@@ -43,6 +44,7 @@ fn fig4a_is_inverted_pendulum_walking_with_push_off_and_heel_strike_at_fmax() {
     spec.intervals = 240;
     let sol = solve(&spec);
     let g = &sol.gait;
+    assert_eq!(g.gait_class, GaitClass::Walk, "{:?}", g.phases);
     let (v, d) = (spec.speed, spec.stride_length);
     assert!(g.flight_fraction < 0.01, "flight {}", g.flight_fraction);
     assert!(
@@ -123,6 +125,7 @@ fn fig4d_is_symmetric_running_at_fmax_within_20_percent_of_impulsive() {
     spec.intervals = 240;
     let sol = solve(&spec);
     let g = &sol.gait;
+    assert_eq!(g.gait_class, GaitClass::Run, "{:?}", g.phases);
     assert_eq!(g.structure, "s1 f s2 f");
     assert!(g.flight_fraction > 0.3, "flight {}", g.flight_fraction);
     assert!(g.symmetric, "asymmetry {}", g.symmetry_error);

@@ -1,2 +1,5 @@
-//! Gait structure vocabulary.
+//! Gait vocabulary: primary structures and what a solved gait actually is.
+pub mod classify;
 pub mod structure;
+
+pub use classify::GaitClass;
