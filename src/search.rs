@@ -10,7 +10,7 @@ use crate::spec::{ProblemSpec, SpecError};
 use crate::transcription::{start_spec, transcribe, GuessKind, TranscriptionError};
 use rayon::prelude::*;
 use serde::Serialize;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -32,6 +32,28 @@ pub struct SearchOptions {
     /// with `time_limit`; each start's own limit is the sooner of this and the
     /// spec's `time_limit_s`.
     pub deadline: Option<Instant>,
+    /// Run every start to its end, even one that is clearly dominated
+    /// ([`dominated`]); by default such starts stop early as `pruned`.
+    pub keep_dominated_starts: bool,
+}
+
+/// Margin of [`dominated`]: a start is pruned only when even its lower
+/// estimate is this much (relative) above the best objective found.
+pub const PRUNE_MARGIN: f64 = 0.05;
+
+/// Whether a running start is clearly dominated by the incumbent objective
+/// `best`: its iterate is feasible (violation ≤ 1e-6) and nearly stationary
+/// (dual infeasibility ≤ 1e-3), and its objective minus the complementarity
+/// gap Σ sᵢzᵢ — the weak-duality lower bound on where its barrier path
+/// ends, exact for a convex problem — still exceeds `best` by
+/// [`PRUNE_MARGIN`]. Near a local optimum the interior-point method only
+/// removes that gap, so such a start cannot end below the incumbent.
+pub fn dominated(it: &nlp::IterateInfo, best: f64) -> bool {
+    best.is_finite()
+        && it.iteration >= 3
+        && it.primal_infeasibility <= 1e-6
+        && it.dual_infeasibility <= 1e-3
+        && it.objective - it.complementarity_gap > best + PRUNE_MARGIN * best.abs() + 1e-6
 }
 
 /// Progress reported while the search runs.
@@ -314,11 +336,19 @@ pub fn optimize(
     let past_deadline = || opts.deadline.is_some_and(|d| Instant::now() >= d);
     let state = Mutex::new((0usize, None::<(f64, String)>));
     let best: Mutex<Option<Best>> = Mutex::new(None);
+    // the incumbent objective, as f64 bits, read by every running start
+    let incumbent = Arc::new(AtomicU64::new(f64::INFINITY.to_bits()));
     let run = |(j, job): (usize, &Job)| -> Result<StartOutcome, Skipped> {
         if cancelled() || past_deadline() {
             return Err(Skipped::NotStarted);
         }
         let mut nlp_opts = base_opts.clone();
+        if !opts.keep_dominated_starts {
+            let inc = Arc::clone(&incumbent);
+            nlp_opts.monitor = Some(Arc::new(move |it: &nlp::IterateInfo| {
+                dominated(it, f64::from_bits(inc.load(Ordering::Relaxed)))
+            }));
+        }
         if let Some(d) = opts.deadline {
             let left = d.saturating_duration_since(Instant::now());
             nlp_opts.max_wall_time = Some(nlp_opts.max_wall_time.map_or(left, |t| t.min(left)));
@@ -356,6 +386,9 @@ pub fn optimize(
         };
         if report.status.is_success() {
             let mut b = best.lock().expect("best lock");
+            if report.objective < f64::from_bits(incumbent.load(Ordering::Relaxed)) {
+                incumbent.store(report.objective.to_bits(), Ordering::Relaxed);
+            }
             if b.as_ref().is_none_or(|b| outcome.cost < b.cost) {
                 *b = Some(Best {
                     job: j,
@@ -516,5 +549,34 @@ mod tests {
         let d = start("s1 f s2 f", &[0.73, 0.0, 0.73, 0.94], [0.2, 1.3]);
         let e = start("s1 f s2 f", &[0.73, 0.47, 0.73, 0.47], [0.2, 1.4]);
         assert_eq!(distinct_gaits(&[&d, &e], 2.4, 2.4), 2);
+    }
+}
+
+#[cfg(test)]
+mod pruning_tests {
+    use super::*;
+
+    fn it(objective: f64, gap: f64, inf_pr: f64, inf_du: f64) -> nlp::IterateInfo {
+        nlp::IterateInfo {
+            iteration: 10,
+            objective,
+            primal_infeasibility: inf_pr,
+            dual_infeasibility: inf_du,
+            complementarity_gap: gap,
+            mu: 1e-4,
+        }
+    }
+
+    #[test]
+    fn only_feasible_stationary_starts_whose_lower_estimate_clears_the_margin_are_pruned() {
+        let best = 1.0;
+        assert!(dominated(&it(1.2, 0.1, 1e-8, 1e-5), best));
+        // the gap could still close below best·(1 + margin)
+        assert!(!dominated(&it(1.2, 0.2, 1e-8, 1e-5), best));
+        // infeasible or far from stationary: the objective says nothing yet
+        assert!(!dominated(&it(2.0, 0.0, 1e-3, 1e-5), best));
+        assert!(!dominated(&it(2.0, 0.0, 1e-8, 1.0), best));
+        // no incumbent yet
+        assert!(!dominated(&it(2.0, 0.0, 1e-8, 1e-5), f64::INFINITY));
     }
 }

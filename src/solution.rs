@@ -203,7 +203,14 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
                     l[ct.leg] = (dx * dx + st[1] * st[1]).sqrt();
                     peak = peak.max(f[ct.leg]);
                 }
-                push(&mut s, tp + k as f64 * h, st, f, l);
+                // the last node at the phase end exactly, so that t never
+                // decreases into the next phase by a rounding
+                let t = if k == ph.intervals {
+                    tp + dur
+                } else {
+                    tp + k as f64 * h
+                };
+                push(&mut s, t, st, f, l);
                 if kneed {
                     for leg in 0..2 {
                         let (alpha, moment) = if l[leg] > 0.0 {

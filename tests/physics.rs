@@ -284,3 +284,31 @@ fn fig5_pendular_running_has_flight_and_long_stance() {
         .unwrap();
     assert!(walk.best_cost.unwrap() > g.cost);
 }
+
+#[test]
+fn pruning_dominated_starts_changes_no_winner() {
+    // fig. 4a and fig. 8 (whose run and walk starts are dominated by the hop)
+    for (v, d, cost) in [(0.39, 1.36, "work"), (2.0, 3.78, "force-power")] {
+        let mut spec = ProblemSpec::new(v, d);
+        spec.cost = cost.parse().unwrap();
+        spec.intervals = 60;
+        let pruned = solve(&spec);
+        let full = optimize(
+            &spec,
+            &SearchOptions {
+                keep_dominated_starts: true,
+                ..SearchOptions::default()
+            },
+            &|_| {},
+        )
+        .expect("converges");
+        assert_eq!(pruned.gait.structure, full.gait.structure, "V = {v}");
+        let rel = (pruned.gait.objective - full.gait.objective).abs() / full.gait.objective;
+        assert!(rel < 1e-6, "V = {v}: objective differs by {rel}");
+        assert!(full.starts.iter().all(|s| s.status != gaitopt::nlp::Status::Pruned));
+        // every pruned start was worse than the winner when it stopped
+        for s in pruned.starts.iter().filter(|s| s.status == gaitopt::nlp::Status::Pruned) {
+            assert!(s.objective > pruned.gait.objective, "{s:?}");
+        }
+    }
+}

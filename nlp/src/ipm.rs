@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use crate::filter::Filter;
 use crate::kkt::KktSystem;
-use crate::options::{MuStrategy, Options};
+use crate::options::{IterateInfo, MuStrategy, Options};
 use crate::problem::Nlp;
 use crate::reformulation::Problem;
 use crate::restoration::{self, RestoOutcome};
@@ -424,6 +424,31 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 if h(&x_user) {
                     hook_fired = true;
                     status = Status::Converged;
+                    break;
+                }
+            }
+        }
+        if !is_resto && iter > 0 {
+            if let Some(m) = &opts.monitor {
+                let mut gap = 0.0;
+                for i in 0..nv {
+                    if lo[i].is_finite() {
+                        gap += (v[i] - lo[i]) * zl[i];
+                    }
+                    if hi[i].is_finite() {
+                        gap += (hi[i] - v[i]) * zu[i];
+                    }
+                }
+                let info = IterateInfo {
+                    iteration: iter,
+                    objective: f / prob.obj_scale,
+                    primal_infeasibility: errs.viol,
+                    dual_infeasibility: errs.dual_inf / prob.obj_scale,
+                    complementarity_gap: gap / prob.obj_scale,
+                    mu,
+                };
+                if m(&info) {
+                    status = Status::Pruned;
                     break;
                 }
             }

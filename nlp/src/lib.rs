@@ -31,7 +31,7 @@ use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 pub use derivative_check::{check_derivatives, DerivativeCheck};
-pub use options::{MuStrategy, Options};
+pub use options::{IterateInfo, Monitor, MuStrategy, Options};
 pub use problem::Nlp;
 pub use status::{KktResiduals, Report, SolveError, Stats, Status};
 

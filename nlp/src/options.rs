@@ -19,8 +19,32 @@ pub enum MuStrategy {
     Adaptive,
 }
 
+/// What a [`Monitor`] sees after each regular (not restoration) iteration.
+/// Values are in the user's (unscaled) units.
+#[derive(Debug, Clone, Copy)]
+pub struct IterateInfo {
+    /// Iteration number.
+    pub iteration: usize,
+    /// Objective f(x).
+    pub objective: f64,
+    /// `max |violation|` of the constraints and bounds.
+    pub primal_infeasibility: f64,
+    /// `‖∇f + Jᵀλ − z_l + z_u‖∞`.
+    pub dual_infeasibility: f64,
+    /// Σ sᵢ zᵢ over every bound (slacks of inequalities included): for a
+    /// convex problem at a dual-feasible point, f − this is a lower bound
+    /// on the optimum (weak duality).
+    pub complementarity_gap: f64,
+    /// Barrier parameter μ.
+    pub mu: f64,
+}
+
+/// A caller's look at every iterate; returning `true` stops the solve with
+/// [`crate::Status::Pruned`].
+pub type Monitor = Arc<dyn Fn(&IterateInfo) -> bool + Send + Sync>;
+
 /// Options of [`crate::solve`].
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Options {
     /// Desired convergence tolerance on the scaled NLP error `E_0`
     /// (W&B 2006 eq. (5), `s_max = 100`). Default `1e-8`.
@@ -63,6 +87,10 @@ pub struct Options {
     /// `true` the solver stops with [`crate::Status::Interrupted`].
     /// Default `None`.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Called after every regular iteration; `true` stops the solve with
+    /// [`crate::Status::Pruned`] (e.g. a multi-start search dropping a start
+    /// that is dominated by another). Default `None`.
+    pub monitor: Option<Monitor>,
 }
 
 impl Default for Options {
@@ -82,6 +110,29 @@ impl Default for Options {
             max_refinement_steps: 3,
             verbose: false,
             cancel: None,
+            monitor: None,
         }
+    }
+}
+
+impl std::fmt::Debug for Options {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Options")
+            .field("tol", &self.tol)
+            .field("acceptable_tol", &self.acceptable_tol)
+            .field("acceptable_iter", &self.acceptable_iter)
+            .field("constr_viol_tol", &self.constr_viol_tol)
+            .field("max_iter", &self.max_iter)
+            .field("max_wall_time", &self.max_wall_time)
+            .field("mu_init", &self.mu_init)
+            .field("mu_strategy", &self.mu_strategy)
+            .field("bound_push", &self.bound_push)
+            .field("bound_frac", &self.bound_frac)
+            .field("nlp_scaling_max_gradient", &self.nlp_scaling_max_gradient)
+            .field("max_refinement_steps", &self.max_refinement_steps)
+            .field("verbose", &self.verbose)
+            .field("cancel", &self.cancel)
+            .field("monitor", &self.monitor.as_ref().map(|_| "Fn"))
+            .finish()
     }
 }

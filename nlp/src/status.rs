@@ -27,6 +27,8 @@ pub enum Status {
     NumericalFailure,
     /// The `cancel` flag was raised.
     Interrupted,
+    /// The caller's [`crate::Options::monitor`] stopped the solve.
+    Pruned,
 }
 
 impl Status {
@@ -46,6 +48,7 @@ impl fmt::Display for Status {
             Status::LocallyInfeasible => "infeasible",
             Status::NumericalFailure => "numerical_failure",
             Status::Interrupted => "interrupted",
+            Status::Pruned => "pruned",
         };
         f.write_str(s)
     }

@@ -354,6 +354,7 @@ fn solve(args: SolveArgs) -> i32 {
         verbose: args.verbose,
         cancel: None,
         deadline: None,
+        keep_dominated_starts: false,
     };
     let result = optimize(&spec, &opts, &progress);
     bar.finish_and_clear();

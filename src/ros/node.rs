@@ -248,6 +248,7 @@ impl Shared {
             verbose: false,
             cancel: Some(Arc::clone(&cancel)),
             deadline: None,
+            keep_dominated_starts: false,
         };
         let frame = self.params.frame_id.clone();
         let t0 = Instant::now();
