@@ -16,3 +16,4 @@ pub mod shm;
 pub mod solution;
 pub mod spec;
 pub mod transcription;
+pub mod viewer;

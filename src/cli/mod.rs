@@ -4,6 +4,7 @@ pub mod bench;
 pub mod output;
 pub mod reproduce;
 pub mod shm;
+pub mod view;
 
 use crate::search::{optimize, ProgressEvent, SearchError, SearchOptions, Solution};
 use crate::spec::{ProblemSpec, SpecError, StructureChoice};
@@ -40,6 +41,9 @@ pub enum Command {
     /// Reproduce the paper's figure cases (config/cases) in parallel: JSON,
     /// SVG and a summary.md of each claim beside the measured numbers.
     Reproduce(reproduce::ReproduceArgs),
+    /// Write a self-contained HTML page that animates a gait JSON, with linked
+    /// plots (no network; opens from file://).
+    View(view::ViewArgs),
 }
 
 /// Problem flags shared by every command that poses a problem. Each overrides
@@ -154,7 +158,7 @@ pub struct ProblemArgs {
 pub struct SolveArgs {
     #[command(flatten)]
     pub problem: ProblemArgs,
-    /// Write gait.json, gait.csv and gait.svg into this directory.
+    /// Write gait.json, gait.csv, gait.svg and gait.html into this directory.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Write the full result as JSON.
@@ -166,6 +170,9 @@ pub struct SolveArgs {
     /// Write an SVG plot (COM path and leg forces).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Write the animated HTML viewer (self-contained; also gait.html under --out).
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<PathBuf>,
     /// Worker threads for the multi-start search, in [1, 256]. [default: all cores]
     #[arg(long)]
     pub threads: Option<usize>,
@@ -300,6 +307,7 @@ pub fn run(cli: Cli) -> i32 {
         Command::Solve(a) => solve(*a),
         Command::Bench(a) => bench::run(a),
         Command::Reproduce(a) => reproduce::run(a),
+        Command::View(a) => view::run(a),
     }
 }
 
@@ -388,6 +396,7 @@ fn solve(args: SolveArgs) -> i32 {
         outputs.push((dir.join("gait.json"), 0));
         outputs.push((dir.join("gait.csv"), 1));
         outputs.push((dir.join("gait.svg"), 2));
+        outputs.push((dir.join("gait.html"), 3));
     }
     if let Some(p) = &args.json {
         outputs.push((p.clone(), 0));
@@ -397,6 +406,9 @@ fn solve(args: SolveArgs) -> i32 {
     }
     if let Some(p) = &args.plot {
         outputs.push((p.clone(), 2));
+    }
+    if let Some(p) = &args.html {
+        outputs.push((p.clone(), 3));
     }
     let title = spec
         .meta
@@ -408,7 +420,8 @@ fn solve(args: SolveArgs) -> i32 {
         let r = match kind {
             0 => output::write_json(&sol, &path),
             1 => output::write_csv(&sol.gait, &path),
-            _ => output::write_plot(&sol, &title, &path),
+            2 => output::write_plot(&sol, &title, &path),
+            _ => crate::viewer::page_from_solution(&sol).and_then(|h| view::write_page(&h, &path)),
         };
         match r {
             Ok(()) => {

@@ -2,6 +2,7 @@
 //! each paper claim beside what gaitopt measured.
 
 use super::output;
+use crate::viewer::{GalleryEntry, Measured};
 use crate::search::{optimize, SearchOptions, Solution};
 use crate::spec::ProblemSpec;
 use anyhow::{bail, Context, Result};
@@ -143,6 +144,24 @@ fn summary_row(case: &Case, r: &Result<Solution, String>, secs: f64) -> String {
     }
 }
 
+/// The gallery card of one case.
+fn gallery_entry(case: &Case, r: &Result<Solution, String>, secs: f64) -> GalleryEntry {
+    let meta = case.spec.meta.clone().unwrap_or_default();
+    GalleryEntry {
+        name: case.name.clone(),
+        figure: meta.figure,
+        claim: meta.claim,
+        page: r.as_ref().ok().map(|_| format!("{}.html", case.name)),
+        json: format!("{}.json", case.name),
+        status: match r {
+            Ok(s) => s.status.to_string(),
+            Err(e) => e.clone(),
+        },
+        time_s: secs,
+        measured: r.as_ref().ok().map(Measured::of),
+    }
+}
+
 /// Run the command; returns the exit code.
 pub fn run(args: ReproduceArgs) -> i32 {
     match run_inner(&args) {
@@ -221,8 +240,11 @@ fn run_inner(args: &ReproduceArgs) -> Result<i32> {
                 );
                 let json = args.out.join(format!("{}.json", c.name));
                 let svg = args.out.join(format!("{}.svg", c.name));
-                if let Err(e) =
-                    output::write_json(s, &json).and_then(|_| output::write_plot(s, &title, &svg))
+                let html = args.out.join(format!("{}.html", c.name));
+                if let Err(e) = output::write_json(s, &json)
+                    .and_then(|_| output::write_plot(s, &title, &svg))
+                    .and_then(|_| crate::viewer::page_from_solution(s))
+                    .and_then(|h| super::view::write_page(&h, &html))
                 {
                     bar.println(format!("error: {}: {e:#}", c.name));
                 }
@@ -259,9 +281,21 @@ fn run_inner(args: &ReproduceArgs) -> Result<i32> {
     }
     let path = args.out.join("summary.md");
     std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
+    let index = args.out.join("index.html");
+    let entries: Vec<GalleryEntry> = cases
+        .iter()
+        .zip(&results)
+        .map(|(c, (r, secs))| gallery_entry(c, r, *secs))
+        .collect();
+    let html = crate::viewer::gallery_page(
+        "gaitopt reproduce: Srinivasan (2011) figure cases",
+        &entries,
+    )?;
+    std::fs::write(&index, html).with_context(|| format!("writing {}", index.display()))?;
     if !args.quiet {
         println!("{} cases in {:.1} s, {} failed", cases.len(), total, failed);
     }
     println!("wrote {}", path.display());
+    println!("wrote {}", index.display());
     Ok(if failed > 0 { super::EXIT_NO_GAIT } else { 0 })
 }

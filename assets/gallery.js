@@ -1,0 +1,71 @@
+// gaitopt figure gallery: one card per figure case, its animation (the
+// case's own self-contained page, embedded) beside the paper's claim and
+// the measured numbers. Plain JS, no network.
+(function () {
+  'use strict';
+  var data = JSON.parse(document.getElementById('gallery-data').textContent);
+  var cases = data.cases;
+  function f(v, d) {
+    if (v === null || v === undefined || !isFinite(v)) return '—';
+    var a = Math.abs(v);
+    if (a !== 0 && a < 1e-3) return v.toExponential(2);
+    return v.toFixed(d === undefined ? 4 : d);
+  }
+  function node(tag, attrs, text) {
+    var e = document.createElement(tag);
+    for (var k in attrs) if (Object.prototype.hasOwnProperty.call(attrs, k)) e.setAttribute(k, attrs[k]);
+    if (text !== undefined) e.textContent = text;
+    return e;
+  }
+  var ok = cases.filter(function (c) { return c.measured; }).length;
+  document.getElementById('intro').textContent = cases.length + ' figure cases of Srinivasan (2011), ' + ok +
+    ' solved. Each animation is the case’s own viewer page (open it for the plots, units and controls). ' +
+    'Work in m g l per stride; W⁺ and W⁻ are the muscle’s.';
+  var root = document.getElementById('cards');
+  cases.forEach(function (c) {
+    var card = node('section', { 'class': 'card' + (c.measured ? '' : ' failed'), id: 'case-' + c.name, 'data-case': c.name });
+    if (c.page) {
+      card.appendChild(node('iframe', { src: c.page + '#embed', title: c.name + ' animation', loading: 'lazy' }));
+    }
+    var info = node('div', {});
+    var h = node('h2', {});
+    var title = (c.figure ? 'fig. ' + c.figure + ' — ' : '') + c.name;
+    if (c.page) h.appendChild(node('a', { href: c.page }, title)); else h.textContent = title;
+    info.appendChild(h);
+    if (c.claim) info.appendChild(node('p', { 'class': 'claim' }, 'Paper: ' + c.claim));
+    var m = c.measured;
+    if (m) {
+      var rows = [
+        ['model · cost', m.model + ' · ' + m.cost_model],
+        ['V, D', f(m.speed, 3) + ', ' + f(m.stride_length, 3)],
+        ['structure', m.structure + (m.gait_class ? ' (' + m.gait_class + ')' : '')],
+        ['metabolic cost', f(m.metabolic_cost) + '  (smoothed objective ' + f(m.cost) + ')'],
+        ['cost of transport', f(m.cost_of_transport)],
+        ['W⁺ / W⁻ muscle', f(m.positive_work) + ' / ' + f(m.negative_work) + (m.work_free ? '  — work-free' : '')],
+        ['W⁺ legs', f(m.leg_positive_work)],
+        ['double support · flight', f(100 * m.double_support_fraction, 1) + ' % · ' + f(100 * m.flight_fraction, 1) + ' %'],
+        ['peak leg force', f(m.peak_leg_force, 3) + ' m g'],
+        ['symmetric', m.symmetric ? 'yes' : 'no'],
+        ['active constraints', m.active.length ? m.active.join(', ') : '—'],
+        ['solver', c.status + ', ' + f(c.time_s, 1) + ' s']
+      ];
+      var t = node('table', {});
+      rows.forEach(function (r) {
+        var tr = node('tr', {});
+        tr.appendChild(node('td', {}, r[0]));
+        tr.appendChild(node('td', {}, r[1]));
+        t.appendChild(tr);
+      });
+      info.appendChild(t);
+    } else {
+      info.appendChild(node('p', { 'class': 'err' }, 'No gait: ' + c.status));
+    }
+    var links = node('div', { 'class': 'links' });
+    if (c.page) links.appendChild(node('a', { href: c.page }, 'open viewer'));
+    links.appendChild(node('a', { href: c.json }, 'JSON'));
+    info.appendChild(links);
+    card.appendChild(info);
+    root.appendChild(card);
+  });
+  window.gaitGallery = { cases: cases };
+})();
