@@ -7,6 +7,7 @@
   var G = 9.81;
   var W = 960, H = 400, GROUND = 352, PX = 190; // animation frame, px per leg length
   var FORCE_LEN = 0.2; // arrow length per body weight, leg lengths
+  var SPRING_REST = 0.34; // drawn rest length of a series spring, leg lengths
   var COLORS = ['#c0392b', '#1f5fa8'];
   var PHASE_FILL = { s1: '#fbeae8', s2: '#e6eef9', d: '#efe7f6', f: '#fdf8e4' };
   var PHASE_DESC = {
@@ -146,6 +147,8 @@
 
   // ---- units
   var units = { sys: 'nd', l: 1, m: 70 };
+  if (data.units && isFinite(data.units.leg_length_m) && data.units.leg_length_m > 0) units.l = +data.units.leg_length_m;
+  if (data.units && isFinite(data.units.body_mass_kg) && data.units.body_mass_kg > 0) units.m = +data.units.body_mass_kg;
   function U() {
     var si = units.sys === 'si', l = units.l, m = units.m;
     return si ? {
@@ -283,7 +286,7 @@
     hud: el('g', {}, svg)
   };
   el('line', { x1: 0, y1: GROUND, x2: W, y2: GROUND, stroke: '#5b6270', 'stroke-width': 2 }, layer.ground);
-  var hatch = el('path', { stroke: '#b3b9c4', 'stroke-width': 1, fill: 'none' }, layer.ground);
+  var hatch = el('path', { stroke: '#b3b9c4', 'stroke-width': 1, fill: 'none', 'shape-rendering': 'crispEdges' }, layer.ground);
   var prints = el('path', { fill: '#9aa3b2', stroke: 'none' }, layer.ground);
   var pathAll = el('path', { stroke: '#c9ced8', 'stroke-width': 1.5, fill: 'none', 'stroke-dasharray': '4 4' }, layer.trace);
   var pathTrail = el('path', { stroke: '#3a7d44', 'stroke-width': 2.5, fill: 'none', 'stroke-linecap': 'round' }, layer.trace);
@@ -291,18 +294,18 @@
     var g = el('g', {}, layer.legs);
     return {
       g: g,
-      main: el('polyline', { fill: 'none', stroke: COLORS[k], 'stroke-width': 6, 'stroke-linecap': 'round', 'stroke-linejoin': 'round' }, g),
-      spring: el('polyline', { fill: 'none', stroke: COLORS[k], 'stroke-width': 2.2, 'stroke-linejoin': 'round' }, g),
-      knee: el('circle', { r: 5, fill: '#fff', stroke: COLORS[k], 'stroke-width': 2.5 }, g),
-      foot: el('circle', { r: 6, fill: COLORS[k] }, g),
+      main: el('polyline', { id: 'leg-' + (k + 1), fill: 'none', stroke: COLORS[k], 'stroke-width': 6, 'stroke-linecap': 'round', 'stroke-linejoin': 'round' }, g),
+      spring: el('polyline', { id: 'spring-' + (k + 1), fill: 'none', stroke: COLORS[k], 'stroke-width': 2.2, 'stroke-linejoin': 'round' }, g),
+      knee: el('circle', { id: 'knee-' + (k + 1), r: 5, fill: '#fff', stroke: COLORS[k], 'stroke-width': 2.5 }, g),
+      foot: el('circle', { id: 'foot-' + (k + 1), r: 6, fill: COLORS[k] }, g),
       tspring: el('path', { fill: 'none', stroke: COLORS[k], 'stroke-width': 2 }, g)
     };
   });
-  var comEl = el('circle', { r: 15, fill: '#2b3240', stroke: '#fff', 'stroke-width': 2 }, layer.body);
+  var comEl = el('circle', { id: 'com', r: 15, fill: '#2b3240', stroke: '#fff', 'stroke-width': 2 }, layer.body);
   var arrowEls = [0, 1].map(function (k) {
     return {
       line: el('line', { stroke: COLORS[k], 'stroke-width': 3.5, 'stroke-linecap': 'round', opacity: 0.9 }, layer.arrows),
-      head: el('path', { fill: COLORS[k], opacity: 0.9 }, layer.arrows),
+      head: el('path', { id: 'arrow-' + (k + 1), fill: COLORS[k], opacity: 0.9 }, layer.arrows),
       label: txt(layer.arrows, 0, 0, '', { 'font-size': 13, fill: COLORS[k], 'font-weight': 600 })
     };
   });
@@ -376,7 +379,7 @@
     if (springy && !kneed) {
       // series spring near the foot: rest length 0.34 l, compressed by F/k
       var l = Math.hypot(hx - px, hy - py) / PX || 1e-9;
-      var rest = 0.34, defl = stance ? Math.max(0, st.force[k]) / stiffness : 0;
+      var rest = SPRING_REST, defl = stance ? Math.max(0, st.force[k]) / stiffness : 0;
       var sl = Math.max(0.04, rest - defl);
       var ux = (hx - px) / (l * PX), uy = (hy - py) / (l * PX);
       var bx = px + ux * sl * PX, by = py + uy * sl * PX;
@@ -692,7 +695,9 @@
       target = S.t[m] < t - 1e-12 ? strideIdx * T + S.t[m] : (strideIdx - 1) * T + S.t[N - 2];
     }
     var total = nStrides * T;
-    setTime(((target % total) + total) % total);
+    if (target < 0) target += total;
+    else if (target >= total) target -= total;
+    setTime(target);
   }
   function setSpeed(v) {
     speed = Math.min(2, Math.max(0.1, +v || 1));
@@ -737,6 +742,8 @@
     else if (e.key === 'ArrowLeft') { e.preventDefault(); step(-1); }
   });
 
+  document.getElementById('leg-m').value = String(units.l);
+  document.getElementById('mass-kg').value = String(units.m);
   renderHeader();
   if (!embed) buildPlots();
   setSpeed(1);
@@ -748,6 +755,7 @@
     phases: phases,
     period: T,
     derived: { footX: FOOT, legRate: LDOT, legPower: POWER },
+    geometry: { width: W, height: H, ground: GROUND, pxPerLeg: PX, forcePerBodyWeight: FORCE_LEN, springRest: SPRING_REST },
     phaseAt: phaseAt,
     stateAt: stateAt,
     setTime: setTime,

@@ -246,7 +246,7 @@ fn run_inner(args: &ReproduceArgs) -> Result<i32> {
                     .and_then(|_| crate::viewer::page_from_solution(s))
                     .and_then(|h| super::view::write_page(&h, &html))
                 {
-                    bar.println(format!("error: {}: {e:#}", c.name));
+                    bar.suspend(|| eprintln!("error: {}: {e:#}", c.name));
                 }
             } else if let Err(e) = &r {
                 let json = args.out.join(format!("{}.json", c.name));

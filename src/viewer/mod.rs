@@ -209,7 +209,9 @@ pub fn check_gait(v: &Value) -> Result<(), String> {
         .flatten()
         .filter_map(Value::as_f64)
         .collect();
-    if let Some(i) = t.windows(2).position(|w| w[1] < w[0]) {
+    // rounding may put a boundary's right limit an ulp before its left one
+    let tol = 1e-9 * t.last().copied().unwrap_or(1.0).abs().max(1.0);
+    if let Some(i) = t.windows(2).position(|w| w[1] < w[0] - tol) {
         return Err(format!("`samples.t` decreases at index {}", i + 1));
     }
     for key in ["speed", "stride_length", "period"] {

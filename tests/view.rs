@@ -1,0 +1,183 @@
+//! `gaitopt view`: a gait JSON becomes one self-contained page; bad input (a
+//! non-gait JSON, a truncated file, an empty or non-sweep directory, a
+//! failure record, a missing file) exits 2 with a message naming what is
+//! wrong, and never panics. The page itself is tested in a browser by
+//! tests/viewer (pytest + chromium).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn gaitopt(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gaitopt"))
+        .args(args)
+        .output()
+        .expect("run gaitopt")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gaitopt-view-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// A real gait (fig. 4a at 16 intervals, one start): JSON and HTML.
+fn solve(dir: &Path) -> PathBuf {
+    let json = dir.join("gait.json");
+    let out = gaitopt(&[
+        "solve",
+        "--intervals",
+        "16",
+        "--starts",
+        "1",
+        "--structure",
+        "s1 d s2 d",
+        "--quiet",
+        "--json",
+        s(&json),
+        "--html",
+        s(&dir.join("solve.html")),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    json
+}
+
+fn expect_bad(args: &[&str], words: &[&str]) {
+    let out = gaitopt(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for w in words {
+        assert!(err.contains(w), "{args:?}: `{w}` not in: {err}");
+    }
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+}
+
+#[test]
+fn view_writes_a_self_contained_page_with_the_json_inlined() {
+    let dir = scratch("good");
+    let json = solve(&dir);
+    let html = dir.join("view.html");
+    let out = gaitopt(&["view", s(&json), "-o", s(&html)]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let page = std::fs::read_to_string(&html).unwrap();
+    // no network: nothing is loaded from anywhere (the SVG namespace is a name, not a fetch)
+    let code = page.replace("http://www.w3.org/2000/svg", "");
+    for bad in ["http://", "https://", "src=", "<link", "import(", "fetch("] {
+        assert!(!code.contains(bad), "page has `{bad}`");
+    }
+    // the inlined data is the JSON, whitespace removed
+    let start = page.find(r#"<script type="application/json" id="gait-data">"#).unwrap();
+    let body = &page[start..];
+    let body = &body[body.find('>').unwrap() + 1..];
+    let data = &body[..body.find("</script>").unwrap()];
+    let inlined: serde_json::Value = serde_json::from_str(data).unwrap();
+    let orig: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(inlined, orig);
+    // solve --html writes the same data
+    let solve_page = std::fs::read_to_string(dir.join("solve.html")).unwrap();
+    assert!(solve_page.contains(r#"id="gait-data""#) && solve_page.contains("window.gaitViewer"));
+    // default output: the input with extension .html
+    let out = gaitopt(&["view", s(&json), "--quiet"]);
+    assert!(out.status.success());
+    assert!(dir.join("gait.html").is_file());
+}
+
+#[test]
+fn a_claim_with_script_tags_cannot_break_out_of_the_data_element() {
+    let dir = scratch("escape");
+    let json = solve(&dir);
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    v["spec"]["meta"] = serde_json::json!({"name": "<b>x</b>", "figure": "1", "claim": "</script><script>alert(1)</script><!--"});
+    std::fs::write(&json, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let html = dir.join("x.html");
+    let out = gaitopt(&["view", s(&json), "-o", s(&html)]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert_eq!(page.matches("</script>").count(), 2, "only the two real script ends");
+    assert!(!page.contains("alert(1)</script>") && !page.contains("<b>x</b>"));
+    assert!(page.contains("&lt;b&gt;x&lt;/b&gt; (fig. 1)"), "title escaped");
+}
+
+#[test]
+fn bad_input_exits_2_with_a_message_naming_what_is_wrong() {
+    let dir = scratch("bad");
+    let json = solve(&dir);
+    let text = std::fs::read_to_string(&json).unwrap();
+    let out = |n: &str| dir.join(n);
+
+    let not_gait = out("config.json");
+    std::fs::write(&not_gait, r#"{"speed": 0.4, "stride_length": 1.3}"#).unwrap();
+    expect_bad(
+        &["view", s(&not_gait), "-o", s(&out("a.html"))],
+        &["config.json", "not a gait result", "samples"],
+    );
+
+    let array = out("array.json");
+    std::fs::write(&array, "[1, 2, 3]").unwrap();
+    expect_bad(&["view", s(&array)], &["not a gait result", "array"]);
+
+    let truncated = out("truncated.json");
+    std::fs::write(&truncated, &text[..text.len() / 2]).unwrap();
+    expect_bad(
+        &["view", s(&truncated), "-o", s(&out("b.html"))],
+        &["truncated.json", "not valid JSON", "truncated"],
+    );
+
+    let empty_file = out("empty.json");
+    std::fs::write(&empty_file, "").unwrap();
+    expect_bad(&["view", s(&empty_file)], &["not valid JSON"]);
+
+    let csv = out("gait.csv");
+    std::fs::write(&csv, "t,x\n0,0\n").unwrap();
+    expect_bad(&["view", s(&csv)], &["not valid JSON"]);
+
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["samples"]["y"][3] = serde_json::Value::Null; // a NaN written by serde
+    let nan = out("nan.json");
+    std::fs::write(&nan, v.to_string()).unwrap();
+    expect_bad(&["view", s(&nan)], &["samples.y[3]", "finite number"]);
+
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["samples"]["leg_force_2"].as_array_mut().unwrap().pop();
+    let short = out("short.json");
+    std::fs::write(&short, v.to_string()).unwrap();
+    expect_bad(&["view", s(&short)], &["samples.leg_force_2", "entries"]);
+
+    let failed = out("failed.json");
+    std::fs::write(
+        &failed,
+        r#"{"status": "infeasible", "message": "infeasible: no start found a gait", "spec": {}}"#,
+    )
+    .unwrap();
+    expect_bad(&["view", s(&failed)], &["holds no gait", "infeasible"]);
+
+    let empty_dir = out("empty-dir");
+    std::fs::create_dir_all(&empty_dir).unwrap();
+    expect_bad(
+        &["view", s(&empty_dir)],
+        &["empty-dir", "not a sweep", "empty"],
+    );
+    // a solve --out directory: not a sweep, and the message points at its gait
+    expect_bad(&["view", s(&dir)], &["not a sweep", "gait.json"]);
+
+    let sweep = out("sweep");
+    std::fs::create_dir_all(&sweep).unwrap();
+    std::fs::write(sweep.join("sweep.json"), "{}").unwrap();
+    expect_bad(&["view", s(&sweep)], &["sweep directory", "not implemented"]);
+
+    expect_bad(
+        &["view", s(&out("missing.json"))],
+        &["missing.json", "cannot read"],
+    );
+    expect_bad(&["view", s(&json), "-o", s(&json)], &["overwrite"]);
+    // nothing was written for any bad input
+    for n in ["a.html", "b.html"] {
+        assert!(!out(n).exists(), "{n} written");
+    }
+}
