@@ -24,6 +24,27 @@ cargo build --release --bins --examples
 .venv/bin/python -m pytest tests/shm -q
 # == end shm end-to-end (issue 5)
 
+# == viewer in a browser (issue 10)
+# The HTML gait viewer (`gaitopt view`, `solve --html`, reproduce's
+# index.html) in Debian's chromium (.ci/run installs it), driven by PyPI
+# Playwright. A missing browser or a broken install fails the suite; nothing
+# is skipped. Screenshots go to target/viewer-screenshots/.
+echo "== viewer in a browser (issue 10)"
+viewer_t0=$SECONDS
+if [ ! -x /usr/bin/chromium ]; then
+    echo "error: /usr/bin/chromium missing: apt-get install -y chromium" >&2
+    exit 1
+fi
+if [ ! -x .venv/bin/python ]; then
+    python3.11 -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/viewer/requirements.txt
+.venv/bin/python -c "import playwright.sync_api, PIL, pytest" # fail loudly if the install is broken
+cargo build --release --bins
+(cd tests/viewer && ../../.venv/bin/python -m pytest -q .)
+echo "viewer in a browser: $((SECONDS - viewer_t0)) s"
+# == end viewer in a browser (issue 10)
+
 # == rclpy end-to-end (issue 4)
 # A real rclpy client (PyPI ROS 2 Kilted wheels, Fast DDS) against the real
 # gaitopt_node on loopback. setup.sh builds .venv and msg/ (gaitopt_msgs); any

@@ -42,7 +42,11 @@ fn solve(dir: &Path) -> PathBuf {
         "--html",
         s(&dir.join("solve.html")),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     json
 }
 
@@ -62,7 +66,11 @@ fn view_writes_a_self_contained_page_with_the_json_inlined() {
     let json = solve(&dir);
     let html = dir.join("view.html");
     let out = gaitopt(&["view", s(&json), "-o", s(&html)]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let page = std::fs::read_to_string(&html).unwrap();
     // no network: nothing is loaded from anywhere (the SVG namespace is a name, not a fetch)
     let code = page.replace("http://www.w3.org/2000/svg", "");
@@ -70,7 +78,9 @@ fn view_writes_a_self_contained_page_with_the_json_inlined() {
         assert!(!code.contains(bad), "page has `{bad}`");
     }
     // the inlined data is the JSON, whitespace removed
-    let start = page.find(r#"<script type="application/json" id="gait-data">"#).unwrap();
+    let start = page
+        .find(r#"<script type="application/json" id="gait-data">"#)
+        .unwrap();
     let body = &page[start..];
     let body = &body[body.find('>').unwrap() + 1..];
     let data = &body[..body.find("</script>").unwrap()];
@@ -97,11 +107,22 @@ fn a_claim_with_script_tags_cannot_break_out_of_the_data_element() {
     std::fs::write(&json, serde_json::to_string_pretty(&v).unwrap()).unwrap();
     let html = dir.join("x.html");
     let out = gaitopt(&["view", s(&json), "-o", s(&html)]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let page = std::fs::read_to_string(&html).unwrap();
-    assert_eq!(page.matches("</script>").count(), 2, "only the two real script ends");
+    assert_eq!(
+        page.matches("</script>").count(),
+        2,
+        "only the two real script ends"
+    );
     assert!(!page.contains("alert(1)</script>") && !page.contains("<b>x</b>"));
-    assert!(page.contains("&lt;b&gt;x&lt;/b&gt; (fig. 1)"), "title escaped");
+    assert!(
+        page.contains("&lt;b&gt;x&lt;/b&gt; (fig. 1)"),
+        "title escaped"
+    );
 }
 
 #[test]
@@ -169,7 +190,10 @@ fn bad_input_exits_2_with_a_message_naming_what_is_wrong() {
     let sweep = out("sweep");
     std::fs::create_dir_all(&sweep).unwrap();
     std::fs::write(sweep.join("sweep.json"), "{}").unwrap();
-    expect_bad(&["view", s(&sweep)], &["sweep directory", "not implemented"]);
+    expect_bad(
+        &["view", s(&sweep)],
+        &["sweep directory", "not implemented"],
+    );
 
     expect_bad(
         &["view", s(&out("missing.json"))],

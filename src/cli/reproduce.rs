@@ -2,9 +2,9 @@
 //! each paper claim beside what gaitopt measured.
 
 use super::output;
-use crate::viewer::{GalleryEntry, Measured};
 use crate::search::{optimize, SearchOptions, Solution};
 use crate::spec::ProblemSpec;
+use crate::viewer::{GalleryEntry, Measured};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};

@@ -148,11 +148,13 @@ pub fn check_gait(v: &Value) -> Result<(), String> {
     let samples = match obj.get("samples") {
         Some(s) => s,
         None => {
-            return Err(if obj.contains_key("message") && obj.contains_key("status") {
-                "no `samples`".to_string()
-            } else {
-                "no `samples` key (the sampled trajectories)".to_string()
-            })
+            return Err(
+                if obj.contains_key("message") && obj.contains_key("status") {
+                    "no `samples`".to_string()
+                } else {
+                    "no `samples` key (the sampled trajectories)".to_string()
+                },
+            )
         }
     };
     let samples = samples
@@ -327,7 +329,8 @@ pub fn html_escape(s: &str) -> String {
 /// Fill `{{NAME}}` markers of `template` in one pass (inserted text is never
 /// scanned again). An unknown marker is a bug in the template.
 fn fill(template: &str, subs: &[(&str, &str)]) -> String {
-    let mut out = String::with_capacity(template.len() + subs.iter().map(|s| s.1.len()).sum::<usize>());
+    let mut out =
+        String::with_capacity(template.len() + subs.iter().map(|s| s.1.len()).sum::<usize>());
     let mut rest = template;
     while let Some(i) = rest.find("{{") {
         out.push_str(&rest[..i]);
