@@ -673,7 +673,7 @@
   function play() {
     if (playing) return;
     playing = true;
-    document.getElementById('play').textContent = '⏸ pause';
+    document.getElementById('play').textContent = '‖ pause';
     lastFrame = null;
     requestAnimationFrame(tick);
   }
