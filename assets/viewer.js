@@ -214,9 +214,10 @@
     var mc = data.metabolic_cost;
     var headline = document.getElementById('headline');
     headline.innerHTML = '';
-    var d1 = document.createElement('div'); d1.className = 'lbl'; d1.textContent = 'metabolic cost per stride';
+    var d1 = document.createElement('div'); d1.className = 'lbl';
+    d1.textContent = 'metabolic cost per stride' + (costIsWork() ? '' : ' (' + data.cost_model + ', non-dimensional)');
     var d2 = document.createElement('div'); d2.className = 'big'; d2.id = 'metabolic-cost';
-    d2.textContent = costIsWork() ? q(mc, 'work') : fmt(mc) + ' (' + data.cost_model + ', non-dim.)';
+    d2.textContent = costIsWork() ? q(mc, 'work') : fmt(mc);
     var d3 = document.createElement('div'); d3.className = 'sub';
     d3.textContent = 'cost of transport ' + fmt(data.cost_of_transport) + ' (metabolic cost / m g D)';
     var d4 = document.createElement('div'); d4.className = 'sub';
@@ -611,7 +612,12 @@
         var st = stateAt(t), parts = [];
         cfg.series.forEach(function (s, j) {
           var v = s.at(st);
-          dots[j].setAttribute('cx', xx); dots[j].setAttribute('cy', Y(v * yf));
+          if (isFinite(v)) {
+            dots[j].setAttribute('cx', xx); dots[j].setAttribute('cy', Y(v * yf));
+            dots[j].style.display = '';
+          } else {
+            dots[j].style.display = 'none';
+          }
           parts.push(s.short + ' ' + (isFinite(v) ? fmt(v * yf, 3) : '—'));
         });
         readout.textContent = parts.join('   ') + ' ' + yu;
@@ -646,7 +652,10 @@
       var deg = [ALPHA[0].map(function (a, i) { return LEN[0][i] > 0 ? a * 180 / Math.PI : NaN; }),
         ALPHA[1].map(function (a, i) { return LEN[1][i] > 0 ? a * 180 / Math.PI : NaN; })];
       var sr = legSeries(deg, 'knee', 'kneeAngle');
-      sr.forEach(function (s) { var at = s.at; s.at = function (st) { return at(st) * 180 / Math.PI; }; });
+      sr.forEach(function (s, k) {
+        var at = s.at;
+        s.at = function (st) { return st.length[k] > 0 ? at(st) * 180 / Math.PI : NaN; };
+      });
       makePlot({ id: 'knee-angle', title: 'Knee angles α (stance; l = cos(α/2))', unit: 'degrees', zero: true, series: sr });
     }
   }

@@ -145,18 +145,9 @@ pub fn check_gait(v: &Value) -> Result<(), String> {
     let obj = v
         .as_object()
         .ok_or_else(|| format!("the top level is {} rather than an object", kind_of(v)))?;
-    let samples = match obj.get("samples") {
-        Some(s) => s,
-        None => {
-            return Err(
-                if obj.contains_key("message") && obj.contains_key("status") {
-                    "no `samples`".to_string()
-                } else {
-                    "no `samples` key (the sampled trajectories)".to_string()
-                },
-            )
-        }
-    };
+    let samples = obj
+        .get("samples")
+        .ok_or("no `samples` key (the sampled trajectories)")?;
     let samples = samples
         .as_object()
         .ok_or("`samples` is not an object of arrays")?;

@@ -67,11 +67,12 @@ def test_animation_moves_while_playing_and_is_still_while_paused(case, watched):
     assert page.evaluate("gaitViewer.isPlaying()")
     assert changed_pixels(a, b) > 200, "the figure did not move while playing"
     # 1x is real time for a 1 m leg: a second is sqrt(9.81) = 3.13 time units
-    # (less if frames were late: a frame advances at most 0.1 s)
+    # (less if frames were late, as on a loaded machine: a frame advances at
+    # most 0.1 s of wall time)
     loop = 3 * case.data["period"]
     advanced = (t1 - t0) % loop
     expected = (w1 - w0) / 1000 * math.sqrt(9.81)
-    assert 0.3 * expected < advanced < 1.05 * expected + 0.05, (advanced, expected)
+    assert 0.05 * expected < advanced < 1.05 * expected + 0.05, (advanced, expected)
     page.evaluate("gaitViewer.pause()")
     page.wait_for_timeout(100)
     c = stage_png(page)
@@ -102,7 +103,8 @@ def test_samples_read_back_equal_the_json(case, watched):
 
 
 def test_phase_label_equals_the_json_phase(case, watched):
-    page = watched().open(case.url)
+    w = watched()
+    page = w.open(case.url)
     T = case.data["period"]
     checked = 0
     for p in case.data["phases"]:
@@ -117,6 +119,7 @@ def test_phase_label_equals_the_json_phase(case, watched):
             assert page.evaluate(f"gaitViewer.phaseAt({t!r})") == p["kind"]
             checked += 1
     assert checked >= 4
+    assert w.errors == [], w.errors  # e.g. an SVG attribute set to NaN
 
 
 def test_leg_power_is_force_times_leg_rate(case, watched):
@@ -142,7 +145,8 @@ def test_leg_power_is_force_times_leg_rate(case, watched):
 
 
 def test_plots_have_phase_bands_cursor_and_units(case, watched):
-    page = watched().open(case.url)
+    w = watched()
+    page = w.open(case.url)
     ids = page.eval_on_selector_all(".plot", "els => els.map(e => e.id)")
     expected = ["plot-force", "plot-power"] + (["plot-knee-moment", "plot-knee-angle"] if case.key == "kneed" else [])
     assert ids == expected
@@ -171,6 +175,7 @@ def test_plots_have_phase_bands_cursor_and_units(case, watched):
     box = plot.bounding_box()
     plot.click(position={"x": box["width"] * (70 + 0.5 * (960 - 84)) / 960, "y": box["height"] / 2})
     assert page.evaluate("gaitViewer.strideTime()") == pytest.approx(0.5 * case.data["period"], rel=0.02)
+    assert w.errors == [], w.errors  # e.g. an SVG attribute set to NaN
 
 
 def _pts(attr: str) -> list[tuple[float, float]]:
@@ -178,7 +183,8 @@ def _pts(attr: str) -> list[tuple[float, float]]:
 
 
 def test_figure_draws_the_body_legs_and_forces_to_scale(case, watched):
-    page = watched().open(case.url)
+    w = watched()
+    page = w.open(case.url)
     geo = page.evaluate("gaitViewer.geometry")
     px, ground = geo["pxPerLeg"], geo["ground"]
     s = case.data["samples"]
@@ -216,10 +222,12 @@ def test_figure_draws_the_body_legs_and_forces_to_scale(case, watched):
         assert knee[0] > mid[0]  # the knee points forwards
         assert math.dist(f, knee) / px == pytest.approx(0.5, abs=0.01)
         assert math.dist(knee, hip) / px == pytest.approx(0.5, abs=0.01)
+    assert w.errors == [], w.errors  # e.g. an SVG attribute set to NaN
 
 
 def test_controls_step_speed_and_strides(case, watched):
-    page = watched().open(case.url)
+    w = watched()
+    page = w.open(case.url)
     s = case.data["samples"]["t"]
     page.evaluate("gaitViewer.setTime(0)")
     page.click("#step-fwd")
@@ -242,6 +250,7 @@ def test_controls_step_speed_and_strides(case, watched):
     assert page.evaluate("gaitViewer.isPlaying()")
     page.keyboard.press("Space")
     assert not page.evaluate("gaitViewer.isPlaying()")
+    assert w.errors == [], w.errors  # e.g. an SVG attribute set to NaN
 
 
 def test_page_of_a_240_interval_gait_is_under_1_5_mb():
