@@ -91,6 +91,31 @@ fn view_writes_a_self_contained_page_with_the_json_inlined() {
     // solve --html writes the same data
     let solve_page = std::fs::read_to_string(dir.join("solve.html")).unwrap();
     assert!(solve_page.contains(r#"id="gait-data""#) && solve_page.contains("window.gaitViewer"));
+    // solve --out writes gait.html beside gait.json
+    let out_dir = dir.join("out");
+    let out = gaitopt(&[
+        "solve",
+        "--intervals",
+        "16",
+        "--starts",
+        "1",
+        "--structure",
+        "s1 f s2 f",
+        "--speed",
+        "1.2",
+        "--stride",
+        "2.8",
+        "--quiet",
+        "--out",
+        s(&out_dir),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out_page = std::fs::read_to_string(out_dir.join("gait.html")).unwrap();
+    assert!(out_page.contains("s1 f s2 f") && out_page.contains("window.gaitViewer"));
     // default output: the input with extension .html
     let out = gaitopt(&["view", s(&json), "--quiet"]);
     assert!(out.status.success());
