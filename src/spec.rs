@@ -8,7 +8,73 @@ use crate::cost::{CostExpr, CostModel, CostTerm, GFunction, MinettiAlexander, Te
 use crate::gait::structure::Structure;
 use crate::model::{ModelKind, ModelSpec};
 use serde::{Deserialize, Serialize};
+use std::io::Read;
 use std::path::Path;
+
+/// Largest accepted problem-spec text (a config file or a TOML string), in
+/// bytes: 1 MiB. A spec is a few hundred bytes; the cap keeps `--config
+/// /dev/zero` (or a huge request) from being read without limit.
+pub const MAX_SPEC_BYTES: usize = 1 << 20;
+/// Largest weight of a cost term, and largest |coefficient| of g(v).
+pub const MAX_COST_WEIGHT: f64 = 1e3;
+/// Most terms in a cost expression.
+pub const MAX_COST_TERMS: usize = 16;
+/// Most coefficients of a polynomial g(v) (degree ≤ 8).
+pub const MAX_G_COEFFICIENTS: usize = 9;
+/// Most distinct structures `auto` tries: the six primary structures.
+pub const MAX_AUTO_STRUCTURES: usize = 6;
+/// Solver settings: changing them keeps a preset's `[meta]` (the preset's
+/// problem is still what is solved, at another resolution or effort). Any
+/// other field changed drops it.
+pub const SOLVER_SETTINGS: [&str; 6] = [
+    "intervals",
+    "double_intervals",
+    "starts",
+    "seed",
+    "max_iterations",
+    "time_limit_s",
+];
+/// Every field name a [`SpecError::Invalid`] may name.
+pub const FIELD_NAMES: &[&str] = &[
+    "meta",
+    "model",
+    "model.kind",
+    "model.stiffness",
+    "model.knee_regularization",
+    "cost",
+    "speed",
+    "stride_length",
+    "max_leg_force",
+    "max_leg_length",
+    "structure",
+    "auto_structures",
+    "intervals",
+    "double_intervals",
+    "starts",
+    "seed",
+    "smoothing",
+    "b1",
+    "b2",
+    "beta",
+    "g",
+    "g_constant",
+    "f0",
+    "vmax",
+    "curvature",
+    "force_velocity",
+    "max_knee_moment",
+    "min_leg_length",
+    "force_rate_max",
+    "force_accel_max",
+    "force_regularization",
+    "symmetric",
+    "min_stance_time",
+    "max_iterations",
+    "time_limit_s",
+    "threads",
+    "config",
+    "linger",
+];
 
 /// Largest accepted number of collocation intervals per stance phase.
 pub const MAX_INTERVALS: usize = 2000;
@@ -91,7 +157,7 @@ pub struct ProblemSpec {
     /// Leg model: `telescoping`, `kneed`, `springy-telescoping`,
     /// `springy-kneed`, or a table with `kind`, `stiffness`,
     /// `knee_regularization`. Default `telescoping`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "de::model")]
     pub model: ModelSpec,
     /// Cost: a weighted sum of `work`, `generalized`, `minetti-alexander`,
     /// `force-power`, e.g. `"0.9*work + 0.1*force-power"`. Default `work`.
@@ -110,8 +176,12 @@ pub struct ProblemSpec {
     /// `auto` or a primary structure such as `"s1 d s2 d"`. Default `auto`.
     #[serde(default = "defaults::structure")]
     pub structure: StructureChoice,
-    /// The structures that `auto` tries. Default running, walking, skipping.
-    #[serde(default = "Structure::default_search_set")]
+    /// The structures that `auto` tries, at most six distinct ones (read
+    /// de-duplicated). Default running, walking, skipping.
+    #[serde(
+        default = "Structure::default_search_set",
+        deserialize_with = "de::structures"
+    )]
     pub auto_structures: Vec<Structure>,
     /// Collocation intervals per single-stance phase, in [4, 2000]. Default 240.
     #[serde(default = "defaults::intervals")]
@@ -139,7 +209,7 @@ pub struct ProblemSpec {
     pub beta: f64,
     /// g(v) of the generalized cost: `v^2`, `(v-c)^2`, a polynomial such as
     /// `0.5 + v^2` (or its coefficient list), or `minetti-alexander`. Default `v^2`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "de::g")]
     pub g: GFunction,
     /// Constant added to g of the generalized and Minetti–Alexander costs
     /// (a linear force cost). Default 0.
@@ -235,6 +305,178 @@ mod defaults {
     }
 }
 
+/// Deserialisers of the fields whose errors would otherwise be serde's
+/// generic "data did not match any variant of untagged enum".
+mod de {
+    use super::*;
+    use serde::de::{Error, MapAccess, SeqAccess, Visitor};
+    use std::fmt;
+
+    const MODEL_NAMES: &str = "telescoping, kneed, springy-telescoping, springy-kneed";
+    const MODEL_KEYS: &str = "kind, stiffness, knee_regularization";
+
+    /// `model = "kneed"` or `model = { kind = "…", stiffness = …, knee_regularization = … }`.
+    pub fn model<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ModelSpec, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ModelSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(
+                    f,
+                    "`model`: a model name ({MODEL_NAMES}) or a table with keys {MODEL_KEYS}"
+                )
+            }
+            fn visit_str<E: Error>(self, s: &str) -> Result<ModelSpec, E> {
+                kind(s).map(|kind| ModelSpec {
+                    kind,
+                    ..ModelSpec::default()
+                })
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<ModelSpec, A::Error> {
+                let mut out = ModelSpec::default();
+                let mut has_kind = false;
+                while let Some(key) = m.next_key::<String>()? {
+                    let dup = || {
+                        A::Error::custom(format!("`model.{key}` is given twice"))
+                    };
+                    match key.as_str() {
+                        "kind" => {
+                            if has_kind {
+                                return Err(dup());
+                            }
+                            let s: String = m.next_value().map_err(|e| {
+                                A::Error::custom(format!("`model.kind`: {e}; expected one of: {MODEL_NAMES}"))
+                            })?;
+                            out.kind = kind(&s)?;
+                            has_kind = true;
+                        }
+                        "stiffness" | "knee_regularization" => {
+                            let v: f64 = m.next_value().map_err(|e| {
+                                A::Error::custom(format!("`model.{key}`: {e}"))
+                            })?;
+                            let slot = if key == "stiffness" {
+                                &mut out.stiffness
+                            } else {
+                                &mut out.knee_regularization
+                            };
+                            if slot.replace(v).is_some() {
+                                return Err(dup());
+                            }
+                        }
+                        other => {
+                            return Err(A::Error::custom(format!(
+                                "unknown key `model.{}` in the `model` table; allowed keys: {MODEL_KEYS}",
+                                clip(other)
+                            )))
+                        }
+                    }
+                }
+                if !has_kind {
+                    return Err(A::Error::custom(format!(
+                        "the `model` table needs `kind` (one of: {MODEL_NAMES})"
+                    )));
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_any(V)
+    }
+
+    fn kind<E: Error>(s: &str) -> Result<ModelKind, E> {
+        ModelKind::parse(s).ok_or_else(|| {
+            E::custom(format!(
+                "unknown model `{}`, expected one of: {MODEL_NAMES}",
+                clip(s)
+            ))
+        })
+    }
+
+    /// `g = "v^2"` or `g = [0, 0, 1]`.
+    pub fn g<'de, D: serde::Deserializer<'de>>(d: D) -> Result<GFunction, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = GFunction;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(
+                    "`g`: a function of v such as \"v^2\", \"(v-0.5)^2\", \"0.1 + v^2\", \
+                     \"minetti-alexander\", or a list of polynomial coefficients",
+                )
+            }
+            fn visit_str<E: Error>(self, s: &str) -> Result<GFunction, E> {
+                s.parse().map_err(|e: String| E::custom(format!("`g`: {}", clip(&e))))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut q: A) -> Result<GFunction, A::Error> {
+                let mut c = Vec::new();
+                while let Some(v) = q
+                    .next_element::<f64>()
+                    .map_err(|e| A::Error::custom(format!("`g` coefficient: {e}")))?
+                {
+                    if c.len() == MAX_G_COEFFICIENTS {
+                        return Err(A::Error::custom(format!(
+                            "`g`: at most {MAX_G_COEFFICIENTS} coefficients (degree ≤ 8)"
+                        )));
+                    }
+                    c.push(v);
+                }
+                Ok(GFunction::Polynomial(c))
+            }
+        }
+        d.deserialize_any(V)
+    }
+
+    /// `auto_structures = ["s1 f s2 f", …]`, de-duplicated (first occurrence
+    /// kept) and capped at [`MAX_AUTO_STRUCTURES`] distinct entries.
+    pub fn structures<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Structure>, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Vec<Structure>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("`auto_structures`: a list of structures such as [\"s1 f s2 f\", \"s1 d s2 d\"]")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut q: A) -> Result<Vec<Structure>, A::Error> {
+                let mut out: Vec<Structure> = Vec::new();
+                while let Some(s) = q
+                    .next_element::<String>()
+                    .map_err(|e| A::Error::custom(format!("`auto_structures`: {e}")))?
+                {
+                    let st: Structure = s.parse().map_err(|e| {
+                        A::Error::custom(format!("`auto_structures`: `{}`: {e}", clip(&s)))
+                    })?;
+                    if !out.contains(&st) {
+                        if out.len() == MAX_AUTO_STRUCTURES {
+                            return Err(A::Error::custom(format!(
+                                "`auto_structures`: at most {MAX_AUTO_STRUCTURES} distinct structures (the primary ones: {})",
+                                primary_list()
+                            )));
+                        }
+                        out.push(st);
+                    }
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_seq(V)
+    }
+
+    /// At most 80 characters of `s`, for error messages that echo input.
+    pub fn clip(s: &str) -> String {
+        if s.chars().count() <= 80 {
+            s.to_string()
+        } else {
+            let head: String = s.chars().take(80).collect();
+            format!("{head}…")
+        }
+    }
+}
+
+fn primary_list() -> String {
+    Structure::all_primary()
+        .iter()
+        .map(|s| s.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// A field of the spec that failed validation, or a spec that failed to load.
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
@@ -255,6 +497,14 @@ pub enum SpecError {
         path: String,
         /// The OS error.
         source: std::io::Error,
+    },
+    /// The config text is larger than [`MAX_SPEC_BYTES`].
+    #[error("config `{path}`: larger than {limit} bytes (1 MiB); a problem spec is a small TOML file")]
+    TooLarge {
+        /// The path given.
+        path: String,
+        /// The cap in bytes.
+        limit: usize,
     },
     /// The config file is not valid TOML for a problem spec.
     #[error("config `{path}`: {message}")]
@@ -338,21 +588,48 @@ impl ProblemSpec {
         s
     }
 
-    /// Parse a spec from TOML text. `origin` names the source in errors.
+    /// Parse a spec from TOML text (at most [`MAX_SPEC_BYTES`]). `origin`
+    /// names the source in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, SpecError> {
+        if text.len() > MAX_SPEC_BYTES {
+            return Err(SpecError::TooLarge {
+                path: origin.to_string(),
+                limit: MAX_SPEC_BYTES,
+            });
+        }
         toml::from_str(text).map_err(|e| SpecError::Parse {
             path: origin.to_string(),
             message: e.to_string().trim().to_string(),
         })
     }
 
-    /// Read and parse a TOML file (not yet validated).
+    /// Read and parse a TOML file (not yet validated). At most
+    /// [`MAX_SPEC_BYTES`] are read, whatever the file is (`/dev/zero` too).
     pub fn from_toml_file(path: &Path) -> Result<Self, SpecError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SpecError::Io {
-            path: path.display().to_string(),
+        let shown = path.display().to_string();
+        let io = |e| SpecError::Io {
+            path: shown.clone(),
             source: e,
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let mut bytes = Vec::new();
+        file.take(MAX_SPEC_BYTES as u64 + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() > MAX_SPEC_BYTES {
+            return Err(SpecError::TooLarge {
+                path: shown,
+                limit: MAX_SPEC_BYTES,
+            });
+        }
+        let text = String::from_utf8(bytes).map_err(|e| SpecError::Parse {
+            path: shown.clone(),
+            message: format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
         })?;
-        Self::from_toml_str(&text, &path.display().to_string())
+        Self::from_toml_str(&text, &shown)
     }
 
     /// Stride period T = D/V.
@@ -366,18 +643,143 @@ impl ProblemSpec {
             .unwrap_or_else(|| (self.intervals / 4).max(4))
     }
 
-    /// The structures to solve.
+    /// The structures to solve: the fixed one, or the distinct
+    /// `auto_structures` (with `symmetric`, only those it applies to).
     pub fn structures(&self) -> Vec<Structure> {
         match &self.structure {
             // with imposed symmetry, `auto` tries only the symmetric-capable structures
-            StructureChoice::Auto => self
-                .auto_structures
-                .iter()
-                .filter(|s| !self.symmetric || s.half_stride_swap().is_some())
-                .cloned()
-                .collect(),
+            StructureChoice::Auto => {
+                let mut out: Vec<Structure> = Vec::new();
+                for s in &self.auto_structures {
+                    if (!self.symmetric || s.half_stride_swap().is_some()) && !out.contains(s) {
+                        out.push(s.clone());
+                    }
+                }
+                out
+            }
             StructureChoice::Fixed(s) => vec![s.clone()],
         }
+    }
+
+    /// Whether `other` poses the same problem, solver settings
+    /// ([`SOLVER_SETTINGS`]) and `meta` aside.
+    pub fn same_problem(&self, other: &ProblemSpec) -> bool {
+        let strip = |s: &ProblemSpec| {
+            let mut s = s.clone();
+            let d = ProblemSpec::new(s.speed, s.stride_length);
+            s.meta = None;
+            s.intervals = d.intervals;
+            s.double_intervals = d.double_intervals;
+            s.starts = d.starts;
+            s.seed = d.seed;
+            s.max_iterations = d.max_iterations;
+            s.time_limit_s = d.time_limit_s;
+            s
+        };
+        strip(self) == strip(other)
+    }
+
+    /// Fields that have no effect on this problem, with the reason.
+    pub fn inert_fields(&self) -> Vec<(&'static str, String)> {
+        let mut out: Vec<(&'static str, String)> = Vec::new();
+        let cost = self.cost.to_string();
+        let uses_ma_g = self.cost.uses(TermKind::Generalized) && self.g == GFunction::MinettiAlexander;
+        let uses_muscle = self.force_velocity.is_some()
+            || self.cost.uses(TermKind::MinettiAlexander)
+            || uses_ma_g;
+        if !self.cost.uses(TermKind::ForcePower) {
+            out.push(("beta", format!("only the force-power cost uses it (cost = `{cost}`)")));
+        }
+        if !self.cost.uses(TermKind::Generalized) {
+            out.push(("g", format!("only the generalized cost uses it (cost = `{cost}`)")));
+        }
+        if !self.cost.uses(TermKind::Generalized) && !self.cost.uses(TermKind::MinettiAlexander) {
+            out.push((
+                "g_constant",
+                format!("only the generalized and minetti-alexander costs use it (cost = `{cost}`)"),
+            ));
+        }
+        if !self.cost.uses(TermKind::Work) {
+            for f in ["b1", "b2", "smoothing"] {
+                out.push((f, format!("only the work cost uses it (cost = `{cost}`)")));
+            }
+        }
+        if !uses_muscle {
+            for f in ["f0", "vmax", "curvature"] {
+                out.push((
+                    f,
+                    "only a force–velocity bound or the Minetti–Alexander cost uses it".to_string(),
+                ));
+            }
+        }
+        if matches!(self.structure, StructureChoice::Fixed(_)) {
+            out.push((
+                "auto_structures",
+                format!("`structure` is fixed to `{}`", self.structure_name()),
+            ));
+        }
+        let structures = self.structures();
+        if !structures.is_empty()
+            && !structures
+                .iter()
+                .any(|s| s.phases().contains(&crate::gait::structure::PhaseKind::Double))
+        {
+            out.push((
+                "double_intervals",
+                "no structure to solve has a double stance".to_string(),
+            ));
+        }
+        out
+    }
+
+    fn structure_name(&self) -> String {
+        match &self.structure {
+            StructureChoice::Auto => "auto".into(),
+            StructureChoice::Fixed(s) => s.to_string(),
+        }
+    }
+
+    /// Non-fatal notes on a valid spec, each naming a field: fields set to a
+    /// non-default value that have no effect, and the structures `auto`
+    /// skips under `symmetric`. `explicit` names fields given explicitly
+    /// (e.g. as CLI flags), which are reported even at their default value.
+    pub fn warnings(&self, explicit: &[&str]) -> Vec<String> {
+        let d = ProblemSpec::new(self.speed, self.stride_length);
+        let non_default = |f: &str| match f {
+            "beta" => self.beta != d.beta,
+            "g" => self.g != d.g,
+            "g_constant" => self.g_constant != d.g_constant,
+            "b1" => self.b1 != d.b1,
+            "b2" => self.b2 != d.b2,
+            "smoothing" => self.smoothing != d.smoothing,
+            "f0" => self.f0.is_some(),
+            "vmax" => self.vmax.is_some(),
+            "curvature" => self.curvature != d.curvature,
+            "auto_structures" => self.auto_structures != d.auto_structures,
+            "double_intervals" => self.double_intervals.is_some(),
+            _ => false,
+        };
+        let mut out: Vec<String> = self
+            .inert_fields()
+            .into_iter()
+            .filter(|(f, _)| explicit.contains(f) || non_default(f))
+            .map(|(f, why)| format!("`{f}` has no effect: {why}"))
+            .collect();
+        if self.symmetric && matches!(self.structure, StructureChoice::Auto) {
+            let skipped: Vec<String> = self
+                .auto_structures
+                .iter()
+                .filter(|s| s.half_stride_swap().is_none())
+                .map(|s| s.to_string())
+                .collect();
+            if !skipped.is_empty() {
+                out.push(format!(
+                    "`symmetric` applies only to s1 f s2 f and s1 d s2 d: `auto` skips {}",
+                    skipped.join(", ")
+                ));
+            }
+        }
+        out
     }
 
     /// The Minetti–Alexander muscle, if F0 and v_max are set.
@@ -457,51 +859,97 @@ impl ProblemSpec {
 
     /// Check every field; the first failure names the field and its range.
     pub fn validate(&self) -> Result<(), SpecError> {
+        let invalid = |field: &'static str, value: String, allowed: String| {
+            Err(SpecError::Invalid {
+                field,
+                value,
+                allowed,
+            })
+        };
         check_range("speed", self.speed, 0.0, 10.0, true)?;
         check_range("stride_length", self.stride_length, 0.0, 10.0, true)?;
+        let cost = de::clip(&self.cost.to_string());
+        if self.cost.terms.is_empty() || self.cost.terms.len() > MAX_COST_TERMS {
+            return invalid(
+                "cost",
+                cost,
+                format!("must have 1 to {MAX_COST_TERMS} terms"),
+            );
+        }
+        for &(w, kind) in &self.cost.terms {
+            if !(w.is_finite() && (0.0..=MAX_COST_WEIGHT).contains(&w)) {
+                return invalid(
+                    "cost",
+                    format!("{w:e}*{}", kind.name()),
+                    format!("every weight must be a finite number in [0, {MAX_COST_WEIGHT}]"),
+                );
+            }
+        }
+        if self.cost.terms.iter().all(|&(w, _)| w == 0.0) {
+            return invalid("cost", cost, "needs a positive weight".into());
+        }
         check_range("max_leg_force", self.max_leg_force, 0.0, 100.0, true)?;
         check_range("max_leg_length", self.max_leg_length, 0.5, 1.0, false)?;
         check_range("smoothing", self.smoothing, 0.0, 1.0, true)?;
         check_range("b1", self.b1, 0.0, 1e3, false)?;
         check_range("b2", self.b2, 0.0, 1e3, false)?;
         if self.b1 + self.b2 == 0.0 {
-            return Err(SpecError::Invalid {
-                field: "b1",
-                value: "0".into(),
-                allowed: "b1 and b2 cannot both be zero (nothing to minimise)".into(),
-            });
+            return invalid(
+                "b1",
+                "0".into(),
+                "b1 and b2 cannot both be zero (nothing to minimise)".into(),
+            );
         }
+        check_range("min_stance_time", self.min_stance_time, 0.0, 1e3, true)?;
         let t = self.period();
-        check_range("min_stance_time", self.min_stance_time, 0.0, t / 4.0, true)?;
+        if self.min_stance_time >= t / 4.0 {
+            // the two single stances need ≥ ε_t each, with room to spare:
+            // T > 4 ε_t; say which one the user most likely got wrong
+            let need = 4.0 * self.min_stance_time * self.speed;
+            let why = format!(
+                "the stride is too short for the stance-time bound: the period T = stride_length / speed = {t:.4} must exceed 4 × min_stance_time = {:.4}, i.e. stride_length > {need:.4} at speed {}",
+                4.0 * self.min_stance_time,
+                self.speed
+            );
+            return if self.min_stance_time == defaults::min_stance_time() {
+                invalid("stride_length", self.stride_length.to_string(), why)
+            } else {
+                invalid(
+                    "min_stance_time",
+                    self.min_stance_time.to_string(),
+                    format!("{why} (or lower min_stance_time below T/4 = {:.4})", t / 4.0),
+                )
+            };
+        }
         if !(4..=MAX_INTERVALS).contains(&self.intervals) {
-            return Err(SpecError::Invalid {
-                field: "intervals",
-                value: self.intervals.to_string(),
-                allowed: format!("must be an integer in [4, {MAX_INTERVALS}]"),
-            });
+            return invalid(
+                "intervals",
+                self.intervals.to_string(),
+                format!("must be an integer in [4, {MAX_INTERVALS}]"),
+            );
         }
         if let Some(d) = self.double_intervals {
             if !(2..=MAX_INTERVALS).contains(&d) {
-                return Err(SpecError::Invalid {
-                    field: "double_intervals",
-                    value: d.to_string(),
-                    allowed: format!("must be an integer in [2, {MAX_INTERVALS}]"),
-                });
+                return invalid(
+                    "double_intervals",
+                    d.to_string(),
+                    format!("must be an integer in [2, {MAX_INTERVALS}]"),
+                );
             }
         }
         if !(1..=MAX_STARTS).contains(&self.starts) {
-            return Err(SpecError::Invalid {
-                field: "starts",
-                value: self.starts.to_string(),
-                allowed: format!("must be an integer in [1, {MAX_STARTS}]"),
-            });
+            return invalid(
+                "starts",
+                self.starts.to_string(),
+                format!("must be an integer in [1, {MAX_STARTS}]"),
+            );
         }
-        if self.max_iterations == 0 {
-            return Err(SpecError::Invalid {
-                field: "max_iterations",
-                value: "0".into(),
-                allowed: "must be at least 1".into(),
-            });
+        if self.max_iterations == 0 || self.max_iterations > 1_000_000 {
+            return invalid(
+                "max_iterations",
+                self.max_iterations.to_string(),
+                "must be an integer in [1, 1000000]".into(),
+            );
         }
         if let Some(tl) = self.time_limit_s {
             check_range("time_limit_s", tl, 0.0, 1e6, true)?;
@@ -517,12 +965,17 @@ impl ProblemSpec {
         check_range("g_constant", self.g_constant, -1e3, 1e3, false)?;
         check_range("curvature", self.curvature, 0.0, 20.0, true)?;
         if let GFunction::Polynomial(c) = &self.g {
-            if c.is_empty() || c.iter().any(|v| !v.is_finite()) {
-                return Err(SpecError::Invalid {
-                    field: "g",
-                    value: self.g.to_string(),
-                    allowed: "polynomial coefficients must be finite and at least one".into(),
-                });
+            if c.is_empty()
+                || c.len() > MAX_G_COEFFICIENTS
+                || c.iter().any(|v| !(v.is_finite() && v.abs() <= MAX_COST_WEIGHT))
+            {
+                return invalid(
+                    "g",
+                    de::clip(&self.g.to_string()),
+                    format!(
+                        "a polynomial of degree ≤ 8: 1 to {MAX_G_COEFFICIENTS} coefficients, each finite with |c| ≤ {MAX_COST_WEIGHT}"
+                    ),
+                );
             }
         }
         if let Some(f0) = self.f0 {
@@ -535,38 +988,56 @@ impl ProblemSpec {
             || self.cost.uses(TermKind::MinettiAlexander)
             || (self.cost.uses(TermKind::Generalized) && self.g == GFunction::MinettiAlexander);
         if needs_muscle && (self.f0.is_none() || self.vmax.is_none()) {
-            return Err(SpecError::Invalid {
-                field: if self.f0.is_none() { "f0" } else { "vmax" },
-                value: "unset".into(),
-                allowed:
-                    "force–velocity bounds and the Minetti–Alexander cost need both f0 and vmax"
-                        .into(),
-            });
+            return invalid(
+                if self.f0.is_none() { "f0" } else { "vmax" },
+                "unset".into(),
+                "force–velocity bounds and the Minetti–Alexander cost need both f0 and vmax"
+                    .into(),
+            );
         }
+        let kind = self.model.kind;
+        let springy = matches!(kind, ModelKind::SpringyTelescoping | ModelKind::SpringyKneed);
+        let kneed = matches!(kind, ModelKind::Kneed | ModelKind::SpringyKneed);
         if let Some(k) = self.model.stiffness {
             check_range("model.stiffness", k, 0.0, 1e5, true)?;
+            if !springy {
+                return invalid(
+                    "model.stiffness",
+                    k.to_string(),
+                    format!(
+                        "only applies to the springy models (springy-telescoping, springy-kneed), not to `{kind}`"
+                    ),
+                );
+            }
         }
         if let Some(e) = self.model.knee_regularization {
             check_range("model.knee_regularization", e, 0.0, 1e-2, true)?;
+            if !kneed {
+                return invalid(
+                    "model.knee_regularization",
+                    e.to_string(),
+                    format!("only applies to the kneed models (kneed, springy-kneed), not to `{kind}`"),
+                );
+            }
         }
         if let Some(m) = self.max_knee_moment {
             check_range("max_knee_moment", m, 0.0, 100.0, true)?;
-            if !matches!(self.model.kind, ModelKind::Kneed | ModelKind::SpringyKneed) {
-                return Err(SpecError::Invalid {
-                    field: "max_knee_moment",
-                    value: m.to_string(),
-                    allowed: "only applies to the kneed models".into(),
-                });
+            if !kneed {
+                return invalid(
+                    "max_knee_moment",
+                    m.to_string(),
+                    "only applies to the kneed models".into(),
+                );
             }
         }
         if let Some(l) = self.min_leg_length {
             check_range("min_leg_length", l, 0.1, self.max_leg_length, true)?;
             if l >= self.max_leg_length {
-                return Err(SpecError::Invalid {
-                    field: "min_leg_length",
-                    value: l.to_string(),
-                    allowed: format!("must be below max_leg_length = {}", self.max_leg_length),
-                });
+                return invalid(
+                    "min_leg_length",
+                    l.to_string(),
+                    format!("must be below max_leg_length = {}", self.max_leg_length),
+                );
             }
         }
         if let Some(r) = self.force_rate_max {
@@ -575,33 +1046,58 @@ impl ProblemSpec {
         if let Some(q) = self.force_accel_max {
             check_range("force_accel_max", q, 0.0, 1e6, true)?;
         }
-        if self.symmetric {
-            let candidates = match &self.structure {
-                StructureChoice::Auto => self.auto_structures.clone(),
-                StructureChoice::Fixed(s) => vec![s.clone()],
-            };
-            let bad: Vec<String> = candidates
-                .iter()
-                .filter(|s| s.half_stride_swap().is_none())
-                .map(|s| s.to_string())
-                .collect();
-            if self.structures().is_empty() {
-                return Err(SpecError::Invalid {
-                    field: "symmetric",
-                    value: "true".into(),
-                    allowed: format!(
-                        "left–right symmetry needs structures that map onto themselves under a leg swap and a half-stride shift (s1 f s2 f, s1 d s2 d); not: {}",
-                        bad.join(", ")
-                    ),
-                });
+        if self.auto_structures.is_empty() {
+            return invalid(
+                "auto_structures",
+                "[]".into(),
+                format!(
+                    "needs at least one structure for `auto` to try (at most {MAX_AUTO_STRUCTURES}: {})",
+                    primary_list()
+                ),
+            );
+        }
+        let mut distinct: Vec<&Structure> = Vec::new();
+        for s in &self.auto_structures {
+            if !distinct.contains(&s) {
+                distinct.push(s);
+                if distinct.len() > MAX_AUTO_STRUCTURES {
+                    return invalid(
+                        "auto_structures",
+                        format!("{} distinct structures", self.auto_structures.len().min(999)),
+                        format!(
+                            "at most {MAX_AUTO_STRUCTURES} distinct structures (the primary ones: {})",
+                            primary_list()
+                        ),
+                    );
+                }
             }
         }
-        if matches!(self.structure, StructureChoice::Auto) && self.auto_structures.is_empty() {
-            return Err(SpecError::Invalid {
-                field: "auto_structures",
-                value: "[]".into(),
-                allowed: "`auto` needs at least one structure to try".into(),
-            });
+        if self.symmetric {
+            const APPLIES: &str = "imposed left–right symmetry (stance 2 = stance 1 shifted by half a stride) applies only to the structures that map onto themselves under a leg swap and a half-stride shift: s1 f s2 f, s1 d s2 d";
+            match &self.structure {
+                StructureChoice::Fixed(st) if st.half_stride_swap().is_none() => {
+                    return invalid(
+                        "symmetric",
+                        format!("true with structure `{st}`"),
+                        format!("{APPLIES}; drop `symmetric` or choose one of these"),
+                    );
+                }
+                StructureChoice::Auto if self.structures().is_empty() => {
+                    return invalid(
+                        "symmetric",
+                        format!(
+                            "true with auto_structures = [{}]",
+                            self.auto_structures
+                                .iter()
+                                .map(|s| format!("\"{s}\""))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                        format!("{APPLIES}; `auto` has none of them to try"),
+                    );
+                }
+                _ => {}
+            }
         }
         Ok(())
     }

@@ -1,5 +1,30 @@
 //! The `gaitopt` command line.
 
+/// `outln!` that never panics: a full or closed stdout is ignored.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+/// `print!` that never panics.
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let mut o = std::io::stdout();
+        let _ = write!(o, $($t)*);
+        let _ = o.flush();
+    }};
+}
+/// `errln!` that never panics: a full or closed stderr is ignored (the
+/// exit code still tells).
+macro_rules! errln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 pub mod bench;
 pub mod output;
 pub mod reproduce;
@@ -54,65 +79,65 @@ pub struct ProblemArgs {
     pub model: Option<String>,
     /// Series spring stiffness k of the springy models, in m·g/l (leg force per
     /// unit compression; for springy-kneed, knee moment per radian). [default: 16]
-    #[arg(long, visible_alias = "k")]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "k")]
     pub stiffness: Option<f64>,
     /// ε of the knee-singularity regularisation (supplement §2.3). [default: 1e-6]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub knee_regularization: Option<f64>,
     /// Cost: work, generalized, minetti-alexander, force-power, or a weighted
     /// sum such as "0.9*work + 0.1*force-power". [default: work]
     #[arg(long)]
     pub cost: Option<String>,
     /// Exponent β of the force-power cost ∫ F_m^β dt (on |M| for kneed legs). [default: 2]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub beta: Option<f64>,
     /// g(v) of the generalized cost ∫ F_m g(v_m) dt: "v^2", "(v-0.5)^2", a
     /// polynomial like "0.1 + v^2", or "minetti-alexander". [default: v^2]
     #[arg(long)]
     pub g: Option<String>,
     /// Constant added to g (a linear force cost), per unit force. [default: 0]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub g_constant: Option<f64>,
     /// Muscle isometric force F0 (body weights; knee moment for kneed legs). [no default]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub f0: Option<f64>,
     /// Muscle maximum shortening velocity v_max (√(g l); rad·√(g/l) for kneed legs). [no default]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub vmax: Option<f64>,
     /// Hill curvature G of the Minetti–Alexander muscle. [default: 4]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub curvature: Option<f64>,
     /// Force–velocity bound: linear (F_m ≤ F0 (1 − v_m/v_max); eq. 8.1 for the
     /// knee) or minetti-alexander. Needs --f0 and --vmax. [default: none]
     #[arg(long)]
     pub force_velocity: Option<String>,
     /// Bound on the knee moment |M| (kneed models), body weight × leg length. [default: none]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub max_knee_moment: Option<f64>,
     /// Minimum leg length l_min during stance, leg lengths. [default: none]
-    #[arg(long, visible_alias = "min-leg-length")]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "min-leg-length")]
     pub lmin: Option<f64>,
     /// Force-rate bound |Ḟ| ≤ r, body weights per √(l/g); forces then start and
     /// end each stance at 0. [default: none; 20 for springy models]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub force_rate_max: Option<f64>,
     /// Second-derivative bound |F̈| ≤ q, body weights per (l/g). [default: none]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub force_accel_max: Option<f64>,
     /// Impose left–right symmetry (stance 2 = stance 1 shifted by D/2).
     #[arg(long)]
     pub symmetric: bool,
     /// Average speed V in √(g·l), in (0, 10]. [default: 0.39 without --config]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub speed: Option<f64>,
     /// Stride length D in leg lengths, in (0, 10]. [default: 1.36 without --config]
-    #[arg(long, visible_alias = "stride-length")]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length")]
     pub stride: Option<f64>,
     /// Maximum leg force F_max in body weights, in (0, 100]. [default: 3]
-    #[arg(long, visible_alias = "max-leg-force")]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "max-leg-force")]
     pub fmax: Option<f64>,
     /// Maximum leg length l_max in leg lengths, in [0.5, 1]. [default: 1]
-    #[arg(long, visible_alias = "max-leg-length")]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "max-leg-length")]
     pub lmax: Option<f64>,
     /// Gait structure: auto, or a primary structure such as "s1 d s2 d". [default: auto]
     #[arg(long)]
@@ -130,22 +155,22 @@ pub struct ProblemArgs {
     #[arg(long)]
     pub seed: Option<u64>,
     /// Smoothing ε of [P]± (dimensionless power), in (0, 1]. [default: 0.01]
-    #[arg(long, visible_alias = "epsilon")]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "epsilon")]
     pub smoothing: Option<f64>,
     /// Inverse efficiency of positive work, ≥ 0. [default: 1]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub b1: Option<f64>,
     /// Inverse efficiency of negative work, ≥ 0. [default: 1]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub b2: Option<f64>,
     /// Shortest single stance ε_t in √(l/g). [default: 0.01]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub min_stance_time: Option<f64>,
     /// Interior-point iteration limit per start. [default: 3000]
     #[arg(long)]
     pub max_iter: Option<usize>,
     /// Wall-time limit per start, seconds. [default: none]
-    #[arg(long, value_name = "SECS")]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECS")]
     pub time_limit: Option<f64>,
 }
 
@@ -182,7 +207,7 @@ pub struct SolveArgs {
     #[arg(long, value_name = "NAME", requires = "publish_shm")]
     pub shm_service: Option<String>,
     /// With --publish-shm: seconds to stay up after publishing, serving consumers that connect late; 0 exits at once, inf waits for SIGINT/SIGTERM. [default: 5]
-    #[arg(long, value_name = "SECS", requires = "publish_shm")]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECS", requires = "publish_shm")]
     pub linger: Option<f64>,
 }
 
@@ -198,22 +223,50 @@ impl ProblemArgs {
     /// The spec these flags describe: `--config` (or the built-in default
     /// case) with every given flag applied, validated.
     pub fn to_spec(&self) -> Result<ProblemSpec, SpecError> {
+        self.to_spec_with_warnings().map(|(s, _)| s)
+    }
+
+    /// As [`ProblemArgs::to_spec`], with the warnings to print: flags and
+    /// config fields that have no effect, and what the flags dropped.
+    ///
+    /// A preset's `[meta]` (its name, figure and claim) survives only if the
+    /// flags leave its problem unchanged: solver settings
+    /// ([`crate::spec::SOLVER_SETTINGS`]) may change, anything else drops it.
+    pub fn to_spec_with_warnings(&self) -> Result<(ProblemSpec, Vec<String>), SpecError> {
         let mut s = match &self.config {
             Some(p) => ProblemSpec::from_toml_file(p)?,
             None => ProblemSpec::default_case(),
         };
-        let flags_change_case = self.speed.is_some() || self.stride.is_some();
-        if self.config.is_none() && flags_change_case {
-            s.meta = None;
-        }
+        let base = s.clone();
+        let mut warnings = Vec::new();
         if let Some(m) = &self.model {
-            s.model.kind = crate::model::ModelKind::parse(m).ok_or_else(|| {
+            use crate::model::ModelKind;
+            let kind = ModelKind::parse(m).ok_or_else(|| {
                 bad(
                     "model",
                     m,
                     "must be one of: telescoping, kneed, springy-telescoping, springy-kneed",
                 )
             })?;
+            // a spring or knee setting of the config that the new leg lacks
+            // is dropped, loudly; the same setting given as a flag is an error
+            let springy = matches!(kind, ModelKind::SpringyTelescoping | ModelKind::SpringyKneed);
+            let kneed = matches!(kind, ModelKind::Kneed | ModelKind::SpringyKneed);
+            if !springy && self.stiffness.is_none() {
+                if let Some(k) = s.model.stiffness.take() {
+                    warnings.push(format!(
+                        "`--model {kind}` drops the config's `model.stiffness` = {k} (a {kind} leg has no spring)"
+                    ));
+                }
+            }
+            if !kneed && self.knee_regularization.is_none() {
+                if let Some(e) = s.model.knee_regularization.take() {
+                    warnings.push(format!(
+                        "`--model {kind}` drops the config's `model.knee_regularization` = {e} (a {kind} leg has no knee)"
+                    ));
+                }
+            }
+            s.model.kind = kind;
         }
         if let Some(c) = &self.cost {
             s.cost = c.parse().map_err(|e: String| bad("cost", c, &e))?;
@@ -290,7 +343,27 @@ impl ProblemArgs {
                 .map_err(|e| bad("structure", st, &e))?;
         }
         s.validate()?;
-        Ok(s)
+        if s.meta.is_some() && !s.same_problem(&base) {
+            s.meta = None;
+        }
+        let explicit: Vec<&str> = [
+            ("beta", self.beta.is_some()),
+            ("g", self.g.is_some()),
+            ("g_constant", self.g_constant.is_some()),
+            ("b1", self.b1.is_some()),
+            ("b2", self.b2.is_some()),
+            ("smoothing", self.smoothing.is_some()),
+            ("f0", self.f0.is_some()),
+            ("vmax", self.vmax.is_some()),
+            ("curvature", self.curvature.is_some()),
+            ("double_intervals", self.double_intervals.is_some()),
+        ]
+        .into_iter()
+        .filter(|(_, given)| *given)
+        .map(|(f, _)| f)
+        .collect();
+        warnings.extend(s.warnings(&explicit));
+        Ok((s, warnings))
     }
 }
 
@@ -304,10 +377,15 @@ pub fn run(cli: Cli) -> i32 {
 }
 
 fn solve(args: SolveArgs) -> i32 {
-    let spec = match args.problem.to_spec() {
-        Ok(s) => s,
+    let spec = match args.problem.to_spec_with_warnings() {
+        Ok((s, warnings)) => {
+            for w in warnings {
+                errln!("warning: {w}");
+            }
+            s
+        }
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return EXIT_BAD_INPUT;
         }
     };
@@ -315,7 +393,7 @@ fn solve(args: SolveArgs) -> i32 {
         match shm::plan(args.shm_service.as_deref(), args.linger, &spec) {
             Ok(p) => Some(p),
             Err(e) => {
-                eprintln!("error: {e}");
+                errln!("error: {e}");
                 return EXIT_BAD_INPUT;
             }
         }
@@ -323,7 +401,7 @@ fn solve(args: SolveArgs) -> i32 {
         None
     };
     if let Some(t) = args.threads.filter(|t| !(1..=256).contains(t)) {
-        eprintln!("error: invalid `threads` = {t}: must be an integer in [1, 256]");
+        errln!("error: invalid `threads` = {t}: must be an integer in [1, 256]");
         return EXIT_BAD_INPUT;
     }
     let bar = if args.quiet {
@@ -360,12 +438,12 @@ fn solve(args: SolveArgs) -> i32 {
     let sol = match result {
         Ok(s) => s,
         Err(SearchError::Spec(e)) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return EXIT_BAD_INPUT;
         }
         Err(e) => {
-            eprintln!("status: {}", e.status());
-            eprintln!("error: {e}");
+            errln!("status: {}", e.status());
+            errln!("error: {e}");
             // record the failure where the result would have gone; no fake gait
             let path = args
                 .json
@@ -374,14 +452,14 @@ fn solve(args: SolveArgs) -> i32 {
             if let Some(p) = path {
                 let doc = serde_json::json!({"status": e.status(), "message": e.to_string(), "spec": spec});
                 if let Err(err) = output::write_value(&doc, &p) {
-                    eprintln!("error: {err:#}");
+                    errln!("error: {err:#}");
                 }
             }
             return EXIT_NO_GAIT;
         }
     };
     if !args.quiet {
-        print!("{}", summary(&sol));
+        out!("{}", summary(&sol));
     }
     let mut outputs = Vec::new();
     if let Some(dir) = &args.out {
@@ -413,11 +491,11 @@ fn solve(args: SolveArgs) -> i32 {
         match r {
             Ok(()) => {
                 if !args.quiet {
-                    println!("wrote {}", path.display());
+                    outln!("wrote {}", path.display());
                 }
             }
             Err(e) => {
-                eprintln!("error: {e:#}");
+                errln!("error: {e:#}");
                 return EXIT_BAD_INPUT;
             }
         }

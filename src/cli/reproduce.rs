@@ -143,12 +143,25 @@ fn summary_row(case: &Case, r: &Result<Solution, String>, secs: f64) -> String {
     }
 }
 
+const TABLE_HEADER: &str = "| case | fig. | paper's claim | structure | W⁺ | leg W⁺ | double support % | flight % | peak force | symmetric | muscle work | active constraints | status | time [s] |";
+
+/// The (case, row) pairs of the table of a summary.md.
+fn old_rows(md: &str) -> Vec<(String, String)> {
+    md.lines()
+        .filter(|l| l.starts_with("| ") && *l != TABLE_HEADER)
+        .filter_map(|l| {
+            let name = l.split('|').nth(1)?.trim();
+            (!name.is_empty()).then(|| (name.to_string(), l.to_string()))
+        })
+        .collect()
+}
+
 /// Run the command; returns the exit code.
 pub fn run(args: ReproduceArgs) -> i32 {
     match run_inner(&args) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            errln!("error: {e:#}");
             super::EXIT_BAD_INPUT
         }
     }
@@ -224,7 +237,7 @@ fn run_inner(args: &ReproduceArgs) -> Result<i32> {
                 if let Err(e) =
                     output::write_json(s, &json).and_then(|_| output::write_plot(s, &title, &svg))
                 {
-                    bar.println(format!("error: {}: {e:#}", c.name));
+                    bar.suspend(|| errln!("error: {}: {e:#}", c.name));
                 }
             } else if let Err(e) = &r {
                 let json = args.out.join(format!("{}.json", c.name));
@@ -238,30 +251,57 @@ fn run_inner(args: &ReproduceArgs) -> Result<i32> {
         .collect();
     bar.finish_and_clear();
     let total = t0.elapsed().as_secs_f64();
+    let path = args.out.join("summary.md");
+    let mut failed = 0;
+    let mut rows: Vec<(String, String)> = Vec::new();
+    for (c, (r, secs)) in cases.iter().zip(&results) {
+        failed += r.is_err() as usize;
+        rows.push((c.name.clone(), summary_row(c, r, *secs)));
+    }
+    // A selection updates its rows of an existing summary.md and keeps the
+    // others (e.g. of an earlier `--all`); `--all` writes it afresh.
+    let mut note = String::new();
+    if !args.all {
+        if let Ok(old) = std::fs::read_to_string(&path) {
+            let kept = old_rows(&old)
+                .into_iter()
+                .filter(|(name, _)| !rows.iter().any(|(n, _)| n == name))
+                .collect::<Vec<_>>();
+            if !kept.is_empty() {
+                note = format!(
+                    " This run solved {}; the {} other rows are kept from earlier runs.",
+                    rows.iter()
+                        .map(|(n, _)| n.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    kept.len()
+                );
+            }
+            rows.extend(kept);
+            rows.sort_by(|a, b| a.0.cmp(&b.0));
+        }
+    }
     let mut md = String::new();
     let _ = writeln!(md, "# gaitopt reproduce: Srinivasan (2011) figure cases\n");
     let _ = writeln!(
         md,
-        "{} cases in {:.1} s on {} threads. W⁺ is the muscle's positive work per stride, leg W⁺ the legs' (they differ only with springs); muscle work is W⁺ + W⁻. Active constraints bind on more than 5 % of stance nodes.\n",
+        "{} cases in {:.1} s on {} threads.{note} W⁺ is the muscle's positive work per stride, leg W⁺ the legs' (they differ only with springs); muscle work is W⁺ + W⁻. Active constraints bind on more than 5 % of stance nodes.\n",
         cases.len(),
         total,
         rayon::current_num_threads()
     );
-    let _ = writeln!(md, "| case | fig. | paper's claim | structure | W⁺ | leg W⁺ | double support % | flight % | peak force | symmetric | muscle work | active constraints | status | time [s] |");
+    let _ = writeln!(md, "{TABLE_HEADER}");
     let _ = writeln!(
         md,
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    let mut failed = 0;
-    for (c, (r, secs)) in cases.iter().zip(&results) {
-        failed += r.is_err() as usize;
-        let _ = writeln!(md, "{}", summary_row(c, r, *secs));
+    for (_, row) in &rows {
+        let _ = writeln!(md, "{row}");
     }
-    let path = args.out.join("summary.md");
     std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
     if !args.quiet {
-        println!("{} cases in {:.1} s, {} failed", cases.len(), total, failed);
+        outln!("{} cases in {:.1} s, {} failed", cases.len(), total, failed);
     }
-    println!("wrote {}", path.display());
+    outln!("wrote {}", path.display());
     Ok(if failed > 0 { super::EXIT_NO_GAIT } else { 0 })
 }

@@ -75,20 +75,20 @@ pub fn plan(
 /// Publish `sol`, then serve late joiners; returns the exit code.
 pub fn publish(plan: &Plan, sol: &Solution, quiet: bool) -> i32 {
     if let Err(e) = shm::check_fits(sol) {
-        eprintln!("error: {e}");
+        errln!("error: {e}");
         return EXIT_PUBLISH_FAILED;
     }
     let publisher = match GaitPublisher::new(&plan.service) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return EXIT_PUBLISH_FAILED;
         }
     };
     let seq = match publisher.publish(sol) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return EXIT_PUBLISH_FAILED;
         }
     };
@@ -97,7 +97,7 @@ pub fn publish(plan: &Plan, sol: &Solution, quiet: bool) -> i32 {
             Some(d) => format!("for {} s", d.as_secs_f64()),
             None => "until SIGINT/SIGTERM".to_string(),
         };
-        println!(
+        outln!(
             "published gait #{seq} ({} samples) on shared-memory service `{}`; serving late consumers {how_long}",
             sol.gait.samples.t.len(),
             plan.service
@@ -107,12 +107,12 @@ pub fn publish(plan: &Plan, sol: &Solution, quiet: bool) -> i32 {
         Ok(WaitEnd::Elapsed) => 0,
         Ok(WaitEnd::Terminated) => {
             if !quiet {
-                println!("terminated by signal; shared-memory service released");
+                outln!("terminated by signal; shared-memory service released");
             }
             0
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             EXIT_PUBLISH_FAILED
         }
     }
