@@ -222,8 +222,280 @@ fn reproduce_writes_json_svg_and_a_summary_row_per_selected_case() {
             .unwrap()
             .contains("<svg"));
     }
+    // a later selection updates its own row and keeps the others (issue 12)
+    let out = gaitopt(&[
+        "reproduce",
+        "4d",
+        "--out",
+        dir.to_str().unwrap(),
+        "--intervals",
+        "30",
+        "--starts",
+        "1",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let merged = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    let rows: Vec<&str> = merged.lines().filter(|l| l.starts_with("| fig")).collect();
+    assert_eq!(rows.len(), 2, "{merged}");
+    assert!(rows[0].starts_with("| fig04d_run |") && rows[1].starts_with("| fig10a_force_rate_run |"));
+    assert!(merged.contains("kept from earlier runs"), "{merged}");
     // an unknown figure is a clear error, not an empty run
     let bad = gaitopt(&["reproduce", "fig99", "--out", dir.to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no preset matches"));
+}
+
+fn gaitopt_env(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_gaitopt"));
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run gaitopt")
+}
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitopt-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// issue 12: `--symmetric` on a structure it does not apply to panicked (exit 101).
+#[test]
+fn symmetric_on_a_structure_it_does_not_apply_to_is_bad_input() {
+    for st in ["s2 d s2 f", "f s1 d s2", "s1 d s1 f", "s2 d s1 f"] {
+        let out = gaitopt(&[
+            "solve",
+            "--structure",
+            st,
+            "--symmetric",
+            "--intervals",
+            "20",
+            "--starts",
+            "1",
+        ]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{st}: {err}");
+        assert!(err.contains("`symmetric`") && err.contains("s1 f s2 f"), "{st}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // with `auto`, symmetry restricts the search to running and walking, and says so
+    let out = gaitopt(&["solve", "--symmetric", "--intervals", "12", "--starts", "1"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("warning: `symmetric`") && err.contains("skips f s1 d s2"),
+        "{err}"
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(!stdout.contains("tried        f s1 d s2"), "{stdout}");
+}
+
+/// issue 12: ignored or contradictory input is an error or a warning, never silent.
+#[test]
+fn ignored_and_contradictory_options_are_errors_or_warnings() {
+    // a spring on a rigid leg: error
+    for args in [
+        vec!["solve", "--stiffness", "5"],
+        vec!["solve", "--model", "kneed", "--stiffness", "5"],
+    ] {
+        let out = gaitopt(&args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("model.stiffness") && err.contains("springy"), "{err}");
+    }
+    let out = gaitopt(&["solve", "--knee-regularization", "1e-5"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("model.knee_regularization"));
+    // a flag without effect: a warning naming it, and the solve goes on
+    let fast = ["--intervals", "10", "--starts", "1", "--structure", "s1 d s2 d"];
+    let out = gaitopt(&[&["solve", "--beta", "3", "--f0", "2"][..], &fast].concat());
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("warning: `beta` has no effect"), "{err}");
+    assert!(err.contains("warning: `f0` has no effect"), "{err}");
+    // a config's spring that `--model` takes away: dropped with a warning
+    let dir = temp_dir("drop");
+    let p = dir.join("springy.toml");
+    std::fs::write(
+        &p,
+        "speed = 1\nstride_length = 2.4\nmodel = { kind = \"springy-telescoping\", stiffness = 16 }\n",
+    )
+    .unwrap();
+    let out = gaitopt(
+        &[
+            &["solve", "--config", p.to_str().unwrap(), "--model", "telescoping"][..],
+            &fast,
+        ]
+        .concat(),
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("warning: `--model telescoping` drops the config's `model.stiffness`"), "{err}");
+}
+
+/// issue 12: config errors name the real cause.
+#[test]
+fn config_errors_name_the_field_and_the_real_cause() {
+    let dir = temp_dir("cfg");
+    for (name, text, words) in [
+        (
+            "empty_auto.toml",
+            "speed = 1\nstride_length = 2\nauto_structures = []\n",
+            vec!["invalid `auto_structures`", "at least one"],
+        ),
+        (
+            "empty_auto_fixed.toml",
+            "speed = 1\nstride_length = 2\nstructure = \"s1 d s2 d\"\nauto_structures = []\n",
+            vec!["invalid `auto_structures`"],
+        ),
+        (
+            "model_typo.toml",
+            "speed = 1\nstride_length = 2\nmodel = { kind = \"springy-telescoping\", stifness = 16 }\n",
+            vec!["model.stifness", "kind, stiffness, knee_regularization"],
+        ),
+        (
+            "model_kind.toml",
+            "speed = 1\nstride_length = 2\nmodel = { kind = \"wheel\" }\n",
+            vec!["wheel", "springy-kneed"],
+        ),
+        (
+            "model_no_kind.toml",
+            "speed = 1\nstride_length = 2\nmodel = { stiffness = 16 }\n",
+            vec!["needs `kind`"],
+        ),
+        (
+            "g_type.toml",
+            "speed = 1\nstride_length = 2\ncost = \"generalized\"\ng = true\n",
+            vec!["`g`"],
+        ),
+        (
+            "tiny_stride.toml",
+            "speed = 1\nstride_length = 0.001\n",
+            vec!["invalid `stride_length` = 0.001", "min_stance_time", "too short"],
+        ),
+        (
+            "huge_weight.toml",
+            "speed = 1\nstride_length = 2\ncost = \"1e308*work + 1e308*force-power\"\n",
+            vec!["invalid `cost`", "[0, 1000]"],
+        ),
+        (
+            "too_many_structures.toml",
+            "speed = 1\nstride_length = 2\nauto_structures = [\"s1 f s2 f\", \"s1 d s2 d\", \"f s1 d s2\", \"s1 d s1 f\", \"s2 d s1 f\", \"s2 d s2 f\", \"s1 d s2 f\"]\n",
+            vec!["auto_structures", "at most 6"],
+        ),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let out = gaitopt(&["solve", "--config", p.to_str().unwrap()]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        for w in words {
+            assert!(err.contains(w), "{name}: `{w}` not in {err}");
+        }
+        assert!(!err.contains("untagged"), "{name}: {err}");
+        assert!(!err.contains("min_stance_time` ="), "{name}: {err}");
+    }
+    // the stride flag too
+    let out = gaitopt(&["solve", "--stride", "0.001"]);
+    assert!(stderr(&out).starts_with("error: invalid `stride_length`"), "{}", stderr(&out));
+    // an endless or huge config is refused, not read without limit
+    let out = gaitopt(&["solve", "--config", "/dev/zero"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("/dev/zero") && err.contains("1 MiB"), "{err}");
+}
+
+/// issue 12: negative and non-finite numbers are values, then validated.
+#[test]
+fn negative_and_infinite_numbers_are_values_and_are_rejected_by_name() {
+    for (args, word) in [
+        (vec!["solve", "--stride", "-inf"], "invalid `stride_length` = -inf"),
+        (vec!["solve", "--speed", "-inf"], "invalid `speed` = -inf"),
+        (vec!["solve", "--speed", "inf"], "invalid `speed` = inf"),
+        (vec!["solve", "--fmax", "-1e-3"], "invalid `max_leg_force`"),
+        (vec!["solve", "--beta", "-NaN"], "invalid `beta`"),
+    ] {
+        let out = gaitopt(&args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(word), "{args:?}: {err}");
+    }
+}
+
+/// issue 12: a write to a full stdout or stderr never panics (exit 101).
+#[test]
+fn a_full_stdout_or_stderr_is_no_panic() {
+    let full = || std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitopt"))
+        .args(["solve", "--speed", "-1"])
+        .stderr(full())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitopt"))
+        .args(["solve", "--intervals", "10", "--starts", "1", "--structure", "s1 d s2 d", "--beta", "3"])
+        .stdout(full())
+        .stderr(full())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitopt"))
+        .args(["solve", "--help"])
+        .stdout(full())
+        .output()
+        .unwrap();
+    assert_ne!(out.status.code(), Some(101));
+}
+
+/// issue 12: a preset's provenance is reported only when the preset is what was solved.
+#[test]
+fn preset_provenance_only_for_the_preset_problem() {
+    let dir = temp_dir("meta");
+    let fast = ["--intervals", "12", "--starts", "1"];
+    // solver settings keep the preset
+    let json = dir.join("same.json");
+    let out = gaitopt(&[&["solve", "--json", json.to_str().unwrap()][..], &fast].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("case         fig04a_walk"));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["spec"]["meta"]["name"], "fig04a_walk");
+    // a changed model and cost are another problem: no fig. 4a claim
+    let json = dir.join("kneed.json");
+    let out = gaitopt(
+        &[
+            &["solve", "--model", "kneed", "--cost", "force-power", "--json", json.to_str().unwrap()][..],
+            &fast,
+        ]
+        .concat(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(!stdout.contains("fig04a") && !stdout.contains("Inverted-pendulum"), "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(v["spec"].get("meta").is_none(), "{}", v["spec"]);
+    // so is a preset file with a changed field
+    let preset = concat!(env!("CARGO_MANIFEST_DIR"), "/config/cases/fig04d_run.toml");
+    let out = gaitopt(&[&["solve", "--config", preset, "--fmax", "2.5"][..], &fast].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("fig04d"));
+}
+
+/// issue 12: no ANSI colour codes in logs that do not go to a terminal.
+#[test]
+fn logs_off_a_terminal_have_no_colour_codes() {
+    let out = gaitopt_env(
+        &["solve", "--intervals", "10", "--starts", "1", "--structure", "s1 d s2 d"],
+        &[("RUST_LOG", "info")],
+    );
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("solving 1 structure(s)"), "{err}");
+    assert!(!err.contains('\u{1b}'), "{err:?}");
+    assert!(!String::from_utf8_lossy(&out.stdout).contains('\u{1b}'));
 }

@@ -427,6 +427,12 @@ fn solve(args: SolveArgs) -> i32 {
             }
         }
     };
+    tracing::info!(
+        "solving {} structure(s) × {} start(s) at {} intervals per stance",
+        spec.structures().len(),
+        spec.starts,
+        spec.intervals
+    );
     let opts = SearchOptions {
         threads: args.threads,
         verbose: args.verbose,
