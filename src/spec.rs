@@ -209,7 +209,7 @@ pub struct ProblemSpec {
     pub beta: f64,
     /// g(v) of the generalized cost: `v^2`, `(v-c)^2`, a polynomial such as
     /// `0.5 + v^2` (or its coefficient list), or `minetti-alexander`. Default `v^2`.
-    #[serde(default, deserialize_with = "de::g")]
+    #[serde(default, deserialize_with = "de::g", serialize_with = "de::ser_g")]
     pub g: GFunction,
     /// Constant added to g of the generalized and Minetti–Alexander costs
     /// (a linear force cost). Default 0.
@@ -336,9 +336,7 @@ mod de {
                 let mut out = ModelSpec::default();
                 let mut has_kind = false;
                 while let Some(key) = m.next_key::<String>()? {
-                    let dup = || {
-                        A::Error::custom(format!("`model.{key}` is given twice"))
-                    };
+                    let dup = || A::Error::custom(format!("`model.{key}` is given twice"));
                     match key.as_str() {
                         "kind" => {
                             if has_kind {
@@ -403,7 +401,8 @@ mod de {
                 )
             }
             fn visit_str<E: Error>(self, s: &str) -> Result<GFunction, E> {
-                s.parse().map_err(|e: String| E::custom(format!("`g`: {}", clip(&e))))
+                s.parse()
+                    .map_err(|e: String| E::custom(format!("`g`: {}", clip(&e))))
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut q: A) -> Result<GFunction, A::Error> {
                 let mut c = Vec::new();
@@ -418,10 +417,39 @@ mod de {
                     }
                     c.push(v);
                 }
+                // trailing zeros are no coefficients (as in the text form)
+                while c.len() > 1 && c.last() == Some(&0.0) {
+                    c.pop();
+                }
                 Ok(GFunction::Polynomial(c))
             }
         }
         d.deserialize_any(V)
+    }
+
+    /// `g` as its text form when that reads back exactly, else as the list
+    /// of coefficients (the text form of e.g. `[1, -1e-300]` does not re-parse).
+    pub fn ser_g<S: serde::Serializer>(g: &GFunction, s: S) -> Result<S::Ok, S::Error> {
+        match g {
+            GFunction::Polynomial(c) if text_form_differs(g, c) => c.serialize(s),
+            _ => g.serialize(s),
+        }
+    }
+
+    fn text_form_differs(g: &GFunction, c: &[f64]) -> bool {
+        let mut c = c.to_vec();
+        while c.len() > 1 && c.last() == Some(&0.0) {
+            c.pop();
+        }
+        match g.to_string().parse::<GFunction>() {
+            Ok(GFunction::Polynomial(mut back)) => {
+                while back.len() > 1 && back.last() == Some(&0.0) {
+                    back.pop();
+                }
+                back != c
+            }
+            _ => true,
+        }
     }
 
     /// `auto_structures = ["s1 f s2 f", …]`, de-duplicated (first occurrence
@@ -469,6 +497,28 @@ mod de {
     }
 }
 
+/// A parser message with every line clipped to 160 characters and at most
+/// 20 lines (its excerpt quotes the input line, which may be huge).
+fn short_message(m: &str) -> String {
+    let mut out: Vec<String> = m
+        .trim()
+        .lines()
+        .take(20)
+        .map(|l| {
+            if l.chars().count() > 160 {
+                let head: String = l.chars().take(160).collect();
+                format!("{head}…")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    if m.trim().lines().count() > 20 {
+        out.push("…".into());
+    }
+    out.join("\n")
+}
+
 fn primary_list() -> String {
     Structure::all_primary()
         .iter()
@@ -499,7 +549,9 @@ pub enum SpecError {
         source: std::io::Error,
     },
     /// The config text is larger than [`MAX_SPEC_BYTES`].
-    #[error("config `{path}`: larger than {limit} bytes (1 MiB); a problem spec is a small TOML file")]
+    #[error(
+        "config `{path}`: larger than {limit} bytes (1 MiB); a problem spec is a small TOML file"
+    )]
     TooLarge {
         /// The path given.
         path: String,
@@ -599,7 +651,7 @@ impl ProblemSpec {
         }
         toml::from_str(text).map_err(|e| SpecError::Parse {
             path: origin.to_string(),
-            message: e.to_string().trim().to_string(),
+            message: short_message(&e.to_string()),
         })
     }
 
@@ -683,20 +735,29 @@ impl ProblemSpec {
     pub fn inert_fields(&self) -> Vec<(&'static str, String)> {
         let mut out: Vec<(&'static str, String)> = Vec::new();
         let cost = self.cost.to_string();
-        let uses_ma_g = self.cost.uses(TermKind::Generalized) && self.g == GFunction::MinettiAlexander;
+        let uses_ma_g =
+            self.cost.uses(TermKind::Generalized) && self.g == GFunction::MinettiAlexander;
         let uses_muscle = self.force_velocity.is_some()
             || self.cost.uses(TermKind::MinettiAlexander)
             || uses_ma_g;
         if !self.cost.uses(TermKind::ForcePower) {
-            out.push(("beta", format!("only the force-power cost uses it (cost = `{cost}`)")));
+            out.push((
+                "beta",
+                format!("only the force-power cost uses it (cost = `{cost}`)"),
+            ));
         }
         if !self.cost.uses(TermKind::Generalized) {
-            out.push(("g", format!("only the generalized cost uses it (cost = `{cost}`)")));
+            out.push((
+                "g",
+                format!("only the generalized cost uses it (cost = `{cost}`)"),
+            ));
         }
         if !self.cost.uses(TermKind::Generalized) && !self.cost.uses(TermKind::MinettiAlexander) {
             out.push((
                 "g_constant",
-                format!("only the generalized and minetti-alexander costs use it (cost = `{cost}`)"),
+                format!(
+                    "only the generalized and minetti-alexander costs use it (cost = `{cost}`)"
+                ),
             ));
         }
         if !self.cost.uses(TermKind::Work) {
@@ -720,9 +781,10 @@ impl ProblemSpec {
         }
         let structures = self.structures();
         if !structures.is_empty()
-            && !structures
-                .iter()
-                .any(|s| s.phases().contains(&crate::gait::structure::PhaseKind::Double))
+            && !structures.iter().any(|s| {
+                s.phases()
+                    .contains(&crate::gait::structure::PhaseKind::Double)
+            })
         {
             out.push((
                 "double_intervals",
@@ -917,7 +979,10 @@ impl ProblemSpec {
                 invalid(
                     "min_stance_time",
                     self.min_stance_time.to_string(),
-                    format!("{why} (or lower min_stance_time below T/4 = {:.4})", t / 4.0),
+                    format!(
+                        "{why} (or lower min_stance_time below T/4 = {:.4})",
+                        t / 4.0
+                    ),
                 )
             };
         }
@@ -967,7 +1032,8 @@ impl ProblemSpec {
         if let GFunction::Polynomial(c) = &self.g {
             if c.is_empty()
                 || c.len() > MAX_G_COEFFICIENTS
-                || c.iter().any(|v| !(v.is_finite() && v.abs() <= MAX_COST_WEIGHT))
+                || c.iter()
+                    .any(|v| !(v.is_finite() && v.abs() <= MAX_COST_WEIGHT))
             {
                 return invalid(
                     "g",
@@ -991,12 +1057,14 @@ impl ProblemSpec {
             return invalid(
                 if self.f0.is_none() { "f0" } else { "vmax" },
                 "unset".into(),
-                "force–velocity bounds and the Minetti–Alexander cost need both f0 and vmax"
-                    .into(),
+                "force–velocity bounds and the Minetti–Alexander cost need both f0 and vmax".into(),
             );
         }
         let kind = self.model.kind;
-        let springy = matches!(kind, ModelKind::SpringyTelescoping | ModelKind::SpringyKneed);
+        let springy = matches!(
+            kind,
+            ModelKind::SpringyTelescoping | ModelKind::SpringyKneed
+        );
         let kneed = matches!(kind, ModelKind::Kneed | ModelKind::SpringyKneed);
         if let Some(k) = self.model.stiffness {
             check_range("model.stiffness", k, 0.0, 1e5, true)?;
@@ -1016,7 +1084,9 @@ impl ProblemSpec {
                 return invalid(
                     "model.knee_regularization",
                     e.to_string(),
-                    format!("only applies to the kneed models (kneed, springy-kneed), not to `{kind}`"),
+                    format!(
+                        "only applies to the kneed models (kneed, springy-kneed), not to `{kind}`"
+                    ),
                 );
             }
         }
@@ -1146,5 +1216,97 @@ mod tests {
                 .unwrap_err()
                 .to_string();
         assert!(e.contains("unknown phase"), "{e}");
+    }
+
+    #[test]
+    fn every_preset_is_valid_and_warns_of_nothing() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cases");
+        let mut n = 0;
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                let s = ProblemSpec::from_toml_file(&p).unwrap();
+                s.validate()
+                    .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                assert!(
+                    s.warnings(&[]).is_empty(),
+                    "{}: {:?}",
+                    p.display(),
+                    s.warnings(&[])
+                );
+                n += 1;
+            }
+        }
+        assert!(n >= 20);
+    }
+
+    #[test]
+    fn symmetric_applies_to_running_and_walking_only() {
+        for st in Structure::all_primary() {
+            let mut s = ProblemSpec::new(1.0, 2.0);
+            s.symmetric = true;
+            s.structure = StructureChoice::Fixed(st.clone());
+            let r = s.validate();
+            if st.half_stride_swap().is_some() {
+                r.unwrap();
+            } else {
+                assert!(
+                    matches!(
+                        r,
+                        Err(SpecError::Invalid {
+                            field: "symmetric",
+                            ..
+                        })
+                    ),
+                    "{st}"
+                );
+            }
+        }
+        let mut s = ProblemSpec::new(1.0, 2.0);
+        s.symmetric = true;
+        s.auto_structures = vec![Structure::skipping()];
+        assert!(matches!(
+            s.validate(),
+            Err(SpecError::Invalid {
+                field: "symmetric",
+                ..
+            })
+        ));
+        s.auto_structures = Structure::default_search_set();
+        s.validate().unwrap();
+        assert_eq!(s.structures(), [Structure::running(), Structure::walking()]);
+        assert!(s
+            .warnings(&[])
+            .iter()
+            .any(|w| w.contains("skips f s1 d s2")));
+    }
+
+    #[test]
+    fn solver_settings_keep_the_problem_other_fields_change_it() {
+        let a = ProblemSpec::default_case();
+        let mut b = a.clone();
+        b.intervals = 20;
+        b.starts = 1;
+        b.seed = 7;
+        b.time_limit_s = Some(3.0);
+        assert!(a.same_problem(&b));
+        b.beta = 3.0;
+        assert!(!a.same_problem(&b));
+    }
+
+    #[test]
+    fn overflowing_weights_and_coefficients_are_named() {
+        let mut s = ProblemSpec::new(1.0, 2.0);
+        s.cost = "1e308*work".parse().unwrap();
+        assert!(matches!(
+            s.validate(),
+            Err(SpecError::Invalid { field: "cost", .. })
+        ));
+        s.cost = "generalized".parse().unwrap();
+        s.g = GFunction::Polynomial(vec![0.0, 1e300]);
+        assert!(matches!(
+            s.validate(),
+            Err(SpecError::Invalid { field: "g", .. })
+        ));
     }
 }

@@ -234,11 +234,17 @@ fn reproduce_writes_json_svg_and_a_summary_row_per_selected_case() {
         "1",
         "-q",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let merged = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     let rows: Vec<&str> = merged.lines().filter(|l| l.starts_with("| fig")).collect();
     assert_eq!(rows.len(), 2, "{merged}");
-    assert!(rows[0].starts_with("| fig04d_run |") && rows[1].starts_with("| fig10a_force_rate_run |"));
+    assert!(
+        rows[0].starts_with("| fig04d_run |") && rows[1].starts_with("| fig10a_force_rate_run |")
+    );
     assert!(merged.contains("kept from earlier runs"), "{merged}");
     // an unknown figure is a clear error, not an empty run
     let bad = gaitopt(&["reproduce", "fig99", "--out", dir.to_str().unwrap()]);
@@ -281,7 +287,10 @@ fn symmetric_on_a_structure_it_does_not_apply_to_is_bad_input() {
         ]);
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{st}: {err}");
-        assert!(err.contains("`symmetric`") && err.contains("s1 f s2 f"), "{st}: {err}");
+        assert!(
+            err.contains("`symmetric`") && err.contains("s1 f s2 f"),
+            "{st}: {err}"
+        );
         assert!(!err.contains("panicked"), "{err}");
     }
     // with `auto`, symmetry restricts the search to running and walking, and says so
@@ -307,13 +316,23 @@ fn ignored_and_contradictory_options_are_errors_or_warnings() {
         let out = gaitopt(&args);
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains("model.stiffness") && err.contains("springy"), "{err}");
+        assert!(
+            err.contains("model.stiffness") && err.contains("springy"),
+            "{err}"
+        );
     }
     let out = gaitopt(&["solve", "--knee-regularization", "1e-5"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("model.knee_regularization"));
     // a flag without effect: a warning naming it, and the solve goes on
-    let fast = ["--intervals", "10", "--starts", "1", "--structure", "s1 d s2 d"];
+    let fast = [
+        "--intervals",
+        "10",
+        "--starts",
+        "1",
+        "--structure",
+        "s1 d s2 d",
+    ];
     let out = gaitopt(&[&["solve", "--beta", "3", "--f0", "2"][..], &fast].concat());
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(0), "{err}");
@@ -329,14 +348,23 @@ fn ignored_and_contradictory_options_are_errors_or_warnings() {
     .unwrap();
     let out = gaitopt(
         &[
-            &["solve", "--config", p.to_str().unwrap(), "--model", "telescoping"][..],
+            &[
+                "solve",
+                "--config",
+                p.to_str().unwrap(),
+                "--model",
+                "telescoping",
+            ][..],
             &fast,
         ]
         .concat(),
     );
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(0), "{err}");
-    assert!(err.contains("warning: `--model telescoping` drops the config's `model.stiffness`"), "{err}");
+    assert!(
+        err.contains("warning: `--model telescoping` drops the config's `model.stiffness`"),
+        "{err}"
+    );
 }
 
 /// issue 12: config errors name the real cause.
@@ -403,7 +431,11 @@ fn config_errors_name_the_field_and_the_real_cause() {
     }
     // the stride flag too
     let out = gaitopt(&["solve", "--stride", "0.001"]);
-    assert!(stderr(&out).starts_with("error: invalid `stride_length`"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).starts_with("error: invalid `stride_length`"),
+        "{}",
+        stderr(&out)
+    );
     // an endless or huge config is refused, not read without limit
     let out = gaitopt(&["solve", "--config", "/dev/zero"]);
     let err = stderr(&out);
@@ -415,7 +447,10 @@ fn config_errors_name_the_field_and_the_real_cause() {
 #[test]
 fn negative_and_infinite_numbers_are_values_and_are_rejected_by_name() {
     for (args, word) in [
-        (vec!["solve", "--stride", "-inf"], "invalid `stride_length` = -inf"),
+        (
+            vec!["solve", "--stride", "-inf"],
+            "invalid `stride_length` = -inf",
+        ),
         (vec!["solve", "--speed", "-inf"], "invalid `speed` = -inf"),
         (vec!["solve", "--speed", "inf"], "invalid `speed` = inf"),
         (vec!["solve", "--fmax", "-1e-3"], "invalid `max_leg_force`"),
@@ -431,7 +466,12 @@ fn negative_and_infinite_numbers_are_values_and_are_rejected_by_name() {
 /// issue 12: a write to a full stdout or stderr never panics (exit 101).
 #[test]
 fn a_full_stdout_or_stderr_is_no_panic() {
-    let full = || std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let full = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
     let out = Command::new(env!("CARGO_BIN_EXE_gaitopt"))
         .args(["solve", "--speed", "-1"])
         .stderr(full())
@@ -439,7 +479,17 @@ fn a_full_stdout_or_stderr_is_no_panic() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let out = Command::new(env!("CARGO_BIN_EXE_gaitopt"))
-        .args(["solve", "--intervals", "10", "--starts", "1", "--structure", "s1 d s2 d", "--beta", "3"])
+        .args([
+            "solve",
+            "--intervals",
+            "10",
+            "--starts",
+            "1",
+            "--structure",
+            "s1 d s2 d",
+            "--beta",
+            "3",
+        ])
         .stdout(full())
         .stderr(full())
         .output()
@@ -463,21 +513,34 @@ fn preset_provenance_only_for_the_preset_problem() {
     let out = gaitopt(&[&["solve", "--json", json.to_str().unwrap()][..], &fast].concat());
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(String::from_utf8_lossy(&out.stdout).contains("case         fig04a_walk"));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["spec"]["meta"]["name"], "fig04a_walk");
     // a changed model and cost are another problem: no fig. 4a claim
     let json = dir.join("kneed.json");
     let out = gaitopt(
         &[
-            &["solve", "--model", "kneed", "--cost", "force-power", "--json", json.to_str().unwrap()][..],
+            &[
+                "solve",
+                "--model",
+                "kneed",
+                "--cost",
+                "force-power",
+                "--json",
+                json.to_str().unwrap(),
+            ][..],
             &fast,
         ]
         .concat(),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(!stdout.contains("fig04a") && !stdout.contains("Inverted-pendulum"), "{stdout}");
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(
+        !stdout.contains("fig04a") && !stdout.contains("Inverted-pendulum"),
+        "{stdout}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(v["spec"].get("meta").is_none(), "{}", v["spec"]);
     // so is a preset file with a changed field
     let preset = concat!(env!("CARGO_MANIFEST_DIR"), "/config/cases/fig04d_run.toml");
@@ -490,7 +553,15 @@ fn preset_provenance_only_for_the_preset_problem() {
 #[test]
 fn logs_off_a_terminal_have_no_colour_codes() {
     let out = gaitopt_env(
-        &["solve", "--intervals", "10", "--starts", "1", "--structure", "s1 d s2 d"],
+        &[
+            "solve",
+            "--intervals",
+            "10",
+            "--starts",
+            "1",
+            "--structure",
+            "s1 d s2 d",
+        ],
         &[("RUST_LOG", "info")],
     );
     let err = stderr(&out);

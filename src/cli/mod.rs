@@ -207,7 +207,12 @@ pub struct SolveArgs {
     #[arg(long, value_name = "NAME", requires = "publish_shm")]
     pub shm_service: Option<String>,
     /// With --publish-shm: seconds to stay up after publishing, serving consumers that connect late; 0 exits at once, inf waits for SIGINT/SIGTERM. [default: 5]
-    #[arg(long, allow_hyphen_values = true, value_name = "SECS", requires = "publish_shm")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "SECS",
+        requires = "publish_shm"
+    )]
     pub linger: Option<f64>,
 }
 
@@ -250,7 +255,10 @@ impl ProblemArgs {
             })?;
             // a spring or knee setting of the config that the new leg lacks
             // is dropped, loudly; the same setting given as a flag is an error
-            let springy = matches!(kind, ModelKind::SpringyTelescoping | ModelKind::SpringyKneed);
+            let springy = matches!(
+                kind,
+                ModelKind::SpringyTelescoping | ModelKind::SpringyKneed
+            );
             let kneed = matches!(kind, ModelKind::Kneed | ModelKind::SpringyKneed);
             if !springy && self.stiffness.is_none() {
                 if let Some(k) = s.model.stiffness.take() {
