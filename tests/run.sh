@@ -2,37 +2,87 @@
 # The whole test suite: Rust unit/integration tests, then the Python
 # end-to-end suites. Idempotent; safe to run on a fresh machine with Rust and
 # Python 3.11 (it creates .venv with the pinned PyPI packages it needs).
-set -euo pipefail
+#
+# Every suite runs, whatever the others did; the failures are listed at the
+# end, followed by one line `N passed, N failed` (suites), and the exit code
+# is non-zero if any suite failed. A suite whose setup fails (a missing
+# python3.11, a broken pip install, a failed build) fails loudly: it is
+# counted as failed with "SETUP FAILED", never skipped.
+set -uo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== cargo test"
-cargo test --release --workspace
+passed=0
+failed=0
+failures=()
 
-# == python end-to-end suites (each section sets up what it needs)
+# run_suite NAME FUNCTION: run FUNCTION in a subshell with `set -e` in force
+# (not as an `if` condition, where bash would silently disable `-e`)
+run_suite() {
+    local name=$1 fn=$2 t0=$SECONDS rc
+    echo "== $name"
+    (
+        set -euo pipefail
+        "$fn"
+    )
+    rc=$?
+    if [ "$rc" -eq 0 ]; then
+        passed=$((passed + 1))
+        echo "== $name: passed ($((SECONDS - t0)) s)"
+    else
+        failed=$((failed + 1))
+        failures+=("$name (exit $rc)")
+        echo "== $name: FAILED, exit $rc ($((SECONDS - t0)) s)"
+    fi
+}
+
+# setup CMD...: a setup step; its failure names itself and fails the suite
+setup() {
+    "$@" || {
+        local rc=$?
+        echo "SETUP FAILED (exit $rc): $*" >&2
+        return "$rc"
+    }
+}
+
+suite_cargo() {
+    cargo test --release --workspace
+}
 
 # == shm end-to-end (issue 5)
 # iceoryx2 shared-memory output: `gaitopt solve --publish-shm` and the Rust
-# examples against tools/shm_consumer.py (PyPI iceoryx2 + numpy). Any setup
-# failure fails the suite (set -e); nothing is skipped.
-echo "== shm end-to-end (issue 5)"
-if [ ! -x .venv/bin/python ]; then
-    python3.11 -m venv .venv
-fi
-.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/shm/requirements.txt
-.venv/bin/python -c "import iceoryx2, numpy, pytest" # fail loudly if the install is broken
-cargo build --release --bins --examples
-.venv/bin/python -m pytest tests/shm -q
-# == end shm end-to-end (issue 5)
+# examples against tools/shm_consumer.py (PyPI iceoryx2 + numpy), under the
+# suite's own iceoryx2 root (tests/shm/conftest.py). Any setup failure fails
+# the suite; nothing is skipped.
+suite_shm() {
+    if [ ! -x .venv/bin/python ]; then
+        setup python3.11 -m venv .venv
+    fi
+    setup .venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/shm/requirements.txt
+    setup .venv/bin/python -c "import iceoryx2, numpy, pytest" # fail loudly if the install is broken
+    setup cargo build --release --bins --examples
+    .venv/bin/python -m pytest tests/shm -q
+}
 
 # == rclpy end-to-end (issue 4)
 # A real rclpy client (PyPI ROS 2 Kilted wheels, Fast DDS) against the real
 # gaitopt_node on loopback. setup.sh builds .venv and msg/ (gaitopt_msgs); any
 # failure there fails the suite, never skips it.
-echo "== rclpy end-to-end (issue 4)"
-rclpy_t0=$SECONDS
-cargo build --release --bins
-tests/rclpy/setup.sh
-# shellcheck disable=SC1091
-. target/ros_msgs_install/env.sh
-(cd tests/rclpy && python -m pytest -v -p no:cacheprovider .)
-echo "rclpy end-to-end: $((SECONDS - rclpy_t0)) s"
+suite_rclpy() {
+    setup cargo build --release --bins
+    setup tests/rclpy/setup.sh
+    # shellcheck disable=SC1091
+    setup . target/ros_msgs_install/env.sh
+    (cd tests/rclpy && python -m pytest -v -p no:cacheprovider .)
+}
+
+run_suite "cargo test" suite_cargo
+run_suite "shm end-to-end (issue 5)" suite_shm
+run_suite "rclpy end-to-end (issue 4)" suite_rclpy
+
+echo
+echo "== summary"
+for f in "${failures[@]+"${failures[@]}"}"; do
+    echo "FAILED: $f"
+done
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

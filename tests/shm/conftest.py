@@ -1,14 +1,24 @@
 """Fixtures of the shared-memory end-to-end tests: the real release binaries,
-a unique iceoryx2 service name per test, and publisher processes that are
-always reaped."""
+a unique iceoryx2 service name per test, publisher processes that are
+always reaped, and an iceoryx2 instance of this session's own.
+
+Isolation: iceoryx2 reads `config/iceoryx2.toml` relative to the working
+directory before the user's and the machine's config. The session runs in a
+fresh directory whose `config/iceoryx2.toml` sets its own `root-path` and
+file `prefix`; every process it starts (gaitopt, the Rust examples, the
+Python consumer) and its own in-process nodes inherit that directory, so the
+files the tests count are only their own, and a second copy of the suite
+(or any other iceoryx2 user on the machine) neither sees nor disturbs them."""
 
 from __future__ import annotations
 
 import glob
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -27,6 +37,12 @@ FIG4A = ["--intervals", "60", "--starts", "1", "--structure", "s1 d s2 d"]
 
 sys.path.insert(0, str(ROOT / "tools"))
 
+# this session's own iceoryx2 instance (see the module docstring)
+ISOLATION_DIR = Path(tempfile.mkdtemp(prefix="gaitopt-shm-"))
+IOX2_ROOT = ISOLATION_DIR / "iceoryx2"
+IOX2_PREFIX = f"iox2t{os.getpid()}_"
+_START_DIR = os.getcwd()
+
 
 def pytest_sessionstart(session):
     for exe in (GAITOPT, RUST_CONSUMER, RUST_PUBLISHER):
@@ -34,6 +50,21 @@ def pytest_sessionstart(session):
             raise pytest.UsageError(
                 f"{exe} missing: run `cargo build --release --examples` first (tests/run.sh does)"
             )
+    (ISOLATION_DIR / "config").mkdir(parents=True, exist_ok=True)
+    (ISOLATION_DIR / "config" / "iceoryx2.toml").write_text(
+        f'[global]\nroot-path = "{IOX2_ROOT}/"\nprefix = "{IOX2_PREFIX}"\n'
+    )
+    os.chdir(ISOLATION_DIR)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    os.chdir(_START_DIR)
+    shutil.rmtree(ISOLATION_DIR, ignore_errors=True)
+    for f in glob.glob(f"/dev/shm/{IOX2_PREFIX}*"):
+        try:
+            os.unlink(f)
+        except OSError:
+            pass
 
 
 @pytest.fixture
@@ -44,9 +75,10 @@ def service(request) -> str:
 
 
 def iceoryx2_files() -> dict:
-    """Counts of iceoryx2's files: /tmp/iceoryx2 (recursive) and /dev/shm/iox2_*."""
-    tmp = [p for p in glob.glob("/tmp/iceoryx2/**", recursive=True) if os.path.isfile(p)]
-    shm = glob.glob("/dev/shm/iox2_*")
+    """Counts of this session's iceoryx2 files: under its root path
+    (recursive) and its /dev/shm/<prefix>* segments."""
+    tmp = [p for p in glob.glob(f"{IOX2_ROOT}/**", recursive=True) if os.path.isfile(p)]
+    shm = glob.glob(f"/dev/shm/{IOX2_PREFIX}*")
     return {"tmp": len(tmp), "shm": len(shm)}
 
 

@@ -19,6 +19,8 @@ import shm_consumer as pyc
 from conftest import (
     FIG4A,
     GAITOPT,
+    IOX2_PREFIX,
+    IOX2_ROOT,
     PY_CONSUMER,
     ROOT,
     RUST_CONSUMER,
@@ -46,6 +48,19 @@ def warm_up(service):
     """One complete publish run, so iceoryx2's global files exist before a baseline count."""
     r = run(publisher_args(service, linger="0"))
     assert r.returncode == 0, r.stderr
+
+
+def test_the_suite_runs_under_its_own_iceoryx2_root(service, procs):
+    """Every party uses this session's root and prefix, none the machine's."""
+    pub = procs(publisher_args(service))
+    pub.wait_line("published gait #1")
+    [g] = py_consume(service, "--count", "1")
+    assert g["sequence"] == 1
+    files = iceoryx2_files()
+    assert files["tmp"] > 0 and files["shm"] > 0, (files, IOX2_ROOT, IOX2_PREFIX)
+    # (the consumer found the service, so it used the same root as gaitopt)
+    pub.signal(signal.SIGTERM)
+    assert pub.wait() == 0
 
 
 def test_python_consumer_decodes_fig4a_bit_exactly(service, procs, tmp_path):
