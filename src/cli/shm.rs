@@ -85,6 +85,10 @@ pub fn publish(plan: &Plan, sol: &Solution, quiet: bool) -> i32 {
             return EXIT_PUBLISH_FAILED;
         }
     };
+    // install the SIGINT/SIGTERM handler now (iceoryx2 does so on the first
+    // wait): a signal right after "published …" is printed must end the
+    // linger cleanly, not kill the process before `linger` started
+    let _ = publisher.wait(Duration::ZERO);
     let seq = match publisher.publish(sol) {
         Ok(s) => s,
         Err(e) => {

@@ -63,6 +63,15 @@ def test_the_suite_runs_under_its_own_iceoryx2_root(service, procs):
     assert pub.wait() == 0
 
 
+def wait_for_files(expected: dict, pub, timeout: float = 5.0) -> None:
+    """Wait until this session's iceoryx2 file counts are `expected` again."""
+    end = time.monotonic() + timeout
+    while (got := iceoryx2_files()) != expected:
+        assert pub.p.poll() is None, pub.stderr
+        assert time.monotonic() < end, f"files {got}, expected {expected}: a departed consumer's resources stay"
+        time.sleep(0.02)
+
+
 def test_python_consumer_decodes_fig4a_bit_exactly(service, procs, tmp_path):
     out = tmp_path / "gait.json"
     pub = procs(publisher_args(service, "--json", out))
@@ -158,10 +167,16 @@ def test_crash_recovery_and_no_stale_resources_across_5_kills(service, procs):
     for cycle in range(5):
         pub = procs(publisher_args(service))
         pub.wait_line("published gait #1")
+        idle = iceoryx2_files()
         [g] = py_consume(service, "--count", "1")
         assert g["sequence"] == 1
         assert g["stamp_ns"] > last_stamp, "a fresh consumer gets the new gait"
         last_stamp = g["stamp_ns"]
+        # the consumer's connection segment is removed by the publisher's next
+        # connection update (every 50 ms); kill only after it, so that every
+        # cycle dies in the same state (killing earlier left 3 or 4 segments
+        # at random: the flake of issue 12)
+        wait_for_files(idle, pub)
         pub.signal(signal.SIGKILL)
         assert pub.wait() == -signal.SIGKILL
         after_kill.append(iceoryx2_files())
