@@ -197,7 +197,7 @@ pub struct SolveArgs {
     /// Print the interior-point iteration log of every start (stderr).
     #[arg(long)]
     pub verbose: bool,
-    /// Print nothing but errors.
+    /// Print nothing but errors and warnings.
     #[arg(long, short)]
     pub quiet: bool,
     /// Publish the gait zero-copy on an iceoryx2 shared-memory service (docs/shm.md), then serve late consumers for --linger seconds. Exit code 3 if publishing fails.
