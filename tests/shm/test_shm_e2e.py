@@ -19,6 +19,8 @@ import shm_consumer as pyc
 from conftest import (
     FIG4A,
     GAITOPT,
+    IOX2_PREFIX,
+    IOX2_ROOT,
     PY_CONSUMER,
     ROOT,
     RUST_CONSUMER,
@@ -46,6 +48,28 @@ def warm_up(service):
     """One complete publish run, so iceoryx2's global files exist before a baseline count."""
     r = run(publisher_args(service, linger="0"))
     assert r.returncode == 0, r.stderr
+
+
+def test_the_suite_runs_under_its_own_iceoryx2_root(service, procs):
+    """Every party uses this session's root and prefix, none the machine's."""
+    pub = procs(publisher_args(service))
+    pub.wait_line("published gait #1")
+    [g] = py_consume(service, "--count", "1")
+    assert g["sequence"] == 1
+    files = iceoryx2_files()
+    assert files["tmp"] > 0 and files["shm"] > 0, (files, IOX2_ROOT, IOX2_PREFIX)
+    # (the consumer found the service, so it used the same root as gaitopt)
+    pub.signal(signal.SIGTERM)
+    assert pub.wait() == 0
+
+
+def wait_for_files(expected: dict, pub, timeout: float = 5.0) -> None:
+    """Wait until this session's iceoryx2 file counts are `expected` again."""
+    end = time.monotonic() + timeout
+    while (got := iceoryx2_files()) != expected:
+        assert pub.p.poll() is None, pub.stderr
+        assert time.monotonic() < end, f"files {got}, expected {expected}: a departed consumer's resources stay"
+        time.sleep(0.02)
 
 
 def test_python_consumer_decodes_fig4a_bit_exactly(service, procs, tmp_path):
@@ -143,10 +167,16 @@ def test_crash_recovery_and_no_stale_resources_across_5_kills(service, procs):
     for cycle in range(5):
         pub = procs(publisher_args(service))
         pub.wait_line("published gait #1")
+        idle = iceoryx2_files()
         [g] = py_consume(service, "--count", "1")
         assert g["sequence"] == 1
         assert g["stamp_ns"] > last_stamp, "a fresh consumer gets the new gait"
         last_stamp = g["stamp_ns"]
+        # the consumer's connection segment is removed by the publisher's next
+        # connection update (every 50 ms); kill only after it, so that every
+        # cycle dies in the same state (killing earlier left 3 or 4 segments
+        # at random: the flake of issue 12)
+        wait_for_files(idle, pub)
         pub.signal(signal.SIGKILL)
         assert pub.wait() == -signal.SIGKILL
         after_kill.append(iceoryx2_files())
