@@ -207,7 +207,7 @@ pub fn run(args: BenchArgs) -> i32 {
         || args.starts == 0
         || args.repeat == 0
     {
-        eprintln!("error: --intervals must be in [4, 2000], --starts and --repeat at least 1");
+        errln!("error: --intervals must be in [4, 2000], --starts and --repeat at least 1");
         return super::EXIT_BAD_INPUT;
     }
     if let Some(dir) = &args.export {
@@ -217,7 +217,7 @@ pub fn run(args: BenchArgs) -> i32 {
             let problem = match transcribe(&spec, &structure, start_spec(0, spec.seed)) {
                 Ok(p) => p,
                 Err(e) => {
-                    eprintln!("error: {name}: {e}");
+                    errln!("error: {name}: {e}");
                     return super::EXIT_BAD_INPUT;
                 }
             };
@@ -229,17 +229,25 @@ pub fn run(args: BenchArgs) -> i32 {
                 )
             });
             if let Err(e) = r {
-                eprintln!("error: writing {}: {e}", path.display());
+                errln!("error: writing {}: {e}", path.display());
                 return super::EXIT_BAD_INPUT;
             }
-            println!("wrote {}", path.display());
+            outln!("wrote {}", path.display());
         }
         return 0;
     }
     let mut rows = Vec::new();
-    println!(
+    outln!(
         "{:<11} {:>5} {:<13} {:<11} {:>6} {:>6} {:>10} {:>11} {:>11}",
-        "case", "start", "solver", "status", "iter", "fact", "time [s]", "objective", "W+"
+        "case",
+        "start",
+        "solver",
+        "status",
+        "iter",
+        "fact",
+        "time [s]",
+        "objective",
+        "W+"
     );
     let mut ratios = Vec::new();
     for (name, v, d, structure) in cases() {
@@ -249,7 +257,7 @@ pub fn run(args: BenchArgs) -> i32 {
             let problem = match transcribe(&spec, &structure, start_spec(i, spec.seed)) {
                 Ok(p) => p,
                 Err(e) => {
-                    eprintln!("error: {name}: {e}");
+                    errln!("error: {name}: {e}");
                     return super::EXIT_BAD_INPUT;
                 }
             };
@@ -260,7 +268,7 @@ pub fn run(args: BenchArgs) -> i32 {
                 let r = match nlp::solve(&problem, &opts) {
                     Ok(r) => r,
                     Err(e) => {
-                        eprintln!("error: {e}");
+                        errln!("error: {e}");
                         return 1;
                     }
                 };
@@ -291,7 +299,7 @@ pub fn run(args: BenchArgs) -> i32 {
                         print_row(&c);
                         if c.status == "converged" && r.status.is_success() {
                             let same = (c.positive_work - wp).abs() <= 0.005 * wp.abs().max(1e-9);
-                            println!(
+                            outln!(
                                 "{:<11} {:>5} ratio gaitopt/ipopt = {:.3}{}",
                                 name,
                                 i,
@@ -308,7 +316,7 @@ pub fn run(args: BenchArgs) -> i32 {
                         }
                         rows.push(c);
                     }
-                    Err(e) => eprintln!("casadi comparison failed: {e}"),
+                    Err(e) => errln!("casadi comparison failed: {e}"),
                 }
             }
             rows.push(row);
@@ -318,7 +326,7 @@ pub fn run(args: BenchArgs) -> i32 {
         let mut s = ratios.clone();
         s.sort_by(f64::total_cmp);
         let geo = (s.iter().map(|r| r.ln()).sum::<f64>() / s.len() as f64).exp();
-        println!(
+        outln!(
             "time ratio gaitopt/ipopt at equal W+: geometric mean {:.3}, median {:.3}, max {:.3} over {} starts",
             geo,
             s[s.len() / 2],
@@ -329,7 +337,7 @@ pub fn run(args: BenchArgs) -> i32 {
     if let Some(p) = &args.json {
         let text = serde_json::to_string_pretty(&rows).unwrap_or_default();
         if let Err(e) = std::fs::write(p, text) {
-            eprintln!("error: writing {}: {e}", p.display());
+            errln!("error: writing {}: {e}", p.display());
             return super::EXIT_BAD_INPUT;
         }
     }
@@ -337,7 +345,7 @@ pub fn run(args: BenchArgs) -> i32 {
 }
 
 fn print_row(r: &Row) {
-    println!(
+    outln!(
         "{:<11} {:>5} {:<13} {:<11} {:>6} {:>6} {:>10.4} {:>11.6} {:>11.6}",
         r.case,
         r.start,
