@@ -17,11 +17,18 @@ gaitopt:
 
     # Serving
     max_concurrent_solves: 2    # solves at once (service + action); more are answered "busy"
-    time_limit_s: 300.0         # wall-time limit per request, s; then status "time_limit"; 0 = none
-    threads: 0                  # worker threads per solve; 0 = all cores
+    time_limit_s: 300.0         # wall-time limit per request, s, [0, 86400]; then status "time_limit"; 0 = none
+    threads: 0                  # worker threads per solve, [0, 256]; 0 = all cores
     frame_id: world             # header.frame_id of published messages
     time_scale_s: 1.0           # seconds per time unit sqrt(l/g) in the knee JointTrajectory
     publish_shm: false          # also publish every gait on iceoryx2 shared memory (docs/shm.md)
     shm_service: gaitopt/optimal_gait  # iceoryx2 service name of publish_shm
     loopback_only: false        # talk on 127.0.0.1 only (tests); env GAITOPT_LOOPBACK_ONLY=1 too
-    reply_match_timeout_s: 2.0  # max wait for a new client's reply reader before its first reply
+    reply_match_timeout_s: 2.0  # max wait for a new client's reply reader before its first reply, s, [0, 60]
+
+    # Limits per request (a request over one is answered "invalid_request"
+    # naming the limit). Defaults sized for a 2-core robot computer.
+    max_intervals: 1000         # largest intervals (and double_intervals), [4, 2000]
+    max_starts: 16              # largest starts per structure, [1, 256]
+    max_jobs: 48                # largest structures x starts per request, [1, 4096]
+    max_request_bytes: 65536    # largest request (all strings together), bytes, [1024, 16 MiB]

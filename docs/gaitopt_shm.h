@@ -20,8 +20,8 @@
 #include <stddef.h>
 
 #define GAITOPT_SHM_DEFAULT_SERVICE_NAME "gaitopt/optimal_gait"
-#define GAITOPT_SHM_TYPE_NAME "gaitopt::GaitMessage::v1"
-#define GAITOPT_SHM_LAYOUT_VERSION 1
+#define GAITOPT_SHM_TYPE_NAME "gaitopt::GaitMessage::v2"
+#define GAITOPT_SHM_LAYOUT_VERSION 2
 #define GAITOPT_SHM_MAX_SAMPLES 4096
 #define GAITOPT_SHM_MAX_PHASES 8
 #define GAITOPT_SHM_NAME_CAPACITY 32
@@ -90,10 +90,10 @@ typedef struct gaitopt_gait_header {
     double speed;                                  /*  40, V */
     double stride_length;                          /*  48, D */
     double period;                                 /*  56, T = D/V */
-    double cost;                                   /*  64 */
+    double cost;                                   /*  64, smoothed cost */
     double positive_work;                          /*  72, W+ */
     double negative_work;                          /*  80, W- */
-    double cost_of_transport;                      /*  88 */
+    double cost_of_transport;                      /*  88, metabolic_cost / D */
     double foot_positions[2];                      /*  96 */
     double peak_leg_force;                         /* 112 */
     double double_support_fraction;                /* 120 */
@@ -105,31 +105,35 @@ typedef struct gaitopt_gait_header {
     char structure_name[GAITOPT_SHM_NAME_CAPACITY];    /* 344, NUL-padded ASCII */
     char model_name[GAITOPT_SHM_NAME_CAPACITY];        /* 376 */
     char cost_name[GAITOPT_SHM_NAME_CAPACITY];         /* 408 */
-} gaitopt_gait_header; /* 440 bytes */
+    double metabolic_cost;                         /* 440, exact cost (v2) */
+    double objective;                              /* 448, cost + regularization (v2) */
+} gaitopt_gait_header; /* 456 bytes */
 
 typedef struct gaitopt_gait_message {
     gaitopt_gait_header header;                    /*      0 */
-    double t[GAITOPT_SHM_MAX_SAMPLES];             /*    440 */
-    double x[GAITOPT_SHM_MAX_SAMPLES];             /*  33208 */
-    double y[GAITOPT_SHM_MAX_SAMPLES];             /*  65976 */
-    double vx[GAITOPT_SHM_MAX_SAMPLES];            /*  98744 */
-    double vy[GAITOPT_SHM_MAX_SAMPLES];            /* 131512 */
-    double leg_force_1[GAITOPT_SHM_MAX_SAMPLES];   /* 164280 */
-    double leg_force_2[GAITOPT_SHM_MAX_SAMPLES];   /* 197048 */
-    double leg_length_1[GAITOPT_SHM_MAX_SAMPLES];  /* 229816 */
-    double leg_length_2[GAITOPT_SHM_MAX_SAMPLES];  /* 262584 */
-    double knee_angle_1[GAITOPT_SHM_MAX_SAMPLES];  /* 295352 */
-    double knee_angle_2[GAITOPT_SHM_MAX_SAMPLES];  /* 328120 */
-    double knee_moment_1[GAITOPT_SHM_MAX_SAMPLES]; /* 360888 */
-    double knee_moment_2[GAITOPT_SHM_MAX_SAMPLES]; /* 393656 */
-} gaitopt_gait_message; /* 426424 bytes */
+    double t[GAITOPT_SHM_MAX_SAMPLES];             /*    456 */
+    double x[GAITOPT_SHM_MAX_SAMPLES];             /*  33224 */
+    double y[GAITOPT_SHM_MAX_SAMPLES];             /*  65992 */
+    double vx[GAITOPT_SHM_MAX_SAMPLES];            /*  98760 */
+    double vy[GAITOPT_SHM_MAX_SAMPLES];            /* 131528 */
+    double leg_force_1[GAITOPT_SHM_MAX_SAMPLES];   /* 164296 */
+    double leg_force_2[GAITOPT_SHM_MAX_SAMPLES];   /* 197064 */
+    double leg_length_1[GAITOPT_SHM_MAX_SAMPLES];  /* 229832 */
+    double leg_length_2[GAITOPT_SHM_MAX_SAMPLES];  /* 262600 */
+    double knee_angle_1[GAITOPT_SHM_MAX_SAMPLES];  /* 295368 */
+    double knee_angle_2[GAITOPT_SHM_MAX_SAMPLES];  /* 328136 */
+    double knee_moment_1[GAITOPT_SHM_MAX_SAMPLES]; /* 360904 */
+    double knee_moment_2[GAITOPT_SHM_MAX_SAMPLES]; /* 393672 */
+} gaitopt_gait_message; /* 426440 bytes */
 
 _Static_assert(sizeof(gaitopt_gait_phase) == 24, "gaitopt_gait_phase layout");
-_Static_assert(sizeof(gaitopt_gait_header) == 440, "gaitopt_gait_header layout");
+_Static_assert(sizeof(gaitopt_gait_header) == 456, "gaitopt_gait_header layout");
 _Static_assert(offsetof(gaitopt_gait_header, phases) == 152, "gaitopt_gait_header layout");
 _Static_assert(offsetof(gaitopt_gait_header, cost_name) == 408, "gaitopt_gait_header layout");
-_Static_assert(offsetof(gaitopt_gait_message, t) == 440, "gaitopt_gait_message layout");
-_Static_assert(offsetof(gaitopt_gait_message, knee_moment_2) == 393656, "gaitopt_gait_message layout");
-_Static_assert(sizeof(gaitopt_gait_message) == 426424, "gaitopt_gait_message layout");
+_Static_assert(offsetof(gaitopt_gait_header, metabolic_cost) == 440, "gaitopt_gait_header layout");
+_Static_assert(offsetof(gaitopt_gait_header, objective) == 448, "gaitopt_gait_header layout");
+_Static_assert(offsetof(gaitopt_gait_message, t) == 456, "gaitopt_gait_message layout");
+_Static_assert(offsetof(gaitopt_gait_message, knee_moment_2) == 393672, "gaitopt_gait_message layout");
+_Static_assert(sizeof(gaitopt_gait_message) == 426440, "gaitopt_gait_message layout");
 
 #endif /* GAITOPT_SHM_H */

@@ -28,8 +28,8 @@ import numpy as np
 
 # -- the layout (docs/shm.md); every constant here must equal src/shm/*.rs ----
 
-TYPE_NAME = "gaitopt::GaitMessage::v1"
-LAYOUT_VERSION = 1
+TYPE_NAME = "gaitopt::GaitMessage::v2"
+LAYOUT_VERSION = 2
 MAX_SAMPLES = 4096
 MAX_PHASES = 8
 NAME_CAPACITY = 32
@@ -89,7 +89,7 @@ class GaitPhase(ctypes.Structure):
 
 
 class GaitHeader(ctypes.Structure):
-    """The 440-byte header."""
+    """The 456-byte header."""
 
     _fields_ = [
         ("layout_version", ctypes.c_uint32),
@@ -118,11 +118,13 @@ class GaitHeader(ctypes.Structure):
         ("structure_name", ctypes.c_char * NAME_CAPACITY),
         ("model_name", ctypes.c_char * NAME_CAPACITY),
         ("cost_name", ctypes.c_char * NAME_CAPACITY),
+        ("metabolic_cost", ctypes.c_double),  # v2: exact, unsmoothed cost
+        ("objective", ctypes.c_double),  # v2: cost + regularization
     ]
 
 
 class GaitMessage(ctypes.Structure):
-    """The whole payload (426 424 bytes, alignment 8)."""
+    """The whole payload (426 440 bytes, alignment 8)."""
 
     _fields_ = [("header", GaitHeader)] + [
         (name, ctypes.c_double * MAX_SAMPLES) for name in SAMPLE_FIELDS
@@ -135,8 +137,8 @@ class GaitMessage(ctypes.Structure):
 
 
 assert ctypes.sizeof(GaitPhase) == 24
-assert ctypes.sizeof(GaitHeader) == 440
-assert ctypes.sizeof(GaitMessage) == 426424
+assert ctypes.sizeof(GaitHeader) == 456
+assert ctypes.sizeof(GaitMessage) == 426440
 assert ctypes.alignment(GaitMessage) == 8
 
 
@@ -184,6 +186,8 @@ def decode(msg: GaitMessage, full: bool = False) -> dict:
         "stride_length": float(h.stride_length),
         "period": float(h.period),
         "cost": float(h.cost),
+        "metabolic_cost": float(h.metabolic_cost),
+        "objective": float(h.objective),
         "positive_work": float(h.positive_work),
         "negative_work": float(h.negative_work),
         "cost_of_transport": float(h.cost_of_transport),

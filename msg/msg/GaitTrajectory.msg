@@ -14,10 +14,12 @@ float64 period                # T = D/V
 string structure              # winning primary structure, e.g. 's1 d s2 d'
 
 # The result
-float64 cost                  # objective per stride (the smoothed cost)
+float64 cost                  # smoothed cost per stride (the epsilon-smoothed cost the solver sees, without regularization)
+float64 metabolic_cost        # exact, unsmoothed cost per stride of the chosen cost model (b1 W+ + b2 W- for the work cost): quote this one
+float64 objective             # the solver's objective per stride: cost + the control-smoothing regularization
 float64 positive_work         # unsmoothed positive muscle work per stride, W+
 float64 negative_work         # unsmoothed negative muscle work per stride, W- (reported positive)
-float64 cost_of_transport     # cost / D
+float64 cost_of_transport     # metabolic_cost / D (exact cost per distance)
 float64 peak_leg_force        # largest leg force over the stride
 GaitPhase[] phases            # phases in stride order
 float64[] foot_positions      # [x_c1, x_c2], with x(0) = 0

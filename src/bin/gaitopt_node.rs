@@ -5,7 +5,9 @@
 //! ```
 //!
 //! The DDS domain is `ROS_DOMAIN_ID` (default 0). `GAITOPT_LOOPBACK_ONLY=1`
-//! (or the parameter `loopback_only`) keeps all traffic on 127.0.0.1.
+//! (or the parameter `loopback_only`) binds every socket to 127.0.0.1.
+//! SIGINT, SIGTERM and SIGHUP stop it gracefully: requests in flight are
+//! cancelled and answered `cancelled` first.
 
 use gaitopt::ros::args::parse_ros_args;
 use gaitopt::ros::node::{run, NodeConfig, ResultHook};
@@ -52,9 +54,12 @@ fn real_main() -> i32 {
             level.to_ascii_lowercase()
         )
     });
+    // colour only on a terminal: logs written to files or journald stay plain
+    let ansi = std::io::IsTerminal::is_terminal(&std::io::stderr());
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
         .with_writer(std::io::stderr)
+        .with_ansi(ansi)
         .init();
     if std::env::var_os("ROS_DISTRO").is_none() {
         // ros2-client compares it with the distro it was built for (kilted)
@@ -113,7 +118,8 @@ fn real_main() -> i32 {
         }
     };
     let result = rt.block_on(run(config, on_result, shutdown_signal()));
-    rt.shutdown_timeout(std::time::Duration::from_secs(2));
+    // a solve still on the blocking pool stops at its next iteration
+    rt.shutdown_timeout(std::time::Duration::from_secs(1));
     match result {
         Ok(()) => 0,
         Err(e) => {
@@ -158,25 +164,30 @@ fn shm_hook(service: &str) -> Option<ResultHook> {
     }))
 }
 
+/// Resolves on SIGINT, SIGTERM or SIGHUP (or Ctrl-C off Unix): the node then
+/// cancels every request in flight and replies `cancelled` before it exits.
 async fn shutdown_signal() {
-    let ctrl_c = tokio::signal::ctrl_c();
     #[cfg(unix)]
     {
-        let mut term =
-            match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-                Ok(s) => s,
-                Err(_) => {
-                    let _ = ctrl_c.await;
-                    return;
-                }
-            };
-        tokio::select! {
-            _ = ctrl_c => {}
-            _ = term.recv() => {}
-        }
+        use tokio::signal::unix::{signal, SignalKind};
+        let (Ok(mut int), Ok(mut term), Ok(mut hup)) = (
+            signal(SignalKind::interrupt()),
+            signal(SignalKind::terminate()),
+            signal(SignalKind::hangup()),
+        ) else {
+            tracing::error!("cannot install the signal handlers; stop the node with Ctrl-C");
+            let _ = tokio::signal::ctrl_c().await;
+            return;
+        };
+        let name = tokio::select! {
+            _ = int.recv() => "SIGINT",
+            _ = term.recv() => "SIGTERM",
+            _ = hup.recv() => "SIGHUP",
+        };
+        tracing::info!("{name} received");
     }
     #[cfg(not(unix))]
     {
-        let _ = ctrl_c.await;
+        let _ = tokio::signal::ctrl_c().await;
     }
 }

@@ -102,13 +102,17 @@ pub struct GaitTrajectory {
     pub period: f64,
     /// Winning structure.
     pub structure: String,
-    /// Objective per stride (smoothed).
+    /// Smoothed cost per stride (without the regularization).
     pub cost: f64,
+    /// Exact, unsmoothed cost per stride (b1 W⁺ + b2 W⁻ for the work cost).
+    pub metabolic_cost: f64,
+    /// The solver's objective: `cost` + regularization.
+    pub objective: f64,
     /// W⁺ per stride.
     pub positive_work: f64,
     /// W⁻ per stride (positive).
     pub negative_work: f64,
-    /// cost / D.
+    /// metabolic_cost / D.
     pub cost_of_transport: f64,
     /// Largest leg force.
     pub peak_leg_force: f64,
@@ -196,11 +200,16 @@ impl Message for OptimizeGaitResponse {}
 
 impl OptimizeGaitResponse {
     /// A failure response.
+    /// The message is cut to [`crate::ros::request::MAX_MESSAGE_BYTES`]
+    /// (an error may echo a long bad value).
     pub fn failure(status: &str, message: impl Into<String>) -> Self {
         OptimizeGaitResponse {
             success: false,
             status: status.to_string(),
-            message: message.into(),
+            message: crate::ros::request::truncate_message(
+                &message.into(),
+                crate::ros::request::MAX_MESSAGE_BYTES,
+            ),
             trajectory: GaitTrajectory::default(),
         }
     }

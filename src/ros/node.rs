@@ -20,13 +20,13 @@ use ros2_client::{
     Publisher, QosProfile, RmwRequestId, Server, ServiceMapping, ServiceTypeName,
 };
 use rustdds::{DomainParticipant, DomainParticipantBuilder, GUID};
-use std::collections::{BTreeMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::net::{IpAddr, Ipv4Addr};
 use std::panic::AssertUnwindSafe;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use tokio::sync::{mpsc, Semaphore};
+use tokio::sync::{mpsc, Notify, Semaphore};
 use tracing::{debug, info, warn};
 
 /// What the node does with every solution besides publishing it on the ROS
@@ -152,6 +152,153 @@ fn service_qos() -> QosProfile {
         .history(History::KeepLast { depth: 10 })
 }
 
+/// How long after the time limit a request whose solve has not stopped yet
+/// is answered `time_limit` anyway (the solve stops by itself at its next
+/// iteration and then releases its slot).
+const TIME_LIMIT_GRACE: Duration = Duration::from_millis(500);
+
+/// How often a running service request checks that its client can still
+/// receive the reply.
+const CLIENT_CHECK_PERIOD: Duration = Duration::from_millis(200);
+
+/// How long the node waits at shutdown for the `cancelled` replies of
+/// in-flight requests to be written and delivered.
+const SHUTDOWN_REPLY_WAIT: Duration = Duration::from_secs(3);
+
+/// The cancel flag of one request: the search polls the flag; the request's
+/// task awaits [`Cancel::cancelled`] to reply as soon as it is set.
+#[derive(Clone, Default)]
+pub struct Cancel {
+    inner: Arc<CancelInner>,
+}
+
+#[derive(Default)]
+struct CancelInner {
+    flag: Arc<AtomicBool>,
+    notify: Notify,
+    reason: Mutex<Option<String>>,
+}
+
+impl Cancel {
+    /// Set the flag (the first reason given is kept) and wake the waiters.
+    pub fn cancel(&self, reason: &str) {
+        if let Ok(mut r) = self.inner.reason.lock() {
+            if r.is_none() {
+                *r = Some(reason.to_string());
+            }
+        }
+        self.inner.flag.store(true, Ordering::SeqCst);
+        self.inner.notify.notify_waiters();
+    }
+
+    /// Whether the flag is set.
+    pub fn is_cancelled(&self) -> bool {
+        self.inner.flag.load(Ordering::SeqCst)
+    }
+
+    /// Why it was cancelled.
+    pub fn reason(&self) -> String {
+        self.inner
+            .reason
+            .lock()
+            .ok()
+            .and_then(|r| r.clone())
+            .unwrap_or_else(|| "cancelled".into())
+    }
+
+    /// The flag the search polls.
+    pub fn flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.inner.flag)
+    }
+
+    /// Resolves once the flag is set.
+    pub async fn cancelled(&self) {
+        loop {
+            let notified = self.inner.notify.notified();
+            tokio::pin!(notified);
+            notified.as_mut().enable();
+            if self.is_cancelled() {
+                return;
+            }
+            notified.await;
+        }
+    }
+}
+
+/// Requests in flight (service calls and action goals), so that shutdown can
+/// cancel them and wait for their replies.
+#[derive(Default)]
+struct InFlight {
+    next: AtomicU64,
+    map: Mutex<HashMap<u64, Cancel>>,
+    changed: Notify,
+    /// Set at shutdown: new requests are answered `cancelled` at once.
+    closing: AtomicBool,
+}
+
+/// Removes its request from [`InFlight`] when dropped (reply sent or task ended).
+struct InFlightGuard {
+    inflight: Arc<InFlight>,
+    id: u64,
+}
+
+impl Drop for InFlightGuard {
+    fn drop(&mut self) {
+        if let Ok(mut m) = self.inflight.map.lock() {
+            m.remove(&self.id);
+        }
+        self.inflight.changed.notify_waiters();
+    }
+}
+
+impl InFlight {
+    fn register(self: &Arc<Self>, cancel: &Cancel) -> InFlightGuard {
+        let id = self.next.fetch_add(1, Ordering::Relaxed);
+        if let Ok(mut m) = self.map.lock() {
+            m.insert(id, cancel.clone());
+        }
+        if self.closing.load(Ordering::SeqCst) {
+            cancel.cancel("the node is shutting down");
+        }
+        InFlightGuard {
+            inflight: Arc::clone(self),
+            id,
+        }
+    }
+
+    fn cancel_all(&self, reason: &str) {
+        self.closing.store(true, Ordering::SeqCst);
+        let all: Vec<Cancel> = self
+            .map
+            .lock()
+            .map(|m| m.values().cloned().collect())
+            .unwrap_or_default();
+        for c in all {
+            c.cancel(reason);
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.map.lock().map(|m| m.len()).unwrap_or(0)
+    }
+
+    /// Wait until no request is in flight, at most `limit`.
+    async fn drained(&self, limit: Duration) -> bool {
+        let until = tokio::time::Instant::now() + limit;
+        loop {
+            let changed = self.changed.notified();
+            tokio::pin!(changed);
+            changed.as_mut().enable();
+            if self.len() == 0 {
+                return true;
+            }
+            if tokio::time::timeout_at(until, changed).await.is_err() {
+                return self.len() == 0;
+            }
+        }
+    }
+}
+
 struct Shared {
     params: NodeParams,
     permits: Arc<Semaphore>,
@@ -163,6 +310,8 @@ struct Shared {
     reply_topic: String,
     /// Client participants whose reply reader has been seen.
     known_clients: Mutex<HashSet<[u8; 12]>>,
+    /// Requests in flight.
+    inflight: Arc<InFlight>,
 }
 
 impl Shared {
@@ -178,7 +327,7 @@ impl Shared {
         if self.known_clients.lock().is_ok_and(|k| k.contains(&key)) {
             return Duration::ZERO;
         }
-        let limit = Duration::from_secs_f64(self.params.reply_match_timeout_s);
+        let limit = self.params.reply_match_timeout();
         loop {
             let found = self.participant.discovered_readers().iter().any(|r| {
                 r.reader_proxy.remote_reader_guid.prefix == prefix
@@ -199,6 +348,36 @@ impl Shared {
                 return t0.elapsed();
             }
             tokio::time::sleep(Duration::from_millis(2)).await;
+        }
+    }
+
+    /// Whether the reply reader of the client that sent `req` is discovered now.
+    fn reply_reader_present(&self, req: &RmwRequestId) -> bool {
+        let prefix = GUID::from(req.writer_gid).prefix;
+        self.participant.discovered_readers().iter().any(|r| {
+            r.reader_proxy.remote_reader_guid.prefix == prefix
+                && r.subscription_topic_data.topic_name == self.reply_topic
+        })
+    }
+
+    /// Resolves when the client of `req`, whose reply reader had been
+    /// discovered, has lost it (the client was destroyed or killed and its
+    /// participant's lease ran out): its reply can no longer be delivered.
+    async fn client_gone(&self, req: &RmwRequestId) {
+        let mut seen = false;
+        loop {
+            let present = self.reply_reader_present(req);
+            if present {
+                seen = true;
+            } else if seen {
+                let mut key = [0u8; 12];
+                key.copy_from_slice(&req.writer_gid.as_bytes()[..12]);
+                if let Ok(mut k) = self.known_clients.lock() {
+                    k.remove(&key);
+                }
+                return;
+            }
+            tokio::time::sleep(CLIENT_CHECK_PERIOD).await;
         }
     }
 
@@ -224,12 +403,21 @@ impl Shared {
     }
 
     /// Validate, admit, solve (off the async workers) and publish one request.
+    ///
+    /// Returns as soon as `cancel` is set (`cancelled`) or the time limit
+    /// plus [`TIME_LIMIT_GRACE`] has passed (`time_limit`), without waiting
+    /// for the blocking solve: it stops by itself at its next iteration (the
+    /// search polls the cancel flag and its deadline) and only then releases
+    /// its slot.
     async fn solve(
         self: &Arc<Self>,
         req: OptimizeGaitRequest,
-        cancel: Arc<AtomicBool>,
+        cancel: Cancel,
         progress: Option<mpsc::UnboundedSender<ProgressEvent>>,
     ) -> OptimizeGaitResponse {
+        if cancel.is_cancelled() {
+            return OptimizeGaitResponse::failure("cancelled", cancel.reason());
+        }
         let spec = match build_spec(&self.params, &req) {
             Ok(s) => s,
             Err(e) => return OptimizeGaitResponse::failure("invalid_request", e.to_string()),
@@ -243,14 +431,16 @@ impl Shared {
                 ),
             );
         };
+        let t0 = Instant::now();
+        let limit = self.params.time_limit();
+        let deadline = limit.and_then(|d| t0.checked_add(d));
         let opts = SearchOptions {
             threads: (self.params.threads > 0).then_some(self.params.threads as usize),
             verbose: false,
-            cancel: Some(Arc::clone(&cancel)),
-            deadline: None,
+            cancel: Some(cancel.flag()),
+            deadline,
         };
         let frame = self.params.frame_id.clone();
-        let t0 = Instant::now();
         let mut job = tokio::task::spawn_blocking(move || {
             let _permit = permit;
             let report = |ev: &ProgressEvent| {
@@ -266,51 +456,80 @@ impl Shared {
                 })
             })
         });
-        let limit = self.params.time_limit_s;
-        let mut timed_out = false;
-        let joined = if limit > 0.0 {
-            tokio::select! {
-                j = &mut job => j,
-                _ = tokio::time::sleep(Duration::from_secs_f64(limit)) => {
-                    timed_out = true;
-                    cancel.store(true, Ordering::Relaxed);
-                    job.await
-                }
+        let limit_s = self.params.time_limit_s;
+        let hard_stop = async {
+            match deadline.and_then(|d| d.checked_add(TIME_LIMIT_GRACE)) {
+                Some(d) => tokio::time::sleep_until(tokio::time::Instant::from_std(d)).await,
+                None => std::future::pending().await,
             }
-        } else {
-            job.await
         };
+        let joined = tokio::select! {
+            j = &mut job => j,
+            _ = cancel.cancelled() => {
+                debug!("request cancelled after {:?}: {}", t0.elapsed(), cancel.reason());
+                return OptimizeGaitResponse::failure("cancelled", cancel.reason());
+            }
+            _ = hard_stop => {
+                cancel.cancel("time limit");
+                return OptimizeGaitResponse::failure(
+                    "time_limit",
+                    format!("stopped at the node's time limit of {limit_s} s (parameter time_limit_s); no start converged in time"),
+                );
+            }
+        };
+        if cancel.is_cancelled() && cancel.reason() != "time limit" {
+            return OptimizeGaitResponse::failure("cancelled", cancel.reason());
+        }
         match joined {
             Ok(Ok(Ok((sol, traj)))) => {
+                let total = sol.starts.len() + sol.starts_not_run;
+                let truncated = sol.starts_not_run > 0;
                 info!(
-                    "solved {} V={} D={}: {} cost {:.6} in {:.2} s",
+                    "solved {} V={} D={}: {} metabolic cost {:.6} in {:.2} s{}",
                     sol.model,
                     sol.speed,
                     sol.stride_length,
                     sol.gait.structure,
-                    sol.gait.cost,
-                    t0.elapsed().as_secs_f64()
+                    sol.gait.metabolic_cost,
+                    t0.elapsed().as_secs_f64(),
+                    if truncated { " (truncated by the time limit)" } else { "" }
                 );
+                let summary = format!(
+                    "{} gait, metabolic cost {:.6} per stride (objective {:.6}), W+ {:.6}, {} iterations, {:.3} s",
+                    sol.gait.structure,
+                    sol.gait.metabolic_cost,
+                    sol.gait.objective,
+                    sol.gait.positive_work,
+                    sol.solver.iterations,
+                    sol.total_wall_time_s
+                );
+                if truncated {
+                    // the best of the starts that ran: returned, not published
+                    return OptimizeGaitResponse {
+                        success: true,
+                        status: "time_limit".into(),
+                        message: format!(
+                            "time limit of {limit_s} s (parameter time_limit_s) reached: best of the {} of {total} starts that finished, {} not run; not published. {summary}",
+                            sol.starts.len(),
+                            sol.starts_not_run
+                        ),
+                        trajectory: traj,
+                    };
+                }
                 self.publish(&sol, &traj);
                 OptimizeGaitResponse {
                     success: true,
                     status: sol.status.to_string(),
-                    message: format!(
-                        "{} gait, cost {:.6} per stride, W+ {:.6}, {} iterations, {:.3} s",
-                        sol.gait.structure,
-                        sol.gait.cost,
-                        sol.gait.positive_work,
-                        sol.solver.iterations,
-                        sol.total_wall_time_s
-                    ),
+                    message: summary,
                     trajectory: traj,
                 }
             }
-            Ok(Ok(Err(SearchError::Cancelled))) if timed_out => OptimizeGaitResponse::failure(
+            Ok(Ok(Err(SearchError::Cancelled))) => {
+                OptimizeGaitResponse::failure("cancelled", cancel.reason())
+            }
+            Ok(Ok(Err(SearchError::TimeLimit(m)))) => OptimizeGaitResponse::failure(
                 "time_limit",
-                format!(
-                    "stopped after the node's time limit of {limit} s (parameter time_limit_s)"
-                ),
+                format!("stopped at the node's time limit of {limit_s} s (parameter time_limit_s): {m}"),
             ),
             Ok(Ok(Err(e))) => OptimizeGaitResponse::failure(e.status(), e.to_string()),
             Ok(Err(_)) | Err(_) => OptimizeGaitResponse::failure(
@@ -342,9 +561,16 @@ pub async fn run(
     let context =
         Context::from_domain_participant(participant.clone()).map_err(create_err("ROS context"))?;
     let mut options = NodeOptions::new().enable_rosout(true);
-    for (k, v) in parameter_values(p) {
-        options = options.declare_parameter(k, v);
+    let declared: BTreeMap<&'static str, ParameterValue> = parameter_values(p).into_iter().collect();
+    for (k, v) in &declared {
+        options = options.declare_parameter(k, v.clone());
     }
+    // Parameters are read once at start-up: `set_parameters` refuses any
+    // change, with the reason, instead of reporting a success that changes
+    // nothing. Setting a parameter to its current value is accepted.
+    options = options.parameter_validator(Box::new(move |name, value| {
+        refuse_parameter_change(&declared, name, value)
+    }));
     let ns = if config.namespace.is_empty() {
         "/"
     } else {
@@ -424,6 +650,7 @@ pub async fn run(
         participant,
         reply_topic,
         known_clients: Mutex::new(HashSet::new()),
+        inflight: Arc::default(),
     });
     info!(
         "{} ready on domain {}: service {}, action {}, topics {} and {}",
@@ -442,25 +669,7 @@ pub async fn run(
             loop {
                 match server.async_receive_request().await {
                     Ok((id, req)) => {
-                        let shared = Arc::clone(&shared);
-                        let server = Arc::clone(&server);
-                        tokio::spawn(async move {
-                            let t0 = Instant::now();
-                            let resp = shared
-                                .solve(req, Arc::new(AtomicBool::new(false)), None)
-                                .await;
-                            let waited = shared.wait_for_reply_reader(&id).await;
-                            debug!(
-                                "request {} answered `{}` after {:?} (waited {:?} for the reply reader)",
-                                id.sequence_number,
-                                resp.status,
-                                t0.elapsed(),
-                                waited
-                            );
-                            if let Err(e) = server.async_send_response(id, resp).await {
-                                warn!("sending a response failed: {e:?}");
-                            }
-                        });
+                        tokio::spawn(serve_request(Arc::clone(&shared), Arc::clone(&server), id, req));
                     }
                     Err(e) => {
                         warn!("receiving a request failed: {e:?}");
@@ -471,7 +680,7 @@ pub async fn run(
         }
     };
 
-    let goals: Arc<Mutex<BTreeMap<GoalId, Arc<AtomicBool>>>> = Arc::default();
+    let goals: Arc<Mutex<BTreeMap<GoalId, Cancel>>> = Arc::default();
     let results_lock = Arc::new(tokio::sync::Mutex::new(()));
     let goal_loop = {
         let shared = Arc::clone(&shared);
@@ -516,29 +725,106 @@ pub async fn run(
     let goal_task = tokio::spawn(goal_loop);
     let cancel_task = tokio::spawn(cancel_loop);
     shutdown.await;
-    info!("shutting down");
-    for (_, flag) in goals.lock().map(|g| g.clone()).unwrap_or_default() {
-        flag.store(true, Ordering::Relaxed);
+    let n = shared.inflight.len();
+    info!("shutting down: cancelling {n} request(s) in flight");
+    // Requests that arrive from now on are answered `cancelled` at once (the
+    // receive loops keep running until the in-flight replies are out).
+    shared.inflight.cancel_all("the node is shutting down");
+    if !shared.inflight.drained(SHUTDOWN_REPLY_WAIT).await {
+        warn!(
+            "{} request(s) still without a reply after {SHUTDOWN_REPLY_WAIT:?}; exiting anyway",
+            shared.inflight.len()
+        );
+    }
+    if n > 0 {
+        // The replies are written; give the DDS event loop a moment to put
+        // them on the wire (and repair a lost fragment) before it stops.
+        tokio::time::sleep(Duration::from_millis(300)).await;
     }
     service_task.abort();
     goal_task.abort();
     cancel_task.abort();
     drop(node);
+    info!("stopped");
     Ok(())
+}
+
+/// One service call: solve (or refuse), then reply once the client's reply
+/// reader is known. The solve is cancelled when the node shuts down or when
+/// the client's reply reader disappears (the reply could not be delivered),
+/// so that its slot is freed.
+async fn serve_request(
+    shared: Arc<Shared>,
+    server: Arc<Server<OptimizeGaitRequest, OptimizeGaitResponse>>,
+    id: RmwRequestId,
+    req: OptimizeGaitRequest,
+) {
+    let t0 = Instant::now();
+    let cancel = Cancel::default();
+    let _guard = shared.inflight.register(&cancel);
+    let watch = {
+        let shared = Arc::clone(&shared);
+        let cancel = cancel.clone();
+        tokio::spawn(async move {
+            shared.client_gone(&id).await;
+            warn!("client of request {} is gone; cancelling its solve", id.sequence_number);
+            cancel.cancel("the client is gone");
+        })
+    };
+    let resp = shared.solve(req, cancel.clone(), None).await;
+    watch.abort();
+    if cancel.is_cancelled() && cancel.reason() == "the client is gone" {
+        debug!("request {} dropped: its client is gone", id.sequence_number);
+        return;
+    }
+    let waited = shared.wait_for_reply_reader(&id).await;
+    debug!(
+        "request {} answered `{}` after {:?} (waited {:?} for the reply reader)",
+        id.sequence_number,
+        resp.status,
+        t0.elapsed(),
+        waited
+    );
+    if let Err(e) = server.async_send_response(id, resp).await {
+        warn!("sending a response failed: {e:?}");
+    }
+}
+
+/// The `set_parameters` answer: every change is refused, naming the
+/// parameter and why; a set to the current value (as at start-up) is accepted.
+pub fn refuse_parameter_change(
+    declared: &BTreeMap<&'static str, ParameterValue>,
+    name: &str,
+    value: &ParameterValue,
+) -> Result<(), String> {
+    match declared.get(name) {
+        Some(v) if v == value => Ok(()),
+        Some(_) => Err(format!(
+            "parameter `{name}` is read-only: gaitopt_node reads its parameters once at start-up; restart it with `-p {name}:=VALUE`"
+        )),
+        None => Err(format!(
+            "unknown parameter `{name}`: gaitopt_node has no such parameter (and its parameters are read-only)"
+        )),
+    }
 }
 
 async fn cancel_goals(
     server: &GoalServer,
-    goals: &Mutex<BTreeMap<GoalId, Arc<AtomicBool>>>,
+    goals: &Mutex<BTreeMap<GoalId, Cancel>>,
     handle: CancelHandle,
 ) {
-    let running: Vec<(GoalId, Arc<AtomicBool>)> = {
+    let running: Vec<(GoalId, Cancel)> = {
         let g = goals.lock().map(|g| g.clone()).unwrap_or_default();
         handle
             .goals()
-            .filter_map(|id| g.get(&id).map(|f| (id, Arc::clone(f))))
+            .filter_map(|id| g.get(&id).map(|f| (id, f.clone())))
             .collect()
     };
+    // set the flags first: the goals' results go out while the cancel
+    // response is written
+    for (_, c) in &running {
+        c.cancel("the goal was canceled by the client");
+    }
     let ids: Vec<GoalId> = running.iter().map(|(id, _)| *id).collect();
     if let Err(e) = server
         .respond_to_cancel_requests(&handle, ids.into_iter())
@@ -546,18 +832,17 @@ async fn cancel_goals(
     {
         warn!("answering a cancel request failed: {e:?}");
     }
-    for (_, flag) in running {
-        flag.store(true, Ordering::Relaxed);
-    }
 }
 
 async fn run_goal(
     shared: Arc<Shared>,
     server: Arc<GoalServer>,
-    goals: Arc<Mutex<BTreeMap<GoalId, Arc<AtomicBool>>>>,
+    goals: Arc<Mutex<BTreeMap<GoalId, Cancel>>>,
     results_lock: Arc<tokio::sync::Mutex<()>>,
     handle: NewGoalHandle<OptimizeGaitRequest>,
 ) {
+    let cancel = Cancel::default();
+    let _guard = shared.inflight.register(&cancel);
     let id = handle.goal_id();
     let Some(goal) = server.get_new_goal(handle.clone()) else {
         warn!("goal {id:?} vanished before it was accepted");
@@ -578,18 +863,26 @@ async fn run_goal(
                 return;
             }
         };
-    let cancel = Arc::new(AtomicBool::new(false));
     if let Ok(mut g) = goals.lock() {
-        g.insert(id, Arc::clone(&cancel));
+        g.insert(id, cancel.clone());
     }
     let (tx, mut rx) = mpsc::unbounded_channel::<ProgressEvent>();
-    let solve = {
+    let mut solve = {
         let shared = Arc::clone(&shared);
-        let cancel = Arc::clone(&cancel);
+        let cancel = cancel.clone();
         tokio::spawn(async move { shared.solve(goal, cancel, Some(tx)).await })
     };
-    // forward progress until the solve drops its sender
-    while let Some(ev) = rx.recv().await {
+    // forward progress until the solve answers (not until the blocking solve
+    // drops its sender: after a cancel it may run on for an iteration)
+    let resp = loop {
+        let ev = tokio::select! {
+            biased;
+            r = &mut solve => break r,
+            ev = rx.recv() => ev,
+        };
+        let Some(ev) = ev else {
+            break (&mut solve).await;
+        };
         let fb = match ev {
             ProgressEvent::Started { total } => OptimizeGaitFeedback {
                 starts_finished: 0,
@@ -612,23 +905,16 @@ async fn run_goal(
         if let Err(e) = server.publish_feedback(executing.clone(), fb).await {
             debug!("feedback for goal {id:?} not sent: {e:?}");
         }
-    }
-    let resp = solve.await.unwrap_or_else(|_| {
+    };
+    let resp = resp.unwrap_or_else(|_| {
         OptimizeGaitResponse::failure("internal_error", "the solve task failed unexpectedly")
     });
     let end = if resp.success {
         GoalEndStatus::Succeeded
-    } else if resp.status == "cancelled"
-        || cancel.load(Ordering::Relaxed) && resp.status != "time_limit"
-    {
+    } else if resp.status == "cancelled" {
         GoalEndStatus::Canceled
     } else {
         GoalEndStatus::Aborted
-    };
-    let resp = if end == GoalEndStatus::Canceled && !resp.success {
-        OptimizeGaitResponse::failure("cancelled", "the goal was canceled by the client")
-    } else {
-        resp
     };
     {
         // one result at a time: each waits for its own GetResult request and
@@ -651,7 +937,8 @@ async fn run_goal(
 }
 
 /// The parameters as ROS parameter values (declared on the node, so that
-/// `ros2 param list /gaitopt` shows them; they are read once, at start-up).
+/// `ros2 param list /gaitopt` shows them; they are read once, at start-up,
+/// and `set_parameters` refuses to change them: [`refuse_parameter_change`]).
 pub fn parameter_values(p: &NodeParams) -> Vec<(&'static str, ParameterValue)> {
     use ParameterValue::{Boolean, Double, Integer, String as S};
     vec![
@@ -677,6 +964,10 @@ pub fn parameter_values(p: &NodeParams) -> Vec<(&'static str, ParameterValue)> {
         ("shm_service", S(p.shm_service.clone())),
         ("loopback_only", Boolean(p.loopback_only)),
         ("reply_match_timeout_s", Double(p.reply_match_timeout_s)),
+        ("max_intervals", Integer(p.max_intervals.into())),
+        ("max_starts", Integer(p.max_starts.into())),
+        ("max_jobs", Integer(p.max_jobs.into())),
+        ("max_request_bytes", Integer(p.max_request_bytes.into())),
     ]
 }
 

@@ -53,7 +53,32 @@ pub struct NodeParams {
     /// discovered before its first reply is sent (see the README's notes on
     /// the first-call latency).
     pub reply_match_timeout_s: f64,
+    /// Largest `intervals` (and effective `double_intervals`) a request may ask for.
+    pub max_intervals: u32,
+    /// Largest `starts` (per structure) a request may ask for.
+    pub max_starts: u32,
+    /// Largest number of solves (distinct structures × starts) of one request.
+    pub max_jobs: u32,
+    /// Largest request in bytes (all string fields together).
+    pub max_request_bytes: u32,
 }
+
+/// Upper bound of `time_limit_s`: one day.
+pub const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+/// Upper bound of `reply_match_timeout_s`.
+pub const MAX_REPLY_MATCH_TIMEOUT_S: f64 = 60.0;
+/// Upper bound of `threads`, the CLI's `--threads` cap.
+pub const MAX_THREADS: u32 = 256;
+/// Upper bound of `max_concurrent_solves`.
+pub const MAX_CONCURRENT_SOLVES: u32 = 64;
+/// Upper bound of `max_intervals` (the spec's own limit).
+pub const MAX_INTERVALS: u32 = 2000;
+/// Upper bound of `max_starts` (the spec's own limit).
+pub const MAX_STARTS: u32 = 256;
+/// Upper bound of `max_jobs`.
+pub const MAX_JOBS: u32 = 4096;
+/// Upper bound of `max_request_bytes`: 16 MiB.
+pub const MAX_REQUEST_BYTES: u32 = 16 << 20;
 
 impl Default for NodeParams {
     fn default() -> Self {
@@ -77,6 +102,10 @@ impl Default for NodeParams {
             shm_service: crate::shm::DEFAULT_SERVICE_NAME.into(),
             loopback_only: false,
             reply_match_timeout_s: 2.0,
+            max_intervals: 1000,
+            max_starts: 16,
+            max_jobs: 48,
+            max_request_bytes: 65_536,
         }
     }
 }
@@ -102,6 +131,10 @@ pub const PARAMETER_NAMES: &[&str] = &[
     "shm_service",
     "loopback_only",
     "reply_match_timeout_s",
+    "max_intervals",
+    "max_starts",
+    "max_jobs",
+    "max_request_bytes",
 ];
 
 /// A parameter file or value that could not be used.
@@ -279,17 +312,85 @@ impl NodeParams {
                 message: message.into(),
             })
         };
-        if self.max_concurrent_solves == 0 {
-            return bad("max_concurrent_solves", "must be at least 1");
+        let in_range = |name: &str, v: u32, lo: u32, hi: u32| {
+            if (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(ParamError::Value {
+                    name: name.into(),
+                    message: format!("{v} is out of range: must be in [{lo}, {hi}]"),
+                })
+            }
+        };
+        in_range(
+            "max_concurrent_solves",
+            self.max_concurrent_solves,
+            1,
+            MAX_CONCURRENT_SOLVES,
+        )?;
+        in_range("threads", self.threads, 0, MAX_THREADS)?;
+        in_range("max_intervals", self.max_intervals, 4, MAX_INTERVALS)?;
+        in_range("max_starts", self.max_starts, 1, MAX_STARTS)?;
+        in_range("max_jobs", self.max_jobs, 1, MAX_JOBS)?;
+        in_range(
+            "max_request_bytes",
+            self.max_request_bytes,
+            1024,
+            MAX_REQUEST_BYTES,
+        )?;
+        if self.intervals > self.max_intervals {
+            return bad(
+                "intervals",
+                &format!(
+                    "the default {} exceeds max_intervals = {}",
+                    self.intervals, self.max_intervals
+                ),
+            );
         }
-        if !(self.time_limit_s.is_finite() && self.time_limit_s >= 0.0) {
-            return bad("time_limit_s", "must be a finite number ≥ 0 (0 = none)");
+        if self.starts > self.max_starts {
+            return bad(
+                "starts",
+                &format!(
+                    "the default {} exceeds max_starts = {}",
+                    self.starts, self.max_starts
+                ),
+            );
         }
-        if !(self.time_scale_s.is_finite() && self.time_scale_s > 0.0) {
-            return bad("time_scale_s", "must be a finite number > 0");
+        if !(self.time_limit_s.is_finite()
+            && (0.0..=MAX_TIME_LIMIT_S).contains(&self.time_limit_s))
+        {
+            return bad(
+                "time_limit_s",
+                &format!(
+                    "{} is not allowed: must be a finite number in [0, {MAX_TIME_LIMIT_S}] s (0 = none)",
+                    self.time_limit_s
+                ),
+            );
         }
-        if !(self.reply_match_timeout_s.is_finite() && self.reply_match_timeout_s >= 0.0) {
-            return bad("reply_match_timeout_s", "must be a finite number ≥ 0");
+        if !(self.time_scale_s.is_finite() && self.time_scale_s > 0.0 && self.time_scale_s <= 1e6)
+        {
+            return bad("time_scale_s", "must be a finite number in (0, 1e6]");
+        }
+        if !(self.reply_match_timeout_s.is_finite()
+            && (0.0..=MAX_REPLY_MATCH_TIMEOUT_S).contains(&self.reply_match_timeout_s))
+        {
+            return bad(
+                "reply_match_timeout_s",
+                &format!(
+                    "{} is not allowed: must be a finite number in [0, {MAX_REPLY_MATCH_TIMEOUT_S}] s",
+                    self.reply_match_timeout_s
+                ),
+            );
+        }
+        if self.options.len() > self.max_request_bytes as usize {
+            return bad(
+                "options",
+                &format!(
+                    "{} bytes, more than max_request_bytes = {}",
+                    self.options.len(),
+                    self.max_request_bytes
+                ),
+            );
         }
         if self.publish_shm {
             if let Err(e) = crate::shm::service_name(&self.shm_service) {
@@ -303,6 +404,22 @@ impl NodeParams {
             );
         }
         Ok(())
+    }
+
+    /// `time_limit_s` as a duration; `None` when 0 (no limit). Checked: the
+    /// value is validated at start-up, and an impossible one gives `None`
+    /// rather than a panic.
+    pub fn time_limit(&self) -> Option<std::time::Duration> {
+        (self.time_limit_s > 0.0)
+            .then(|| std::time::Duration::try_from_secs_f64(self.time_limit_s).ok())
+            .flatten()
+    }
+
+    /// `reply_match_timeout_s` as a duration (checked, as [`Self::time_limit`];
+    /// an impossible value gives the default 2 s).
+    pub fn reply_match_timeout(&self) -> std::time::Duration {
+        std::time::Duration::try_from_secs_f64(self.reply_match_timeout_s)
+            .unwrap_or(std::time::Duration::from_secs(2))
     }
 
     /// Load a params file alone (for tools and tests).
@@ -418,6 +535,75 @@ mod tests {
         assert!(e.contains("options"), "{e}");
         assert!(key_matches_node("/**/gaitopt", "/a/b/gaitopt"));
         assert!(!key_matches_node("/x/gaitopt", "/gaitopt"));
+    }
+
+    #[test]
+    fn durations_and_limits_are_bounded_at_start_up() {
+        let err = |name: &str, v: serde_yaml::Value| {
+            NodeParams::from_values(vec![(name.into(), v)])
+                .unwrap_err()
+                .to_string()
+        };
+        // ≥ 1.9e19 s panicked in Duration::from_secs_f64 on every request
+        for (name, v) in [
+            ("time_limit_s", 1.9e19),
+            ("time_limit_s", 1e300),
+            ("time_limit_s", 86_401.0),
+            ("time_limit_s", -1.0),
+            ("reply_match_timeout_s", 1.9e19),
+            ("reply_match_timeout_s", 61.0),
+        ] {
+            let e = err(name, v.into());
+            assert!(e.contains(name), "{e}");
+        }
+        let e = err("time_limit_s", serde_yaml::Value::from(f64::INFINITY));
+        assert!(e.contains("time_limit_s"), "{e}");
+        for (name, v) in [
+            ("threads", 257),
+            ("threads", 100_000),
+            ("max_concurrent_solves", 65),
+            ("max_intervals", 2001),
+            ("max_intervals", 3),
+            ("max_starts", 0),
+            ("max_starts", 257),
+            ("max_jobs", 0),
+            ("max_request_bytes", 100),
+        ] {
+            let e = err(name, v.into());
+            assert!(e.contains(name), "{name}: {e}");
+        }
+        let (p, _) = NodeParams::from_values(vec![
+            ("threads".into(), 256.into()),
+            ("time_limit_s".into(), 86_400.0.into()),
+            ("reply_match_timeout_s".into(), 60.0.into()),
+        ])
+        .unwrap();
+        assert_eq!(
+            p.time_limit(),
+            Some(std::time::Duration::from_secs(86_400))
+        );
+        assert_eq!(p.reply_match_timeout(), std::time::Duration::from_secs(60));
+        let p = NodeParams {
+            time_limit_s: 0.0,
+            ..NodeParams::default()
+        };
+        assert_eq!(p.time_limit(), None);
+        // defaults beyond the per-request limits are refused at start-up
+        let e = NodeParams::from_values(vec![
+            ("intervals".into(), 800.into()),
+            ("max_intervals".into(), 500.into()),
+        ])
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("intervals") && e.contains("max_intervals"), "{e}");
+        // unchecked, an impossible value still does not panic
+        let p = NodeParams {
+            time_limit_s: 1e300,
+            reply_match_timeout_s: f64::NAN,
+            ..NodeParams::default()
+        };
+        assert_eq!(p.time_limit(), None);
+        assert_eq!(p.reply_match_timeout(), std::time::Duration::from_secs(2));
     }
 
     #[test]

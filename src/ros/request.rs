@@ -38,6 +38,137 @@ pub enum RequestError {
     /// A field is out of range.
     #[error("{0}")]
     Invalid(#[from] SpecError),
+    /// The request asks for more work than the node allows.
+    #[error("`{field}` = {value} is over the node's limit of {limit} (parameter {parameter})")]
+    Limit {
+        /// The request field (or `structures × starts`).
+        field: &'static str,
+        /// What was asked.
+        value: usize,
+        /// The limit.
+        limit: usize,
+        /// The node parameter that sets the limit.
+        parameter: &'static str,
+    },
+    /// A string field, or the whole request, is longer than allowed.
+    #[error("`{field}` is {bytes} bytes long, more than the {limit} allowed ({why})")]
+    TooLong {
+        /// The request field, or `request` for all strings together.
+        field: &'static str,
+        /// Its length in bytes.
+        bytes: usize,
+        /// The limit in bytes.
+        limit: usize,
+        /// Where the limit comes from.
+        why: &'static str,
+    },
+}
+
+/// Longest `model`, `cost` or `structure` string of a request, in bytes.
+pub const MAX_NAME_BYTES: usize = 256;
+
+/// Longest `message` of a reply, in bytes; longer ones (that echo a long bad
+/// value) are cut in the middle by [`truncate_message`].
+pub const MAX_MESSAGE_BYTES: usize = 1024;
+
+/// `s`, cut in the middle to at most about `max` bytes (on char boundaries),
+/// with a note of how much was left out: error messages name the field first
+/// and the allowed values last, and echo the bad value in between.
+pub fn truncate_message(s: &str, max: usize) -> String {
+    if s.len() <= max {
+        return s.to_string();
+    }
+    let head_len = max * 3 / 4;
+    let tail_len = max / 8;
+    let mut h = head_len.min(s.len());
+    while !s.is_char_boundary(h) {
+        h -= 1;
+    }
+    let mut t = s.len().saturating_sub(tail_len).max(h);
+    while !s.is_char_boundary(t) {
+        t += 1;
+    }
+    format!(
+        "{} …[{} bytes cut]… {}",
+        &s[..h],
+        t - h,
+        &s[t..]
+    )
+}
+
+/// Size checks that come before any parsing: every string field, and all of
+/// them together, against [`MAX_NAME_BYTES`] and `max_request_bytes`.
+pub fn check_size(params: &NodeParams, req: &OptimizeGaitRequest) -> Result<(), RequestError> {
+    for (field, v) in [
+        ("model", &req.model),
+        ("cost", &req.cost),
+        ("structure", &req.structure),
+    ] {
+        if v.len() > MAX_NAME_BYTES {
+            return Err(RequestError::TooLong {
+                field,
+                bytes: v.len(),
+                limit: MAX_NAME_BYTES,
+                why: "longest model, cost or structure name",
+            });
+        }
+    }
+    let limit = params.max_request_bytes as usize;
+    if req.options.len() > limit {
+        return Err(RequestError::TooLong {
+            field: "options",
+            bytes: req.options.len(),
+            limit,
+            why: "parameter max_request_bytes",
+        });
+    }
+    let total = req.model.len() + req.cost.len() + req.structure.len() + req.options.len() + 64;
+    if total > limit {
+        return Err(RequestError::TooLong {
+            field: "request",
+            bytes: total,
+            limit,
+            why: "parameter max_request_bytes",
+        });
+    }
+    Ok(())
+}
+
+/// The node's per-request work limits on a valid spec, after de-duplicating
+/// `auto_structures` (a structure named twice is solved once).
+pub fn apply_limits(params: &NodeParams, spec: &mut ProblemSpec) -> Result<(), RequestError> {
+    let mut seen = Vec::with_capacity(spec.auto_structures.len());
+    spec.auto_structures.retain(|s| {
+        if seen.contains(s) {
+            false
+        } else {
+            seen.push(s.clone());
+            true
+        }
+    });
+    let over = |field, value: usize, limit: u32, parameter| {
+        if value > limit as usize {
+            Err(RequestError::Limit {
+                field,
+                value,
+                limit: limit as usize,
+                parameter,
+            })
+        } else {
+            Ok(())
+        }
+    };
+    over("intervals", spec.intervals, params.max_intervals, "max_intervals")?;
+    over(
+        "double_intervals",
+        spec.double_stance_intervals(),
+        params.max_intervals,
+        "max_intervals",
+    )?;
+    over("starts", spec.starts, params.max_starts, "max_starts")?;
+    let jobs = spec.structures().len().saturating_mul(spec.starts);
+    over("structures × starts", jobs, params.max_jobs, "max_jobs")?;
+    Ok(())
 }
 
 /// The spec that `req` asks for on a node with parameters `params`.
@@ -45,6 +176,7 @@ pub fn build_spec(
     params: &NodeParams,
     req: &OptimizeGaitRequest,
 ) -> Result<ProblemSpec, RequestError> {
+    check_size(params, req)?;
     let mut t = params.default_problem_table();
     let mut set_str = |k: &str, v: &str| {
         if !v.trim().is_empty() {
@@ -100,7 +232,9 @@ pub fn build_spec(
     let spec: ProblemSpec = toml::Value::Table(t)
         .try_into()
         .map_err(|e: toml::de::Error| RequestError::Spec(one_line(&e.to_string())))?;
+    let mut spec = spec;
     spec.validate()?;
+    apply_limits(params, &mut spec)?;
     Ok(spec)
 }
 
@@ -155,6 +289,8 @@ pub fn trajectory_message(sol: &Solution, frame_id: &str) -> GaitTrajectory {
         period: sol.period,
         structure: g.structure.clone(),
         cost: g.cost,
+        metabolic_cost: g.metabolic_cost,
+        objective: g.objective,
         positive_work: g.positive_work,
         negative_work: g.negative_work,
         cost_of_transport: g.cost_of_transport,
@@ -361,5 +497,313 @@ mod tests {
         assert_eq!(k.points[1].positions, vec![0.2, 0.2]);
         assert_eq!(k.points[2].effort, vec![3.0, 1.0]);
         assert_eq!(k.points[2].time_from_start.as_nanos(), 2_000_000_000);
+    }
+
+    #[test]
+    fn work_limits_name_the_parameter() {
+        let p = NodeParams {
+            max_intervals: 300,
+            max_starts: 4,
+            max_jobs: 6,
+            ..NodeParams::default()
+        };
+        let check = |r: OptimizeGaitRequest, needles: &[&str]| {
+            let e = build_spec(&p, &r).unwrap_err().to_string();
+            for n in needles {
+                assert!(e.contains(n), "`{n}` not in: {e}");
+            }
+        };
+        check(
+            OptimizeGaitRequest {
+                intervals: 301,
+                ..req()
+            },
+            &["`intervals` = 301", "300", "max_intervals"],
+        );
+        check(
+            OptimizeGaitRequest {
+                intervals: 100,
+                options: "double_intervals = 2000".into(),
+                ..req()
+            },
+            &["double_intervals", "max_intervals"],
+        );
+        check(
+            OptimizeGaitRequest {
+                starts: 5,
+                ..req()
+            },
+            &["`starts` = 5", "max_starts"],
+        );
+        // auto: 3 structures × 3 starts = 9 > 6
+        check(
+            OptimizeGaitRequest {
+                structure: "auto".into(),
+                starts: 3,
+                ..req()
+            },
+            &["structures × starts", "= 9", "max_jobs"],
+        );
+        // a structure named 2000 times is one structure: 1 × 4 jobs
+        let many = vec!["\"s1 d s2 d\""; 2000].join(", ");
+        let r = OptimizeGaitRequest {
+            structure: "auto".into(),
+            starts: 4,
+            options: format!("auto_structures = [{many}]"),
+            ..req()
+        };
+        let s = build_spec(&p, &r).unwrap();
+        assert_eq!(s.auto_structures.len(), 1);
+        assert_eq!(s.structures().len() * s.starts, 4);
+        // at the limits: accepted
+        let s = build_spec(
+            &p,
+            &OptimizeGaitRequest {
+                intervals: 300,
+                starts: 4,
+                structure: "s1 d s2 d".into(),
+                ..req()
+            },
+        )
+        .unwrap();
+        assert_eq!((s.intervals, s.starts), (300, 4));
+    }
+
+    #[test]
+    fn sizes_are_capped_and_echoes_cut() {
+        let p = NodeParams::default();
+        let t0 = std::time::Instant::now();
+        let e = build_spec(
+            &p,
+            &OptimizeGaitRequest {
+                model: "x".repeat(4 << 20),
+                ..req()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(t0.elapsed() < std::time::Duration::from_millis(100));
+        assert!(e.contains("`model`") && e.contains("4194304 bytes"), "{e}");
+        assert!(e.len() < 200, "{}", e.len());
+        let e = build_spec(
+            &p,
+            &OptimizeGaitRequest {
+                options: "#".repeat(70_000),
+                ..req()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("`options`") && e.contains("max_request_bytes"), "{e}");
+        // a long bad value inside options is echoed, then cut
+        let e = build_spec(
+            &p,
+            &OptimizeGaitRequest {
+                options: format!("model = \"{}\"", "w".repeat(60_000)),
+                ..req()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        let cut = truncate_message(&e, MAX_MESSAGE_BYTES);
+        assert!(cut.len() <= MAX_MESSAGE_BYTES + 40, "{}", cut.len());
+        assert!(cut.contains("bytes cut"), "{cut}");
+        let m = crate::ros::msgs::OptimizeGaitResponse::failure("invalid_request", e).message;
+        assert!(m.len() <= MAX_MESSAGE_BYTES + 40);
+        // short messages and multi-byte text survive
+        assert_eq!(truncate_message("abc", 10), "abc");
+        let t = truncate_message(&"é×".repeat(1000), 101);
+        assert!(t.contains("bytes cut"));
+    }
+
+    /// Property-based fuzzing of request decoding and validation: whatever
+    /// the request, `build_spec` returns (no panic), an error names a field
+    /// (in backticks), and an accepted spec is within the node's limits.
+    mod fuzz {
+        use super::*;
+        use proptest::prelude::*;
+
+        /// Names an error may cite: request fields, spec fields (and their
+        /// TOML aliases), `request` and the job count.
+        const FIELDS: &[&str] = &[
+            "model", "cost", "speed", "stride_length", "max_leg_force", "structure",
+            "intervals", "starts", "seed", "options", "request", "structures × starts",
+            "max_leg_length", "auto_structures", "double_intervals", "smoothing", "b1",
+            "b2", "beta", "g", "g_constant", "f0", "vmax", "curvature", "force_velocity",
+            "max_knee_moment", "min_leg_length", "force_rate_max", "force_accel_max",
+            "force_regularization", "symmetric", "min_stance_time", "max_iterations",
+            "time_limit_s", "meta", "stiffness", "kind", "F_max", "fmax", "l_max", "lmax",
+            "epsilon",
+        ];
+
+        fn names_a_field(msg: &str) -> bool {
+            // "`name`" for one of FIELDS, or serde's "unknown field `x`" /
+            // "missing field `x`", which name the offending key itself
+            FIELDS.iter().any(|f| msg.contains(&format!("`{f}`")))
+                || msg.contains("unknown field `")
+                || msg.contains("missing field `")
+        }
+
+        fn float() -> impl Strategy<Value = f64> {
+            prop_oneof![
+                Just(0.0),
+                Just(f64::NAN),
+                Just(f64::INFINITY),
+                Just(f64::NEG_INFINITY),
+                Just(f64::MIN_POSITIVE / 2.0),
+                Just(1e300),
+                Just(-0.0),
+                0.01f64..12.0,
+                any::<f64>(),
+            ]
+        }
+
+        fn word() -> impl Strategy<Value = String> {
+            prop_oneof![
+                Just(String::new()),
+                Just("telescoping".to_string()),
+                Just("kneed".to_string()),
+                Just("springy-kneed".to_string()),
+                Just("work".to_string()),
+                Just("0.9*work + 0.1*force-power".to_string()),
+                Just("1e400*work".to_string()),
+                Just("auto".to_string()),
+                Just("s1 d s2 d".to_string()),
+                Just("s2 d s2 f".to_string()),
+                Just("s1 s1 s1".to_string()),
+                "[a-z0-9 .*+-]{0,24}",
+                "\\PC{0,12}",
+                (1usize..400).prop_map(|n| "q".repeat(n)),
+            ]
+        }
+
+        fn toml_value() -> impl Strategy<Value = String> {
+            prop_oneof![
+                float().prop_map(|f| format!("{f:?}")
+                    .replace("NaN", "nan")
+                    .replace("inf", "inf")),
+                any::<i64>().prop_map(|i| i.to_string()),
+                Just("true".to_string()),
+                Just("\"auto\"".to_string()),
+                Just("\"s1 f s2 f\"".to_string()),
+                word().prop_map(|w| format!("{w:?}")),
+                Just("[]".to_string()),
+                Just("[\"s1 d s2 d\", \"s1 d s2 d\", \"f s1 d s2\"]".to_string()),
+                Just("{ kind = \"springy-telescoping\", stiffness = 16 }".to_string()),
+                Just("{ kind = \"kneed\", stifness = 1 }".to_string()),
+                Just("{ name = \"x\" }".to_string()),
+                Just("[1, \"a\"]".to_string()),
+            ]
+        }
+
+        fn options() -> impl Strategy<Value = String> {
+            let key = prop_oneof![
+                proptest::sample::select(FIELDS).prop_map(str::to_string),
+                "[a-z_]{1,10}",
+            ];
+            prop_oneof![
+                3 => proptest::collection::vec((key, toml_value()), 0..5).prop_map(|kv| {
+                    kv.into_iter()
+                        .map(|(k, v)| format!("{k} = {v}"))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                }),
+                1 => "\\PC{0,40}",
+                1 => "[=\\[\\]{}\"a-z0-9 \n]{0,40}",
+            ]
+        }
+
+        fn request() -> impl Strategy<Value = OptimizeGaitRequest> {
+            (
+                (word(), word(), word()),
+                (float(), float(), float()),
+                (
+                    prop_oneof![Just(0u32), 1u32..3000, any::<u32>()],
+                    prop_oneof![Just(0u32), 1u32..300, any::<u32>()],
+                    prop_oneof![Just(0u64), any::<u64>()],
+                ),
+                options(),
+            )
+                .prop_map(
+                    |((model, cost, structure), (speed, stride_length, max_leg_force), (intervals, starts, seed), options)| {
+                        OptimizeGaitRequest {
+                            model,
+                            cost,
+                            speed,
+                            stride_length,
+                            max_leg_force,
+                            structure,
+                            intervals,
+                            starts,
+                            seed,
+                            options,
+                        }
+                    },
+                )
+        }
+
+        fn check_one(p: &NodeParams, r: &OptimizeGaitRequest) -> Result<(), TestCaseError> {
+            match build_spec(p, r) {
+                Ok(s) => {
+                    prop_assert!(s.intervals <= p.max_intervals as usize);
+                    prop_assert!(s.double_stance_intervals() <= p.max_intervals as usize);
+                    prop_assert!(s.starts <= p.max_starts as usize);
+                    prop_assert!(s.structures().len() * s.starts <= p.max_jobs as usize);
+                    prop_assert!(s.validate().is_ok());
+                }
+                Err(e) => {
+                    let m = e.to_string();
+                    prop_assert!(names_a_field(&m), "error names no field: {m}");
+                    let cut = crate::ros::msgs::OptimizeGaitResponse::failure("x", m).message;
+                    prop_assert!(cut.len() <= MAX_MESSAGE_BYTES + 40);
+                }
+            }
+            Ok(())
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig {
+                cases: 4000,
+                failure_persistence: Some(Box::new(
+                    proptest::test_runner::FileFailurePersistence::WithSource("regressions"),
+                )),
+                ..ProptestConfig::default()
+            })]
+
+            #[test]
+            fn any_request_is_answered_with_a_named_field(r in request()) {
+                check_one(&NodeParams::default(), &r)?;
+            }
+
+            #[test]
+            fn speeds_and_strides_near_valid_requests(
+                speed in float(), stride in float(), options in options(),
+                limit in 4u32..2000, jobs in 1u32..64,
+            ) {
+                let p = NodeParams { max_intervals: limit, max_jobs: jobs, ..NodeParams::default() };
+                let r = OptimizeGaitRequest {
+                    speed, stride_length: stride, options, ..Default::default()
+                };
+                check_one(&p, &r)?;
+            }
+        }
+
+        /// Failures found by the fuzzer, kept as regression cases.
+        #[test]
+        fn regressions() {
+            let p = NodeParams::default();
+            for r in [
+                OptimizeGaitRequest {
+                    options: "auto_structures = []".into(),
+                    ..req()
+                },
+                OptimizeGaitRequest {
+                    speed: f64::MIN_POSITIVE / 2.0,
+                    ..req()
+                },
+            ] {
+                check_one(&p, &r).unwrap();
+            }
+        }
     }
 }

@@ -12,13 +12,13 @@ use iceoryx2::prelude::*;
 use std::mem::MaybeUninit;
 
 /// The iceoryx2 type name of [`GaitMessage`]; every consumer (C, Python, Rust)
-/// must register its payload under exactly this name. The `v1` is
+/// must register its payload under exactly this name. The `v2` is
 /// [`LAYOUT_VERSION`]: a layout change gets a new name, so an old consumer
 /// fails to open the service (`IncompatibleTypes`) instead of misreading it.
-pub const TYPE_NAME: &str = "gaitopt::GaitMessage::v1";
+pub const TYPE_NAME: &str = "gaitopt::GaitMessage::v2";
 
 /// Value of [`GaitHeader::layout_version`].
-pub const LAYOUT_VERSION: u32 = 1;
+pub const LAYOUT_VERSION: u32 = 2;
 
 /// Capacity of every sample array of [`GaitMessage`].
 ///
@@ -156,7 +156,10 @@ pub struct GaitPhase {
     pub duration: f64,
 }
 
-/// The fixed-size header of a [`GaitMessage`] (440 bytes).
+/// The fixed-size header of a [`GaitMessage`] (456 bytes).
+///
+/// Version 2 appended `metabolic_cost` and `objective`; `cost_of_transport`
+/// is now the exact cost per distance.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct GaitHeader {
@@ -182,13 +185,13 @@ pub struct GaitHeader {
     pub stride_length: f64,
     /// T = D/V.
     pub period: f64,
-    /// Objective per stride (smoothed cost).
+    /// Smoothed cost per stride (what the solver sees, without the regularization).
     pub cost: f64,
     /// W⁺ per stride (unsmoothed).
     pub positive_work: f64,
     /// W⁻ per stride (unsmoothed, positive).
     pub negative_work: f64,
-    /// cost / D.
+    /// `metabolic_cost` / D.
     pub cost_of_transport: f64,
     /// Horizontal foot positions x_c1, x_c2.
     pub foot_positions: [f64; 2],
@@ -212,16 +215,21 @@ pub struct GaitHeader {
     pub model_name: [u8; NAME_CAPACITY],
     /// Cost model name, e.g. `work`: ASCII, NUL-padded.
     pub cost_name: [u8; NAME_CAPACITY],
+    /// Exact, unsmoothed cost per stride of the cost model (b1 W⁺ + b2 W⁻ for
+    /// the work cost). New in version 2.
+    pub metabolic_cost: f64,
+    /// The solver's objective per stride: `cost` + regularization. New in version 2.
+    pub objective: f64,
 }
 
-/// One optimal gait in shared memory (426 424 bytes, alignment 8).
+/// One optimal gait in shared memory (426 440 bytes, alignment 8).
 ///
 /// Every array holds `header.sample_count` valid samples (the `samples` of
 /// `gait.json`, in the same order, bit for bit); entries beyond are 0. The
 /// knee arrays are all 0 unless [`FLAG_KNEE_DATA`] is set.
 #[derive(Debug, ZeroCopySend)]
 #[repr(C)]
-#[type_name("gaitopt::GaitMessage::v1")]
+#[type_name("gaitopt::GaitMessage::v2")]
 pub struct GaitMessage {
     /// Scalars, codes and the phase table.
     pub header: GaitHeader,
@@ -393,11 +401,13 @@ pub fn header(sol: &Solution, sequence: u64, stamp_ns: u64) -> Result<GaitHeader
         structure_name: name("structure", &g.structure)?,
         model_name: name("model", &sol.model)?,
         cost_name: name("cost model", &sol.cost_model)?,
+        metabolic_cost: g.metabolic_cost,
+        objective: g.objective,
     })
 }
 
 impl GaitMessage {
-    /// Size in bytes (426 424).
+    /// Size in bytes (426 440).
     pub const SIZE: usize = std::mem::size_of::<GaitMessage>();
 
     /// Write `sol` into uninitialised memory (a loaned shared-memory sample):
@@ -609,11 +619,13 @@ mod tests {
             ),
             ("model_name", offset_of!(GaitHeader, model_name), 376),
             ("cost_name", offset_of!(GaitHeader, cost_name), 408),
+            ("metabolic_cost", offset_of!(GaitHeader, metabolic_cost), 440),
+            ("objective", offset_of!(GaitHeader, objective), 448),
         ];
         for (f, got, want) in header {
             assert_eq!(got, want, "offset of header field {f}");
         }
-        assert_eq!(size_of::<GaitHeader>(), 440);
+        assert_eq!(size_of::<GaitHeader>(), 456);
         assert_eq!(align_of::<GaitHeader>(), 8);
 
         let arrays = [
@@ -633,11 +645,11 @@ mod tests {
         ];
         assert_eq!(offset_of!(GaitMessage, header), 0);
         for (i, off) in arrays.iter().enumerate() {
-            // docs/shm.md: array i starts at 440 + i · 32768
-            assert_eq!(*off, 440 + i * 32768, "offset of {}", SAMPLE_FIELDS[i]);
+            // docs/shm.md: array i starts at 456 + i · 32768
+            assert_eq!(*off, 456 + i * 32768, "offset of {}", SAMPLE_FIELDS[i]);
         }
-        assert_eq!(size_of::<GaitMessage>(), 426_424);
-        assert_eq!(GaitMessage::SIZE, 426_424);
+        assert_eq!(size_of::<GaitMessage>(), 426_440);
+        assert_eq!(GaitMessage::SIZE, 426_440);
         assert_eq!(align_of::<GaitMessage>(), 8);
         assert_eq!(
             unsafe { <GaitMessage as ZeroCopySend>::type_name() },
@@ -669,7 +681,7 @@ mod tests {
                 super::super::MAX_SUBSCRIBERS
             ),
             format!("#define GAITOPT_SHM_MAX_NODES {}", super::super::MAX_NODES),
-            "_Static_assert(sizeof(gaitopt_gait_message) == 426424".to_string(),
+            "_Static_assert(sizeof(gaitopt_gait_message) == 426440".to_string(),
         ] {
             assert!(h.contains(&needle), "docs/gaitopt_shm.h lacks `{needle}`");
         }

@@ -15,7 +15,7 @@
 //! | setting | value |
 //! |---|---|
 //! | messaging pattern | publish–subscribe |
-//! | payload type name | [`TYPE_NAME`] (`gaitopt::GaitMessage::v1`), size 426 424, alignment 8 |
+//! | payload type name | [`TYPE_NAME`] (`gaitopt::GaitMessage::v2`), size 426 440, alignment 8 |
 //! | user header | none (`()`, size 0, alignment 1) |
 //! | `history_size` | [`HISTORY_SIZE`] = 1: a late subscriber gets the latest gait |
 //! | `subscriber_max_buffer_size` | [`SUBSCRIBER_MAX_BUFFER_SIZE`] = 4 |
