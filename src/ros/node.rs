@@ -431,6 +431,12 @@ impl Shared {
                 ),
             );
         };
+        info!(
+            "solving: {} structure(s) × {} start(s), {} intervals",
+            spec.structures().len(),
+            spec.starts,
+            spec.intervals
+        );
         let t0 = Instant::now();
         let limit = self.params.time_limit();
         let deadline = limit.and_then(|d| t0.checked_add(d));
@@ -492,7 +498,11 @@ impl Shared {
                     sol.gait.structure,
                     sol.gait.metabolic_cost,
                     t0.elapsed().as_secs_f64(),
-                    if truncated { " (truncated by the time limit)" } else { "" }
+                    if truncated {
+                        " (truncated by the time limit)"
+                    } else {
+                        ""
+                    }
                 );
                 let summary = format!(
                     "{} gait, metabolic cost {:.6} per stride (objective {:.6}), W+ {:.6}, {} iterations, {:.3} s",
@@ -529,7 +539,9 @@ impl Shared {
             }
             Ok(Ok(Err(SearchError::TimeLimit(m)))) => OptimizeGaitResponse::failure(
                 "time_limit",
-                format!("stopped at the node's time limit of {limit_s} s (parameter time_limit_s): {m}"),
+                format!(
+                    "stopped at the node's time limit of {limit_s} s (parameter time_limit_s): {m}"
+                ),
             ),
             Ok(Ok(Err(e))) => OptimizeGaitResponse::failure(e.status(), e.to_string()),
             Ok(Err(_)) | Err(_) => OptimizeGaitResponse::failure(
@@ -561,7 +573,8 @@ pub async fn run(
     let context =
         Context::from_domain_participant(participant.clone()).map_err(create_err("ROS context"))?;
     let mut options = NodeOptions::new().enable_rosout(true);
-    let declared: BTreeMap<&'static str, ParameterValue> = parameter_values(p).into_iter().collect();
+    let declared: BTreeMap<&'static str, ParameterValue> =
+        parameter_values(p).into_iter().collect();
     for (k, v) in &declared {
         options = options.declare_parameter(k, v.clone());
     }
@@ -669,7 +682,12 @@ pub async fn run(
             loop {
                 match server.async_receive_request().await {
                     Ok((id, req)) => {
-                        tokio::spawn(serve_request(Arc::clone(&shared), Arc::clone(&server), id, req));
+                        tokio::spawn(serve_request(
+                            Arc::clone(&shared),
+                            Arc::clone(&server),
+                            id,
+                            req,
+                        ));
                     }
                     Err(e) => {
                         warn!("receiving a request failed: {e:?}");
@@ -767,7 +785,10 @@ async fn serve_request(
         let cancel = cancel.clone();
         tokio::spawn(async move {
             shared.client_gone(&id).await;
-            warn!("client of request {} is gone; cancelling its solve", id.sequence_number);
+            warn!(
+                "client of request {} is gone; cancelling its solve",
+                id.sequence_number
+            );
             cancel.cancel("the client is gone");
         })
     };

@@ -356,8 +356,7 @@ impl NodeParams {
                 ),
             );
         }
-        if !(self.time_limit_s.is_finite()
-            && (0.0..=MAX_TIME_LIMIT_S).contains(&self.time_limit_s))
+        if !(self.time_limit_s.is_finite() && (0.0..=MAX_TIME_LIMIT_S).contains(&self.time_limit_s))
         {
             return bad(
                 "time_limit_s",
@@ -367,8 +366,7 @@ impl NodeParams {
                 ),
             );
         }
-        if !(self.time_scale_s.is_finite() && self.time_scale_s > 0.0 && self.time_scale_s <= 1e6)
-        {
+        if !(self.time_scale_s.is_finite() && self.time_scale_s > 0.0 && self.time_scale_s <= 1e6) {
             return bad("time_scale_s", "must be a finite number in (0, 1e6]");
         }
         if !(self.reply_match_timeout_s.is_finite()
@@ -578,10 +576,7 @@ mod tests {
             ("reply_match_timeout_s".into(), 60.0.into()),
         ])
         .unwrap();
-        assert_eq!(
-            p.time_limit(),
-            Some(std::time::Duration::from_secs(86_400))
-        );
+        assert_eq!(p.time_limit(), Some(std::time::Duration::from_secs(86_400)));
         assert_eq!(p.reply_match_timeout(), std::time::Duration::from_secs(60));
         let p = NodeParams {
             time_limit_s: 0.0,
@@ -595,7 +590,10 @@ mod tests {
         ])
         .unwrap_err()
         .to_string();
-        assert!(e.contains("intervals") && e.contains("max_intervals"), "{e}");
+        assert!(
+            e.contains("intervals") && e.contains("max_intervals"),
+            "{e}"
+        );
         // unchecked, an impossible value still does not panic
         let p = NodeParams {
             time_limit_s: 1e300,

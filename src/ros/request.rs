@@ -88,12 +88,7 @@ pub fn truncate_message(s: &str, max: usize) -> String {
     while !s.is_char_boundary(t) {
         t += 1;
     }
-    format!(
-        "{} …[{} bytes cut]… {}",
-        &s[..h],
-        t - h,
-        &s[t..]
-    )
+    format!("{} …[{} bytes cut]… {}", &s[..h], t - h, &s[t..])
 }
 
 /// Size checks that come before any parsing: every string field, and all of
@@ -158,7 +153,12 @@ pub fn apply_limits(params: &NodeParams, spec: &mut ProblemSpec) -> Result<(), R
             Ok(())
         }
     };
-    over("intervals", spec.intervals, params.max_intervals, "max_intervals")?;
+    over(
+        "intervals",
+        spec.intervals,
+        params.max_intervals,
+        "max_intervals",
+    )?;
     over(
         "double_intervals",
         spec.double_stance_intervals(),
@@ -529,10 +529,7 @@ mod tests {
             &["double_intervals", "max_intervals"],
         );
         check(
-            OptimizeGaitRequest {
-                starts: 5,
-                ..req()
-            },
+            OptimizeGaitRequest { starts: 5, ..req() },
             &["`starts` = 5", "max_starts"],
         );
         // auto: 3 structures × 3 starts = 9 > 6
@@ -594,7 +591,10 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("`options`") && e.contains("max_request_bytes"), "{e}");
+        assert!(
+            e.contains("`options`") && e.contains("max_request_bytes"),
+            "{e}"
+        );
         // a long bad value inside options is echoed, then cut
         let e = build_spec(
             &p,
@@ -626,13 +626,47 @@ mod tests {
         /// Names an error may cite: request fields, spec fields (and their
         /// TOML aliases), `request` and the job count.
         const FIELDS: &[&str] = &[
-            "model", "cost", "speed", "stride_length", "max_leg_force", "structure",
-            "intervals", "starts", "seed", "options", "request", "structures × starts",
-            "max_leg_length", "auto_structures", "double_intervals", "smoothing", "b1",
-            "b2", "beta", "g", "g_constant", "f0", "vmax", "curvature", "force_velocity",
-            "max_knee_moment", "min_leg_length", "force_rate_max", "force_accel_max",
-            "force_regularization", "symmetric", "min_stance_time", "max_iterations",
-            "time_limit_s", "meta", "stiffness", "kind", "F_max", "fmax", "l_max", "lmax",
+            "model",
+            "cost",
+            "speed",
+            "stride_length",
+            "max_leg_force",
+            "structure",
+            "intervals",
+            "starts",
+            "seed",
+            "options",
+            "request",
+            "structures × starts",
+            "max_leg_length",
+            "auto_structures",
+            "double_intervals",
+            "smoothing",
+            "b1",
+            "b2",
+            "beta",
+            "g",
+            "g_constant",
+            "f0",
+            "vmax",
+            "curvature",
+            "force_velocity",
+            "max_knee_moment",
+            "min_leg_length",
+            "force_rate_max",
+            "force_accel_max",
+            "force_regularization",
+            "symmetric",
+            "min_stance_time",
+            "max_iterations",
+            "time_limit_s",
+            "meta",
+            "stiffness",
+            "kind",
+            "F_max",
+            "fmax",
+            "l_max",
+            "lmax",
             "epsilon",
         ];
 
@@ -679,9 +713,7 @@ mod tests {
 
         fn toml_value() -> impl Strategy<Value = String> {
             prop_oneof![
-                float().prop_map(|f| format!("{f:?}")
-                    .replace("NaN", "nan")
-                    .replace("inf", "inf")),
+                float().prop_map(|f| format!("{f:?}").replace("NaN", "nan").replace("inf", "inf")),
                 any::<i64>().prop_map(|i| i.to_string()),
                 Just("true".to_string()),
                 Just("\"auto\"".to_string()),
@@ -725,7 +757,12 @@ mod tests {
                 options(),
             )
                 .prop_map(
-                    |((model, cost, structure), (speed, stride_length, max_leg_force), (intervals, starts, seed), options)| {
+                    |(
+                        (model, cost, structure),
+                        (speed, stride_length, max_leg_force),
+                        (intervals, starts, seed),
+                        options,
+                    )| {
                         OptimizeGaitRequest {
                             model,
                             cost,

@@ -619,7 +619,11 @@ mod tests {
             ),
             ("model_name", offset_of!(GaitHeader, model_name), 376),
             ("cost_name", offset_of!(GaitHeader, cost_name), 408),
-            ("metabolic_cost", offset_of!(GaitHeader, metabolic_cost), 440),
+            (
+                "metabolic_cost",
+                offset_of!(GaitHeader, metabolic_cost),
+                440,
+            ),
             ("objective", offset_of!(GaitHeader, objective), 448),
         ];
         for (f, got, want) in header {

@@ -1,6 +1,7 @@
 """Fixtures of the rclpy end-to-end tests: a real gaitopt_node on loopback,
 each test on its own ROS_DOMAIN_ID, and a fresh rclpy context per test."""
 
+import fcntl
 import itertools
 import os
 import signal
@@ -19,15 +20,28 @@ NODE_BIN = Path(os.environ.get("GAITOPT_NODE_BIN", TARGET / "release" / "gaitopt
 GAITOPT_BIN = Path(os.environ.get("GAITOPT_BIN", TARGET / "release" / "gaitopt"))
 PARAMS = ROOT / "config" / "gaitopt_node.yaml"
 
-# Domain ids 0..232 are valid for Fast DDS; start away from 0 (real robots)
-# and leave room for several test processes (GAITOPT_TEST_DOMAIN_BASE).
+# Domain ids 0..232 are valid for Fast DDS; start away from 0 (real robots).
+# Every domain is claimed with an exclusive lock file that this process holds
+# until it exits, so that two copies of the suite running at the same time
+# (or other programs using these locks) never share a domain.
 _domains = itertools.count(int(os.environ.get("GAITOPT_TEST_DOMAIN_BASE", "60")))
+_LOCK_DIR = Path(os.environ.get("GAITOPT_TEST_LOCK_DIR", "/tmp/gaitopt-ros-domains"))
+_held_locks = []
 
 
 def next_domain():
-    d = next(_domains)
-    assert d <= 232, "ran out of ROS domain ids"
-    return d
+    _LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    for d in _domains:
+        assert d <= 232, "ran out of ROS domain ids"
+        f = open(_LOCK_DIR / f"domain-{d}.lock", "w")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _held_locks.append(f)
+        return d
+    raise AssertionError("ran out of ROS domain ids")
 
 
 class NodeProcess:
@@ -51,6 +65,21 @@ class NodeProcess:
         self.started = time.monotonic()
         self.proc = subprocess.Popen(args, env=env, stdout=self.log, stderr=self.log)
 
+    def wait_log(self, needle, timeout=30.0, start=0):
+        """Wait until the node's log contains `needle` (after byte `start`);
+        returns the position after it."""
+        t0 = time.monotonic()
+        while True:
+            text = self.log_path.read_text(errors="replace")
+            i = text.find(needle, start)
+            if i >= 0:
+                return i + len(needle)
+            if self.proc.poll() is not None:
+                raise AssertionError(f"node exited while waiting for {needle!r}: {text[-3000:]}")
+            if time.monotonic() - t0 > timeout:
+                raise TimeoutError(f"{needle!r} not in the node log within {timeout} s: {text[-3000:]}")
+            time.sleep(0.01)
+
     def stop(self):
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
@@ -64,6 +93,9 @@ class NodeProcess:
 
     def alive(self):
         return self.proc.poll() is None
+
+    def pid(self):
+        return self.proc.pid
 
 
 class Ros:
@@ -107,7 +139,7 @@ def start_node(tmp_path):
 
     yield start
     for n in started:
-        alive = n.alive()
+        alive = n.alive() or getattr(n, "expected_exit", False)
         n.stop()
         assert alive, f"gaitopt_node died during the test; log: {n.log_path.read_text()[-3000:]}"
 

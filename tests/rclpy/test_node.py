@@ -156,6 +156,8 @@ def test_node_publishes_to_shm(domain, start_node, ros_factory):
     t = resp.trajectory
     assert g["sequence"] == 1
     assert g["positive_work"] == t.positive_work and g["cost"] == t.cost
+    assert g["metabolic_cost"] == t.metabolic_cost and g["objective"] == t.objective
+    assert g["cost_of_transport"] == t.cost_of_transport
     assert g["structure"] == t.structure and g["model"] == t.model
 
 
@@ -217,7 +219,9 @@ def test_busy_and_time_limit(domain, start_node, ros_factory):
         assert not r.success and r.status == "busy", (r.status, r.message)
         assert time.monotonic() - t1 < 0.5, "busy answer not prompt"
     r = wait(slow, 15)
-    assert not r.success and r.status == "time_limit", (r.status, r.message)
+    # time_limit: nothing converged (success false), or the best of the
+    # starts that finished (success true, not published)
+    assert r.status == "time_limit", (r.status, r.message)
     assert time.monotonic() - t0 < 3.0 + 2.0
     r = call(c, **FIG4A)  # the slot is free again
     assert r.success, r.message
