@@ -71,4 +71,29 @@ fn latched_writer_keeps_only_its_depth_without_subscribers() {
         growth < 5_000,
         "the latched writer kept its samples: +{growth} kB"
     );
+
+    // control: the measurement sees retained samples. A KeepAll writer must
+    // keep them (for late joiners), so the same 300 samples show up in RSS.
+    let keep_all = latched_qos().history(ros2_client::qos::History::KeepAll);
+    let topic = node
+        .create_topic(
+            &Name::new("/", &format!("latched_mem_all_{}", std::process::id())).unwrap(),
+            MessageTypeName::new(PACKAGE, "GaitTrajectory"),
+            &keep_all,
+        )
+        .expect("topic");
+    let publisher = node
+        .create_publisher::<GaitTrajectory>(&topic, None)
+        .expect("publisher");
+    let before = rss_kb();
+    for i in 0..300 {
+        publisher.publish(msg(i)).expect("publish");
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let kept = rss_kb().saturating_sub(before);
+    eprintln!("control, KeepAll writer: +{kept} kB");
+    assert!(
+        kept > 20_000,
+        "the RSS measurement missed 30 MB of kept samples: +{kept} kB"
+    );
 }
