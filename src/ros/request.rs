@@ -713,7 +713,7 @@ mod tests {
 
         fn toml_value() -> impl Strategy<Value = String> {
             prop_oneof![
-                float().prop_map(|f| format!("{f:?}").replace("NaN", "nan").replace("inf", "inf")),
+                float().prop_map(|f| format!("{f:?}").replace("NaN", "nan")),
                 any::<i64>().prop_map(|i| i.to_string()),
                 Just("true".to_string()),
                 Just("\"auto\"".to_string()),
