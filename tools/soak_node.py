@@ -9,7 +9,9 @@ latched topics, the node's RSS sampled as it goes.
 Every request is fig. 4a (V = 0.39, D = 1.36, walking, 1 start) at
 `--intervals`. After `--warmup` requests (allocator and caches settle) the
 RSS is the baseline; the report gives the growth from there to the end, the
-growth per request, and the failures (any reply that is not a success). It
+growth per request, the growth of the RSS floor (minimum over the first and
+the last tenth of the requests, which a solve's transient allocations do not
+lift), and the failures (any reply that is not a success). It
 stops by itself after `--requests` or `--max-seconds`. With `--json` the
 last line of stdout is a JSON summary.
 """
@@ -73,6 +75,7 @@ def main():
     t_start = time.monotonic()
     failures = 0
     samples = []
+    every = []  # RSS after every request past the warm-up
     base = None
     done = 0
     try:
@@ -88,6 +91,8 @@ def main():
                 failures += 1
                 print(f"request {i}: {'no reply' if r is None else r.status + ': ' + r.message}", file=out)
             done = i
+            if i > a.warmup:
+                every.append(rss_kb(pid))
             if i == a.warmup:
                 base = rss_kb(pid)
             if i % a.report_every == 0 or i == a.requests:
@@ -111,7 +116,11 @@ def main():
                 node_proc.kill()
     base = base if base is not None else end
     counted = max(done - a.warmup, 1)
-    summary = dict(requests=done, warmup=a.warmup, intervals=a.intervals, failures=failures,
+    # A solve's transient allocations make the RSS swing upwards; the floor
+    # (the minimum over a window) is what a leak moves.
+    w = max(5, len(every) // 10)
+    floor_growth = (min(every[-w:]) - min(every[:w])) if len(every) >= 2 * w else 0
+    summary = dict(requests=done, rss_floor_growth_kb=floor_growth, warmup=a.warmup, intervals=a.intervals, failures=failures,
                    rss_base_kb=base, rss_end_kb=end, rss_growth_kb=end - base,
                    rss_growth_per_request_kb=(end - base) / counted,
                    seconds=round(time.monotonic() - t_start, 1), samples=samples)
@@ -119,7 +128,8 @@ def main():
         print(json.dumps(summary))
     else:
         print(f"RSS growth after the warm-up: {(end - base) / 1024:+.2f} MiB over {counted} requests "
-              f"({(end - base) / counted:+.2f} kB per request); {failures} failures")
+              f"({(end - base) / counted:+.2f} kB per request); floor (min over {w} requests) "
+              f"{floor_growth / 1024:+.2f} MiB; {failures} failures")
     return 1 if failures else 0
 
 

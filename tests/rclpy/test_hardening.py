@@ -348,4 +348,8 @@ def test_soak_memory_is_flat_without_subscribers(domain, start_node, ros_factory
     rep = json.loads(r.stdout.strip().splitlines()[-1])
     print("soak:", rep)
     assert rep["failures"] == 0, rep
-    assert rep["rss_growth_kb"] < 8000, rep
+    # smoke bounds: the old leak (99 kB per solve) lifted the floor by ~2.5 MB
+    # over these 25 requests, too close to the noise to tell; the exact
+    # regression test is tests/ros_latched_memory.rs
+    assert rep["rss_floor_growth_kb"] < 3000, rep
+    assert rep["rss_growth_kb"] < 12000, rep
