@@ -557,7 +557,8 @@ pub fn summary(sol: &Solution) -> String {
     }
     let _ = writeln!(
         o,
-        "  structure    {}   ({} of {} starts within 0.1 % of the best{})",
+        "  gait         {} (structure {})   ({} of {} starts within 0.1 % of the best{})",
+        g.gait_class,
         g.structure,
         sol.starts_at_best,
         sol.starts.len(),
@@ -572,9 +573,20 @@ pub fn summary(sol: &Solution) -> String {
     );
     let _ = writeln!(
         o,
-        "  cost         {:.6} per stride (smoothed), cost of transport {:.6}",
-        g.cost, g.cost_of_transport
+        "  cost         {:.6} per stride (metabolic, exact), cost of transport {:.6}; smoothed objective {:.6}",
+        g.metabolic_cost, g.cost_of_transport, g.objective
     );
+    let pruned = sol
+        .starts
+        .iter()
+        .filter(|s| s.status == crate::nlp::Status::Pruned)
+        .count();
+    if pruned > 0 {
+        let _ = writeln!(
+            o,
+            "  search       {pruned} start(s) pruned: dominated by the best found (not failures)"
+        );
+    }
     let walk = v * v * d * d / 16.0;
     let run = d * d / (16.0 * v * v);
     let _ = writeln!(
