@@ -11,7 +11,8 @@ string cost_model             # cost model, e.g. 'work'
 float64 speed                 # V
 float64 stride_length         # D; the period is D/V
 float64 period                # T = D/V
-string structure              # winning primary structure, e.g. 's1 d s2 d'
+string structure              # winning primary structure, e.g. 's1 d s2 d' (the template solved)
+string gait_class             # what the gait is by its actual phases: walk, run, grounded_run, skip, gallop, hop, other
 
 # The result
 float64 cost                  # smoothed cost per stride (the epsilon-smoothed cost the solver sees, without regularization)

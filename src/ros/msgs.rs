@@ -102,6 +102,8 @@ pub struct GaitTrajectory {
     pub period: f64,
     /// Winning structure.
     pub structure: String,
+    /// Gait class by the actual phases (walk, run, grounded_run, skip, gallop, hop, other).
+    pub gait_class: String,
     /// Smoothed cost per stride (without the regularization).
     pub cost: f64,
     /// Exact, unsmoothed cost per stride (b1 W⁺ + b2 W⁻ for the work cost).

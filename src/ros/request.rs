@@ -288,6 +288,7 @@ pub fn trajectory_message(sol: &Solution, frame_id: &str) -> GaitTrajectory {
         stride_length: sol.stride_length,
         period: sol.period,
         structure: g.structure.clone(),
+        gait_class: g.gait_class.to_string(),
         cost: g.cost,
         metabolic_cost: g.metabolic_cost,
         objective: g.objective,

@@ -90,6 +90,7 @@ def test_service_matches_cli_and_topic_is_latched(domain, start_node, ros_factor
     t = resp.trajectory
     assert resp.status in ("converged", "acceptable")
     assert t.model == "telescoping" and t.cost_model == "work"
+    assert t.gait_class == ref["gait_class"] == "walk"  # fig. 4a: inverted-pendulum walking
     assert [p.kind for p in t.phases] == ["s1", "d", "s2", "d"]
     assert len(t.foot_positions) == 2
     n = len(t.t)
