@@ -606,7 +606,9 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        let cut = truncate_message(&e, MAX_MESSAGE_BYTES);
+        // (the spec's own error already quotes only the start of the value)
+        assert!(e.len() < 1000, "{} bytes: {}", e.len(), &e[..200]);
+        let cut = truncate_message(&e.repeat(20), MAX_MESSAGE_BYTES);
         assert!(cut.len() <= MAX_MESSAGE_BYTES + 40, "{}", cut.len());
         assert!(cut.contains("bytes cut"), "{cut}");
         let m = crate::ros::msgs::OptimizeGaitResponse::failure("invalid_request", e).message;

@@ -59,7 +59,9 @@ def test_truncated_search_is_reported_as_time_limit(domain, start_node, ros_fact
     start_node(domain, ["time_limit_s:=1.0", "max_concurrent_solves:=1", "threads:=1"])
     ros = ros_factory(domain)
     c = client(ros)
-    r = call(c, timeout=30, speed=0.39, stride_length=1.36, intervals=30, starts=16,
+    # 16 starts at 200 intervals on one thread take several seconds even with
+    # dominated starts pruned, so the 1 s limit always cuts the search short
+    r = call(c, timeout=30, speed=0.39, stride_length=1.36, intervals=200, starts=16,
              structure="s1 d s2 d")
     assert r.status == "time_limit", (r.status, r.message)
     if r.success:  # some starts converged within 1 s (the usual case)
@@ -123,7 +125,9 @@ def test_limits_and_sizes_are_invalid_requests(domain, start_node, ros_factory):
     # a long bad value inside options is cut in the echo
     r = call(c, timeout=10, **dict(FIG4A, options=f'model = "{"w" * 50_000}"'))
     assert r.status == "invalid_request", r.status
-    assert len(r.message.encode()) <= 1100 and "bytes cut" in r.message, len(r.message)
+    # (the spec's error quotes only the start of the value, the node cuts the rest)
+    assert len(r.message.encode()) <= 1100 and "w" * 60 in r.message, len(r.message)
+    assert "w" * 2000 not in r.message
     # a duplicated structure list is one structure: 2000 x "s1 d s2 d" x 1 start = 1 job
     many = ", ".join(['"s1 d s2 d"'] * 2000)
     r = call(c, timeout=60, **dict(FIG4A, intervals=20, structure="auto",
