@@ -15,5 +15,6 @@ pub mod search;
 pub mod shm;
 pub mod solution;
 pub mod spec;
+pub mod sweep;
 pub mod transcription;
 pub mod viewer;

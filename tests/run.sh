@@ -24,6 +24,21 @@ cargo build --release --bins --examples
 .venv/bin/python -m pytest tests/shm -q
 # == end shm end-to-end (issue 5)
 
+# == sweep tables (issue 8)
+# `gaitopt sweep` writes points.parquet (Rust arrow/parquet crates) beside
+# points.csv; a pytest reads the Parquet with PyPI pyarrow and checks it
+# equals the CSV cell for cell. Any setup failure fails the suite (set -e);
+# nothing is skipped.
+echo "== sweep tables (issue 8)"
+if [ ! -x .venv/bin/python ]; then
+    python3.11 -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/sweep/requirements.txt
+.venv/bin/python -c "import pyarrow.parquet, pytest" # fail loudly if the install is broken
+cargo build --release --bins
+.venv/bin/python -m pytest tests/sweep -q -p no:cacheprovider
+# == end sweep tables (issue 8)
+
 # == viewer in a browser (issue 10)
 # The HTML gait viewer (`gaitopt view`, `solve --html`, reproduce's
 # index.html) in Debian's chromium (.ci/run installs it), driven by PyPI

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod output;
 pub mod reproduce;
 pub mod shm;
+pub mod sweep;
 pub mod view;
 
 use crate::search::{optimize, ProgressEvent, SearchError, SearchOptions, Solution};
@@ -44,6 +45,10 @@ pub enum Command {
     /// Write a self-contained HTML page that animates a gait JSON, with linked
     /// plots (no network; opens from file://).
     View(view::ViewArgs),
+    /// Solve a grid of points over numeric spec fields (speed, stride_length,
+    /// stiffness, …) for several structures: points.csv/.parquet, gaits/,
+    /// resumable, shardable; `sweep merge` joins shards.
+    Sweep(Box<sweep::SweepArgs>),
 }
 
 /// Problem flags shared by every command that poses a problem. Each overrides
@@ -308,6 +313,7 @@ pub fn run(cli: Cli) -> i32 {
         Command::Bench(a) => bench::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::View(a) => view::run(a),
+        Command::Sweep(a) => sweep::run(*a),
     }
 }
 

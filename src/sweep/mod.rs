@@ -1,0 +1,293 @@
+//! Sweeps: one gait optimisation per point of a grid over numeric spec
+//! fields, every structure of a set at every point (issue 8).
+//!
+//! - [`grid`]: axes (`a:b:n`, `log:a:b:n`, `[x1, …]`) and setting a field
+//!   through serde;
+//! - [`order`]: the snake traversal, shards and parallel chunks;
+//! - [`point`]: the point solver (cold starts; the warm-start slot is there);
+//! - [`journal`]: the fsync'd JSONL journal that makes a sweep resumable;
+//! - [`table`]: `points.csv` and `points.parquet`, rebuilt from the journal;
+//! - [`merge`]: merging shard directories.
+
+pub mod grid;
+pub mod journal;
+pub mod merge;
+pub mod order;
+pub mod point;
+pub mod table;
+
+use crate::gait::structure::Structure;
+use crate::search::{SearchOptions, Solution};
+use crate::spec::{ProblemSpec, SpecError};
+use anyhow::Context;
+use grid::Grid;
+use journal::{point_id, Journal, Record, JOURNAL};
+use order::Shard;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// File name of the manifest.
+pub const MANIFEST: &str = "sweep.json";
+
+/// Why a sweep could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A bad axis, field or shard; `field` names it.
+    #[error("invalid `{field}`: {message}")]
+    Grid {
+        /// The field (or `grid`, `shard`).
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A grid point's spec fails validation.
+    #[error("grid point {point}: {message}")]
+    Point {
+        /// The point's field values.
+        point: String,
+        /// The validation error (names the field).
+        message: String,
+    },
+    /// The base spec is invalid.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// Manifests disagree (resume into another sweep's directory, or a merge
+    /// of different sweeps).
+    #[error("{0}")]
+    Manifest(String),
+    /// Reading or writing files failed.
+    #[error("{0:#}")]
+    Io(#[from] anyhow::Error),
+}
+
+impl SweepError {
+    /// Whether this is the caller's bad input (exit code 2).
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, SweepError::Io(_))
+    }
+}
+
+/// The manifest `sweep.json`: what a sweep directory holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// gaitopt's version.
+    pub gaitopt_version: String,
+    /// The spec every point starts from.
+    pub base_spec: ProblemSpec,
+    /// The grid.
+    pub grid: Grid,
+    /// Structures solved at each point.
+    pub structures: Vec<String>,
+    /// Traversal order (`snake`).
+    pub order: String,
+    /// Points in the whole grid.
+    pub points: usize,
+    /// This directory's shard (`null` for a merge).
+    pub shard: Option<Shard>,
+    /// Positions [lo, hi) of the shard in the traversal order.
+    pub positions: [usize; 2],
+    /// Directories merged into this one.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub merged_from: Vec<String>,
+}
+
+impl Manifest {
+    /// Whether two manifests describe the same sweep (base spec, grid,
+    /// structures), whatever their shards.
+    pub fn same_sweep(&self, other: &Manifest) -> Option<String> {
+        if self.base_spec != other.base_spec {
+            return Some("base specs differ".into());
+        }
+        if self.grid != other.grid {
+            return Some("grids differ".into());
+        }
+        if self.structures != other.structures {
+            return Some(format!(
+                "structures differ ({:?} vs {:?})",
+                self.structures, other.structures
+            ));
+        }
+        None
+    }
+}
+
+/// Read a directory's manifest.
+pub fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
+    let p = dir.join(MANIFEST);
+    let text = std::fs::read_to_string(&p)
+        .with_context(|| format!("reading {}", p.display()))
+        .map_err(|e| SweepError::Manifest(format!("{e:#}")))?;
+    serde_json::from_str(&text).map_err(|e| SweepError::Manifest(format!("{}: {e}", p.display())))
+}
+
+/// A sweep to run.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The base spec.
+    pub base: ProblemSpec,
+    /// The grid.
+    pub grid: Grid,
+    /// Structures per point.
+    pub structures: Vec<Structure>,
+    /// This process's shard.
+    pub shard: Shard,
+}
+
+/// What [`run`] did.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    /// Points of this shard.
+    pub shard_points: usize,
+    /// Of which already done (resume).
+    pub skipped: usize,
+    /// Of which solved now.
+    pub solved: usize,
+    /// Points with no successful structure.
+    pub failed: usize,
+    /// Wall time of the solves, seconds.
+    pub wall_time_s: f64,
+}
+
+/// The grid point specs of the shard, in traversal order: (position,
+/// multi-index, spec). Every spec is validated here, before any solve.
+pub fn shard_points(plan: &Plan) -> Result<Vec<(usize, Vec<usize>, ProblemSpec)>, SweepError> {
+    plan.grid.check()?;
+    plan.base.validate()?;
+    let order = order::snake(&plan.grid.shape());
+    let range = plan.shard.range(order.len());
+    range
+        .map(|pos| {
+            let idx = order[pos].clone();
+            let spec = plan.grid.spec_at(&plan.base, &idx)?;
+            Ok((pos, idx, spec))
+        })
+        .collect()
+}
+
+/// The manifest of `plan`.
+pub fn manifest(plan: &Plan) -> Manifest {
+    let n = plan.grid.len();
+    let r = plan.shard.range(n);
+    Manifest {
+        gaitopt_version: env!("CARGO_PKG_VERSION").to_string(),
+        base_spec: plan.base.clone(),
+        grid: plan.grid.clone(),
+        structures: plan.structures.iter().map(|s| s.to_string()).collect(),
+        order: "snake".into(),
+        points: n,
+        shard: Some(plan.shard),
+        positions: [r.start, r.end],
+        merged_from: Vec::new(),
+    }
+}
+
+/// The varied field names.
+pub fn fields(grid: &Grid) -> Vec<String> {
+    grid.axes.iter().map(|a| a.field.clone()).collect()
+}
+
+/// Run (or resume) a sweep into `out`. Points run in parallel in contiguous
+/// chunks of the traversal order; each finished point is journaled (after
+/// its winning gait is written to `gaits/<id>.json`), and the tables are
+/// rebuilt from the journal at the end. `on_point` is called after each
+/// journaled point.
+pub fn run(
+    plan: &Plan,
+    out: &Path,
+    resume: bool,
+    opts: &SearchOptions,
+    on_start: &(dyn Fn(usize, usize) + Sync),
+    on_point: &(dyn Fn(&Record) + Sync),
+) -> Result<Summary, SweepError> {
+    let points = shard_points(plan)?;
+    let man = manifest(plan);
+    let jpath = out.join(JOURNAL);
+    let existing = journal::read(&jpath)?;
+    if out.join(MANIFEST).exists() || !existing.is_empty() {
+        if !resume {
+            return Err(SweepError::Manifest(format!(
+                "{} already holds a sweep; pass --resume to continue it or choose another --out",
+                out.display()
+            )));
+        }
+        let old = read_manifest(out)?;
+        if let Some(why) = old.same_sweep(&man) {
+            return Err(SweepError::Manifest(format!(
+                "--resume: {} holds a different sweep: {why}",
+                out.display()
+            )));
+        }
+        if old.shard != man.shard {
+            return Err(SweepError::Manifest(format!(
+                "--resume: {} holds shard {:?}, not {:?}",
+                out.display(),
+                old.shard,
+                man.shard
+            )));
+        }
+    }
+    std::fs::create_dir_all(out.join("gaits"))
+        .with_context(|| format!("creating {}", out.display()))?;
+    journal::write_atomic(
+        &out.join(MANIFEST),
+        &serde_json::to_vec_pretty(&man).map_err(anyhow::Error::from)?,
+    )?;
+    let done: std::collections::HashSet<String> = existing.iter().map(|r| r.id.clone()).collect();
+    let todo: Vec<&(usize, Vec<usize>, ProblemSpec)> = points
+        .iter()
+        .filter(|(_, idx, _)| !done.contains(&point_id(plan.grid.linear(idx))))
+        .collect();
+    let skipped = points.len() - todo.len();
+    on_start(points.len(), skipped);
+    let j = Journal::open(&jpath)?;
+    let t0 = std::time::Instant::now();
+    let threads = rayon::current_num_threads();
+    let chunks = order::chunks(todo.len(), threads);
+    let failed = std::sync::atomic::AtomicUsize::new(0);
+    chunks
+        .into_par_iter()
+        .try_for_each(|range| -> Result<(), SweepError> {
+            let mut prev: Option<Solution> = None;
+            for item in &todo[range] {
+                let (pos, idx, spec) = (item.0, &item.1, &item.2);
+                let res = point::solve_point(spec, &plan.structures, prev.as_ref(), opts);
+                let linear = plan.grid.linear(idx);
+                let id = point_id(linear);
+                if let Some(best) = &res.best {
+                    let text = serde_json::to_vec_pretty(best).map_err(anyhow::Error::from)?;
+                    journal::write_atomic(&out.join("gaits").join(format!("{id}.json")), &text)?;
+                } else {
+                    failed.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                }
+                let rec = Record {
+                    id,
+                    linear,
+                    position: pos,
+                    index: idx.clone(),
+                    values: plan.grid.values(idx),
+                    rows: res.rows,
+                };
+                j.append(&rec)?;
+                on_point(&rec);
+                // the neighbour for the next point of this chunk
+                prev = res.best;
+            }
+            Ok(())
+        })?;
+    let wall = t0.elapsed().as_secs_f64();
+    let records = journal::read(&jpath)?;
+    table::write_tables(out, &fields(&plan.grid), &records)?;
+    Ok(Summary {
+        shard_points: points.len(),
+        skipped,
+        solved: todo.len(),
+        failed: failed.into_inner(),
+        wall_time_s: wall,
+    })
+}
+
+/// Directory helper for callers: `dir/gaits/<id>.json`.
+pub fn gait_path(dir: &Path, id: &str) -> PathBuf {
+    dir.join("gaits").join(format!("{id}.json"))
+}

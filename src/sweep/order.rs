@@ -1,0 +1,123 @@
+//! Traversal order: snake (boustrophedon) over the grid, so consecutive
+//! points are neighbours (differ by one step along one axis); shards and
+//! parallel chunks are contiguous blocks of it.
+
+use super::SweepError;
+
+/// Multi-indices of a grid of `shape` in snake order: the first axis is the
+/// slowest; each faster axis runs forwards or backwards by the parity of the
+/// slower indices' position, so every step moves one cell along one axis.
+pub fn snake(shape: &[usize]) -> Vec<Vec<usize>> {
+    if shape.is_empty() || shape.contains(&0) {
+        return Vec::new();
+    }
+    let mut out: Vec<Vec<usize>> = vec![Vec::new()];
+    for &n in shape {
+        let mut next = Vec::with_capacity(out.len() * n);
+        for (k, prefix) in out.iter().enumerate() {
+            for j in 0..n {
+                let i = if k % 2 == 0 { j } else { n - 1 - j };
+                let mut p = prefix.clone();
+                p.push(i);
+                next.push(p);
+            }
+        }
+        out = next;
+    }
+    out
+}
+
+/// Shard `i` of `n` (0-based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// This shard, in [0, count).
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Parse `I/N` (0 ≤ I < N).
+    pub fn parse(s: &str) -> Result<Shard, SweepError> {
+        let bad = |m: String| SweepError::Grid {
+            field: "shard".into(),
+            message: m,
+        };
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| bad(format!("`{s}`: expected I/N, e.g. 0/4")))?;
+        let i: usize = i
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("`{s}`: I is not a non-negative integer")))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("`{s}`: N is not a positive integer")))?;
+        Shard::new(i, n).map_err(|m| bad(format!("`{s}`: {m}")))
+    }
+
+    /// Check 0 ≤ index < count.
+    pub fn new(index: usize, count: usize) -> Result<Shard, String> {
+        if count == 0 {
+            return Err("N must be at least 1".into());
+        }
+        if index >= count {
+            return Err(format!("I = {index} must be below N = {count} (0-based)"));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The positions [lo, hi) of this shard's contiguous block of `n` points.
+    pub fn range(&self, n: usize) -> std::ops::Range<usize> {
+        (self.index * n / self.count)..((self.index + 1) * n / self.count)
+    }
+}
+
+/// Split `n` consecutive points into contiguous chunks for `threads` workers:
+/// about four chunks per worker for balance, at least one point each.
+pub fn chunks(n: usize, threads: usize) -> Vec<std::ops::Range<usize>> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let k = (4 * threads.max(1)).min(n);
+    (0..k).map(|c| (c * n / k)..((c + 1) * n / k)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn snake_steps_are_neighbours_and_cover_the_grid() {
+        for shape in [vec![3, 2], vec![4], vec![2, 3, 4]] {
+            let o = snake(&shape);
+            assert_eq!(o.len(), shape.iter().product::<usize>());
+            let mut seen = std::collections::HashSet::new();
+            for p in &o {
+                assert!(seen.insert(p.clone()));
+            }
+            for w in o.windows(2) {
+                let d: usize = w[0].iter().zip(&w[1]).map(|(a, b)| a.abs_diff(*b)).sum();
+                assert_eq!(d, 1, "{:?} -> {:?}", w[0], w[1]);
+            }
+        }
+    }
+
+    #[test]
+    fn shards_partition() {
+        assert!(Shard::parse("5/4").is_err());
+        assert!(Shard::parse("0/0").is_err());
+        let n = 11;
+        let mut all = Vec::new();
+        for i in 0..4 {
+            all.extend(Shard::new(i, 4).unwrap().range(n));
+        }
+        assert_eq!(all, (0..n).collect::<Vec<_>>());
+        let c: Vec<usize> = chunks(10, 2).into_iter().flatten().collect();
+        assert_eq!(c, (0..10).collect::<Vec<_>>());
+    }
+}
