@@ -305,16 +305,9 @@ fn pruning_dominated_starts_changes_no_winner() {
         assert_eq!(pruned.gait.structure, full.gait.structure, "V = {v}");
         let rel = (pruned.gait.objective - full.gait.objective).abs() / full.gait.objective;
         assert!(rel < 1e-6, "V = {v}: objective differs by {rel}");
-        assert!(full
-            .starts
-            .iter()
-            .all(|s| s.status != gaitopt::nlp::Status::Pruned));
+        assert!(full.starts.iter().all(|s| s.status != gaitopt::nlp::Status::Pruned));
         // every pruned start was worse than the winner when it stopped
-        for s in pruned
-            .starts
-            .iter()
-            .filter(|s| s.status == gaitopt::nlp::Status::Pruned)
-        {
+        for s in pruned.starts.iter().filter(|s| s.status == gaitopt::nlp::Status::Pruned) {
             assert!(s.objective > pruned.gait.objective, "{s:?}");
         }
     }
