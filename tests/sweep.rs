@@ -395,3 +395,57 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
     assert!(err.contains("grids differ"), "{err}");
     let _ = std::fs::remove_dir_all(&root);
 }
+
+#[test]
+fn failed_points_are_rows_with_their_status() {
+    let d = tmp("fail");
+    let o = gaitopt(&[
+        "sweep",
+        "--out",
+        d.to_str().unwrap(),
+        "--grid",
+        "max_leg_force=[0.3,3.0]",
+        "--grid",
+        "max_iterations=[2,3000]",
+        "--speed",
+        "0.4",
+        "--stride",
+        "1.0",
+        "--intervals",
+        "20",
+        "--starts",
+        "1",
+        "--quiet",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let r = records(&d);
+    assert_eq!(r.len(), 4);
+    assert!(r.iter().all(|p| p.rows.len() == 3));
+    let at = |f: f64, it: f64| r.iter().find(|p| p.values == vec![f, it]).unwrap();
+    // F_max = 0.3 body weights cannot carry the body: infeasible
+    assert!(at(0.3, 3000.0)
+        .rows
+        .iter()
+        .all(|w| w.status == "infeasible" && !w.winner));
+    // two iterations are too few to converge
+    assert!(at(3.0, 2.0)
+        .rows
+        .iter()
+        .all(|w| w.status == "not_converged" && w.cost.is_none() && w.message.is_some()));
+    let ok = at(3.0, 3000.0);
+    assert_eq!(ok.rows.iter().filter(|w| w.winner).count(), 1);
+    assert_eq!(
+        std::fs::read_dir(d.join("gaits")).unwrap().count(),
+        1,
+        "only the converged point has a gait"
+    );
+    let csv = std::fs::read_to_string(d.join("points.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 12);
+    assert!(csv.contains(",infeasible,") && csv.contains(",not_converged,"));
+    let _ = std::fs::remove_dir_all(&d);
+}
