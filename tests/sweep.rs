@@ -155,6 +155,19 @@ fn bad_input_exits_2_naming_the_field() {
         assert!(err.contains(word), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
+    // the shard defaults from Slurm's array variables
+    let o = Command::new(exe())
+        .args(["sweep", "--out", out, "--grid", "speed=0.2:1:3"])
+        .env("SLURM_ARRAY_TASK_ID", "5")
+        .env("SLURM_ARRAY_TASK_COUNT", "4")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("shard") && err.contains("SLURM_ARRAY_TASK_ID"),
+        "{err}"
+    );
     // nothing was solved or written
     assert!(!d.join("sweep.json").exists());
     let _ = std::fs::remove_dir_all(&d);
@@ -346,6 +359,24 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
         );
         assert_eq!(records(d).len(), 3);
     }
+    // the same shard from Slurm's variables (a 1-based array: TASK_MIN = 1)
+    let s1_env = root.join("s1_env");
+    let mut a: Vec<&str> = GRID.to_vec();
+    a.extend(["--out", s1_env.to_str().unwrap()]);
+    let o = Command::new(exe())
+        .args(&a)
+        .env("SLURM_ARRAY_TASK_ID", "2")
+        .env("SLURM_ARRAY_TASK_MIN", "1")
+        .env("SLURM_ARRAY_TASK_COUNT", "2")
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_same(&records(&s1_env), &records(&s1));
     let merged = root.join("merged");
     let o = gaitopt(&[
         "sweep",

@@ -233,6 +233,15 @@ pub fn run(
         &out.join(MANIFEST),
         &serde_json::to_vec_pretty(&man).map_err(anyhow::Error::from)?,
     )?;
+    // temporary files of gait writes that a kill interrupted
+    if let Ok(entries) = std::fs::read_dir(out.join("gaits")) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') && name.contains(".tmp") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
     let done: std::collections::HashSet<String> = existing.iter().map(|r| r.id.clone()).collect();
     let todo: Vec<&(usize, Vec<usize>, ProblemSpec)> = points
         .iter()
