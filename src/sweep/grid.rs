@@ -61,6 +61,12 @@ fn count(field: &str, s: &str) -> Result<usize, SweepError> {
     Ok(n)
 }
 
+/// `x` rounded to 15 significant digits, so `0.2:2.0:6` gives 0.92 rather
+/// than 0.9200000000000002 (a change below 1e-15 relative).
+fn tidy(x: f64) -> f64 {
+    format!("{x:.14e}").parse().unwrap_or(x)
+}
+
 /// Values of an axis spec: `a:b:n` (linear, both ends included), `log:a:b:n`
 /// (geometric, a, b > 0), `[x1, x2, …]` (a list) or a single number.
 pub fn parse_values(field: &str, spec: &str) -> Result<Vec<f64>, SweepError> {
@@ -103,9 +109,9 @@ pub fn parse_values(field: &str, spec: &str) -> Result<Vec<f64>, SweepError> {
                     if i == n - 1 {
                         b
                     } else if log {
-                        (a.ln() + t * (b.ln() - a.ln())).exp()
+                        tidy((a.ln() + t * (b.ln() - a.ln())).exp())
                     } else {
-                        a + t * (b - a)
+                        tidy(a + t * (b - a))
                     }
                 })
                 .collect())
@@ -320,6 +326,10 @@ mod tests {
     #[test]
     fn axes_parse() {
         assert_eq!(parse_values("v", "0:1:3").unwrap(), vec![0.0, 0.5, 1.0]);
+        assert_eq!(
+            parse_values("v", "0.2:2.0:6").unwrap(),
+            vec![0.2, 0.56, 0.92, 1.28, 1.64, 2.0]
+        );
         let l = parse_values("v", "log:1:100:3").unwrap();
         assert!((l[1] - 10.0).abs() < 1e-12 && l[2] == 100.0);
         assert_eq!(parse_values("v", "[1, 2.5]").unwrap(), vec![1.0, 2.5]);
