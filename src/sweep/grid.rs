@@ -238,6 +238,21 @@ pub fn set_field(base: &ProblemSpec, field: &str, value: f64) -> Result<ProblemS
             err(field, format!("cannot take {value}: {m}"))
         }
     })?;
+    use crate::model::ModelKind as K;
+    let used = match key {
+        "stiffness" => matches!(spec.model.kind, K::SpringyTelescoping | K::SpringyKneed),
+        "knee_regularization" => matches!(spec.model.kind, K::Kneed | K::SpringyKneed),
+        _ => true,
+    };
+    if !used {
+        return Err(err(
+            field,
+            format!(
+                "has no effect on the {} model (an axis over it would repeat one problem)",
+                spec.model.kind.name()
+            ),
+        ));
+    }
     Ok(spec)
 }
 
@@ -344,10 +359,17 @@ mod tests {
         assert_eq!(set_field(&b, "speed", 0.7).unwrap().speed, 0.7);
         assert_eq!(set_field(&b, "intervals", 30.0).unwrap().intervals, 30);
         assert_eq!(set_field(&b, "f0", 2.0).unwrap().f0, Some(2.0));
+        let mut springy = b.clone();
+        springy.model.kind = crate::model::ModelKind::SpringyTelescoping;
         assert_eq!(
-            set_field(&b, "stiffness", 50.0).unwrap().model.stiffness,
+            set_field(&springy, "stiffness", 50.0)
+                .unwrap()
+                .model
+                .stiffness,
             Some(50.0)
         );
+        let e = set_field(&b, "stiffness", 50.0).unwrap_err().to_string();
+        assert!(e.contains("stiffness") && e.contains("no effect"), "{e}");
         let e = set_field(&b, "sped", 1.0).unwrap_err().to_string();
         assert!(e.contains("sped") && e.contains("unknown"), "{e}");
         let e = set_field(&b, "cost", 1.0).unwrap_err().to_string();
