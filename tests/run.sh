@@ -68,14 +68,15 @@ suite_shm() {
 # points.csv; a pytest reads the Parquet with PyPI pyarrow and checks it
 # equals the CSV cell for cell. Any setup failure fails the suite (set -e);
 # nothing is skipped.
-echo "== sweep tables (issue 8)"
-if [ ! -x .venv/bin/python ]; then
-    python3.11 -m venv .venv
-fi
-.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/sweep/requirements.txt
-.venv/bin/python -c "import pyarrow.parquet, pytest" # fail loudly if the install is broken
-cargo build --release --bins
-.venv/bin/python -m pytest tests/sweep -q -p no:cacheprovider
+suite_sweep() {
+    if [ ! -x .venv/bin/python ]; then
+        setup python3.11 -m venv .venv
+    fi
+    setup .venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/sweep/requirements.txt
+    setup .venv/bin/python -c "import pyarrow.parquet, pytest" # fail loudly if the install is broken
+    setup cargo build --release --bins
+    .venv/bin/python -m pytest tests/sweep -q -p no:cacheprovider
+}
 # == end sweep tables (issue 8)
 
 # == viewer in a browser (issue 10)
@@ -113,6 +114,7 @@ suite_rclpy() {
 run_suite "cargo test" suite_cargo
 run_suite "shm end-to-end (issue 5)" suite_shm
 run_suite "viewer in a browser (issue 10)" suite_viewer
+run_suite "sweep tables (issue 8)" suite_sweep
 run_suite "rclpy end-to-end (issue 4)" suite_rclpy
 
 echo
