@@ -114,6 +114,8 @@ pub struct StructureResult {
     pub best_cost: Option<f64>,
     /// Starts that converged (or ended acceptable).
     pub successful_starts: usize,
+    /// Starts stopped early as dominated by another start (not failures).
+    pub pruned_starts: usize,
     /// Starts tried.
     pub starts: usize,
 }
@@ -444,6 +446,7 @@ pub fn optimize(
                 structure: name,
                 best_cost: ok.iter().map(|d| d.cost).reduce(f64::min),
                 successful_starts: ok.len(),
+                pruned_starts: mine.iter().filter(|d| d.status == Status::Pruned).count(),
                 starts: mine.len(),
             }
         })

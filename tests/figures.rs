@@ -181,7 +181,16 @@ fn fig07_generalized_and_minetti_alexander_costs_walk_like_fig4a() {
 
 #[test]
 fn fig08_force_squared_cost_runs_with_flight() {
-    let sol = solve(&preset("fig08_force_squared_run"));
+    // every start to its end: the best run is compared below
+    let sol = optimize(
+        &preset("fig08_force_squared_run"),
+        &SearchOptions {
+            keep_dominated_starts: true,
+            ..SearchOptions::default()
+        },
+        &|_| {},
+    )
+    .expect("converges");
     let g = &sol.gait;
     assert!(g.flight_fraction > 0.1, "flight {}", g.flight_fraction);
     // Beyond the paper, which shows the alternating run: under ∫F² two legs

@@ -260,7 +260,16 @@ fn fig5_pendular_running_has_flight_and_long_stance() {
     let mut spec = ProblemSpec::from_toml_file(&p).unwrap();
     spec.intervals = 120;
     spec.starts = 3;
-    let sol = solve(&spec);
+    // every start to its end: the walking starts are compared below
+    let sol = optimize(
+        &spec,
+        &SearchOptions {
+            keep_dominated_starts: true,
+            ..SearchOptions::default()
+        },
+        &|_| {},
+    )
+    .expect("converges");
     let g = &sol.gait;
     // pendular running: a flight phase, but stance longer than impulsive
     // running's (most of the step is spent vaulting over the leg)

@@ -45,7 +45,7 @@ setup() {
 }
 
 suite_cargo() {
-    cargo test --release --workspace
+    cargo test --release --workspace --no-fail-fast
 }
 
 # == shm end-to-end (issue 5)
