@@ -260,12 +260,17 @@ impl GaitNlp {
         }
     }
 
-    /// Lagrangian Hessian entries (values or pattern): the fused node pass,
-    /// then each family's own terms.
+    /// Lagrangian Hessian entries (values or pattern), phase by phase: the
+    /// fused node pass, then each family's own terms; then the global terms.
     fn traverse_hessian(&self, x: &[f64], sigma: f64, lambda: &[f64], mut e: Emit) {
-        node::hessian(self, x, sigma, lambda, &mut e);
+        for p in 0..self.layout.phases.len() {
+            node::hessian(self, x, p, sigma, lambda, &mut e);
+            for f in &self.families {
+                f.hessian(self, x, Some(p), sigma, lambda, &mut e);
+            }
+        }
         for f in &self.families {
-            f.hessian(self, x, sigma, lambda, &mut e);
+            f.hessian(self, x, None, sigma, lambda, &mut e);
         }
     }
 

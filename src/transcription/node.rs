@@ -298,6 +298,9 @@ pub struct NodeWeights {
     pub tau: [f64; 3],
     /// Multipliers of the path rows.
     pub path: [f64; MAX_PATH],
+    /// Multiplier of a row (x − x_c)² + y² at the node (the leg-length
+    /// family's): its constant Hessian joins the node block.
+    pub length: f64,
 }
 
 /// The Hessian blocks of every node function in every stance phase: at each
@@ -306,17 +309,25 @@ pub struct NodeWeights {
 /// plus, where a family declares a Simpson midpoint weight, the midpoint
 /// terms c·τ·R(z̄) with z̄ = (z_k + z_{k+1})/2, which reach both nodes and
 /// couple them.
-pub(super) fn hessian(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64], e: &mut Emit) {
-    let lay = &nlp.layout;
+pub(super) fn hessian(
+    nlp: &GaitNlp,
+    x: &[f64],
+    p: usize,
+    sigma: f64,
+    lambda: &[f64],
+    e: &mut Emit,
+) {
     let npath = nlp.node.path.len();
-    for (p, ph) in lay.phases.iter().enumerate() {
+    let ph = &nlp.layout.phases[p];
+    {
         if !ph.is_collocated() {
-            continue;
+            return;
         }
         let nc = ph.contacts.len();
         let n = ph.intervals;
         let tau = x[ph.duration];
         let mut second: Vec<NodeSecond> = Vec::with_capacity(ph.nodes() * nc);
+        let mut length: Vec<f64> = Vec::with_capacity(ph.nodes() * nc);
         for k in 0..ph.nodes() {
             for c in 0..nc {
                 let mut w = NodeWeights::default();
@@ -325,6 +336,7 @@ pub(super) fn hessian(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64], e: &
                 }
                 let (v, nl) = nlp.leg_locals(x, ph, k, c);
                 second.push(second_pass(&nlp.node, &v[..nl], w.tau, &w.path[..npath]));
+                length.push(w.length);
             }
         }
         // midpoint terms: one pass at z̄; each node gets ∇/2 and ∇²/4, the pair ∇²/4
@@ -370,6 +382,12 @@ pub(super) fn hessian(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64], e: &
                     h8[a][..7].copy_from_slice(&h7[a]);
                     h8[7][a] = g7[a];
                 }
+                // λ (dx² + y²), dx = x − x_c
+                let lam = 2.0 * length[k * nc + c];
+                h8[0][0] += lam;
+                h8[6][6] += lam;
+                h8[6][0] -= lam;
+                h8[1][1] += lam;
                 let globals = [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], gi[6], ph.duration];
                 e.push_block(&globals, &h8);
             }

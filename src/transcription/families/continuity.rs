@@ -157,8 +157,19 @@ impl ConstraintFamily for Continuity {
     }
 
     /// Ballistic rows −(x + vx τ) and −(y + vy τ − τ²/2).
-    fn hessian(&self, nlp: &GaitNlp, _x: &[f64], _sigma: f64, lambda: &[f64], e: &mut Emit) {
+    fn hessian(
+        &self,
+        nlp: &GaitNlp,
+        _x: &[f64],
+        phase: Option<usize>,
+        _sigma: f64,
+        lambda: &[f64],
+        e: &mut Emit,
+    ) {
         for (p, ph) in nlp.layout.phases.iter().enumerate() {
+            if phase != Some(p) {
+                continue;
+            }
             let Some(start) = self.start[p].filter(|_| !ph.is_collocated()) else {
                 continue;
             };

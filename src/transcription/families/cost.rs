@@ -50,7 +50,18 @@ impl ConstraintFamily for Cost {
     }
 
     /// Control smoothing ρ (a − 2b + c)²: 2ρσ [1 −2 1]ᵀ[1 −2 1].
-    fn hessian(&self, nlp: &GaitNlp, _x: &[f64], sigma: f64, _lambda: &[f64], e: &mut Emit) {
+    fn hessian(
+        &self,
+        nlp: &GaitNlp,
+        _x: &[f64],
+        phase: Option<usize>,
+        sigma: f64,
+        _lambda: &[f64],
+        e: &mut Emit,
+    ) {
+        if phase.is_some() {
+            return;
+        }
         let rho = sigma * nlp.options.control_regularization;
         let c = [1.0, -2.0, 1.0];
         let h: [[f64; 3]; 3] =

@@ -138,8 +138,19 @@ impl ConstraintFamily for Defects {
 
     /// Bilinear terms −λ/(2N) τ (v_k + v_{k+1}) and, springy,
     /// −λ/(2N) τ (Ḟ_k + Ḟ_{k+1}).
-    fn hessian(&self, nlp: &GaitNlp, _x: &[f64], _sigma: f64, lambda: &[f64], e: &mut Emit) {
+    fn hessian(
+        &self,
+        nlp: &GaitNlp,
+        _x: &[f64],
+        phase: Option<usize>,
+        _sigma: f64,
+        lambda: &[f64],
+        e: &mut Emit,
+    ) {
         for (p, ph) in nlp.layout.phases.iter().enumerate() {
+            if phase != Some(p) {
+                continue;
+            }
             let Some(start) = self.start[p] else { continue };
             let n = ph.intervals;
             let inv2n = 0.5 / n.max(1) as f64;

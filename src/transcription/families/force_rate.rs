@@ -240,7 +240,18 @@ impl ConstraintFamily for ForceRate {
         }
     }
 
-    fn hessian(&self, _nlp: &GaitNlp, x: &[f64], _sigma: f64, lambda: &[f64], e: &mut Emit) {
+    fn hessian(
+        &self,
+        _nlp: &GaitNlp,
+        x: &[f64],
+        phase: Option<usize>,
+        _sigma: f64,
+        lambda: &[f64],
+        e: &mut Emit,
+    ) {
+        if phase.is_some() {
+            return;
+        }
         for (i, a) in self.accel.iter().enumerate() {
             let h = a.second(x, lambda[self.accel_start + i]);
             e.push_block(&a.globals(), &h);

@@ -6,7 +6,7 @@
 use super::{ConstraintFamily, PhaseStarts, RowCounter, Setup};
 use crate::transcription::emit::{Emit, Rows};
 use crate::transcription::nlp::GaitNlp;
-use crate::transcription::node::NodeFirst;
+use crate::transcription::node::{NodeFirst, NodeWeights};
 
 /// Per stance phase: one row per node and contact, then one per interval and
 /// contact.
@@ -131,28 +131,43 @@ impl ConstraintFamily for LegLength {
         }
     }
 
-    fn hessian(&self, nlp: &GaitNlp, x: &[f64], _sigma: f64, lambda: &[f64], e: &mut Emit) {
+    /// The node rows' multipliers, for the fused node block.
+    fn node_weights(
+        &self,
+        nlp: &GaitNlp,
+        p: usize,
+        k: usize,
+        c: usize,
+        _sigma: f64,
+        lambda: &[f64],
+        w: &mut NodeWeights,
+    ) {
+        if let Some(s) = self.node_start[p].filter(|_| nlp.layout.phases[p].is_collocated()) {
+            w.length += lambda[s + k * nlp.layout.phases[p].contacts.len() + c];
+        }
+    }
+
+    fn hessian(
+        &self,
+        nlp: &GaitNlp,
+        x: &[f64],
+        phase: Option<usize>,
+        _sigma: f64,
+        lambda: &[f64],
+        e: &mut Emit,
+    ) {
         let lay = &nlp.layout;
         for (p, ph) in lay.phases.iter().enumerate() {
-            let (Some(node_start), Some(mid_start)) = (self.node_start[p], self.mid_start[p])
-            else {
+            if phase != Some(p) {
+                continue;
+            }
+            let Some(mid_start) = self.mid_start[p] else {
                 continue;
             };
             if !ph.is_collocated() {
                 continue;
             }
             let nc = ph.contacts.len();
-            // node rows: λ (dx² + y²), dx = x − x_c
-            for k in 0..ph.nodes() {
-                for c in 0..nc {
-                    let lam = 2.0 * lambda[node_start + k * nc + c];
-                    let gi = nlp.leg_globals(ph, k, c);
-                    e.push_sym(gi[0], gi[0], lam);
-                    e.push_sym(gi[6], gi[6], lam);
-                    e.push_sym(gi[6], gi[0], -lam);
-                    e.push_sym(gi[1], gi[1], lam);
-                }
-            }
             // midpoint rows: λ [(x_m − x_c)² + y_m²]
             let n = ph.intervals;
             let tau = x[ph.duration];

@@ -126,8 +126,20 @@ pub trait ConstraintFamily: std::fmt::Debug + Send + Sync {
         None
     }
 
-    /// Hessian entries of σ f + λᵀ g outside the node function.
-    fn hessian(&self, _nlp: &GaitNlp, _x: &[f64], _sigma: f64, _lambda: &[f64], _e: &mut Emit) {}
+    /// Hessian entries of σ f + λᵀ g outside the node function: those of
+    /// phase `p` (`Some`), called right after the fused node pass of that
+    /// phase, or the global ones (`None`), called last. (Phase-major order
+    /// keeps duplicate entries summed in a fixed, local order.)
+    fn hessian(
+        &self,
+        _nlp: &GaitNlp,
+        _x: &[f64],
+        _phase: Option<usize>,
+        _sigma: f64,
+        _lambda: &[f64],
+        _e: &mut Emit,
+    ) {
+    }
 }
 
 /// Every family, in allocation and bounds order. Per phase: defects,
