@@ -7,7 +7,9 @@ use crate::nlp::{self, Status};
 use crate::resimulate::{resimulate, Resimulation};
 use crate::solution::{decode, Gait};
 use crate::spec::{ProblemSpec, SpecError};
-use crate::transcription::{start_spec, transcribe, GuessKind, TranscriptionError};
+use crate::transcription::{
+    start_spec, transcribe, transcribe_warm, GuessKind, Seed, TranscriptionError,
+};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -82,10 +84,13 @@ pub enum ProgressEvent {
 pub struct StartOutcome {
     /// Structure solved.
     pub structure: String,
-    /// Start index within the structure.
+    /// Start index within the structure (cold starts; 0 for a warm start).
     pub start: usize,
-    /// The start's family.
-    pub guess: GuessKind,
+    /// The start's family (`null` for a warm start).
+    pub guess: Option<GuessKind>,
+    /// Whether the start was warm: resampled from a neighbour's solution
+    /// ([`optimize_seeded`]).
+    pub warm: bool,
     /// Whether the start was randomly perturbed.
     pub perturbed: bool,
     /// Solver status.
@@ -189,8 +194,14 @@ pub struct Solution {
     pub starts_not_run: usize,
     /// Every start's outcome (starts that ran).
     pub starts: Vec<StartOutcome>,
+    /// Whether the winning start was warm ([`optimize_seeded`]).
+    pub warm: bool,
     /// The spec solved.
     pub spec: ProblemSpec,
+    /// The winning NLP point and its layout: the neighbour of a
+    /// continuation (not serialised).
+    #[serde(skip)]
+    pub seed: Seed,
 }
 
 /// Why a search produced no gait.
@@ -231,10 +242,34 @@ impl SearchError {
     }
 }
 
-struct Job {
+struct Job<'s> {
     structure: Structure,
     start: usize,
+    /// A warm start's seed; `None` for a cold start `start`.
+    warm: Option<&'s Seed>,
 }
+
+impl Job<'_> {
+    fn transcribe(
+        &self,
+        spec: &ProblemSpec,
+    ) -> Result<crate::transcription::GaitNlp, TranscriptionError> {
+        match self.warm {
+            Some(seed) => transcribe_warm(spec, seed),
+            None => transcribe(spec, &self.structure, start_spec(self.start, spec.seed)),
+        }
+    }
+}
+
+/// Initial barrier parameter μ₀ of a warm start. A converged neighbour sits
+/// near the central path's end, so starting at the cold μ₀ = 0.1 would first
+/// pull it back into the interior; 1e-3 keeps most of that (see the README's
+/// continuation section for the measurements behind the value).
+pub const WARM_MU_INIT: f64 = 1e-3;
+
+/// Bound push κ₁ = κ₂ of a warm start (cold: 1e-2): the neighbour's active
+/// bounds (F = F_max, ε_t stances) stay nearly active.
+pub const WARM_BOUND_PUSH: f64 = 1e-3;
 
 /// The lowest-cost successful start so far: its job and its full report (the
 /// only report kept; every other start keeps just its [`StartOutcome`]).
@@ -315,18 +350,44 @@ pub fn optimize(
     opts: &SearchOptions,
     progress: &(dyn Fn(&ProgressEvent) + Sync),
 ) -> Result<Solution, SearchError> {
+    optimize_seeded(spec, opts, &[], spec.starts, progress)
+}
+
+/// [`optimize`] with warm starts: first one start per seed in `warm`
+/// (resampled from a neighbour's solution of that structure,
+/// [`transcribe_warm`], with a warm barrier [`WARM_MU_INIT`]), then the
+/// first `cold_starts` cold starts of every structure of the spec. Seeds of
+/// structures the spec does not solve are ignored. Pruning of dominated
+/// starts applies across warm and cold starts alike; the warm ones run
+/// first, so their optimum usually becomes the incumbent that prunes the
+/// cold ones. With no seeds and `cold_starts = spec.starts` this is
+/// [`optimize`].
+pub fn optimize_seeded(
+    spec: &ProblemSpec,
+    opts: &SearchOptions,
+    warm: &[Seed],
+    cold_starts: usize,
+    progress: &(dyn Fn(&ProgressEvent) + Sync),
+) -> Result<Solution, SearchError> {
     spec.validate()?;
     let t_all = Instant::now();
     let structures = spec.structures();
-    let jobs: Vec<Job> = structures
+    let warm_jobs = warm
         .iter()
-        .flat_map(|s| {
-            (0..spec.starts).map(move |i| Job {
-                structure: s.clone(),
-                start: i,
-            })
+        .filter(|seed| structures.contains(&seed.structure))
+        .map(|seed| Job {
+            structure: seed.structure.clone(),
+            start: 0,
+            warm: Some(seed),
+        });
+    let cold_jobs = structures.iter().flat_map(|s| {
+        (0..cold_starts).map(move |i| Job {
+            structure: s.clone(),
+            start: i,
+            warm: None,
         })
-        .collect();
+    });
+    let jobs: Vec<Job> = warm_jobs.chain(cold_jobs).collect();
     let total = jobs.len();
     progress(&ProgressEvent::Started { total });
     let base_opts = solver_options(spec, opts);
@@ -355,8 +416,13 @@ pub fn optimize(
             let left = d.saturating_duration_since(Instant::now());
             nlp_opts.max_wall_time = Some(nlp_opts.max_wall_time.map_or(left, |t| t.min(left)));
         }
+        if job.warm.is_some() {
+            nlp_opts.mu_init = WARM_MU_INIT;
+            nlp_opts.bound_push = WARM_BOUND_PUSH;
+            nlp_opts.bound_frac = WARM_BOUND_PUSH;
+        }
         let start = start_spec(job.start, spec.seed);
-        let problem = transcribe(spec, &job.structure, start).map_err(Skipped::Invalid)?;
+        let problem = job.transcribe(spec).map_err(Skipped::Invalid)?;
         if cancelled() || past_deadline() {
             return Err(Skipped::NotStarted);
         }
@@ -371,8 +437,9 @@ pub fn optimize(
         let outcome = StartOutcome {
             structure: job.structure.to_string(),
             start: job.start,
-            guess: start.kind,
-            perturbed: start.perturbation.is_some(),
+            guess: job.warm.is_none().then_some(start.kind),
+            warm: job.warm.is_some(),
+            perturbed: job.warm.is_none() && start.perturbation.is_some(),
             status: report.status,
             cost: report.objective - problem.regularization(&report.x),
             objective: report.objective,
@@ -482,7 +549,7 @@ pub fn optimize(
     let distinct_gaits_at_best = distinct_gaits(&at_best, spec.period(), spec.stride_length);
     // rebuild the winning NLP to decode and check it
     let job = &jobs[best.job];
-    let problem = transcribe(spec, &job.structure, start_spec(job.start, spec.seed))?;
+    let problem = job.transcribe(spec)?;
     let x = &best.report.x;
     let gait = decode(&problem, x, best.report.objective);
     let resim = resimulate(&problem, x);
@@ -517,7 +584,9 @@ pub fn optimize(
         structures_tried,
         starts_not_run: not_started,
         starts: done,
+        warm: job.warm.is_some(),
         spec: spec.clone(),
+        seed: Seed::new(&problem.layout, x.clone()),
     })
 }
 
@@ -529,7 +598,8 @@ mod tests {
         StartOutcome {
             structure: structure.into(),
             start: 0,
-            guess: GuessKind::Pendular,
+            guess: Some(GuessKind::Pendular),
+            warm: false,
             perturbed: false,
             status: Status::Converged,
             cost: 1.0,

@@ -15,7 +15,11 @@ use std::time::Instant;
 
 /// `gaitopt bench` flags.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct BenchArgs {
+    /// `sweep`: the continuation benchmark; nothing: the standard cases.
+    #[command(subcommand)]
+    pub command: Option<BenchCommand>,
     /// Collocation intervals per single-stance phase.
     #[arg(long, default_value_t = 240)]
     pub intervals: usize,
@@ -39,6 +43,13 @@ pub struct BenchArgs {
     /// CasADi script) and exit.
     #[arg(long, value_name = "DIR")]
     pub export: Option<PathBuf>,
+}
+
+/// Subcommands of `bench`.
+#[derive(Debug, clap::Subcommand)]
+pub enum BenchCommand {
+    /// A 12 × 10 (V, D) sweep with continuation, then cold only.
+    Sweep(super::bench_sweep::BenchSweepArgs),
 }
 
 /// The transcription handed to the CasADi script: the layout, the bounds'
@@ -203,6 +214,9 @@ fn casadi(args: &BenchArgs, py: &PathBuf, exported: &ExportedProblem) -> Result<
 
 /// Run the benchmark; returns the exit code.
 pub fn run(args: BenchArgs) -> i32 {
+    if let Some(BenchCommand::Sweep(a)) = args.command {
+        return super::bench_sweep::run(a);
+    }
     if !(4..=crate::spec::MAX_INTERVALS).contains(&args.intervals)
         || args.starts == 0
         || args.repeat == 0

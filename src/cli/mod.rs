@@ -26,6 +26,7 @@ macro_rules! errln {
 }
 
 pub mod bench;
+pub mod bench_sweep;
 pub mod output;
 pub mod reproduce;
 pub mod shm;

@@ -70,6 +70,10 @@ pub struct SweepRunArgs {
     /// Continue the sweep in --out, skipping journaled points.
     #[arg(long)]
     pub resume: bool,
+    /// No continuation: every point from cold starts only (default: warm
+    /// starts from the previous point, with cold safety nets).
+    #[arg(long)]
+    pub cold: bool,
     /// Worker threads, in [1, 256]. [default: all cores]
     #[arg(long)]
     pub threads: Option<usize>,
@@ -226,6 +230,11 @@ fn plan(a: &SweepRunArgs) -> Result<Plan, SweepError> {
         grid,
         structures,
         shard,
+        continuation: if a.cold {
+            sweep::point::Continuation::COLD
+        } else {
+            sweep::point::Continuation::default()
+        },
     })
 }
 

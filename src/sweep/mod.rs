@@ -4,7 +4,8 @@
 //! - [`grid`]: axes (`a:b:n`, `log:a:b:n`, `[x1, …]`) and setting a field
 //!   through serde;
 //! - [`order`]: the snake traversal, shards and parallel chunks;
-//! - [`point`]: the point solver (cold starts; the warm-start slot is there);
+//! - [`point`]: the point solver, with continuation (warm starts from the
+//!   previous point of a block, cold safety nets);
 //! - [`journal`]: the fsync'd JSONL journal that makes a sweep resumable;
 //! - [`table`]: `points.csv` and `points.parquet`, rebuilt from the journal;
 //! - [`merge`]: merging shard directories.
@@ -17,18 +18,24 @@ pub mod point;
 pub mod table;
 
 use crate::gait::structure::Structure;
-use crate::search::{SearchOptions, Solution};
+use crate::search::SearchOptions;
 use crate::spec::{ProblemSpec, SpecError};
 use anyhow::Context;
 use grid::Grid;
 use journal::{point_id, Journal, Record, JOURNAL};
 use order::Shard;
+use point::{Continuation, Neighbour};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// File name of the manifest.
 pub const MANIFEST: &str = "sweep.json";
+
+/// Directory of the continuation seeds: `warm/<id>.json` holds a journaled
+/// point's per-structure NLP points until the next point of its block is
+/// journaled, so that `--resume` continues from the same neighbour.
+pub const WARM_DIR: &str = "warm";
 
 /// Why a sweep could not run.
 #[derive(Debug, thiserror::Error)]
@@ -90,6 +97,14 @@ pub struct Manifest {
     /// Directories merged into this one.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub merged_from: Vec<String>,
+    /// Continuation settings (warm starts or `--cold`). A manifest without
+    /// it is of a sweep from before continuation: cold.
+    #[serde(default = "cold")]
+    pub continuation: Continuation,
+}
+
+fn cold() -> Continuation {
+    Continuation::COLD
 }
 
 impl Manifest {
@@ -106,6 +121,23 @@ impl Manifest {
             return Some(format!(
                 "structures differ ({:?} vs {:?})",
                 self.structures, other.structures
+            ));
+        }
+        if self.continuation != other.continuation {
+            let says = |c: &Continuation| {
+                if c.enabled {
+                    format!(
+                        "continuation (block {}, net every {})",
+                        c.block, c.net_every
+                    )
+                } else {
+                    "--cold".to_string()
+                }
+            };
+            return Some(format!(
+                "continuation differs ({} vs {})",
+                says(&self.continuation),
+                says(&other.continuation)
             ));
         }
         None
@@ -132,6 +164,8 @@ pub struct Plan {
     pub structures: Vec<Structure>,
     /// This process's shard.
     pub shard: Shard,
+    /// Warm starts and safety nets, or [`Continuation::COLD`].
+    pub continuation: Continuation,
 }
 
 /// What [`run`] did.
@@ -179,6 +213,7 @@ pub fn manifest(plan: &Plan) -> Manifest {
         shard: Some(plan.shard),
         positions: [r.start, r.end],
         merged_from: Vec::new(),
+        continuation: plan.continuation,
     }
 }
 
@@ -234,43 +269,61 @@ pub fn run(
         &serde_json::to_vec_pretty(&man).map_err(anyhow::Error::from)?,
     )?;
     // temporary files of gait writes that a kill interrupted
-    if let Ok(entries) = std::fs::read_dir(out.join("gaits")) {
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with('.') && name.contains(".tmp") {
-                let _ = std::fs::remove_file(e.path());
+    for sub in ["gaits", WARM_DIR] {
+        if let Ok(entries) = std::fs::read_dir(out.join(sub)) {
+            for e in entries.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                if name.starts_with('.') && name.contains(".tmp") {
+                    let _ = std::fs::remove_file(e.path());
+                }
             }
         }
     }
     let done: std::collections::HashSet<String> = existing.iter().map(|r| r.id.clone()).collect();
-    let todo: Vec<&(usize, Vec<usize>, ProblemSpec)> = points
-        .iter()
-        .filter(|(_, idx, _)| !done.contains(&point_id(plan.grid.linear(idx))))
-        .collect();
-    let skipped = points.len() - todo.len();
+    let is_done = |idx: &[usize]| done.contains(&point_id(plan.grid.linear(idx)));
+    let skipped = points.iter().filter(|(_, idx, _)| is_done(idx)).count();
     on_start(points.len(), skipped);
+    std::fs::create_dir_all(out.join(WARM_DIR))
+        .with_context(|| format!("creating {}", out.join(WARM_DIR).display()))?;
     let j = Journal::open(&jpath)?;
     let t0 = std::time::Instant::now();
-    let threads = rayon::current_num_threads();
-    let chunks = order::chunks(todo.len(), threads);
+    let cont = plan.continuation;
+    // Blocks are fixed on the global traversal order (not on the thread
+    // count), so a point's neighbour, and so its result, is the same for any
+    // thread count and on resume; shards cut blocks only at their ends.
+    let first = points.first().map_or(0, |p| p.0);
+    let block = if cont.enabled { cont.block.max(1) } else { 1 };
+    let blocks = order::blocks(first..first + points.len(), block);
     let failed = std::sync::atomic::AtomicUsize::new(0);
-    chunks
+    blocks
         .into_par_iter()
         .try_for_each(|range| -> Result<(), SweepError> {
-            let mut prev: Option<Solution> = None;
-            for item in &todo[range] {
+            let mut prev: Option<(String, Neighbour)> = None;
+            for item in &points[range.start - first..range.end - first] {
                 let (pos, idx, spec) = (item.0, &item.1, &item.2);
-                let res = point::solve_point(spec, &plan.structures, prev.as_ref(), opts);
                 let linear = plan.grid.linear(idx);
                 let id = point_id(linear);
+                if is_done(idx) {
+                    // resume: the neighbour a journaled point left, if kept
+                    prev = read_seed(out, &id).map(|n| (id, n));
+                    continue;
+                }
+                let step = pos % block;
+                let nb = prev.as_ref().map(|p| &p.1);
+                let res = point::solve_point_warm(spec, &plan.structures, nb, step, &cont, opts);
                 if let Some(best) = &res.best {
                     let text = serde_json::to_vec_pretty(best).map_err(anyhow::Error::from)?;
-                    journal::write_atomic(&out.join("gaits").join(format!("{id}.json")), &text)?;
+                    journal::write_atomic(&gait_path(out, &id), &text)?;
                 } else {
                     failed.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 }
+                let last_of_block = pos + 1 == range.end;
+                if cont.enabled && !last_of_block {
+                    let text = serde_json::to_vec(&res.neighbour).map_err(anyhow::Error::from)?;
+                    journal::write_atomic(&seed_path(out, &id), &text)?;
+                }
                 let rec = Record {
-                    id,
+                    id: id.clone(),
                     linear,
                     position: pos,
                     index: idx.clone(),
@@ -279,21 +332,40 @@ pub fn run(
                 };
                 j.append(&rec)?;
                 on_point(&rec);
-                // the neighbour for the next point of this chunk
-                prev = res.best;
+                // the previous point's seed is no longer needed once this
+                // point is journaled
+                if let Some((pid, _)) = &prev {
+                    let _ = std::fs::remove_file(seed_path(out, pid));
+                }
+                prev = Some((id, res.neighbour));
+            }
+            if let Some((pid, _)) = &prev {
+                let _ = std::fs::remove_file(seed_path(out, pid));
             }
             Ok(())
         })?;
+    let _ = std::fs::remove_dir(out.join(WARM_DIR));
     let wall = t0.elapsed().as_secs_f64();
     let records = journal::read(&jpath)?;
     table::write_tables(out, &fields(&plan.grid), &records)?;
     Ok(Summary {
         shard_points: points.len(),
         skipped,
-        solved: todo.len(),
+        solved: points.len() - skipped,
         failed: failed.into_inner(),
         wall_time_s: wall,
     })
+}
+
+fn seed_path(dir: &Path, id: &str) -> PathBuf {
+    dir.join(WARM_DIR).join(format!("{id}.json"))
+}
+
+/// The neighbour a journaled point left (`None` if gone or unreadable: the
+/// next point then starts cold, which is only slower).
+fn read_seed(dir: &Path, id: &str) -> Option<Neighbour> {
+    let text = std::fs::read(seed_path(dir, id)).ok()?;
+    serde_json::from_slice(&text).ok()
 }
 
 /// Directory helper for callers: `dir/gaits/<id>.json`.

@@ -87,6 +87,23 @@ pub fn chunks(n: usize, threads: usize) -> Vec<std::ops::Range<usize>> {
     (0..k).map(|c| (c * n / k)..((c + 1) * n / k)).collect()
 }
 
+/// Cut the positions `range` of the traversal order into blocks fixed on
+/// the global order: [kB, (k+1)B) ∩ range. Unlike [`chunks`], the cut does
+/// not depend on the thread count, so continuation (which warm-starts each
+/// point from the previous one of its block) gives the same result on any
+/// machine and on resume.
+pub fn blocks(range: std::ops::Range<usize>, block: usize) -> Vec<std::ops::Range<usize>> {
+    let b = block.max(1);
+    let mut out = Vec::new();
+    let mut lo = range.start;
+    while lo < range.end {
+        let hi = ((lo / b + 1) * b).min(range.end);
+        out.push(lo..hi);
+        lo = hi;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,5 +136,9 @@ mod tests {
         assert_eq!(all, (0..n).collect::<Vec<_>>());
         let c: Vec<usize> = chunks(10, 2).into_iter().flatten().collect();
         assert_eq!(c, (0..10).collect::<Vec<_>>());
+        // blocks are aligned to multiples of the block length, whatever the range
+        assert_eq!(blocks(3..11, 4), vec![3..4, 4..8, 8..11]);
+        assert_eq!(blocks(0..8, 4), vec![0..4, 4..8]);
+        assert_eq!(blocks(5..5, 4), Vec::<std::ops::Range<usize>>::new());
     }
 }

@@ -1,10 +1,13 @@
-//! Solving one grid point: one [`optimize`] per structure (the spec's
+//! Solving one grid point: one search per structure (the spec's
 //! `structure` fixed to it), so every structure gets a full row of gait
 //! figures, not only a best cost. The cheapest successful structure wins.
+//! Continuation ([`Continuation`]) starts each structure warm from the
+//! previous point's solution of the same structure.
 
 use crate::gait::structure::Structure;
-use crate::search::{optimize, SearchOptions, Solution};
+use crate::search::{optimize_seeded, SearchError, SearchOptions, Solution};
 use crate::spec::{ProblemSpec, StructureChoice};
+use crate::transcription::Seed;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -49,12 +52,83 @@ pub struct Row {
     pub message: Option<String>,
 }
 
-/// A solved point: its rows and the winning solution.
+/// A solved point: its rows, the winning solution and the neighbour it
+/// leaves for the next point.
 pub struct PointResult {
     /// One row per structure, in the order given.
     pub rows: Vec<Row>,
     /// The winning structure's solution, if any structure succeeded.
     pub best: Option<Solution>,
+    /// Per-structure seeds of this point, for the next point's warm starts.
+    pub neighbour: Neighbour,
+}
+
+/// What a solved point leaves for the next one: per structure (in the
+/// sweep's order) its converged NLP point and gait class, and the point's
+/// winning class. Serialisable, so that a resumed sweep continues from the
+/// same neighbour as an uninterrupted one.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Neighbour {
+    /// Per structure: its last successful solve, or `None`.
+    pub structures: Vec<Option<StructureSeed>>,
+    /// The point's winning gait class, if any structure succeeded.
+    pub winner_class: Option<String>,
+}
+
+/// One structure's converged solve at a point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StructureSeed {
+    /// The NLP point and layout.
+    pub seed: Seed,
+    /// Its gait class.
+    pub gait_class: String,
+}
+
+/// Continuation settings of a sweep.
+///
+/// Policy (issue 8 item 3): the traversal order is cut into blocks of
+/// [`Continuation::block`] points, fixed on the global order (so results do
+/// not depend on thread count); the first point of a block, and any
+/// structure without a converged neighbour, is solved from every cold start.
+/// Every other point starts each structure warm from the previous point of
+/// its block. Every [`Continuation::net_every`]-th point of a block adds the
+/// full set of cold starts as a safety net, because a warm start follows
+/// its branch of local optima past where another branch becomes cheaper and
+/// only a cold start can find that branch. The net is also added at once
+/// when the warm start fails, when the structure's warm optimum changes
+/// gait class from its neighbour's (a branch jump), and, for every
+/// structure, when the point's winning class differs from the previous
+/// point's (near a boundary between gait classes, where being on the wrong
+/// branch flips the winner). A cost-ratio test is not used: between grid
+/// neighbours costs change by large factors (W⁺ ∝ V²D² for walking) without
+/// anything being wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Continuation {
+    /// Whether warm starts are used at all (`--cold` turns them off).
+    pub enabled: bool,
+    /// Points per block of the traversal order.
+    pub block: usize,
+    /// A cold safety net every this many points of a block.
+    pub net_every: usize,
+}
+
+impl Continuation {
+    /// Warm starts off: every point solved from cold starts only.
+    pub const COLD: Continuation = Continuation {
+        enabled: false,
+        block: 1,
+        net_every: 1,
+    };
+}
+
+impl Default for Continuation {
+    fn default() -> Self {
+        Continuation {
+            enabled: true,
+            block: 20,
+            net_every: 5,
+        }
+    }
 }
 
 fn row_of(sol: &Solution, time_s: f64) -> Row {
@@ -80,28 +154,127 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
     }
 }
 
-/// Solve one point for every structure. `neighbour` is a converged solution
-/// of an adjacent point, the future warm start; it is not used yet (every
-/// start is cold and every row says `warm = false`).
+fn failed_row(st: &Structure, e: &SearchError, time_s: f64) -> Row {
+    Row {
+        structure: st.to_string(),
+        gait_class: None,
+        status: e.status().to_string(),
+        cost: None,
+        metabolic_cost: None,
+        positive_work: None,
+        negative_work: None,
+        cost_of_transport: None,
+        double_support_fraction: None,
+        flight_fraction: None,
+        peak_leg_force: None,
+        symmetric: None,
+        iterations: None,
+        time_s,
+        warm: false,
+        winner: false,
+        message: Some(e.to_string()),
+    }
+}
+
+/// Solve one point for every structure, cold only (no neighbour).
 pub fn solve_point(
     spec: &ProblemSpec,
     structures: &[Structure],
-    neighbour: Option<&Solution>,
     opts: &SearchOptions,
 ) -> PointResult {
-    let _ = neighbour;
+    solve_point_warm(spec, structures, None, 0, &Continuation::COLD, opts)
+}
+
+/// Solve one point for every structure, warm-starting each from
+/// `neighbour` by the policy of [`Continuation`]; `step` is the point's
+/// position within its block (0 = the block's first point, all cold).
+pub fn solve_point_warm(
+    spec: &ProblemSpec,
+    structures: &[Structure],
+    neighbour: Option<&Neighbour>,
+    step: usize,
+    cont: &Continuation,
+    opts: &SearchOptions,
+) -> PointResult {
+    let neighbour = neighbour.filter(|_| cont.enabled && step > 0);
+    let seed_of = |i: usize| {
+        neighbour
+            .and_then(|n| n.structures.get(i))
+            .and_then(|s| s.as_ref())
+            .filter(|s| s.seed.structure == structures[i])
+    };
+    let net_due = step % cont.net_every.max(1) == 0;
+    let solve = |i: usize, net: bool| -> (Result<Solution, SearchError>, f64) {
+        let mut s = spec.clone();
+        s.structure = StructureChoice::Fixed(structures[i].clone());
+        let t0 = Instant::now();
+        let r = match seed_of(i) {
+            None => optimize_seeded(&s, opts, &[], s.starts, &|_| {}),
+            Some(nb) => optimize_seeded(
+                &s,
+                opts,
+                std::slice::from_ref(&nb.seed),
+                if net { s.starts } else { 0 },
+                &|_| {},
+            ),
+        };
+        (r, t0.elapsed().as_secs_f64())
+    };
+    // first pass: warm only where allowed; the net where due or needed
+    let mut results: Vec<(Result<Solution, SearchError>, f64, bool)> = (0..structures.len())
+        .map(|i| {
+            let Some(nb) = seed_of(i) else {
+                let (r, t) = solve(i, true);
+                return (r, t, true);
+            };
+            let (r, t) = solve(i, net_due);
+            if net_due {
+                return (r, t, true);
+            }
+            let jumped = match &r {
+                Ok(sol) => sol.gait.gait_class.name() != nb.gait_class,
+                Err(_) => true,
+            };
+            if jumped {
+                let (r2, t2) = solve(i, true);
+                return (r2, t + t2, true);
+            }
+            (r, t, false)
+        })
+        .collect();
+    // near a class boundary every structure gets the net
+    let winner_class = |res: &[(Result<Solution, SearchError>, f64, bool)]| {
+        res.iter()
+            .filter_map(|(r, _, _)| r.as_ref().ok())
+            .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
+            .map(|s| s.gait.gait_class.name().to_string())
+    };
+    if let Some(nb) = neighbour {
+        if winner_class(&results) != nb.winner_class {
+            for (i, res) in results.iter_mut().enumerate() {
+                if !res.2 {
+                    let (r, t) = solve(i, true);
+                    *res = (r, res.1 + t, true);
+                }
+            }
+        }
+    }
     let mut rows = Vec::with_capacity(structures.len());
     let mut best: Option<Solution> = None;
     let mut best_row = None;
-    for st in structures {
-        let mut s = spec.clone();
-        s.structure = StructureChoice::Fixed(st.clone());
-        let t0 = Instant::now();
-        let r = optimize(&s, opts, &|_| {});
-        let dt = t0.elapsed().as_secs_f64();
+    let mut next = Neighbour {
+        structures: Vec::with_capacity(structures.len()),
+        winner_class: winner_class(&results),
+    };
+    for (i, (r, dt, _)) in results.into_iter().enumerate() {
         match r {
             Ok(sol) => {
-                let row = row_of(&sol, dt);
+                let mut row = row_of(&sol, dt);
+                row.warm = sol.warm;
+                next.structures.push(Some(StructureSeed {
+                    seed: sol.seed.clone(),
+                    gait_class: sol.gait.gait_class.name().to_string(),
+                }));
                 let better = best.as_ref().is_none_or(|b| sol.gait.cost < b.gait.cost);
                 if better {
                     best_row = Some(rows.len());
@@ -109,29 +282,18 @@ pub fn solve_point(
                 }
                 rows.push(row);
             }
-            Err(e) => rows.push(Row {
-                structure: st.to_string(),
-                gait_class: None,
-                status: e.status().to_string(),
-                cost: None,
-                metabolic_cost: None,
-                positive_work: None,
-                negative_work: None,
-                cost_of_transport: None,
-                double_support_fraction: None,
-                flight_fraction: None,
-                peak_leg_force: None,
-                symmetric: None,
-                iterations: None,
-                time_s: dt,
-                warm: false,
-                winner: false,
-                message: Some(e.to_string()),
-            }),
+            Err(e) => {
+                next.structures.push(None);
+                rows.push(failed_row(&structures[i], &e, dt));
+            }
         }
     }
     if let Some(i) = best_row {
         rows[i].winner = true;
     }
-    PointResult { rows, best }
+    PointResult {
+        rows,
+        best,
+        neighbour: next,
+    }
 }

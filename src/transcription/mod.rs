@@ -8,11 +8,13 @@ pub mod layout;
 pub mod nlp;
 pub mod node;
 pub mod options;
+pub mod warm;
 
 pub use guess::{start_spec, GuessKind, StartSpec};
 pub use layout::{Layout, PhaseLayout};
 pub use nlp::GaitNlp;
 pub use options::TranscriptionOptions;
+pub use warm::{warm_point, Seed, WarmError};
 
 use crate::gait::structure::Structure;
 use crate::spec::ProblemSpec;
@@ -36,6 +38,9 @@ pub enum TranscriptionError {
         /// Entries given.
         got: usize,
     },
+    /// A warm start's seed does not fit the structure or model.
+    #[error(transparent)]
+    Warm(#[from] WarmError),
 }
 
 /// Transcribe `spec` for one `structure`, starting from `start`.
@@ -44,6 +49,33 @@ pub fn transcribe(
     structure: &Structure,
     start: StartSpec,
 ) -> Result<GaitNlp, TranscriptionError> {
+    let (layout, options) = setup(spec, structure);
+    let x0 = guess::initial_point(&layout, spec, &options, start);
+    GaitNlp::new(
+        layout,
+        spec.model.leg_model(),
+        spec.cost_model(),
+        options,
+        x0,
+    )
+}
+
+/// Transcribe `spec` for `seed`'s structure, starting from `seed` resampled
+/// to this spec's (V, D) and intervals ([`warm::warm_point`]).
+pub fn transcribe_warm(spec: &ProblemSpec, seed: &Seed) -> Result<GaitNlp, TranscriptionError> {
+    let (layout, options) = setup(spec, &seed.structure);
+    let x0 = warm::warm_point(seed, &layout, options.max_leg_force)?;
+    GaitNlp::new(
+        layout,
+        spec.model.leg_model(),
+        spec.cost_model(),
+        options,
+        x0,
+    )
+}
+
+/// The layout and transcription options of `spec` for `structure`.
+fn setup(spec: &ProblemSpec, structure: &Structure) -> (Layout, TranscriptionOptions) {
     let model = spec.model.leg_model();
     let layout = Layout::new(
         structure,
@@ -67,6 +99,5 @@ pub fn transcribe(
         symmetric: spec.symmetric,
         control_regularization: spec.force_regularization,
     };
-    let x0 = guess::initial_point(&layout, spec, &options, start);
-    GaitNlp::new(layout, model, spec.cost_model(), options, x0)
+    (layout, options)
 }

@@ -1,0 +1,212 @@
+//! `gaitopt bench sweep`: the continuation benchmark of issue 8. A 12 × 10
+//! (V, D) map of the springless telescoping biped under the work cost C_w,
+//! the three structures of `auto`, run twice in one process: continuation
+//! (warm starts plus cold safety nets), then cold starts only. Prints wall
+//! time and points/s of both, the speedup, the share of points whose
+//! winning gait class agrees, and the largest relative cost difference of
+//! the points where it agrees.
+
+use crate::search::SearchOptions;
+use crate::spec::ProblemSpec;
+use crate::sweep::grid::{Axis, Grid};
+use crate::sweep::journal::{self, Record};
+use crate::sweep::order::Shard;
+use crate::sweep::point::Continuation;
+use crate::sweep::{self, Plan};
+use clap::Args;
+
+/// `gaitopt bench sweep` flags.
+#[derive(Debug, Args)]
+pub struct BenchSweepArgs {
+    /// Collocation intervals per single-stance phase.
+    #[arg(long, default_value_t = 60)]
+    pub intervals: usize,
+    /// Cold starts per structure (the physical families first).
+    #[arg(long, default_value_t = 3)]
+    pub starts: usize,
+    /// Speeds V: `a:b:n` (linear, ends included).
+    #[arg(long, default_value = "0.15:1.25:12")]
+    pub speed: String,
+    /// Stride lengths D: `a:b:n`.
+    #[arg(long, default_value = "0.3:3.0:10")]
+    pub stride_length: String,
+    /// Points per continuation block (the first of each is cold).
+    #[arg(long, default_value_t = Continuation::default().block)]
+    pub block: usize,
+    /// A cold safety net every this many points of a block.
+    #[arg(long, default_value_t = Continuation::default().net_every)]
+    pub net_every: usize,
+    /// Keep the two sweep directories here (default: a temporary directory,
+    /// removed at the end).
+    #[arg(long, value_name = "DIR")]
+    pub keep: Option<std::path::PathBuf>,
+}
+
+/// One run's records by linear index, and its wall time.
+struct RunResult {
+    records: Vec<Record>,
+    wall_s: f64,
+}
+
+fn run_once(plan: &Plan, dir: &std::path::Path) -> Result<RunResult, String> {
+    let _ = std::fs::remove_dir_all(dir);
+    let opts = SearchOptions::default();
+    let s = sweep::run(plan, dir, false, &opts, &|_, _| {}, &|_| {}).map_err(|e| e.to_string())?;
+    let mut records = journal::read(&dir.join(journal::JOURNAL)).map_err(|e| format!("{e:#}"))?;
+    records.sort_by_key(|r| r.linear);
+    Ok(RunResult {
+        records,
+        wall_s: s.wall_time_s,
+    })
+}
+
+/// The winning (class, cost) of a point.
+fn winner(r: &Record) -> Option<(&str, f64, bool)> {
+    r.rows
+        .iter()
+        .find(|w| w.winner)
+        .and_then(|w| Some((w.gait_class.as_deref()?, w.cost?, w.warm)))
+}
+
+fn axis(field: &str, spec: &str) -> Result<Axis, String> {
+    crate::sweep::grid::parse_flag(&format!("{field}={spec}")).map_err(|e| e.to_string())
+}
+
+/// Run the benchmark; returns the exit code.
+pub fn run(a: BenchSweepArgs) -> i32 {
+    if !(4..=crate::spec::MAX_INTERVALS).contains(&a.intervals)
+        || a.starts == 0
+        || a.block == 0
+        || a.net_every == 0
+    {
+        errln!(
+            "error: --intervals must be in [4, 2000]; --starts, --block and --net-every at least 1"
+        );
+        return super::EXIT_BAD_INPUT;
+    }
+    let axes = match (
+        axis("speed", &a.speed),
+        axis("stride_length", &a.stride_length),
+    ) {
+        (Ok(v), Ok(d)) => vec![v, d],
+        (Err(e), _) | (_, Err(e)) => {
+            errln!("error: {e}");
+            return super::EXIT_BAD_INPUT;
+        }
+    };
+    let mut base = ProblemSpec::new(1.0, 1.0);
+    base.intervals = a.intervals;
+    base.starts = a.starts;
+    let grid = Grid { axes };
+    let warm = Continuation {
+        enabled: true,
+        block: a.block,
+        net_every: a.net_every,
+    };
+    let mut plan = Plan {
+        base,
+        grid,
+        structures: Vec::new(),
+        shard: Shard::WHOLE,
+        continuation: warm,
+    };
+    plan.structures = plan.base.structures();
+    let tmp = a.keep.clone().unwrap_or_else(|| {
+        std::env::temp_dir().join(format!("gaitopt-bench-sweep-{}", std::process::id()))
+    });
+    let n = plan.grid.len();
+    outln!(
+        "{n} points ({}), {} structures, {} intervals, {} cold starts; continuation: block {}, net every {}",
+        plan.grid
+            .axes
+            .iter()
+            .map(|x| format!("{} {}", x.field, x.values.len()))
+            .collect::<Vec<_>>()
+            .join(" × "),
+        plan.structures.len(),
+        a.intervals,
+        a.starts,
+        a.block,
+        a.net_every
+    );
+    let cont = match run_once(&plan, &tmp.join("continuation")) {
+        Ok(r) => r,
+        Err(e) => {
+            errln!("error: continuation sweep: {e}");
+            return super::EXIT_NO_GAIT;
+        }
+    };
+    plan.continuation = Continuation::COLD;
+    let cold = match run_once(&plan, &tmp.join("cold")) {
+        Ok(r) => r,
+        Err(e) => {
+            errln!("error: cold sweep: {e}");
+            return super::EXIT_NO_GAIT;
+        }
+    };
+    if a.keep.is_none() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    let (mut agree, mut both, mut max_rel, mut warm_wins) = (0usize, 0usize, 0.0f64, 0usize);
+    let mut worst = String::new();
+    let mut disagreements = Vec::new();
+    for (w, c) in cont.records.iter().zip(&cold.records) {
+        match (winner(w), winner(c)) {
+            (Some((kw, cw, is_warm)), Some((kc, cc, _))) => {
+                both += 1;
+                warm_wins += is_warm as usize;
+                if kw == kc {
+                    agree += 1;
+                    let rel = (cw - cc).abs() / cc.abs().max(1e-12);
+                    if rel > max_rel {
+                        max_rel = rel;
+                        worst = format!("{:?}: {cw:.6} vs {cc:.6}", w.values);
+                    }
+                } else {
+                    disagreements.push(format!(
+                        "{:?}: continuation {kw} {cw:.6}, cold {kc} {cc:.6}",
+                        w.values
+                    ));
+                }
+            }
+            (x, y) => disagreements.push(format!(
+                "{:?}: continuation {}, cold {}",
+                w.values,
+                x.map_or("no gait", |x| x.0),
+                y.map_or("no gait", |y| y.0)
+            )),
+        }
+    }
+    let pps = |r: &RunResult| n as f64 / r.wall_s.max(1e-9);
+    outln!(
+        "continuation: {:8.1} s wall, {:6.3} points/s ({warm_wins} of {both} winners from a warm start)",
+        cont.wall_s,
+        pps(&cont)
+    );
+    outln!(
+        "cold only:    {:8.1} s wall, {:6.3} points/s",
+        cold.wall_s,
+        pps(&cold)
+    );
+    outln!(
+        "speedup:      {:8.2}x   (goal ≥ 3)",
+        cold.wall_s / cont.wall_s.max(1e-9)
+    );
+    outln!(
+        "class agrees: {:7.1} %  ({agree} of {n}; goal ≥ 98 %)",
+        100.0 * agree as f64 / n.max(1) as f64
+    );
+    outln!(
+        "max relative cost difference where classes agree: {:.2e} (goal ≤ 1e-3){}",
+        max_rel,
+        if worst.is_empty() {
+            String::new()
+        } else {
+            format!(", at {worst}")
+        }
+    );
+    for d in &disagreements {
+        outln!("  differs at {d}");
+    }
+    0
+}
