@@ -99,6 +99,36 @@ suite_viewer() {
 }
 # == end viewer in a browser (issue 10)
 
+# == sweep on a real Slurm (issue 8)
+# A private single-node Slurm cluster (Debian's slurm-wlm + munge; .ci/run
+# installs them) started by tests/slurm/conftest.py in its own temp dir, with
+# its own munged, cluster name and ports, and stopped by pid file at the end.
+# `sbatch --array=0-3 --wait` of launch_scripts/slurm_sweep.sbatch, merged,
+# must equal the single-process sweep. slurmd runs as root (SlurmdUser=root),
+# so the suite needs root, as CI runs it. Missing packages, a non-root run or
+# a cluster that does not come up fail the suite; nothing is skipped.
+suite_slurm() {
+    local tool
+    for tool in munged mungekey slurmctld slurmd sbatch sinfo; do
+        if ! command -v "$tool" >/dev/null; then
+            echo "SETUP FAILED: $tool missing: apt-get install -y slurm-wlm munge" >&2
+            return 1
+        fi
+    done
+    if [ "$(id -u)" -ne 0 ]; then
+        echo "SETUP FAILED: the Slurm suite runs slurmd, which needs root" >&2
+        return 1
+    fi
+    if [ ! -x .venv/bin/python ]; then
+        setup python3.11 -m venv .venv
+    fi
+    setup .venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/slurm/requirements.txt
+    setup .venv/bin/python -c "import pytest" # fail loudly if the install is broken
+    setup cargo build --release --bins
+    (cd tests/slurm && ../../.venv/bin/python -m pytest -q .)
+}
+# == end sweep on a real Slurm (issue 8)
+
 # == rclpy end-to-end (issue 4)
 # A real rclpy client (PyPI ROS 2 Kilted wheels, Fast DDS) against the real
 # gaitopt_node on loopback. setup.sh builds .venv and msg/ (gaitopt_msgs); any
@@ -115,6 +145,7 @@ run_suite "cargo test" suite_cargo
 run_suite "shm end-to-end (issue 5)" suite_shm
 run_suite "viewer in a browser (issue 10)" suite_viewer
 run_suite "sweep tables (issue 8)" suite_sweep
+run_suite "sweep on a real Slurm (issue 8)" suite_slurm
 run_suite "rclpy end-to-end (issue 4)" suite_rclpy
 
 echo
