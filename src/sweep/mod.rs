@@ -7,12 +7,14 @@
 //! - [`point`]: the point solver (cold starts; the warm-start slot is there);
 //! - [`journal`]: the fsync'd JSONL journal that makes a sweep resumable;
 //! - [`table`]: `points.csv` and `points.parquet`, rebuilt from the journal;
-//! - [`merge`]: merging shard directories.
+//! - [`merge`]: merging shard directories;
+//! - [`plot`]: SVG phase diagrams and cost curves of a sweep directory.
 
 pub mod grid;
 pub mod journal;
 pub mod merge;
 pub mod order;
+pub mod plot;
 pub mod point;
 pub mod table;
 
@@ -259,8 +261,16 @@ pub fn run(
         .try_for_each(|range| -> Result<(), SweepError> {
             let mut prev: Option<Solution> = None;
             for item in &todo[range] {
+                // an interrupt: launch no further point
+                if stop_requested(opts) {
+                    break;
+                }
                 let (pos, idx, spec) = (item.0, &item.1, &item.2);
                 let res = point::solve_point(spec, &plan.structures, prev.as_ref(), opts);
+                // a point the interrupt cut short is not journaled: --resume redoes it
+                if stop_requested(opts) && res.rows.iter().any(|r| r.status == "cancelled") {
+                    break;
+                }
                 let linear = plan.grid.linear(idx);
                 let id = point_id(linear);
                 if let Some(best) = &res.best {
@@ -294,6 +304,13 @@ pub fn run(
         failed: failed.into_inner(),
         wall_time_s: wall,
     })
+}
+
+/// Whether [`SearchOptions::cancel`] is set (an interrupt of the sweep).
+fn stop_requested(opts: &SearchOptions) -> bool {
+    opts.cancel
+        .as_ref()
+        .is_some_and(|c| c.load(std::sync::atomic::Ordering::SeqCst))
 }
 
 /// Directory helper for callers: `dir/gaits/<id>.json`.

@@ -1,0 +1,942 @@
+//! Plots of a sweep directory (issue 8, item 7), as SVG with plotters:
+//!
+//! - `plots/phase.svg` (two or more varied axes): the phase diagram over the
+//!   first two varied axes, each cell coloured by its winner's `gait_class`,
+//!   with iso-cost-of-transport contours of the winning cost and the
+//!   interpolated walk–run boundary (where the cheapest walk and the
+//!   cheapest run or grounded run cost the same); one file per value of any
+//!   further varied axis (`phase-<field>=<value>….svg`);
+//! - `plots/cot.svg` (one varied axis): cost of transport against the axis,
+//!   one curve per gait class (the cheapest structure of that class at each
+//!   value);
+//! - `plots/stride.svg` (one varied axis and a `stride_length` column that
+//!   is not an axis, i.e. a free-stride sweep): the optimal stride length.
+//!
+//! The data come from `points.csv` read by column name, so columns another
+//! part of the program adds are no obstacle. Contours are marching squares
+//! ([`isolines`]) on the grid points, with linear interpolation along cell
+//! edges, so a field that is linear in each cell is contoured exactly.
+
+use super::{read_manifest, SweepError};
+use plotters::prelude::*;
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::path::{Path, PathBuf};
+
+/// Why the plots could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The directory is not a sweep (no or a bad `sweep.json`).
+    #[error(transparent)]
+    Manifest(#[from] SweepError),
+    /// `points.csv` is missing or malformed; the message names the column.
+    #[error("{path}: {message}")]
+    Table {
+        /// The table file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Drawing or writing an SVG failed.
+    #[error("drawing {path}: {message}")]
+    Draw {
+        /// The SVG file.
+        path: String,
+        /// The backend's error.
+        message: String,
+    },
+}
+
+/// A line segment between two points of the plane.
+pub type Segment = [(f64, f64); 2];
+
+/// Marching squares: the segments of the level set `z = level` of a field
+/// sampled at the grid points `(xs[i], ys[j])`, `z[i * ys.len() + j]`. Each
+/// crossing is interpolated linearly along its cell edge; cells with a NaN
+/// corner are skipped (a point with no value leaves a hole, not a false
+/// line). A saddle cell is resolved by the mean of its corners.
+pub fn isolines(xs: &[f64], ys: &[f64], z: &[f64], level: f64) -> Vec<Segment> {
+    let ny = ys.len();
+    assert_eq!(
+        z.len(),
+        xs.len() * ny,
+        "z must hold one value per grid point"
+    );
+    let mut out = Vec::new();
+    if xs.len() < 2 || ny < 2 {
+        return out;
+    }
+    for i in 0..xs.len() - 1 {
+        for j in 0..ny - 1 {
+            // corners counter-clockwise from (i, j)
+            let c = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let v: Vec<f64> = c.iter().map(|&(a, b)| z[a * ny + b]).collect();
+            if v.iter().any(|x| !x.is_finite()) {
+                continue;
+            }
+            let above: Vec<bool> = v.iter().map(|&x| x >= level).collect();
+            // the crossing on edge k (corner k to corner k + 1), if any
+            let cross = |k: usize| -> Option<(f64, f64)> {
+                let m = (k + 1) % 4;
+                if above[k] == above[m] {
+                    return None;
+                }
+                // from the edge's lower grid index, so the two cells sharing
+                // an edge compute its crossing bit for bit alike
+                let (a, b) = if c[k] < c[m] { (k, m) } else { (m, k) };
+                let t = (level - v[a]) / (v[b] - v[a]);
+                let (p, q) = ((xs[c[a].0], ys[c[a].1]), (xs[c[b].0], ys[c[b].1]));
+                Some((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)))
+            };
+            let e: Vec<Option<(f64, f64)>> = (0..4).map(cross).collect();
+            let hits: Vec<(f64, f64)> = e.iter().flatten().copied().collect();
+            match hits.len() {
+                2 => out.push([hits[0], hits[1]]),
+                4 => {
+                    // saddle: corners 0 and 2 on one side, 1 and 3 on the other
+                    let centre = v.iter().sum::<f64>() / 4.0 >= level;
+                    let (e0, e1, e2, e3) = (
+                        e[0].expect("4 hits"),
+                        e[1].expect("4 hits"),
+                        e[2].expect("4 hits"),
+                        e[3].expect("4 hits"),
+                    );
+                    if centre == above[0] {
+                        // corners 0 and 2 connect through the centre: cut off 1 and 3
+                        out.push([e0, e1]);
+                        out.push([e2, e3]);
+                    } else {
+                        out.push([e3, e0]);
+                        out.push([e1, e2]);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    out
+}
+
+/// Gait classes of the walking family (vaulting over a stance leg).
+pub const WALK_FAMILY: [&str; 1] = ["walk"];
+/// Gait classes of the running family (bouncing on a stance leg).
+pub const RUN_FAMILY: [&str; 2] = ["run", "grounded_run"];
+
+/// The interpolated walk–run boundary: the zero set of
+/// `walk_cost − run_cost` on the grid (per grid point, the cheapest walk
+/// and the cheapest run of any structure; NaN where a family has no
+/// converged gait). Between two neighbouring points where the winner
+/// changes from walk to run it lies where the linear interpolations of the
+/// two costs cross.
+pub fn walk_run_boundary(xs: &[f64], ys: &[f64], walk: &[f64], run: &[f64]) -> Vec<Segment> {
+    let diff: Vec<f64> = walk.iter().zip(run).map(|(w, r)| w - r).collect();
+    isolines(xs, ys, &diff, 0.0)
+}
+
+/// About `n` round contour levels strictly inside (lo, hi): steps of 1, 2
+/// or 5 times a power of ten.
+pub fn nice_levels(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo || n == 0 {
+        return Vec::new();
+    }
+    let raw = (hi - lo) / n as f64;
+    let e = raw.log10().floor() as i32;
+    let p = 10f64.powi(e);
+    // k·step rounded to the step's decimal digits, through an exact power of
+    // ten, so labels read 0.15, not 0.15000000000000002
+    let tidy = |x: f64| {
+        let n = (x / p).round();
+        if e < 0 {
+            n / 10f64.powi(-e)
+        } else {
+            n * p
+        }
+    };
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * p);
+    let mut out = Vec::new();
+    let mut k = (lo / step).floor() + 1.0;
+    while k * step < hi {
+        let v = tidy(k * step);
+        if v > lo {
+            out.push(v);
+        }
+        k += 1.0;
+    }
+    out
+}
+
+/// Colour of a gait class (a fixed map so every plot agrees).
+pub fn class_colour(class: &str) -> RGBColor {
+    match class {
+        "walk" => RGBColor(66, 133, 244),
+        "run" => RGBColor(219, 68, 55),
+        "grounded_run" => RGBColor(244, 160, 0),
+        "skip" => RGBColor(15, 157, 88),
+        "gallop" => RGBColor(142, 68, 173),
+        "hop" => RGBColor(141, 85, 36),
+        _ => RGBColor(150, 150, 150),
+    }
+}
+
+/// Fields given in the paper's non-dimensional units (leg length, body
+/// mass and g set to 1).
+const NON_DIMENSIONAL: [&str; 19] = [
+    "speed",
+    "V",
+    "stride_length",
+    "stride",
+    "D",
+    "max_leg_force",
+    "F_max",
+    "fmax",
+    "max_leg_length",
+    "l_max",
+    "lmax",
+    "min_leg_length",
+    "lmin",
+    "stiffness",
+    "k",
+    "model.stiffness",
+    "min_stance_time",
+    "max_knee_moment",
+    "vmax",
+];
+
+/// Axis label of a field: its name, plus the unit convention where it applies.
+pub fn axis_label(field: &str) -> String {
+    if NON_DIMENSIONAL.contains(&field) {
+        format!("{field} (non-dimensional: leg length, mass, g = 1)")
+    } else {
+        field.to_string()
+    }
+}
+
+/// One row of `points.csv`, the columns the plots use.
+#[derive(Debug, Clone)]
+struct Row {
+    point: String,
+    axis: Vec<f64>,
+    class: Option<String>,
+    converged: bool,
+    cot: Option<f64>,
+    stride: Option<f64>,
+    winner: bool,
+}
+
+/// A grid point: its axis values and rows.
+#[derive(Debug, Clone, Default)]
+pub struct Point {
+    /// Axis values, in grid order.
+    pub values: Vec<f64>,
+    /// The winner's gait class (none if no structure converged).
+    pub winner_class: Option<String>,
+    /// The winner's cost of transport.
+    pub winner_cot: Option<f64>,
+    /// The winner's stride length, when the table has that column.
+    pub winner_stride: Option<f64>,
+    /// Per gait class, the cheapest cost of transport of any structure.
+    pub class_cot: BTreeMap<String, f64>,
+}
+
+impl Point {
+    /// The cheapest cost of transport over a family of classes (NaN if none).
+    pub fn family_cot(&self, family: &[&str]) -> f64 {
+        family
+            .iter()
+            .filter_map(|c| self.class_cot.get(*c).copied())
+            .fold(f64::NAN, f64::min)
+    }
+}
+
+fn table_err(path: &Path, message: impl Into<String>) -> PlotError {
+    PlotError::Table {
+        path: path.display().to_string(),
+        message: message.into(),
+    }
+}
+
+/// Read `points.csv` into points by id. `fields` are the grid's axis names.
+fn read_points(
+    path: &Path,
+    fields: &[String],
+) -> Result<(BTreeMap<String, Point>, bool), PlotError> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| table_err(path, e.to_string()))?;
+    let head: Vec<String> = r
+        .headers()
+        .map_err(|e| table_err(path, e.to_string()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let col = |name: &str| -> Result<usize, PlotError> {
+        head.iter()
+            .position(|h| h == name)
+            .ok_or_else(|| table_err(path, format!("no `{name}` column")))
+    };
+    let (pid, class, status, cot, win) = (
+        col("point_id")?,
+        col("gait_class")?,
+        col("status")?,
+        col("cost_of_transport")?,
+        col("winner")?,
+    );
+    let axes: Vec<usize> = fields.iter().map(|f| col(f)).collect::<Result<_, _>>()?;
+    // a stride_length column that is not an axis: a free-stride sweep
+    let stride = if fields.iter().any(|f| f == "stride_length") {
+        None
+    } else {
+        head.iter().position(|h| h == "stride_length")
+    };
+    let num = |s: &str, name: &str, line: usize| -> Result<Option<f64>, PlotError> {
+        if s.is_empty() {
+            return Ok(None);
+        }
+        s.parse::<f64>().map(Some).map_err(|_| {
+            table_err(
+                path,
+                format!("line {line}: `{name}` = `{s}` is not a number"),
+            )
+        })
+    };
+    let mut points: BTreeMap<String, Point> = BTreeMap::new();
+    for (k, rec) in r.records().enumerate() {
+        let line = k + 2;
+        let rec = rec.map_err(|e| table_err(path, e.to_string()))?;
+        let get = |j: usize| rec.get(j).unwrap_or("");
+        let mut axis = Vec::with_capacity(axes.len());
+        for (j, f) in axes.iter().zip(fields) {
+            axis.push(
+                num(get(*j), f, line)?
+                    .ok_or_else(|| table_err(path, format!("line {line}: `{f}` is empty")))?,
+            );
+        }
+        let st = get(status);
+        let row = Row {
+            point: get(pid).to_string(),
+            axis,
+            class: Some(get(class).to_string()).filter(|s| !s.is_empty()),
+            converged: st == "converged" || st == "acceptable",
+            cot: num(get(cot), "cost_of_transport", line)?,
+            stride: match stride {
+                Some(j) => num(get(j), "stride_length", line)?,
+                None => None,
+            },
+            winner: get(win) == "true",
+        };
+        let p = points.entry(row.point.clone()).or_insert_with(|| Point {
+            values: row.axis.clone(),
+            ..Point::default()
+        });
+        if let (true, Some(c), Some(v)) = (row.converged, &row.class, row.cot) {
+            let e = p.class_cot.entry(c.clone()).or_insert(v);
+            *e = e.min(v);
+        }
+        if row.winner {
+            p.winner_class = row.class.clone();
+            p.winner_cot = row.cot;
+            p.winner_stride = row.stride;
+        }
+    }
+    Ok((points, stride.is_some()))
+}
+
+fn draw_err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
+    move |e| PlotError::Draw {
+        path: path.display().to_string(),
+        message: format!("{e:?}"),
+    }
+}
+
+/// Cell edges of grid values: midpoints between neighbours, half a step
+/// beyond the ends (a single value gets ±0.5, or ±5 % of itself).
+fn edges(v: &[f64]) -> Vec<f64> {
+    if v.len() == 1 {
+        let h = if v[0] == 0.0 { 0.5 } else { 0.05 * v[0].abs() };
+        return vec![v[0] - h, v[0] + h];
+    }
+    let n = v.len();
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(v[0] - (v[1] - v[0]) / 2.0);
+    for w in v.windows(2) {
+        e.push((w[0] + w[1]) / 2.0);
+    }
+    e.push(v[n - 1] + (v[n - 1] - v[n - 2]) / 2.0);
+    e
+}
+
+/// A slice of the grid for one phase diagram: the two plotted axes and the
+/// fixed values of the others.
+struct Slice {
+    fixed: Vec<(usize, f64)>,
+}
+
+/// Most phase-diagram slices written for a grid of three or more varied axes.
+pub const MAX_SLICES: usize = 16;
+
+/// Write the plots of sweep directory `dir` into `dir/plots/`; returns the
+/// files written (none when the grid has no varied axis) and notes on what
+/// was skipped and why.
+pub fn write_plots(dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>), PlotError> {
+    let man = read_manifest(dir)?;
+    let fields: Vec<String> = man.grid.axes.iter().map(|a| a.field.clone()).collect();
+    let csv = dir.join("points.csv");
+    let (points, has_stride) = read_points(&csv, &fields)?;
+    let out = dir.join("plots");
+    std::fs::create_dir_all(&out).map_err(|e| PlotError::Draw {
+        path: out.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let varied: Vec<usize> = (0..fields.len())
+        .filter(|&k| man.grid.axes[k].values.len() > 1)
+        .collect();
+    let mut written = Vec::new();
+    let mut notes = Vec::new();
+    // points by their axis indices
+    let index_of = |k: usize, v: f64| man.grid.axes[k].values.iter().position(|&x| x == v);
+    let mut by_index: HashMap<Vec<usize>, &Point> = HashMap::new();
+    for p in points.values() {
+        let idx: Option<Vec<usize>> = p
+            .values
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| index_of(k, v))
+            .collect();
+        if let Some(idx) = idx {
+            by_index.insert(idx, p);
+        }
+    }
+    match varied.len() {
+        0 => notes.push("no varied axis: nothing to plot".into()),
+        1 => {
+            let k = varied[0];
+            let pts: Vec<&Point> = points.values().collect();
+            let f = out.join("cot.svg");
+            cot_curves(&f, &fields[k], k, &pts)?;
+            written.push(f);
+            if has_stride {
+                let f = out.join("stride.svg");
+                stride_curve(&f, &fields[k], k, &pts)?;
+                written.push(f);
+            } else {
+                notes.push(
+                    "no stride_length column besides the axes (not a free-stride sweep): no optimal-stride plot".into(),
+                );
+            }
+        }
+        _ => {
+            let (kx, ky) = (varied[0], varied[1]);
+            let rest = &varied[2..];
+            let mut slices = vec![Slice { fixed: Vec::new() }];
+            for &k in rest {
+                let mut next = Vec::new();
+                for s in &slices {
+                    for &v in &man.grid.axes[k].values {
+                        let mut f = s.fixed.clone();
+                        f.push((k, v));
+                        next.push(Slice { fixed: f });
+                    }
+                }
+                slices = next;
+            }
+            if slices.len() > MAX_SLICES {
+                notes.push(format!(
+                    "{} phase-diagram slices over {}: only the first {MAX_SLICES} written",
+                    slices.len(),
+                    rest.iter()
+                        .map(|&k| fields[k].as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+                slices.truncate(MAX_SLICES);
+            }
+            for s in &slices {
+                let name = if s.fixed.is_empty() {
+                    "phase.svg".to_string()
+                } else {
+                    let tag: Vec<String> = s
+                        .fixed
+                        .iter()
+                        .map(|(k, v)| format!("{}={v}", fields[*k]))
+                        .collect();
+                    format!("phase-{}.svg", tag.join(","))
+                };
+                let xs = &man.grid.axes[kx].values;
+                let ys = &man.grid.axes[ky].values;
+                let cell = |i: usize, j: usize| -> Option<&Point> {
+                    let mut idx = vec![0usize; fields.len()];
+                    idx[kx] = i;
+                    idx[ky] = j;
+                    for (k, v) in &s.fixed {
+                        idx[*k] = index_of(*k, *v)?;
+                    }
+                    by_index.get(&idx).copied()
+                };
+                let grid: Vec<Option<&Point>> = (0..xs.len())
+                    .flat_map(|i| (0..ys.len()).map(move |j| (i, j)))
+                    .map(|(i, j)| cell(i, j))
+                    .collect();
+                let f = out.join(name);
+                let title = if s.fixed.is_empty() {
+                    String::new()
+                } else {
+                    s.fixed
+                        .iter()
+                        .map(|(k, v)| format!("{} = {v}", fields[*k]))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                phase_diagram(&f, (&fields[kx], xs), (&fields[ky], ys), &grid, &title)?;
+                written.push(f);
+            }
+        }
+    }
+    Ok((written, notes))
+}
+
+/// The phase diagram with iso-COT contours and the walk–run boundary.
+fn phase_diagram(
+    path: &Path,
+    (fx, xs): (&str, &[f64]),
+    (fy, ys): (&str, &[f64]),
+    grid: &[Option<&Point>],
+    subtitle: &str,
+) -> Result<(), PlotError> {
+    let de = draw_err(path);
+    let (ex, ey) = (edges(xs), edges(ys));
+    let ny = ys.len();
+    let root = SVGBackend::new(path, (980, 680)).into_drawing_area();
+    root.fill(&WHITE).map_err(&de)?;
+    let (left, right) = root.split_horizontally(740);
+    let caption = if subtitle.is_empty() {
+        "Winning gait class, iso-cost-of-transport contours".to_string()
+    } else {
+        format!("Winning gait class, iso-COT contours ({subtitle})")
+    };
+    let mut chart = ChartBuilder::on(&left)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d(ex[0]..ex[ex.len() - 1], ey[0]..ey[ey.len() - 1])
+        .map_err(&de)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(axis_label(fx))
+        .y_desc(axis_label(fy))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(&de)?;
+    let mut classes: BTreeSet<String> = BTreeSet::new();
+    let mut any_failed = false;
+    let mut cells = Vec::new();
+    for i in 0..xs.len() {
+        for j in 0..ny {
+            let Some(p) = grid[i * ny + j] else { continue };
+            let colour = match &p.winner_class {
+                Some(c) => {
+                    classes.insert(c.clone());
+                    class_colour(c).mix(0.55).filled()
+                }
+                None => {
+                    any_failed = true;
+                    RGBColor(235, 235, 235).filled()
+                }
+            };
+            cells.push(Rectangle::new(
+                [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
+                colour,
+            ));
+        }
+    }
+    chart.draw_series(cells).map_err(&de)?;
+    // iso-COT contours of the winning cost of transport
+    let cot: Vec<f64> = grid
+        .iter()
+        .map(|p| p.and_then(|p| p.winner_cot).unwrap_or(f64::NAN))
+        .collect();
+    let (lo, hi) = cot
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let grey = RGBColor(60, 60, 60);
+    for level in nice_levels(lo, hi, 8) {
+        let segs = isolines(xs, ys, &cot, level);
+        if segs.is_empty() {
+            continue;
+        }
+        chart
+            .draw_series(
+                segs.iter()
+                    .map(|s| PathElement::new(vec![s[0], s[1]], grey.stroke_width(1))),
+            )
+            .map_err(&de)?;
+        let mid = segs[segs.len() / 2];
+        let at = ((mid[0].0 + mid[1].0) / 2.0, (mid[0].1 + mid[1].1) / 2.0);
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{level}"),
+                at,
+                ("sans-serif", 11).into_font().color(&grey),
+            )))
+            .map_err(&de)?;
+    }
+    // the walk–run boundary
+    let walk: Vec<f64> = grid
+        .iter()
+        .map(|p| p.map_or(f64::NAN, |p| p.family_cot(&WALK_FAMILY)))
+        .collect();
+    let run: Vec<f64> = grid
+        .iter()
+        .map(|p| p.map_or(f64::NAN, |p| p.family_cot(&RUN_FAMILY)))
+        .collect();
+    let boundary = walk_run_boundary(xs, ys, &walk, &run);
+    chart
+        .draw_series(
+            boundary
+                .iter()
+                .map(|s| PathElement::new(vec![s[0], s[1]], BLACK.stroke_width(3))),
+        )
+        .map_err(&de)?;
+
+    // the legend, beside the chart
+    let font = ("sans-serif", 14).into_font();
+    let mut y = 60;
+    right
+        .draw(&Text::new("gait class", (10, y - 25), font.clone()))
+        .map_err(&de)?;
+    for c in &classes {
+        right
+            .draw(&Rectangle::new(
+                [(10, y - 8), (28, y + 8)],
+                class_colour(c).mix(0.55).filled(),
+            ))
+            .map_err(&de)?;
+        right
+            .draw(&Text::new(c.clone(), (36, y - 7), font.clone()))
+            .map_err(&de)?;
+        y += 26;
+    }
+    if any_failed {
+        right
+            .draw(&Rectangle::new(
+                [(10, y - 8), (28, y + 8)],
+                RGBColor(235, 235, 235).filled(),
+            ))
+            .map_err(&de)?;
+        right
+            .draw(&Text::new("no converged gait", (36, y - 7), font.clone()))
+            .map_err(&de)?;
+        y += 26;
+    }
+    y += 14;
+    right
+        .draw(&PathElement::new(
+            vec![(10, y), (28, y)],
+            grey.stroke_width(1),
+        ))
+        .map_err(&de)?;
+    right
+        .draw(&Text::new("iso-COT (labelled)", (36, y - 7), font.clone()))
+        .map_err(&de)?;
+    y += 26;
+    right
+        .draw(&PathElement::new(
+            vec![(10, y), (28, y)],
+            BLACK.stroke_width(3),
+        ))
+        .map_err(&de)?;
+    right
+        .draw(&Text::new("walk–run boundary", (36, y - 7), font.clone()))
+        .map_err(&de)?;
+    right
+        .draw(&Text::new(
+            "(cheapest walk = cheapest run)",
+            (36, y + 10),
+            ("sans-serif", 11).into_font(),
+        ))
+        .map_err(&de)?;
+    root.present().map_err(&de)?;
+    Ok(())
+}
+
+fn range_of(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.05 * lo.abs().max(1.0)
+    };
+    (lo - pad, hi + pad)
+}
+
+/// Cost of transport against the single varied axis, one curve per class.
+fn cot_curves(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<(), PlotError> {
+    let de = draw_err(path);
+    let mut by_class: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for p in pts {
+        for (c, v) in &p.class_cot {
+            by_class
+                .entry(c.clone())
+                .or_default()
+                .push((p.values[k], *v));
+        }
+    }
+    for v in by_class.values_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let (x0, x1) = range_of(pts.iter().map(|p| p.values[k]));
+    let (y0, y1) = range_of(by_class.values().flatten().map(|q| q.1));
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&de)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Cost of transport per gait class (cheapest structure of each class)",
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(&de)?;
+    chart
+        .configure_mesh()
+        .x_desc(axis_label(field))
+        .y_desc("cost of transport (metabolic cost / (weight × distance))")
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(&de)?;
+    for (c, v) in &by_class {
+        let col = class_colour(c);
+        chart
+            .draw_series(LineSeries::new(v.iter().copied(), col.stroke_width(2)))
+            .map_err(&de)?
+            .label(c.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
+        chart
+            .draw_series(v.iter().map(|&q| Circle::new(q, 3, col.filled())))
+            .map_err(&de)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(&de)?;
+    root.present().map_err(&de)?;
+    Ok(())
+}
+
+/// The winner's (optimal) stride length against the single varied axis,
+/// each point coloured by the winner's class.
+fn stride_curve(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<(), PlotError> {
+    let de = draw_err(path);
+    let mut q: Vec<(f64, f64, String)> = pts
+        .iter()
+        .filter_map(|p| {
+            Some((
+                p.values[k],
+                p.winner_stride?,
+                p.winner_class.clone().unwrap_or_default(),
+            ))
+        })
+        .collect();
+    q.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (x0, x1) = range_of(pts.iter().map(|p| p.values[k]));
+    let (y0, y1) = range_of(q.iter().map(|p| p.1));
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&de)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("Optimal stride length (winning gait)", ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(&de)?;
+    chart
+        .configure_mesh()
+        .x_desc(axis_label(field))
+        .y_desc(axis_label("stride_length"))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(&de)?;
+    chart
+        .draw_series(LineSeries::new(
+            q.iter().map(|p| (p.0, p.1)),
+            BLACK.stroke_width(1),
+        ))
+        .map_err(&de)?;
+    let classes: BTreeSet<String> = q.iter().map(|p| p.2.clone()).collect();
+    for c in classes {
+        let col = class_colour(&c);
+        chart
+            .draw_series(
+                q.iter()
+                    .filter(|p| p.2 == c)
+                    .map(|p| Circle::new((p.0, p.1), 4, col.filled())),
+            )
+            .map_err(&de)?
+            .label(c.clone())
+            .legend(move |(x, y)| Circle::new((x + 8, y), 4, col.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(&de)?;
+    root.present().map_err(&de)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lin(a: f64, b: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+            .collect()
+    }
+
+    #[test]
+    fn circle_contour_of_x2_plus_y2() {
+        // f = x² + y² on [-1, 1]², level 0.501 (no grid point on it): the
+        // circle r = √0.501. Linear interpolation of x² along an edge of
+        // length h errs by at most h²/4, so every crossing has
+        // |f − 0.501| ≤ h²/4.
+        let n = 41;
+        let (xs, ys) = (lin(-1.0, 1.0, n), lin(-1.0, 1.0, n));
+        let h = 2.0 / (n - 1) as f64;
+        let z: Vec<f64> = xs
+            .iter()
+            .flat_map(|x| ys.iter().map(move |y| x * x + y * y))
+            .collect();
+        let segs = isolines(&xs, &ys, &z, 0.501);
+        assert!(!segs.is_empty());
+        let mut sectors = [false; 36];
+        let mut ends: HashMap<(u64, u64), usize> = HashMap::new();
+        for s in &segs {
+            for &(x, y) in s {
+                assert!(
+                    (x * x + y * y - 0.501).abs() <= h * h / 4.0 + 1e-12,
+                    "({x}, {y})"
+                );
+                let a = y.atan2(x).to_degrees() + 180.0;
+                sectors[((a / 10.0) as usize).min(35)] = true;
+                *ends.entry((x.to_bits(), y.to_bits())).or_default() += 1;
+            }
+        }
+        // the whole circle, and closed: every endpoint shared by two segments
+        assert!(sectors.iter().all(|&s| s), "{sectors:?}");
+        assert!(ends.values().all(|&c| c == 2), "open contour");
+        // no contour below the minimum or above the maximum
+        assert!(isolines(&xs, &ys, &z, -0.1).is_empty());
+        assert!(isolines(&xs, &ys, &z, 2.5).is_empty());
+    }
+
+    #[test]
+    fn linear_field_is_contoured_exactly_on_a_nonuniform_grid() {
+        let xs = vec![0.1, 0.2, 0.5, 0.6, 1.3, 2.0];
+        let ys = vec![0.3, 0.35, 0.9, 1.7];
+        let f = |x: f64, y: f64| 2.0 * x - 3.0 * y;
+        let z: Vec<f64> = xs
+            .iter()
+            .flat_map(|&x| ys.iter().map(move |&y| f(x, y)))
+            .collect();
+        let segs = isolines(&xs, &ys, &z, -1.0);
+        assert!(!segs.is_empty());
+        for s in &segs {
+            for &(x, y) in s {
+                assert!((f(x, y) + 1.0).abs() < 1e-12);
+            }
+        }
+        // a NaN corner removes its cells' segments, not the rest
+        let mut z2 = z.clone();
+        z2[2 * ys.len() + 1] = f64::NAN;
+        let s2 = isolines(&xs, &ys, &z2, -1.0);
+        assert!(s2.len() < segs.len() && !s2.is_empty());
+    }
+
+    #[test]
+    fn saddle_cells_give_two_segments() {
+        let xs = vec![0.0, 1.0];
+        let ys = vec![0.0, 1.0];
+        // corners (0,0)=1, (0,1)=0, (1,0)=0, (1,1)=1; level 0.4, centre 0.5 above
+        let z = vec![1.0, 0.0, 0.0, 1.0];
+        let s = isolines(&xs, &ys, &z, 0.4);
+        assert_eq!(s.len(), 2);
+        // the above corners (0,0) and (1,1) connect through the centre, so
+        // each segment cuts off one below corner: (1,0) or (0,1)
+        for seg in &s {
+            let near_10 = seg.iter().all(|p| p.0 > 0.5 && p.1 < 0.5);
+            let near_01 = seg.iter().all(|p| p.0 < 0.5 && p.1 > 0.5);
+            assert!(near_10 || near_01, "{seg:?}");
+        }
+    }
+
+    #[test]
+    fn walk_run_boundary_lies_where_the_costs_cross() {
+        // walk COT = 0.1 + 0.5 x, run COT = 0.3 + 0.2 x − 0.1 y: equal on the
+        // line 0.3 x + 0.1 y = 0.2, i.e. x = (2 − y) / 3, inside the grid for
+        // every y in [0, 1] (x from 0.667 down to 0.333)
+        let xs = lin(0.0, 1.0, 7);
+        let ys = lin(0.0, 1.0, 5);
+        let walk: Vec<f64> = xs
+            .iter()
+            .flat_map(|&x| ys.iter().map(move |_| 0.1 + 0.5 * x))
+            .collect();
+        let run: Vec<f64> = xs
+            .iter()
+            .flat_map(|&x| ys.iter().map(move |&y| 0.3 + 0.2 * x - 0.1 * y))
+            .collect();
+        let b = walk_run_boundary(&xs, &ys, &walk, &run);
+        // one segment per row of cells the line crosses, at least
+        assert!(b.len() >= ys.len() - 1);
+        let mut ymin = f64::INFINITY;
+        let mut ymax = f64::NEG_INFINITY;
+        for s in &b {
+            for &(x, y) in s {
+                assert!((0.3 * x + 0.1 * y - 0.2).abs() < 1e-12, "({x}, {y})");
+                ymin = ymin.min(y);
+                ymax = ymax.max(y);
+            }
+        }
+        assert!(ymin.abs() < 1e-12 && (ymax - 1.0).abs() < 1e-12);
+        // without a converged run anywhere there is no boundary
+        let none = vec![f64::NAN; run.len()];
+        assert!(walk_run_boundary(&xs, &ys, &walk, &none).is_empty());
+    }
+
+    #[test]
+    fn levels_are_round_and_inside() {
+        let l = nice_levels(0.013, 0.27, 8);
+        assert_eq!(l, vec![0.05, 0.1, 0.15, 0.2, 0.25]);
+        let l = nice_levels(1.0, 9.0, 4);
+        assert_eq!(l, vec![2.0, 4.0, 6.0, 8.0]);
+        assert!(nice_levels(1.0, 1.0, 4).is_empty());
+        assert!(nice_levels(f64::INFINITY, 1.0, 4).is_empty());
+    }
+
+    #[test]
+    fn labels_state_the_units_where_they_apply() {
+        assert_eq!(
+            axis_label("speed"),
+            "speed (non-dimensional: leg length, mass, g = 1)"
+        );
+        assert_eq!(axis_label("intervals"), "intervals");
+    }
+}
