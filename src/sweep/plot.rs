@@ -62,58 +62,76 @@ pub fn isolines(xs: &[f64], ys: &[f64], z: &[f64], level: f64) -> Vec<Segment> {
         "z must hold one value per grid point"
     );
     let mut out = Vec::new();
-    if xs.len() < 2 || ny < 2 {
-        return out;
-    }
-    for i in 0..xs.len() - 1 {
-        for j in 0..ny - 1 {
-            // corners counter-clockwise from (i, j)
-            let c = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-            let v: Vec<f64> = c.iter().map(|&(a, b)| z[a * ny + b]).collect();
-            if v.iter().any(|x| !x.is_finite()) {
-                continue;
-            }
-            let above: Vec<bool> = v.iter().map(|&x| x >= level).collect();
-            // the crossing on edge k (corner k to corner k + 1), if any
-            let cross = |k: usize| -> Option<(f64, f64)> {
-                let m = (k + 1) % 4;
-                if above[k] == above[m] {
-                    return None;
-                }
-                // from the edge's lower grid index, so the two cells sharing
-                // an edge compute its crossing bit for bit alike
-                let (a, b) = if c[k] < c[m] { (k, m) } else { (m, k) };
-                let t = (level - v[a]) / (v[b] - v[a]);
-                let (p, q) = ((xs[c[a].0], ys[c[a].1]), (xs[c[b].0], ys[c[b].1]));
-                Some((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)))
-            };
-            let e: Vec<Option<(f64, f64)>> = (0..4).map(cross).collect();
-            let hits: Vec<(f64, f64)> = e.iter().flatten().copied().collect();
-            match hits.len() {
-                2 => out.push([hits[0], hits[1]]),
-                4 => {
-                    // saddle: corners 0 and 2 on one side, 1 and 3 on the other
-                    let centre = v.iter().sum::<f64>() / 4.0 >= level;
-                    let (e0, e1, e2, e3) = (
-                        e[0].expect("4 hits"),
-                        e[1].expect("4 hits"),
-                        e[2].expect("4 hits"),
-                        e[3].expect("4 hits"),
-                    );
-                    if centre == above[0] {
-                        // corners 0 and 2 connect through the centre: cut off 1 and 3
-                        out.push([e0, e1]);
-                        out.push([e2, e3]);
-                    } else {
-                        out.push([e3, e0]);
-                        out.push([e1, e2]);
-                    }
-                }
-                _ => {}
-            }
+    for i in 0..xs.len().saturating_sub(1) {
+        for j in 0..ny.saturating_sub(1) {
+            cell_segments(xs, ys, z, level, (i, j), &mut out);
         }
     }
     out
+}
+
+/// The corners of cell (i, j), counter-clockwise from (i, j).
+fn corners((i, j): (usize, usize)) -> [(usize, usize); 4] {
+    [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)]
+}
+
+/// Whether all four corners of cell (i, j) have a finite value.
+fn cell_finite(z: &[f64], ny: usize, cell: (usize, usize)) -> bool {
+    corners(cell)
+        .iter()
+        .all(|&(a, b)| z[a * ny + b].is_finite())
+}
+
+/// Marching squares in one cell: its 0, 1 or 2 segments of `z = level`.
+fn cell_segments(
+    xs: &[f64],
+    ys: &[f64],
+    z: &[f64],
+    level: f64,
+    cell: (usize, usize),
+    out: &mut Vec<Segment>,
+) {
+    let ny = ys.len();
+    let c = corners(cell);
+    let v: Vec<f64> = c.iter().map(|&(a, b)| z[a * ny + b]).collect();
+    if v.iter().any(|x| !x.is_finite()) {
+        return;
+    }
+    let above: Vec<bool> = v.iter().map(|&x| x >= level).collect();
+    // the crossing on edge k (corner k to corner k + 1), if any
+    let cross = |k: usize| -> Option<(f64, f64)> {
+        let m = (k + 1) % 4;
+        if above[k] == above[m] {
+            return None;
+        }
+        // from the edge's lower grid index, so the two cells sharing an edge
+        // compute its crossing bit for bit alike
+        let (a, b) = if c[k] < c[m] { (k, m) } else { (m, k) };
+        let t = (level - v[a]) / (v[b] - v[a]);
+        let (p, q) = ((xs[c[a].0], ys[c[a].1]), (xs[c[b].0], ys[c[b].1]));
+        Some((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)))
+    };
+    let e: Vec<Option<(f64, f64)>> = (0..4).map(cross).collect();
+    let hits: Vec<(f64, f64)> = e.iter().flatten().copied().collect();
+    match hits.len() {
+        2 => out.push([hits[0], hits[1]]),
+        4 => {
+            // saddle: corners 0 and 2 on one side, 1 and 3 on the other
+            let centre = v.iter().sum::<f64>() / 4.0 >= level;
+            let [Some(e0), Some(e1), Some(e2), Some(e3)] = [e[0], e[1], e[2], e[3]] else {
+                return;
+            };
+            if centre == above[0] {
+                // corners 0 and 2 connect through the centre: cut off 1 and 3
+                out.push([e0, e1]);
+                out.push([e2, e3]);
+            } else {
+                out.push([e3, e0]);
+                out.push([e1, e2]);
+            }
+        }
+        _ => {}
+    }
 }
 
 /// Gait classes of the walking family (vaulting over a stance leg).
@@ -121,15 +139,44 @@ pub const WALK_FAMILY: [&str; 1] = ["walk"];
 /// Gait classes of the running family (bouncing on a stance leg).
 pub const RUN_FAMILY: [&str; 2] = ["run", "grounded_run"];
 
-/// The interpolated walk–run boundary: the zero set of
-/// `walk_cost − run_cost` on the grid (per grid point, the cheapest walk
-/// and the cheapest run of any structure; NaN where a family has no
-/// converged gait). Between two neighbouring points where the winner
-/// changes from walk to run it lies where the linear interpolations of the
-/// two costs cross.
-pub fn walk_run_boundary(xs: &[f64], ys: &[f64], walk: &[f64], run: &[f64]) -> Vec<Segment> {
+/// The interpolated walk–run boundary. Where the four corners of a grid
+/// cell all have both a converged walk and a converged run (`walk`, `run`:
+/// per grid point the cheapest of each family, NaN where it has none), it is
+/// the zero set of `walk − run`: where the linear interpolations of the two
+/// costs cross. Elsewhere it is the line between the cells whose winners
+/// belong to different families (`family`: −1 where a walk wins, +1 where a
+/// run wins, NaN otherwise), i.e. the midpoints between them.
+pub fn walk_run_boundary(
+    xs: &[f64],
+    ys: &[f64],
+    walk: &[f64],
+    run: &[f64],
+    family: &[f64],
+) -> Vec<Segment> {
+    let ny = ys.len();
     let diff: Vec<f64> = walk.iter().zip(run).map(|(w, r)| w - r).collect();
-    isolines(xs, ys, &diff, 0.0)
+    let mut out = Vec::new();
+    for i in 0..xs.len().saturating_sub(1) {
+        for j in 0..ny.saturating_sub(1) {
+            let z = if cell_finite(&diff, ny, (i, j)) {
+                &diff
+            } else {
+                family
+            };
+            cell_segments(xs, ys, z, 0.0, (i, j), &mut out);
+        }
+    }
+    out
+}
+
+/// −1 for a class of the walking family, +1 for the running family, NaN
+/// for any other (or none).
+pub fn family_sign(class: Option<&str>) -> f64 {
+    match class {
+        Some(c) if WALK_FAMILY.contains(&c) => -1.0,
+        Some(c) if RUN_FAMILY.contains(&c) => 1.0,
+        _ => f64::NAN,
+    }
 }
 
 /// About `n` round contour levels strictly inside (lo, hi): steps of 1, 2
@@ -594,7 +641,11 @@ fn phase_diagram(
         .iter()
         .map(|p| p.map_or(f64::NAN, |p| p.family_cot(&RUN_FAMILY)))
         .collect();
-    let boundary = walk_run_boundary(xs, ys, &walk, &run);
+    let family: Vec<f64> = grid
+        .iter()
+        .map(|p| p.map_or(f64::NAN, |p| family_sign(p.winner_class.as_deref())))
+        .collect();
+    let boundary = walk_run_boundary(xs, ys, &walk, &run, &family);
     chart
         .draw_series(
             boundary
@@ -903,7 +954,13 @@ mod tests {
             .iter()
             .flat_map(|&x| ys.iter().map(move |&y| 0.3 + 0.2 * x - 0.1 * y))
             .collect();
-        let b = walk_run_boundary(&xs, &ys, &walk, &run);
+        // the winners' families agree with the costs (walk where cheaper)
+        let family: Vec<f64> = walk
+            .iter()
+            .zip(&run)
+            .map(|(w, r)| if w < r { -1.0 } else { 1.0 })
+            .collect();
+        let b = walk_run_boundary(&xs, &ys, &walk, &run, &family);
         // one segment per row of cells the line crosses, at least
         assert!(b.len() >= ys.len() - 1);
         let mut ymin = f64::INFINITY;
@@ -916,9 +973,24 @@ mod tests {
             }
         }
         assert!(ymin.abs() < 1e-12 && (ymax - 1.0).abs() < 1e-12);
-        // without a converged run anywhere there is no boundary
+        // where a family has no converged gait, the boundary falls back to
+        // the midpoints between walk-won and run-won cells: walks win at
+        // x ≤ 0.5, runs at x ≥ 0.667, so it lies at x = 7/12
         let none = vec![f64::NAN; run.len()];
-        assert!(walk_run_boundary(&xs, &ys, &walk, &none).is_empty());
+        let winners: Vec<f64> = xs
+            .iter()
+            .flat_map(|&x| ys.iter().map(move |_| if x < 0.6 { -1.0 } else { 1.0 }))
+            .collect();
+        let b = walk_run_boundary(&xs, &ys, &walk, &none, &winners);
+        assert_eq!(b.len(), ys.len() - 1);
+        for s in &b {
+            for &(x, _) in s {
+                assert!((x - 7.0 / 12.0).abs() < 1e-12, "{x}");
+            }
+        }
+        // and with neither costs nor walk/run winners there is none
+        let other = vec![f64::NAN; run.len()];
+        assert!(walk_run_boundary(&xs, &ys, &walk, &none, &other).is_empty());
     }
 
     #[test]
