@@ -9,8 +9,10 @@
 #
 # Each array task i runs `gaitopt sweep --out SWEEP_DIR/shard-i FLAGS...`;
 # its shard i/N comes from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT
-# (0-based array 0..N-1). A requeued or re-submitted task resumes its shard
-# from the journal (--resume), losing only the points that were in flight.
+# (0-based array 0..N-1; in a Kubernetes Indexed Job it would come from
+# JOB_COMPLETION_INDEX and GAITOPT_SHARD_COUNT instead). A requeued or
+# re-submitted task resumes its shard from the journal (--resume), losing
+# only the points that were in flight.
 # The merge job (afterany: it also runs when some tasks failed, and then
 # reports the missing points and exits 1) writes SWEEP_DIR/merged.
 #
@@ -23,8 +25,11 @@ if [ -n "${SLURM_ARRAY_TASK_ID:-}" ]; then
     # inside an array task: run this shard
     dir="$1"; shift
     [ "${1:-}" = "--" ] && shift
+    # not --quiet: without a terminal the sweep logs a progress line (points
+    # done, points/s, ETA) every 30 s into logs/shard-i.out; scancel
+    # (SIGTERM) journals what is done and exits 130, a resubmit resumes
     exec "${GAITOPT:?}" sweep --out "$dir/shard-$SLURM_ARRAY_TASK_ID" --resume \
-        --threads "${SLURM_CPUS_PER_TASK:-1}" --quiet "$@"
+        --threads "${SLURM_CPUS_PER_TASK:-1}" "$@"
 fi
 
 if [ $# -lt 1 ]; then

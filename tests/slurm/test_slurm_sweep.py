@@ -101,6 +101,9 @@ def test_each_array_task_ran_its_own_shard(array_run):
         lo, hi = man["positions"]
         # contiguous blocks of the 12-point snake order: 3 points each
         assert (lo, hi) == (i * POINTS // SHARDS, (i + 1) * POINTS // SHARDS)
+        # a batch log has no terminal: progress lines, the last at the end
+        per = POINTS // SHARDS
+        assert re.search(rf"sweep: {per}/{per} points, [0-9.]+ points/s, ETA 0 s", log), log
         ids = set(table(shard))
         assert len(ids) == hi - lo
         assert not ids & seen, f"shard {i} repeats {ids & seen}"
