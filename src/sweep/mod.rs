@@ -8,12 +8,14 @@
 //!   previous point of a block, cold safety nets);
 //! - [`journal`]: the fsync'd JSONL journal that makes a sweep resumable;
 //! - [`table`]: `points.csv` and `points.parquet`, rebuilt from the journal;
-//! - [`merge`]: merging shard directories.
+//! - [`merge`]: merging shard directories;
+//! - [`plot`]: SVG phase diagrams and cost curves of a sweep directory.
 
 pub mod grid;
 pub mod journal;
 pub mod merge;
 pub mod order;
+pub mod plot;
 pub mod point;
 pub mod table;
 
@@ -299,7 +301,13 @@ pub fn run(
         .into_par_iter()
         .try_for_each(|range| -> Result<(), SweepError> {
             let mut prev: Option<(String, Neighbour)> = None;
+            let mut interrupted = false;
             for item in &points[range.start - first..range.end - first] {
+                // an interrupt: launch no further point
+                if stop_requested(opts) {
+                    interrupted = true;
+                    break;
+                }
                 let (pos, idx, spec) = (item.0, &item.1, &item.2);
                 let linear = plan.grid.linear(idx);
                 let id = point_id(linear);
@@ -311,6 +319,11 @@ pub fn run(
                 let step = pos % block;
                 let nb = prev.as_ref().map(|p| &p.1);
                 let res = point::solve_point_warm(spec, &plan.structures, nb, step, &cont, opts);
+                // a point the interrupt cut short is not journaled: --resume redoes it
+                if stop_requested(opts) && res.rows.iter().any(|r| r.status == "cancelled") {
+                    interrupted = true;
+                    break;
+                }
                 if let Some(best) = &res.best {
                     let text = serde_json::to_vec_pretty(best).map_err(anyhow::Error::from)?;
                     journal::write_atomic(&gait_path(out, &id), &text)?;
@@ -339,7 +352,9 @@ pub fn run(
                 }
                 prev = Some((id, res.neighbour));
             }
-            if let Some((pid, _)) = &prev {
+            // an interrupted block keeps its last seed, so --resume warms the
+            // next point exactly as an uninterrupted run would
+            if let Some((pid, _)) = prev.as_ref().filter(|_| !interrupted) {
                 let _ = std::fs::remove_file(seed_path(out, pid));
             }
             Ok(())
@@ -366,6 +381,13 @@ fn seed_path(dir: &Path, id: &str) -> PathBuf {
 fn read_seed(dir: &Path, id: &str) -> Option<Neighbour> {
     let text = std::fs::read(seed_path(dir, id)).ok()?;
     serde_json::from_slice(&text).ok()
+}
+
+/// Whether [`SearchOptions::cancel`] is set (an interrupt of the sweep).
+fn stop_requested(opts: &SearchOptions) -> bool {
+    opts.cancel
+        .as_ref()
+        .is_some_and(|c| c.load(std::sync::atomic::Ordering::SeqCst))
 }
 
 /// Directory helper for callers: `dir/gaits/<id>.json`.
