@@ -263,8 +263,10 @@ impl Job<'_> {
 
 /// Initial barrier parameter μ₀ of a warm start. A converged neighbour sits
 /// near the central path's end, so starting at the cold μ₀ = 0.1 would first
-/// pull it back into the interior; 1e-3 keeps most of that (see the README's
-/// continuation section for the measurements behind the value).
+/// pull it back into the interior. Only the primal point is warm (the bound
+/// multipliers restart at 1), so μ₀ is not taken lower; the value is a
+/// choice, not tuned (bench sweep: warm starts took 30 iterations on average
+/// against 41 for the winning cold start).
 pub const WARM_MU_INIT: f64 = 1e-3;
 
 /// Bound push κ₁ = κ₂ of a warm start (cold: 1e-2): the neighbour's active

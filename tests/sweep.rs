@@ -259,12 +259,22 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
     assert_eq!(winner_class(at(2.0, 1.6)), "run");
     for r in &reference {
         assert_eq!(r.rows.iter().filter(|w| w.winner).count(), 1, "{}", r.id);
-        assert!(r.rows.iter().all(|w| !w.warm));
         assert!(full.join("gaits").join(format!("{}.json", r.id)).exists());
     }
+    // continuation: the first point of the block is cold, later points
+    // start warm from their predecessor; the seeds are gone at the end
+    assert!(reference[0].position == 0 && reference[0].rows.iter().all(|w| !w.warm));
+    assert!(
+        reference
+            .iter()
+            .any(|r| r.rows.iter().any(|w| w.warm && w.winner)),
+        "some winner from a warm start"
+    );
+    assert!(!full.join("warm").exists());
     let man: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(full.join("sweep.json")).unwrap()).unwrap();
     assert_eq!(man["points"], 6);
+    assert_eq!(man["continuation"]["enabled"], true);
     assert_eq!(man["grid"]["axes"][0]["field"], "speed");
     let g: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(full.join("gaits").join("p000000.json")).unwrap(),
@@ -346,11 +356,23 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
         1 + 18
     );
 
-    // shards: 0/2 and 1/2 merge to the reference; one shard alone is incomplete
+    // --resume with other continuation settings is refused
+    let o = sweep_into(&killed, &["--resume", "--cold"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("continuation differs"));
+
+    // Shards: 0/2 and 1/2 merge to the reference; one shard alone is
+    // incomplete. A shard's first point has no neighbour and starts cold,
+    // so shards equal a single run bit for bit only without continuation.
+    let cold_ref = root.join("cold");
+    let o = sweep_into(&cold_ref, &["--cold"]);
+    assert_eq!(o.status.code(), Some(0));
+    let reference = records(&cold_ref);
+    assert!(reference.iter().all(|r| r.rows.iter().all(|w| !w.warm)));
     let s0 = root.join("s0");
     let s1 = root.join("s1");
     for (d, s) in [(&s0, "0/2"), (&s1, "1/2")] {
-        let o = sweep_into(d, &["--shard", s]);
+        let o = sweep_into(d, &["--shard", s, "--cold"]);
         assert_eq!(
             o.status.code(),
             Some(0),
@@ -362,7 +384,7 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
     // the same shard from Slurm's variables (a 1-based array: TASK_MIN = 1)
     let s1_env = root.join("s1_env");
     let mut a: Vec<&str> = GRID.to_vec();
-    a.extend(["--out", s1_env.to_str().unwrap()]);
+    a.extend(["--out", s1_env.to_str().unwrap(), "--cold"]);
     let o = Command::new(exe())
         .args(&a)
         .env("SLURM_ARRAY_TASK_ID", "2")
@@ -424,6 +446,20 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("grids differ"), "{err}");
+    // nor a continuation shard with a cold one
+    let warm_s1 = root.join("warm_s1");
+    let o = sweep_into(&warm_s1, &["--shard", "1/2"]);
+    assert_eq!(o.status.code(), Some(0));
+    let o = gaitopt(&[
+        "sweep",
+        "merge",
+        part.to_str().unwrap(),
+        s0.to_str().unwrap(),
+        warm_s1.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("continuation differs"), "{err}");
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -136,7 +136,7 @@ fn walk_run_boundary_along_the_human_stride_curve() {
     // independent fields, so the curve is walked point by point through the
     // sweep's point solver, as a block of the traversal order would be)
     let step = 0.1;
-    let speeds: Vec<f64> = (0..8).map(|i| 0.35 + step * i as f64).collect();
+    let speeds: Vec<f64> = (0..8).map(|i| (35.0 + 10.0 * i as f64) / 100.0).collect();
     let structures = base().structures();
     let cont = Continuation::default();
     let opts = SearchOptions::default();
@@ -173,6 +173,7 @@ fn walk_run_boundary_along_the_human_stride_curve() {
         }
     }
     let v_bisect = 0.5 * (lo + hi);
+    eprintln!("along D = 2.5 V^0.6: {speeds:?} -> {classes:?}; boundary {v_sweep} (sweep), {v_bisect:.3} (bisection)");
     assert!(
         (v_bisect - v_sweep).abs() <= step,
         "sweep boundary {v_sweep} vs bisection {v_bisect} (classes {classes:?})"
