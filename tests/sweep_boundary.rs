@@ -206,8 +206,8 @@ fn walk_run_boundary_along_the_human_stride_curve() {
 
 #[test]
 fn continuation_and_cold_sweeps_agree_on_class_and_cost() {
-    // 4 × 3 points: one block, so points 1–4 and 6–9 and 11 are warm only,
-    // 5 and 10 have the cold safety net, 0 is cold.
+    // 4 × 3 points: one block, so point 0 is cold, point 10 has the cold
+    // safety net, the others are warm only unless a class changes.
     let speeds = [0.3, 0.6, 0.9, 1.2];
     let strides = [0.6, 1.2, 1.8];
     let warm = run(&plan(&speeds, &strides, Continuation::default()), "warm");

@@ -126,7 +126,7 @@ impl Default for Continuation {
         Continuation {
             enabled: true,
             block: 20,
-            net_every: 5,
+            net_every: 10,
         }
     }
 }
