@@ -95,7 +95,7 @@ pub fn resimulate(nlp: &GaitNlp, x: &[f64]) -> Resimulation {
                 .iter()
                 .enumerate()
                 .map(|(c, ct)| LegInterval {
-                    foot: x[lay.foot[ct.leg]] + ct.foot_shift,
+                    foot: ct.position(x),
                     f0: x[ph.force(k, c)],
                     f1: x[ph.force(k + 1, c)],
                     r0: ph.force_rate(k, c).map_or(0.0, |i| x[i]),

@@ -492,8 +492,9 @@ pub fn optimize(
         model: spec.model.to_string(),
         cost_model: spec.cost.to_string(),
         speed: spec.speed,
-        stride_length: spec.stride_length,
-        period: spec.period(),
+        // the solved D and T (a free stride's optimum, else the spec's)
+        stride_length: problem.layout.stride_length_at(x),
+        period: problem.layout.period_at(x),
         gait,
         starts_at_best,
         distinct_gaits_at_best,

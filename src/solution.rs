@@ -133,9 +133,36 @@ pub struct Gait {
     /// for a stance that looks the same run backwards, §12 obs. 9).
     pub time_reversal_asymmetry: f64,
     /// Share of stance nodes at which each constraint is active (within 0.5 %).
+    /// With a free stride also `stride_length_min` and `stride_length_max`
+    /// (1 when D sits at that bound within 0.5 %, else 0).
     pub active_constraints: Vec<ActiveConstraint>,
+    /// With a free stride length: the optimal D and T, the bounds, and
+    /// which bound binds. Absent when D was fixed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_stride: Option<FreeStrideResult>,
     /// Sampled trajectories.
     pub samples: Samples,
+}
+
+/// The answer of a free-stride solve: the stride of least cost of
+/// transport at the given speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FreeStrideResult {
+    /// Always true: D was a decision variable (`stride_length = "free"`).
+    pub free: bool,
+    /// The optimal stride length D (leg lengths).
+    pub stride_length: f64,
+    /// Its period T = D/V (time units, √(l/g)).
+    pub period: f64,
+    /// The lower bound D_min (leg lengths).
+    pub stride_length_min: f64,
+    /// The upper bound D_max (leg lengths).
+    pub stride_length_max: f64,
+    /// `stride_length_min` or `stride_length_max` when D sits at that bound
+    /// (within 0.5 %): then the optimum is the bound's, not the model's.
+    pub active_bound: Option<String>,
+    /// What was minimised: the ε-smoothed cost per distance, `cost` / D.
+    pub smoothed_cost_of_transport: f64,
 }
 
 /// One constraint and how much of the stance it binds.
@@ -156,10 +183,12 @@ pub const SYMMETRY_TOLERANCE: f64 = 0.02;
 /// Decode the solution vector `x` of `nlp` with objective value `objective`.
 pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
     let regularization = nlp.regularization(x);
-    let cost = objective - regularization;
-    let metabolic_cost = nlp.metabolic_cost(x);
     let lay = &nlp.layout;
-    let t_total = lay.period;
+    let d_opt = lay.stride_length_at(x);
+    // with a free stride the objective holds the cost per distance
+    let cost = (objective - regularization) * lay.free_stride.map_or(1.0, |_| d_opt);
+    let metabolic_cost = nlp.metabolic_cost(x);
+    let t_total = lay.period_at(x);
     let mut phases = Vec::new();
     let mut t0 = 0.0;
     for ph in &lay.phases {
@@ -172,6 +201,24 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         t0 += d;
     }
     let foot = [x[lay.foot[0]], x[lay.foot[1]]];
+    let free_stride = lay.free_stride.map(|f| {
+        let active_bound = if d_opt <= f.min * (1.0 + ACTIVE_TOLERANCE) {
+            Some("stride_length_min".to_string())
+        } else if d_opt >= f.max * (1.0 - ACTIVE_TOLERANCE) {
+            Some("stride_length_max".to_string())
+        } else {
+            None
+        };
+        FreeStrideResult {
+            free: true,
+            stride_length: d_opt,
+            period: t_total,
+            stride_length_min: f.min,
+            stride_length_max: f.max,
+            active_bound,
+            smoothed_cost_of_transport: cost / d_opt,
+        }
+    });
     let mut s = Samples::default();
     let mut peak: f64 = 0.0;
     let kneed = nlp.model.is_kneed();
@@ -199,7 +246,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
                 let mut l = [0.0; 2];
                 for (c, ct) in ph.contacts.iter().enumerate() {
                     f[ct.leg] = x[ph.force(k, c)];
-                    let dx = st[0] - (foot[ct.leg] + ct.foot_shift);
+                    let dx = st[0] - ct.position(x);
                     l[ct.leg] = (dx * dx + st[1] * st[1]).sqrt();
                     peak = peak.max(f[ct.leg]);
                 }
@@ -278,6 +325,12 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         "min_stance_time".to_string(),
         at_eps as f64 / singles.len().max(1) as f64,
     ));
+    if let Some(fs) = &free_stride {
+        for bound in ["stride_length_min", "stride_length_max"] {
+            let on = fs.active_bound.as_deref() == Some(bound);
+            active_constraints.push((bound.to_string(), on as u8 as f64));
+        }
+    }
     let active_constraints = active_constraints
         .into_iter()
         .map(|(name, active_fraction)| ActiveConstraint {
@@ -312,7 +365,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         work_free: lp + ln > 0.0 && wp + wn < 0.01 * (lp + ln),
         metabolic_cost,
         objective,
-        cost_of_transport: metabolic_cost / lay.stride_length,
+        cost_of_transport: metabolic_cost / d_opt,
         double_support_fraction: frac(PhaseKind::Double),
         flight_fraction: frac(PhaseKind::Flight),
         phases,
@@ -322,6 +375,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         symmetric: symmetry_error < SYMMETRY_TOLERANCE,
         time_reversal_asymmetry,
         active_constraints,
+        free_stride,
         samples: s,
     }
 }
@@ -341,7 +395,7 @@ fn stance_profile(nlp: &GaitNlp, x: &[f64], leg: usize) -> (f64, Vec<(f64, f64, 
         let h = x[ph.duration] / ph.intervals as f64;
         for k in 0..ph.nodes() {
             let b = ph.node(k);
-            let dx = x[b] - (x[lay.foot[leg]] + ph.contacts[c].foot_shift);
+            let dx = x[b] - ph.contacts[c].position(x);
             let (l, _) = leg_length_and_rate(dx, x[b + 1], x[b + 2], x[b + 3]);
             out.push((t + k as f64 * h, x[ph.force(k, c)], l));
         }
@@ -392,10 +446,10 @@ pub fn symmetry_error(nlp: &GaitNlp, x: &[f64]) -> f64 {
     if p1.is_empty() || p2.is_empty() || t1 <= 0.0 || t2 <= 0.0 {
         return 1.0;
     }
-    let d = lay.stride_length;
+    let d = lay.stride_length_at(x);
     let step = (x[lay.foot[1]] - x[lay.foot[0]]).rem_euclid(d);
     let step_err = (step - 0.5 * d).abs() / d;
-    let dur_err = (t1 - t2).abs() / lay.period;
+    let dur_err = (t1 - t2).abs() / lay.period_at(x);
     let peak = p1
         .iter()
         .chain(p2.iter())

@@ -44,6 +44,8 @@ pub const FIELD_NAMES: &[&str] = &[
     "cost",
     "speed",
     "stride_length",
+    "stride_length_min",
+    "stride_length_max",
     "max_leg_force",
     "max_leg_length",
     "structure",
@@ -147,9 +149,22 @@ pub struct CaseMeta {
     pub claim: String,
 }
 
+/// Default lower bound of a free stride length (leg lengths).
+pub const DEFAULT_STRIDE_LENGTH_MIN: f64 = 0.2;
+/// Default upper bound of a free stride length (leg lengths).
+pub const DEFAULT_STRIDE_LENGTH_MAX: f64 = 4.0;
+
+/// Bits of the NaN that stands for `stride_length = "free"` between the
+/// field's deserialiser and [`ProblemSpec`]'s (never stored in a spec: a
+/// free spec has [`ProblemSpec::free_stride`] set and a finite initial D).
+const FREE_STRIDE_BITS: u64 = 0x7ff8_0000_0000_f4ee;
+
 /// One gait optimisation problem.
+///
+/// (De)serialised through the derived code (`remote = "Self"`) plus one
+/// step: `stride_length = "free"` sets [`ProblemSpec::free_stride`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct ProblemSpec {
     /// Preset metadata; ignored by the optimiser.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -166,7 +181,29 @@ pub struct ProblemSpec {
     /// Average forward speed V (non-dimensional, Froude-like), in (0, 10].
     pub speed: f64,
     /// Stride length D (leg lengths), in (0, 10]. The period is T = D/V.
+    /// In TOML also `"free"` ([`ProblemSpec::free_stride`]): D is then a
+    /// decision variable in [`ProblemSpec::stride_length_min`],
+    /// [`ProblemSpec::stride_length_max`], and this field holds the initial
+    /// D ([`ProblemSpec::initial_stride_length`]).
+    #[serde(
+        deserialize_with = "de::stride_length",
+        serialize_with = "de::ser_stride_length"
+    )]
     pub stride_length: f64,
+    /// With a free stride: D is optimised at the given speed (so the period
+    /// T = D/V is free too) and the objective is the cost per distance, the
+    /// cost of transport. Written `stride_length = "free"` in TOML and
+    /// `--stride free` on the command line.
+    #[serde(skip)]
+    pub free_stride: bool,
+    /// Lower bound of a free stride length (leg lengths), in (0, 10].
+    /// Default 0.2. Only with `stride_length = "free"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stride_length_min: Option<f64>,
+    /// Upper bound of a free stride length (leg lengths), in (0, 10].
+    /// Default 4. Only with `stride_length = "free"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stride_length_max: Option<f64>,
     /// Maximum compressive leg force F_max (body weights), in (0, 100]. Default 3.
     #[serde(default = "defaults::max_leg_force", alias = "F_max", alias = "fmax")]
     pub max_leg_force: f64,
@@ -263,6 +300,29 @@ pub struct ProblemSpec {
     /// Wall-time limit per start in seconds; absent means none.
     #[serde(default)]
     pub time_limit_s: Option<f64>,
+}
+
+impl Serialize for ProblemSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if self.free_stride {
+            let mut marked = self.clone();
+            marked.stride_length = f64::from_bits(FREE_STRIDE_BITS);
+            ProblemSpec::serialize(&marked, s)
+        } else {
+            ProblemSpec::serialize(self, s)
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ProblemSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut spec = ProblemSpec::deserialize(d)?;
+        if spec.stride_length.to_bits() == FREE_STRIDE_BITS {
+            spec.free_stride = true;
+            spec.stride_length = spec.initial_stride_length();
+        }
+        Ok(spec)
+    }
 }
 
 mod defaults {
@@ -486,6 +546,53 @@ mod de {
         d.deserialize_seq(V)
     }
 
+    /// `stride_length = 1.4` or `stride_length = "free"` (then the NaN of
+    /// [`FREE_STRIDE_BITS`], which [`ProblemSpec`]'s deserialiser turns
+    /// into [`ProblemSpec::free_stride`]).
+    pub fn stride_length<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = f64;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("`stride_length`: a number (leg lengths) or \"free\"")
+            }
+            fn visit_f64<E: Error>(self, v: f64) -> Result<f64, E> {
+                // a NaN read from input stays an invalid number, never "free"
+                Ok(if v.to_bits() == FREE_STRIDE_BITS {
+                    f64::NAN
+                } else {
+                    v
+                })
+            }
+            fn visit_i64<E: Error>(self, v: i64) -> Result<f64, E> {
+                Ok(v as f64)
+            }
+            fn visit_u64<E: Error>(self, v: u64) -> Result<f64, E> {
+                Ok(v as f64)
+            }
+            fn visit_str<E: Error>(self, s: &str) -> Result<f64, E> {
+                if s == "free" {
+                    Ok(f64::from_bits(FREE_STRIDE_BITS))
+                } else {
+                    Err(E::custom(format!(
+                        "`stride_length`: `{}` is neither a number (leg lengths) nor \"free\"",
+                        clip(s)
+                    )))
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+
+    /// `stride_length` as a number, or `"free"` for the free-stride marker.
+    pub fn ser_stride_length<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.to_bits() == FREE_STRIDE_BITS {
+            s.serialize_str("free")
+        } else {
+            s.serialize_f64(*v)
+        }
+    }
+
     /// At most 80 characters of `s`, for error messages that echo input.
     pub fn clip(s: &str) -> String {
         if s.chars().count() <= 80 {
@@ -597,6 +704,9 @@ impl ProblemSpec {
             cost: CostExpr::default(),
             speed,
             stride_length,
+            free_stride: false,
+            stride_length_min: None,
+            stride_length_max: None,
             max_leg_force: defaults::max_leg_force(),
             max_leg_length: defaults::max_leg_length(),
             structure: defaults::structure(),
@@ -684,9 +794,45 @@ impl ProblemSpec {
         Self::from_toml_str(&text, &shown)
     }
 
-    /// Stride period T = D/V.
+    /// Stride period T = D/V (with a free stride, of the initial D).
     pub fn period(&self) -> f64 {
         self.stride_length / self.speed
+    }
+
+    /// Make the stride free in [min, max] (`None`: the defaults) and set
+    /// the initial D ([`ProblemSpec::initial_stride_length`]).
+    pub fn set_free_stride(&mut self, min: Option<f64>, max: Option<f64>) {
+        self.free_stride = true;
+        self.stride_length_min = min;
+        self.stride_length_max = max;
+        self.stride_length = self.initial_stride_length();
+    }
+
+    /// The bounds [D_min, D_max] of a free stride, defaults filled in
+    /// (0.2 and 4 leg lengths).
+    pub fn stride_length_bounds(&self) -> (f64, f64) {
+        (
+            self.stride_length_min.unwrap_or(DEFAULT_STRIDE_LENGTH_MIN),
+            self.stride_length_max.unwrap_or(DEFAULT_STRIDE_LENGTH_MAX),
+        )
+    }
+
+    /// The D a free-stride solve starts from: the human preferred stride
+    /// D = 2.5 V^0.6 (Alexander; physics notes) clipped to the bounds,
+    /// kept 5 % of the range inside them so the start is interior. With a
+    /// fixed stride, `stride_length`.
+    pub fn initial_stride_length(&self) -> f64 {
+        if !self.free_stride {
+            return self.stride_length;
+        }
+        let (lo, hi) = self.stride_length_bounds();
+        let d = 2.5 * self.speed.max(0.0).powf(0.6);
+        let margin = 0.05 * (hi - lo).abs();
+        if d.is_finite() && lo.is_finite() && hi.is_finite() && lo < hi {
+            d.clamp(lo + margin, hi - margin)
+        } else {
+            d
+        }
     }
 
     /// Intervals used for a double-stance phase.
@@ -919,6 +1065,56 @@ impl ProblemSpec {
         }
     }
 
+    /// The bounds of a free stride: each in (0, 10], min below max; and
+    /// none without a free stride (they would be ignored).
+    fn validate_stride_bounds(&self) -> Result<(), SpecError> {
+        let fields = [
+            ("stride_length_min", self.stride_length_min),
+            ("stride_length_max", self.stride_length_max),
+        ];
+        if !self.free_stride {
+            if let Some((field, Some(v))) = fields.iter().find(|(_, v)| v.is_some()) {
+                return Err(SpecError::Invalid {
+                    field,
+                    value: v.to_string(),
+                    allowed: format!(
+                        "bounds a free stride only: set stride_length = \"free\" (--stride free), or drop `{field}` (stride_length = {} is fixed)",
+                        self.stride_length
+                    ),
+                });
+            }
+            return Ok(());
+        }
+        for (field, v) in fields {
+            if let Some(v) = v {
+                check_range(field, v, 0.0, 10.0, true)?;
+            }
+        }
+        let (lo, hi) = self.stride_length_bounds();
+        if lo >= hi {
+            let (field, value) = if self.stride_length_min.is_some() {
+                ("stride_length_min", lo)
+            } else {
+                ("stride_length_max", hi)
+            };
+            return Err(SpecError::Invalid {
+                field,
+                value: value.to_string(),
+                allowed: format!(
+                    "stride_length_min = {lo} must be below stride_length_max = {hi} (for one stride length, give stride_length = D instead of \"free\")"
+                ),
+            });
+        }
+        if self.symmetric {
+            return Err(SpecError::Invalid {
+                field: "symmetric",
+                value: "true with stride_length = \"free\"".into(),
+                allowed: "imposed symmetry is not implemented for a free stride length; drop `symmetric` or fix stride_length".into(),
+            });
+        }
+        Ok(())
+    }
+
     /// Check every field; the first failure names the field and its range.
     pub fn validate(&self) -> Result<(), SpecError> {
         let invalid = |field: &'static str, value: String, allowed: String| {
@@ -930,6 +1126,7 @@ impl ProblemSpec {
         };
         check_range("speed", self.speed, 0.0, 10.0, true)?;
         check_range("stride_length", self.stride_length, 0.0, 10.0, true)?;
+        self.validate_stride_bounds()?;
         let cost = de::clip(&self.cost.to_string());
         if self.cost.terms.is_empty() || self.cost.terms.len() > MAX_COST_TERMS {
             return invalid(
@@ -963,8 +1160,29 @@ impl ProblemSpec {
             );
         }
         check_range("min_stance_time", self.min_stance_time, 0.0, 1e3, true)?;
+        if self.free_stride {
+            // the shortest stride allowed must leave room for both single stances
+            let (lo, _) = self.stride_length_bounds();
+            let t = lo / self.speed;
+            if self.min_stance_time >= t / 4.0 {
+                let need = 4.0 * self.min_stance_time * self.speed;
+                return invalid(
+                    if self.stride_length_min.is_some() {
+                        "stride_length_min"
+                    } else {
+                        "min_stance_time"
+                    },
+                    self.stride_length_min.unwrap_or(lo).to_string(),
+                    format!(
+                        "the shortest free stride is too short for the stance-time bound: stride_length_min / speed = {t:.4} must exceed 4 × min_stance_time = {:.4}, i.e. stride_length_min > {need:.4} at speed {} (or lower min_stance_time)",
+                        4.0 * self.min_stance_time,
+                        self.speed
+                    ),
+                );
+            }
+        }
         let t = self.period();
-        if self.min_stance_time >= t / 4.0 {
+        if !self.free_stride && self.min_stance_time >= t / 4.0 {
             // the two single stances need ≥ ε_t each, with room to spare:
             // T > 4 ε_t; say which one the user most likely got wrong
             let need = 4.0 * self.min_stance_time * self.speed;

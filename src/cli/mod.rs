@@ -139,9 +139,17 @@ pub struct ProblemArgs {
     /// Average speed V in √(g·l), in (0, 10]. [default: 0.39 without --config]
     #[arg(long, allow_hyphen_values = true)]
     pub speed: Option<f64>,
-    /// Stride length D in leg lengths, in (0, 10]. [default: 1.36 without --config]
+    /// Stride length D in leg lengths, in (0, 10]; or `free`: D is optimised
+    /// at the given speed (in [--stride-min, --stride-max]) and the cost of
+    /// transport (cost / D) is minimised. [default: 1.36 without --config]
     #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length")]
-    pub stride: Option<f64>,
+    pub stride: Option<String>,
+    /// Lower bound of a free stride length (--stride free), leg lengths. [default: 0.2]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length-min")]
+    pub stride_min: Option<f64>,
+    /// Upper bound of a free stride length (--stride free), leg lengths. [default: 4]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length-max")]
+    pub stride_max: Option<f64>,
     /// Maximum leg force F_max in body weights, in (0, 100]. [default: 3]
     #[arg(long, allow_hyphen_values = true, visible_alias = "max-leg-force")]
     pub fmax: Option<f64>,
@@ -337,7 +345,26 @@ impl ProblemArgs {
             };
         }
         set!(speed, speed);
-        set!(stride, stride_length);
+        if let Some(d) = &self.stride {
+            if d.trim() == "free" {
+                s.free_stride = true;
+            } else {
+                s.free_stride = false;
+                s.stride_length = d.trim().parse::<f64>().map_err(|_| {
+                    bad(
+                        "stride_length",
+                        d,
+                        "must be a number in (0, 10] (leg lengths) or `free`",
+                    )
+                })?;
+            }
+        }
+        set_opt!(stride_min, stride_length_min);
+        set_opt!(stride_max, stride_length_max);
+        if s.free_stride {
+            // the initial D follows the final speed and bounds
+            s.stride_length = s.initial_stride_length();
+        }
         set!(fmax, max_leg_force);
         set!(lmax, max_leg_length);
         set!(intervals, intervals);
@@ -582,6 +609,20 @@ pub fn summary(sol: &Solution) -> String {
         "  cost         {:.6} per stride (metabolic, exact), cost of transport {:.6}; smoothed objective {:.6}",
         g.metabolic_cost, g.cost_of_transport, g.objective
     );
+    if let Some(fs) = &g.free_stride {
+        let _ = writeln!(
+            o,
+            "  free stride  optimal D = {:.4} leg lengths (T = {:.4}) in [{}, {}]{}; minimised cost of transport (smoothed) {:.6}",
+            fs.stride_length,
+            fs.period,
+            fs.stride_length_min,
+            fs.stride_length_max,
+            fs.active_bound
+                .as_deref()
+                .map_or(String::new(), |b| format!(", at the bound {b} (active)")),
+            fs.smoothed_cost_of_transport
+        );
+    }
     let pruned = sol
         .starts
         .iter()

@@ -5,7 +5,10 @@
 //! with the force (and, for springy legs, the force rate) of each leg in
 //! contact; a flight phase has one node, its start state `[x, y, vx, vy]`, and
 //! is mapped to its end by the exact ballistic arc. Last come the two foot
-//! positions x_c1, x_c2.
+//! positions x_c1, x_c2; with a free stride length ([`FreeStride`]) then D
+//! and, for each leg whose stance wraps past the stride end, its next
+//! footfall x_c' (= x_c + D by a linear row), so that D enters only linear
+//! rows and the node function never sees it.
 
 use crate::gait::structure::{PhaseKind, Structure};
 
@@ -18,8 +21,39 @@ pub struct Contact {
     /// 0 or 1.
     pub leg: usize,
     /// The foot sits at x_c[leg] + foot_shift; D for the part of a wrapped
-    /// stance that belongs to the next stride's footfall, else 0.
+    /// stance that belongs to the next stride's footfall, else 0 (with a
+    /// free stride, the initial D: starting points use it).
     pub foot_shift: f64,
+    /// Index of the foot-position variable this contact stands on: x_c[leg],
+    /// or with a free stride and a nonzero shift, the next footfall x_c'.
+    pub foot: usize,
+    /// Constant added to `x[foot]`: `foot_shift` with a fixed stride, 0 on
+    /// a free stride's next footfall.
+    pub foot_offset: f64,
+}
+
+impl Contact {
+    /// The foot's horizontal position at the point `x`.
+    #[inline]
+    pub fn position(&self, x: &[f64]) -> f64 {
+        x[self.foot] + self.foot_offset
+    }
+}
+
+/// A free stride length: D is a decision variable, T = D/V.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeStride {
+    /// Index of the variable D.
+    pub index: usize,
+    /// Per leg, the index of its next footfall x_c' = x_c + D (legs whose
+    /// stance wraps past the stride end).
+    pub next_foot: [Option<usize>; 2],
+    /// The fixed speed V.
+    pub speed: f64,
+    /// D_min.
+    pub min: f64,
+    /// D_max.
+    pub max: f64,
 }
 
 /// One phase's slice of the variable vector.
@@ -85,10 +119,12 @@ pub struct Layout {
     pub foot: [usize; 2],
     /// Total number of variables.
     pub n: usize,
-    /// Stride length D.
+    /// Stride length D (with a free stride, the initial D).
     pub stride_length: f64,
-    /// Period T.
+    /// Period T (with a free stride, of the initial D).
     pub period: f64,
+    /// The free stride length's variables, if D is free.
+    pub free_stride: Option<FreeStride>,
     /// Variables per contact per node (1, or 2 for springy legs).
     pub per_contact: usize,
 }
@@ -136,6 +172,8 @@ impl Layout {
                 .map(|&leg| Contact {
                     leg,
                     foot_shift: shift[p][leg],
+                    foot: usize::MAX,
+                    foot_offset: shift[p][leg],
                 })
                 .collect();
             let duration = next;
@@ -152,6 +190,9 @@ impl Layout {
             phases.push(layout);
         }
         let foot = [next, next + 1];
+        for c in phases.iter_mut().flat_map(|p| p.contacts.iter_mut()) {
+            c.foot = foot[c.leg];
+        }
         Layout {
             structure: structure.clone(),
             phases,
@@ -159,7 +200,61 @@ impl Layout {
             n: next + 2,
             stride_length,
             period,
+            free_stride: None,
             per_contact,
+        }
+    }
+
+    /// Free the stride length at speed `speed` within [min, max]: append D
+    /// and the next footfalls, and put the shifted contacts on them.
+    pub fn with_free_stride(mut self, speed: f64, min: f64, max: f64) -> Self {
+        let index = self.n;
+        self.n += 1;
+        let mut next_foot = [None, None];
+        for ph in &mut self.phases {
+            for c in &mut ph.contacts {
+                if c.foot_shift != 0.0 {
+                    let i = *next_foot[c.leg].get_or_insert_with(|| {
+                        self.n += 1;
+                        self.n - 1
+                    });
+                    c.foot = i;
+                    c.foot_offset = 0.0;
+                }
+            }
+        }
+        self.free_stride = Some(FreeStride {
+            index,
+            next_foot,
+            speed,
+            min,
+            max,
+        });
+        self
+    }
+
+    /// The stride length at the point `x`: D's variable, or the fixed D.
+    pub fn stride_length_at(&self, x: &[f64]) -> f64 {
+        self.free_stride
+            .map_or(self.stride_length, |f| x[f.index])
+    }
+
+    /// The period at the point `x`: D/V with a free stride, else fixed.
+    pub fn period_at(&self, x: &[f64]) -> f64 {
+        self.free_stride
+            .map_or(self.period, |f| x[f.index] / f.speed)
+    }
+
+    /// Fill a starting point's free-stride variables: D = the layout's
+    /// initial D, and each next footfall x_c + D.
+    pub fn fill_free_stride(&self, x: &mut [f64]) {
+        if let Some(f) = self.free_stride {
+            x[f.index] = self.stride_length;
+            for (leg, nf) in f.next_foot.iter().enumerate() {
+                if let Some(i) = nf {
+                    x[*i] = x[self.foot[leg]] + self.stride_length;
+                }
+            }
         }
     }
 

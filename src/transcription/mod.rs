@@ -45,14 +45,21 @@ pub fn transcribe(
     start: StartSpec,
 ) -> Result<GaitNlp, TranscriptionError> {
     let model = spec.model.leg_model();
-    let layout = Layout::new(
+    // a free stride starts from its initial D (the human preferred stride
+    // clipped to the bounds): the starting points are laid out for it
+    let d0 = spec.initial_stride_length();
+    let mut layout = Layout::new(
         structure,
         spec.intervals,
         spec.double_stance_intervals(),
-        spec.stride_length,
-        spec.period(),
+        d0,
+        d0 / spec.speed,
         if model.has_force_rate() { 2 } else { 1 },
     );
+    if spec.free_stride {
+        let (lo, hi) = spec.stride_length_bounds();
+        layout = layout.with_free_stride(spec.speed, lo, hi);
+    }
     let (linear, ma) = spec.force_velocity_bounds();
     let options = TranscriptionOptions {
         max_leg_force: spec.max_leg_force,
@@ -67,6 +74,7 @@ pub fn transcribe(
         symmetric: spec.symmetric,
         control_regularization: spec.force_regularization,
     };
-    let x0 = guess::initial_point(&layout, spec, &options, start);
+    let mut x0 = guess::initial_point(&layout, spec, &options, start);
+    layout.fill_free_stride(&mut x0);
     GaitNlp::new(layout, model, spec.cost_model(), options, x0)
 }

@@ -128,8 +128,7 @@ impl GaitNlp {
     /// Foot position of contact `c` in phase `ph`.
     #[inline]
     pub(super) fn foot(&self, x: &[f64], ph: &PhaseLayout, c: usize) -> f64 {
-        let contact = ph.contacts[c];
-        x[self.layout.foot[contact.leg]] + contact.foot_shift
+        ph.contacts[c].position(x)
     }
 
     /// Leg locals at node k, contact c: dx, y, vx, vy, F (, Ḟ). Returns the
@@ -185,7 +184,7 @@ impl GaitNlp {
             b + 3,
             ph.force(k, c),
             ph.force_rate(k, c).unwrap_or(usize::MAX),
-            self.layout.foot[ph.contacts[c].leg],
+            ph.contacts[c].foot,
         ]
     }
 
@@ -263,8 +262,10 @@ impl GaitNlp {
     /// Lagrangian Hessian entries (values or pattern), phase by phase: the
     /// fused node pass, then each family's own terms; then the global terms.
     fn traverse_hessian(&self, x: &[f64], sigma: f64, lambda: &[f64], mut e: Emit) {
+        // the cost's weight in the node pass: σ/D for a free stride's C/D
+        let sigma_cost = sigma * cost::scale(self, x);
         for p in 0..self.layout.phases.len() {
-            node::hessian(self, x, p, sigma, lambda, &mut e);
+            node::hessian(self, x, p, sigma_cost, lambda, &mut e);
             for f in &self.families {
                 f.hessian(self, x, Some(p), sigma, lambda, &mut e);
             }

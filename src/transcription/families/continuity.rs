@@ -3,6 +3,11 @@
 //! across the stride end; a leg's force (and force rate) is continuous
 //! within its stance; the phase durations sum to the period, Σ τ = T, with
 //! single stances at least ε_t; and x(0) = 0 removes the sliding symmetry.
+//!
+//! With a free stride length D is a variable in [D_min, D_max]: the
+//! periodicity shift is x_end − x_start = D, the period row is
+//! Σ τ − D/V = 0, and each next footfall is x_c' = x_c + D. All three are
+//! linear in D, so they add no Hessian terms.
 
 use super::{ConstraintFamily, PhaseStarts, RowCounter, Setup};
 use crate::transcription::emit::{Emit, Rows};
@@ -18,6 +23,8 @@ pub struct Continuity {
     /// Per phase, (contact index here, contact index in the next phase).
     shared: Vec<Vec<(usize, usize)>>,
     duration_row: usize,
+    /// First row of the next-footfall rows x_c' − x_c − D = 0 (free stride).
+    next_foot_row: usize,
 }
 
 impl Continuity {
@@ -40,6 +47,7 @@ impl Continuity {
             start: vec![None; lay.phases.len()],
             shared,
             duration_row: 0,
+            next_foot_row: 0,
         }
     }
 }
@@ -56,7 +64,13 @@ impl ConstraintFamily for Continuity {
                 self.start[p] = Some(rows.take(STATE + self.shared[p].len() * per));
             }
             Some(_) => {}
-            None => self.duration_row = rows.take(1),
+            None => {
+                self.duration_row = rows.take(1);
+                let next = setup.layout.free_stride.map_or(0, |f| {
+                    f.next_foot.iter().filter(|n| n.is_some()).count()
+                });
+                self.next_foot_row = rows.take(next);
+            }
         }
     }
 
@@ -69,7 +83,9 @@ impl ConstraintFamily for Continuity {
         g_u: &mut [f64],
     ) {
         let lay = &nlp.layout;
-        let t = lay.period;
+        let free = lay.free_stride;
+        // with a free stride no phase can outlast the longest period
+        let t = free.map_or(lay.period, |f| f.max / f.speed);
         for ph in &lay.phases {
             x_l[ph.duration] = if ph.kind.is_single_stance() {
                 nlp.options.min_stance_time
@@ -84,13 +100,21 @@ impl ConstraintFamily for Continuity {
         for (p, start) in self.start.iter().enumerate() {
             if let Some(s) = start {
                 // start_q.x − end_p.x = −D across the stride end (periodicity)
+                // (a free stride moves D into the row: start_q.x − end_p.x + D = 0)
                 let (_, shift) = lay.successor(p);
-                g_l[*s] = -shift;
-                g_u[*s] = -shift;
+                let rhs = if free.is_some() { 0.0 } else { -shift };
+                g_l[*s] = rhs;
+                g_u[*s] = rhs;
             }
         }
-        g_l[self.duration_row] = t;
-        g_u[self.duration_row] = t;
+        // Σ τ = T, or Σ τ − D/V = 0; next footfalls: equalities at 0 (preset)
+        let rhs = if free.is_some() { 0.0 } else { t };
+        g_l[self.duration_row] = rhs;
+        g_u[self.duration_row] = rhs;
+        if let Some(f) = free {
+            x_l[f.index] = f.min;
+            x_u[f.index] = f.max;
+        }
     }
 
     fn phase_rows(&self, nlp: &GaitNlp, x: &[f64], p: usize, _nodes: &[NodeFirst], out: &mut Rows) {
@@ -105,6 +129,11 @@ impl ConstraintFamily for Continuity {
         for i in 0..STATE {
             out.set(start + i, x[sq + i] - end[i]);
             out.jac(start + i, sq + i, 1.0);
+        }
+        if let Some(f) = lay.free_stride.filter(|_| q == 0) {
+            // across the stride end: start_0.x − end.x + D = 0
+            out.set(start, x[sq] - end[0] + x[f.index]);
+            out.jac(start, f.index, 1.0);
         }
         if ph.is_collocated() {
             let e = ph.last_node();
@@ -146,14 +175,31 @@ impl ConstraintFamily for Continuity {
         }
     }
 
-    /// Σ τ = T.
+    /// Σ τ = T (or Σ τ − D/V = 0), and x_c' − x_c − D = 0.
     fn global_rows(&self, nlp: &GaitNlp, x: &[f64], out: &mut Rows) {
+        let lay = &nlp.layout;
         let mut sum = 0.0;
-        for ph in &nlp.layout.phases {
+        for ph in &lay.phases {
             sum += x[ph.duration];
             out.jac(self.duration_row, ph.duration, 1.0);
         }
-        out.set(self.duration_row, sum);
+        let Some(f) = lay.free_stride else {
+            out.set(self.duration_row, sum);
+            return;
+        };
+        let d = x[f.index];
+        out.set(self.duration_row, sum - d / f.speed);
+        out.jac(self.duration_row, f.index, -1.0 / f.speed);
+        let mut row = self.next_foot_row;
+        for (leg, nf) in f.next_foot.iter().enumerate() {
+            if let Some(i) = *nf {
+                out.set(row, x[i] - x[lay.foot[leg]] - d);
+                out.jac(row, i, 1.0);
+                out.jac(row, lay.foot[leg], -1.0);
+                out.jac(row, f.index, -1.0);
+                row += 1;
+            }
+        }
     }
 
     /// Ballistic rows −(x + vx τ) and −(y + vy τ − τ²/2).

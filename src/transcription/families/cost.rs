@@ -12,6 +12,15 @@
 //!
 //! The cost is a family without rows: its Hessian is the σ-weighted rate in
 //! the fused node pass and the smoothing's constant block.
+//!
+//! With a free stride length the objective is the cost per distance,
+//! f = C(x)/D + R(x) (C the cost per stride, R the control smoothing). Per
+//! stride is no objective then: C → 0 as D → 0 at any speed (T = D/V → 0),
+//! while what a walker at a given speed pays is energy per distance, the
+//! cost of transport C/D (for the work cost W/D, eq. 5.1 over one stride).
+//! C does not depend on D itself (D enters only linear rows, see
+//! `continuity`), so ∇²f = ∇²C/D (the node pass with σ/D, [`scale`]) plus
+//! a row and column for D: ∂²f/∂x∂D = −∇C/D², ∂²f/∂D² = 2C/D³.
 
 use super::ConstraintFamily;
 use crate::cost::CostModel;
@@ -62,6 +71,7 @@ impl ConstraintFamily for Cost {
         if phase.is_some() {
             return;
         }
+        free_stride_hessian(nlp, _x, sigma, e);
         let rho = sigma * nlp.options.control_regularization;
         let c = [1.0, -2.0, 1.0];
         let h: [[f64; 3]; 3] =
@@ -98,11 +108,45 @@ fn integrate(
     }
 }
 
-/// The objective: smoothed cost plus control smoothing.
+/// The objective: smoothed cost plus control smoothing; with a free
+/// stride, smoothed cost per distance plus control smoothing.
 pub fn objective(nlp: &GaitNlp, x: &[f64]) -> f64 {
     let mut f = 0.0;
     integrate(nlp, &nlp.node, x, |w, out, _| f += w * out[2]);
-    f + regularization(nlp, x)
+    f * scale(nlp, x) + regularization(nlp, x)
+}
+
+/// The factor of the cost in the objective: 1/D with a free stride, else 1.
+pub fn scale(nlp: &GaitNlp, x: &[f64]) -> f64 {
+    nlp.layout.free_stride.map_or(1.0, |f| 1.0 / x[f.index])
+}
+
+/// The D row of the Hessian of C/D (free stride): −σ ∇C/D² at every
+/// variable C can depend on (a fixed pattern, whatever the values), and
+/// 2σC/D³ at (D, D).
+fn free_stride_hessian(nlp: &GaitNlp, x: &[f64], sigma: f64, e: &mut Emit) {
+    let Some(f) = nlp.layout.free_stride else {
+        return;
+    };
+    let d = x[f.index];
+    let mut g = vec![0.0; x.len()];
+    let c = cost_gradient(nlp, x, &mut g);
+    let mut seen = vec![false; x.len()];
+    for ph in nlp.layout.phases.iter().filter(|p| p.is_collocated()) {
+        let mut mark = |i: usize| {
+            if i != usize::MAX && !seen[i] {
+                seen[i] = true;
+                e.push_sym(f.index, i, -sigma * g[i] / (d * d));
+            }
+        };
+        mark(ph.duration);
+        for k in 0..ph.nodes() {
+            for c in 0..ph.contacts.len() {
+                nlp.leg_globals(ph, k, c).into_iter().for_each(&mut mark);
+            }
+        }
+    }
+    e.push_sym(f.index, f.index, 2.0 * sigma * c / (d * d * d));
 }
 
 /// The exact cost of `cost` (the model's cost, unsmoothed) per stride.
@@ -158,6 +202,29 @@ pub fn regularization(nlp: &GaitNlp, x: &[f64]) -> f64 {
 /// ∇ of [`objective`].
 pub fn gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) {
     grad.fill(0.0);
+    let c = cost_gradient(nlp, x, grad);
+    if let Some(f) = nlp.layout.free_stride {
+        let d = x[f.index];
+        grad.iter_mut().for_each(|g| *g /= d);
+        grad[f.index] = -c / (d * d);
+    }
+    let rho = nlp.options.control_regularization;
+    if rho > 0.0 {
+        for chain in nlp.control_chains() {
+            for w in chain.windows(3) {
+                let d = x[w[0]] - 2.0 * x[w[1]] + x[w[2]];
+                grad[w[0]] += 2.0 * rho * d;
+                grad[w[1]] -= 4.0 * rho * d;
+                grad[w[2]] += 2.0 * rho * d;
+            }
+        }
+    }
+}
+
+/// Add ∇C, the gradient of the smoothed cost per stride, to `grad`, and
+/// return C (linear in each τ at fixed nodes: C = Σ τ ∂C/∂τ).
+fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
+    let mut total = 0.0;
     for ph in nlp.layout.phases.iter().filter(|p| p.is_collocated()) {
         let n = ph.intervals;
         let tau = x[ph.duration];
@@ -183,6 +250,7 @@ pub fn gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) {
                 let w = node_weight(k, n) / n as f64;
                 scatter(grad, k, &nf.grad[2], w * tau);
                 grad[ph.duration] += w * nf.val[2];
+                total += w * tau * nf.val[2];
             }
             let w = MID_WEIGHT / n as f64;
             for k in 0..n {
@@ -192,18 +260,9 @@ pub fn gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) {
                 scatter(grad, k, &half, w * tau);
                 scatter(grad, k + 1, &half, w * tau);
                 grad[ph.duration] += w * md.val[2];
+                total += w * tau * md.val[2];
             }
         }
     }
-    let rho = nlp.options.control_regularization;
-    if rho > 0.0 {
-        for chain in nlp.control_chains() {
-            for w in chain.windows(3) {
-                let d = x[w[0]] - 2.0 * x[w[1]] + x[w[2]];
-                grad[w[0]] += 2.0 * rho * d;
-                grad[w[1]] -= 4.0 * rho * d;
-                grad[w[2]] += 2.0 * rho * d;
-            }
-        }
-    }
+    total
 }

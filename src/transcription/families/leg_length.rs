@@ -117,7 +117,7 @@ impl ConstraintFamily for LegLength {
                 out.jac(row, b, 0.5 * ex);
                 out.jac(row, a + 2, tau * inv8n * ex);
                 out.jac(row, b + 2, -tau * inv8n * ex);
-                out.jac(row, nlp.layout.foot[ph.contacts[c].leg], -ex);
+                out.jac(row, ph.contacts[c].foot, -ex);
                 out.jac(row, a + 1, 0.5 * ey);
                 out.jac(row, b + 1, 0.5 * ey);
                 out.jac(row, a + 3, tau * inv8n * ey);
@@ -178,7 +178,7 @@ impl ConstraintFamily for LegLength {
                 for c in 0..nc {
                     let lam = lambda[mid_start + k * nc + c];
                     let dxm = xm - nlp.foot(x, ph, c);
-                    let foot = lay.foot[ph.contacts[c].leg];
+                    let foot = ph.contacts[c].foot;
                     // ∇(x_m − x_c) over [x_a, x_b, vx_a, vx_b, x_c, τ]
                     let gx = [
                         0.5,
