@@ -1,6 +1,8 @@
 //! The transcription's exact sparse derivatives agree with central
 //! differences, for every primary structure, every leg model, every cost
-//! and every constraint family, at perturbed starting points.
+//! and every constraint family, at perturbed starting points; each case
+//! also with a free stride length (D a variable, objective C/D), except
+//! imposed symmetry, which a free stride rejects.
 
 use gaitopt::gait::structure::Structure;
 use gaitopt::model::ModelKind;
@@ -9,6 +11,16 @@ use gaitopt::spec::{ForceVelocityKind, ProblemSpec, StructureChoice};
 use gaitopt::transcription::{start_spec, transcribe};
 
 fn check(spec: &ProblemSpec, structures: &[Structure], label: &str) {
+    check_one(spec, structures, label);
+    if !spec.symmetric {
+        // D free in [1, 3]: the start (2.5 V^0.6 = 2.35 at V = 0.9) is interior
+        let mut free = spec.clone();
+        free.set_free_stride(Some(1.0), Some(3.0));
+        check_one(&free, structures, &format!("{label}, free stride"));
+    }
+}
+
+fn check_one(spec: &ProblemSpec, structures: &[Structure], label: &str) {
     spec.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
     for s in structures {
         for start in [0usize, 4] {
