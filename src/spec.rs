@@ -1500,6 +1500,27 @@ mod tests {
     }
 
     #[test]
+    fn free_stride_reads_and_round_trips() {
+        let text = "speed = 1\nstride_length = \"free\"\nstride_length_min = 0.5\n";
+        let s = ProblemSpec::from_toml_str(text, "x").unwrap();
+        assert!(s.free_stride);
+        s.validate().unwrap();
+        // initial D: 2.5 V^0.6 = 2.5 at V = 1, inside [0.5, 4]
+        assert_eq!(s.stride_length, 2.5);
+        assert_eq!(s.stride_length_bounds(), (0.5, DEFAULT_STRIDE_LENGTH_MAX));
+        let t = toml::to_string(&s).unwrap();
+        assert!(t.contains("stride_length = \"free\""), "{t}");
+        assert_eq!(ProblemSpec::from_toml_str(&t, "x").unwrap(), s);
+        let j = serde_json::to_value(&s).unwrap();
+        assert_eq!(j["stride_length"], "free");
+        assert_eq!(serde_json::from_value::<ProblemSpec>(j).unwrap(), s);
+        // a NaN read from input is an invalid number, never "free"
+        let n = ProblemSpec::from_toml_str("speed = 1\nstride_length = nan\n", "x").unwrap();
+        assert!(!n.free_stride);
+        assert!(n.validate().unwrap_err().to_string().contains("stride_length"));
+    }
+
+    #[test]
     fn solver_settings_keep_the_problem_other_fields_change_it() {
         let a = ProblemSpec::default_case();
         let mut b = a.clone();

@@ -216,6 +216,12 @@ pub fn set_field(base: &ProblemSpec, field: &str, value: f64) -> Result<ProblemS
     };
     match target.get(key) {
         Some(Value::Number(_)) | Some(Value::Null) | None => {}
+        Some(Value::String(s)) if key == "stride_length" && s == "free" => {
+            return Err(err(
+                field,
+                "is free (stride_length = \"free\": the solver chooses D at each point); an axis over it contradicts that: fix stride_length, or sweep stride_length_min/stride_length_max",
+            ));
+        }
         Some(other) => {
             let kind = match other {
                 Value::Bool(_) => "a boolean",
