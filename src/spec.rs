@@ -1517,7 +1517,11 @@ mod tests {
         // a NaN read from input is an invalid number, never "free"
         let n = ProblemSpec::from_toml_str("speed = 1\nstride_length = nan\n", "x").unwrap();
         assert!(!n.free_stride);
-        assert!(n.validate().unwrap_err().to_string().contains("stride_length"));
+        assert!(n
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("stride_length"));
     }
 
     #[test]

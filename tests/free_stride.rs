@@ -64,7 +64,10 @@ fn solve(dir: &std::path::Path, tag: &str, extra: &[&str]) -> Option<Value> {
             assert!(e.contains("infeasible"), "{tag}: {e}");
             None
         }
-        c => panic!("{tag}: exit {c:?}: {}", String::from_utf8_lossy(&out.stderr)),
+        c => panic!(
+            "{tag}: exit {c:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ),
     }
 }
 
@@ -111,7 +114,14 @@ fn work_cost_free_stride_goes_to_the_lower_bound() {
     let free = solve(
         &dir,
         "free",
-        &["--stride", "free", "--stride-min", "0.3", "--stride-max", "2"],
+        &[
+            "--stride",
+            "free",
+            "--stride-min",
+            "0.3",
+            "--stride-max",
+            "2",
+        ],
     )
     .expect("feasible");
     assert!(
@@ -119,7 +129,11 @@ fn work_cost_free_stride_goes_to_the_lower_bound() {
         "D = {}",
         d_of(&free)
     );
-    assert!(cot(&free) <= scan[0].1 * (1.0 + TOL), "{} vs {scan:?}", cot(&free));
+    assert!(
+        cot(&free) <= scan[0].1 * (1.0 + TOL),
+        "{} vs {scan:?}",
+        cot(&free)
+    );
     let fs = &free["free_stride"];
     assert_eq!(fs["free"], true);
     assert_eq!(fs["active_bound"], "stride_length_min");
@@ -161,7 +175,14 @@ fn force_rate_bound_makes_an_interior_optimal_stride() {
         "the scan does not bracket the optimum: {scan:?}"
     );
     let (lo, hi) = (scan[i_min - 1].0, scan[i_min + 1].0);
-    let mut a = vec!["--stride", "free", "--stride-min", "0.2", "--stride-max", "2"];
+    let mut a = vec![
+        "--stride",
+        "free",
+        "--stride-min",
+        "0.2",
+        "--stride-max",
+        "2",
+    ];
     a.extend(rate);
     let free = solve(&dir, "free", &a).expect("feasible");
     let d = d_of(&free);
@@ -170,15 +191,33 @@ fn force_rate_bound_makes_an_interior_optimal_stride() {
         "free COT {} worse than the best fixed {best} ({scan:?})",
         cot(&free)
     );
-    assert!(lo <= d && d <= hi, "D = {d} outside [{lo}, {hi}] ({scan:?})");
-    assert!(free["free_stride"]["active_bound"].is_null(), "{}", free["free_stride"]);
+    assert!(
+        lo <= d && d <= hi,
+        "D = {d} outside [{lo}, {hi}] ({scan:?})"
+    );
+    assert!(
+        free["free_stride"]["active_bound"].is_null(),
+        "{}",
+        free["free_stride"]
+    );
 
     // bounds that exclude that optimum: D sits at the bound, reported active,
     // at the cost of the fixed stride there
-    let mut a = vec!["--stride", "free", "--stride-min", "0.35", "--stride-max", "2"];
+    let mut a = vec![
+        "--stride",
+        "free",
+        "--stride-min",
+        "0.35",
+        "--stride-max",
+        "2",
+    ];
     a.extend(rate);
     let bound = solve(&dir, "bound", &a).expect("feasible");
-    assert!((d_of(&bound) - 0.35).abs() <= 1e-3 * 0.35, "D = {}", d_of(&bound));
+    assert!(
+        (d_of(&bound) - 0.35).abs() <= 1e-3 * 0.35,
+        "D = {}",
+        d_of(&bound)
+    );
     assert_eq!(bound["free_stride"]["active_bound"], "stride_length_min");
     assert_eq!(active(&bound, "stride_length_min"), 1.0);
     let fixed = scan[3].1.expect("0.35 is feasible");
@@ -218,11 +257,21 @@ fn bad_free_stride_input_names_the_field() {
             "stride_length_max",
         ),
         (vec!["solve", "--config", &unfree], "stride_length_max"),
-        (vec!["solve", "--stride", "1.2", "--stride-min", "0.5"], "stride_length_min"),
+        (
+            vec!["solve", "--stride", "1.2", "--stride-min", "0.5"],
+            "stride_length_min",
+        ),
         (vec!["solve", "--config", &typo], "stride_length"),
         (vec!["solve", "--stride", "fast"], "stride_length"),
         (
-            vec!["solve", "--stride", "free", "--symmetric", "--structure", "s1 d s2 d"],
+            vec![
+                "solve",
+                "--stride",
+                "free",
+                "--symmetric",
+                "--structure",
+                "s1 d s2 d",
+            ],
             "symmetric",
         ),
     ];
@@ -235,7 +284,14 @@ fn bad_free_stride_input_names_the_field() {
     // a sweep axis over a free stride is a contradiction
     let out_dir = dir.join("sweep");
     let out = exe()
-        .args(["sweep", "--stride", "free", "--grid", "stride_length=0.5:1:3", "--out"])
+        .args([
+            "sweep",
+            "--stride",
+            "free",
+            "--grid",
+            "stride_length=0.5:1:3",
+            "--out",
+        ])
         .arg(&out_dir)
         .output()
         .unwrap();

@@ -28,6 +28,9 @@ pub struct Row {
     pub negative_work: Option<f64>,
     /// Cost per unit weight and distance.
     pub cost_of_transport: Option<f64>,
+    /// With a free stride length, the optimal D (leg lengths) at this point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimal_stride_length: Option<f64>,
     /// Fraction of T in double stance.
     pub double_support_fraction: Option<f64>,
     /// Fraction of T in flight.
@@ -68,6 +71,7 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
         positive_work: Some(g.positive_work),
         negative_work: Some(g.negative_work),
         cost_of_transport: Some(g.cost_of_transport),
+        optimal_stride_length: g.free_stride.as_ref().map(|f| f.stride_length),
         double_support_fraction: Some(g.double_support_fraction),
         flight_fraction: Some(g.flight_fraction),
         peak_leg_force: Some(g.peak_leg_force),
@@ -118,6 +122,7 @@ pub fn solve_point(
                 positive_work: None,
                 negative_work: None,
                 cost_of_transport: None,
+                optimal_stride_length: None,
                 double_support_fraction: None,
                 flight_fraction: None,
                 peak_leg_force: None,

@@ -10,7 +10,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// Columns after the point id and the varied fields.
-pub const COLUMNS: [&str; 17] = [
+pub const COLUMNS: [&str; 18] = [
     "structure",
     "gait_class",
     "status",
@@ -19,6 +19,7 @@ pub const COLUMNS: [&str; 17] = [
     "positive_work",
     "negative_work",
     "cost_of_transport",
+    "optimal_stride_length",
     "double_support_fraction",
     "flight_fraction",
     "peak_leg_force",
@@ -50,6 +51,7 @@ fn cells(rec: &Record, r: &super::point::Row) -> Vec<Cell> {
         Cell::F(r.positive_work),
         Cell::F(r.negative_work),
         Cell::F(r.cost_of_transport),
+        Cell::F(r.optimal_stride_length),
         Cell::F(r.double_support_fraction),
         Cell::F(r.flight_fraction),
         Cell::F(r.peak_leg_force),
@@ -124,6 +126,7 @@ pub fn write_tables(dir: &Path, fields: &[String], records: &[Record]) -> Result
                     positive_work: None,
                     negative_work: None,
                     cost_of_transport: None,
+                    optimal_stride_length: None,
                     double_support_fraction: None,
                     flight_fraction: None,
                     peak_leg_force: None,

@@ -235,8 +235,7 @@ impl Layout {
 
     /// The stride length at the point `x`: D's variable, or the fixed D.
     pub fn stride_length_at(&self, x: &[f64]) -> f64 {
-        self.free_stride
-            .map_or(self.stride_length, |f| x[f.index])
+        self.free_stride.map_or(self.stride_length, |f| x[f.index])
     }
 
     /// The period at the point `x`: D/V with a free stride, else fixed.

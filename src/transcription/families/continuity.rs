@@ -66,9 +66,10 @@ impl ConstraintFamily for Continuity {
             Some(_) => {}
             None => {
                 self.duration_row = rows.take(1);
-                let next = setup.layout.free_stride.map_or(0, |f| {
-                    f.next_foot.iter().filter(|n| n.is_some()).count()
-                });
+                let next = setup
+                    .layout
+                    .free_stride
+                    .map_or(0, |f| f.next_foot.iter().filter(|n| n.is_some()).count());
                 self.next_foot_row = rows.take(next);
             }
         }
