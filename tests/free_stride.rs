@@ -40,12 +40,17 @@ fn temp_dir(name: &str) -> PathBuf {
 
 /// Solve walking at V = 0.5 with `extra` flags; `None` when infeasible.
 fn solve(dir: &std::path::Path, tag: &str, extra: &[&str]) -> Option<Value> {
+    solve_at(dir, tag, "0.5", extra)
+}
+
+/// Solve walking at speed `v` with `extra` flags; `None` when infeasible.
+fn solve_at(dir: &std::path::Path, tag: &str, v: &str, extra: &[&str]) -> Option<Value> {
     let json = dir.join(format!("{tag}.json"));
     let out = exe()
         .args([
             "solve",
             "--speed",
-            "0.5",
+            v,
             "--structure",
             "s1 d s2 d",
             "--intervals",
@@ -225,6 +230,40 @@ fn force_rate_bound_makes_an_interior_optimal_stride() {
         (cot(&bound) - fixed).abs() <= TOL * fixed,
         "{} vs fixed {fixed}",
         cot(&bound)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The kneed robot cost ∫M² (fig. 11's walk at V = 0.39): the knee moment
+/// M = −(F/2) sin(α/2) vanishes as the leg straightens, and short strides
+/// need straighter legs and softer leg-to-leg transitions, so ∫M²/D falls
+/// with D too (measured: 0.0008 at D = 0.3, 0.0057 at 0.8, 0.031 at 1.38):
+/// the free stride goes to the lower bound.
+#[test]
+fn kneed_moment_squared_cost_also_prefers_the_shortest_stride() {
+    let dir = temp_dir("kneed");
+    let model = ["--model", "kneed", "--cost", "force-power", "--beta", "2"];
+    let run = |tag: &str, stride: &[&str]| {
+        let mut a: Vec<&str> = model.to_vec();
+        a.extend(stride);
+        solve_at(&dir, tag, "0.39", &a).expect("feasible")
+    };
+    let scan: Vec<f64> = ["0.3", "0.5", "0.8"]
+        .iter()
+        .map(|d| cot(&run(&format!("fixed_{d}"), &["--stride", d])))
+        .collect();
+    assert!(scan.windows(2).all(|w| w[1] > w[0]), "{scan:?}");
+    let free = run("free", &["--stride", "free", "--stride-min", "0.3"]);
+    assert!(
+        (d_of(&free) - 0.3).abs() <= 1e-3 * 0.3,
+        "D = {}",
+        d_of(&free)
+    );
+    assert_eq!(free["free_stride"]["active_bound"], "stride_length_min");
+    assert!(
+        cot(&free) <= scan[0] * (1.0 + TOL),
+        "{} vs {scan:?}",
+        cot(&free)
     );
     std::fs::remove_dir_all(&dir).ok();
 }
