@@ -339,3 +339,60 @@ fn bad_free_stride_input_names_the_field() {
     assert!(e.contains("stride_length") && e.contains("free"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A sweep over speed with a free stride: every row reports its optimal D
+/// (`optimal_stride_length`), here the lower bound at both speeds (work
+/// cost, see the module doc), and its cost of transport.
+#[test]
+fn sweep_over_speed_reports_the_optimal_stride() {
+    let dir = temp_dir("sweep");
+    let out_dir = dir.join("out");
+    let out = exe()
+        .args([
+            "sweep",
+            "--stride",
+            "free",
+            "--stride-min",
+            "0.3",
+            "--grid",
+            "speed=[0.4,0.8]",
+            "--intervals",
+            "16",
+            "--starts",
+            "1",
+            "--structure",
+            "s1 d s2 d",
+            "--out",
+        ])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(out_dir.join("points.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| {
+        head.iter()
+            .position(|h| *h == n)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    let (d, cot, status) = (
+        col("optimal_stride_length"),
+        col("cost_of_transport"),
+        col("status"),
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        assert_eq!(r[status], "converged");
+        let dv: f64 = r[d].parse().unwrap();
+        assert!((dv - 0.3).abs() <= 1e-3 * 0.3, "D = {dv}");
+        assert!(r[cot].parse::<f64>().unwrap() > 0.0);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
