@@ -50,7 +50,8 @@ pub fn transcribe(
     start: StartSpec,
 ) -> Result<GaitNlp, TranscriptionError> {
     let (layout, options) = setup(spec, structure);
-    let x0 = guess::initial_point(&layout, spec, &options, start);
+    let mut x0 = guess::initial_point(&layout, spec, &options, start);
+    layout.fill_free_stride(&mut x0);
     GaitNlp::new(
         layout,
         spec.model.leg_model(),
@@ -63,8 +64,14 @@ pub fn transcribe(
 /// Transcribe `spec` for `seed`'s structure, starting from `seed` resampled
 /// to this spec's (V, D) and intervals ([`warm::warm_point`]).
 pub fn transcribe_warm(spec: &ProblemSpec, seed: &Seed) -> Result<GaitNlp, TranscriptionError> {
-    let (layout, options) = setup(spec, &seed.structure);
-    let x0 = warm::warm_point(seed, &layout, options.max_leg_force)?;
+    let (mut layout, options) = setup(spec, &seed.structure);
+    if let Some(f) = layout.free_stride {
+        // a free stride starts from the neighbour's optimal D
+        layout.stride_length = seed.stride_length.clamp(f.min, f.max);
+        layout.period = layout.stride_length / f.speed;
+    }
+    let mut x0 = warm::warm_point(seed, &layout, options.max_leg_force)?;
+    layout.fill_free_stride(&mut x0);
     GaitNlp::new(
         layout,
         spec.model.leg_model(),
@@ -77,14 +84,21 @@ pub fn transcribe_warm(spec: &ProblemSpec, seed: &Seed) -> Result<GaitNlp, Trans
 /// The layout and transcription options of `spec` for `structure`.
 fn setup(spec: &ProblemSpec, structure: &Structure) -> (Layout, TranscriptionOptions) {
     let model = spec.model.leg_model();
-    let layout = Layout::new(
+    // a free stride starts from its initial D (the human preferred stride
+    // clipped to the bounds): the starting points are laid out for it
+    let d0 = spec.initial_stride_length();
+    let mut layout = Layout::new(
         structure,
         spec.intervals,
         spec.double_stance_intervals(),
-        spec.stride_length,
-        spec.period(),
+        d0,
+        d0 / spec.speed,
         if model.has_force_rate() { 2 } else { 1 },
     );
+    if spec.free_stride {
+        let (lo, hi) = spec.stride_length_bounds();
+        layout = layout.with_free_stride(spec.speed, lo, hi);
+    }
     let (linear, ma) = spec.force_velocity_bounds();
     let options = TranscriptionOptions {
         max_leg_force: spec.max_leg_force,

@@ -73,8 +73,19 @@ pub enum WarmError {
 }
 
 impl Seed {
-    /// The seed of a solved `layout` at `x`.
-    pub fn new(layout: &Layout, x: Vec<f64>) -> Seed {
+    /// The seed of a solved `layout` at `x`. A free-stride solution becomes
+    /// the fixed-stride seed at its optimal D: the free variables (D and the
+    /// next footfalls, appended after the fixed layout) are dropped, since
+    /// the fixed layout places the shifted feet at x_c + D itself.
+    pub fn new(layout: &Layout, mut x: Vec<f64>) -> Seed {
+        let (stride_length, period) = match layout.free_stride {
+            Some(f) => {
+                let d = x[f.index];
+                x.truncate(f.index);
+                (d, d / f.speed)
+            }
+            None => (layout.stride_length, layout.period),
+        };
         let intervals = |want: fn(&super::layout::PhaseLayout) -> bool| {
             layout
                 .phases
@@ -86,8 +97,8 @@ impl Seed {
             structure: layout.structure.clone(),
             single_intervals: intervals(|p| p.kind.is_single_stance()),
             double_intervals: intervals(|p| p.kind == crate::gait::structure::PhaseKind::Double),
-            stride_length: layout.stride_length,
-            period: layout.period,
+            stride_length,
+            period,
             per_contact: layout.per_contact,
             x,
         }
