@@ -9,6 +9,7 @@ pub mod cli;
 pub mod cost;
 pub mod gait;
 pub mod model;
+pub mod reference;
 pub mod resimulate;
 pub mod ros;
 pub mod search;

@@ -1,0 +1,17 @@
+//! Robot-ready references (issue 9): the robot's SI scaling ([`units`]),
+//! a library of optimal gaits over speed ([`library`], resampled onto a
+//! common phase grid, [`grid`], and cached on disk, [`cache`]), and the
+//! continuous setpoint stream a controller consumes ([`stream`]). Pure
+//! Rust; the ROS node and shared memory sit above this.
+
+pub mod cache;
+pub mod grid;
+pub mod library;
+pub mod stream;
+pub mod units;
+
+pub use cache::{load_or_build_cached, CacheStatus, Cached};
+pub use grid::{LegSample, StrideSample};
+pub use library::{Library, LibraryError, Reference, StrideLaw};
+pub use stream::{CommandOutcome, LegSetpoint, Setpoint, Stream, StreamError};
+pub use units::{Robot, UnitsError};
