@@ -26,8 +26,10 @@ macro_rules! errln {
 }
 
 pub mod bench;
+pub mod library;
 pub mod output;
 pub mod reproduce;
+pub mod robot;
 pub mod shm;
 pub mod sweep;
 pub mod view;
@@ -74,6 +76,8 @@ pub enum Command {
     /// stiffness, …) for several structures: points.csv/.parquet, gaits/,
     /// resumable, shardable; `sweep merge` joins shards.
     Sweep(Box<sweep::SweepArgs>),
+    /// Gait libraries over speed for a robot (build, cache, show).
+    Library(Box<library::LibraryArgs>),
 }
 
 /// Problem flags shared by every command that poses a problem. Each overrides
@@ -188,6 +192,8 @@ pub struct ProblemArgs {
 pub struct SolveArgs {
     #[command(flatten)]
     pub problem: ProblemArgs,
+    #[command(flatten)]
+    pub robot: robot::RobotArgs,
     /// Write gait.json, gait.csv, gait.svg and gait.html into this directory.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -395,17 +401,25 @@ pub fn run(cli: Cli) -> i32 {
         Command::Reproduce(a) => reproduce::run(a),
         Command::View(a) => view::run(a),
         Command::Sweep(a) => sweep::run(*a),
+        Command::Library(a) => library::run(*a),
     }
 }
 
 fn solve(args: SolveArgs) -> i32 {
-    let spec = match args.problem.to_spec_with_warnings() {
+    let mut spec = match args.problem.to_spec_with_warnings() {
         Ok((s, warnings)) => {
             for w in warnings {
                 errln!("warning: {w}");
             }
             s
         }
+        Err(e) => {
+            errln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let robot = match args.robot.apply(&args.problem, &mut spec) {
+        Ok(r) => r,
         Err(e) => {
             errln!("error: {e}");
             return EXIT_BAD_INPUT;
@@ -489,6 +503,9 @@ fn solve(args: SolveArgs) -> i32 {
     };
     if !args.quiet {
         out!("{}", summary(&sol));
+        if let Some(r) = robot.as_ref().filter(|r| args.robot.si_summary(Some(r))) {
+            out!("{}", output::units_summary(&sol, r));
+        }
     }
     let mut outputs = Vec::new();
     if let Some(dir) = &args.out {
@@ -517,8 +534,8 @@ fn solve(args: SolveArgs) -> i32 {
         .unwrap_or_else(|| format!("V = {}, D = {}", spec.speed, spec.stride_length));
     for (path, kind) in outputs {
         let r = match kind {
-            0 => output::write_json(&sol, &path),
-            1 => output::write_csv(&sol.gait, &path),
+            0 => output::write_json_units(&sol, robot.as_ref(), &path),
+            1 => output::write_csv_units(&sol.gait, robot.as_ref(), &path),
             2 => output::write_plot(&sol, &title, &path),
             _ => crate::viewer::page_from_solution(&sol).and_then(|h| view::write_page(&h, &path)),
         };

@@ -1,7 +1,9 @@
 //! Result files: JSON (the full [`Solution`]), CSV (the samples) and an SVG
-//! plot (COM path y(x) and leg forces against t).
+//! plot (COM path y(x) and leg forces against t); with a robot, SI copies in
+//! a `units` block (JSON) and unit-suffixed columns (CSV).
 
 use crate::model::ModelKind;
+use crate::reference::units::Robot;
 use crate::search::Solution;
 use crate::solution::Gait;
 use anyhow::{Context, Result};
@@ -184,4 +186,177 @@ pub fn write_plot(sol: &Solution, title: &str, path: &Path) -> Result<()> {
     }
     root.present()?;
     Ok(())
+}
+
+/// Note stored with every SI copy: what the other values are.
+pub const NONDIM_NOTE: &str = "every value outside `units` is non-dimensional: lengths in leg \
+lengths l, times in √(l/g), speeds in √(g l), forces in body weights m g, moments and work in \
+m g l; `units` holds the robot, the scale factors (SI = non-dimensional × scale) and SI copies";
+
+/// Whether `cost_model` is a work (so its cost per stride is in joules).
+fn cost_is_work(cost_model: &str) -> bool {
+    cost_model.trim() == "work"
+}
+
+/// The SI sample columns of a gait: (name with unit, values). Times in s,
+/// positions and lengths in m, velocities in m/s, forces in N, knee angles
+/// in rad, knee moments in N·m; knee columns only for kneed legs.
+pub fn si_columns(gait: &Gait, robot: &Robot) -> Vec<(&'static str, Vec<f64>)> {
+    let s = &gait.samples;
+    let sc = robot.scales();
+    let scale = |v: &Vec<f64>, k: f64| v.iter().map(|x| x * k).collect::<Vec<f64>>();
+    let mut cols = vec![
+        ("t_s", scale(&s.t, sc.time_s)),
+        ("x_m", scale(&s.x, sc.length_m)),
+        ("y_m", scale(&s.y, sc.length_m)),
+        ("vx_mps", scale(&s.vx, sc.velocity_mps)),
+        ("vy_mps", scale(&s.vy, sc.velocity_mps)),
+        ("leg_force_1_n", scale(&s.leg_force_1, sc.force_n)),
+        ("leg_force_2_n", scale(&s.leg_force_2, sc.force_n)),
+        ("leg_length_1_m", scale(&s.leg_length_1, sc.length_m)),
+        ("leg_length_2_m", scale(&s.leg_length_2, sc.length_m)),
+    ];
+    if !s.knee_moment_1.is_empty() {
+        cols.push(("knee_angle_1_rad", s.knee_angle_1.clone()));
+        cols.push(("knee_angle_2_rad", s.knee_angle_2.clone()));
+        cols.push(("knee_moment_1_nm", scale(&s.knee_moment_1, sc.moment_nm)));
+        cols.push(("knee_moment_2_nm", scale(&s.knee_moment_2, sc.moment_nm)));
+    }
+    cols
+}
+
+/// The `units` block of a solution for `robot`: the robot, the scale
+/// factors and SI copies of the key outputs and the sample columns.
+pub fn units_block(sol: &Solution, robot: &Robot) -> serde_json::Value {
+    let g = &sol.gait;
+    let sc = robot.scales();
+    let mut key = serde_json::json!({
+        "speed_mps": sol.speed * sc.velocity_mps,
+        "stride_length_m": sol.stride_length * sc.length_m,
+        "period_s": sol.period * sc.time_s,
+        "positive_work_j": g.positive_work * sc.work_j,
+        "negative_work_j": g.negative_work * sc.work_j,
+        "mean_positive_power_w": g.positive_work / sol.period * sc.power_w,
+        "peak_leg_force_n": g.peak_leg_force * sc.force_n,
+        "foot_positions_m": [g.foot_positions[0] * sc.length_m, g.foot_positions[1] * sc.length_m],
+        "phases": g.phases.iter().map(|p| serde_json::json!({
+            "kind": p.kind,
+            "start_s": p.start * sc.time_s,
+            "duration_s": p.duration * sc.time_s,
+        })).collect::<Vec<_>>(),
+    });
+    if cost_is_work(&sol.cost_model) {
+        key["metabolic_cost_j"] = serde_json::json!(g.metabolic_cost * sc.work_j);
+        // W / (m g D): the same number in any units
+        key["cost_of_transport"] = serde_json::json!(g.cost_of_transport);
+    } else {
+        key["cost_note"] = serde_json::json!(format!(
+            "cost model `{}` is not a work: its cost and cost of transport have no SI unit and are given non-dimensional only",
+            sol.cost_model
+        ));
+    }
+    if !g.samples.knee_moment_1.is_empty() {
+        let peak = g
+            .samples
+            .knee_moment_1
+            .iter()
+            .chain(&g.samples.knee_moment_2)
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        key["peak_knee_moment_nm"] = serde_json::json!(peak * sc.moment_nm);
+    }
+    let samples: serde_json::Map<String, serde_json::Value> = si_columns(g, robot)
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+        .collect();
+    serde_json::json!({
+        "system": "si",
+        "note": NONDIM_NOTE,
+        "robot": robot,
+        "scales": sc,
+        "values": key,
+        "samples": samples,
+    })
+}
+
+/// Write the solution as pretty JSON; with a robot, add the `units` block
+/// (the non-dimensional fields are unchanged).
+pub fn write_json_units(solution: &Solution, robot: Option<&Robot>, path: &Path) -> Result<()> {
+    let Some(robot) = robot else {
+        return write_json(solution, path);
+    };
+    let mut v = serde_json::to_value(solution)?;
+    if let Some(o) = v.as_object_mut() {
+        o.insert("units".into(), units_block(solution, robot));
+    }
+    write_value(&v, path)
+}
+
+/// Write the samples as CSV; with a robot, the SI columns (unit-suffixed
+/// names) follow the non-dimensional ones (named as in
+/// [`crate::solution::Samples::columns`]).
+pub fn write_csv_units(gait: &Gait, robot: Option<&Robot>, path: &Path) -> Result<()> {
+    let Some(robot) = robot else {
+        return write_csv(gait, path);
+    };
+    ensure_parent(path)?;
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
+    let nd: Vec<(&str, &Vec<f64>)> = gait
+        .samples
+        .columns()
+        .into_iter()
+        .filter(|(_, v)| !v.is_empty())
+        .collect();
+    let si = si_columns(gait, robot);
+    w.write_record(nd.iter().map(|(n, _)| *n).chain(si.iter().map(|(n, _)| *n)))?;
+    for i in 0..gait.samples.t.len() {
+        w.write_record(
+            nd.iter()
+                .map(|(_, v)| format!("{:.10e}", v[i]))
+                .chain(si.iter().map(|(_, v)| format!("{:.10e}", v[i]))),
+        )?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// The SI lines of the printed summary for `robot`.
+pub fn units_summary(sol: &Solution, robot: &Robot) -> String {
+    let g = &sol.gait;
+    let sc = robot.scales();
+    let mut o = format!(
+        "  robot        l = {} m, m = {} kg, g = {} m/s²: V = {} is {:.4} m/s, D = {} is {:.4} m, T = {:.4} s\n",
+        robot.leg_length_m,
+        robot.body_mass_kg,
+        robot.gravity_mps2,
+        sol.speed,
+        sol.speed * sc.velocity_mps,
+        sol.stride_length,
+        sol.stride_length * sc.length_m,
+        sol.period * sc.time_s
+    );
+    o += &format!(
+        "  SI           W+ {:.4} J per stride ({:.3} W mean), peak leg force {:.2} N",
+        g.positive_work * sc.work_j,
+        g.positive_work / sol.period * sc.power_w,
+        g.peak_leg_force * sc.force_n
+    );
+    if cost_is_work(&sol.cost_model) {
+        o += &format!(
+            ", metabolic cost {:.4} J per stride, cost of transport {:.5} (dimensionless)",
+            g.metabolic_cost * sc.work_j,
+            g.cost_of_transport
+        );
+    }
+    if !g.samples.knee_moment_1.is_empty() {
+        let peak = g
+            .samples
+            .knee_moment_1
+            .iter()
+            .chain(&g.samples.knee_moment_2)
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        o += &format!(", peak knee moment {:.2} N·m", peak * sc.moment_nm);
+    }
+    o.push('\n');
+    o
 }

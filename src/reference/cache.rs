@@ -79,6 +79,16 @@ pub fn build_key(base: &ProblemSpec, speeds: &[f64], stride: &StrideLaw) -> Stri
 /// Read and verify a cache file against `key`; `Err` says why it is not
 /// usable.
 pub fn read_cache(path: &Path, key: &str) -> Result<Library, String> {
+    read_checked(path, Some(key))
+}
+
+/// Read a cache file for display (`gaitopt library show`): every check of
+/// [`read_cache`] but the build key, which only the builder knows.
+pub fn read_cache_any(path: &Path) -> Result<Library, String> {
+    read_checked(path, None)
+}
+
+fn read_checked(path: &Path, key: Option<&str>) -> Result<Library, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("unreadable: {e}"))?;
     let file: CacheFile =
         serde_json::from_str(&text).map_err(|e| format!("not a valid cache file: {e}"))?;
@@ -98,7 +108,7 @@ pub fn read_cache(path: &Path, key: &str) -> Result<Library, String> {
             file.gaitopt_version
         ));
     }
-    if file.key != key {
+    if key.is_some_and(|k| k != file.key) {
         return Err("stale: built from another spec, speed list or stride law".into());
     }
     let payload = serde_json::to_vec(&file.library).map_err(|e| e.to_string())?;

@@ -252,10 +252,12 @@ impl Reference {
         sample_point(&self.grid.at(p), p, self.knee_regularization)
     }
 
-    /// The blend (1 − w) a + w b of two gaits of the same class: phase
+    /// The blend (1 − w) a + w b of two gaits of the same class (w outside
+    /// [0, 1] extrapolates; forces are clamped at 0 when sampled): phase
     /// grids, speed, stride length, phases and feet with weight w, T = D / V,
     /// costs log–log in speed.
     fn blend(a: &Reference, b: &Reference, w: f64) -> Reference {
+        let w = w.clamp(-0.5, 1.5);
         let mix = |p: f64, q: f64| (1.0 - w) * p + w * q;
         let near = if w < 0.5 { a } else { b };
         let same_phases = a.phases.len() == b.phases.len()
@@ -698,8 +700,11 @@ impl Library {
     /// The reference at speed `speed` (non-dimensional, inside
     /// [`Library::speed_range`]): the blend, in normalised phase, of the two
     /// neighbouring gaits when they are of the same gait class, weighted
-    /// linearly in speed; where the neighbours differ in class, the nearer
-    /// gait itself (its own speed; no blend across classes). No solve: a
+    /// linearly in speed. Where the neighbours differ in class there is no
+    /// blend across classes: the nearer gait's class is used, extrapolated
+    /// to `speed` from that gait and its same-class neighbour on the far
+    /// side (at most half a library gap), or, when the nearer gait is the
+    /// only one of its class, that gait itself at its own speed. No solve: a
     /// binary search and a weighted sum of the phase grids.
     pub fn lookup(&self, speed: f64) -> Result<Reference, LibraryError> {
         if !speed.is_finite() {
@@ -716,9 +721,29 @@ impl Library {
         // min < speed < max, so 0 < j < len
         let (a, b) = (&self.gaits[j - 1], &self.gaits[j]);
         let w = (speed - a.speed) / (b.speed - a.speed);
-        if a.gait_class != b.gait_class {
-            return Ok(if w < 0.5 { a.clone() } else { b.clone() });
+        if a.gait_class == b.gait_class {
+            return Ok(Reference::blend(a, b, w));
         }
-        Ok(Reference::blend(a, b, w))
+        // Different classes: the nearer gait's class, extended to `speed`
+        // along its own class (a linear extrapolation in speed from its
+        // same-class neighbour, at most half a library gap), so the speed is
+        // still the one asked; with no same-class neighbour, the nearer gait
+        // itself at its own speed.
+        let g = &self.gaits;
+        if w < 0.5 {
+            match j.checked_sub(2).map(|i| &g[i]) {
+                Some(p) if p.gait_class == a.gait_class => {
+                    Ok(Reference::blend(p, a, (speed - p.speed) / (a.speed - p.speed)))
+                }
+                _ => Ok(a.clone()),
+            }
+        } else {
+            match g.get(j + 1) {
+                Some(q) if q.gait_class == b.gait_class => {
+                    Ok(Reference::blend(b, q, (speed - b.speed) / (q.speed - b.speed)))
+                }
+                _ => Ok(b.clone()),
+            }
+        }
     }
 }

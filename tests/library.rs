@@ -1,0 +1,289 @@
+//! The gait library and the setpoint stream (issue 9 checks, pure Rust):
+//! lookups against direct solves, a blend at a midpoint against a direct
+//! solve there, a continuous stream through speed changes, and a cache that
+//! never trusts a stale or corrupt file.
+
+use gaitopt::reference::cache::{CacheStatus, CACHE_FORMAT_VERSION};
+use gaitopt::reference::{CommandOutcome, Library, Robot, Stream, StrideLaw};
+use gaitopt::search::{optimize, SearchOptions, Solution};
+use gaitopt::spec::ProblemSpec;
+use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
+
+/// D = 2.5 V^0.6, the human-like stride law of the paper's figs 5–6.
+const LAW: StrideLaw = StrideLaw::Power {
+    coefficient: 2.5,
+    exponent: 0.6,
+};
+
+/// Springless telescoping, work cost, 40 intervals, auto structures, 2 starts.
+fn base() -> ProblemSpec {
+    let mut s = ProblemSpec::new(0.3, 1.0);
+    s.intervals = 40;
+    s.starts = 2;
+    s
+}
+
+fn robot() -> Robot {
+    Robot::new(0.9, 30.0, 9.81).unwrap()
+}
+
+/// Library speeds: 0.16–0.34 (0.47–1.01 m/s for the 0.9 m robot).
+const SPEEDS: [f64; 4] = [0.16, 0.22, 0.28, 0.34];
+
+fn library() -> Arc<Library> {
+    static LIB: OnceLock<Arc<Library>> = OnceLock::new();
+    LIB.get_or_init(|| {
+        Arc::new(Library::build(&base(), &SPEEDS, LAW, &SearchOptions::default(), &|_, _| {}).unwrap())
+    })
+    .clone()
+}
+
+fn direct(v: f64) -> Solution {
+    let mut s = base();
+    s.speed = v;
+    s.stride_length = LAW.stride_length(v);
+    optimize(&s, &SearchOptions::default(), &|_| {}).unwrap()
+}
+
+/// Linear interpolation of (t, v) samples at t (right limit at repeats).
+fn interp(ts: &[f64], vs: &[f64], t: f64) -> f64 {
+    let j = ts.partition_point(|&q| q <= t).clamp(1, ts.len() - 1);
+    let (a, b) = (ts[j - 1], ts[j]);
+    if b > a {
+        vs[j - 1] + (vs[j] - vs[j - 1]) * (t - a) / (b - a)
+    } else {
+        vs[j]
+    }
+}
+
+#[test]
+fn lookup_at_a_library_speed_matches_a_direct_solve_there() {
+    let lib = library();
+    let v = SPEEDS[2];
+    let r = lib.lookup(v).unwrap();
+    let sol = direct(v);
+    assert_eq!(r.gait_class, sol.gait.gait_class);
+    let rel = (r.metabolic_cost - sol.gait.metabolic_cost).abs() / sol.gait.metabolic_cost;
+    assert!(rel < 0.005, "cost {} vs {}", r.metabolic_cost, sol.gait.metabolic_cost);
+    assert!((r.period - sol.period).abs() < 1e-12);
+    // the resampled trajectory is the solved one (height to 1e-3 leg lengths:
+    // linear interpolation of 40-interval samples on a 1024-point grid)
+    for k in 0..50 {
+        let phase = (k as f64 + 0.5) / 50.0;
+        let y = r.sample(phase).position[1];
+        let yd = interp(&sol.gait.samples.t, &sol.gait.samples.y, phase * sol.period);
+        assert!((y - yd).abs() < 1e-3, "y({phase}) = {y} vs {yd}");
+    }
+    // and a lookup is no solve: time it (under load; not asserted)
+    let t0 = std::time::Instant::now();
+    let m = 200;
+    for i in 0..m {
+        let _ = lib.lookup(0.17 + 0.16 * i as f64 / m as f64).unwrap();
+    }
+    println!(
+        "lookup: {:.1} µs each (under load)",
+        t0.elapsed().as_secs_f64() / m as f64 * 1e6
+    );
+}
+
+#[test]
+fn blend_at_a_midpoint_is_within_2_percent_of_a_direct_solve_there() {
+    let lib = library();
+    let (a, b) = (SPEEDS[1], SPEEDS[2]);
+    let (ra, rb) = (lib.lookup(a).unwrap(), lib.lookup(b).unwrap());
+    assert_eq!(ra.gait_class, rb.gait_class, "the test needs two gaits of one class");
+    let mid = 0.5 * (a + b);
+    let r = lib.lookup(mid).unwrap();
+    let sol = direct(mid);
+    assert_eq!(r.gait_class, sol.gait.gait_class);
+    let rel = (r.cost_of_transport - sol.gait.cost_of_transport).abs() / sol.gait.cost_of_transport;
+    println!(
+        "midpoint V = {mid}: blended COT {:.6} vs direct {:.6} ({:.2} %); D {:.4} vs {:.4}",
+        r.cost_of_transport,
+        sol.gait.cost_of_transport,
+        100.0 * rel,
+        r.stride_length,
+        sol.stride_length
+    );
+    assert!(rel < 0.02, "blended COT off by {:.2} %", 100.0 * rel);
+    // the blended trajectory itself: height within 2 % of the leg length and
+    // mean vertical leg force = body weight (a weighted sum of two periodic
+    // gaits is periodic in phase)
+    let n = 2000;
+    let mut fz = 0.0;
+    let mut dy: f64 = 0.0;
+    for k in 0..n {
+        let phase = (k as f64 + 0.5) / n as f64;
+        let s = r.sample(phase);
+        fz += s.legs.iter().map(|l| l.force[1]).sum::<f64>() / n as f64;
+        let yd = interp(&sol.gait.samples.t, &sol.gait.samples.y, phase * sol.period);
+        dy = dy.max((s.position[1] - yd).abs());
+    }
+    println!("blend: max |y − y_direct| = {dy:.5} leg lengths, mean F_y = {fz:.5} m g");
+    assert!(dy < 0.02, "height off by {dy}");
+    assert!((fz - 1.0).abs() < 0.005, "mean vertical force {fz}");
+}
+
+#[test]
+fn stream_through_0_5_1_0_0_7_mps_is_continuous_and_rate_limited() {
+    let lib = library();
+    let max_accel = 0.4;
+    let mut st = Stream::new(lib, robot(), max_accel, 0.5).unwrap();
+    let dt = 0.002; // 500 Hz
+    let mut prev = st.setpoint();
+    let mut stride_speeds = vec![(prev.actual_speed_mps, prev.stride_period_s)];
+    let mut max_speed_seen: f64 = 0.0;
+    let steps = (16.0 / dt) as usize;
+    let mut worst_dx: f64 = 0.0;
+    for i in 1..=steps {
+        let t = i as f64 * dt;
+        if (t - 3.0).abs() < dt / 2.0 {
+            assert_eq!(st.command(1.0), CommandOutcome::Accepted);
+        }
+        if (t - 9.0).abs() < dt / 2.0 {
+            assert_eq!(st.command(0.7), CommandOutcome::Accepted);
+        }
+        let s = st.advance(dt);
+        // position: no jump beyond one sample's travel (|v| dt, with the
+        // curvature a dt²/2 and 5 % slack)
+        let vmax = prev.com_velocity_mps[0]
+            .abs()
+            .max(s.com_velocity_mps[0].abs())
+            .hypot(prev.com_velocity_mps[2].abs().max(s.com_velocity_mps[2].abs()));
+        let dx = ((s.com_position_m[0] - prev.com_position_m[0]).powi(2)
+            + (s.com_position_m[2] - prev.com_position_m[2]).powi(2))
+        .sqrt();
+        let amax = 4.0 * 9.81; // leg forces ≤ F_max = 3 m g, plus g
+        assert!(
+            dx <= 1.05 * vmax * dt + 0.5 * amax * dt * dt,
+            "COM jumps {dx} m in one sample at t = {t}"
+        );
+        worst_dx = worst_dx.max(dx / (vmax * dt));
+        // velocity: no jump beyond what the forces give in one sample
+        for c in [0, 2] {
+            let dv = (s.com_velocity_mps[c] - prev.com_velocity_mps[c]).abs();
+            assert!(dv <= amax * dt, "velocity {c} jumps {dv} m/s at t = {t}");
+        }
+        // stride index +1 at a boundary, gait class changes only there
+        if s.stride_index != prev.stride_index {
+            assert_eq!(s.stride_index, prev.stride_index + 1);
+            assert!(s.phase < prev.phase, "index changed without a phase wrap");
+            // speed changes stride by stride, by at most max_accel × T
+            let (v0, t0) = *stride_speeds.last().unwrap();
+            assert!(
+                (s.actual_speed_mps - v0).abs() <= max_accel * t0 + 1e-9,
+                "speed {v0} → {} m/s after a {t0} s stride",
+                s.actual_speed_mps
+            );
+            stride_speeds.push((s.actual_speed_mps, s.stride_period_s));
+        } else {
+            assert_eq!(s.gait_class, prev.gait_class, "class changed mid-stride at t = {t}");
+            assert_eq!(s.actual_speed_mps, prev.actual_speed_mps);
+            assert!(s.phase >= prev.phase);
+        }
+        assert!((0.0..1.0).contains(&s.phase));
+        max_speed_seen = max_speed_seen.max(s.actual_speed_mps);
+        prev = s;
+    }
+    println!(
+        "{} strides; worst sample travel / (|v| dt) = {worst_dx:.3}; speeds {:?}",
+        stride_speeds.len(),
+        stride_speeds.iter().map(|s| (s.0 * 1000.0).round() / 1000.0).collect::<Vec<_>>()
+    );
+    // the stream reached 1.0 m/s (library max is 1.011 m/s) and came back to 0.7
+    assert!((max_speed_seen - 1.0).abs() < 1e-9, "peak speed {max_speed_seen}");
+    assert!((prev.actual_speed_mps - 0.7).abs() < 1e-9, "final speed {}", prev.actual_speed_mps);
+}
+
+#[test]
+fn out_of_range_negative_and_nan_commands_are_clamped_or_ignored() {
+    let lib = library();
+    let r = robot();
+    let (lo, hi) = (SPEEDS[0] * r.velocity_mps(), SPEEDS[3] * r.velocity_mps());
+    let mut st = Stream::new(lib.clone(), r, 0.5, 0.8).unwrap();
+    assert_eq!(st.command(f64::NAN), CommandOutcome::IgnoredNotFinite);
+    assert_eq!(st.command(f64::INFINITY), CommandOutcome::IgnoredNotFinite);
+    assert_eq!(st.setpoint().commanded_speed_mps, 0.8);
+    assert_eq!(st.command(5.0), CommandOutcome::Clamped { from: 5.0, to: hi });
+    assert_eq!(st.command(-1.0), CommandOutcome::Clamped { from: -1.0, to: lo });
+    assert_eq!(st.setpoint().commanded_speed_mps, lo);
+    // a bad dt advances nothing and panics nowhere
+    let before = st.setpoint();
+    assert_eq!(st.advance(f64::NAN), before);
+    assert_eq!(st.advance(-1.0), before);
+    assert!(Stream::new(lib.clone(), r, 0.0, 0.8).is_err());
+    assert!(Stream::new(lib.clone(), r, 1.0, f64::NAN).is_err());
+    assert!(lib.lookup(f64::NAN).is_err());
+    assert!(lib.lookup(SPEEDS[3] * 1.01).is_err());
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "gaitopt-library-{tag}-{}-{}",
+        std::process::id(),
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .as_nanos()
+    ));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn corrupt_truncated_and_stale_caches_are_rebuilt_with_a_warning() {
+    let dir = temp_dir("cache");
+    let path = dir.join("lib.json");
+    let mut spec = base();
+    spec.intervals = 30;
+    let speeds = [0.2, 0.25];
+    let opts = SearchOptions::default();
+    let load = |speeds: &[f64]| {
+        Library::load_or_build_cached(&path, &spec, speeds, LAW, &opts, &|_, _| {}).unwrap()
+    };
+    let first = load(&speeds);
+    assert_eq!(first.status, CacheStatus::Built);
+    assert!(first.warnings.is_empty(), "{:?}", first.warnings);
+    let again = load(&speeds);
+    assert_eq!(again.status, CacheStatus::Loaded);
+    assert_eq!(again.library, first.library, "the cache round trip is exact");
+    let good = std::fs::read_to_string(&path).unwrap();
+    let corruptions: Vec<(&str, String)> = vec![
+        ("truncated", good[..good.len() / 2].to_string()),
+        ("not json", "garbage".to_string()),
+        (
+            "wrong version",
+            good.replacen(
+                &format!("\"format_version\":{CACHE_FORMAT_VERSION}"),
+                &format!("\"format_version\":{}", CACHE_FORMAT_VERSION + 1),
+                1,
+            ),
+        ),
+        (
+            "altered payload",
+            // one digit of the first gait's speed
+            good.replacen("\"speed\":0.2", "\"speed\":0.3", 1),
+        ),
+    ];
+    for (what, text) in corruptions {
+        assert_ne!(text, good, "{what}: the corruption changed nothing");
+        std::fs::write(&path, text).unwrap();
+        let c = load(&speeds);
+        assert!(
+            matches!(c.status, CacheStatus::Rebuilt { .. }),
+            "{what}: {:?}",
+            c.status
+        );
+        assert_eq!(c.warnings.len(), 1, "{what}: {:?}", c.warnings);
+        println!("{what}: {}", c.warnings[0]);
+        assert_eq!(c.library, first.library, "{what}: rebuilt library differs");
+        // and the rebuilt cache is good again
+        assert_eq!(load(&speeds).status, CacheStatus::Loaded);
+    }
+    // stale: another speed list under the same path
+    let other = load(&[0.2, 0.26]);
+    assert!(matches!(other.status, CacheStatus::Rebuilt { ref reason } if reason.contains("stale")));
+    assert_eq!(other.library.speed_range(), (0.2, 0.26));
+    std::fs::remove_dir_all(&dir).ok();
+}

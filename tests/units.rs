@@ -1,0 +1,186 @@
+//! Robot units through the setpoint stream (issue 9 checks, pure Rust): a
+//! 0.9 m, 30 kg robot carries its weight on average, its stride period is
+//! D/V in seconds, and a kneed robot's knee moment is the model's
+//! non-dimensional moment × m g l.
+
+use gaitopt::gait::structure::Structure;
+use gaitopt::model::{ModelKind, ModelSpec};
+use gaitopt::reference::{Library, Robot, Stream, StrideLaw};
+use gaitopt::search::{optimize, SearchOptions, Solution};
+use gaitopt::spec::{ProblemSpec, StructureChoice};
+use std::sync::Arc;
+
+fn robot() -> Robot {
+    Robot::new(0.9, 30.0, 9.81).unwrap()
+}
+
+/// A small springless telescoping walk (40 intervals, walking structure).
+fn walk_spec() -> ProblemSpec {
+    let mut s = ProblemSpec::new(0.3, 1.0);
+    s.intervals = 40;
+    s.starts = 2;
+    s.structure = StructureChoice::Fixed(Structure::walking());
+    s
+}
+
+fn one_gait_library(base: &ProblemSpec, v: f64, d: f64) -> (Library, Solution) {
+    let lib = Library::build(
+        base,
+        &[v],
+        StrideLaw::Fixed(d),
+        &SearchOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    let mut spec = base.clone();
+    spec.speed = v;
+    spec.stride_length = d;
+    let sol = optimize(&spec, &SearchOptions::default(), &|_| {}).unwrap();
+    (lib, sol)
+}
+
+#[test]
+fn mean_vertical_ground_force_over_a_stride_is_the_robots_weight() {
+    let r = robot();
+    // 1.0 m/s for this robot: V = 1/√(9.81·0.9) ≈ 0.337
+    let v = r.speed_to_nondim(1.0);
+    let d = 2.5 * v.powf(0.6);
+    let (lib, _) = one_gait_library(&walk_spec(), v, d);
+    let mut st = Stream::new(Arc::new(lib), r, 1.0, 1.0).unwrap();
+    let first = st.setpoint();
+    let period = first.stride_period_s;
+    // Periodicity: ∫ Σ F_z dt over a stride = m g T (ÿ averages to 0). Sampled
+    // at n = 4000 points per stride (midpoint rule on the phase), the error
+    // is the interpolation error at the ≤ 4 force jumps per stride, each
+    // about (jump ≲ 3 m g) × (1/1024 of the grid + 1/4000 of the sampling),
+    // i.e. ≲ 0.4 % of m g in the worst case; the 0.5 % check holds it.
+    let n = 4000;
+    let dt = period / n as f64;
+    st.advance(0.5 * dt);
+    let mut fz = 0.0;
+    for _ in 0..n {
+        let sp = st.setpoint();
+        assert_eq!(sp.stride_index, 0);
+        fz += sp.legs.iter().map(|l| l.force_n[2]).sum::<f64>();
+        st.advance(dt);
+    }
+    let mean = fz / n as f64;
+    let mg = 30.0 * 9.81;
+    let err = (mean - mg).abs() / mg;
+    println!("mean vertical force {mean:.3} N vs m g = {mg:.3} N ({:.3} %)", 100.0 * err);
+    assert!(err < 0.005, "mean F_z {mean} N vs m g {mg} N");
+    // and the dynamics' acceleration averages to zero vertically
+    assert_eq!(st.setpoint().stride_index, 1);
+}
+
+#[test]
+fn stride_period_in_seconds_is_stride_length_over_speed() {
+    let r = robot();
+    let v = r.speed_to_nondim(0.8);
+    let d = 2.5 * v.powf(0.6);
+    let (lib, _) = one_gait_library(&walk_spec(), v, d);
+    let mut st = Stream::new(Arc::new(lib), r, 1.0, 0.8).unwrap();
+    let sp = st.setpoint();
+    let d_m = d * 0.9;
+    let t_expected = d_m / 0.8; // D/V in SI
+    assert!((sp.stride_length_m - d_m).abs() < 1e-12);
+    assert!((sp.actual_speed_mps - 0.8).abs() < 1e-12);
+    assert!((sp.stride_period_s - t_expected).abs() < 1e-9 * t_expected);
+    // count boundaries with a 0.1 ms clock over three strides: each stride
+    // lasts T within one tick, and x advances by D (m) per stride
+    let dt = 1e-4;
+    let mut t = 0.0;
+    let mut last_index = 0;
+    let mut boundaries = Vec::new();
+    let x0 = sp.com_position_m[0];
+    let mut xs = Vec::new();
+    while boundaries.len() < 3 {
+        let s = st.advance(dt);
+        t += dt;
+        if s.stride_index != last_index {
+            assert_eq!(s.stride_index, last_index + 1);
+            last_index = s.stride_index;
+            // the boundary lies within the last tick
+            boundaries.push(t - s.phase * s.stride_period_s);
+            xs.push(s.com_position_m[0] - s.com_velocity_mps[0] * s.phase * s.stride_period_s);
+        }
+        assert!(t < 10.0 * t_expected, "no stride boundary");
+    }
+    for (k, b) in boundaries.iter().enumerate() {
+        let want = (k + 1) as f64 * t_expected;
+        assert!((b - want).abs() < 2.0 * dt, "boundary {k} at {b} s, D/V·{} = {want} s", k + 1);
+        let xw = x0 + (k + 1) as f64 * d_m;
+        assert!((xs[k] - xw).abs() < 1e-3, "x at boundary {k}: {} vs {xw} m", xs[k]);
+    }
+}
+
+/// Linear interpolation of (t, v) samples at t (right limit at repeats).
+fn interp(ts: &[f64], vs: &[f64], t: f64) -> f64 {
+    let j = ts.partition_point(|&q| q <= t).clamp(1, ts.len() - 1);
+    let (a, b) = (ts[j - 1], ts[j]);
+    if b > a {
+        vs[j - 1] + (vs[j] - vs[j - 1]) * (t - a) / (b - a)
+    } else {
+        vs[j]
+    }
+}
+
+#[test]
+fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
+    // fig. 11: the kneed biped under the robot cost ∫ M² dt, walking
+    let mut base = walk_spec();
+    base.model = ModelSpec {
+        kind: ModelKind::Kneed,
+        ..ModelSpec::default()
+    };
+    base.cost = "force-power".parse().unwrap();
+    base.beta = 2.0;
+    base.intervals = 50;
+    let (v, d) = (0.39, 1.38);
+    let (lib, sol) = one_gait_library(&base, v, d);
+    assert!(lib.kneed());
+    let r = robot();
+    let mgl = 30.0 * 9.81 * 0.9;
+    let mut st = Stream::new(Arc::new(lib), r, 1.0, v * r.velocity_mps()).unwrap();
+    let s = &sol.gait.samples;
+    let peak = s
+        .knee_moment_1
+        .iter()
+        .chain(&s.knee_moment_2)
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(peak > 1e-3, "no knee moment in this gait: {peak}");
+    let n = 400;
+    let dt = st.setpoint().stride_period_s / n as f64;
+    let mut compared = 0;
+    for k in 0..n {
+        let sp = if k == 0 { st.setpoint() } else { st.advance(dt) };
+        let t = sp.phase * sol.period;
+        let direct = [
+            interp(&s.t, &s.knee_moment_1, t),
+            interp(&s.t, &s.knee_moment_2, t),
+        ];
+        for leg in 0..2 {
+            // the decoder's moment × m g l; away from the force jumps, where
+            // interpolating either side is ill-defined, the two agree to
+            // interpolation error (< 2 % of the peak at 50 intervals)
+            let m_nm = sp.legs[leg].knee_moment_nm;
+            let near_jump = s
+                .t
+                .windows(2)
+                .any(|w| w[0] == w[1] && (w[0] - t).abs() < 0.02 * sol.period);
+            if !near_jump && sp.legs[leg].contact {
+                assert!(
+                    (m_nm - direct[leg] * mgl).abs() <= 0.02 * peak * mgl,
+                    "leg {leg} at phase {}: {m_nm} N·m vs {} × {mgl}",
+                    sp.phase,
+                    direct[leg]
+                );
+                compared += 1;
+            }
+            if !sp.legs[leg].contact {
+                assert_eq!(m_nm, 0.0);
+            }
+        }
+    }
+    assert!(compared > n / 2, "only {compared} stance samples compared");
+}
