@@ -67,7 +67,10 @@ fn mean_vertical_ground_force_over_a_stride_is_the_robots_weight() {
     let mean = fz / n as f64;
     let mg = 30.0 * 9.81;
     let err = (mean - mg).abs() / mg;
-    println!("mean vertical force {mean:.3} N vs m g = {mg:.3} N ({:.3} %)", 100.0 * err);
+    println!(
+        "mean vertical force {mean:.3} N vs m g = {mg:.3} N ({:.3} %)",
+        100.0 * err
+    );
     assert!(err < 0.005, "mean F_z {mean} N vs m g {mg} N");
     // and the dynamics' acceleration averages to zero vertically
     assert_eq!(st.setpoint().stride_index, 1);
@@ -108,9 +111,17 @@ fn stride_period_in_seconds_is_stride_length_over_speed() {
     }
     for (k, b) in boundaries.iter().enumerate() {
         let want = (k + 1) as f64 * t_expected;
-        assert!((b - want).abs() < 2.0 * dt, "boundary {k} at {b} s, D/V·{} = {want} s", k + 1);
+        assert!(
+            (b - want).abs() < 2.0 * dt,
+            "boundary {k} at {b} s, D/V·{} = {want} s",
+            k + 1
+        );
         let xw = x0 + (k + 1) as f64 * d_m;
-        assert!((xs[k] - xw).abs() < 1e-3, "x at boundary {k}: {} vs {xw} m", xs[k]);
+        assert!(
+            (xs[k] - xw).abs() < 1e-3,
+            "x at boundary {k}: {} vs {xw} m",
+            xs[k]
+        );
     }
 }
 
@@ -153,7 +164,11 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
     let dt = st.setpoint().stride_period_s / n as f64;
     let mut compared = 0;
     for k in 0..n {
-        let sp = if k == 0 { st.setpoint() } else { st.advance(dt) };
+        let sp = if k == 0 {
+            st.setpoint()
+        } else {
+            st.advance(dt)
+        };
         let t = sp.phase * sol.period;
         let direct = [
             interp(&s.t, &s.knee_moment_1, t),
@@ -164,10 +179,9 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
             // interpolating either side is ill-defined, the two agree to
             // interpolation error (< 2 % of the peak at 50 intervals)
             let m_nm = sp.legs[leg].knee_moment_nm;
-            let near_jump = s
-                .t
-                .windows(2)
-                .any(|w| w[0] == w[1] && (w[0] - t).abs() < 0.02 * sol.period);
+            let near_jump =
+                s.t.windows(2)
+                    .any(|w| w[0] == w[1] && (w[0] - t).abs() < 0.02 * sol.period);
             if !near_jump && sp.legs[leg].contact {
                 assert!(
                     (m_nm - direct[leg] * mgl).abs() <= 0.02 * peak * mgl,

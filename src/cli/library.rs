@@ -226,7 +226,9 @@ fn build(a: BuildArgs) -> i32 {
         Err(e) => bad!("{e}"),
     };
     let law = match (&a.stride_law, a.robot.stride_m) {
-        (Some(_), Some(_)) => bad!("`--stride-law` and `--stride-m` both given: give the stride once"),
+        (Some(_), Some(_)) => {
+            bad!("`--stride-law` and `--stride-m` both given: give the stride once")
+        }
         (Some(s), None) => match parse_stride_law(s) {
             Ok(l) => Some(l),
             Err(e) => bad!("{e}"),
@@ -269,8 +271,12 @@ fn build(a: BuildArgs) -> i32 {
         Err(e) => bad!("{e}"),
     };
     let speeds = match (&a.speeds, &a.speeds_mps) {
-        (Some(_), Some(_)) => bad!("`--speeds` and `--speeds-mps` both given: give the speeds once"),
-        (None, None) => bad!("no speeds: give `--speeds-mps FROM:TO:N` (with a robot) or `--speeds FROM:TO:N`"),
+        (Some(_), Some(_)) => {
+            bad!("`--speeds` and `--speeds-mps` both given: give the speeds once")
+        }
+        (None, None) => {
+            bad!("no speeds: give `--speeds-mps FROM:TO:N` (with a robot) or `--speeds FROM:TO:N`")
+        }
         (Some(s), None) => match crate::sweep::grid::parse_values("speeds", s) {
             Ok(v) => v,
             Err(e) => bad!("{e}"),

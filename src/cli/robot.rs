@@ -60,7 +60,9 @@ pub enum RobotArgsError {
         missing: &'static str,
     },
     /// A quantity given twice, non-dimensionally and in SI.
-    #[error("`--{nondim}` and `--{si}` both given: give the {what} once, non-dimensional or in SI")]
+    #[error(
+        "`--{nondim}` and `--{si}` both given: give the {what} once, non-dimensional or in SI"
+    )]
     Both {
         /// The non-dimensional flag.
         nondim: &'static str,

@@ -3,7 +3,6 @@
 //! jump) resampled at φ = k/N, k = 0..=N, so that every library gait has the
 //! same grid and a blend of two gaits is a weighted sum of arrays.
 
-use crate::model::knee_sin;
 use crate::solution::Gait;
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +32,18 @@ pub struct PhaseGrid {
     pub foot_x: [Vec<f64>; 2],
     /// 1 where the leg is on the ground, 0 in swing (a blend may be between).
     pub contact: [Vec<f64>; 2],
+    /// Leg length in stance, interpolated from the solved samples (0 in
+    /// swing). Kept rather than recomputed from the interpolated body and
+    /// foot: between nodes a straight chord of the body's arc would shorten
+    /// a straight leg, and the knee angle 2 acos(l) and moment are steep in
+    /// l near l = 1.
+    pub leg_length: [Vec<f64>; 2],
+    /// Knee angle α of each leg (kneed models, stance; else 0), interpolated
+    /// from the solved samples for the same reason.
+    pub knee_angle: [Vec<f64>; 2],
+    /// Knee moment M of each leg (kneed models, stance; else 0), from the
+    /// solved samples: M = −(F/2) sin(α/2) is steep in l near a straight leg.
+    pub knee_moment: [Vec<f64>; 2],
 }
 
 impl PhaseGrid {
@@ -58,6 +69,12 @@ impl PhaseGrid {
             &self.foot_x[1],
             &self.contact[0],
             &self.contact[1],
+            &self.leg_length[0],
+            &self.leg_length[1],
+            &self.knee_angle[0],
+            &self.knee_angle[1],
+            &self.knee_moment[0],
+            &self.knee_moment[1],
         ]
     }
 
@@ -70,11 +87,17 @@ impl PhaseGrid {
             leg_force,
             foot_x,
             contact,
+            leg_length,
+            knee_angle,
+            knee_moment,
         } = self;
         let [f0, f1] = leg_force;
         let [p0, p1] = foot_x;
         let [c0, c1] = contact;
-        vec![x, y, vx, vy, f0, f1, p0, p1, c0, c1]
+        let [l0, l1] = leg_length;
+        let [a0, a1] = knee_angle;
+        let [m0, m1] = knee_moment;
+        vec![x, y, vx, vy, f0, f1, p0, p1, c0, c1, l0, l1, a0, a1, m0, m1]
     }
 
     /// Why this grid is unusable (wrong length, non-finite values), if it is.
@@ -134,8 +157,16 @@ impl PhaseGrid {
             leg_force: Default::default(),
             foot_x: Default::default(),
             contact: Default::default(),
+            leg_length: Default::default(),
+            knee_angle: Default::default(),
+            knee_moment: Default::default(),
         };
         let m = s.t.len();
+        let zeros = vec![0.0; m];
+        let knee_a =
+            [&s.knee_angle_1, &s.knee_angle_2].map(|v| if v.len() == m { v } else { &zeros });
+        let knee_m =
+            [&s.knee_moment_1, &s.knee_moment_2].map(|v| if v.len() == m { v } else { &zeros });
         for k in 0..=n {
             let tq = t * k as f64 / n as f64;
             // right limit at a repeated boundary time: the last sample at or
@@ -148,7 +179,15 @@ impl PhaseGrid {
             } else {
                 let i = j - 1;
                 let span = s.t[j] - s.t[i];
-                (i, j, if span > 0.0 { (tq - s.t[i]) / span } else { 0.0 })
+                (
+                    i,
+                    j,
+                    if span > 0.0 {
+                        (tq - s.t[i]) / span
+                    } else {
+                        0.0
+                    },
+                )
             };
             let lerp = |v: &Vec<f64>| v[i0] + w * (v[i1] - v[i0]);
             g.x.push(lerp(&s.x));
@@ -163,16 +202,25 @@ impl PhaseGrid {
                         g.leg_force[leg].push(lerp(legs[leg]).max(0.0));
                         g.foot_x[leg].push(a + w * (b - a));
                         g.contact[leg].push(1.0);
+                        g.leg_length[leg].push(lerp(lens[leg]));
+                        g.knee_angle[leg].push(lerp(knee_a[leg]));
+                        g.knee_moment[leg].push(lerp(knee_m[leg]));
                     }
                     (Some(a), None) if w == 0.0 => {
                         g.leg_force[leg].push(legs[leg][i0].max(0.0));
                         g.foot_x[leg].push(a);
                         g.contact[leg].push(1.0);
+                        g.leg_length[leg].push(lens[leg][i0]);
+                        g.knee_angle[leg].push(knee_a[leg][i0]);
+                        g.knee_moment[leg].push(knee_m[leg][i0]);
                     }
                     _ => {
                         g.leg_force[leg].push(0.0);
                         g.foot_x[leg].push(f64::NAN);
                         g.contact[leg].push(0.0);
+                        g.leg_length[leg].push(0.0);
+                        g.knee_angle[leg].push(0.0);
+                        g.knee_moment[leg].push(0.0);
                     }
                 }
             }
@@ -206,6 +254,12 @@ impl PhaseGrid {
             leg_force: [l(&self.leg_force[0]), l(&self.leg_force[1])],
             foot_x: [l(&self.foot_x[0]), l(&self.foot_x[1])],
             contact: [l(&self.contact[0]), l(&self.contact[1])],
+            leg_length: [l(&self.leg_length[0]), l(&self.leg_length[1])],
+            knee_angle: [l(&self.knee_angle[0]), l(&self.knee_angle[1])],
+            knee_moment: [l(&self.knee_moment[0]), l(&self.knee_moment[1])],
+            // dα/dφ on the grid cell (α is piecewise linear in phase)
+            knee_angle_rate: [0, 1]
+                .map(|k| (self.knee_angle[k][i + 1] - self.knee_angle[k][i]) * n as f64),
         }
     }
 }
@@ -227,6 +281,14 @@ pub struct GridPoint {
     pub foot_x: [f64; 2],
     /// Contact weight.
     pub contact: [f64; 2],
+    /// Stance leg length × contact weight.
+    pub leg_length: [f64; 2],
+    /// Knee angle × contact weight.
+    pub knee_angle: [f64; 2],
+    /// Knee moment.
+    pub knee_moment: [f64; 2],
+    /// dα/dφ (per unit phase).
+    pub knee_angle_rate: [f64; 2],
 }
 
 /// Fill the swing (NaN) stretches of a periodic foot track by straight
@@ -296,35 +358,50 @@ pub struct LegSample {
     pub force: [f64; 2],
     /// Foot (x, 0); see [`PhaseGrid::foot_x`] for swing.
     pub foot_x: f64,
-    /// Leg length l = |body − foot|.
+    /// Leg length l: in stance the solved one, in swing |body − foot|.
     pub leg_length: f64,
     /// Leg lengthening rate l̇ = ((x − x_c) ẋ + y ẏ)/l.
     pub leg_length_rate: f64,
     /// On the ground.
     pub contact: bool,
-    /// Knee angle α = 2 acos(l) (kneed legs; 0 otherwise and in swing).
+    /// Knee angle α = 2 acos(l) (kneed legs; 0 otherwise and in swing), as
+    /// solved (interpolated in phase; blended for a blend).
     pub knee_angle: f64,
-    /// Knee angular velocity α̇ = −2 l̇ / sin(α/2) (kneed legs, stance).
+    /// Knee angular velocity α̇ = dα/dt on the phase grid (kneed legs, stance).
     pub knee_velocity: f64,
-    /// Knee moment M = −(F/2) sin(α/2) (§8 with the erratum's ½; kneed legs).
+    /// Knee moment M = −(F/2) sin(α/2) (§8 with the erratum's ½; kneed
+    /// legs), as solved (interpolated in phase; blended for a blend).
     pub knee_moment: f64,
 }
 
-/// The sample at grid point `g`, phase `phase`; `knee` is the knee
-/// regularisation ε of a kneed model (None for telescoping legs).
-pub fn sample_point(g: &GridPoint, phase: f64, knee: Option<f64>) -> StrideSample {
+/// The sample at grid point `g`, phase `phase` of a stride of period
+/// `period`; `knee` is the knee regularisation ε of a kneed model (None for
+/// telescoping legs).
+pub fn sample_point(g: &GridPoint, phase: f64, period: f64, knee: Option<f64>) -> StrideSample {
     let mut acc = [0.0, -1.0];
     let mut legs = [LegSample::default(); 2];
     for (leg, out) in legs.iter_mut().enumerate() {
         let dx = g.x - g.foot_x[leg];
-        let l = (dx * dx + g.y * g.y).sqrt();
         let f = g.leg_force[leg].max(0.0);
         // a blend of a stance and a swing sample is on the ground: its force
         // is positive wherever either neighbour's is
         let contact = g.contact[leg] > 1e-9;
-        let (ux, uy) = if l > 0.0 { (dx / l, g.y / l) } else { (0.0, 1.0) };
-        let ldot = if l > 0.0 {
-            (dx * g.vx + g.y * g.vy) / l
+        // in stance the solved leg length (the mean over the neighbours in
+        // stance, for a blend), in swing the distance to the swing foot
+        let l = if contact {
+            g.leg_length[leg] / g.contact[leg]
+        } else {
+            (dx * dx + g.y * g.y).sqrt()
+        };
+        // direction and rate from the geometry (insensitive to the chord)
+        let r = dx.hypot(g.y);
+        let (ux, uy) = if r > 0.0 {
+            (dx / r, g.y / r)
+        } else {
+            (0.0, 1.0)
+        };
+        let ldot = if r > 0.0 {
+            (dx * g.vx + g.y * g.vy) / r
         } else {
             0.0
         };
@@ -336,11 +413,10 @@ pub fn sample_point(g: &GridPoint, phase: f64, knee: Option<f64>) -> StrideSampl
         out.contact = contact;
         acc[0] += f * ux;
         acc[1] += f * uy;
-        if let (Some(eps), true) = (knee, contact) {
-            let s = knee_sin(l, eps);
-            out.knee_angle = 2.0 * l.clamp(-1.0, 1.0).acos();
-            out.knee_velocity = if s > 0.0 { -2.0 * ldot / s } else { 0.0 };
-            out.knee_moment = -0.5 * f * s;
+        if let (Some(_), true) = (knee, contact) {
+            out.knee_angle = g.knee_angle[leg] / g.contact[leg];
+            out.knee_velocity = g.knee_angle_rate[leg] / period;
+            out.knee_moment = g.knee_moment[leg];
         }
     }
     StrideSample {
@@ -359,7 +435,17 @@ mod tests {
     #[test]
     fn swing_is_a_straight_line_to_the_next_touchdown_across_the_stride_end() {
         // stance at 0.3 for k in 0..4, swing 4..8, n = 8, d = 1
-        let mut f = vec![0.3, 0.3, 0.3, 0.3, f64::NAN, f64::NAN, f64::NAN, f64::NAN, 0.0];
+        let mut f = vec![
+            0.3,
+            0.3,
+            0.3,
+            0.3,
+            f64::NAN,
+            f64::NAN,
+            f64::NAN,
+            f64::NAN,
+            0.0,
+        ];
         f[8] = f64::NAN;
         fill_swing(&mut f, 1.0);
         // lift-off at k = 3 (0.3), touchdown at k = 8 ≡ 0 of the next stride (1.3)

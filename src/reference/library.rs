@@ -249,7 +249,7 @@ impl Reference {
         } else {
             0.0
         };
-        sample_point(&self.grid.at(p), p, self.knee_regularization)
+        sample_point(&self.grid.at(p), p, self.period, self.knee_regularization)
     }
 
     /// The blend (1 − w) a + w b of two gaits of the same class (w outside
@@ -261,7 +261,10 @@ impl Reference {
         let mix = |p: f64, q: f64| (1.0 - w) * p + w * q;
         let near = if w < 0.5 { a } else { b };
         let same_phases = a.phases.len() == b.phases.len()
-            && a.phases.iter().zip(&b.phases).all(|(p, q)| p.kind == q.kind);
+            && a.phases
+                .iter()
+                .zip(&b.phases)
+                .all(|(p, q)| p.kind == q.kind);
         let phases = if same_phases {
             a.phases
                 .iter()
@@ -340,7 +343,9 @@ impl Reference {
                 PHASE_INTERVALS + 1
             ));
         }
-        self.grid.defect().map(|e| format!("gait at V = {}: {e}", self.speed))
+        self.grid
+            .defect()
+            .map(|e| format!("gait at V = {}: {e}", self.speed))
     }
 }
 
@@ -417,7 +422,9 @@ impl Library {
                 return Err(LibraryError::Invalid(e));
             }
             if g.kneed != self.gaits[0].kneed {
-                return Err(LibraryError::Invalid("kneed and telescoping gaits mixed".into()));
+                return Err(LibraryError::Invalid(
+                    "kneed and telescoping gaits mixed".into(),
+                ));
             }
         }
         for w in self.gaits.windows(2) {
@@ -450,13 +457,8 @@ impl Library {
                     speed: spec.speed,
                     source,
                 })?;
-                let r = Reference::from_gait(
-                    &sol.gait,
-                    sol.speed,
-                    sol.stride_length,
-                    sol.period,
-                    knee,
-                );
+                let r =
+                    Reference::from_gait(&sol.gait, sol.speed, sol.stride_length, sol.period, knee);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 Ok(r)
             })
@@ -626,7 +628,10 @@ impl Library {
                 message: format!("not a gait solution: {e}"),
             })?;
             if sol.spec.model != man.base_spec.model {
-                return Err(err(format!("{}: another leg model than the base spec", p.display())));
+                return Err(err(format!(
+                    "{}: another leg model than the base spec",
+                    p.display()
+                )));
             }
             gaits.push(Reference::from_gait(
                 &sol.gait,
@@ -732,16 +737,20 @@ impl Library {
         let g = &self.gaits;
         if w < 0.5 {
             match j.checked_sub(2).map(|i| &g[i]) {
-                Some(p) if p.gait_class == a.gait_class => {
-                    Ok(Reference::blend(p, a, (speed - p.speed) / (a.speed - p.speed)))
-                }
+                Some(p) if p.gait_class == a.gait_class => Ok(Reference::blend(
+                    p,
+                    a,
+                    (speed - p.speed) / (a.speed - p.speed),
+                )),
                 _ => Ok(a.clone()),
             }
         } else {
             match g.get(j + 1) {
-                Some(q) if q.gait_class == b.gait_class => {
-                    Ok(Reference::blend(b, q, (speed - b.speed) / (q.speed - b.speed)))
-                }
+                Some(q) if q.gait_class == b.gait_class => Ok(Reference::blend(
+                    b,
+                    q,
+                    (speed - b.speed) / (q.speed - b.speed),
+                )),
                 _ => Ok(b.clone()),
             }
         }
