@@ -174,24 +174,23 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
             interp(&s.t, &s.knee_moment_1, t),
             interp(&s.t, &s.knee_moment_2, t),
         ];
-        for leg in 0..2 {
+        for (leg, d) in sp.legs.iter().zip(direct) {
             // the decoder's moment × m g l; away from the force jumps, where
             // interpolating either side is ill-defined, the two agree to
             // interpolation error (< 2 % of the peak at 50 intervals)
-            let m_nm = sp.legs[leg].knee_moment_nm;
+            let m_nm = leg.knee_moment_nm;
             let near_jump =
                 s.t.windows(2)
                     .any(|w| w[0] == w[1] && (w[0] - t).abs() < 0.02 * sol.period);
-            if !near_jump && sp.legs[leg].contact {
+            if !near_jump && leg.contact {
                 assert!(
-                    (m_nm - direct[leg] * mgl).abs() <= 0.02 * peak * mgl,
-                    "leg {leg} at phase {}: {m_nm} N·m vs {} × {mgl}",
-                    sp.phase,
-                    direct[leg]
+                    (m_nm - d * mgl).abs() <= 0.02 * peak * mgl,
+                    "at phase {}: {m_nm} N·m vs {d} × {mgl}",
+                    sp.phase
                 );
                 compared += 1;
             }
-            if !sp.legs[leg].contact {
+            if !leg.contact {
                 assert_eq!(m_nm, 0.0);
             }
         }
