@@ -339,3 +339,71 @@ fn corrupt_truncated_and_stale_caches_are_rebuilt_with_a_warning() {
     assert_eq!(other.library.speed_range(), (0.2, 0.26));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
+    use gaitopt::gait::structure::Structure;
+    use gaitopt::sweep::grid::{Axis, Grid};
+    use gaitopt::sweep::order::Shard;
+    use gaitopt::sweep::{run, Plan};
+    let dir = temp_dir("sweep");
+    let mut spec = base();
+    spec.intervals = 30;
+    spec.stride_length = 1.2;
+    let plan = |field: &str, values: Vec<f64>| Plan {
+        base: spec.clone(),
+        grid: Grid {
+            axes: vec![Axis {
+                field: field.into(),
+                values,
+            }],
+        },
+        structures: vec![Structure::walking()],
+        shard: Shard::WHOLE,
+    };
+    let opts = SearchOptions::default();
+    let out = dir.join("speed");
+    run(
+        &plan("speed", vec![0.3, 0.25]),
+        &out,
+        false,
+        &opts,
+        &|_, _| {},
+        &|_| {},
+    )
+    .unwrap();
+    let lib = Library::from_sweep_dir(&out).unwrap();
+    assert_eq!(lib.len(), 2);
+    assert_eq!(lib.speed_range(), (0.25, 0.3));
+    // each gait is the sweep's winning solution, resampled: same cost and
+    // period as the gait file, stride length the base spec's
+    for g in lib.gaits() {
+        let mut s = spec.clone();
+        s.speed = g.speed;
+        s.structure = gaitopt::spec::StructureChoice::Fixed(Structure::walking());
+        let sol = optimize(&s, &opts, &|_| {}).unwrap();
+        assert_eq!(g.gait_class, sol.gait.gait_class);
+        assert!(
+            (g.metabolic_cost - sol.gait.metabolic_cost).abs() <= 1e-9 * sol.gait.metabolic_cost
+        );
+        assert!((g.stride_length - 1.2).abs() < 1e-12);
+    }
+    // a stride law for a 1-D sweep, a sweep over another field, no sweep: errors
+    let e = Library::from_sweep_dir_with_law(&out, Some(StrideLaw::Fixed(1.2))).unwrap_err();
+    assert!(e.to_string().contains("speed only"), "{e}");
+    let other = dir.join("lmax");
+    run(
+        &plan("max_leg_length", vec![1.0]),
+        &other,
+        false,
+        &opts,
+        &|_, _| {},
+        &|_| {},
+    )
+    .unwrap();
+    let e = Library::from_sweep_dir(&other).unwrap_err();
+    assert!(e.to_string().contains("needs a sweep over `speed`"), "{e}");
+    let e = Library::from_sweep_dir(&dir.join("nothing")).unwrap_err();
+    assert!(e.to_string().contains("sweep.json"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
