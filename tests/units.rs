@@ -197,3 +197,96 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
     }
     assert!(compared > n / 2, "only {compared} stance samples compared");
 }
+
+#[test]
+fn cli_si_flags_need_a_robot_and_json_carries_si_copies() {
+    use std::process::Command;
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_gaitopt"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    // SI without a robot, both speeds, half a robot: exit 2 with the reason
+    for (args, why) in [
+        (&["solve", "--speed-mps", "1.0"][..], "needs a robot"),
+        (&["solve", "--stride-m", "1.0"][..], "needs a robot"),
+        (
+            &[
+                "solve",
+                "--leg-length-m",
+                "0.9",
+                "--body-mass-kg",
+                "30",
+                "--speed",
+                "0.3",
+                "--speed-mps",
+                "1",
+            ][..],
+            "both given",
+        ),
+        (&["solve", "--leg-length-m", "0.9"][..], "body-mass-kg"),
+        (
+            &["solve", "--leg-length-m", "0.9", "--body-mass-kg", "-3"][..],
+            "body_mass_kg",
+        ),
+    ] {
+        let out = run(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(why), "{args:?}: {err}");
+    }
+    let dir = std::env::temp_dir().join(format!("gaitopt-units-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("g.json");
+    let out = run(&[
+        "solve",
+        "--leg-length-m",
+        "0.9",
+        "--body-mass-kg",
+        "30",
+        "--speed-mps",
+        "1.0",
+        "--stride-m",
+        "1.17",
+        "--intervals",
+        "16",
+        "--starts",
+        "1",
+        "--structure",
+        "s1 d s2 d",
+        "--quiet",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // the model problem is the non-dimensional one: V = v/√(g l), D = stride/l
+    let vel = (9.81f64 * 0.9).sqrt();
+    assert!((v["speed"].as_f64().unwrap() - 1.0 / vel).abs() < 1e-12);
+    assert!((v["stride_length"].as_f64().unwrap() - 1.3).abs() < 1e-12);
+    let u = &v["units"];
+    assert!((u["values"]["speed_mps"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    assert!((u["values"]["period_s"].as_f64().unwrap() - 1.17).abs() < 1e-9);
+    let w = v["positive_work"].as_f64().unwrap();
+    assert!(
+        (u["values"]["positive_work_j"].as_f64().unwrap() - w * 30.0 * 9.81 * 0.9).abs() < 1e-9
+    );
+    // the SI sample columns are the non-dimensional ones × scale
+    let t = v["samples"]["t"].as_array().unwrap();
+    let ts = u["samples"]["t_s"].as_array().unwrap();
+    let f = v["samples"]["leg_force_1"].as_array().unwrap();
+    let fs = u["samples"]["leg_force_1_n"].as_array().unwrap();
+    assert_eq!(t.len(), ts.len());
+    let k = t.len() / 3;
+    assert!(
+        (ts[k].as_f64().unwrap() - t[k].as_f64().unwrap() * (0.9f64 / 9.81).sqrt()).abs() < 1e-12
+    );
+    assert!((fs[k].as_f64().unwrap() - f[k].as_f64().unwrap() * 294.3).abs() < 1e-9);
+    std::fs::remove_dir_all(&dir).ok();
+}
