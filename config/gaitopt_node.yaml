@@ -32,3 +32,22 @@ gaitopt:
     max_starts: 16              # largest starts per structure, [1, 256]
     max_jobs: 48                # largest structures x starts per request, [1, 4096]
     max_request_bytes: 65536    # largest request (all strings together), bytes, [1024, 16 MiB]
+
+    # The robot and its setpoint stream (README "Setpoints for a robot").
+    # Without a robot (leg_length_m and body_mass_kg 0) every output stays
+    # non-dimensional and there is no setpoint stream; a library source or
+    # publish_setpoint_shm without one is a start-up warning.
+    leg_length_m: 0.0           # leg length l, m; 0 = no robot (goes with body_mass_kg)
+    body_mass_kg: 0.0           # body mass m, kg; 0 = no robot
+    gravity_mps2: 9.81          # g, m/s^2
+    library: ""                 # gait library: a `gaitopt sweep` output dir or a library cache file; "" = none
+    library_speeds: []          # [from, to, steps] m/s: build the library at start-up (progress on /diagnostics); [] = none
+    library_stride: [2.5, 0.6] # stride law of library_speeds (non-dim): [D] fixed, [c, e] D = c V^e (fig. 5's human-like law)
+    library_cache: ""           # cache file of the library built from library_speeds; "" = none
+    rate_hz: 500.0              # rate of ~/setpoint (and shm setpoints), Hz, (0, 1000]
+    max_accel_mps2: 0.5         # largest speed change, m/s^2, applied stride by stride
+    initial_speed_mps: 0.0      # speed before any cmd_vel, m/s; 0 = the library's slowest
+    strides: 1                  # strides spanned by the knee JointTrajectory (with a robot), [1, 100]
+    setpoint_frame_id: odom     # header.frame_id of ~/setpoint
+    publish_setpoint_shm: false # also publish every setpoint on iceoryx2 shared memory (docs/shm.md)
+    setpoint_shm_service: gaitopt/setpoint  # iceoryx2 service name of publish_setpoint_shm

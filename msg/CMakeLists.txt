@@ -10,13 +10,17 @@ find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(action_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/GaitPhase.msg"
   "msg/GaitTrajectory.msg"
+  "msg/LegSetpoint.msg"
+  "msg/GaitSetpoint.msg"
   "srv/OptimizeGait.srv"
+  "srv/LoadLibrary.srv"
   "action/OptimizeGait.action"
-  DEPENDENCIES std_msgs builtin_interfaces action_msgs
+  DEPENDENCIES std_msgs builtin_interfaces action_msgs geometry_msgs
 )
 
 # PyPI-wheel builds only: several wheels export imported targets whose include

@@ -3,7 +3,7 @@
 <package format="3">
   <name>gaitopt_msgs</name>
   <version>0.1.0</version>
-  <description>Interfaces of the gaitopt ROS 2 node: energy-optimal biped gaits (GaitTrajectory, OptimizeGait service and action).</description>
+  <description>Interfaces of the gaitopt ROS 2 node: energy-optimal biped gaits (GaitTrajectory, OptimizeGait service and action) and robot setpoints (GaitSetpoint, LoadLibrary service).</description>
   <maintainer email="gaitopt@example.com">gaitopt developers</maintainer>
   <license>MIT OR Apache-2.0</license>
 
@@ -13,6 +13,7 @@
   <depend>std_msgs</depend>
   <depend>builtin_interfaces</depend>
   <depend>action_msgs</depend>
+  <depend>geometry_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>

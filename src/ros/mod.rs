@@ -5,9 +5,13 @@
 //! - [`args`]: `--ros-args` parsing; [`params`]: the node's parameters.
 //! - [`request`]: request → `ProblemSpec`, solution → messages.
 //! - [`node`]: the runtime.
+//! - [`setpoint`]: the setpoint stream's thread (`~/setpoint`, shared-memory setpoints);
+//!   [`library`]: where its gait library comes from, and its `/diagnostics` status.
 
 pub mod args;
+pub mod library;
 pub mod msgs;
 pub mod node;
 pub mod params;
 pub mod request;
+pub mod setpoint;

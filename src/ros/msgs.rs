@@ -234,13 +234,13 @@ impl Message for OptimizeGaitFeedback {}
 /// `trajectory_msgs/JointTrajectoryPoint`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct JointTrajectoryPoint {
-    /// Joint positions (here knee angles, rad).
+    /// Joint positions (knee angles, rad).
     pub positions: Vec<f64>,
-    /// Joint velocities (empty here).
+    /// Joint velocities (knee angular velocities, rad/s, with a robot; else empty).
     pub velocities: Vec<f64>,
     /// Joint accelerations (empty here).
     pub accelerations: Vec<f64>,
-    /// Joint efforts (here knee moments).
+    /// Joint efforts (knee moments: N·m with a robot, else non-dimensional).
     pub effort: Vec<f64>,
     /// Time since the trajectory start.
     pub time_from_start: RosDuration,
@@ -257,3 +257,170 @@ pub struct JointTrajectory {
     pub points: Vec<JointTrajectoryPoint>,
 }
 impl Message for JointTrajectory {}
+
+/// `geometry_msgs/Vector3`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    /// x (forward).
+    pub x: f64,
+    /// y (left).
+    pub y: f64,
+    /// z (up).
+    pub z: f64,
+}
+
+impl From<[f64; 3]> for Vector3 {
+    fn from(v: [f64; 3]) -> Self {
+        Vector3 {
+            x: v[0],
+            y: v[1],
+            z: v[2],
+        }
+    }
+}
+
+/// `geometry_msgs/Twist`, the message of `~/cmd_vel`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Twist {
+    /// Linear velocity, m/s; `linear.x` is the commanded walking speed.
+    pub linear: Vector3,
+    /// Angular velocity, rad/s (ignored: the biped walks straight).
+    pub angular: Vector3,
+}
+impl Message for Twist {}
+
+/// `gaitopt_msgs/msg/LegSetpoint` (SI, z up; see the `.msg`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct LegSetpoint {
+    /// Ground force on the body through this leg, N.
+    pub force: Vector3,
+    /// Leg length on the ground, m (0 off the ground).
+    pub leg_length: f64,
+    /// Foot position, m.
+    pub foot_position: Vector3,
+    /// Foot on the ground.
+    pub contact: bool,
+    /// Knee angle, rad (kneed models).
+    pub knee_angle: f64,
+    /// Knee angular velocity, rad/s (kneed models).
+    pub knee_velocity: f64,
+    /// Knee moment, N·m (kneed models).
+    pub knee_moment: f64,
+}
+
+/// `gaitopt_msgs/msg/GaitSetpoint`: one sample of the setpoint stream
+/// (SI, z up; see the `.msg`). `legs` is a fixed-size array (`LegSetpoint[2]`),
+/// which CDR writes without a length, as serde writes a Rust array.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct GaitSetpoint {
+    /// Stamp (system time at computation) and `setpoint_frame_id`.
+    pub header: Header,
+    /// Stride counter, +1 per stride boundary.
+    pub stride_index: u64,
+    /// Normalised phase in [0, 1).
+    pub phase: f64,
+    /// Gait class of the stride being played.
+    pub gait_class: String,
+    /// Whether the legs are kneed.
+    pub kneed: bool,
+    /// Last speed command (clamped), m/s.
+    pub commanded_speed: f64,
+    /// Speed of the stride being played, m/s.
+    pub actual_speed: f64,
+    /// Stride length D of the stride being played, m.
+    pub stride_length: f64,
+    /// Stride period T = D/V of the stride being played, s.
+    pub stride_period: f64,
+    /// COM position, m.
+    pub com_position: Vector3,
+    /// COM velocity, m/s.
+    pub com_velocity: Vector3,
+    /// COM acceleration, m/s².
+    pub com_acceleration: Vector3,
+    /// Legs 1 and 2.
+    pub legs: [LegSetpoint; 2],
+}
+impl Message for GaitSetpoint {}
+
+/// The request of `gaitopt_msgs/srv/LoadLibrary`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct LoadLibraryRequest {
+    /// A sweep output directory or a library cache file.
+    pub path: String,
+}
+impl Message for LoadLibraryRequest {}
+
+/// The response of `gaitopt_msgs/srv/LoadLibrary`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct LoadLibraryResponse {
+    /// Whether the library was loaded.
+    pub success: bool,
+    /// What went wrong, or a summary.
+    pub message: String,
+    /// Gaits in the loaded library.
+    pub gaits: u32,
+    /// Slowest speed of the library, m/s.
+    pub min_speed: f64,
+    /// Fastest speed of the library, m/s.
+    pub max_speed: f64,
+}
+impl Message for LoadLibraryResponse {}
+
+impl LoadLibraryResponse {
+    /// A failure response (message cut as [`OptimizeGaitResponse::failure`]'s).
+    pub fn failure(message: impl Into<String>) -> Self {
+        LoadLibraryResponse {
+            success: false,
+            message: crate::ros::request::truncate_message(
+                &message.into(),
+                crate::ros::request::MAX_MESSAGE_BYTES,
+            ),
+            ..Default::default()
+        }
+    }
+}
+
+/// `diagnostic_msgs/KeyValue`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct KeyValue {
+    /// Key.
+    pub key: String,
+    /// Value.
+    pub value: String,
+}
+
+/// `diagnostic_msgs/DiagnosticStatus`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    /// [`DiagnosticStatus::OK`], `WARN`, `ERROR` or `STALE`.
+    pub level: u8,
+    /// Component name, e.g. `gaitopt: gait library`.
+    pub name: String,
+    /// Human-readable state.
+    pub message: String,
+    /// Hardware id (the node's full name).
+    pub hardware_id: String,
+    /// Details as key–value pairs.
+    pub values: Vec<KeyValue>,
+}
+
+impl DiagnosticStatus {
+    /// Level OK.
+    pub const OK: u8 = 0;
+    /// Level WARN.
+    pub const WARN: u8 = 1;
+    /// Level ERROR.
+    pub const ERROR: u8 = 2;
+    /// Level STALE.
+    pub const STALE: u8 = 3;
+}
+
+/// `diagnostic_msgs/DiagnosticArray`, the message of `/diagnostics`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticArray {
+    /// Stamp.
+    pub header: Header,
+    /// Statuses.
+    pub status: Vec<DiagnosticStatus>,
+}
+impl Message for DiagnosticArray {}

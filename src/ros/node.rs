@@ -3,12 +3,17 @@
 //! latched topics. Solves run on tokio's blocking pool (the search itself on
 //! rayon), never on the tasks that serve DDS.
 
+use super::library::{build_from_params, load_path, LibraryState, LibraryStatus};
 use super::msgs::{
-    GaitTrajectory, JointTrajectory, OptimizeGaitFeedback, OptimizeGaitRequest,
-    OptimizeGaitResponse, PACKAGE,
+    DiagnosticArray, GaitSetpoint, GaitTrajectory, Header, JointTrajectory, LoadLibraryRequest,
+    LoadLibraryResponse, OptimizeGaitFeedback, OptimizeGaitRequest, OptimizeGaitResponse, Time,
+    Twist, PACKAGE,
 };
 use super::params::NodeParams;
-use super::request::{build_spec, knee_trajectory, trajectory_message};
+use super::request::{build_spec, knee_trajectory, knee_trajectory_si, trajectory_message};
+use super::setpoint::{speed_range_mps, Control, SetpointThread, StreamSettings, Throttle};
+use crate::reference::library::Library;
+use crate::reference::units::Robot;
 use crate::search::{optimize, ProgressEvent, SearchError, SearchOptions, Solution};
 use ros2_client::action::{
     ActionServerQosPolicies, AsyncActionServer, CancelHandle, ExecutingGoalHandle, GoalEndStatus,
@@ -17,7 +22,7 @@ use ros2_client::action::{
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
     ActionTypeName, Context, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue,
-    Publisher, QosProfile, RmwRequestId, Server, ServiceMapping, ServiceTypeName,
+    Publisher, QosProfile, RmwRequestId, Server, ServiceMapping, ServiceTypeName, Subscription,
 };
 use rustdds::{DomainParticipant, DomainParticipantBuilder, GUID};
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -27,7 +32,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::{mpsc, Notify, Semaphore};
-use tracing::{debug, info, warn};
+use tracing::{debug, error, info, warn};
 
 /// What the node does with every solution besides publishing it on the ROS
 /// topics.
@@ -93,6 +98,14 @@ pub struct Endpoints {
     pub reference_trajectory: String,
     /// The latched knee joint trajectory topic.
     pub knee_joint_trajectory: String,
+    /// The setpoint stream, `~/setpoint`.
+    pub setpoint: String,
+    /// The speed command, `~/cmd_vel`.
+    pub cmd_vel: String,
+    /// The library service, `~/load_library`.
+    pub load_library: String,
+    /// The diagnostics topic, `/diagnostics` (remappable as `/diagnostics:=…`).
+    pub diagnostics: String,
 }
 
 impl Endpoints {
@@ -115,7 +128,24 @@ impl Endpoints {
             }
             full
         };
+        let global = |full: &str| {
+            remaps
+                .iter()
+                .find(|(from, _)| from == full || from.as_str() == full.trim_start_matches('/'))
+                .map(|(_, to)| {
+                    if to.starts_with('/') {
+                        to.clone()
+                    } else {
+                        format!("{ns}/{to}")
+                    }
+                })
+                .unwrap_or_else(|| full.to_string())
+        };
         Endpoints {
+            setpoint: private("setpoint"),
+            cmd_vel: private("cmd_vel"),
+            load_library: private("load_library"),
+            diagnostics: global("/diagnostics"),
             service: private("optimize_gait"),
             action: private("optimize_gait_action"),
             reference_trajectory: private("reference_trajectory"),
@@ -142,6 +172,26 @@ pub fn latched_qos() -> QosProfile {
         .reliability_reliable(WhenFull::Wait(Duration::from_millis(100)))
         .durability(Durability::TransientLocal)
         .history(History::KeepLast { depth: 1 })
+}
+
+/// Sensor-data QoS of `~/setpoint` (rclpy's `qos_profile_sensor_data`
+/// with depth 1): best effort, volatile, keep last 1. A late or lost
+/// setpoint is replaced by the next one; nothing queues.
+pub fn sensor_qos() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_best_effort()
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 1 })
+}
+
+/// QoS of the `~/cmd_vel` subscription: best effort, volatile, keep last
+/// 10. A best-effort reader matches both reliable (rclpy's default) and
+/// best-effort (teleop with sensor QoS) publishers.
+pub fn command_qos() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_best_effort()
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 10 })
 }
 
 /// rclpy's service default: reliable, volatile, keep-last 10.
@@ -308,10 +358,12 @@ struct Shared {
     participant: DomainParticipant,
     /// DDS topic of the service replies, `rr/<service>Reply`.
     reply_topic: String,
-    /// Client participants whose reply reader has been seen.
-    known_clients: Mutex<HashSet<[u8; 12]>>,
+    /// (reply topic, client participant) whose reply reader has been seen.
+    known_clients: Mutex<HashSet<(String, [u8; 12])>>,
     /// Requests in flight.
     inflight: Arc<InFlight>,
+    /// The robot of the SI outputs, if configured.
+    robot: Option<Robot>,
 }
 
 impl Shared {
@@ -320,22 +372,29 @@ impl Shared {
     /// reply is not written before the reply writer matched it (a reply written
     /// before would reach the client only on a later heartbeat, or never).
     async fn wait_for_reply_reader(&self, req: &RmwRequestId) -> Duration {
+        let topic = self.reply_topic.clone();
+        self.wait_for_reply_reader_on(req, &topic).await
+    }
+
+    /// [`Shared::wait_for_reply_reader`] for the service whose reply topic is `reply_topic`.
+    async fn wait_for_reply_reader_on(&self, req: &RmwRequestId, reply_topic: &str) -> Duration {
         let t0 = Instant::now();
         let prefix = GUID::from(req.writer_gid).prefix;
         let mut key = [0u8; 12];
         key.copy_from_slice(&req.writer_gid.as_bytes()[..12]);
-        if self.known_clients.lock().is_ok_and(|k| k.contains(&key)) {
+        let known = (reply_topic.to_string(), key);
+        if self.known_clients.lock().is_ok_and(|k| k.contains(&known)) {
             return Duration::ZERO;
         }
         let limit = self.params.reply_match_timeout();
         loop {
             let found = self.participant.discovered_readers().iter().any(|r| {
                 r.reader_proxy.remote_reader_guid.prefix == prefix
-                    && r.subscription_topic_data.topic_name == self.reply_topic
+                    && r.subscription_topic_data.topic_name == reply_topic
             });
             if found {
                 if let Ok(mut k) = self.known_clients.lock() {
-                    k.insert(key);
+                    k.insert(known);
                 }
                 // discovery hands the reader to the writer through a channel
                 tokio::time::sleep(Duration::from_millis(2)).await;
@@ -373,7 +432,7 @@ impl Shared {
                 let mut key = [0u8; 12];
                 key.copy_from_slice(&req.writer_gid.as_bytes()[..12]);
                 if let Ok(mut k) = self.known_clients.lock() {
-                    k.remove(&key);
+                    k.remove(&(self.reply_topic.clone(), key));
                 }
                 return;
             }
@@ -385,7 +444,11 @@ impl Shared {
         if let Err(e) = self.trajectory_pub.publish(traj.clone()) {
             warn!("publishing reference_trajectory failed: {e:?}");
         }
-        if let Some(k) = knee_trajectory(traj, self.params.time_scale_s) {
+        let knee = match &self.robot {
+            Some(robot) => knee_trajectory_si(traj, robot, self.params.strides),
+            None => knee_trajectory(traj, self.params.time_scale_s),
+        };
+        if let Some(k) = knee {
             if let Err(e) = self.knee_pub.publish(k) {
                 warn!("publishing knee_joint_trajectory failed: {e:?}");
             }
@@ -655,6 +718,18 @@ pub async fn run(
         .map_err(create_err("optimize_gait_action action"))?,
     ));
 
+    let robot = match p.robot() {
+        Some(Ok(r)) => Some(r),
+        Some(Err(e)) => {
+            return Err(NodeError::Create {
+                what: "robot (leg_length_m, body_mass_kg, gravity_mps2)",
+                message: e.to_string(),
+            })
+        }
+        None => None,
+    };
+    let robot_io = start_robot_io(&mut node, &ep, p, robot)?;
+
     let shared = Arc::new(Shared {
         params: p.clone(),
         permits: Arc::new(Semaphore::new(p.max_concurrent_solves as usize)),
@@ -665,6 +740,7 @@ pub async fn run(
         reply_topic,
         known_clients: Mutex::new(HashSet::new()),
         inflight: Arc::default(),
+        robot,
     });
     info!(
         "{} ready on domain {}: service {}, action {}, topics {} and {}",
@@ -740,6 +816,7 @@ pub async fn run(
             }
         }
     };
+    let robot_tasks = robot_io.spawn(Arc::clone(&shared));
     let service_task = tokio::spawn(service_loop);
     let goal_task = tokio::spawn(goal_loop);
     let cancel_task = tokio::spawn(cancel_loop);
@@ -763,9 +840,471 @@ pub async fn run(
     service_task.abort();
     goal_task.abort();
     cancel_task.abort();
+    robot_tasks.stop().await;
     drop(node);
     info!("stopped");
     Ok(())
+}
+
+/// The robot's endpoints: setpoint stream, `cmd_vel`, `load_library` and
+/// `/diagnostics`, before their tasks run.
+struct RobotIo {
+    libraries: Arc<Libraries>,
+    load_server: Arc<Server<LoadLibraryRequest, LoadLibraryResponse>>,
+    load_reply_topic: String,
+    cmd_vel: Option<Subscription<Twist>>,
+    thread: Option<SetpointThread>,
+}
+
+/// The gait library of the stream: its status, where it goes, and which
+/// load is the latest.
+struct Libraries {
+    params: NodeParams,
+    robot: Option<Robot>,
+    status: LibraryStatus,
+    diagnostics: Publisher<DiagnosticArray>,
+    control: Option<std::sync::mpsc::Sender<Control>>,
+    /// Bumped by every `load_library` call: a load or build that finishes
+    /// after a later one started is discarded (the latest request wins).
+    generation: AtomicU64,
+    /// Set at shutdown: a running build stops at its next iteration.
+    cancel: Arc<AtomicBool>,
+}
+
+impl Libraries {
+    fn publish_diagnostics(&self) {
+        let msg = DiagnosticArray {
+            header: Header {
+                stamp: Time::now(),
+                frame_id: String::new(),
+            },
+            status: vec![self.status.diagnostic()],
+        };
+        if let Err(e) = self.diagnostics.publish(msg) {
+            debug!("publishing /diagnostics failed: {e:?}");
+        }
+    }
+
+    fn set(&self, s: LibraryState) {
+        self.status.set(s);
+        self.publish_diagnostics();
+    }
+
+    /// Hand `lib` to the stream if `generation` is still the latest; the
+    /// speed range in m/s.
+    fn install(
+        &self,
+        lib: Library,
+        source: &str,
+        generation: u64,
+    ) -> Result<(usize, f64, f64), String> {
+        let (Some(robot), Some(control)) = (&self.robot, &self.control) else {
+            return Err(no_robot_message());
+        };
+        if self.generation.load(Ordering::SeqCst) != generation {
+            return Err(format!(
+                "library `{source}` loaded, but a later load_library request superseded it; not used"
+            ));
+        }
+        for n in &lib.notes {
+            warn!("library `{source}`: {n}");
+        }
+        let (lo, hi) = speed_range_mps(&lib, robot);
+        let n = lib.len();
+        if control.send(Control::Library(Arc::new(lib))).is_err() {
+            return Err("the setpoint stream has stopped".into());
+        }
+        info!("gait library `{source}`: {n} gaits over {lo:.4}–{hi:.4} m/s");
+        self.set(LibraryState::Ready {
+            gaits: n,
+            min_mps: lo,
+            max_mps: hi,
+            source: source.to_string(),
+        });
+        Ok((n, lo, hi))
+    }
+
+    fn failed(&self, message: String) {
+        error!("{message}");
+        let still_serving = self.status.serving();
+        self.set(LibraryState::Failed {
+            message,
+            still_serving,
+        });
+    }
+}
+
+fn no_robot_message() -> String {
+    "no robot: the setpoint stream needs leg_length_m and body_mass_kg (node parameters, set at start-up); \
+     the optimize_gait service and action are unaffected"
+        .to_string()
+}
+
+/// Create the robot's endpoints (and, with a robot, the setpoint thread).
+fn start_robot_io(
+    node: &mut ros2_client::Node,
+    ep: &Endpoints,
+    p: &NodeParams,
+    robot: Option<Robot>,
+) -> Result<RobotIo, NodeError> {
+    let diag_topic = node
+        .create_topic(
+            &ros_name(&ep.diagnostics)?,
+            MessageTypeName::new("diagnostic_msgs", "DiagnosticArray"),
+            &service_qos(),
+        )
+        .map_err(create_err("diagnostics topic"))?;
+    let diagnostics = node
+        .create_publisher::<DiagnosticArray>(&diag_topic, None)
+        .map_err(create_err("diagnostics publisher"))?;
+    let load_server: Server<LoadLibraryRequest, LoadLibraryResponse> = node
+        .create_server(
+            ServiceMapping::Enhanced,
+            &ros_name(&ep.load_library)?,
+            &ServiceTypeName::new(PACKAGE, "LoadLibrary"),
+            service_qos(),
+            service_qos(),
+        )
+        .map_err(create_err("load_library service"))?;
+    let (cmd_vel, thread) = match robot {
+        Some(robot) => {
+            let sp_topic = node
+                .create_topic(
+                    &ros_name(&ep.setpoint)?,
+                    MessageTypeName::new(PACKAGE, "GaitSetpoint"),
+                    &sensor_qos(),
+                )
+                .map_err(create_err("setpoint topic"))?;
+            let sp_pub = node
+                .create_publisher::<GaitSetpoint>(&sp_topic, None)
+                .map_err(create_err("setpoint publisher"))?;
+            let cmd_topic = node
+                .create_topic(
+                    &ros_name(&ep.cmd_vel)?,
+                    MessageTypeName::new("geometry_msgs", "Twist"),
+                    &command_qos(),
+                )
+                .map_err(create_err("cmd_vel topic"))?;
+            let sub = node
+                .create_subscription::<Twist>(&cmd_topic, None)
+                .map_err(create_err("cmd_vel subscription"))?;
+            let shm = if p.publish_setpoint_shm {
+                match crate::shm::SetpointPublisher::new(&p.setpoint_shm_service) {
+                    Ok(x) => {
+                        info!(
+                            "publishing every setpoint on shared-memory service `{}`",
+                            p.setpoint_shm_service
+                        );
+                        Some(x)
+                    }
+                    Err(e) => {
+                        error!(
+                            "publish_setpoint_shm: {e}; running without shared-memory setpoints"
+                        );
+                        None
+                    }
+                }
+            } else {
+                None
+            };
+            let settings = StreamSettings {
+                robot,
+                rate_hz: p.rate_hz,
+                max_accel_mps2: p.max_accel_mps2,
+                initial_speed_mps: p.initial_speed_mps,
+                frame_id: p.setpoint_frame_id.clone(),
+            };
+            let thread = SetpointThread::start(settings, sp_pub, shm)
+                .map_err(create_err("setpoint thread"))?;
+            (Some(sub), Some(thread))
+        }
+        None => (None, None),
+    };
+    let initial = if robot.is_none() {
+        LibraryState::None {
+            reason: no_robot_message(),
+        }
+    } else if !p.library.is_empty() || !p.library_speeds.is_empty() {
+        LibraryState::Building {
+            done: 0,
+            total: if p.library.is_empty() {
+                p.library_speed_grid().len()
+            } else {
+                0
+            },
+        }
+    } else {
+        LibraryState::None {
+            reason: "no library parameter given; call ~/load_library".into(),
+        }
+    };
+    let libraries = Arc::new(Libraries {
+        params: p.clone(),
+        robot,
+        status: LibraryStatus::new(&ep.node, initial),
+        diagnostics,
+        control: thread.as_ref().map(|t| t.sender()),
+        generation: AtomicU64::new(0),
+        cancel: Arc::new(AtomicBool::new(false)),
+    });
+    Ok(RobotIo {
+        libraries,
+        load_server: Arc::new(load_server),
+        load_reply_topic: format!("rr{}Reply", ep.load_library),
+        cmd_vel,
+        thread,
+    })
+}
+
+/// The running tasks of [`RobotIo`].
+struct RobotTasks {
+    tasks: Vec<tokio::task::JoinHandle<()>>,
+    libraries: Arc<Libraries>,
+    thread: Option<SetpointThread>,
+}
+
+impl RobotTasks {
+    async fn stop(mut self) {
+        self.libraries.cancel.store(true, Ordering::SeqCst);
+        for t in &self.tasks {
+            t.abort();
+        }
+        if let Some(t) = self.thread.take() {
+            // joins the thread (it wakes within one period)
+            let _ = tokio::task::spawn_blocking(move || drop(t)).await;
+        }
+    }
+}
+
+impl RobotIo {
+    fn spawn(self, shared: Arc<Shared>) -> RobotTasks {
+        let RobotIo {
+            libraries,
+            load_server,
+            load_reply_topic,
+            cmd_vel,
+            thread,
+        } = self;
+        let mut tasks = Vec::new();
+        // diagnostics at 1 Hz, so that a late subscriber sees the state
+        {
+            let libs = Arc::clone(&libraries);
+            tasks.push(tokio::spawn(async move {
+                let mut tick = tokio::time::interval(Duration::from_secs(1));
+                tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+                loop {
+                    tick.tick().await;
+                    libs.publish_diagnostics();
+                }
+            }));
+        }
+        if libraries.robot.is_some() {
+            let p = &libraries.params;
+            if !p.library.is_empty() {
+                let libs = Arc::clone(&libraries);
+                tasks.push(tokio::spawn(async move {
+                    let path = libs.params.library.clone();
+                    let loaded = tokio::task::spawn_blocking(move || load_path(&path)).await;
+                    match loaded {
+                        Ok(Ok(lib)) => {
+                            let src = libs.params.library.clone();
+                            if let Err(e) = libs.install(lib, &src, 0) {
+                                libs.failed(format!("parameter library: {e}"));
+                            }
+                        }
+                        Ok(Err(e)) => libs.failed(format!("parameter library: {e}; the node keeps serving (call ~/load_library with a good one)")),
+                        Err(_) => libs.failed("parameter library: the loader failed unexpectedly".into()),
+                    }
+                }));
+            } else if !p.library_speeds.is_empty() {
+                let libs = Arc::clone(&libraries);
+                tasks.push(tokio::spawn(build_library(libs)));
+            }
+        } else if libraries.params.setpoints_requested() {
+            libraries.publish_diagnostics();
+        }
+        if let Some(sub) = cmd_vel {
+            let libs = Arc::clone(&libraries);
+            tasks.push(tokio::spawn(command_loop(sub, libs)));
+        }
+        tasks.push(tokio::spawn(load_library_loop(
+            shared,
+            load_server,
+            load_reply_topic,
+            Arc::clone(&libraries),
+        )));
+        RobotTasks {
+            tasks,
+            libraries,
+            thread,
+        }
+    }
+}
+
+/// Build the library of `library_speeds` off the async workers, with
+/// progress on `/diagnostics`.
+async fn build_library(libs: Arc<Libraries>) {
+    let (Some(robot), p) = (libs.robot, libs.params.clone()) else {
+        return;
+    };
+    let speeds = p.library_speed_grid();
+    info!(
+        "building the gait library at {} speeds from {} to {} m/s in the background",
+        speeds.len(),
+        speeds.first().copied().unwrap_or(0.0),
+        speeds.last().copied().unwrap_or(0.0)
+    );
+    let t0 = Instant::now();
+    let b = Arc::clone(&libs);
+    let built = tokio::task::spawn_blocking(move || {
+        let progress = |done: usize, total: usize| {
+            info!("library: {done}/{total} speeds solved");
+            b.set(LibraryState::Building { done, total });
+        };
+        std::panic::catch_unwind(AssertUnwindSafe(|| {
+            build_from_params(&p, &robot, Arc::clone(&b.cancel), &progress)
+        }))
+    })
+    .await;
+    let source = format!("library_speeds {:?}", libs.params.library_speeds);
+    match built {
+        Ok(Ok(Ok((lib, warnings)))) => {
+            for w in warnings {
+                warn!("{w}");
+            }
+            info!("library built in {:.1} s", t0.elapsed().as_secs_f64());
+            if let Err(e) = libs.install(lib, &source, 0) {
+                libs.failed(format!("{source}: {e}"));
+            }
+        }
+        Ok(Ok(Err(e))) => libs.failed(format!("{e}; the node keeps serving (call ~/load_library)")),
+        _ => libs.failed(format!(
+            "{source}: the library build failed unexpectedly (panic)"
+        )),
+    }
+}
+
+/// `~/cmd_vel`: `linear.x` (m/s) to the stream; everything else of the
+/// Twist is ignored, with a throttled warning when it is not zero.
+async fn command_loop(sub: Subscription<Twist>, libs: Arc<Libraries>) {
+    let Some(control) = libs.control.clone() else {
+        return;
+    };
+    let mut other_warn = Throttle::new(Duration::from_secs(1));
+    let mut err_warn = Throttle::new(Duration::from_secs(1));
+    loop {
+        match sub.async_take().await {
+            Ok((twist, _)) => {
+                let t = twist;
+                if [
+                    t.linear.y,
+                    t.linear.z,
+                    t.angular.x,
+                    t.angular.y,
+                    t.angular.z,
+                ]
+                .iter()
+                .any(|v| *v != 0.0)
+                {
+                    if let Some(n) = other_warn.pass(Instant::now()) {
+                        warn!("cmd_vel: only linear.x (forward speed, m/s) is used; linear.y/z and angular are ignored (the biped walks straight) ({n} more not shown)");
+                    }
+                }
+                if control.send(Control::Command(t.linear.x)).is_err() {
+                    return;
+                }
+            }
+            Err(e) => {
+                if let Some(n) = err_warn.pass(Instant::now()) {
+                    warn!("cmd_vel: a message could not be read: {e:?} ({n} more not shown)");
+                }
+                tokio::time::sleep(Duration::from_millis(1)).await;
+            }
+        }
+    }
+}
+
+/// `~/load_library`: load a sweep directory or a cache file, hand it to the
+/// stream, answer with its speed range.
+async fn load_library_loop(
+    shared: Arc<Shared>,
+    server: Arc<Server<LoadLibraryRequest, LoadLibraryResponse>>,
+    reply_topic: String,
+    libs: Arc<Libraries>,
+) {
+    loop {
+        let (id, req) = match server.async_receive_request().await {
+            Ok(x) => x,
+            Err(e) => {
+                warn!("receiving a load_library request failed: {e:?}");
+                tokio::time::sleep(Duration::from_millis(10)).await;
+                continue;
+            }
+        };
+        let (shared, server, libs, topic) = (
+            Arc::clone(&shared),
+            Arc::clone(&server),
+            Arc::clone(&libs),
+            reply_topic.clone(),
+        );
+        tokio::spawn(async move {
+            let resp = load_library(&libs, req).await;
+            if !resp.success {
+                warn!("load_library: {}", resp.message);
+            }
+            shared.wait_for_reply_reader_on(&id, &topic).await;
+            if let Err(e) = server.async_send_response(id, resp).await {
+                warn!("sending a load_library response failed: {e:?}");
+            }
+        });
+    }
+}
+
+async fn load_library(libs: &Arc<Libraries>, req: LoadLibraryRequest) -> LoadLibraryResponse {
+    if libs.robot.is_none() {
+        return LoadLibraryResponse::failure(no_robot_message());
+    }
+    if req.path.trim().is_empty() {
+        return LoadLibraryResponse::failure(
+            "`path` is empty: give a `gaitopt sweep` output directory or a library cache file",
+        );
+    }
+    if req.path.len() > libs.params.max_request_bytes as usize {
+        return LoadLibraryResponse::failure(format!(
+            "`path` is {} bytes, more than max_request_bytes = {}",
+            req.path.len(),
+            libs.params.max_request_bytes
+        ));
+    }
+    let generation = libs.generation.fetch_add(1, Ordering::SeqCst) + 1;
+    let path = req.path.clone();
+    let loaded = tokio::task::spawn_blocking(move || {
+        std::panic::catch_unwind(AssertUnwindSafe(|| load_path(&path)))
+    })
+    .await;
+    let lib = match loaded {
+        Ok(Ok(Ok(lib))) => lib,
+        Ok(Ok(Err(e))) => {
+            let m = format!("{e}; the current library (if any) stays in use");
+            libs.failed(m.clone());
+            return LoadLibraryResponse::failure(m);
+        }
+        _ => {
+            return LoadLibraryResponse::failure(
+                "the loader failed unexpectedly (panic); the node keeps serving",
+            )
+        }
+    };
+    match libs.install(lib, &req.path, generation) {
+        Ok((n, lo, hi)) => LoadLibraryResponse {
+            success: true,
+            message: format!("loaded `{}`: {n} gaits over {lo:.4}–{hi:.4} m/s; the stream switches at the next stride boundary", req.path),
+            gaits: u32::try_from(n).unwrap_or(u32::MAX),
+            min_speed: lo,
+            max_speed: hi,
+        },
+        Err(e) => LoadLibraryResponse::failure(e),
+    }
 }
 
 /// One service call: solve (or refuse), then reply once the client's reply
@@ -962,7 +1501,7 @@ async fn run_goal(
 /// `ros2 param list /gaitopt` shows them; they are read once, at start-up,
 /// and `set_parameters` refuses to change them: [`refuse_parameter_change`]).
 pub fn parameter_values(p: &NodeParams) -> Vec<(&'static str, ParameterValue)> {
-    use ParameterValue::{Boolean, Double, Integer, String as S};
+    use ParameterValue::{Boolean, Double, DoubleArray, Integer, String as S};
     vec![
         ("model", S(p.model.clone())),
         ("cost", S(p.cost.clone())),
@@ -990,6 +1529,20 @@ pub fn parameter_values(p: &NodeParams) -> Vec<(&'static str, ParameterValue)> {
         ("max_starts", Integer(p.max_starts.into())),
         ("max_jobs", Integer(p.max_jobs.into())),
         ("max_request_bytes", Integer(p.max_request_bytes.into())),
+        ("leg_length_m", Double(p.leg_length_m)),
+        ("body_mass_kg", Double(p.body_mass_kg)),
+        ("gravity_mps2", Double(p.gravity_mps2)),
+        ("library", S(p.library.clone())),
+        ("library_speeds", DoubleArray(p.library_speeds.clone())),
+        ("library_stride", DoubleArray(p.library_stride.clone())),
+        ("library_cache", S(p.library_cache.clone())),
+        ("rate_hz", Double(p.rate_hz)),
+        ("max_accel_mps2", Double(p.max_accel_mps2)),
+        ("initial_speed_mps", Double(p.initial_speed_mps)),
+        ("strides", Integer(p.strides.into())),
+        ("setpoint_frame_id", S(p.setpoint_frame_id.clone())),
+        ("publish_setpoint_shm", Boolean(p.publish_setpoint_shm)),
+        ("setpoint_shm_service", S(p.setpoint_shm_service.clone())),
     ]
 }
 

@@ -61,6 +61,46 @@ pub struct NodeParams {
     pub max_jobs: u32,
     /// Largest request in bytes (all string fields together).
     pub max_request_bytes: u32,
+
+    // --- The robot and its setpoint stream (issue 9; README "Setpoints for a robot") ---
+    /// The robot's leg length l in metres; 0 = no robot (everything stays
+    /// non-dimensional and there is no setpoint stream). Goes with `body_mass_kg`.
+    pub leg_length_m: f64,
+    /// The robot's body mass m in kilograms; 0 = no robot. Goes with `leg_length_m`.
+    pub body_mass_kg: f64,
+    /// Gravitational acceleration g in m/s².
+    pub gravity_mps2: f64,
+    /// Gait library of the setpoint stream: a `gaitopt sweep` output
+    /// directory or a library cache file; "" = none (see `library_speeds`).
+    pub library: String,
+    /// `[from, to, steps]`: build the library at start-up, in the background,
+    /// at `steps` speeds from `from` to `to` m/s (progress on `/diagnostics`);
+    /// empty = none. The problem is the node's defaults (`model`, `cost`,
+    /// `intervals`, `starts`, `options`, …).
+    pub library_speeds: Vec<f64>,
+    /// Stride law of the library built from `library_speeds`, non-dimensional:
+    /// `[D]` a fixed stride length, `[c, e]` D = c·V^e (default `[2.5, 0.6]`,
+    /// the human-like law of the paper's fig. 5).
+    pub library_stride: Vec<f64>,
+    /// Cache file of the library built from `library_speeds`; "" = no cache.
+    /// A stale or corrupt cache is rebuilt, never trusted.
+    pub library_cache: String,
+    /// Rate of `~/setpoint` (and of the shared-memory setpoints), Hz.
+    pub rate_hz: f64,
+    /// Largest change of the walking speed, m/s², applied stride by stride.
+    pub max_accel_mps2: f64,
+    /// Speed, m/s, at which the stream starts before any `cmd_vel`; 0 = the
+    /// library's slowest speed.
+    pub initial_speed_mps: f64,
+    /// Strides the knee `JointTrajectory` spans (with a robot).
+    pub strides: u32,
+    /// `header.frame_id` of `~/setpoint`.
+    pub setpoint_frame_id: String,
+    /// Also publish every setpoint on the iceoryx2 service
+    /// `setpoint_shm_service` (`gaitopt::shm::SetpointMessage`, docs/shm.md).
+    pub publish_setpoint_shm: bool,
+    /// iceoryx2 service name of `publish_setpoint_shm`.
+    pub setpoint_shm_service: String,
 }
 
 /// Upper bound of `time_limit_s`: one day.
@@ -79,6 +119,12 @@ pub const MAX_STARTS: u32 = 256;
 pub const MAX_JOBS: u32 = 4096;
 /// Upper bound of `max_request_bytes`: 16 MiB.
 pub const MAX_REQUEST_BYTES: u32 = 16 << 20;
+/// Upper bound of `rate_hz`.
+pub const MAX_RATE_HZ: f64 = 1000.0;
+/// Upper bound of `strides`.
+pub const MAX_STRIDES: u32 = 100;
+/// Upper bound of the `steps` of `library_speeds`.
+pub const MAX_LIBRARY_STEPS: u32 = 200;
 
 impl Default for NodeParams {
     fn default() -> Self {
@@ -106,6 +152,20 @@ impl Default for NodeParams {
             max_starts: 16,
             max_jobs: 48,
             max_request_bytes: 65_536,
+            leg_length_m: 0.0,
+            body_mass_kg: 0.0,
+            gravity_mps2: 9.81,
+            library: String::new(),
+            library_speeds: Vec::new(),
+            library_stride: vec![2.5, 0.6],
+            library_cache: String::new(),
+            rate_hz: 500.0,
+            max_accel_mps2: 0.5,
+            initial_speed_mps: 0.0,
+            strides: 1,
+            setpoint_frame_id: "odom".into(),
+            publish_setpoint_shm: false,
+            setpoint_shm_service: crate::shm::DEFAULT_SETPOINT_SERVICE_NAME.into(),
         }
     }
 }
@@ -135,6 +195,20 @@ pub const PARAMETER_NAMES: &[&str] = &[
     "max_starts",
     "max_jobs",
     "max_request_bytes",
+    "leg_length_m",
+    "body_mass_kg",
+    "gravity_mps2",
+    "library",
+    "library_speeds",
+    "library_stride",
+    "library_cache",
+    "rate_hz",
+    "max_accel_mps2",
+    "initial_speed_mps",
+    "strides",
+    "setpoint_frame_id",
+    "publish_setpoint_shm",
+    "setpoint_shm_service",
 ];
 
 /// A parameter file or value that could not be used.
@@ -302,6 +376,7 @@ impl NodeParams {
                 }
             })?;
         p.check()?;
+        warnings.extend(p.setpoint_warnings());
         Ok((p, warnings))
     }
 
@@ -401,7 +476,218 @@ impl NodeParams {
                 &format!("not a TOML table: {}", e.to_string().trim()),
             );
         }
+        self.check_robot()
+    }
+
+    /// The checks of the robot and setpoint parameters.
+    fn check_robot(&self) -> Result<(), ParamError> {
+        let bad = |name: &str, message: String| {
+            Err(ParamError::Value {
+                name: name.into(),
+                message,
+            })
+        };
+        let positive_or_unset = |name: &str, v: f64, hi: f64, unit: &str| {
+            if v == 0.0 || (v.is_finite() && v > 0.0 && v <= hi) {
+                Ok(())
+            } else {
+                bad(
+                    name,
+                    format!("{v} is not allowed: must be a finite number in (0, {hi}] {unit}, or 0 for none"),
+                )
+            }
+        };
+        positive_or_unset("leg_length_m", self.leg_length_m, 100.0, "m")?;
+        positive_or_unset("body_mass_kg", self.body_mass_kg, 1e5, "kg")?;
+        positive_or_unset("initial_speed_mps", self.initial_speed_mps, 100.0, "m/s")?;
+        if !(self.gravity_mps2.is_finite() && self.gravity_mps2 > 0.0 && self.gravity_mps2 <= 100.0)
+        {
+            return bad(
+                "gravity_mps2",
+                format!(
+                    "{} is not allowed: must be a finite number in (0, 100] m/s² (9.81 on Earth)",
+                    self.gravity_mps2
+                ),
+            );
+        }
+        if (self.leg_length_m > 0.0) != (self.body_mass_kg > 0.0) {
+            let (set, unset) = if self.leg_length_m > 0.0 {
+                ("leg_length_m", "body_mass_kg")
+            } else {
+                ("body_mass_kg", "leg_length_m")
+            };
+            return bad(
+                unset,
+                format!("`{set}` is set but `{unset}` is not: a robot needs both (leg length l and body mass m scale every output to SI)"),
+            );
+        }
+        if self.has_robot() && self.time_scale_s != 1.0 {
+            return bad(
+                "time_scale_s",
+                format!(
+                    "= {} contradicts the robot (leg_length_m, gravity_mps2), which sets the time unit √(l/g) itself; leave time_scale_s at 1",
+                    self.time_scale_s
+                ),
+            );
+        }
+        if !self.library_speeds.is_empty() {
+            let [from, to, steps] = self.library_speeds[..] else {
+                return bad(
+                    "library_speeds",
+                    format!(
+                        "has {} entries: expected [from, to, steps] (m/s, m/s, count), e.g. [0.3, 1.5, 5]",
+                        self.library_speeds.len()
+                    ),
+                );
+            };
+            if !(from.is_finite() && to.is_finite() && from > 0.0 && to > from && to <= 100.0) {
+                return bad(
+                    "library_speeds",
+                    format!("[{from}, {to}, {steps}]: needs 0 < from < to ≤ 100 m/s"),
+                );
+            }
+            if !(steps.fract() == 0.0 && (2.0..=f64::from(MAX_LIBRARY_STEPS)).contains(&steps)) {
+                return bad(
+                    "library_speeds",
+                    format!("[{from}, {to}, {steps}]: steps must be a whole number in [2, {MAX_LIBRARY_STEPS}]"),
+                );
+            }
+            if !self.library.is_empty() {
+                return bad(
+                    "library_speeds",
+                    format!("contradicts `library` = `{}`: give one source of the gait library, a file/directory or speeds to build at", self.library),
+                );
+            }
+        }
+        let law_ok = match self.library_stride[..] {
+            [d] => d.is_finite() && d > 0.0 && d <= 10.0,
+            [c, e] => c.is_finite() && c > 0.0 && e.is_finite() && e.abs() <= 5.0,
+            _ => false,
+        };
+        if !law_ok {
+            return bad(
+                "library_stride",
+                format!(
+                    "{:?}: expected [D] (a fixed stride length, 0 < D ≤ 10) or [c, e] (D = c·V^e, c > 0, |e| ≤ 5), non-dimensional",
+                    self.library_stride
+                ),
+            );
+        }
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0 && self.rate_hz <= MAX_RATE_HZ) {
+            return bad(
+                "rate_hz",
+                format!(
+                    "{} is not allowed: must be a finite number in (0, {MAX_RATE_HZ}] Hz",
+                    self.rate_hz
+                ),
+            );
+        }
+        if !(self.max_accel_mps2.is_finite()
+            && self.max_accel_mps2 > 0.0
+            && self.max_accel_mps2 <= 100.0)
+        {
+            return bad(
+                "max_accel_mps2",
+                format!(
+                    "{} is not allowed: must be a finite number in (0, 100] m/s²",
+                    self.max_accel_mps2
+                ),
+            );
+        }
+        if !(1..=MAX_STRIDES).contains(&self.strides) {
+            return bad(
+                "strides",
+                format!(
+                    "{} is out of range: must be in [1, {MAX_STRIDES}]",
+                    self.strides
+                ),
+            );
+        }
+        if self.publish_setpoint_shm {
+            if let Err(e) = crate::shm::service_name(&self.setpoint_shm_service) {
+                return bad("setpoint_shm_service", e.to_string());
+            }
+            if self.publish_shm && self.setpoint_shm_service == self.shm_service {
+                return bad(
+                    "setpoint_shm_service",
+                    format!(
+                        "`{}` is also shm_service: the gaits and the setpoints need two services",
+                        self.shm_service
+                    ),
+                );
+            }
+        }
         Ok(())
+    }
+
+    /// Whether a robot is configured (`leg_length_m` and `body_mass_kg`).
+    pub fn has_robot(&self) -> bool {
+        self.leg_length_m > 0.0 && self.body_mass_kg > 0.0
+    }
+
+    /// Whether the parameters ask for the setpoint stream (a library source
+    /// or shared-memory setpoints).
+    pub fn setpoints_requested(&self) -> bool {
+        !self.library.is_empty() || !self.library_speeds.is_empty() || self.publish_setpoint_shm
+    }
+
+    /// The robot of `leg_length_m`, `body_mass_kg` and `gravity_mps2`;
+    /// `None` without one. Checked at start-up, so an error is unexpected.
+    pub fn robot(
+        &self,
+    ) -> Option<Result<crate::reference::units::Robot, crate::reference::units::UnitsError>> {
+        self.has_robot().then(|| {
+            crate::reference::units::Robot::new(
+                self.leg_length_m,
+                self.body_mass_kg,
+                self.gravity_mps2,
+            )
+        })
+    }
+
+    /// Warnings of parameters that are legal but do nothing as given.
+    ///
+    /// Without a robot the node keeps serving `optimize_gait` and its action
+    /// but runs no setpoint stream: setpoints are in SI for one robot, and
+    /// there is none to scale to.
+    pub fn setpoint_warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        if self.setpoints_requested() && !self.has_robot() {
+            let what: Vec<&str> = [
+                (!self.library.is_empty()).then_some("library"),
+                (!self.library_speeds.is_empty()).then_some("library_speeds"),
+                self.publish_setpoint_shm.then_some("publish_setpoint_shm"),
+            ]
+            .into_iter()
+            .flatten()
+            .collect();
+            w.push(format!(
+                "{} given but no robot (leg_length_m and body_mass_kg are 0): no setpoint stream, no ~/cmd_vel, and ~/load_library answers an error; \
+                 the optimize_gait service and action keep serving. Set both, e.g. -p leg_length_m:=0.9 -p body_mass_kg:=30",
+                what.join(", ")
+            ));
+        }
+        if !self.library_cache.is_empty() && self.library_speeds.is_empty() {
+            w.push(format!(
+                "library_cache `{}` is used only with library_speeds (the cache of the library built at start-up); ignored",
+                self.library_cache
+            ));
+        }
+        if self.strides != 1 && !self.has_robot() {
+            w.push("strides applies to the SI knee JointTrajectory of a robot (leg_length_m, body_mass_kg); ignored without one".into());
+        }
+        w
+    }
+
+    /// `library_speeds` as the speeds to build at, m/s (empty: none).
+    pub fn library_speed_grid(&self) -> Vec<f64> {
+        let [from, to, steps] = self.library_speeds[..] else {
+            return Vec::new();
+        };
+        let n = steps as usize;
+        (0..n)
+            .map(|i| from + (to - from) * i as f64 / (n - 1).max(1) as f64)
+            .collect()
     }
 
     /// `time_limit_s` as a duration; `None` when 0 (no limit). Checked: the

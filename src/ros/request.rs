@@ -359,6 +359,66 @@ pub fn knee_trajectory(traj: &GaitTrajectory, time_scale_s: f64) -> Option<Joint
     })
 }
 
+/// The knee `JointTrajectory` of a gait message in SI units for `robot`,
+/// spanning `strides` strides (parameter `strides`), or `None` unless it has
+/// knee samples. `time_from_start` is t·√(l/g) s (stride k shifted by k·T),
+/// positions are knee angles in rad, velocities their time derivative in rad/s
+/// (central differences of the samples; one-sided at the ends of the stride),
+/// efforts knee moments × m g l in N·m (README "Robot units").
+///
+/// When the samples end at t₀ + T, that last sample is the next stride's
+/// first: it is written once, so the points stay strictly increasing in time.
+pub fn knee_trajectory_si(
+    traj: &GaitTrajectory,
+    robot: &crate::reference::units::Robot,
+    strides: u32,
+) -> Option<JointTrajectory> {
+    let one = knee_trajectory(traj, 1.0)?;
+    let n = traj.t.len();
+    let t0 = traj.t[0];
+    let time_s = robot.time_s();
+    let moment_nm = robot.moment_nm();
+    let rate = |a: &[f64], i: usize| -> f64 {
+        let (j, k) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        let dt = traj.t[k] - traj.t[j];
+        if dt > 0.0 {
+            (a[k] - a[j]) / (dt * time_s)
+        } else {
+            0.0
+        }
+    };
+    let velocities: Vec<[f64; 2]> = (0..n)
+        .map(|i| [rate(&traj.knee_angle_1, i), rate(&traj.knee_angle_2, i)])
+        .collect();
+    let period = traj.period;
+    let closes = period > 0.0 && ((traj.t[n - 1] - t0) - period).abs() <= 1e-9 * period.max(1.0);
+    let mut points = Vec::with_capacity(n * strides.max(1) as usize);
+    for k in 0..strides.max(1) {
+        let first = if k > 0 && closes { 1 } else { 0 };
+        for (i, p) in one.points.iter().enumerate().skip(first) {
+            points.push(JointTrajectoryPoint {
+                positions: p.positions.clone(),
+                velocities: velocities[i].to_vec(),
+                accelerations: Vec::new(),
+                effort: p.effort.iter().map(|m| m * moment_nm).collect(),
+                time_from_start: RosDuration::from_secs_f64(
+                    (f64::from(k) * period + traj.t[i] - t0) * time_s,
+                ),
+            });
+        }
+        if !closes && k + 1 < strides {
+            // samples that stop short of T cannot be chained without a gap
+            // in the trajectory's timing being a guess; one stride only
+            break;
+        }
+    }
+    Some(JointTrajectory {
+        header: one.header,
+        joint_names: one.joint_names,
+        points,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -498,6 +558,43 @@ mod tests {
         assert_eq!(k.points[1].positions, vec![0.2, 0.2]);
         assert_eq!(k.points[2].effort, vec![3.0, 1.0]);
         assert_eq!(k.points[2].time_from_start.as_nanos(), 2_000_000_000);
+    }
+
+    #[test]
+    fn knee_trajectory_si_scales_and_repeats_strides() {
+        let g = GaitTrajectory {
+            period: 1.0,
+            t: vec![0.0, 0.5, 1.0],
+            knee_angle_1: vec![0.1, 0.3, 0.1],
+            knee_angle_2: vec![0.3, 0.1, 0.3],
+            knee_moment_1: vec![1.0, 2.0, 1.0],
+            knee_moment_2: vec![2.0, 1.0, 2.0],
+            ..Default::default()
+        };
+        let robot = crate::reference::units::Robot::new(0.9, 30.0, 9.81).unwrap();
+        let k = knee_trajectory_si(&g, &robot, 3).unwrap();
+        // the shared boundary sample is written once: 3 + 2 + 2 points
+        assert_eq!(k.points.len(), 7);
+        let ts = (0.9f64 / 9.81).sqrt();
+        let last = k.points.last().unwrap();
+        // 3 strides of T = 1 time unit: 3 √(l/g) s, to the nanosecond
+        assert_eq!(
+            last.time_from_start.as_nanos(),
+            (3.0 * ts * 1e9).round() as i64
+        );
+        // efforts: moment × m g l
+        let mgl = 30.0 * 9.81 * 0.9;
+        assert!((k.points[1].effort[0] - 2.0 * mgl).abs() < 1e-9 * mgl);
+        // velocity at the middle sample: central difference (0.1 − 0.1) / …
+        assert_eq!(k.points[1].velocities[0], 0.0);
+        // one-sided at the start: (0.3 − 0.1) / (0.5 √(l/g)) rad/s
+        assert!((k.points[0].velocities[0] - 0.2 / (0.5 * ts)).abs() < 1e-12);
+        let ns: Vec<i64> = k
+            .points
+            .iter()
+            .map(|p| p.time_from_start.as_nanos())
+            .collect();
+        assert!(ns.windows(2).all(|w| w[1] > w[0]), "{ns:?}");
     }
 
     #[test]

@@ -34,11 +34,17 @@
 //! next iceoryx2 node is created (iceoryx2's `cleanup_dead_nodes_on_creation`).
 
 mod layout;
+pub mod setpoint;
 
 pub use layout::{
     cost_code, model_code, phase_kind, status_code, structure_code, GaitHeader, GaitMessage,
     GaitPhase, FLAG_KNEE_DATA, FLAG_SYMMETRIC, LAYOUT_VERSION, MAX_PHASES, MAX_SAMPLES,
     NAME_CAPACITY, SAMPLE_FIELDS, TYPE_NAME,
+};
+
+pub use setpoint::{
+    SetpointLeg, SetpointMessage, SetpointPublisher, SetpointSubscriber,
+    DEFAULT_SETPOINT_SERVICE_NAME, SETPOINT_TYPE_NAME,
 };
 
 use crate::search::Solution;
@@ -106,6 +112,22 @@ pub enum ShmOpenError {
         size = GaitMessage::SIZE
     )]
     Incompatible {
+        /// The service name.
+        service: String,
+        /// iceoryx2's reason.
+        reason: PublishSubscribeOpenError,
+    },
+    /// The setpoint service exists with settings other than gaitopt's.
+    #[error(
+        "shared-memory service `{service}` exists with settings incompatible with gaitopt's setpoints ({reason}); \
+         every publisher and consumer must open it with payload `{}` ({} bytes, alignment 8), \
+         history_size = {}, subscriber_max_buffer_size = {}, max_publishers = {}, max_subscribers = {}, max_nodes = {} \
+         (see docs/shm.md); stop the process that created it or choose another service name",
+        setpoint::SETPOINT_TYPE_NAME, SetpointMessage::SIZE, setpoint::SETPOINT_HISTORY_SIZE,
+        setpoint::SETPOINT_SUBSCRIBER_MAX_BUFFER_SIZE, setpoint::SETPOINT_MAX_PUBLISHERS,
+        setpoint::SETPOINT_MAX_SUBSCRIBERS, setpoint::SETPOINT_MAX_NODES
+    )]
+    SetpointIncompatible {
         /// The service name.
         service: String,
         /// iceoryx2's reason.
@@ -261,7 +283,7 @@ pub fn now_ns() -> u64 {
         .unwrap_or(0)
 }
 
-fn is_incompatible(e: PublishSubscribeOpenError) -> bool {
+pub(crate) fn is_incompatible(e: PublishSubscribeOpenError) -> bool {
     use PublishSubscribeOpenError as E;
     matches!(
         e,

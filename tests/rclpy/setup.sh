@@ -55,6 +55,6 @@ export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 ENV
 # smoke check: the generated Python interfaces import
-( . "$PREFIX/env.sh" && python -c 'import rclpy; from gaitopt_msgs.srv import OptimizeGait; from gaitopt_msgs.action import OptimizeGait as A; from gaitopt_msgs.msg import GaitTrajectory; from trajectory_msgs.msg import JointTrajectory' ) \
+( . "$PREFIX/env.sh" && python -c 'import rclpy; from gaitopt_msgs.srv import OptimizeGait; from gaitopt_msgs.action import OptimizeGait as A; from gaitopt_msgs.msg import GaitTrajectory, GaitSetpoint; from gaitopt_msgs.srv import LoadLibrary; from trajectory_msgs.msg import JointTrajectory; from geometry_msgs.msg import Twist; from diagnostic_msgs.msg import DiagnosticArray' ) \
   || { echo "setup.sh: the built gaitopt_msgs do not import" >&2; exit 1; }
 echo "setup.sh: ok ($PREFIX/env.sh)"
