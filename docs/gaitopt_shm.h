@@ -136,4 +136,71 @@ _Static_assert(offsetof(gaitopt_gait_message, t) == 456, "gaitopt_gait_message l
 _Static_assert(offsetof(gaitopt_gait_message, knee_moment_2) == 393672, "gaitopt_gait_message layout");
 _Static_assert(sizeof(gaitopt_gait_message) == 426440, "gaitopt_gait_message layout");
 
+/* ------------------------------------------------------------------------
+ * The setpoint stream (issue 9): one gaitopt_setpoint_message per control
+ * tick on its own service (gaitopt_node: publish_setpoint_shm,
+ * setpoint_shm_service). C mirror of gaitopt::shm::SetpointMessage
+ * (src/shm/setpoint.rs). SI units of the node's robot, x forward, y left,
+ * z up (REP 103; the biped is planar, every y is 0).
+ *
+ * iceoryx2 service settings every consumer must request: payload type name
+ * GAITOPT_SETPOINT_TYPE_NAME, size sizeof(gaitopt_setpoint_message),
+ * alignment 8, user header "()"; the GAITOPT_SETPOINT_* values below.
+ * ------------------------------------------------------------------------ */
+#define GAITOPT_SETPOINT_DEFAULT_SERVICE_NAME "gaitopt/setpoint"
+#define GAITOPT_SETPOINT_TYPE_NAME "gaitopt::SetpointMessage::v1"
+#define GAITOPT_SETPOINT_LAYOUT_VERSION 1
+#define GAITOPT_SETPOINT_HISTORY_SIZE 1
+#define GAITOPT_SETPOINT_SUBSCRIBER_MAX_BUFFER_SIZE 32
+#define GAITOPT_SETPOINT_MAX_PUBLISHERS 1
+#define GAITOPT_SETPOINT_MAX_SUBSCRIBERS 8
+#define GAITOPT_SETPOINT_MAX_NODES 20
+
+#define GAITOPT_SETPOINT_FLAG_KNEED 0x1u /* the legs are kneed: knee_* hold data */
+
+/* gaitopt_setpoint_message.gait_class */
+#define GAITOPT_GAIT_CLASS_OTHER 0u
+#define GAITOPT_GAIT_CLASS_WALK 1u
+#define GAITOPT_GAIT_CLASS_RUN 2u
+#define GAITOPT_GAIT_CLASS_GROUNDED_RUN 3u
+#define GAITOPT_GAIT_CLASS_SKIP 4u
+#define GAITOPT_GAIT_CLASS_GALLOP 5u
+#define GAITOPT_GAIT_CLASS_HOP 6u
+
+typedef struct gaitopt_setpoint_leg {
+    double force_n[3];          /*  0: ground force on the body through this leg, N */
+    double foot_position_m[3];  /* 24: foot position, m */
+    double leg_length_m;        /* 48: leg length on the ground, m (0 off it) */
+    double knee_angle_rad;      /* 56: kneed models, else 0 */
+    double knee_velocity_radps; /* 64: kneed models, else 0 */
+    double knee_moment_nm;      /* 72: kneed models, else 0 */
+    uint32_t contact;           /* 80: 1 = foot on the ground */
+    uint32_t reserved;          /* 84: 0 */
+} gaitopt_setpoint_leg; /* 88 bytes */
+
+typedef struct gaitopt_setpoint_message {
+    uint32_t layout_version;          /*   0: GAITOPT_SETPOINT_LAYOUT_VERSION */
+    uint32_t flags;                   /*   4: GAITOPT_SETPOINT_FLAG_* */
+    uint64_t sequence;                /*   8: 1, 2, 3, ... per publisher */
+    uint64_t stamp_ns;                /*  16: ns since the UNIX epoch (= the ROS header stamp) */
+    uint64_t monotonic_ns;            /*  24: monotonic ns since the stream started */
+    uint64_t stride_index;            /*  32: +1 per stride boundary */
+    uint32_t gait_class;              /*  40: GAITOPT_GAIT_CLASS_* */
+    uint32_t reserved;                /*  44: 0 */
+    double phase;                     /*  48: [0, 1) */
+    double commanded_speed_mps;       /*  56 */
+    double actual_speed_mps;          /*  64 */
+    double stride_length_m;           /*  72 */
+    double stride_period_s;           /*  80 */
+    double com_position_m[3];         /*  88 */
+    double com_velocity_mps[3];       /* 112 */
+    double com_acceleration_mps2[3];  /* 136 */
+    gaitopt_setpoint_leg legs[2];     /* 160: legs 1 and 2 */
+} gaitopt_setpoint_message; /* 336 bytes */
+
+_Static_assert(sizeof(gaitopt_setpoint_leg) == 88, "gaitopt_setpoint_leg layout");
+_Static_assert(offsetof(gaitopt_setpoint_message, phase) == 48, "gaitopt_setpoint_message layout");
+_Static_assert(offsetof(gaitopt_setpoint_message, legs) == 160, "gaitopt_setpoint_message layout");
+_Static_assert(sizeof(gaitopt_setpoint_message) == 336, "gaitopt_setpoint_message layout");
+
 #endif /* GAITOPT_SHM_H */

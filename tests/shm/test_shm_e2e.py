@@ -288,3 +288,39 @@ def test_the_c_header_matches_the_ctypes_layout(tmp_path):
         assert int(got[f"header.{f}"]) == getattr(pyc.GaitHeader, f).offset, f
     for f in pyc.SAMPLE_FIELDS:
         assert int(got[f]) == getattr(pyc.GaitMessage, f).offset, f
+
+
+def test_setpoint_c_header_matches_ctypes(tmp_path):
+    """docs/gaitopt_shm.h's setpoint structs == tools/shm_setpoint.py's ctypes
+    mirror, field by field (the Rust side is pinned by the unit test
+    shm::setpoint::tests::setpoint_layout_matches_the_documented_one)."""
+    import shm_setpoint as sps
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    leg = [f for f, _ in sps.SetpointLeg._fields_]
+    msg = [f for f, _ in sps.SetpointMessage._fields_]
+    lines = [
+        "#include <stdio.h>",
+        f'#include "{ROOT / "docs" / "gaitopt_shm.h"}"',
+        "int main(void) {",
+        'printf("size %zu\\n", sizeof(gaitopt_setpoint_message));',
+        'printf("type %s\\n", GAITOPT_SETPOINT_TYPE_NAME);',
+        'printf("buffer %d\\n", GAITOPT_SETPOINT_SUBSCRIBER_MAX_BUFFER_SIZE);',
+    ]
+    lines += [f'printf("leg.{f} %zu\\n", offsetof(gaitopt_setpoint_leg, {f}));' for f in leg]
+    lines += [f'printf("{f} %zu\\n", offsetof(gaitopt_setpoint_message, {f}));' for f in msg]
+    lines += ["return 0; }"]
+    src = tmp_path / "setpoint_layout.c"
+    src.write_text("\n".join(lines))
+    exe = tmp_path / "setpoint_layout"
+    subprocess.run([cc, "-std=c11", "-Wall", "-Werror", "-o", exe, src], check=True)
+    got = dict(line.split(" ", 1) for line in subprocess.check_output([exe], text=True).splitlines())
+    assert int(got["size"]) == sps.ctypes.sizeof(sps.SetpointMessage) == 336
+    assert got["type"] == sps.SetpointMessage.type_name() == sps.TYPE_NAME
+    assert int(got["buffer"]) == sps.SUBSCRIBER_MAX_BUFFER_SIZE
+    for f in leg:
+        assert int(got[f"leg.{f}"]) == getattr(sps.SetpointLeg, f).offset, f
+    for f in msg:
+        assert int(got[f]) == getattr(sps.SetpointMessage, f).offset, f
