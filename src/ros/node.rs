@@ -869,6 +869,10 @@ struct Libraries {
     generation: AtomicU64,
     /// Set at shutdown: a running build stops at its next iteration.
     cancel: Arc<AtomicBool>,
+    /// Counters of the setpoint thread (with a robot).
+    stats: Option<Arc<super::setpoint::TickStats>>,
+    /// (time, published, skipped) at the last diagnostics, for the rates.
+    last_stats: Mutex<Option<(Instant, u64, u64)>>,
 }
 
 impl Libraries {
@@ -878,11 +882,64 @@ impl Libraries {
                 stamp: Time::now(),
                 frame_id: String::new(),
             },
-            status: vec![self.status.diagnostic()],
+            status: vec![self.status.diagnostic(), self.stream_diagnostic()],
         };
         if let Err(e) = self.diagnostics.publish(msg) {
             debug!("publishing /diagnostics failed: {e:?}");
         }
+    }
+
+    /// The setpoint thread's rate and missed deadlines since the last call.
+    fn stream_diagnostic(&self) -> super::msgs::DiagnosticStatus {
+        use super::msgs::{DiagnosticStatus, KeyValue};
+        let kv = |k: &str, v: String| KeyValue {
+            key: k.into(),
+            value: v,
+        };
+        let mut d = DiagnosticStatus {
+            level: DiagnosticStatus::OK,
+            name: "gaitopt: setpoint stream".into(),
+            message: String::new(),
+            hardware_id: self.status.diagnostic().hardware_id,
+            values: Vec::new(),
+        };
+        let Some(stats) = &self.stats else {
+            d.level = DiagnosticStatus::WARN;
+            d.message = no_robot_message();
+            return d;
+        };
+        let now = Instant::now();
+        let published = stats.published.load(Ordering::Relaxed);
+        let skipped = stats.skipped.load(Ordering::Relaxed);
+        let last = self
+            .last_stats
+            .lock()
+            .ok()
+            .and_then(|mut g| g.replace((now, published, skipped)));
+        let (rate, missed) = match last {
+            Some((t, p, s)) if now > t => {
+                let dt = now.duration_since(t).as_secs_f64();
+                ((published - p) as f64 / dt, skipped - s)
+            }
+            _ => (0.0, 0),
+        };
+        if published == 0 {
+            d.message = "waiting for a gait library".into();
+        } else {
+            d.message = format!(
+                "{rate:.1} Hz (rate_hz {}), {missed} deadline(s) missed since the last report",
+                self.params.rate_hz
+            );
+            if missed > 0 {
+                d.level = DiagnosticStatus::WARN;
+            }
+        }
+        d.values = vec![
+            kv("rate_hz", format!("{rate:.3}")),
+            kv("published", published.to_string()),
+            kv("missed_deadlines", skipped.to_string()),
+        ];
+        d
     }
 
     fn set(&self, s: LibraryState) {
@@ -1046,6 +1103,8 @@ fn start_robot_io(
         control: thread.as_ref().map(|t| t.sender()),
         generation: AtomicU64::new(0),
         cancel: Arc::new(AtomicBool::new(false)),
+        stats: thread.as_ref().map(|t| Arc::clone(&t.stats)),
+        last_stats: Mutex::new(None),
     });
     Ok(RobotIo {
         libraries,

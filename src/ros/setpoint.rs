@@ -331,6 +331,7 @@ fn run(
     let mut shm_warn = Throttle::new(Duration::from_secs(1));
     let mut ros_warn = Throttle::new(Duration::from_secs(1));
     let mut last_update = start;
+    let mut late_warn = Throttle::new(Duration::from_secs(1));
     loop {
         // wait for the absolute deadline, serving the channel meanwhile
         loop {
@@ -354,6 +355,9 @@ fn run(
         let (n, skipped) = next_deadline(start, period, next + period, now);
         if skipped > 0 {
             stats.skipped.fetch_add(skipped, Ordering::Relaxed);
+            if let Some(k) = late_warn.pass(now) {
+                debug!("setpoint thread late: {skipped} deadline(s) skipped ({k} late ticks not shown)");
+            }
         }
         next = n;
         let Some(stream) = state.stream.as_mut() else {
