@@ -1165,6 +1165,9 @@ impl RobotIo {
                     let path = libs.params.library.clone();
                     let loaded = tokio::task::spawn_blocking(move || load_path(&path)).await;
                     match loaded {
+                        Ok(Ok(_)) if libs.generation.load(Ordering::SeqCst) != 0 => {
+                            info!("parameter library: superseded by a ~/load_library call; not used");
+                        }
                         Ok(Ok(lib)) => {
                             let src = libs.params.library.clone();
                             if let Err(e) = libs.install(lib, &src, 0) {
@@ -1227,6 +1230,9 @@ async fn build_library(libs: Arc<Libraries>) {
     .await;
     let source = format!("library_speeds {:?}", libs.params.library_speeds);
     match built {
+        Ok(Ok(Ok(_))) if libs.generation.load(Ordering::SeqCst) != 0 => {
+            info!("{source}: built, but superseded by a ~/load_library call; not used");
+        }
         Ok(Ok(Ok((lib, warnings)))) => {
             for w in warnings {
                 warn!("{w}");

@@ -891,6 +891,66 @@ mod tests {
     }
 
     #[test]
+    fn robot_parameters_are_checked_and_warned() {
+        let err = |vals: Vec<(&str, serde_yaml::Value)>| {
+            NodeParams::from_values(vals.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+                .unwrap_err()
+                .to_string()
+        };
+        let y = |s: &str| serde_yaml::from_str::<serde_yaml::Value>(s).unwrap();
+        // one of the two robot parameters alone names the other
+        let e = err(vec![("leg_length_m", y("0.9"))]);
+        assert!(e.contains("body_mass_kg"), "{e}");
+        let e = err(vec![("body_mass_kg", y("30"))]);
+        assert!(e.contains("leg_length_m"), "{e}");
+        let robot = || vec![("leg_length_m", y("0.9")), ("body_mass_kg", y("30"))];
+        for (name, v, needle) in [
+            ("gravity_mps2", ".nan", "gravity_mps2"),
+            ("leg_length_m", "-1", "leg_length_m"),
+            ("library_speeds", "[0.3, 1.5]", "library_speeds"),
+            ("library_speeds", "[1.5, 0.3, 5]", "from < to"),
+            ("library_speeds", "[0.3, 1.5, 2.5]", "whole number"),
+            ("library_stride", "[1, 2, 3]", "library_stride"),
+            ("rate_hz", "1001", "rate_hz"),
+            ("max_accel_mps2", "0", "max_accel_mps2"),
+            ("strides", "0", "strides"),
+            ("time_scale_s", "0.3", "time_scale_s"),
+        ] {
+            let mut vals = robot();
+            vals.push((name, y(v)));
+            let e = err(vals);
+            assert!(e.contains(needle), "{name} = {v}: {e}");
+        }
+        let mut vals = robot();
+        vals.push(("library", y("/x")));
+        vals.push(("library_speeds", y("[0.3, 1.5, 5]")));
+        assert!(err(vals).contains("contradicts `library`"));
+        // a good robot: the grid of library_speeds, inclusive of both ends
+        let mut vals: Vec<(String, serde_yaml::Value)> = robot()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        vals.push(("library_speeds".into(), y("[0.3, 1.5, 5]")));
+        let (p, w) = NodeParams::from_values(vals).unwrap();
+        assert!(w.is_empty(), "{w:?}");
+        let grid = p.library_speed_grid();
+        assert_eq!(grid.len(), 5);
+        for (a, b) in grid.iter().zip([0.3, 0.6, 0.9, 1.2, 1.5]) {
+            assert!((a - b).abs() < 1e-12, "{grid:?}");
+        }
+        assert_eq!((grid[0], grid[4]), (0.3, 1.5)); // the ends exactly
+        assert!(p.robot().unwrap().is_ok());
+        // setpoints asked for without a robot: a warning, not an error
+        let (p, w) = NodeParams::from_values(vec![("library".into(), y("/x"))]).unwrap();
+        assert!(!p.has_robot());
+        assert!(
+            w.iter()
+                .any(|w| w.contains("no robot") && w.contains("leg_length_m")),
+            "{w:?}"
+        );
+    }
+
+    #[test]
     fn default_table_skips_unset_speed_and_merges_options() {
         let p = NodeParams {
             options: "smoothing = 0.001".into(),
