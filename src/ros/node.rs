@@ -1633,5 +1633,22 @@ mod tests {
         );
         assert_eq!(e.reference_trajectory, "/ref");
         assert!(ros_name(&e.service).is_ok());
+        // the robot's endpoints: private names, and the global /diagnostics
+        let e = Endpoints::resolve(
+            "/robot",
+            "gaitopt",
+            &[
+                ("cmd_vel".into(), "/cmd_vel".into()),
+                ("/diagnostics".into(), "/robot/diag".into()),
+            ],
+        );
+        assert_eq!(e.setpoint, "/robot/gaitopt/setpoint");
+        assert_eq!(e.load_library, "/robot/gaitopt/load_library");
+        assert_eq!(e.cmd_vel, "/cmd_vel");
+        assert_eq!(e.diagnostics, "/robot/diag");
+        assert_eq!(
+            Endpoints::resolve("/", "gaitopt", &[]).diagnostics,
+            "/diagnostics"
+        );
     }
 }
