@@ -142,6 +142,7 @@ def test_units_mean_vertical_force_and_stride_period(domain, start_node, ros_fac
     span = ph[-1] - ph[0]
     assert span > 0.99, span
     mean = integral / span
+    print(f"units: mean vertical force {mean:.3f} N vs m g {MG:.3f} N ({100 * (mean / MG - 1):+.4f} %)")
     assert abs(mean - MG) < 0.005 * MG, (mean, MG)
     # no horizontal force on average either (steady speed)
     fx = [m.legs[0].force.x + m.legs[1].force.x for m in full]
