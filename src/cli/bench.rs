@@ -1,10 +1,14 @@
 //! `gaitopt bench`: solve time, iterations, factorisations and W⁺ for the
-//! standard cases (fig. 4a walking, fig. 4d running) from each start, and —
-//! when a Python with CasADi is available — the same transcription from the
-//! same starting points solved by CasADi + Ipopt (MUMPS), side by side.
+//! standard cases (fig. 4a walking, fig. 4d running, fig. 11 kneed walking,
+//! fig. 14 springy running and the springy k = 16, V = 1, D = 2.4 search of
+//! issue 11) from each start, each case's full default search wall time, and
+//! — when a Python with CasADi is available — the springless telescoping
+//! cases' transcription from the same starting points solved by CasADi +
+//! Ipopt (MUMPS), side by side.
 
 use crate::gait::structure::Structure;
 use crate::nlp::{self, Nlp};
+use crate::search::{optimize, SearchOptions};
 use crate::spec::ProblemSpec;
 use crate::transcription::{start_spec, transcribe, GaitNlp};
 use clap::Args;
@@ -39,6 +43,16 @@ pub struct BenchArgs {
     /// CasADi script) and exit.
     #[arg(long, value_name = "DIR")]
     pub export: Option<PathBuf>,
+    /// Run only these cases (repeatable; names as in the table, e.g.
+    /// `fig4d-run`, `springy-k16`). Default: every case.
+    #[arg(long = "case", value_name = "NAME")]
+    pub only: Vec<String>,
+    /// Skip the per-start rows; time only each case's full default search.
+    #[arg(long, conflicts_with = "skip_search")]
+    pub search_only: bool,
+    /// Skip each case's full default search (per-start rows only).
+    #[arg(long)]
+    pub skip_search: bool,
 }
 
 /// The transcription handed to the CasADi script: the layout, the bounds'
@@ -159,11 +173,72 @@ struct Row {
     positive_work: f64,
 }
 
-/// The benchmark cases: (name, V, D, structure).
-pub fn cases() -> Vec<(&'static str, f64, f64, Structure)> {
+/// One benchmark case: a problem, the structure its per-start rows solve,
+/// and whether the CasADi script can re-implement it (springless
+/// telescoping legs only).
+pub struct BenchCase {
+    /// Short name, as printed.
+    pub name: &'static str,
+    /// The problem (the full search solves it as given: `auto` structures
+    /// and its starts).
+    pub spec: ProblemSpec,
+    /// Structure of the per-start rows.
+    pub structure: Structure,
+    /// Whether `bench/casadi_gait.py` re-implements this transcription
+    /// (springless telescoping legs, work cost).
+    pub casadi: bool,
+}
+
+/// The benchmark cases. The presets are embedded so that the bench does not
+/// depend on the working directory.
+pub fn cases() -> Vec<BenchCase> {
+    let preset = |text: &str, origin: &str| {
+        ProblemSpec::from_toml_str(text, origin).expect("embedded preset parses")
+    };
+    let parse = |s: &str| s.parse::<Structure>().expect("valid structure");
     vec![
-        ("fig4a-walk", 0.39, 1.36, Structure::walking()),
-        ("fig4d-run", 1.2, 2.8, Structure::running()),
+        BenchCase {
+            name: "fig4a-walk",
+            spec: ProblemSpec::new(0.39, 1.36),
+            structure: Structure::walking(),
+            casadi: true,
+        },
+        BenchCase {
+            name: "fig4d-run",
+            spec: ProblemSpec::new(1.2, 2.8),
+            structure: Structure::running(),
+            casadi: true,
+        },
+        BenchCase {
+            name: "fig11-kneed",
+            spec: preset(
+                include_str!("../../config/cases/fig11_kneed_walk.toml"),
+                "fig11_kneed_walk.toml",
+            ),
+            structure: parse("f s1 d s2"),
+            casadi: false,
+        },
+        BenchCase {
+            name: "fig14-springy",
+            spec: preset(
+                include_str!("../../config/cases/fig14_springy_work_free.toml"),
+                "fig14_springy_work_free.toml",
+            ),
+            structure: Structure::running(),
+            casadi: false,
+        },
+        BenchCase {
+            // issue 11's long tail: `f s1 d s2` from the pendular start
+            // crept at α ≈ 1e-4 to the iteration limit
+            name: "springy-k16",
+            spec: preset(
+                "model = { kind = \"springy-telescoping\", stiffness = 16.0 }\n\
+                 speed = 1.0\nstride_length = 2.4\n",
+                "springy-k16",
+            ),
+            structure: parse("f s1 d s2"),
+            casadi: false,
+        },
     ]
 }
 
@@ -210,11 +285,24 @@ pub fn run(args: BenchArgs) -> i32 {
         errln!("error: --intervals must be in [4, 2000], --starts and --repeat at least 1");
         return super::EXIT_BAD_INPUT;
     }
+    let known: Vec<&str> = cases().iter().map(|c| c.name).collect();
+    if let Some(bad) = args.only.iter().find(|n| !known.contains(&n.as_str())) {
+        errln!(
+            "error: --case `{bad}`: no such bench case (one of {})",
+            known.join(", ")
+        );
+        return super::EXIT_BAD_INPUT;
+    }
+    let selected: Vec<BenchCase> = cases()
+        .into_iter()
+        .filter(|c| args.only.is_empty() || args.only.iter().any(|n| n == c.name))
+        .collect();
     if let Some(dir) = &args.export {
-        for (name, v, d, structure) in cases() {
-            let mut spec = ProblemSpec::new(v, d);
+        for case in selected.iter().filter(|c| c.casadi) {
+            let (name, structure) = (case.name, &case.structure);
+            let mut spec = case.spec.clone();
             spec.intervals = args.intervals;
-            let problem = match transcribe(&spec, &structure, start_spec(0, spec.seed)) {
+            let problem = match transcribe(&spec, structure, start_spec(0, spec.seed)) {
                 Ok(p) => p,
                 Err(e) => {
                     errln!("error: {name}: {e}");
@@ -238,7 +326,7 @@ pub fn run(args: BenchArgs) -> i32 {
     }
     let mut rows = Vec::new();
     outln!(
-        "{:<11} {:>5} {:<13} {:<11} {:>6} {:>6} {:>10} {:>11} {:>11}",
+        "{:<13} {:>5} {:<13} {:<15} {:>6} {:>6} {:>10} {:>11} {:>11}",
         "case",
         "start",
         "solver",
@@ -250,18 +338,25 @@ pub fn run(args: BenchArgs) -> i32 {
         "W+"
     );
     let mut ratios = Vec::new();
-    for (name, v, d, structure) in cases() {
-        let mut spec = ProblemSpec::new(v, d);
+    let mut searches = Vec::new();
+    for case in &selected {
+        let (name, structure) = (case.name, &case.structure);
+        let mut spec = case.spec.clone();
         spec.intervals = args.intervals;
-        for i in 0..args.starts {
-            let problem = match transcribe(&spec, &structure, start_spec(i, spec.seed)) {
+        let per_start = if args.search_only { 0 } else { args.starts };
+        for i in 0..per_start {
+            let problem = match transcribe(&spec, structure, start_spec(i, spec.seed)) {
                 Ok(p) => p,
                 Err(e) => {
                     errln!("error: {name}: {e}");
                     return super::EXIT_BAD_INPUT;
                 }
             };
-            let opts = nlp::Options::default();
+            // the spec's iteration limit, as the search uses it
+            let opts = nlp::Options {
+                max_iter: spec.max_iterations,
+                ..nlp::Options::default()
+            };
             let mut best: Option<(f64, nlp::Report)> = None;
             for _ in 0..args.repeat {
                 let t0 = Instant::now();
@@ -291,7 +386,7 @@ pub fn run(args: BenchArgs) -> i32 {
                 positive_work: wp,
             };
             print_row(&row);
-            if let Some(py) = &args.casadi_python {
+            if let Some(py) = args.casadi_python.as_ref().filter(|_| case.casadi) {
                 match casadi(&args, py, &export(&spec, &problem)) {
                     Ok(mut c) => {
                         c.case = name.into();
@@ -321,6 +416,18 @@ pub fn run(args: BenchArgs) -> i32 {
             }
             rows.push(row);
         }
+        if !args.skip_search {
+            match search_row(name, &spec) {
+                Ok(r) => {
+                    print_search(&r);
+                    searches.push(r);
+                }
+                Err(e) => {
+                    errln!("error: {name}: full search: {e}");
+                    return 1;
+                }
+            }
+        }
     }
     if !ratios.is_empty() {
         let mut s = ratios.clone();
@@ -335,7 +442,8 @@ pub fn run(args: BenchArgs) -> i32 {
         );
     }
     if let Some(p) = &args.json {
-        let text = serde_json::to_string_pretty(&rows).unwrap_or_default();
+        let doc = serde_json::json!({"starts": rows, "searches": searches});
+        let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
         if let Err(e) = std::fs::write(p, text) {
             errln!("error: writing {}: {e}", p.display());
             return super::EXIT_BAD_INPUT;
@@ -344,9 +452,64 @@ pub fn run(args: BenchArgs) -> i32 {
     0
 }
 
+/// One case's full default search (every structure × every start, pruning
+/// on), as `gaitopt solve` runs it.
+#[derive(Debug, Serialize)]
+struct SearchRow {
+    case: String,
+    /// Wall time of the whole search, s.
+    wall_time_s: f64,
+    /// Winning structure.
+    structure: String,
+    /// Smoothed objective of the winner.
+    objective: f64,
+    /// Starts run.
+    starts: usize,
+    /// Iterations summed over every start.
+    iterations: usize,
+    /// Starts that ended at the iteration limit.
+    at_iteration_limit: usize,
+    /// Wall time of the slowest start, s.
+    slowest_start_s: f64,
+}
+
+fn search_row(name: &str, spec: &ProblemSpec) -> Result<SearchRow, String> {
+    let t0 = Instant::now();
+    let sol = optimize(spec, &SearchOptions::default(), &|_| {}).map_err(|e| e.to_string())?;
+    let wall = t0.elapsed().as_secs_f64();
+    Ok(SearchRow {
+        case: name.into(),
+        wall_time_s: wall,
+        structure: sol.gait.structure.clone(),
+        objective: sol.gait.objective,
+        starts: sol.starts.len(),
+        iterations: sol.starts.iter().map(|s| s.iterations).sum(),
+        at_iteration_limit: sol
+            .starts
+            .iter()
+            .filter(|s| s.status == nlp::Status::IterationLimit)
+            .count(),
+        slowest_start_s: sol.starts.iter().map(|s| s.wall_time_s).fold(0.0, f64::max),
+    })
+}
+
+fn print_search(r: &SearchRow) {
+    outln!(
+        "{:<13} full search {:>8.3} s  winner {} objective {:.6}; {} starts, {} iterations, {} at the iteration limit, slowest start {:.3} s",
+        r.case,
+        r.wall_time_s,
+        r.structure,
+        r.objective,
+        r.starts,
+        r.iterations,
+        r.at_iteration_limit,
+        r.slowest_start_s
+    );
+}
+
 fn print_row(r: &Row) {
     outln!(
-        "{:<11} {:>5} {:<13} {:<11} {:>6} {:>6} {:>10.4} {:>11.6} {:>11.6}",
+        "{:<13} {:>5} {:<13} {:<15} {:>6} {:>6} {:>10.4} {:>11.6} {:>11.6}",
         r.case,
         r.start,
         r.solver,
