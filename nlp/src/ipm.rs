@@ -34,6 +34,15 @@ const BOUND_RELAX: f64 = 1e-8;
 const MULT_INIT_MAX: f64 = 1e3;
 /// Ipopt's `bound_mult_reset_threshold` (after restoration).
 const BOUND_MULT_RESET: f64 = 1e3;
+/// Ipopt's `filter_reset_trigger`.
+const FILTER_RESET_TRIGGER: usize = 5;
+/// Ipopt's `max_filter_resets`.
+const MAX_FILTER_RESETS: usize = 5;
+/// Backtracks (α ≤ α_max / 2⁸) from which a filter-limited step counts
+/// towards a filter reset. Ipopt counts every filter-limited step; doing so
+/// here reset the filter in ordinary short-step phases too and cost fig. 14's
+/// level start 1,500 extra iterations.
+const PINNED_BACKTRACKS: usize = 8;
 /// Ipopt's `acceptable_constr_viol_tol`.
 const ACCEPTABLE_CONSTR_VIOL: f64 = 1e-2;
 
@@ -367,6 +376,9 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let mut last_soc = false;
     let mut last_dnorm = 0.0;
     let mut hook_fired = false;
+    // Ipopt's filter-reset heuristic (`filter_reset_trigger`, `max_filter_resets`)
+    let mut filter_rejections_in_a_row = 0usize;
+    let mut filter_resets = 0usize;
     let status: Status;
     let mut errs;
 
@@ -580,6 +592,9 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             let mut ls = 0usize;
             let mut soc_used = false;
             let mut augment = false;
+            // whether the last rejected trial of this line search was
+            // rejected by the filter (rather than by eq. (18)/(20))
+            let last_reject_by_filter = std::cell::Cell::new(false);
             let mut ft = f;
             if tiny {
                 tiny_count += 1;
@@ -617,6 +632,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 // Acceptance test of W&B 2006; returns Some(augment?)
                 let test = |theta_t: f64, phi_t: f64, a: f64| -> Option<bool> {
                     if !filter.acceptable(theta_t, phi_t) {
+                        last_reject_by_filter.set(true);
                         return None;
                     }
                     // switching condition, eq. (19)
@@ -631,6 +647,9 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         theta_t <= (1.0 - GAMMA_THETA) * theta
                             || phi_t - (phi - GAMMA_PHI * theta) <= eps_phi
                     };
+                    if !ok {
+                        last_reject_by_filter.set(false);
+                    }
                     // augment the filter unless (19) and (20) both hold
                     ok.then_some(!(switching && armijo))
                 };
@@ -709,6 +728,29 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 }
                 if ls > 5 && adaptive {
                     adaptive = false; // fall back to monotone mode
+                }
+            }
+            if accepted && !tiny {
+                // Filter reset (Ipopt `filter_reset_trigger` = 5,
+                // `max_filter_resets` = 5), narrowed to pinned iterates:
+                // when the filter, not the sufficient-decrease test,
+                // rejected the last trial and the step was cut at least
+                // PINNED_BACKTRACKS times, in 5 line searches in a row, the
+                // iterate is pinned against a staircase of old corners at
+                // lower φ and creeps along θ ≈ const (springy k = 16 starts
+                // took 650–3000 iterations of α ≈ 1e-4). Clearing the filter
+                // lets full steps through; the cap keeps its guarantee.
+                if last_reject_by_filter.get() && ls >= PINNED_BACKTRACKS {
+                    filter_rejections_in_a_row += 1;
+                    if filter_rejections_in_a_row >= FILTER_RESET_TRIGGER
+                        && filter_resets < MAX_FILTER_RESETS
+                    {
+                        filter.reset();
+                        filter_resets += 1;
+                        filter_rejections_in_a_row = 0;
+                    }
+                } else {
+                    filter_rejections_in_a_row = 0;
                 }
             }
             if accepted {
