@@ -394,5 +394,9 @@ fn sweep_over_speed_reports_the_optimal_stride() {
         assert!((dv - 0.3).abs() <= 1e-3 * 0.3, "D = {dv}");
         assert!(r[cot].parse::<f64>().unwrap() > 0.0);
     }
+    // the optimal-stride plot: one data point per speed, at D = 0.3
+    let svg = std::fs::read_to_string(out_dir.join("plots").join("stride.svg"))
+        .expect("a free-stride sweep writes plots/stride.svg");
+    assert!(svg.contains("stride_length"), "axis label");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -360,6 +360,7 @@ fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
         },
         structures: vec![Structure::walking()],
         shard: Shard::WHOLE,
+        continuation: Default::default(),
     };
     let opts = SearchOptions::default();
     let out = dir.join("speed");

@@ -330,12 +330,16 @@ fn read_points(
         col("winner")?,
     );
     let axes: Vec<usize> = fields.iter().map(|f| col(f)).collect::<Result<_, _>>()?;
-    // a stride_length column that is not an axis: a free-stride sweep
-    let stride = if fields.iter().any(|f| f == "stride_length") {
-        None
-    } else {
-        head.iter().position(|h| h == "stride_length")
-    };
+    // a free-stride sweep's optimal D (or a stride_length column that is not
+    // an axis)
+    let stride = head
+        .iter()
+        .position(|h| h == "optimal_stride_length")
+        .or_else(|| {
+            (!fields.iter().any(|f| f == "stride_length"))
+                .then(|| head.iter().position(|h| h == "stride_length"))
+                .flatten()
+        });
     let num = |s: &str, name: &str, line: usize| -> Result<Option<f64>, PlotError> {
         if s.is_empty() {
             return Ok(None);
@@ -386,7 +390,9 @@ fn read_points(
             p.winner_stride = row.stride;
         }
     }
-    Ok((points, stride.is_some()))
+    // a fixed-stride sweep has the column, but empty
+    let has_stride = points.values().any(|p| p.winner_stride.is_some());
+    Ok((points, has_stride))
 }
 
 fn draw_err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
@@ -468,7 +474,7 @@ pub fn write_plots(dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>), PlotError>
                 written.push(f);
             } else {
                 notes.push(
-                    "no stride_length column besides the axes (not a free-stride sweep): no optimal-stride plot".into(),
+                    "`optimal_stride_length` is empty (not a free-stride sweep): no optimal-stride plot".into(),
                 );
             }
         }
