@@ -360,7 +360,9 @@ fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
         },
         structures: vec![Structure::walking()],
         shard: Shard::WHOLE,
-        continuation: Default::default(),
+        // cold, so each point is exactly a direct `optimize` (a warm start
+        // may end on the same optimum to the solver's tolerance only)
+        continuation: gaitopt::sweep::point::Continuation::COLD,
     };
     let opts = SearchOptions::default();
     let out = dir.join("speed");

@@ -101,6 +101,12 @@ pub struct SweepRunArgs {
     /// starts from the previous point, with cold safety nets).
     #[arg(long)]
     pub cold: bool,
+    /// Points per continuation block, ≥ 1: each block's first point starts
+    /// cold and the rest warm from their predecessor. Blocks are the unit of
+    /// parallel work and of shards (a shard takes whole blocks, so a sharded
+    /// sweep equals a single-process one). [default: 20]
+    #[arg(long, value_name = "K")]
+    pub block: Option<usize>,
     /// Worker threads, in [1, 256]. [default: all cores]
     #[arg(long)]
     pub threads: Option<usize>,
@@ -335,16 +341,34 @@ fn plan(a: &SweepRunArgs) -> Result<Plan, SweepError> {
     if let Some(w) = warning {
         eprintln!("warning: {w}");
     }
+    let continuation = match (a.cold, a.block) {
+        (true, Some(_)) => {
+            return Err(SweepError::Grid {
+                field: "block".into(),
+                message: "--block sets continuation blocks; it contradicts --cold".into(),
+            })
+        }
+        (true, None) => sweep::point::Continuation::COLD,
+        (false, Some(0)) => {
+            return Err(SweepError::Grid {
+                field: "block".into(),
+                message: "must be at least 1".into(),
+            })
+        }
+        (false, b) => {
+            let mut c = sweep::point::Continuation::default();
+            if let Some(b) = b {
+                c.block = b;
+            }
+            c
+        }
+    };
     Ok(Plan {
         base,
         grid,
         structures,
         shard,
-        continuation: if a.cold {
-            sweep::point::Continuation::COLD
-        } else {
-            sweep::point::Continuation::default()
-        },
+        continuation,
     })
 }
 

@@ -325,6 +325,11 @@ fn run(
         }
     }
     let start = Instant::now();
+    // Stamps are the monotonic tick instant on the wall clock's epoch,
+    // anchored once: a stamp and the state it carries are of the same
+    // instant (a preemption between reading the clock and stamping cannot
+    // split them), and stamps never step with the wall clock.
+    let start_wall_ns = wall_ns();
     let mut last = start;
     let mut next = start;
     let mut sequence = 0u64;
@@ -365,7 +370,9 @@ fn run(
         };
         let sp = stream.advance(dt);
         let kneed = stream.reference().kneed;
-        let stamp_ns = wall_ns();
+        let stamp_ns = start_wall_ns.saturating_add(
+            u64::try_from(now.duration_since(start).as_nanos()).unwrap_or(u64::MAX),
+        );
         sequence += 1;
         if let Err(e) = ros.publish(setpoint_message(&sp, stamp_ns, &frame_id, kneed)) {
             if let Some(k) = ros_warn.pass(now) {

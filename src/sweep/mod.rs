@@ -191,7 +191,12 @@ pub fn shard_points(plan: &Plan) -> Result<Vec<(usize, Vec<usize>, ProblemSpec)>
     plan.grid.check()?;
     plan.base.validate()?;
     let order = order::snake(&plan.grid.shape());
-    let range = plan.shard.range(order.len());
+    let block = if plan.continuation.enabled {
+        plan.continuation.block
+    } else {
+        1
+    };
+    let range = plan.shard.block_range(order.len(), block);
     range
         .map(|pos| {
             let idx = order[pos].clone();

@@ -75,6 +75,17 @@ impl Shard {
     pub fn range(&self, n: usize) -> std::ops::Range<usize> {
         (self.index * n / self.count)..((self.index + 1) * n / self.count)
     }
+
+    /// The positions of this shard when `n` points are cut into continuation
+    /// blocks of `block` points ([`blocks`]): whole blocks only, so every
+    /// point has the same neighbour chain, and so the same result, as in a
+    /// single-process run. With more shards than blocks some shards are
+    /// empty.
+    pub fn block_range(&self, n: usize, block: usize) -> std::ops::Range<usize> {
+        let b = block.max(1);
+        let r = self.range(n.div_ceil(b));
+        (r.start * b).min(n)..(r.end * b).min(n)
+    }
 }
 
 /// Split `n` consecutive points into contiguous chunks for `threads` workers:
@@ -107,6 +118,29 @@ pub fn blocks(range: std::ops::Range<usize>, block: usize) -> Vec<std::ops::Rang
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shards_take_whole_blocks_and_cover_every_point_once() {
+        for (n, block, count) in [
+            (12, 3, 4),
+            (12, 20, 4),
+            (100, 20, 3),
+            (7, 1, 7),
+            (45, 10, 4),
+        ] {
+            let mut next = 0;
+            for i in 0..count {
+                let r = Shard::new(i, count).unwrap().block_range(n, block);
+                assert_eq!(r.start, next, "contiguous");
+                assert!(r.start % block == 0 || r.is_empty(), "starts a block");
+                next = r.end;
+            }
+            assert_eq!(next, n, "covers all {n} points");
+        }
+        // block 1 (no continuation) is the plain contiguous partition
+        let s = Shard::new(2, 4).unwrap();
+        assert_eq!(s.block_range(13, 1), s.range(13));
+    }
 
     #[test]
     fn snake_steps_are_neighbours_and_cover_the_grid() {

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 import rclpy
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 
 ROOT = Path(__file__).resolve().parents[2]
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
@@ -105,7 +105,11 @@ class Ros:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain)
         self.node = rclpy.create_node(f"gaitopt_test_{domain}", context=self.context)
-        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        # one thread: rclpy's MultiThreadedExecutor hands every callback to
+        # a thread pool, and at the setpoint stream's 500 Hz its threads
+        # fight over the GIL until delivery stalls for seconds; callbacks
+        # here are short, and service clients wait on futures, not on it
+        self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self._spin, daemon=True)
         self.thread.start()

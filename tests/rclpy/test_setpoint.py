@@ -7,6 +7,7 @@ The gait library is built once per module by a node from `library_speeds`
 (a few speeds, 24 intervals: seconds) and written to a cache file in the
 module's temp dir; the other tests load that file (`library:=FILE`)."""
 
+import gc
 import json
 import math
 import subprocess
@@ -54,11 +55,26 @@ def wait(fut, timeout):
     return fut.result()
 
 
+@pytest.fixture(autouse=True)
+def no_gc_pauses():
+    """The setpoint tests hold tens of thousands of received messages; a
+    full garbage collection over them pauses the receiving executor for
+    hundreds of milliseconds, and the best-effort reader then loses samples
+    (measured: 0.3–0.8 s stalls and whole strides with gaps). Collection is
+    off while a test receives and runs once afterwards."""
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()
+        gc.collect()
+
+
 def wait_for(cond, timeout, what):
     t0 = time.monotonic()
     while not cond():
         assert time.monotonic() - t0 < timeout, f"{what} within {timeout} s"
-        time.sleep(0.01)
+        time.sleep(0.05)
 
 
 def stamp_s(m):
@@ -96,10 +112,16 @@ class Collector:
     def __init__(self, ros, topic="/gaitopt/setpoint", qos=SENSOR):
         self.msgs = []
         self.arrivals = []
+        self.boundaries = 0
         ros.node.create_subscription(GaitSetpoint, topic, self._cb, qos)
 
     def _cb(self, m):
         self.arrivals.append(time.monotonic())
+        # stride boundaries counted here, so waiting on them costs the
+        # executor threads no GIL time (a wait that rescans every message
+        # each poll starves them, and the DDS reader then drops samples)
+        if self.msgs and m.stride_index != self.msgs[-1].stride_index:
+            self.boundaries += 1
         self.msgs.append(m)
 
 
@@ -130,8 +152,25 @@ def test_units_mean_vertical_force_and_stride_period(domain, start_node, ros_fac
     ros = ros_factory(domain)
     col = Collector(ros)
     node.wait_log("setpoint stream started")
-    wait_for(lambda: len(strides(col.msgs)) >= 2, 30, "two complete strides")
-    full = strides(col.msgs)[0]
+    # ~/setpoint is best effort (sensor-data QoS): a sample may be lost on
+    # the way, which the QoS allows. The check is of the stream, so it uses
+    # the first stride received whole: its largest phase gap at most 5
+    # samples' worth (the trapezoid error from such a gap is then far below
+    # the tolerance), with at most 8 strides to find one.
+    def whole(s):
+        gaps = [b.phase - a.phase for a, b in zip(s, s[1:])]
+        step = 1.0 / (500 * s[0].stride_period)
+        return s[0].phase < 5 * step and s[-1].phase > 1 - 5 * step and max(gaps) <= 5 * step
+
+    full = None
+    for k in range(3, 11):
+        wait_for(lambda: col.boundaries >= k, 30, f"{k} stride boundaries")
+        got = strides(list(col.msgs))
+        full = next((s for s in got[:-1] if whole(s)), None)
+        if full is not None:
+            break
+    assert full is not None, f"no stride of {len(got)} received whole"
+    s2 = got[got.index(full) + 1]
     # the phase-weighted mean (trapezoid over the received samples, closed
     # at phase 0 and 1 by the neighbours): independent of arrival timing.
     # 0.5 %: the issue's tolerance; a lost sample or two changes the
@@ -156,7 +195,6 @@ def test_units_mean_vertical_force_and_stride_period(domain, start_node, ros_fac
     # ... and the stream really takes T per stride: the stamps of two
     # successive stride starts are T apart, to within two sample periods
     # (the boundary falls between samples) plus 1 % of scheduling noise
-    s2 = strides(col.msgs)[1]
     t_start = [stamp_s(s[0]) - s[0].phase * m.stride_period for s in (full, s2)]
     assert abs((t_start[1] - t_start[0]) - m.stride_period) < 2 / 500 + 0.01 * m.stride_period
     # z up: the body is above the ground at leg-length scale
@@ -274,8 +312,13 @@ def test_rate_200_hz_over_5_s(domain, start_node, ros_factory, library_cache):
     time.sleep(5.0)
     n1, t1 = len(col.msgs), time.monotonic()
     rate = (n1 - n0) / (t1 - t0)
-    assert abs(rate - 200) <= 0.05 * 200, rate
     window = col.msgs[n0:n1]
+    gaps = [round((stamp_s(b) - stamp_s(a)) / 0.005) for a, b in zip(window, window[1:])]
+    lost = sum(g - 1 for g in gaps if g > 1)
+    arr = col.arrivals[n0:n1]
+    stalls = sorted((b - a for a, b in zip(arr, arr[1:])), reverse=True)[:3]
+    print(f"rate: {rate:.1f} Hz received, {lost} stamps missing, longest arrival gaps {stalls}")
+    assert abs(rate - 200) <= 0.05 * 200, (rate, lost, stalls)
     mean_dt = (stamp_s(window[-1]) - stamp_s(window[0])) / (len(window) - 1)
     assert abs(mean_dt - 0.005) <= 0.05 * 0.005, mean_dt
 

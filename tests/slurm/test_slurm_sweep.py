@@ -29,6 +29,10 @@ FLAGS = [
     "--grid", "stride_length=[0.6,0.9,1.2,1.5]",
     "--intervals", "30",
     "--starts", "1",
+    # continuation blocks of 3 points: each of the 4 shards takes one whole
+    # block, so every point has the same warm-start chain as in the
+    # single-process run and the two must agree to solver round-off
+    "--block", "3",
 ]
 POINTS = 12
 SHARDS = 4
