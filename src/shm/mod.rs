@@ -308,6 +308,33 @@ fn open_service(
     handle_signals: bool,
 ) -> Result<(Node<ShmService>, GaitService), ShmOpenError> {
     let sname = service_name(name)?;
+    let node = create_node(node_name, handle_signals)?;
+    let service = open_or_create_retrying(
+        name,
+        || {
+            node.service_builder(&sname)
+                .publish_subscribe::<GaitMessage>()
+                .history_size(HISTORY_SIZE)
+                .subscriber_max_buffer_size(SUBSCRIBER_MAX_BUFFER_SIZE)
+                .max_publishers(MAX_PUBLISHERS)
+                .max_subscribers(MAX_SUBSCRIBERS)
+                .max_nodes(MAX_NODES)
+                .open_or_create()
+        },
+        |reason| ShmOpenError::Incompatible {
+            service: name.to_string(),
+            reason,
+        },
+    )?;
+    Ok((node, service))
+}
+
+/// An iceoryx2 node named `node_name` (if the name is valid), handling
+/// SIGINT/SIGTERM itself only when `handle_signals`.
+pub(crate) fn create_node(
+    node_name: &str,
+    handle_signals: bool,
+) -> Result<Node<ShmService>, ShmOpenError> {
     let mode = if handle_signals {
         SignalHandlingMode::HandleTerminationRequests
     } else {
@@ -317,29 +344,26 @@ fn open_service(
     if let Ok(n) = NodeName::new(node_name) {
         builder = builder.name(&n);
     }
-    let node = builder.create::<ShmService>().map_err(ShmOpenError::Node)?;
-    // A service being torn down by its last user, or created concurrently,
-    // is transient: retry for up to ~1 s.
+    builder.create::<ShmService>().map_err(ShmOpenError::Node)
+}
+
+/// `open` (a publish–subscribe open-or-create of service `name`), retried
+/// for up to ~1 s while the service is transient: torn down by its last
+/// user, or being created concurrently. A service whose settings differ
+/// from ours is `incompatible(reason)`; any other failure is final.
+pub(crate) fn open_or_create_retrying<S>(
+    name: &str,
+    mut open: impl FnMut() -> Result<S, PublishSubscribeOpenOrCreateError>,
+    incompatible: impl Fn(PublishSubscribeOpenError) -> ShmOpenError,
+) -> Result<S, ShmOpenError> {
+    use PublishSubscribeOpenError as O;
+    use PublishSubscribeOpenOrCreateError as E;
     let mut attempt = 0;
-    let service = loop {
-        let r = node
-            .service_builder(&sname)
-            .publish_subscribe::<GaitMessage>()
-            .history_size(HISTORY_SIZE)
-            .subscriber_max_buffer_size(SUBSCRIBER_MAX_BUFFER_SIZE)
-            .max_publishers(MAX_PUBLISHERS)
-            .max_subscribers(MAX_SUBSCRIBERS)
-            .max_nodes(MAX_NODES)
-            .open_or_create();
-        use PublishSubscribeOpenError as O;
-        use PublishSubscribeOpenOrCreateError as E;
-        match r {
-            Ok(s) => break s,
+    loop {
+        match open() {
+            Ok(s) => return Ok(s),
             Err(E::PublishSubscribeOpenError(o)) if is_incompatible(o) => {
-                return Err(ShmOpenError::Incompatible {
-                    service: name.to_string(),
-                    reason: o,
-                })
+                return Err(incompatible(o))
             }
             Err(
                 e @ (E::SystemInFlux
@@ -361,8 +385,7 @@ fn open_service(
                 })
             }
         }
-    };
-    Ok((node, service))
+    }
 }
 
 struct Updater {

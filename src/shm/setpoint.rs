@@ -7,18 +7,14 @@
 //! (SI units of the robot, x forward, z up), plus a sequence number and a
 //! monotonic time for consumers that measure their own latency.
 
-use super::{is_incompatible, ShmOpenError, ShmPublishError, ShmService, ShmUpdateError};
+use super::{ShmOpenError, ShmPublishError, ShmService, ShmUpdateError};
 use crate::gait::GaitClass;
 use crate::reference::stream::Setpoint;
 use iceoryx2::port::publisher::{Publisher, PublisherCreateError};
 use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use iceoryx2::service::builder::publish_subscribe::{
-    PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
-};
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
-use std::time::Duration;
 
 /// Default service name of the setpoint stream.
 pub const DEFAULT_SETPOINT_SERVICE_NAME: &str = "gaitopt/setpoint";
@@ -217,54 +213,24 @@ fn open_setpoint_service(
 ) -> Result<(Node<ShmService>, SetpointService), ShmOpenError> {
     let sname = super::service_name(name)?;
     // the ROS node (or the consumer's program) handles SIGINT/SIGTERM itself
-    let mut builder = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled);
-    if let Ok(n) = NodeName::new(node_name) {
-        builder = builder.name(&n);
-    }
-    let node = builder.create::<ShmService>().map_err(ShmOpenError::Node)?;
-    let mut attempt = 0;
-    let service = loop {
-        let r = node
-            .service_builder(&sname)
-            .publish_subscribe::<SetpointMessage>()
-            .history_size(SETPOINT_HISTORY_SIZE)
-            .subscriber_max_buffer_size(SETPOINT_SUBSCRIBER_MAX_BUFFER_SIZE)
-            .max_publishers(SETPOINT_MAX_PUBLISHERS)
-            .max_subscribers(SETPOINT_MAX_SUBSCRIBERS)
-            .max_nodes(SETPOINT_MAX_NODES)
-            .open_or_create();
-        use PublishSubscribeOpenError as O;
-        use PublishSubscribeOpenOrCreateError as E;
-        match r {
-            Ok(s) => break s,
-            Err(E::PublishSubscribeOpenError(o)) if is_incompatible(o) => {
-                return Err(ShmOpenError::SetpointIncompatible {
-                    service: name.to_string(),
-                    reason: o,
-                })
-            }
-            Err(
-                e @ (E::SystemInFlux
-                | E::PublishSubscribeOpenError(O::IsMarkedForDestruction | O::DoesNotExist)),
-            ) => {
-                // torn down or created concurrently: transient, retry ~1 s
-                attempt += 1;
-                if attempt > 100 {
-                    return Err(ShmOpenError::Service {
-                        service: name.to_string(),
-                        reason: e,
-                    });
-                }
-                std::thread::sleep(Duration::from_millis(10));
-            }
-            Err(e) => {
-                return Err(ShmOpenError::Service {
-                    service: name.to_string(),
-                    reason: e,
-                })
-            }
-        }
-    };
+    let node = super::create_node(node_name, false)?;
+    let service = super::open_or_create_retrying(
+        name,
+        || {
+            node.service_builder(&sname)
+                .publish_subscribe::<SetpointMessage>()
+                .history_size(SETPOINT_HISTORY_SIZE)
+                .subscriber_max_buffer_size(SETPOINT_SUBSCRIBER_MAX_BUFFER_SIZE)
+                .max_publishers(SETPOINT_MAX_PUBLISHERS)
+                .max_subscribers(SETPOINT_MAX_SUBSCRIBERS)
+                .max_nodes(SETPOINT_MAX_NODES)
+                .open_or_create()
+        },
+        |reason| ShmOpenError::SetpointIncompatible {
+            service: name.to_string(),
+            reason,
+        },
+    )?;
     Ok((node, service))
 }
 
