@@ -299,6 +299,32 @@ fn bad_input_exits_2_naming_the_field() {
             ],
             "shard",
         ),
+        // a zero continuation block, and --block with --cold (contradictory)
+        (
+            vec![
+                "sweep",
+                "--out",
+                out,
+                "--grid",
+                "speed=[0.3]",
+                "--block",
+                "0",
+            ],
+            "block",
+        ),
+        (
+            vec![
+                "sweep",
+                "--out",
+                out,
+                "--grid",
+                "speed=[0.3]",
+                "--cold",
+                "--block",
+                "3",
+            ],
+            "--cold",
+        ),
     ] {
         let o = gaitopt(&args);
         let err = String::from_utf8_lossy(&o.stderr);
