@@ -352,8 +352,12 @@ def test_soak_memory_is_flat_without_subscribers(domain, start_node, ros_factory
     rep = json.loads(r.stdout.strip().splitlines()[-1])
     print("soak:", rep)
     assert rep["failures"] == 0, rep
-    # smoke bounds: the old leak (99 kB per solve) lifted the floor by ~2.5 MB
-    # over these 25 requests, too close to the noise to tell; the exact
-    # regression test is tests/ros_latched_memory.rs
-    assert rep["rss_floor_growth_kb"] < 3000, rep
+    # smoke bounds against a gross leak (≥ 300 kB per solve, 12 MB over the
+    # 40): the old leak (99 kB per solve, ~2.5 MB over these requests) is too
+    # close to the noise to tell here, and its exact regression test is
+    # tests/ros_latched_memory.rs. The floor usually grows ~1.1 MB, but once
+    # in about five full-suite runs it stepped once by 8.8 MB (allocator
+    # retention after one solve; flat afterwards), so the old 3 MB bound
+    # failed on noise; 12 MB still catches a gross leak.
+    assert rep["rss_floor_growth_kb"] < 12000, rep
     assert rep["rss_growth_kb"] < 12000, rep
