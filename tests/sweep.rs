@@ -436,30 +436,25 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
     a.extend(["--out", other.to_str().unwrap(), "--shard", "1/2"]);
     let o = gaitopt(&a);
     assert_eq!(o.status.code(), Some(0));
-    let o = gaitopt(&[
-        "sweep",
-        "merge",
-        part.to_str().unwrap(),
-        s0.to_str().unwrap(),
-        other.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("grids differ"), "{err}");
+    // merging shard 0 with `second` is refused (exit 2) saying `why`
+    let refused = |second: &std::path::Path, why: &str| {
+        let o = gaitopt(&[
+            "sweep",
+            "merge",
+            part.to_str().unwrap(),
+            s0.to_str().unwrap(),
+            second.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(why), "{err}");
+    };
+    refused(&other, "grids differ");
     // nor a continuation shard with a cold one
     let warm_s1 = root.join("warm_s1");
     let o = sweep_into(&warm_s1, &["--shard", "1/2"]);
     assert_eq!(o.status.code(), Some(0));
-    let o = gaitopt(&[
-        "sweep",
-        "merge",
-        part.to_str().unwrap(),
-        s0.to_str().unwrap(),
-        warm_s1.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("continuation differs"), "{err}");
+    refused(&warm_s1, "continuation differs");
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -275,30 +275,9 @@ fn one_axis_sweep_plots_cost_of_transport_per_class() {
 fn bad_input_exits_2_naming_the_field() {
     let d = tmp("bad");
     let out = d.to_str().unwrap();
-    // issue 8's four cases (tests/sweep.rs has more)
+    // issue 8's bad-input cases are in tests/sweep.rs; here the options
+    // this file's features added
     for (args, word) in [
-        (vec!["sweep", "--out", out, "--grid", "speed=[]"], "speed"),
-        (vec!["sweep", "--out", out], "grid"),
-        (
-            vec!["sweep", "--out", out, "--grid", "sped=0.2:1:3"],
-            "sped",
-        ),
-        (
-            vec!["sweep", "--out", out, "--grid", "symmetric=[0,1]"],
-            "symmetric",
-        ),
-        (
-            vec![
-                "sweep",
-                "--out",
-                out,
-                "--grid",
-                "speed=0.2:1:3",
-                "--shard",
-                "5/4",
-            ],
-            "shard",
-        ),
         // a zero continuation block, and --block with --cold (contradictory)
         (
             vec![
