@@ -102,6 +102,13 @@ fn value_for(field: &'static str) -> BoxedStrategy<Value> {
         ]
         .boxed(),
         "cost" | "force_velocity" => text().prop_map(Value::String).boxed(),
+        // a number, or "free" (a decision variable), or a wrong string
+        "stride_length" => prop_oneof![
+            3 => Just(Value::String("free".into())),
+            1 => text().prop_map(Value::String),
+            2 => float().prop_map(Value::Float),
+        ]
+        .boxed(),
         "g" => prop_oneof![
             text().prop_map(Value::String),
             prop::collection::vec(float().prop_map(Value::Float), 0..12).prop_map(Value::Array),
@@ -153,12 +160,14 @@ fn value_for(field: &'static str) -> BoxedStrategy<Value> {
     .boxed()
 }
 
-const SPEC_KEYS: [&str; 33] = [
+const SPEC_KEYS: [&str; 35] = [
     "meta",
     "model",
     "cost",
     "speed",
     "stride_length",
+    "stride_length_min",
+    "stride_length_max",
     "max_leg_force",
     "max_leg_length",
     "structure",
