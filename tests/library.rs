@@ -410,3 +410,91 @@ fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
     assert!(e.to_string().contains("sweep.json"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Across the walk–run transition: along D = 2.5 V^0.6 the springless C_w
+/// boundary lies at V ≈ 0.63 (tests/sweep_boundary.rs: between 0.55 and
+/// 0.65 on the map, 0.632 by bisection), so a library at V = 0.45, 0.55
+/// (walks) and 0.75, 0.85 (runs) straddles it with a margin of one library
+/// step on each side.
+#[test]
+fn a_stream_across_the_walk_run_transition_switches_class_once_at_a_stride_boundary() {
+    use gaitopt::gait::classify::GaitClass;
+    let speeds = [0.45, 0.55, 0.75, 0.85];
+    let lib = Arc::new(
+        Library::build(&base(), &speeds, LAW, &SearchOptions::default(), &|_, _| {}).unwrap(),
+    );
+    let classes: Vec<GaitClass> = lib.gaits().iter().map(|g| g.gait_class).collect();
+    assert_eq!(
+        classes,
+        [
+            GaitClass::Walk,
+            GaitClass::Walk,
+            GaitClass::Run,
+            GaitClass::Run
+        ],
+        "library classes at V = {speeds:?}"
+    );
+    // between neighbours of different classes the nearer one's class is used
+    assert_eq!(lib.lookup(0.60).unwrap().gait_class, GaitClass::Walk);
+    assert_eq!(lib.lookup(0.70).unwrap().gait_class, GaitClass::Run);
+
+    let r = robot();
+    let (lo, hi) = (speeds[0] * r.velocity_mps(), speeds[3] * r.velocity_mps());
+    let max_accel = 0.5;
+    let mut st = Stream::new(lib, r, max_accel, lo).unwrap();
+    assert_eq!(st.command(hi), CommandOutcome::Accepted);
+    let dt = 0.001; // 1 kHz
+    let amax = (2.0 * 3.0 + 1.0) * 9.81; // two legs at F_max = 3 m g, plus gravity
+    let mut prev = st.setpoint();
+    let mut switches = Vec::new();
+    for i in 1..=(12.0 / dt) as usize {
+        let s = st.advance(dt);
+        let t = i as f64 * dt;
+        let vmax = prev.com_velocity_mps[0]
+            .abs()
+            .max(s.com_velocity_mps[0].abs())
+            .hypot(
+                prev.com_velocity_mps[2]
+                    .abs()
+                    .max(s.com_velocity_mps[2].abs()),
+            );
+        let dx = ((s.com_position_m[0] - prev.com_position_m[0]).powi(2)
+            + (s.com_position_m[2] - prev.com_position_m[2]).powi(2))
+        .sqrt();
+        assert!(
+            dx <= 1.05 * vmax * dt + 0.5 * amax * dt * dt,
+            "COM jumps {dx} m in one sample at t = {t}"
+        );
+        for c in [0, 2] {
+            let dv = (s.com_velocity_mps[c] - prev.com_velocity_mps[c]).abs();
+            assert!(dv <= amax * dt, "velocity {c} jumps {dv} m/s at t = {t}");
+        }
+        if s.gait_class != prev.gait_class {
+            assert_eq!(
+                s.stride_index,
+                prev.stride_index + 1,
+                "class changed mid-stride at t = {t}"
+            );
+            switches.push((t, prev.gait_class, s.gait_class, s.actual_speed_mps));
+        }
+        prev = s;
+    }
+    assert_eq!(
+        switches.len(),
+        1,
+        "one walk → run switch on the way up: {switches:?}"
+    );
+    let (_, from, to, v) = switches[0];
+    assert_eq!((from, to), (GaitClass::Walk, GaitClass::Run));
+    // the switch happens on the run side of the library's midpoint 0.65
+    assert!(
+        v / r.velocity_mps() > 0.65,
+        "switched to running at V = {}",
+        v / r.velocity_mps()
+    );
+    assert!(
+        (prev.actual_speed_mps - hi).abs() < 1e-9,
+        "final speed {}",
+        prev.actual_speed_mps
+    );
+}
