@@ -169,6 +169,72 @@ fn push_into_bounds(x: f64, l: f64, u: f64, k1: f64, k2: f64) -> f64 {
     }
 }
 
+/// The point a line search starts from, as the filter tests see it:
+/// `θ = ‖c‖₁`, the barrier value `φ_μ` and its directional derivative
+/// `∇φ_μᵀ d`.
+#[derive(Debug, Clone, Copy)]
+struct Reference {
+    theta: f64,
+    phi: f64,
+    dphi: f64,
+}
+
+/// Acceptance test of W&B 2006 A-5.3/A-5.4 for a trial point
+/// `(θ_t, φ_t)` at step `a` from `r`: `None` if rejected, else
+/// `Some(augment)`, where `augment` says the filter must grow (A-7: the step
+/// was not both switching, eq. (19), and Armijo, eq. (20)). `by_filter`
+/// records whether a rejection came from the filter itself.
+fn acceptance(
+    filter: &Filter,
+    r: &Reference,
+    theta_min: f64,
+    theta_t: f64,
+    phi_t: f64,
+    a: f64,
+    by_filter: &std::cell::Cell<bool>,
+) -> Option<bool> {
+    if !filter.acceptable(theta_t, phi_t) {
+        by_filter.set(true);
+        return None;
+    }
+    let eps_phi = 10.0 * f64::EPSILON * r.phi.abs();
+    // switching condition, eq. (19)
+    let switching = r.dphi < 0.0 && a * (-r.dphi).powf(S_PHI) > DELTA * r.theta.powf(S_THETA);
+    // Armijo condition, eq. (20)
+    let armijo = phi_t - r.phi - ETA_PHI * a * r.dphi <= eps_phi;
+    let ok = if r.theta <= theta_min && switching {
+        armijo
+    } else {
+        // sufficient reduction of θ or φ, eq. (18)
+        theta_t <= (1.0 - GAMMA_THETA) * r.theta || phi_t - (r.phi - GAMMA_PHI * r.theta) <= eps_phi
+    };
+    if !ok {
+        by_filter.set(false);
+    }
+    ok.then_some(!(switching && armijo))
+}
+
+/// The watchdog's stored point and search direction (W&B 2006 §3.2).
+struct Watchdog {
+    v: Vec<f64>,
+    y: Vec<f64>,
+    zl: Vec<f64>,
+    zu: Vec<f64>,
+    c: Vec<f64>,
+    f: f64,
+    grad: Vec<f64>,
+    jac: Vec<f64>,
+    dv: Vec<f64>,
+    dy: Vec<f64>,
+    dzl: Vec<f64>,
+    dzu: Vec<f64>,
+    alpha_max: f64,
+    alpha_z: f64,
+    reference: Reference,
+    /// Tentative full steps taken so far.
+    trials: usize,
+}
+
 struct Errors {
     e0: f64,
     e_mu: f64,
@@ -379,6 +445,20 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     // Ipopt's filter-reset heuristic (`filter_reset_trigger`, `max_filter_resets`)
     let mut filter_rejections_in_a_row = 0usize;
     let mut filter_resets = 0usize;
+    // the watchdog (W&B 2006 §3.2): consecutive shortened steps, and the
+    // stored point while it is active
+    let mut watchdog_trigger = if is_resto {
+        0
+    } else {
+        opts.watchdog_shortened_iter_trigger
+    };
+    if let (false, Ok(v)) = (is_resto, std::env::var("GAITOPT_WD")) {
+        watchdog_trigger = v.parse().unwrap_or(watchdog_trigger);
+    }
+    let soc_every_trial = std::env::var("GAITOPT_SOCALL").is_ok_and(|v| v == "1");
+    let mut shortened_in_a_row = 0usize;
+    let mut watchdog: Option<Watchdog> = None;
+    let mut last_watchdog = false;
     let status: Status;
     let mut errs;
 
@@ -402,7 +482,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 "    -".to_string()
             };
             eprintln!(
-                "{}{:4} {:14.7e} {:8.2e} {:8.2e} {:5.1} {:8.2e} {} {:8.2e} {:8.2e} {:3}{}",
+                "{}{:4} {:14.7e} {:8.2e} {:8.2e} {:5.1} {:8.2e} {} {:8.2e} {:8.2e} {:3}{}{}",
                 if is_resto { "r" } else { "" },
                 iter,
                 f / prob.obj_scale,
@@ -414,7 +494,8 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 last_alpha_z,
                 last_alpha,
                 last_ls,
-                if last_soc { "s" } else { "" }
+                if last_soc { "s" } else { "" },
+                if last_watchdog { "w" } else { "" }
             );
         }
         if errs.e0 <= opts.tol && errs.viol <= opts.constr_viol_tol {
@@ -483,6 +564,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
         }
 
         // ---- barrier parameter update ----
+        let mu_before = mu;
         if adaptive {
             // LOQO rule (Vanderbei & Shanno 1999)
             let (mut sum, mut mn, mut cnt) = (0.0, f64::INFINITY, 0usize);
@@ -522,6 +604,11 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 e_mu = compute_errors(&prob, &v, &c, &y, &zl, &zu, &dual_res, mu).e_mu;
             }
             force_mu_decrease = false;
+        }
+        if mu != mu_before {
+            // the watchdog's stored φ belongs to the old barrier problem
+            watchdog = None;
+            shortened_in_a_row = 0;
         }
 
         // ---- Newton step (W&B 2006 eq. (13)) ----
@@ -578,16 +665,18 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                     dzu[i] = mu / s - zu[i] + zu[i] / s * dv[i];
                 }
             }
-            let alpha_max = ftb_primal(&lo, &hi, &v, &dv, tau);
-            let alpha_z = ftb_dual(&lo, &zl, &dzl, tau).min(ftb_dual(&hi, &zu, &dzu, tau));
+            let mut alpha_max = ftb_primal(&lo, &hi, &v, &dv, tau);
+            let mut alpha_z = ftb_dual(&lo, &zl, &dzl, tau).min(ftb_dual(&hi, &zu, &dzu, tau));
             last_dnorm = norm_inf(&dv);
 
             // Tiny step detection (Ipopt `tiny_step_tol`)
             let tiny = (0..nv).all(|i| dv[i].abs() / (1.0 + v[i].abs()) < 10.0 * f64::EPSILON)
                 && errs.c_inf < 1e-4;
-            let theta = norm_1(&c);
-            let phi = barrier(&lo, &hi, &v, f, mu);
-            let dphi: f64 = grad_phi.iter().zip(&dv).map(|(a, b)| a * b).sum();
+            let mut reference = Reference {
+                theta: norm_1(&c),
+                phi: barrier(&lo, &hi, &v, f, mu),
+                dphi: grad_phi.iter().zip(&dv).map(|(a, b)| a * b).sum(),
+            };
             let mut alpha = alpha_max;
             let mut ls = 0usize;
             let mut soc_used = false;
@@ -596,8 +685,14 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             // rejected by the filter (rather than by eq. (18)/(20))
             let last_reject_by_filter = std::cell::Cell::new(false);
             let mut ft = f;
+            // the watchdog settled this iteration's step
+            let mut watchdog_step = false;
+            // the second-order correction reuses the current factorization,
+            // which no longer matches after a watchdog revert
+            let mut soc_allowed = true;
             if tiny {
                 tiny_count += 1;
+                shortened_in_a_row = 0;
                 if mu <= mu_min * (1.0 + 1e-12) && tiny_count >= 2 {
                     status = if errs.e0 <= opts.acceptable_tol {
                         Status::Acceptable
@@ -615,122 +710,217 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 accepted = ft.is_finite() && all_finite(&ct);
             } else {
                 tiny_count = 0;
-                // W&B 2006 eq. (23)
-                let alpha_min = GAMMA_ALPHA
-                    * if dphi < 0.0 {
-                        if theta <= theta_min {
-                            GAMMA_THETA
-                                .min(GAMMA_PHI * theta / -dphi)
-                                .min(DELTA * theta.powf(S_THETA) / (-dphi).powf(S_PHI))
-                        } else {
-                            GAMMA_THETA.min(GAMMA_PHI * theta / -dphi)
-                        }
-                    } else {
-                        GAMMA_THETA
-                    };
-                let eps_phi = 10.0 * f64::EPSILON * phi.abs();
-                // Acceptance test of W&B 2006 A-5.3/A-5.4; returns Some(augment?)
-                let test = |theta_t: f64, phi_t: f64, a: f64| -> Option<bool> {
-                    if !filter.acceptable(theta_t, phi_t) {
-                        last_reject_by_filter.set(true);
-                        return None;
-                    }
-                    // switching condition, eq. (19)
-                    let switching =
-                        dphi < 0.0 && a * (-dphi).powf(S_PHI) > DELTA * theta.powf(S_THETA);
-                    // Armijo condition, eq. (20)
-                    let armijo = phi_t - phi - ETA_PHI * a * dphi <= eps_phi;
-                    let ok = if theta <= theta_min && switching {
-                        armijo
-                    } else {
-                        // sufficient reduction of θ or φ, eq. (18)
-                        theta_t <= (1.0 - GAMMA_THETA) * theta
-                            || phi_t - (phi - GAMMA_PHI * theta) <= eps_phi
-                    };
-                    if !ok {
-                        last_reject_by_filter.set(false);
-                    }
-                    // A-7: augment the filter unless (19) and (20) both hold
-                    ok.then_some(!(switching && armijo))
-                };
-                loop {
-                    if alpha < alpha_min {
-                        need_restoration = true;
-                        break;
-                    }
+                if watchdog.is_none()
+                    && watchdog_trigger > 0
+                    && shortened_in_a_row >= watchdog_trigger
+                {
+                    watchdog = Some(Watchdog {
+                        v: v.clone(),
+                        y: y.clone(),
+                        zl: zl.clone(),
+                        zu: zu.clone(),
+                        c: c.clone(),
+                        f,
+                        grad: grad.clone(),
+                        jac: jac.clone(),
+                        dv: dv.clone(),
+                        dy: dy.clone(),
+                        dzl: dzl.clone(),
+                        dzu: dzu.clone(),
+                        alpha_max,
+                        alpha_z,
+                        reference,
+                        trials: 0,
+                    });
+                    stats.watchdog_activations += 1;
+                }
+                let mut revert = false;
+                if let Some(w) = watchdog.as_mut() {
+                    // W&B 2006 §3.2: the full step α_max, tested against the
+                    // point where the watchdog started
                     for i in 0..nv {
-                        vt[i] = v[i] + alpha * dv[i];
+                        vt[i] = v[i] + alpha_max * dv[i];
                     }
                     ft = prob.eval_f(&vt);
                     prob.eval_c(&vt, &mut ct);
-                    if ft.is_finite() && all_finite(&ct) {
+                    let finite = ft.is_finite() && all_finite(&ct);
+                    let verdict = if finite {
                         let theta_t = norm_1(&ct);
                         let phi_t = barrier(&lo, &hi, &vt, ft, mu);
-                        if let Some(a) = test(theta_t, phi_t, alpha) {
-                            augment = a;
+                        acceptance(
+                            &filter,
+                            &w.reference,
+                            theta_min,
+                            theta_t,
+                            phi_t,
+                            alpha_max,
+                            &last_reject_by_filter,
+                        )
+                    } else {
+                        None
+                    };
+                    if let Some(a) = verdict {
+                        // sufficient progress from the stored point: the
+                        // filter is augmented with that point if needed
+                        accepted = true;
+                        watchdog_step = true;
+                        augment = a;
+                        reference = w.reference;
+                        watchdog = None;
+                        shortened_in_a_row = 0;
+                    } else {
+                        w.trials += 1;
+                        if finite && w.trials <= opts.watchdog_trial_iter_max {
                             accepted = true;
-                            break;
-                        }
-                        // Second-order correction, W&B 2006 A-5.5–A-5.10
-                        if ls == 0 && theta_t >= theta && m > 0 {
-                            for i in 0..m {
-                                c_soc_rhs[i] = alpha * c[i] + ct[i];
-                            }
-                            let mut theta_old = theta;
-                            for _p in 0..P_MAX {
-                                for i in 0..nv {
-                                    rhs[i] = -(grad_phi[i] + jty[i]);
-                                }
-                                for i in 0..m {
-                                    rhs[nv + i] = -c_soc_rhs[i];
-                                }
-                                kkt.solve(&mut rhs);
-                                if !all_finite(&rhs) {
-                                    break;
-                                }
-                                let a_soc = ftb_primal(&lo, &hi, &v, &rhs[..nv], tau);
-                                for i in 0..nv {
-                                    vsoc[i] = v[i] + a_soc * rhs[i];
-                                }
-                                let fs = prob.eval_f(&vsoc);
-                                prob.eval_c(&vsoc, &mut csoc);
-                                if !fs.is_finite() || !all_finite(&csoc) {
-                                    break;
-                                }
-                                let theta_s = norm_1(&csoc);
-                                let phi_s = barrier(&lo, &hi, &vsoc, fs, mu);
-                                if let Some(a) = test(theta_s, phi_s, alpha_max) {
-                                    augment = a;
-                                    accepted = true;
-                                    soc_used = true;
-                                    vt.copy_from_slice(&vsoc);
-                                    ct.copy_from_slice(&csoc);
-                                    ft = fs;
-                                    alpha = a_soc;
-                                    break;
-                                }
-                                if theta_s > KAPPA_SOC * theta_old {
-                                    break;
-                                }
-                                theta_old = theta_s;
-                                for i in 0..m {
-                                    c_soc_rhs[i] = a_soc * c_soc_rhs[i] + csoc[i];
-                                }
-                            }
-                            if accepted {
-                                stats.second_order_corrections += 1;
-                                break;
-                            }
+                            watchdog_step = true;
+                            augment = false;
+                        } else {
+                            revert = true;
                         }
                     }
-                    alpha *= 0.5;
-                    ls += 1;
                 }
-                if ls > 5 && adaptive {
-                    adaptive = false; // fall back to monotone mode
+                if revert {
+                    // back to the stored point and its direction; the usual
+                    // backtracking line search goes on from half its step
+                    let w = watchdog.take().expect("watchdog active");
+                    v.copy_from_slice(&w.v);
+                    y.copy_from_slice(&w.y);
+                    zl.copy_from_slice(&w.zl);
+                    zu.copy_from_slice(&w.zu);
+                    c.copy_from_slice(&w.c);
+                    f = w.f;
+                    grad.copy_from_slice(&w.grad);
+                    jac.copy_from_slice(&w.jac);
+                    dv.copy_from_slice(&w.dv);
+                    dy.copy_from_slice(&w.dy);
+                    dzl.copy_from_slice(&w.dzl);
+                    dzu.copy_from_slice(&w.dzu);
+                    alpha_max = w.alpha_max;
+                    alpha_z = w.alpha_z;
+                    reference = w.reference;
+                    alpha = 0.5 * alpha_max;
+                    ls = 1;
+                    soc_allowed = false;
+                    shortened_in_a_row = 0;
+                    stats.watchdog_reverts += 1;
+                }
+                if !watchdog_step {
+                    let (theta, dphi) = (reference.theta, reference.dphi);
+                    // W&B 2006 eq. (23)
+                    let alpha_min = GAMMA_ALPHA
+                        * if dphi < 0.0 {
+                            if theta <= theta_min {
+                                GAMMA_THETA
+                                    .min(GAMMA_PHI * theta / -dphi)
+                                    .min(DELTA * theta.powf(S_THETA) / (-dphi).powf(S_PHI))
+                            } else {
+                                GAMMA_THETA.min(GAMMA_PHI * theta / -dphi)
+                            }
+                        } else {
+                            GAMMA_THETA
+                        };
+                    let test = |theta_t: f64, phi_t: f64, a: f64| -> Option<bool> {
+                        acceptance(
+                            &filter,
+                            &reference,
+                            theta_min,
+                            theta_t,
+                            phi_t,
+                            a,
+                            &last_reject_by_filter,
+                        )
+                    };
+                    loop {
+                        if alpha < alpha_min {
+                            need_restoration = true;
+                            break;
+                        }
+                        for i in 0..nv {
+                            vt[i] = v[i] + alpha * dv[i];
+                        }
+                        ft = prob.eval_f(&vt);
+                        prob.eval_c(&vt, &mut ct);
+                        if ft.is_finite() && all_finite(&ct) {
+                            let theta_t = norm_1(&ct);
+                            let phi_t = barrier(&lo, &hi, &vt, ft, mu);
+                            if let Some(a) = test(theta_t, phi_t, alpha) {
+                                augment = a;
+                                accepted = true;
+                                break;
+                            }
+                            // Second-order correction, W&B 2006 A-5.5–A-5.10
+                            if soc_allowed
+                                && (ls == 0 || soc_every_trial)
+                                && theta_t >= theta
+                                && m > 0
+                            {
+                                for i in 0..m {
+                                    c_soc_rhs[i] = alpha * c[i] + ct[i];
+                                }
+                                let mut theta_old = theta;
+                                for _p in 0..P_MAX {
+                                    for i in 0..nv {
+                                        rhs[i] = -(grad_phi[i] + jty[i]);
+                                    }
+                                    for i in 0..m {
+                                        rhs[nv + i] = -c_soc_rhs[i];
+                                    }
+                                    kkt.solve(&mut rhs);
+                                    if !all_finite(&rhs) {
+                                        break;
+                                    }
+                                    let a_soc = ftb_primal(&lo, &hi, &v, &rhs[..nv], tau);
+                                    for i in 0..nv {
+                                        vsoc[i] = v[i] + a_soc * rhs[i];
+                                    }
+                                    let fs = prob.eval_f(&vsoc);
+                                    prob.eval_c(&vsoc, &mut csoc);
+                                    if !fs.is_finite() || !all_finite(&csoc) {
+                                        break;
+                                    }
+                                    let theta_s = norm_1(&csoc);
+                                    let phi_s = barrier(&lo, &hi, &vsoc, fs, mu);
+                                    if let Some(a) = test(theta_s, phi_s, alpha) {
+                                        augment = a;
+                                        accepted = true;
+                                        soc_used = true;
+                                        vt.copy_from_slice(&vsoc);
+                                        ct.copy_from_slice(&csoc);
+                                        ft = fs;
+                                        alpha = a_soc;
+                                        break;
+                                    }
+                                    if theta_s > KAPPA_SOC * theta_old {
+                                        break;
+                                    }
+                                    theta_old = theta_s;
+                                    for i in 0..m {
+                                        c_soc_rhs[i] = a_soc * c_soc_rhs[i] + csoc[i];
+                                    }
+                                }
+                                if accepted {
+                                    stats.second_order_corrections += 1;
+                                    break;
+                                }
+                            }
+                        }
+                        alpha *= 0.5;
+                        ls += 1;
+                    }
+                    if ls > 5 && adaptive {
+                        adaptive = false; // fall back to monotone mode
+                    }
+                    // the watchdog's trigger: steps cut below α_max in a row
+                    if accepted {
+                        if ls == 0 {
+                            shortened_in_a_row = 0;
+                        } else {
+                            shortened_in_a_row += 1;
+                        }
+                    }
                 }
             }
-            if accepted && !tiny {
+            if accepted && !tiny && !watchdog_step {
                 // Filter reset (Ipopt `filter_reset_trigger` = 5,
                 // `max_filter_resets` = 5), narrowed to pinned iterates:
                 // when the filter, not the sufficient-decrease test,
@@ -756,7 +946,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             if accepted {
                 // W&B 2006 A-7: augment the filter
                 if augment {
-                    filter.augment(theta, phi, GAMMA_THETA, GAMMA_PHI);
+                    filter.augment(reference.theta, reference.phi, GAMMA_THETA, GAMMA_PHI);
                 }
                 // A-8: accept the trial point, eq. (14)
                 v.copy_from_slice(&vt);
@@ -790,6 +980,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 last_alpha_z = alpha_z;
                 last_ls = ls;
                 last_soc = soc_used;
+                last_watchdog = watchdog_step;
             } else if !need_restoration {
                 // non-finite values at the tiny step: treat as failure
                 need_restoration = true;
@@ -799,6 +990,8 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
         if need_restoration {
             // W&B 2006 A-9: feasibility restoration
             adaptive = false;
+            watchdog = None;
+            shortened_in_a_row = 0;
             if is_resto || m == 0 || errs.c_inf <= opts.tol {
                 status = if errs.e0 <= opts.acceptable_tol && errs.viol <= ACCEPTABLE_CONSTR_VIOL {
                     Status::Acceptable
@@ -862,6 +1055,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                     last_alpha_z = 1.0;
                     last_ls = 0;
                     last_soc = false;
+                    last_watchdog = false;
                 }
                 RestoOutcome::Failed(s) => {
                     status = s;

@@ -81,6 +81,16 @@ pub struct Options {
     /// Maximum number of iterative-refinement steps after each KKT solve.
     /// Default `3`.
     pub max_refinement_steps: usize,
+    /// Watchdog (W&B 2006 §3.2, Chamberlain et al. 1982; Ipopt's
+    /// `watchdog_shortened_iter_trigger`): after this many consecutive
+    /// iterations whose accepted step was shorter than the fraction-to-the-
+    /// boundary step `α_max`, the next steps are taken in full tentatively;
+    /// `0` disables the watchdog. Default `10`.
+    pub watchdog_shortened_iter_trigger: usize,
+    /// Full steps the watchdog takes without a sufficient-progress test before
+    /// it reverts to the point where it started (Ipopt's
+    /// `watchdog_trial_iter_max`). Must be `>= 1`. Default `3`.
+    pub watchdog_trial_iter_max: usize,
     /// Print an Ipopt-like per-iteration table to stderr. Default `false`.
     pub verbose: bool,
     /// Cooperative cancellation flag, checked once per iteration; when it is
@@ -108,6 +118,8 @@ impl Default for Options {
             bound_frac: 1e-2,
             nlp_scaling_max_gradient: Some(100.0),
             max_refinement_steps: 3,
+            watchdog_shortened_iter_trigger: 10,
+            watchdog_trial_iter_max: 3,
             verbose: false,
             cancel: None,
             monitor: None,
@@ -130,6 +142,11 @@ impl std::fmt::Debug for Options {
             .field("bound_frac", &self.bound_frac)
             .field("nlp_scaling_max_gradient", &self.nlp_scaling_max_gradient)
             .field("max_refinement_steps", &self.max_refinement_steps)
+            .field(
+                "watchdog_shortened_iter_trigger",
+                &self.watchdog_shortened_iter_trigger,
+            )
+            .field("watchdog_trial_iter_max", &self.watchdog_trial_iter_max)
             .field("verbose", &self.verbose)
             .field("cancel", &self.cancel)
             .field("monitor", &self.monitor.as_ref().map(|_| "Fn"))

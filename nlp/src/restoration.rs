@@ -185,6 +185,7 @@ pub(crate) fn restore(
     let mut inner_opts = opts.clone();
     inner_opts.nlp_scaling_max_gradient = None;
     inner_opts.mu_strategy = MuStrategy::Monotone;
+    inner_opts.watchdog_shortened_iter_trigger = 0;
     inner_opts.mu_init = mu_r;
 
     let mut cbuf = vec![0.0; m];

@@ -83,6 +83,11 @@ pub struct Stats {
     pub restoration_iterations: usize,
     /// Accepted second-order-correction trial points.
     pub second_order_corrections: usize,
+    /// Times the watchdog was started (W&B 2006 §3.2).
+    pub watchdog_activations: usize,
+    /// Times the watchdog's tentative full steps failed and the solver
+    /// returned to the point where the watchdog started.
+    pub watchdog_reverts: usize,
     /// User objective evaluations.
     pub objective_evaluations: usize,
     /// User constraint evaluations.
