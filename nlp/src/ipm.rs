@@ -429,7 +429,9 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let theta_max = 1e4 * theta0.max(1.0);
     let theta_min = 1e-4 * theta0.max(1.0);
     let mut filter = Filter::new(theta_max);
-    let mut adaptive = opts.mu_strategy == MuStrategy::Adaptive && !is_resto;
+    let mut adaptive = (opts.mu_strategy == MuStrategy::Adaptive
+        || std::env::var("GAITOPT_MU").is_ok_and(|v| v == "adaptive"))
+        && !is_resto;
     let mu_min = opts.tol / 10.0;
 
     let mut acceptable_count = 0usize;
@@ -456,6 +458,13 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
         watchdog_trigger = v.parse().unwrap_or(watchdog_trigger);
     }
     let soc_every_trial = std::env::var("GAITOPT_SOCALL").is_ok_and(|v| v == "1");
+    let ls_diag = !is_resto && std::env::var("GAITOPT_LSDIAG").is_ok_and(|v| v == "1");
+    let reg_on = !is_resto && std::env::var("GAITOPT_REG").is_ok_and(|v| v == "1");
+    let fr_max: usize = match (is_resto, std::env::var("GAITOPT_FR")) {
+        (false, Ok(v)) => v.parse().unwrap_or(MAX_FILTER_RESETS),
+        _ => MAX_FILTER_RESETS,
+    };
+    let mut delta_ls = 0.0f64;
     let mut shortened_in_a_row = 0usize;
     let mut watchdog: Option<Watchdog> = None;
     let mut last_watchdog = false;
@@ -634,7 +643,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 }
             }
             grad_phi[i] = gp;
-            sigma[i] = sg;
+            sigma[i] = sg + delta_ls;
         }
         let mut step_ok = kkt.factorize(Some(&hess), &sigma, &jac);
         if step_ok {
@@ -843,6 +852,17 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         if ft.is_finite() && all_finite(&ct) {
                             let theta_t = norm_1(&ct);
                             let phi_t = barrier(&lo, &hi, &vt, ft, mu);
+                            if ls_diag {
+                                let r = test(theta_t, phi_t, alpha);
+                                eprintln!(
+                                    "  ls {ls} a {alpha:.3e} th {theta:.3e} th_t {theta_t:.3e} dphi {dphi:.3e} phi_t-phi {:.3e} filt {} sw {} res {:?} thmin {theta_min:.1e} nf {}",
+                                    phi_t - reference.phi,
+                                    filter.acceptable(theta_t, phi_t),
+                                    dphi < 0.0 && alpha * (-dphi).powf(S_PHI) > DELTA * theta.powf(S_THETA),
+                                    r,
+                                    filter.len()
+                                );
+                            }
                             if let Some(a) = test(theta_t, phi_t, alpha) {
                                 augment = a;
                                 accepted = true;
@@ -917,6 +937,13 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         } else {
                             shortened_in_a_row += 1;
                         }
+                        if reg_on {
+                            if ls >= PINNED_BACKTRACKS {
+                                delta_ls = (10.0 * delta_ls).clamp(1e-4, 1e6);
+                            } else if ls == 0 {
+                                delta_ls = if delta_ls > 1e-8 { 0.1 * delta_ls } else { 0.0 };
+                            }
+                        }
                     }
                 }
             }
@@ -933,7 +960,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 if last_reject_by_filter.get() && ls >= PINNED_BACKTRACKS {
                     filter_rejections_in_a_row += 1;
                     if filter_rejections_in_a_row >= FILTER_RESET_TRIGGER
-                        && filter_resets < MAX_FILTER_RESETS
+                        && filter_resets < fr_max
                     {
                         filter.reset();
                         filter_resets += 1;
