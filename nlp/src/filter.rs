@@ -16,11 +16,6 @@ impl Filter {
         }
     }
 
-    /// Number of corners.
-    pub fn len(&self) -> usize {
-        self.entries.len()
-    }
-
     /// Reset after a barrier-parameter change (W&B 2006 Algorithm A, step A-3).
     pub fn reset(&mut self) {
         self.entries.clear();

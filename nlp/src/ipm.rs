@@ -43,6 +43,16 @@ const MAX_FILTER_RESETS: usize = 5;
 /// here reset the filter in ordinary short-step phases too and cost fig. 14's
 /// level start 1,500 extra iterations.
 const PINNED_BACKTRACKS: usize = 8;
+/// First proximal damping `δ_p` after a pinned line search: W&B's first
+/// inertia-correction trial `δ_w^0`.
+const DAMPING_INIT: f64 = 1e-4;
+/// Factor by which `δ_p` grows after each pinned line search and shrinks
+/// after each full step.
+const DAMPING_GROWTH: f64 = 10.0;
+/// Upper limit of `δ_p` (a steepest-descent-like step of length ‖∇φ‖/δ_p).
+const DAMPING_MAX: f64 = 1e6;
+/// Below this `δ_p` is dropped to exactly zero.
+const DAMPING_OFF: f64 = 1e-8;
 /// Ipopt's `acceptable_constr_viol_tol`.
 const ACCEPTABLE_CONSTR_VIOL: f64 = 1e-2;
 
@@ -429,9 +439,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let theta_max = 1e4 * theta0.max(1.0);
     let theta_min = 1e-4 * theta0.max(1.0);
     let mut filter = Filter::new(theta_max);
-    let mut adaptive = (opts.mu_strategy == MuStrategy::Adaptive
-        || std::env::var("GAITOPT_MU").is_ok_and(|v| v == "adaptive"))
-        && !is_resto;
+    let mut adaptive = opts.mu_strategy == MuStrategy::Adaptive && !is_resto;
     let mu_min = opts.tol / 10.0;
 
     let mut acceptable_count = 0usize;
@@ -449,22 +457,14 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let mut filter_resets = 0usize;
     // the watchdog (W&B 2006 §3.2): consecutive shortened steps, and the
     // stored point while it is active
-    let mut watchdog_trigger = if is_resto {
+    let watchdog_trigger = if is_resto {
         0
     } else {
         opts.watchdog_shortened_iter_trigger
     };
-    if let (false, Ok(v)) = (is_resto, std::env::var("GAITOPT_WD")) {
-        watchdog_trigger = v.parse().unwrap_or(watchdog_trigger);
-    }
-    let soc_every_trial = std::env::var("GAITOPT_SOCALL").is_ok_and(|v| v == "1");
-    let ls_diag = !is_resto && std::env::var("GAITOPT_LSDIAG").is_ok_and(|v| v == "1");
-    let reg_on = !is_resto && std::env::var("GAITOPT_REG").is_ok_and(|v| v == "1");
-    let fr_max: usize = match (is_resto, std::env::var("GAITOPT_FR")) {
-        (false, Ok(v)) => v.parse().unwrap_or(MAX_FILTER_RESETS),
-        _ => MAX_FILTER_RESETS,
-    };
-    let mut delta_ls = 0.0f64;
+    let damping_on = !is_resto && opts.pinned_step_damping;
+    // proximal damping δ_p of the primal block after pinned line searches
+    let mut delta_p = 0.0f64;
     let mut shortened_in_a_row = 0usize;
     let mut watchdog: Option<Watchdog> = None;
     let mut last_watchdog = false;
@@ -643,7 +643,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 }
             }
             grad_phi[i] = gp;
-            sigma[i] = sg + delta_ls;
+            sigma[i] = sg + delta_p;
         }
         let mut step_ok = kkt.factorize(Some(&hess), &sigma, &jac);
         if step_ok {
@@ -852,28 +852,13 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         if ft.is_finite() && all_finite(&ct) {
                             let theta_t = norm_1(&ct);
                             let phi_t = barrier(&lo, &hi, &vt, ft, mu);
-                            if ls_diag {
-                                let r = test(theta_t, phi_t, alpha);
-                                eprintln!(
-                                    "  ls {ls} a {alpha:.3e} th {theta:.3e} th_t {theta_t:.3e} dphi {dphi:.3e} phi_t-phi {:.3e} filt {} sw {} res {:?} thmin {theta_min:.1e} nf {}",
-                                    phi_t - reference.phi,
-                                    filter.acceptable(theta_t, phi_t),
-                                    dphi < 0.0 && alpha * (-dphi).powf(S_PHI) > DELTA * theta.powf(S_THETA),
-                                    r,
-                                    filter.len()
-                                );
-                            }
                             if let Some(a) = test(theta_t, phi_t, alpha) {
                                 augment = a;
                                 accepted = true;
                                 break;
                             }
                             // Second-order correction, W&B 2006
-                            if soc_allowed
-                                && (ls == 0 || soc_every_trial)
-                                && theta_t >= theta
-                                && m > 0
-                            {
+                            if soc_allowed && ls == 0 && theta_t >= theta && m > 0 {
                                 for i in 0..m {
                                     c_soc_rhs[i] = alpha * c[i] + ct[i];
                                 }
@@ -937,11 +922,25 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         } else {
                             shortened_in_a_row += 1;
                         }
-                        if reg_on {
+                        // A step cut 2⁸ times means the Newton model is wrong
+                        // at the scale of its own step: on a curved
+                        // constraint manifold θ grows like α²‖d‖² and the
+                        // filter's corners at θ ≈ θ_k pin α (springy k = 16
+                        // `f s1 d s2` took 2,600 iterations of α = 2⁻¹⁷ along
+                        // one ‖d‖ ≈ 33 direction). As a trust-region radius
+                        // would shrink, a proximal term δ_p I on W shortens
+                        // and bends the next direction; it decays after each
+                        // full step, so the local Newton steps are unchanged.
+                        if damping_on {
                             if ls >= PINNED_BACKTRACKS {
-                                delta_ls = (10.0 * delta_ls).clamp(1e-4, 1e6);
+                                delta_p =
+                                    (DAMPING_GROWTH * delta_p).clamp(DAMPING_INIT, DAMPING_MAX);
                             } else if ls == 0 {
-                                delta_ls = if delta_ls > 1e-8 { 0.1 * delta_ls } else { 0.0 };
+                                delta_p = if delta_p > DAMPING_OFF {
+                                    delta_p / DAMPING_GROWTH
+                                } else {
+                                    0.0
+                                };
                             }
                         }
                     }
@@ -960,7 +959,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 if last_reject_by_filter.get() && ls >= PINNED_BACKTRACKS {
                     filter_rejections_in_a_row += 1;
                     if filter_rejections_in_a_row >= FILTER_RESET_TRIGGER
-                        && filter_resets < fr_max
+                        && filter_resets < MAX_FILTER_RESETS
                     {
                         filter.reset();
                         filter_resets += 1;

@@ -115,7 +115,10 @@ fn check_options(o: &Options) -> Result<(), SolveError> {
         return bad("bound_frac", "must be in (0, 0.5]");
     }
     if o.watchdog_shortened_iter_trigger > 0 && o.watchdog_trial_iter_max == 0 {
-        return bad("watchdog_trial_iter_max", "must be >= 1 when the watchdog is on");
+        return bad(
+            "watchdog_trial_iter_max",
+            "must be >= 1 when the watchdog is on",
+        );
     }
     if let Some(g) = o.nlp_scaling_max_gradient {
         if g.is_nan() || g <= 0.0 {

@@ -85,12 +85,22 @@ pub struct Options {
     /// `watchdog_shortened_iter_trigger`): after this many consecutive
     /// iterations whose accepted step was shorter than the fraction-to-the-
     /// boundary step `α_max`, the next steps are taken in full tentatively;
-    /// `0` disables the watchdog. Default `10`.
+    /// `0` disables the watchdog. Default `0` (off): Ipopt's 10 cost the
+    /// springy k = 16 search 26 % more iterations (2,587 against 2,056) and
+    /// the figure presets 1–4 % on the springy cases, and freed no pinned
+    /// start; with `pinned_step_damping` no preset needs it.
     pub watchdog_shortened_iter_trigger: usize,
     /// Full steps the watchdog takes without a sufficient-progress test before
     /// it reverts to the point where it started (Ipopt's
     /// `watchdog_trial_iter_max`). Must be `>= 1`. Default `3`.
     pub watchdog_trial_iter_max: usize,
+    /// Proximal damping after pinned line searches (not in Ipopt): when a
+    /// filter line search had to halve the step at least 8 times, the next
+    /// Newton matrices get `δ_p I` added to their primal block, `δ_p = 1e-4`
+    /// and ×10 after each further such line search (at most 1e6), ÷10 after
+    /// each full step (0 below 1e-8), like a trust region that shrinks when
+    /// the model fails at the scale of its step. Default `true`.
+    pub pinned_step_damping: bool,
     /// Print an Ipopt-like per-iteration table to stderr. Default `false`.
     pub verbose: bool,
     /// Cooperative cancellation flag, checked once per iteration; when it is
@@ -118,8 +128,9 @@ impl Default for Options {
             bound_frac: 1e-2,
             nlp_scaling_max_gradient: Some(100.0),
             max_refinement_steps: 3,
-            watchdog_shortened_iter_trigger: 10,
+            watchdog_shortened_iter_trigger: 0,
             watchdog_trial_iter_max: 3,
+            pinned_step_damping: true,
             verbose: false,
             cancel: None,
             monitor: None,
@@ -147,6 +158,7 @@ impl std::fmt::Debug for Options {
                 &self.watchdog_shortened_iter_trigger,
             )
             .field("watchdog_trial_iter_max", &self.watchdog_trial_iter_max)
+            .field("pinned_step_damping", &self.pinned_step_damping)
             .field("verbose", &self.verbose)
             .field("cancel", &self.cancel)
             .field("monitor", &self.monitor.as_ref().map(|_| "Fn"))

@@ -186,6 +186,7 @@ pub(crate) fn restore(
     inner_opts.nlp_scaling_max_gradient = None;
     inner_opts.mu_strategy = MuStrategy::Monotone;
     inner_opts.watchdog_shortened_iter_trigger = 0;
+    inner_opts.pinned_step_damping = false;
     inner_opts.mu_init = mu_r;
 
     let mut cbuf = vec![0.0; m];
