@@ -7,6 +7,7 @@
 use super::layout::Layout;
 use super::options::TranscriptionOptions;
 use crate::gait::structure::PhaseKind;
+use crate::model::ModelKind;
 use crate::spec::ProblemSpec;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -143,18 +144,23 @@ pub fn initial_point(
     };
     // Bouncing: the body is lowest at mid-stance and rises by amp·(1 − cos)
     // on a half-period cosine, so at touchdown and lift-off (±stance1/2) it
-    // is `rise_td·amp` above its low point. Anchoring that touchdown height
-    // at the full leg length keeps the stance leg within `max_leg_length`
-    // (the low point 0.99·arc of earlier versions put the touchdown leg up
-    // to 10 % beyond it, past the knee singularity of a kneed leg at
-    // l_max = 0.95: fig. 13a's bouncing starts then took 260–420 iterations
-    // of inertia correction and restoration against 24–28 of the others).
+    // is `rise_td·amp` above that low point. With the low point at 0.99·arc
+    // the touchdown leg is up to 10 % longer than `max_leg_length`: harmless
+    // for a telescoping leg (an infeasible start the solver repairs, and its
+    // presets' winners depend on it), but for a kneed leg past full
+    // extension l = 1, the knee singularity: fig. 13a's bouncing starts took
+    // 260–420 iterations of inertia correction and restoration against 24–28
+    // of the others. A kneed leg's touchdown height is anchored at the full
+    // leg length instead.
     let rise_td = 1.0 - (2.0 * std::f64::consts::PI * stance1 / t_total).cos();
     let y_td = arc(0.5 * speed * stance1);
-    let amp = ((t_total / (4.0 * std::f64::consts::PI)).powi(2))
-        .min(0.08)
-        .min((y_td - 0.5 * r).max(0.0) / rise_td.max(1e-9));
-    let y_low = y_td - amp * rise_td;
+    let mut amp = ((t_total / (4.0 * std::f64::consts::PI)).powi(2)).min(0.08);
+    let y_low = if matches!(spec.model.kind, ModelKind::Kneed | ModelKind::SpringyKneed) {
+        amp = amp.min((y_td - 0.5 * r).max(0.0) / rise_td.max(1e-9));
+        y_td - amp * rise_td
+    } else {
+        0.99 * y_td
+    };
     let y_level = arc(d / 4.0);
     let y_of = |t: f64| -> f64 {
         let x = speed * t;
