@@ -645,6 +645,9 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             grad_phi[i] = gp;
             sigma[i] = sg + delta_p;
         }
+        if delta_p > 0.0 {
+            stats.damped_iterations += 1;
+        }
         let mut step_ok = kkt.factorize(Some(&hess), &sigma, &jac);
         if step_ok {
             for i in 0..nv {

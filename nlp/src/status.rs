@@ -83,6 +83,9 @@ pub struct Stats {
     pub restoration_iterations: usize,
     /// Accepted second-order-correction trial points.
     pub second_order_corrections: usize,
+    /// Iterations whose Newton matrix carried the proximal damping of
+    /// [`crate::Options::pinned_step_damping`].
+    pub damped_iterations: usize,
     /// Times the watchdog was started (W&B 2006 §3.2).
     pub watchdog_activations: usize,
     /// Times the watchdog's tentative full steps failed and the solver
