@@ -151,7 +151,7 @@ fn jt_mul(jac: &[(usize, usize)], vals: &[f64], y: &[f64], out: &mut [f64]) {
 }
 
 /// Push a point into its bounds (W&B 2006 §3.6, Ipopt `bound_push`/`bound_frac`).
-fn push_into_bounds(x: f64, l: f64, u: f64, k1: f64, k2: f64) -> f64 {
+pub(crate) fn push_into_bounds(x: f64, l: f64, u: f64, k1: f64, k2: f64) -> f64 {
     match (l.is_finite(), u.is_finite()) {
         (true, true) => {
             let pl = (k1 * l.abs().max(1.0)).min(k2 * (u - l));
@@ -294,6 +294,13 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     // ---- initial point (W&B 2006 §3.6) ----
     let warm = ctx.warm.take();
     let has_warm = warm.is_some();
+    // the caller's multipliers (Options::warm_start_init_point)
+    let warm_duals = !has_warm
+        && !is_resto
+        && opts.warm_start_init_point
+        && crate::warm_start::initial_iterate(
+            &prob, opts, &mut v, &mut c, &mut y, &mut zl, &mut zu,
+        );
     if let Some(w) = &warm {
         for (k, &i) in prob.free.iter().enumerate() {
             v[k] = w.x[i];
@@ -301,7 +308,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             zu[k] = w.z_u[i];
         }
         y.copy_from_slice(&w.y);
-    } else {
+    } else if !warm_duals {
         for (k, &i) in prob.free.iter().enumerate() {
             v[k] = push_into_bounds(
                 prob.x0_user[i],
@@ -321,14 +328,14 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     }
     for k in 0..nv {
         if lo[k].is_finite() {
-            if warm.is_none() || zl[k] <= 0.0 {
+            if !(has_warm || warm_duals) || zl[k] <= 0.0 {
                 zl[k] = 1.0;
             }
         } else {
             zl[k] = 0.0;
         }
         if hi[k].is_finite() {
-            if warm.is_none() || zu[k] <= 0.0 {
+            if !(has_warm || warm_duals) || zu[k] <= 0.0 {
                 zu[k] = 1.0;
             }
         } else {
@@ -353,7 +360,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     if !all_finite(&jac) {
         return Err(SolveError::NonFiniteAtStart { what: "jacobian" });
     }
-    if !has_warm && m > 0 {
+    if !has_warm && !warm_duals && m > 0 {
         least_squares_y(&mut kkt, &jac, &grad, &zl, &zu, &mut rhs, &mut y, nv);
     }
 

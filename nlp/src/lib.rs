@@ -26,13 +26,14 @@ mod reformulation;
 mod restoration;
 mod scaling;
 mod status;
+mod warm_start;
 
 use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 pub use derivative_check::{check_derivatives, DerivativeCheck};
 pub use options::{IterateInfo, Monitor, MuStrategy, Options};
-pub use problem::Nlp;
+pub use problem::{Nlp, WarmStarted};
 pub use status::{KktResiduals, Report, SolveError, Stats, Status};
 
 /// Counts user callbacks and their wall time.
@@ -68,6 +69,9 @@ impl<P: Nlp + ?Sized> Nlp for Counted<'_, P> {
     }
     fn initial_point(&self, x: &mut [f64]) {
         self.nlp.initial_point(x)
+    }
+    fn initial_multipliers(&self, lambda: &mut [f64], z_l: &mut [f64], z_u: &mut [f64]) -> bool {
+        self.nlp.initial_multipliers(lambda, z_l, z_u)
     }
     fn objective(&self, x: &[f64]) -> f64 {
         self.timed(&self.f, || self.nlp.objective(x))
@@ -113,6 +117,18 @@ fn check_options(o: &Options) -> Result<(), SolveError> {
     }
     if o.bound_frac.is_nan() || o.bound_frac <= 0.0 || o.bound_frac > 0.5 {
         return bad("bound_frac", "must be in (0, 0.5]");
+    }
+    if o.warm_start_bound_push.is_nan() || o.warm_start_bound_push <= 0.0 {
+        return bad("warm_start_bound_push", "must be > 0");
+    }
+    if o.warm_start_bound_frac.is_nan()
+        || o.warm_start_bound_frac <= 0.0
+        || o.warm_start_bound_frac > 0.5
+    {
+        return bad("warm_start_bound_frac", "must be in (0, 0.5]");
+    }
+    if o.warm_start_mult_bound_push.is_nan() || o.warm_start_mult_bound_push <= 0.0 {
+        return bad("warm_start_mult_bound_push", "must be > 0");
     }
     if let Some(g) = o.nlp_scaling_max_gradient {
         if g.is_nan() || g <= 0.0 {

@@ -91,6 +91,26 @@ pub struct Options {
     /// [`crate::Status::Pruned`] (e.g. a multi-start search dropping a start
     /// that is dominated by another). Default `None`.
     pub monitor: Option<Monitor>,
+
+    // ---- warm start of the multipliers (Ipopt's `warm_start_*` options) ----
+    /// Start the duals from [`crate::Nlp::initial_multipliers`] when it
+    /// provides them (Ipopt's `warm_start_init_point`): λ as given instead of
+    /// the least-squares estimate, z_l and z_u as given instead of 1, and the
+    /// warm bound pushes below instead of [`Options::bound_push`] and
+    /// [`Options::bound_frac`]. Pair it with a small [`Options::mu_init`]
+    /// (about the complementarity the multipliers came from); a large μ₀
+    /// undoes the warm start. Default `false`.
+    pub warm_start_init_point: bool,
+    /// Absolute push κ₁ of a warm primal point into its bounds (Ipopt's
+    /// `warm_start_bound_push`). Default `1e-9`.
+    pub warm_start_bound_push: f64,
+    /// Relative push κ₂ of a warm primal point into its bounds (Ipopt's
+    /// `warm_start_bound_frac`). Default `1e-9`.
+    pub warm_start_bound_frac: f64,
+    /// Lower floor of the warm bound multipliers z_l, z_u (Ipopt's
+    /// `warm_start_mult_bound_push`): a multiplier of an inactive bound
+    /// (zero at the previous optimum) starts here. Default `1e-9`.
+    pub warm_start_mult_bound_push: f64,
 }
 
 impl Default for Options {
@@ -111,6 +131,10 @@ impl Default for Options {
             verbose: false,
             cancel: None,
             monitor: None,
+            warm_start_init_point: false,
+            warm_start_bound_push: 1e-9,
+            warm_start_bound_frac: 1e-9,
+            warm_start_mult_bound_push: 1e-9,
         }
     }
 }
@@ -133,6 +157,13 @@ impl std::fmt::Debug for Options {
             .field("verbose", &self.verbose)
             .field("cancel", &self.cancel)
             .field("monitor", &self.monitor.as_ref().map(|_| "Fn"))
+            .field("warm_start_init_point", &self.warm_start_init_point)
+            .field("warm_start_bound_push", &self.warm_start_bound_push)
+            .field("warm_start_bound_frac", &self.warm_start_bound_frac)
+            .field(
+                "warm_start_mult_bound_push",
+                &self.warm_start_mult_bound_push,
+            )
             .finish()
     }
 }
