@@ -7,6 +7,7 @@ use crate::nlp::{self, Status};
 use crate::resimulate::{resimulate, Resimulation};
 use crate::solution::{decode, Gait};
 use crate::spec::{ProblemSpec, SpecError};
+use crate::transcription::warm::Multipliers;
 use crate::transcription::{
     start_spec, transcribe, transcribe_warm, GuessKind, Seed, TranscriptionError,
 };
@@ -261,17 +262,84 @@ impl Job<'_> {
     }
 }
 
-/// Initial barrier parameter μ₀ of a warm start. A converged neighbour sits
-/// near the central path's end, so starting at the cold μ₀ = 0.1 would first
-/// pull it back into the interior. Only the primal point is warm (the bound
-/// multipliers restart at 1), so μ₀ is not taken lower; the value is a
-/// choice, not tuned (bench sweep: warm starts took 30 iterations on average
-/// against 41 for the winning cold start).
+/// Initial barrier parameter μ₀ of a primal-only warm start (the
+/// neighbour's multipliers do not fit the target's layout). A converged
+/// neighbour sits near the central path's end, so starting at the cold μ₀ =
+/// 0.1 would first pull it back into the interior; the bound multipliers
+/// restart at 1, so μ₀ is not taken lower (a choice, not tuned).
 pub const WARM_MU_INIT: f64 = 1e-3;
 
-/// Bound push κ₁ = κ₂ of a warm start (cold: 1e-2): the neighbour's active
-/// bounds (F = F_max, ε_t stances) stay nearly active.
+/// Bound push κ₁ = κ₂ of a primal-only warm start (cold: 1e-2): the
+/// neighbour's active bounds (F = F_max, ε_t stances) stay nearly active.
 pub const WARM_BOUND_PUSH: f64 = 1e-3;
+
+/// μ₀ of a warm start with the neighbour's multipliers (Ipopt's
+/// `warm_start_init_point`): this many times the neighbour's final mean
+/// complementarity, within [`WARM_DUAL_MU_RANGE`]. The neighbour's point is
+/// not the new optimum, so its final μ (about 1e-9) would leave no room to
+/// move: the barrier is raised a little above it.
+pub const WARM_DUAL_MU_FACTOR: f64 = 1e3;
+
+/// Bounds of the μ₀ of a dual warm start. On the bench-sweep map the
+/// neighbour's mean complementarity is ~1e-9, so μ₀ is the lower bound;
+/// 1e-8 and 1e-5 gave the same iteration counts (21 on average, against 30
+/// for a primal-only warm start), under load, one run each.
+pub const WARM_DUAL_MU_RANGE: (f64, f64) = (1e-6, 1e-4);
+
+/// Bound pushes (primal κ₁ = κ₂ and the multiplier floor) of a dual warm
+/// start: small, so the neighbour's active set starts nearly active and its
+/// inactive bounds with nearly zero multipliers, as in its own optimum.
+pub const WARM_DUAL_BOUND_PUSH: f64 = 1e-6;
+
+/// The solver options of a warm start: primal-only (μ₀ =
+/// [`WARM_MU_INIT`]) or, with the neighbour's multipliers, Ipopt's
+/// `warm_start_init_point` with μ₀ from the neighbour's complementarity.
+fn warm_options(o: &mut nlp::Options, duals: Option<&Multipliers>) {
+    match duals {
+        None => {
+            o.mu_init = WARM_MU_INIT;
+            o.bound_push = WARM_BOUND_PUSH;
+            o.bound_frac = WARM_BOUND_PUSH;
+        }
+        Some(d) => {
+            let (lo, hi) = WARM_DUAL_MU_RANGE;
+            o.warm_start_init_point = true;
+            o.mu_init = (d.mean_complementarity * WARM_DUAL_MU_FACTOR).clamp(lo, hi);
+            o.warm_start_bound_push = WARM_DUAL_BOUND_PUSH;
+            o.warm_start_bound_frac = WARM_DUAL_BOUND_PUSH;
+            o.warm_start_mult_bound_push = WARM_DUAL_BOUND_PUSH;
+        }
+    }
+}
+
+/// Mean complementarity Σ sᵢzᵢ / (number of finite variable bounds) of a
+/// solve's end point: about the barrier parameter it ended at.
+fn mean_complementarity(problem: &crate::transcription::GaitNlp, r: &nlp::Report) -> f64 {
+    use nlp::Nlp;
+    let (n, m) = (problem.num_variables(), problem.num_constraints());
+    let (mut xl, mut xu) = (vec![0.0; n], vec![0.0; n]);
+    let (mut gl, mut gu) = (vec![0.0; m], vec![0.0; m]);
+    problem.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
+    let (mut sum, mut count) = (0.0, 0usize);
+    for i in 0..n {
+        if xl[i] == xu[i] {
+            continue;
+        }
+        if xl[i].is_finite() {
+            sum += (r.x[i] - xl[i]).abs() * r.z_l[i].abs();
+            count += 1;
+        }
+        if xu[i].is_finite() {
+            sum += (xu[i] - r.x[i]).abs() * r.z_u[i].abs();
+            count += 1;
+        }
+    }
+    if count == 0 {
+        0.0
+    } else {
+        sum / count as f64
+    }
+}
 
 /// The lowest-cost successful start so far: its job and its full report (the
 /// only report kept; every other start keeps just its [`StartOutcome`]).
@@ -371,6 +439,22 @@ pub fn optimize_seeded(
     cold_starts: usize,
     progress: &(dyn Fn(&ProgressEvent) + Sync),
 ) -> Result<Solution, SearchError> {
+    optimize_against(spec, opts, warm, cold_starts, None, progress)
+}
+
+/// [`optimize_seeded`] with an `incumbent`: an objective already reached
+/// for this spec elsewhere (e.g. by a warm start of the same structure at
+/// the same point), against which starts are pruned from the beginning
+/// ([`dominated`]) as against an incumbent of this search. It is not itself
+/// a result: with every start pruned or failed the search has no gait.
+pub fn optimize_against(
+    spec: &ProblemSpec,
+    opts: &SearchOptions,
+    warm: &[Seed],
+    cold_starts: usize,
+    incumbent: Option<f64>,
+    progress: &(dyn Fn(&ProgressEvent) + Sync),
+) -> Result<Solution, SearchError> {
     spec.validate()?;
     let t_all = Instant::now();
     let structures = spec.structures();
@@ -402,7 +486,9 @@ pub fn optimize_seeded(
     let state = Mutex::new((0usize, None::<(f64, String)>));
     let best: Mutex<Option<Best>> = Mutex::new(None);
     // the incumbent objective, as f64 bits, read by every running start
-    let incumbent = Arc::new(AtomicU64::new(f64::INFINITY.to_bits()));
+    let incumbent = Arc::new(AtomicU64::new(
+        incumbent.unwrap_or(f64::INFINITY).to_bits(),
+    ));
     let run = |(j, job): (usize, &Job)| -> Result<StartOutcome, Skipped> {
         if cancelled() || past_deadline() {
             return Err(Skipped::NotStarted);
@@ -418,19 +504,30 @@ pub fn optimize_seeded(
             let left = d.saturating_duration_since(Instant::now());
             nlp_opts.max_wall_time = Some(nlp_opts.max_wall_time.map_or(left, |t| t.min(left)));
         }
-        if job.warm.is_some() {
-            nlp_opts.mu_init = WARM_MU_INIT;
-            nlp_opts.bound_push = WARM_BOUND_PUSH;
-            nlp_opts.bound_frac = WARM_BOUND_PUSH;
-        }
         let start = start_spec(job.start, spec.seed);
         let problem = job.transcribe(spec).map_err(Skipped::Invalid)?;
+        let duals = job.warm.and_then(|s| s.multipliers_for(&problem.layout));
+        if job.warm.is_some() {
+            warm_options(&mut nlp_opts, duals);
+        }
         if cancelled() || past_deadline() {
             return Err(Skipped::NotStarted);
         }
         let t0 = Instant::now();
+        let solved = match duals {
+            Some(d) => nlp::solve(
+                &nlp::WarmStarted {
+                    inner: &problem,
+                    lambda: &d.lambda,
+                    z_l: &d.z_l,
+                    z_u: &d.z_u,
+                },
+                &nlp_opts,
+            ),
+            None => nlp::solve(&problem, &nlp_opts),
+        };
         // A rejected NLP would be a transcription bug; report it, don't panic.
-        let report = nlp::solve(&problem, &nlp_opts).map_err(|e| {
+        let report = solved.map_err(|e| {
             Skipped::Internal(format!(
                 "internal error: {} #{}: invalid NLP: {e}",
                 job.structure, job.start
@@ -496,10 +593,19 @@ pub fn optimize_seeded(
     }
     let mut done: Vec<StartOutcome> = Vec::with_capacity(results.len());
     let mut not_started = 0usize;
-    for r in results {
+    // a warm start whose seed cannot start this NLP (a neighbour that does
+    // not fit) fails alone: the cold starts beside it still count
+    let mut warm_error = None;
+    for (r, job) in results.into_iter().zip(&jobs) {
         match r {
             Ok(o) => done.push(o),
             Err(Skipped::NotStarted) => not_started += 1,
+            Err(Skipped::Internal(e)) if job.warm.is_some() => {
+                warm_error.get_or_insert(SearchError::NotConverged(e));
+            }
+            Err(Skipped::Invalid(e)) if job.warm.is_some() => {
+                warm_error.get_or_insert(SearchError::Transcription(e));
+            }
             Err(Skipped::Internal(e)) => return Err(SearchError::NotConverged(e)),
             Err(Skipped::Invalid(e)) => return Err(SearchError::Transcription(e)),
         }
@@ -522,6 +628,9 @@ pub fn optimize_seeded(
         .collect();
     let best = best.into_inner().expect("best lock");
     let Some(best) = best else {
+        if let (true, Some(e)) = (done.is_empty(), warm_error) {
+            return Err(e);
+        }
         let summary: Vec<String> = done
             .iter()
             .map(|d| format!("{} #{}: {}", d.structure, d.start, d.status))
@@ -589,7 +698,12 @@ pub fn optimize_seeded(
         starts: done,
         warm: job.warm.is_some(),
         spec: spec.clone(),
-        seed: Seed::new(&problem.layout, x.clone()),
+        seed: Seed::new(&problem.layout, x.clone()).with_multipliers(Multipliers {
+            lambda: r.lambda.clone(),
+            z_l: r.z_l.clone(),
+            z_u: r.z_u.clone(),
+            mean_complementarity: mean_complementarity(&problem, r),
+        }),
     })
 }
 

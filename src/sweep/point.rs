@@ -5,7 +5,7 @@
 //! previous point's solution of the same structure.
 
 use crate::gait::structure::Structure;
-use crate::search::{optimize_seeded, SearchError, SearchOptions, Solution};
+use crate::search::{optimize_against, optimize_seeded, SearchError, SearchOptions, Solution};
 use crate::spec::{ProblemSpec, StructureChoice};
 use crate::transcription::Seed;
 use serde::{Deserialize, Serialize};
@@ -50,7 +50,8 @@ pub struct Row {
     pub warm: bool,
     /// Whether this structure is the point's best.
     pub winner: bool,
-    /// Error message of a failed solve.
+    /// Error message of a failed solve, or, for a solved one, a note: the
+    /// warm start failed and the cold starts solved the structure instead.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
 }
@@ -86,6 +87,15 @@ pub struct StructureSeed {
     /// Its gait class.
     pub gait_class: String,
 }
+
+/// A warm start that needs more interior-point iterations than this gets
+/// the cold safety net at once. A warm start from a close neighbour on the
+/// same branch of optima takes ~15–20 (bench sweep: 21 on average, 43 of
+/// 328 above 30); many more mean the optimum moved far from the
+/// neighbour's, which is where the branch followed may no longer be the
+/// cheapest (e.g. V = 0.5, D = 0.8 at 30 intervals: `s1 d s2 d` warm in 33
+/// iterations to a walk 0.28 % above the cold starts' optimum).
+pub const WARM_NET_ITERATIONS: usize = 30;
 
 /// Continuation settings of a sweep.
 ///
@@ -190,9 +200,38 @@ pub fn solve_point(
     solve_point_warm(spec, structures, None, 0, &Continuation::COLD, opts)
 }
 
+/// One structure's outcome at a point, before it becomes a row.
+struct Solved {
+    result: Result<Solution, SearchError>,
+    /// Wall time of every search run for it here.
+    time_s: f64,
+    /// Whether its cold starts ran here (so no further net is due).
+    netted: bool,
+    /// The warm start's failure, if cold starts replaced it.
+    fallback: Option<String>,
+}
+
+/// The better of two searches of the same structure at the same point: the
+/// cheaper success; with no success the second's error (the cold starts'
+/// reason is the one to report).
+fn better(
+    a: Result<Solution, SearchError>,
+    b: Result<Solution, SearchError>,
+) -> Result<Solution, SearchError> {
+    match (a, b) {
+        (Ok(a), Ok(b)) => Ok(if b.gait.cost < a.gait.cost { b } else { a }),
+        (Ok(a), Err(_)) => Ok(a),
+        (Err(_), b) => b,
+    }
+}
+
 /// Solve one point for every structure, warm-starting each from
 /// `neighbour` by the policy of [`Continuation`]; `step` is the point's
 /// position within its block (0 = the block's first point, all cold).
+///
+/// A warm start that fails (no convergence, or a neighbour that cannot be
+/// resampled onto this point) falls back to the structure's cold starts
+/// here; the row's `message` says so.
 pub fn solve_point_warm(
     spec: &ProblemSpec,
     structures: &[Structure],
@@ -209,57 +248,92 @@ pub fn solve_point_warm(
             .filter(|s| s.seed.structure == structures[i])
     };
     let net_due = step % cont.net_every.max(1) == 0;
-    let solve = |i: usize, net: bool| -> (Result<Solution, SearchError>, f64) {
+    let spec_of = |i: usize| {
         let mut s = spec.clone();
         s.structure = StructureChoice::Fixed(structures[i].clone());
+        s
+    };
+    let timed = |f: &dyn Fn() -> Result<Solution, SearchError>| {
         let t0 = Instant::now();
-        let r = match seed_of(i) {
-            None => optimize_seeded(&s, opts, &[], s.starts, &|_| {}),
-            Some(nb) => optimize_seeded(
-                &s,
-                opts,
-                std::slice::from_ref(&nb.seed),
-                if net { s.starts } else { 0 },
-                &|_| {},
-            ),
-        };
+        let r = f();
         (r, t0.elapsed().as_secs_f64())
     };
-    // first pass: warm only where allowed; the net where due or needed
-    let mut results: Vec<(Result<Solution, SearchError>, f64, bool)> = (0..structures.len())
-        .map(|i| {
-            let Some(nb) = seed_of(i) else {
-                let (r, t) = solve(i, true);
-                return (r, t, true);
+    // the structure's cold starts, pruned against what it already reached
+    let cold = |i: usize, incumbent: Option<&Solution>| {
+        let s = spec_of(i);
+        let inc = incumbent.map(|b| b.gait.objective);
+        timed(&|| optimize_against(&s, opts, &[], s.starts, inc, &|_| {}))
+    };
+    // the warm start, with the cold starts when `net`
+    let warm = |i: usize, seed: &Seed, net: bool| {
+        let s = spec_of(i);
+        let cold_starts = if net { s.starts } else { 0 };
+        timed(&|| optimize_seeded(&s, opts, std::slice::from_ref(seed), cold_starts, &|_| {}))
+    };
+    let solve = |i: usize| -> Solved {
+        let Some(nb) = seed_of(i) else {
+            let (result, time_s) = cold(i, None);
+            return Solved {
+                result,
+                time_s,
+                netted: true,
+                fallback: None,
             };
-            let (r, t) = solve(i, net_due);
-            if net_due {
-                return (r, t, true);
+        };
+        let (result, time_s) = warm(i, &nb.seed, net_due);
+        match result {
+            // the warm start failed: the structure's cold starts instead
+            // (with the net they already ran beside it)
+            Err(e) if !net_due => {
+                let (result, t2) = cold(i, None);
+                Solved {
+                    result,
+                    time_s: time_s + t2,
+                    netted: true,
+                    fallback: Some(format!("warm start failed ({}: {e})", e.status())),
+                }
             }
-            let jumped = match &r {
-                Ok(sol) => sol.gait.gait_class.name() != nb.gait_class,
-                Err(_) => true,
-            };
-            if jumped {
-                let (r2, t2) = solve(i, true);
-                return (r2, t + t2, true);
+            // a branch jump (the warm optimum changed class from its
+            // neighbour's) or a long way from the neighbour (many
+            // iterations): the cold starts check it
+            Ok(sol)
+                if !net_due
+                    && (sol.gait.gait_class.name() != nb.gait_class
+                        || sol.solver.iterations > WARM_NET_ITERATIONS) =>
+            {
+                let (r2, t2) = cold(i, Some(&sol));
+                Solved {
+                    result: better(Ok(sol), r2),
+                    time_s: time_s + t2,
+                    netted: true,
+                    fallback: None,
+                }
             }
-            (r, t, false)
-        })
-        .collect();
+            result => Solved {
+                result,
+                time_s,
+                netted: net_due,
+                fallback: None,
+            },
+        }
+    };
+    let mut results: Vec<Solved> = (0..structures.len()).map(solve).collect();
     // near a class boundary every structure gets the net
-    let winner_class = |res: &[(Result<Solution, SearchError>, f64, bool)]| {
+    let winner_class = |res: &[Solved]| {
         res.iter()
-            .filter_map(|(r, _, _)| r.as_ref().ok())
+            .filter_map(|r| r.result.as_ref().ok())
             .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
             .map(|s| s.gait.gait_class.name().to_string())
     };
     if let Some(nb) = neighbour {
         if winner_class(&results) != nb.winner_class {
             for (i, res) in results.iter_mut().enumerate() {
-                if !res.2 {
-                    let (r, t) = solve(i, true);
-                    *res = (r, res.1 + t, true);
+                if !res.netted {
+                    let (r2, t2) = cold(i, res.result.as_ref().ok());
+                    let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
+                    res.result = better(r1, r2);
+                    res.time_s += t2;
+                    res.netted = true;
                 }
             }
         }
@@ -271,11 +345,15 @@ pub fn solve_point_warm(
         structures: Vec::with_capacity(structures.len()),
         winner_class: winner_class(&results),
     };
-    for (i, (r, dt, _)) in results.into_iter().enumerate() {
-        match r {
+    for (i, solved) in results.into_iter().enumerate() {
+        let dt = solved.time_s;
+        match solved.result {
             Ok(sol) => {
                 let mut row = row_of(&sol, dt);
                 row.warm = sol.warm;
+                row.message = solved
+                    .fallback
+                    .map(|f| format!("{f}; solved from cold starts"));
                 next.structures.push(Some(StructureSeed {
                     seed: sol.seed.clone(),
                     gait_class: sol.gait.gait_class.name().to_string(),
@@ -289,7 +367,11 @@ pub fn solve_point_warm(
             }
             Err(e) => {
                 next.structures.push(None);
-                rows.push(failed_row(&structures[i], &e, dt));
+                let mut row = failed_row(&structures[i], &e, dt);
+                if let Some(f) = solved.fallback {
+                    row.message = Some(format!("{f}; cold starts failed too: {e}"));
+                }
+                rows.push(row);
             }
         }
     }

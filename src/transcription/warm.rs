@@ -37,6 +37,26 @@ pub struct Seed {
     pub per_contact: usize,
     /// The converged NLP vector (layout of the fields above).
     pub x: Vec<f64>,
+    /// The converged multipliers, for a warm start of the duals
+    /// ([`Seed::multipliers_for`]); `None` for a free-stride solution (its
+    /// NLP has more variables and rows than the fixed-stride seed layout).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub multipliers: Option<Multipliers>,
+}
+
+/// Multipliers of a converged NLP in the sign convention of
+/// [`crate::nlp::Report`] (`∇f + Jᵀλ − z_l + z_u = 0`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Multipliers {
+    /// Constraint multipliers λ, one per NLP row.
+    pub lambda: Vec<f64>,
+    /// Lower-bound multipliers, one per variable.
+    pub z_l: Vec<f64>,
+    /// Upper-bound multipliers, one per variable.
+    pub z_u: Vec<f64>,
+    /// Average complementarity Σ sᵢzᵢ / (number of bounds) at the end of the
+    /// solve: about the barrier parameter μ the solve ended at.
+    pub mean_complementarity: f64,
 }
 
 /// Why a seed cannot warm-start a layout.
@@ -101,7 +121,40 @@ impl Seed {
             period,
             per_contact: layout.per_contact,
             x,
+            multipliers: None,
         }
+    }
+
+    /// This seed with the multipliers of its solve; they are kept only when
+    /// they live on the seed's layout (not for a free stride, whose extra
+    /// variables [`Seed::new`] dropped).
+    pub fn with_multipliers(mut self, m: Multipliers) -> Seed {
+        let n = self.x.len();
+        if m.z_l.len() == n && m.z_u.len() == n {
+            self.multipliers = Some(m);
+        }
+        self
+    }
+
+    /// The multipliers to warm-start `target` with: only when the target's
+    /// NLP is laid out exactly as the seed's (same structure, leg model,
+    /// interval counts and no free stride), so that every multiplier
+    /// belongs to the same variable or row. Multipliers are not rescaled:
+    /// unlike the primal variables they carry the cost's units, which
+    /// between neighbours change by a factor near one (Ipopt's warm start
+    /// does not rescale them either).
+    pub fn multipliers_for(&self, target: &Layout) -> Option<&Multipliers> {
+        let src = self.layout();
+        let same = target.free_stride.is_none()
+            && target.structure == self.structure
+            && target.per_contact == self.per_contact
+            && target.n == src.n
+            && target
+                .phases
+                .iter()
+                .zip(&src.phases)
+                .all(|(a, b)| a.intervals == b.intervals);
+        self.multipliers.as_ref().filter(|m| same && m.z_l.len() == target.n)
     }
 
     /// The seed's own layout.

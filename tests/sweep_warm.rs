@@ -1,0 +1,136 @@
+//! Continuation (issue 8 item 3) against cold starts: on a small map both
+//! reach the same winners and costs; a warm start that fails falls back to
+//! the structure's cold starts, and the row says so.
+
+use gaitopt::search::SearchOptions;
+use gaitopt::spec::ProblemSpec;
+use gaitopt::sweep::grid::{parse_flag, Grid};
+use gaitopt::sweep::journal::{self, Record};
+use gaitopt::sweep::order::Shard;
+use gaitopt::sweep::point::{solve_point, solve_point_warm, Continuation};
+use gaitopt::sweep::{self, Plan};
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "gaitopt-sweep-warm-{}-{name}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn base(intervals: usize, starts: usize) -> ProblemSpec {
+    let mut s = ProblemSpec::new(1.0, 1.0);
+    s.intervals = intervals;
+    s.starts = starts;
+    s
+}
+
+fn run(plan: &Plan, dir: &std::path::Path) -> Vec<Record> {
+    sweep::run(plan, dir, false, &SearchOptions::default(), &|_, _| {}, &|_| {}).unwrap();
+    let mut r = journal::read(&dir.join(journal::JOURNAL)).unwrap();
+    r.sort_by_key(|r| r.linear);
+    let _ = std::fs::remove_dir_all(dir);
+    r
+}
+
+fn winner(r: &Record) -> (String, f64, bool) {
+    let w = r.rows.iter().find(|w| w.winner).expect("a winner");
+    (w.gait_class.clone().unwrap(), w.cost.unwrap(), w.warm)
+}
+
+#[test]
+fn continuation_and_cold_agree_on_a_small_map() {
+    // 5 × 3 springless telescoping C_w map across the walk–run boundary
+    // (walking at V ≤ 0.5, running from V ≈ 0.7 at these D); one block,
+    // so 14 of the 15 points start warm and one (step 10) gets the net.
+    let grid = Grid {
+        axes: vec![
+            parse_flag("speed=0.3:1.1:5").unwrap(),
+            parse_flag("stride_length=0.8:1.2:3").unwrap(),
+        ],
+    };
+    let mut plan = Plan {
+        base: base(30, 3),
+        grid,
+        structures: Vec::new(),
+        shard: Shard::WHOLE,
+        continuation: Continuation {
+            enabled: true,
+            block: 15,
+            net_every: 10,
+        },
+    };
+    plan.structures = plan.base.structures();
+    let cont = run(&plan, &tmp("cont"));
+    plan.continuation = Continuation::COLD;
+    let cold = run(&plan, &tmp("cold"));
+    assert_eq!(cont.len(), 15);
+    let mut warm_winners = 0;
+    for (w, c) in cont.iter().zip(&cold) {
+        let ((kw, cw, is_warm), (kc, cc, _)) = (winner(w), winner(c));
+        warm_winners += is_warm as usize;
+        assert_eq!(kw, kc, "{:?}: class", w.values);
+        // both runs solve the same NLPs to tol 1e-8; on this part of the
+        // map each class has one optimum, which both must reach: 0.1 % is
+        // the search's own same-optimum window (SAME_OPTIMUM_TOLERANCE)
+        // and the issue's goal, far above solver round-off (~1e-6)
+        let rel = (cw - cc).abs() / cc;
+        assert!(rel <= 1e-3, "{:?}: {cw} (continuation) vs {cc} (cold)", w.values);
+    }
+    // the continuation is real: most winners come from warm starts
+    assert!(warm_winners >= 10, "{warm_winners} of 15 winners warm");
+}
+
+#[test]
+fn a_failed_warm_start_falls_back_to_the_structures_cold_starts() {
+    let mut spec = base(20, 2);
+    spec.speed = 0.4;
+    spec.stride_length = 1.0;
+    let structures = spec.structures();
+    let opts = SearchOptions::default();
+    let cold = solve_point(&spec, &structures, &opts);
+    assert!(cold.rows.iter().all(|r| r.cost.is_some()), "{:?}", cold.rows);
+    let cont = Continuation::default();
+    // (a) a seed the solver cannot start from (non-finite point) and
+    // (b) one that cannot be resampled (its vector does not fit its layout);
+    // at a plain step (1) and at a net step (net_every)
+    let mut nan = cold.neighbour.clone();
+    let mut short = cold.neighbour.clone();
+    for s in nan.structures.iter_mut().flatten() {
+        s.seed.x.iter_mut().for_each(|v| *v = f64::NAN);
+        s.seed.multipliers = None;
+    }
+    for s in short.structures.iter_mut().flatten() {
+        s.seed.x.pop();
+    }
+    for (what, nb) in [("non-finite", &nan), ("wrong length", &short)] {
+        for step in [1, cont.net_every] {
+            let r = solve_point_warm(&spec, &structures, Some(nb), step, &cont, &opts);
+            for (row, want) in r.rows.iter().zip(&cold.rows) {
+                let ctx = format!("{what}, step {step}, {}", row.structure);
+                assert!(
+                    row.status == "converged" || row.status == "acceptable",
+                    "{ctx}: {row:?}"
+                );
+                assert!(!row.warm, "{ctx}: the winning start is cold");
+                // the same cold starts as the cold point: the same optimum
+                // (to the solver's tolerance, far inside 1e-6)
+                let (a, b) = (row.cost.unwrap(), want.cost.unwrap());
+                assert!((a - b).abs() <= 1e-6 * b, "{ctx}: {a} vs {b}");
+                // reported: at a plain step the warm start ran alone and
+                // failed; at a net step the cold starts ran beside it anyway
+                if step == 1 {
+                    let m = row.message.as_deref().unwrap_or("");
+                    assert!(
+                        m.contains("warm start failed") && m.contains("solved from cold starts"),
+                        "{ctx}: message {m:?}"
+                    );
+                }
+            }
+            // the next point continues from this point's cold optimum
+            assert!(r.neighbour.structures.iter().all(|s| s.is_some()));
+        }
+    }
+}
