@@ -486,9 +486,7 @@ pub fn optimize_against(
     let state = Mutex::new((0usize, None::<(f64, String)>));
     let best: Mutex<Option<Best>> = Mutex::new(None);
     // the incumbent objective, as f64 bits, read by every running start
-    let incumbent = Arc::new(AtomicU64::new(
-        incumbent.unwrap_or(f64::INFINITY).to_bits(),
-    ));
+    let incumbent = Arc::new(AtomicU64::new(incumbent.unwrap_or(f64::INFINITY).to_bits()));
     let run = |(j, job): (usize, &Job)| -> Result<StartOutcome, Skipped> {
         if cancelled() || past_deadline() {
             return Err(Skipped::NotStarted);

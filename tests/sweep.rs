@@ -494,17 +494,27 @@ fn failed_points_are_rows_with_their_status() {
         .rows
         .iter()
         .all(|w| w.status == "infeasible" && !w.winner));
-    // two iterations are too few to converge
-    assert!(at(3.0, 2.0)
+    // two iterations are too few to converge from a cold start (the first
+    // point of the snake order)
+    assert!(at(0.3, 2.0)
         .rows
         .iter()
         .all(|w| w.status == "not_converged" && w.cost.is_none() && w.message.is_some()));
     let ok = at(3.0, 3000.0);
     assert_eq!(ok.rows.iter().filter(|w| w.winner).count(), 1);
+    // (3.0, 2) comes after (3.0, 3000), the same NLP: started warm from
+    // its optimum, primal and duals, it converges at once to that optimum
+    for (w, o) in at(3.0, 2.0).rows.iter().zip(&ok.rows) {
+        assert!(w.warm && w.status == "converged", "{w:?}");
+        assert!(w.iterations.unwrap() <= 2, "{w:?}");
+        let (a, b) = (w.cost.unwrap(), o.cost.unwrap());
+        // the solver's tolerance, 1e-8 on the scaled KKT error
+        assert!((a - b).abs() <= 1e-6 * b, "{a} vs {b}");
+    }
     assert_eq!(
         std::fs::read_dir(d.join("gaits")).unwrap().count(),
-        1,
-        "only the converged point has a gait"
+        2,
+        "only the converged points have a gait"
     );
     let csv = std::fs::read_to_string(d.join("points.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 12);

@@ -12,10 +12,7 @@ use gaitopt::sweep::{self, Plan};
 use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "gaitopt-sweep-warm-{}-{name}",
-        std::process::id()
-    ));
+    let d = std::env::temp_dir().join(format!("gaitopt-sweep-warm-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -28,7 +25,15 @@ fn base(intervals: usize, starts: usize) -> ProblemSpec {
 }
 
 fn run(plan: &Plan, dir: &std::path::Path) -> Vec<Record> {
-    sweep::run(plan, dir, false, &SearchOptions::default(), &|_, _| {}, &|_| {}).unwrap();
+    sweep::run(
+        plan,
+        dir,
+        false,
+        &SearchOptions::default(),
+        &|_, _| {},
+        &|_| {},
+    )
+    .unwrap();
     let mut r = journal::read(&dir.join(journal::JOURNAL)).unwrap();
     r.sort_by_key(|r| r.linear);
     let _ = std::fs::remove_dir_all(dir);
@@ -77,7 +82,11 @@ fn continuation_and_cold_agree_on_a_small_map() {
         // the search's own same-optimum window (SAME_OPTIMUM_TOLERANCE)
         // and the goal, far above solver round-off (~1e-6)
         let rel = (cw - cc).abs() / cc;
-        assert!(rel <= 1e-3, "{:?}: {cw} (continuation) vs {cc} (cold)", w.values);
+        assert!(
+            rel <= 1e-3,
+            "{:?}: {cw} (continuation) vs {cc} (cold)",
+            w.values
+        );
     }
     // the continuation is real: most winners come from warm starts
     assert!(warm_winners >= 10, "{warm_winners} of 15 winners warm");
@@ -91,7 +100,11 @@ fn a_failed_warm_start_falls_back_to_the_structures_cold_starts() {
     let structures = spec.structures();
     let opts = SearchOptions::default();
     let cold = solve_point(&spec, &structures, &opts);
-    assert!(cold.rows.iter().all(|r| r.cost.is_some()), "{:?}", cold.rows);
+    assert!(
+        cold.rows.iter().all(|r| r.cost.is_some()),
+        "{:?}",
+        cold.rows
+    );
     let cont = Continuation::default();
     // (a) a seed the solver cannot start from (non-finite point) and
     // (b) one that cannot be resampled (its vector does not fit its layout);

@@ -3,10 +3,12 @@
 //! the three structures of `auto`, run twice in one process: continuation
 //! (warm starts plus cold safety nets), then cold starts only. Prints wall
 //! time and points/s of both, the speedup, the share of points whose
-//! winning gait class agrees, and the largest relative cost difference of
-//! the points where it agrees.
+//! winning gait class agrees, the largest relative cost difference of the
+//! points where it agrees, and, with its sign, every point where one run
+//! found an optimum more than 0.1 % cheaper than the other (both are local
+//! optima: the cheaper one is the better answer, whichever run found it).
 
-use crate::search::SearchOptions;
+use crate::search::{SearchOptions, SAME_OPTIMUM_TOLERANCE};
 use crate::spec::ProblemSpec;
 use crate::sweep::grid::{Axis, Grid};
 use crate::sweep::journal::{self, Record};
@@ -150,6 +152,10 @@ pub fn run(a: BenchSweepArgs) -> i32 {
     let (mut agree, mut both, mut max_rel, mut warm_wins) = (0usize, 0usize, 0.0f64, 0usize);
     let mut worst = String::new();
     let mut disagreements = Vec::new();
+    // where the classes agree, which run found the cheaper optimum: both
+    // are local optima, so neither is the ground truth, and a difference
+    // is reported with its sign (continuation − cold, relative to cold)
+    let (mut lower, mut higher) = (Vec::new(), Vec::new());
     for (w, c) in cont.records.iter().zip(&cold.records) {
         match (winner(w), winner(c)) {
             (Some((kw, cw, is_warm)), Some((kc, cc, _))) => {
@@ -157,10 +163,23 @@ pub fn run(a: BenchSweepArgs) -> i32 {
                 warm_wins += is_warm as usize;
                 if kw == kc {
                     agree += 1;
-                    let rel = (cw - cc).abs() / cc.abs().max(1e-12);
+                    let signed = (cw - cc) / cc.abs().max(1e-12);
+                    let rel = signed.abs();
                     if rel > max_rel {
                         max_rel = rel;
                         worst = format!("{:?}: {cw:.6} vs {cc:.6}", w.values);
+                    }
+                    if rel > SAME_OPTIMUM_TOLERANCE {
+                        let at = format!(
+                            "{:?} {kw}: continuation {cw:.6}, cold {cc:.6} ({:+.2} %)",
+                            w.values,
+                            100.0 * signed
+                        );
+                        if signed < 0.0 {
+                            lower.push(at);
+                        } else {
+                            higher.push(at);
+                        }
                     }
                 } else {
                     disagreements.push(format!(
@@ -205,6 +224,18 @@ pub fn run(a: BenchSweepArgs) -> i32 {
             format!(", at {worst}")
         }
     );
+    outln!(
+        "where classes agree, continuation higher (worse) than cold by more than {:.1} % at {} points, lower (better) at {}",
+        100.0 * SAME_OPTIMUM_TOLERANCE,
+        higher.len(),
+        lower.len()
+    );
+    for d in &higher {
+        outln!("  continuation worse at {d}");
+    }
+    for d in &lower {
+        outln!("  cold worse at {d}");
+    }
     for d in &disagreements {
         outln!("  differs at {d}");
     }

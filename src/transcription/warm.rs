@@ -154,7 +154,9 @@ impl Seed {
                 .iter()
                 .zip(&src.phases)
                 .all(|(a, b)| a.intervals == b.intervals);
-        self.multipliers.as_ref().filter(|m| same && m.z_l.len() == target.n)
+        self.multipliers
+            .as_ref()
+            .filter(|m| same && m.z_l.len() == target.n)
     }
 
     /// The seed's own layout.
