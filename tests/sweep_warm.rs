@@ -45,11 +45,17 @@ fn winner(r: &Record) -> (String, f64, bool) {
     (w.gait_class.clone().unwrap(), w.cost.unwrap(), w.warm)
 }
 
+/// The regression map of the long-way net
+/// ([`gaitopt::sweep::point::WARM_NET_ITERATIONS`]):
+/// without it, `s1 d s2 d` at V = 0.5, D = 0.8 followed its neighbour's
+/// branch (33 iterations) to a walk 0.28 % above the cold starts' optimum,
+/// and that walk won the point.
 #[test]
 fn continuation_and_cold_agree_on_a_small_map() {
-    // 5 × 3 springless telescoping C_w map across the walk–run boundary
-    // (walking at V ≤ 0.5, running from V ≈ 0.7 at these D); one block,
-    // so 14 of the 15 points start warm and one (step 10) gets the net.
+    // 5 × 3 springless telescoping C_w map, walking up to V = 0.9 and
+    // running at 1.1 (tests/sweep_boundary.rs has a coarser 4 × 3 map);
+    // one block, so 14 of the 15 points can start warm and one (step 10)
+    // gets the periodic net.
     let grid = Grid {
         axes: vec![
             parse_flag("speed=0.3:1.1:5").unwrap(),

@@ -44,21 +44,39 @@ pub struct BenchSweepArgs {
     pub keep: Option<std::path::PathBuf>,
 }
 
-/// One run's records by linear index, and its wall time.
+/// One run's records by linear index, its wall time and the process's CPU
+/// time during it.
 struct RunResult {
     records: Vec<Record>,
     wall_s: f64,
+    cpu_s: Option<f64>,
+}
+
+/// CPU time (user + system, all threads) of this process so far, from
+/// `/proc/self/stat` (Linux; `None` elsewhere). Unlike wall time it is
+/// nearly independent of other load on the machine: the two runs of the
+/// benchmark are compared on both.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the parenthesised command name; utime and stime are
+    // fields 14 and 15 of proc(5), in clock ticks (USER_HZ = 100 on Linux)
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
 }
 
 fn run_once(plan: &Plan, dir: &std::path::Path) -> Result<RunResult, String> {
     let _ = std::fs::remove_dir_all(dir);
     let opts = SearchOptions::default();
+    let cpu0 = process_cpu_s();
     let s = sweep::run(plan, dir, false, &opts, &|_, _| {}, &|_| {}).map_err(|e| e.to_string())?;
     let mut records = journal::read(&dir.join(journal::JOURNAL)).map_err(|e| format!("{e:#}"))?;
     records.sort_by_key(|r| r.linear);
     Ok(RunResult {
         records,
         wall_s: s.wall_time_s,
+        cpu_s: cpu0.zip(process_cpu_s()).map(|(a, b)| b - a),
     })
 }
 
@@ -211,6 +229,12 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         "speedup:      {:8.2}x   (goal ≥ 3)",
         cold.wall_s / cont.wall_s.max(1e-9)
     );
+    if let (Some(a), Some(b)) = (cont.cpu_s, cold.cpu_s) {
+        outln!(
+            "CPU time:     {a:8.1} s continuation, {b:.1} s cold: {:.2}x (less sensitive to other load than wall time)",
+            b / a.max(1e-9)
+        );
+    }
     outln!(
         "class agrees: {:7.1} %  ({agree} of {n}; goal ≥ 98 %)",
         100.0 * agree as f64 / n.max(1) as f64

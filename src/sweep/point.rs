@@ -108,8 +108,10 @@ pub const WARM_NET_ITERATIONS: usize = 30;
 /// full set of cold starts as a safety net, because a warm start follows
 /// its branch of local optima past where another branch becomes cheaper and
 /// only a cold start can find that branch. The net is also added at once
-/// when the warm start fails, when the structure's warm optimum changes
-/// gait class from its neighbour's (a branch jump), and, for every
+/// when the warm start fails (its cold starts replace it), when the
+/// structure's warm optimum changes gait class from its neighbour's (a
+/// branch jump) or took more than [`WARM_NET_ITERATIONS`] iterations (the
+/// optimum moved far from the neighbour's), and, for every
 /// structure, when the point's winning class differs from the previous
 /// point's (near a boundary between gait classes, where being on the wrong
 /// branch flips the winner). A cost-ratio test is not used: between grid
