@@ -3,10 +3,12 @@
 //! the three structures of `auto`, run twice in one process: continuation
 //! (warm starts plus cold safety nets), then cold starts only. Prints wall
 //! time and points/s of both, the speedup, the share of points whose
-//! winning gait class agrees, and the largest relative cost difference of
-//! the points where it agrees.
+//! winning gait class agrees, the largest relative cost difference of the
+//! points where it agrees, and, with its sign, every point where one run
+//! found an optimum more than 0.1 % cheaper than the other (both are local
+//! optima: the cheaper one is the better answer, whichever run found it).
 
-use crate::search::SearchOptions;
+use crate::search::{SearchOptions, SAME_OPTIMUM_TOLERANCE};
 use crate::spec::ProblemSpec;
 use crate::sweep::grid::{Axis, Grid};
 use crate::sweep::journal::{self, Record};
@@ -42,21 +44,39 @@ pub struct BenchSweepArgs {
     pub keep: Option<std::path::PathBuf>,
 }
 
-/// One run's records by linear index, and its wall time.
+/// One run's records by linear index, its wall time and the process's CPU
+/// time during it.
 struct RunResult {
     records: Vec<Record>,
     wall_s: f64,
+    cpu_s: Option<f64>,
+}
+
+/// CPU time (user + system, all threads) of this process so far, from
+/// `/proc/self/stat` (Linux; `None` elsewhere). Unlike wall time it is
+/// nearly independent of other load on the machine: the two runs of the
+/// benchmark are compared on both.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the parenthesised command name; utime and stime are
+    // fields 14 and 15 of proc(5), in clock ticks (USER_HZ = 100 on Linux)
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
 }
 
 fn run_once(plan: &Plan, dir: &std::path::Path) -> Result<RunResult, String> {
     let _ = std::fs::remove_dir_all(dir);
     let opts = SearchOptions::default();
+    let cpu0 = process_cpu_s();
     let s = sweep::run(plan, dir, false, &opts, &|_, _| {}, &|_| {}).map_err(|e| e.to_string())?;
     let mut records = journal::read(&dir.join(journal::JOURNAL)).map_err(|e| format!("{e:#}"))?;
     records.sort_by_key(|r| r.linear);
     Ok(RunResult {
         records,
         wall_s: s.wall_time_s,
+        cpu_s: cpu0.zip(process_cpu_s()).map(|(a, b)| b - a),
     })
 }
 
@@ -150,6 +170,10 @@ pub fn run(a: BenchSweepArgs) -> i32 {
     let (mut agree, mut both, mut max_rel, mut warm_wins) = (0usize, 0usize, 0.0f64, 0usize);
     let mut worst = String::new();
     let mut disagreements = Vec::new();
+    // where the classes agree, which run found the cheaper optimum: both
+    // are local optima, so neither is the ground truth, and a difference
+    // is reported with its sign (continuation − cold, relative to cold)
+    let (mut lower, mut higher) = (Vec::new(), Vec::new());
     for (w, c) in cont.records.iter().zip(&cold.records) {
         match (winner(w), winner(c)) {
             (Some((kw, cw, is_warm)), Some((kc, cc, _))) => {
@@ -157,10 +181,23 @@ pub fn run(a: BenchSweepArgs) -> i32 {
                 warm_wins += is_warm as usize;
                 if kw == kc {
                     agree += 1;
-                    let rel = (cw - cc).abs() / cc.abs().max(1e-12);
+                    let signed = (cw - cc) / cc.abs().max(1e-12);
+                    let rel = signed.abs();
                     if rel > max_rel {
                         max_rel = rel;
                         worst = format!("{:?}: {cw:.6} vs {cc:.6}", w.values);
+                    }
+                    if rel > SAME_OPTIMUM_TOLERANCE {
+                        let at = format!(
+                            "{:?} {kw}: continuation {cw:.6}, cold {cc:.6} ({:+.2} %)",
+                            w.values,
+                            100.0 * signed
+                        );
+                        if signed < 0.0 {
+                            lower.push(at);
+                        } else {
+                            higher.push(at);
+                        }
                     }
                 } else {
                     disagreements.push(format!(
@@ -192,6 +229,12 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         "speedup:      {:8.2}x   (goal ≥ 3)",
         cold.wall_s / cont.wall_s.max(1e-9)
     );
+    if let (Some(a), Some(b)) = (cont.cpu_s, cold.cpu_s) {
+        outln!(
+            "CPU time:     {a:8.1} s continuation, {b:.1} s cold: {:.2}x (less sensitive to other load than wall time)",
+            b / a.max(1e-9)
+        );
+    }
     outln!(
         "class agrees: {:7.1} %  ({agree} of {n}; goal ≥ 98 %)",
         100.0 * agree as f64 / n.max(1) as f64
@@ -205,6 +248,18 @@ pub fn run(a: BenchSweepArgs) -> i32 {
             format!(", at {worst}")
         }
     );
+    outln!(
+        "where classes agree, continuation higher (worse) than cold by more than {:.1} % at {} points, lower (better) at {}",
+        100.0 * SAME_OPTIMUM_TOLERANCE,
+        higher.len(),
+        lower.len()
+    );
+    for d in &higher {
+        outln!("  continuation worse at {d}");
+    }
+    for d in &lower {
+        outln!("  cold worse at {d}");
+    }
     for d in &disagreements {
         outln!("  differs at {d}");
     }
