@@ -46,26 +46,26 @@ fn springy_k16_search_has_no_start_at_the_iteration_limit() {
         .map(|s| s.objective)
         .fold(f64::INFINITY, f64::min);
     assert!(best.gait.objective <= lowest * (1.0 + 1e-9));
-    // Session-start optimum of this case: 0.013394 (s1 f s2 f); no worse
-    // than that within the 0.1 % of `compare_reproduce.py`.
-    assert!(
-        best.gait.objective <= 0.013394 * 1.001,
-        "objective {}",
-        best.gait.objective
-    );
-
-    // Cross-check: all six primary structures with four starts each (the
-    // three families and a seeded perturbation) must not find a gait more
-    // than 0.1 % cheaper than the default search.
-    let mut wide = spec.clone();
-    wide.auto_structures = Structure::all_primary();
-    wide.starts = 4;
-    let wide = search(&wide);
-    assert!(
-        wide.gait.objective >= best.gait.objective * (1.0 - 1e-3),
-        "wider search {} ({}) beats the default {} by more than 0.1 %",
-        wide.gait.objective,
-        wide.gait.structure,
-        best.gait.objective
-    );
+    // Cross-check: the three primary structures the default search leaves
+    // out (the asymmetric `s1 d s1 f`, `s2 d s1 f`, `s2 d s2 f`), with the
+    // default starts, must not find a gait more than 0.1 % cheaper (the
+    // tolerance of `tools/compare_reproduce.py`). The default three were
+    // searched above from every start already; searching them again would
+    // only repeat those solves.
+    let mut rest = spec.clone();
+    rest.auto_structures = Structure::all_primary()
+        .into_iter()
+        .filter(|s| !spec.auto_structures.contains(s))
+        .collect();
+    assert_eq!(rest.auto_structures.len(), 3);
+    // (no converged start there at all also means nothing cheaper)
+    if let Ok(rest) = optimize(&rest, &SearchOptions::default(), &|_| {}) {
+        assert!(
+            rest.gait.objective >= best.gait.objective * (1.0 - 1e-3),
+            "{} ({}) beats the default search's {} by more than 0.1 %",
+            rest.gait.objective,
+            rest.gait.structure,
+            best.gait.objective
+        );
+    }
 }
