@@ -252,6 +252,24 @@ const NON_DIMENSIONAL: [&str; 19] = [
     "vmax",
 ];
 
+/// The paper's symbol and the unit of a field (non-dimensional: leg length
+/// l, body mass m and g are 1), e.g. `speed` → (`V`, `√(g l)`).
+pub fn field_unit(field: &str) -> Option<(&'static str, &'static str)> {
+    Some(match field {
+        "speed" | "V" => ("V", "√(g l)"),
+        "stride_length" | "stride" | "D" => ("D", "l"),
+        "max_leg_force" | "F_max" | "fmax" => ("F_max", "m g"),
+        "max_leg_length" | "l_max" | "lmax" => ("l_max", "l"),
+        "min_leg_length" | "lmin" => ("l_min", "l"),
+        "stiffness" | "k" | "model.stiffness" => ("k", "m g / l"),
+        "min_stance_time" => ("ε_t", "√(l/g)"),
+        "max_knee_moment" => ("M_max", "m g l"),
+        "vmax" => ("v_max", "√(g l)"),
+        "force_rate_max" => ("Ḟ_max", "m g / √(l/g)"),
+        _ => return None,
+    })
+}
+
 /// Axis label of a field: its name, plus the unit convention where it applies.
 pub fn axis_label(field: &str) -> String {
     if NON_DIMENSIONAL.contains(&field) {
@@ -261,21 +279,44 @@ pub fn axis_label(field: &str) -> String {
     }
 }
 
-/// One row of `points.csv`, the columns the plots use.
-#[derive(Debug, Clone)]
-struct Row {
-    point: String,
-    axis: Vec<f64>,
-    class: Option<String>,
-    converged: bool,
-    cot: Option<f64>,
-    stride: Option<f64>,
-    winner: bool,
+/// One row of `points.csv` (one structure at one point): the columns the
+/// plots and the HTML map use.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct StructureRow {
+    /// The structure, e.g. `s1 d s2 d`.
+    pub structure: String,
+    /// Gait class of its optimum by the actual phases (none if it failed).
+    pub gait_class: Option<String>,
+    /// `converged`, `acceptable`, or why not.
+    pub status: String,
+    /// The smoothed objective per stride (m g l).
+    pub cost: Option<f64>,
+    /// The exact metabolic cost b1 W⁺ + b2 W⁻ per stride (m g l).
+    pub metabolic_cost: Option<f64>,
+    /// Cost of transport (cost / (weight × D)).
+    pub cost_of_transport: Option<f64>,
+    /// Optimal stride length of a free-stride sweep (l).
+    pub optimal_stride_length: Option<f64>,
+    /// Whether the winning start was the warm (continuation) one.
+    pub warm: bool,
+    /// Whether this structure is the point's winner.
+    pub winner: bool,
+    /// The error of a failed solve.
+    pub message: Option<String>,
+}
+
+impl StructureRow {
+    /// Whether the solve converged (or ended acceptable).
+    pub fn converged(&self) -> bool {
+        self.status == "converged" || self.status == "acceptable"
+    }
 }
 
 /// A grid point: its axis values and rows.
 #[derive(Debug, Clone, Default)]
 pub struct Point {
+    /// Point id (`p` + row-major index).
+    pub id: String,
     /// Axis values, in grid order.
     pub values: Vec<f64>,
     /// The winner's gait class (none if no structure converged).
@@ -286,6 +327,8 @@ pub struct Point {
     pub winner_stride: Option<f64>,
     /// Per gait class, the cheapest cost of transport of any structure.
     pub class_cot: BTreeMap<String, f64>,
+    /// Every structure's row, in table order.
+    pub rows: Vec<StructureRow>,
 }
 
 impl Point {
@@ -305,11 +348,19 @@ fn table_err(path: &Path, message: impl Into<String>) -> PlotError {
     }
 }
 
+/// `points.csv` read into points by id.
+#[derive(Debug, Clone)]
+pub struct Table {
+    /// The points, by id.
+    pub points: BTreeMap<String, Point>,
+    /// Whether any winner has a stride length column value (a free-stride sweep).
+    pub has_stride: bool,
+}
+
 /// Read `points.csv` into points by id. `fields` are the grid's axis names.
-fn read_points(
-    path: &Path,
-    fields: &[String],
-) -> Result<(BTreeMap<String, Point>, bool), PlotError> {
+/// A missing file, a missing column, a non-numeric number or a bad boolean
+/// is an error naming the file, line and column.
+pub fn read_table(path: &Path, fields: &[String]) -> Result<Table, PlotError> {
     let mut r = csv::Reader::from_path(path).map_err(|e| table_err(path, e.to_string()))?;
     let head: Vec<String> = r
         .headers()
@@ -322,13 +373,18 @@ fn read_points(
             .position(|h| h == name)
             .ok_or_else(|| table_err(path, format!("no `{name}` column")))
     };
-    let (pid, class, status, cot, win) = (
+    let (pid, structure, class, status, cost, metabolic, cot, warm, win) = (
         col("point_id")?,
+        col("structure")?,
         col("gait_class")?,
         col("status")?,
+        col("cost")?,
+        col("metabolic_cost")?,
         col("cost_of_transport")?,
+        col("warm")?,
         col("winner")?,
     );
+    let message = head.iter().position(|h| h == "message");
     let axes: Vec<usize> = fields.iter().map(|f| col(f)).collect::<Result<_, _>>()?;
     // a free-stride sweep's optimal D (or a stride_length column that is not
     // an axis)
@@ -340,7 +396,7 @@ fn read_points(
                 .then(|| head.iter().position(|h| h == "stride_length"))
                 .flatten()
         });
-    let num = |s: &str, name: &str, line: usize| -> Result<Option<f64>, PlotError> {
+    let num = |s: &str, name: &str, line: u64| -> Result<Option<f64>, PlotError> {
         if s.is_empty() {
             return Ok(None);
         }
@@ -351,10 +407,20 @@ fn read_points(
             )
         })
     };
+    let boolean = |s: &str, name: &str, line: u64| -> Result<bool, PlotError> {
+        match s {
+            "true" => Ok(true),
+            "false" | "" => Ok(false),
+            _ => Err(table_err(
+                path,
+                format!("line {line}: `{name}` = `{s}` is not true or false"),
+            )),
+        }
+    };
     let mut points: BTreeMap<String, Point> = BTreeMap::new();
-    for (k, rec) in r.records().enumerate() {
-        let line = k + 2;
+    for rec in r.records() {
         let rec = rec.map_err(|e| table_err(path, e.to_string()))?;
+        let line = rec.position().map_or(0, |p| p.line());
         let get = |j: usize| rec.get(j).unwrap_or("");
         let mut axis = Vec::with_capacity(axes.len());
         for (j, f) in axes.iter().zip(fields) {
@@ -363,36 +429,56 @@ fn read_points(
                     .ok_or_else(|| table_err(path, format!("line {line}: `{f}` is empty")))?,
             );
         }
-        let st = get(status);
-        let row = Row {
-            point: get(pid).to_string(),
-            axis,
-            class: Some(get(class).to_string()).filter(|s| !s.is_empty()),
-            converged: st == "converged" || st == "acceptable",
-            cot: num(get(cot), "cost_of_transport", line)?,
-            stride: match stride {
-                Some(j) => num(get(j), "stride_length", line)?,
+        let id = get(pid).to_string();
+        if id.is_empty() {
+            return Err(table_err(path, format!("line {line}: `point_id` is empty")));
+        }
+        let row = StructureRow {
+            structure: get(structure).to_string(),
+            gait_class: Some(get(class).to_string()).filter(|s| !s.is_empty()),
+            status: get(status).to_string(),
+            cost: num(get(cost), "cost", line)?,
+            metabolic_cost: num(get(metabolic), "metabolic_cost", line)?,
+            cost_of_transport: num(get(cot), "cost_of_transport", line)?,
+            optimal_stride_length: match stride {
+                Some(j) => num(get(j), "optimal_stride_length", line)?,
                 None => None,
             },
-            winner: get(win) == "true",
+            warm: boolean(get(warm), "warm", line)?,
+            winner: boolean(get(win), "winner", line)?,
+            message: message
+                .map(|j| get(j).to_string())
+                .filter(|s| !s.is_empty()),
         };
-        let p = points.entry(row.point.clone()).or_insert_with(|| Point {
-            values: row.axis.clone(),
+        let p = points.entry(id.clone()).or_insert_with(|| Point {
+            id,
+            values: axis.clone(),
             ..Point::default()
         });
-        if let (true, Some(c), Some(v)) = (row.converged, &row.class, row.cot) {
+        if p.values != axis {
+            return Err(table_err(
+                path,
+                format!(
+                    "line {line}: point {} has axis values {axis:?} here but {:?} on an earlier line",
+                    p.id, p.values
+                ),
+            ));
+        }
+        if let (true, Some(c), Some(v)) = (row.converged(), &row.gait_class, row.cost_of_transport)
+        {
             let e = p.class_cot.entry(c.clone()).or_insert(v);
             *e = e.min(v);
         }
         if row.winner {
-            p.winner_class = row.class.clone();
-            p.winner_cot = row.cot;
-            p.winner_stride = row.stride;
+            p.winner_class = row.gait_class.clone();
+            p.winner_cot = row.cost_of_transport;
+            p.winner_stride = row.optimal_stride_length;
         }
+        p.rows.push(row);
     }
     // a fixed-stride sweep has the column, but empty
     let has_stride = points.values().any(|p| p.winner_stride.is_some());
-    Ok((points, has_stride))
+    Ok(Table { points, has_stride })
 }
 
 fn draw_err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
@@ -421,54 +507,237 @@ fn edges(v: &[f64]) -> Vec<f64> {
 
 /// A slice of the grid for one phase diagram: the two plotted axes and the
 /// fixed values of the others.
-struct Slice {
-    fixed: Vec<(usize, f64)>,
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slice {
+    /// (axis index, value) of every further varied axis.
+    pub fixed: Vec<(usize, f64)>,
+    /// File stem: `phase`, or `phase-FIELD=VALUE,…`.
+    pub name: String,
+    /// `FIELD = VALUE, …` (empty for a two-axis grid).
+    pub title: String,
 }
 
 /// Most phase-diagram slices written for a grid of three or more varied axes.
 pub const MAX_SLICES: usize = 16;
 
+/// A sweep directory read for plotting: its manifest and table, with the
+/// points indexed by their position on the grid.
+#[derive(Debug, Clone)]
+pub struct SweepTable {
+    /// The manifest `sweep.json`.
+    pub manifest: super::Manifest,
+    /// The axis fields, in grid order.
+    pub fields: Vec<String>,
+    /// `points.csv`.
+    pub table: Table,
+    /// Indices of the axes with more than one value.
+    pub varied: Vec<usize>,
+    /// Point ids by their multi-index on the grid.
+    by_index: HashMap<Vec<usize>, String>,
+    /// Ids of rows whose axis values are not on the grid.
+    pub off_grid: Vec<String>,
+}
+
+impl SweepTable {
+    /// Read `dir/sweep.json` and `dir/points.csv`.
+    pub fn load(dir: &Path) -> Result<SweepTable, PlotError> {
+        let manifest = read_manifest(dir)?;
+        let fields: Vec<String> = manifest.grid.axes.iter().map(|a| a.field.clone()).collect();
+        let table = read_table(&dir.join("points.csv"), &fields)?;
+        let varied: Vec<usize> = (0..fields.len())
+            .filter(|&k| manifest.grid.axes[k].values.len() > 1)
+            .collect();
+        let mut by_index = HashMap::new();
+        let mut off_grid = Vec::new();
+        for p in table.points.values() {
+            let idx: Option<Vec<usize>> = p
+                .values
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| manifest.grid.axes.get(k)?.values.iter().position(|&x| x == v))
+                .collect();
+            match idx {
+                Some(idx) => {
+                    by_index.insert(idx, p.id.clone());
+                }
+                None => off_grid.push(p.id.clone()),
+            }
+        }
+        Ok(SweepTable {
+            manifest,
+            fields,
+            table,
+            varied,
+            by_index,
+            off_grid,
+        })
+    }
+
+    /// The point at a multi-index, if the table has it.
+    pub fn at(&self, idx: &[usize]) -> Option<&Point> {
+        self.by_index
+            .get(idx)
+            .and_then(|id| self.table.points.get(id))
+    }
+
+    /// The phase-diagram slices (two or more varied axes): one per
+    /// combination of the values of the varied axes after the first two, at
+    /// most [`MAX_SLICES`]; the note says what was cut.
+    pub fn slices(&self) -> (Vec<Slice>, Option<String>) {
+        if self.varied.len() < 2 {
+            return (Vec::new(), None);
+        }
+        let axes = &self.manifest.grid.axes;
+        let rest = &self.varied[2..];
+        let mut fixed: Vec<Vec<(usize, f64)>> = vec![Vec::new()];
+        for &k in rest {
+            fixed = fixed
+                .iter()
+                .flat_map(|f| {
+                    axes[k].values.iter().map(move |&v| {
+                        let mut f = f.clone();
+                        f.push((k, v));
+                        f
+                    })
+                })
+                .collect();
+        }
+        let mut note = None;
+        if fixed.len() > MAX_SLICES {
+            note = Some(format!(
+                "{} phase-diagram slices over {}: only the first {MAX_SLICES} written",
+                fixed.len(),
+                rest.iter()
+                    .map(|&k| self.fields[k].as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+            fixed.truncate(MAX_SLICES);
+        }
+        let slices = fixed
+            .into_iter()
+            .map(|fixed| {
+                let (name, title) = if fixed.is_empty() {
+                    ("phase".to_string(), String::new())
+                } else {
+                    let tag: Vec<String> = fixed
+                        .iter()
+                        .map(|(k, v)| format!("{}={v}", self.fields[*k]))
+                        .collect();
+                    let title: Vec<String> = fixed
+                        .iter()
+                        .map(|(k, v)| format!("{} = {v}", self.fields[*k]))
+                        .collect();
+                    (format!("phase-{}", tag.join(",")), title.join(", "))
+                };
+                Slice { fixed, name, title }
+            })
+            .collect();
+        (slices, note)
+    }
+
+    /// The (x, y) axes of the phase diagrams: the first two varied axes.
+    pub fn plane(&self) -> Option<(usize, usize)> {
+        (self.varied.len() >= 2).then(|| (self.varied[0], self.varied[1]))
+    }
+
+    /// The cells of a slice, `cells[i * ny + j]` at x value i and y value j
+    /// (None where the table has no row for that point).
+    pub fn slice_grid(&self, slice: &Slice) -> Vec<Option<&Point>> {
+        let Some((kx, ky)) = self.plane() else {
+            return Vec::new();
+        };
+        let axes = &self.manifest.grid.axes;
+        let (nx, ny) = (axes[kx].values.len(), axes[ky].values.len());
+        let mut out = Vec::with_capacity(nx * ny);
+        for i in 0..nx {
+            for j in 0..ny {
+                let mut idx = vec![0usize; self.fields.len()];
+                idx[kx] = i;
+                idx[ky] = j;
+                let mut ok = true;
+                for (k, v) in &slice.fixed {
+                    match axes[*k].values.iter().position(|x| x == v) {
+                        Some(p) => idx[*k] = p,
+                        None => ok = false,
+                    }
+                }
+                out.push(if ok { self.at(&idx) } else { None });
+            }
+        }
+        out
+    }
+}
+
+/// What a phase diagram draws over its cells, computed once for the SVG
+/// and the HTML map alike.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PhaseLayers {
+    /// Iso-cost-of-transport contours of the winners' COT: (level, segments),
+    /// at round levels, levels without a segment left out.
+    pub contours: Vec<(f64, Vec<Segment>)>,
+    /// The interpolated walk–run boundary ([`walk_run_boundary`]).
+    pub boundary: Vec<Segment>,
+}
+
+/// The iso-COT contours and the walk–run boundary over a slice's cells
+/// (`grid[i * ys.len() + j]`, None where a point is missing).
+pub fn phase_layers(xs: &[f64], ys: &[f64], grid: &[Option<&Point>]) -> PhaseLayers {
+    let cot: Vec<f64> = grid
+        .iter()
+        .map(|p| p.and_then(|p| p.winner_cot).unwrap_or(f64::NAN))
+        .collect();
+    let (lo, hi) = cot
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let contours = nice_levels(lo, hi, 8)
+        .into_iter()
+        .map(|level| (level, isolines(xs, ys, &cot, level)))
+        .filter(|(_, s)| !s.is_empty())
+        .collect();
+    let walk: Vec<f64> = grid
+        .iter()
+        .map(|p| p.map_or(f64::NAN, |p| p.family_cot(&WALK_FAMILY)))
+        .collect();
+    let run: Vec<f64> = grid
+        .iter()
+        .map(|p| p.map_or(f64::NAN, |p| p.family_cot(&RUN_FAMILY)))
+        .collect();
+    let family: Vec<f64> = grid
+        .iter()
+        .map(|p| p.map_or(f64::NAN, |p| family_sign(p.winner_class.as_deref())))
+        .collect();
+    PhaseLayers {
+        contours,
+        boundary: walk_run_boundary(xs, ys, &walk, &run, &family),
+    }
+}
+
 /// Write the plots of sweep directory `dir` into `dir/plots/`; returns the
 /// files written (none when the grid has no varied axis) and notes on what
 /// was skipped and why.
 pub fn write_plots(dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>), PlotError> {
-    let man = read_manifest(dir)?;
-    let fields: Vec<String> = man.grid.axes.iter().map(|a| a.field.clone()).collect();
-    let csv = dir.join("points.csv");
-    let (points, has_stride) = read_points(&csv, &fields)?;
+    let st = SweepTable::load(dir)?;
     let out = dir.join("plots");
     std::fs::create_dir_all(&out).map_err(|e| PlotError::Draw {
         path: out.display().to_string(),
         message: e.to_string(),
     })?;
-    let varied: Vec<usize> = (0..fields.len())
-        .filter(|&k| man.grid.axes[k].values.len() > 1)
-        .collect();
     let mut written = Vec::new();
     let mut notes = Vec::new();
-    // points by their axis indices
-    let index_of = |k: usize, v: f64| man.grid.axes[k].values.iter().position(|&x| x == v);
-    let mut by_index: HashMap<Vec<usize>, &Point> = HashMap::new();
-    for p in points.values() {
-        let idx: Option<Vec<usize>> = p
-            .values
-            .iter()
-            .enumerate()
-            .map(|(k, &v)| index_of(k, v))
-            .collect();
-        if let Some(idx) = idx {
-            by_index.insert(idx, p);
-        }
-    }
-    match varied.len() {
+    let fields = &st.fields;
+    match st.varied.len() {
         0 => notes.push("no varied axis: nothing to plot".into()),
         1 => {
-            let k = varied[0];
-            let pts: Vec<&Point> = points.values().collect();
+            let k = st.varied[0];
+            let pts: Vec<&Point> = st.table.points.values().collect();
             let f = out.join("cot.svg");
             cot_curves(&f, &fields[k], k, &pts)?;
             written.push(f);
-            if has_stride {
+            if st.table.has_stride {
                 let f = out.join("stride.svg");
                 stride_curve(&f, &fields[k], k, &pts)?;
                 written.push(f);
@@ -479,68 +748,15 @@ pub fn write_plots(dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>), PlotError>
             }
         }
         _ => {
-            let (kx, ky) = (varied[0], varied[1]);
-            let rest = &varied[2..];
-            let mut slices = vec![Slice { fixed: Vec::new() }];
-            for &k in rest {
-                let mut next = Vec::new();
-                for s in &slices {
-                    for &v in &man.grid.axes[k].values {
-                        let mut f = s.fixed.clone();
-                        f.push((k, v));
-                        next.push(Slice { fixed: f });
-                    }
-                }
-                slices = next;
-            }
-            if slices.len() > MAX_SLICES {
-                notes.push(format!(
-                    "{} phase-diagram slices over {}: only the first {MAX_SLICES} written",
-                    slices.len(),
-                    rest.iter()
-                        .map(|&k| fields[k].as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ));
-                slices.truncate(MAX_SLICES);
-            }
+            let (kx, ky) = st.plane().expect("two varied axes");
+            let (slices, note) = st.slices();
+            notes.extend(note);
+            let xs = &st.manifest.grid.axes[kx].values;
+            let ys = &st.manifest.grid.axes[ky].values;
             for s in &slices {
-                let name = if s.fixed.is_empty() {
-                    "phase.svg".to_string()
-                } else {
-                    let tag: Vec<String> = s
-                        .fixed
-                        .iter()
-                        .map(|(k, v)| format!("{}={v}", fields[*k]))
-                        .collect();
-                    format!("phase-{}.svg", tag.join(","))
-                };
-                let xs = &man.grid.axes[kx].values;
-                let ys = &man.grid.axes[ky].values;
-                let cell = |i: usize, j: usize| -> Option<&Point> {
-                    let mut idx = vec![0usize; fields.len()];
-                    idx[kx] = i;
-                    idx[ky] = j;
-                    for (k, v) in &s.fixed {
-                        idx[*k] = index_of(*k, *v)?;
-                    }
-                    by_index.get(&idx).copied()
-                };
-                let grid: Vec<Option<&Point>> = (0..xs.len())
-                    .flat_map(|i| (0..ys.len()).map(move |j| (i, j)))
-                    .map(|(i, j)| cell(i, j))
-                    .collect();
-                let f = out.join(name);
-                let title = if s.fixed.is_empty() {
-                    String::new()
-                } else {
-                    s.fixed
-                        .iter()
-                        .map(|(k, v)| format!("{} = {v}", fields[*k]))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                };
-                phase_diagram(&f, (&fields[kx], xs), (&fields[ky], ys), &grid, &title)?;
+                let grid = st.slice_grid(s);
+                let f = out.join(format!("{}.svg", s.name));
+                phase_diagram(&f, (&fields[kx], xs), (&fields[ky], ys), &grid, &s.title)?;
                 written.push(f);
             }
         }
@@ -605,23 +821,9 @@ fn phase_diagram(
         }
     }
     chart.draw_series(cells).map_err(&de)?;
-    // iso-COT contours of the winning cost of transport
-    let cot: Vec<f64> = grid
-        .iter()
-        .map(|p| p.and_then(|p| p.winner_cot).unwrap_or(f64::NAN))
-        .collect();
-    let (lo, hi) = cot
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
+    let layers = phase_layers(xs, ys, grid);
     let grey = RGBColor(60, 60, 60);
-    for level in nice_levels(lo, hi, 8) {
-        let segs = isolines(xs, ys, &cot, level);
-        if segs.is_empty() {
-            continue;
-        }
+    for (level, segs) in &layers.contours {
         chart
             .draw_series(
                 segs.iter()
@@ -638,23 +840,10 @@ fn phase_diagram(
             )))
             .map_err(&de)?;
     }
-    // the walk–run boundary
-    let walk: Vec<f64> = grid
-        .iter()
-        .map(|p| p.map_or(f64::NAN, |p| p.family_cot(&WALK_FAMILY)))
-        .collect();
-    let run: Vec<f64> = grid
-        .iter()
-        .map(|p| p.map_or(f64::NAN, |p| p.family_cot(&RUN_FAMILY)))
-        .collect();
-    let family: Vec<f64> = grid
-        .iter()
-        .map(|p| p.map_or(f64::NAN, |p| family_sign(p.winner_class.as_deref())))
-        .collect();
-    let boundary = walk_run_boundary(xs, ys, &walk, &run, &family);
     chart
         .draw_series(
-            boundary
+            layers
+                .boundary
                 .iter()
                 .map(|s| PathElement::new(vec![s[0], s[1]], BLACK.stroke_width(3))),
         )

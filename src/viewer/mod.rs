@@ -7,6 +7,8 @@
 //! `<script type="application/json">` element with `<`, `>` and `&` written
 //! as JSON escapes, so no string in the data can close the element.
 
+pub mod sweep;
+
 use crate::search::Solution;
 use serde::Serialize;
 use serde_json::Value;
@@ -15,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 const PAGE: &str = include_str!("../../assets/viewer.html");
 const PAGE_JS: &str = include_str!("../../assets/viewer.js");
-const PAGE_CSS: &str = include_str!("../../assets/viewer.css");
+pub(crate) const PAGE_CSS: &str = include_str!("../../assets/viewer.css");
 const GALLERY: &str = include_str!("../../assets/gallery.html");
 const GALLERY_JS: &str = include_str!("../../assets/gallery.js");
 
@@ -55,8 +57,11 @@ pub enum ViewError {
     NoGait(PathBuf, String),
     /// A directory that is not a sweep.
     NotASweep(PathBuf, String),
-    /// A sweep directory: its phase map is not implemented yet.
-    SweepUnsupported(PathBuf),
+    /// A sweep directory whose manifest `sweep.json` cannot be read.
+    BadManifest(PathBuf, String),
+    /// A sweep directory whose `points.csv` is missing or corrupt; the
+    /// message names the line and column.
+    BadTable(PathBuf, String),
 }
 
 impl fmt::Display for ViewError {
@@ -88,9 +93,14 @@ impl fmt::Display for ViewError {
                 "{} is a directory but not a sweep ({why}); pass a gait JSON file instead",
                 p.display()
             ),
-            ViewError::SweepUnsupported(p) => write!(
+            ViewError::BadManifest(p, why) => write!(
                 f,
-                "{} is a sweep directory ({SWEEP_MANIFEST}); its phase map is not implemented yet: view one point's gait JSON instead",
+                "{} is a sweep directory but its manifest cannot be read: {why}",
+                p.display()
+            ),
+            ViewError::BadTable(p, why) => write!(
+                f,
+                "{}: {why}; the sweep map needs the table `gaitopt sweep` writes (rebuild it with `gaitopt sweep --resume` from journal.jsonl)",
                 p.display()
             ),
         }
@@ -319,7 +329,7 @@ pub fn html_escape(s: &str) -> String {
 
 /// Fill `{{NAME}}` markers of `template` in one pass (inserted text is never
 /// scanned again). An unknown marker is a bug in the template.
-fn fill(template: &str, subs: &[(&str, &str)]) -> String {
+pub(crate) fn fill(template: &str, subs: &[(&str, &str)]) -> String {
     let mut out =
         String::with_capacity(template.len() + subs.iter().map(|s| s.1.len()).sum::<usize>());
     let mut rest = template;
