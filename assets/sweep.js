@@ -135,7 +135,7 @@
     details.appendChild(node('p', {}, valuesText(p.values)));
     var t = node('table', {});
     var head = node('tr', {});
-    ['structure', 'class', 'status', 'objective', 'metabolic', 'COT', 'start'].forEach(function (h) { head.appendChild(node('th', {}, h)); });
+    ['structure', 'class', 'status', 'objective', 'metab.', 'COT', 'start'].forEach(function (h) { head.appendChild(node('th', {}, h)); });
     t.appendChild(head);
     p.rows.forEach(function (r) {
       var tr = node('tr', { 'class': r.winner ? 'win' : '' });
@@ -171,6 +171,9 @@
       gaitMsg.hidden = true;
       frame.hidden = false;
       frame.src = p.page + '#embed';
+      // bring the animation into view when the click was far above it
+      var box = frame.getBoundingClientRect();
+      if (box.top > window.innerHeight - 120 || box.bottom < 0) frame.scrollIntoView({ block: 'nearest' });
     } else {
       frame.hidden = true;
       frame.removeAttribute('src');
@@ -236,6 +239,7 @@
     return null;
   }
   var counts = {};
+  var curveClasses = [];
   function drawMap(si) {
     var kx = data.plane[0], ky = data.plane[1];
     var xs = data.axes[kx].values, ys = data.axes[ky].values, ny = ys.length;
@@ -340,14 +344,22 @@
       strip.appendChild(r);
     });
     root.appendChild(strip);
-    root.appendChild(svg('text', { x: M.l + 4, y: H - M.b - STRIP - 2, 'font-size': 11, fill: '#667085' }, 'winner at each value'));
-    Object.keys(series).sort().forEach(function (c) {
+    root.appendChild(svg('text', { x: M.l + 4, y: H - M.b - STRIP - 2, 'font-size': 11, fill: '#667085', 'pointer-events': 'none' }, 'winner at each value'));
+    // the classes that win most are drawn last (on top); curves drawn
+    // earlier are wider, so a curve that coincides with another (two
+    // structures reaching one optimum) shows as a coloured halo around it
+    var wins = {};
+    pts.forEach(function (p) { var c = classOf(p); wins[c] = (wins[c] || 0) + 1; });
+    var order = Object.keys(series).sort(function (a, b) { return (wins[a] || 0) - (wins[b] || 0) || (a < b ? -1 : 1); });
+    curveClasses = order.slice();
+    order.forEach(function (c, n) {
       var s = series[c];
       var col = colour[c] || colour.other;
-      root.appendChild(svg('polyline', { 'class': 'curve', 'data-class': c, fill: 'none', stroke: col, 'stroke-width': 2,
+      var wide = 2 + 3 * (order.length - 1 - n);
+      root.appendChild(svg('polyline', { 'class': 'curve', 'data-class': c, fill: 'none', stroke: col, 'stroke-width': wide, 'stroke-opacity': 0.9,
         points: s.map(function (q) { return sx(q[0]).toFixed(1) + ',' + sy(q[1]).toFixed(1); }).join(' ') }));
       s.forEach(function (q) {
-        var d = svg('circle', { 'class': 'dot', 'data-id': q[2].id, 'data-class': c, cx: sx(q[0]), cy: sy(q[1]), r: 4, fill: col });
+        var d = svg('circle', { 'class': 'dot', 'data-id': q[2].id, 'data-class': c, cx: sx(q[0]), cy: sy(q[1]), r: 3 + wide / 2, fill: col });
         hook(d, q[2]);
         root.appendChild(d);
       });
@@ -362,7 +374,10 @@
     var q = pts.filter(function (p) { var w = winnerRow(p); return w && w.optimal_stride_length !== null; });
     var ds = q.map(function (p) { return winnerRow(p).optimal_stride_length; });
     var lo = Math.min.apply(null, ds), hi = Math.max.apply(null, ds);
-    var pad = hi > lo ? 0.08 * (hi - lo) : 0.1 * Math.max(Math.abs(lo), 1);
+    var bounds = data.stride_bounds || [null, null];
+    // a flat curve (D* on a bound) gets a readable range around it
+    if (hi - lo < 0.02 * Math.max(Math.abs(lo), 0.1)) { var mid = (lo + hi) / 2; lo = mid - 0.1 * Math.max(mid, 0.5); hi = mid + 0.1 * Math.max(mid, 0.5); }
+    var pad = 0.08 * (hi - lo);
     var H2 = 360;
     var sy = scale(lo - pad, hi + pad, H2 - M.b, M.t);
     var root = svg('svg', { id: 'stride', 'class': 'chart', viewBox: '0 0 ' + W + ' ' + H2, role: 'img', 'aria-label': 'optimal stride length against ' + axisTitle(k) });
@@ -374,10 +389,18 @@
       hook(d, p);
       root.appendChild(d);
     });
+    bounds.forEach(function (b, n) {
+      if (b === null || !isFinite(b) || b < lo - pad || b > hi + pad) return;
+      root.appendChild(svg('line', { 'class': 'bound', 'pointer-events': 'none', x1: M.l, x2: W - M.r, y1: sy(b), y2: sy(b), stroke: '#667085', 'stroke-dasharray': '5 4' }));
+      root.appendChild(svg('text', { x: W - M.r - 4, y: sy(b) + (n === 0 ? 14 : -5), 'text-anchor': 'end', 'font-size': 11, fill: '#667085', 'pointer-events': 'none' },
+        (n === 0 ? 'lower bound stride_length_min = ' : 'upper bound stride_length_max = ') + short(b)));
+    });
+    var atMin = bounds[0] !== null && ds.every(function (d) { return Math.abs(d - bounds[0]) <= 1e-3 * Math.max(1, bounds[0]); });
     var saveH = H; H = H2;
     axes(root, sx, sy, ticks(xs, 13), niceTicks(lo - pad, hi + pad, 5), axisTitle(k), 'optimal stride length D [l] (winner)');
     H = saveH;
-    charts.appendChild(node('h2', { style: 'margin-top:8px' }, 'Optimal stride length of the winning gait'));
+    charts.appendChild(node('h2', { style: 'margin-top:8px' }, 'Optimal stride length of the winning gait' +
+      (atMin ? ' — at its lower bound at every speed (an active constraint, not an interior optimum)' : '')));
     charts.appendChild(root);
   }
 
@@ -404,7 +427,10 @@
     data.classes.forEach(function (c) {
       if (counts[c.name]) item(box(c.colour), c.name, c.description, counts[c.name]);
     });
-    var absent = data.classes.filter(function (c) { return !counts[c.name]; }).map(function (c) { return c.name; });
+    var curveOnly = data.classes.filter(function (c) { return !counts[c.name] && curveClasses.indexOf(c.name) >= 0; });
+    if (curveOnly.length) lg.appendChild(node('h2', { style: 'margin-top:8px' }, 'Also a curve (winning nowhere)'));
+    curveOnly.forEach(function (c) { item(box(c.colour), c.name, c.description, 0); });
+    var absent = data.classes.filter(function (c) { return !counts[c.name] && curveClasses.indexOf(c.name) < 0; }).map(function (c) { return c.name; });
     if (counts.failed) item(box(FAILED_FILL), 'no converged gait', 'every structure failed here (hover for each one\'s status); never shown as a class', counts.failed);
     if (counts.missing) item(box('#ffffff', { stroke: '#c0392b', 'stroke-dasharray': '3 2' }), 'missing', 'no row in points.csv: not solved, or a shard not merged', counts.missing);
     if (data.plane) {

@@ -1,6 +1,7 @@
 //! `gaitopt view`: a gait JSON becomes one self-contained page; bad input (a
 //! non-gait JSON, a truncated file, an empty or non-sweep directory, a
-//! failure record, a missing file) exits 2 with a message naming what is
+//! failure record, a missing file; for a sweep directory a bad manifest or
+//! a corrupt or missing points.csv) exits 2 with a message naming what is
 //! wrong, and never panics. The page itself is tested in a browser by
 //! tests/viewer (pytest + chromium).
 
@@ -217,7 +218,7 @@ fn bad_input_exits_2_with_a_message_naming_what_is_wrong() {
     std::fs::write(sweep.join("sweep.json"), "{}").unwrap();
     expect_bad(
         &["view", s(&sweep)],
-        &["sweep directory", "not implemented"],
+        &["sweep directory", "manifest", "sweep.json"],
     );
 
     expect_bad(
@@ -229,4 +230,161 @@ fn bad_input_exits_2_with_a_message_naming_what_is_wrong() {
     for n in ["a.html", "b.html"] {
         assert!(!out(n).exists(), "{n} written");
     }
+}
+
+/// A tiny real sweep (2 × 2 points, walking only, 16 intervals, one start).
+fn tiny_sweep(dir: &Path) {
+    let out = gaitopt(&[
+        "sweep",
+        "--out",
+        s(dir),
+        "--intervals",
+        "16",
+        "--starts",
+        "1",
+        "--structure",
+        "s1 d s2 d",
+        "--grid",
+        "speed=0.3:0.5:2",
+        "--grid",
+        "stride_length=0.8:1.0:2",
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The JSON inlined in a sweep map page.
+fn map_data(page: &str) -> serde_json::Value {
+    let start = page
+        .find(r#"<script type="application/json" id="sweep-data">"#)
+        .expect("sweep-data element");
+    let body = &page[start..];
+    let body = &body[body.find('>').unwrap() + 1..];
+    serde_json::from_str(&body[..body.find("</script>").unwrap()]).unwrap()
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let t = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &t);
+        } else {
+            std::fs::copy(e.path(), t).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_sweep_directory_gets_a_map_and_one_page_per_point() {
+    let root = scratch("sweep-map");
+    let dir = root.join("sweep");
+    tiny_sweep(&dir);
+    let out = gaitopt(&["view", s(&dir)]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("warning"), "{err}");
+    let page = std::fs::read_to_string(dir.join("map.html")).unwrap();
+    let code = page.replace("http://www.w3.org/2000/svg", "");
+    for bad in ["http://", "https://", "<link", "import(", "fetch("] {
+        assert!(!code.contains(bad), "page has `{bad}`");
+    }
+    let data = map_data(&page);
+    let points = data["points"].as_array().unwrap();
+    assert_eq!(points.len(), 4);
+    assert!(data["missing"].as_array().unwrap().is_empty());
+    // every point with a winner has its viewer page, holding the gait of
+    // that point (the speed is inlined as the gait JSON has it)
+    for p in points {
+        let id = p["id"].as_str().unwrap();
+        assert!(p["winner"].is_u64(), "{id} has no winner");
+        assert_eq!(p["page"], format!("map-points/{id}.html"));
+        let html = std::fs::read_to_string(dir.join(format!("map-points/{id}.html"))).unwrap();
+        let gait: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(format!("gaits/{id}.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(gait["speed"].as_f64(), p["values"][0].as_f64(), "{id}");
+        assert_eq!(gait["stride_length"].as_f64(), p["values"][1].as_f64(), "{id}");
+        assert!(html.contains("window.gaitViewer"), "{id}");
+    }
+    // -o elsewhere: the point pages go beside the map, named after it
+    let other = root.join("elsewhere").join("vmap.html");
+    let out = gaitopt(&["view", s(&dir), "-o", s(&other), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stdout.is_empty());
+    assert!(root.join("elsewhere/vmap-points/p000003.html").is_file());
+}
+
+#[test]
+fn a_broken_sweep_directory_is_named_in_an_error_or_shown_in_the_page() {
+    let root = scratch("sweep-bad");
+    let good = root.join("good");
+    tiny_sweep(&good);
+    let fresh = |name: &str| {
+        let d = root.join(name);
+        copy_dir(&good, &d);
+        d
+    };
+    let csv_of = |d: &Path| std::fs::read_to_string(d.join("points.csv")).unwrap();
+
+    // a corrupt number: exit 2 naming the file, the line and the column
+    let d = fresh("corrupt");
+    let text = csv_of(&d);
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let head: Vec<&str> = lines[0].split(',').collect();
+    let k = head.iter().position(|h| *h == "cost").unwrap();
+    let mut cells: Vec<String> = lines[2].split(',').map(str::to_string).collect();
+    cells[k] = "abc".into();
+    lines[2] = cells.join(",");
+    std::fs::write(d.join("points.csv"), lines.join("\n") + "\n").unwrap();
+    expect_bad(&["view", s(&d)], &["points.csv", "line 3", "`cost`", "abc"]);
+    assert!(!d.join("map.html").exists());
+
+    // a row cut short (a torn copy)
+    let d = fresh("torn");
+    let text = csv_of(&d);
+    std::fs::write(d.join("points.csv"), &text[..text.len() - 40]).unwrap();
+    expect_bad(&["view", s(&d)], &["points.csv"]);
+
+    // no table at all
+    let d = fresh("no-table");
+    std::fs::remove_file(d.join("points.csv")).unwrap();
+    expect_bad(&["view", s(&d)], &["points.csv"]);
+
+    // a missing gait file: the map is written, the warning and the page name it
+    let d = fresh("no-gait");
+    std::fs::remove_file(d.join("gaits/p000001.json")).unwrap();
+    let out = gaitopt(&["view", s(&d), "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("warning") && err.contains("p000001.json"), "{err}");
+    let data = map_data(&std::fs::read_to_string(d.join("map.html")).unwrap());
+    let p1 = &data["points"][1];
+    assert_eq!(p1["id"], "p000001");
+    assert!(p1["page"].is_null());
+    assert!(p1["gait_problem"].as_str().unwrap().contains("p000001.json"));
+    assert!(data["problems"][0].as_str().unwrap().contains("p000001.json"));
+
+    // a point without rows (a shard not merged): shown as missing, named
+    let d = fresh("missing-point");
+    let text = csv_of(&d);
+    let kept: Vec<&str> = text.lines().filter(|l| !l.starts_with("p000002,")).collect();
+    std::fs::write(d.join("points.csv"), kept.join("\n") + "\n").unwrap();
+    let out = gaitopt(&["view", s(&d), "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("1 of 4 grid points have no row") && err.contains("p000002"), "{err}");
+    let data = map_data(&std::fs::read_to_string(d.join("map.html")).unwrap());
+    assert_eq!(data["missing"][0]["id"], "p000002");
+    assert_eq!(data["points"].as_array().unwrap().len(), 3);
+    // its cell is empty in the slice (never given a class)
+    let ny = 2;
+    let cells = data["slices"][0]["cells"].as_array().unwrap();
+    assert!(cells[ny].is_null(), "{cells:?}");
 }

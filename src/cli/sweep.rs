@@ -586,18 +586,22 @@ fn resume_command() -> String {
         args.push("--resume".into());
     }
     args.iter()
-        .map(|a| {
-            if !a.is_empty()
-                && a.chars()
-                    .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+".contains(c))
-            {
-                a.clone()
-            } else {
-                format!("'{}'", a.replace('\'', "'\\''"))
-            }
-        })
+        .map(|a| shell_quote(a))
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// A word as a POSIX shell would need it: as is when plain, else in single
+/// quotes.
+fn shell_quote(a: &str) -> String {
+    if !a.is_empty()
+        && a.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+".contains(c))
+    {
+        a.to_string()
+    } else {
+        format!("'{}'", a.replace('\'', "'\\''"))
+    }
 }
 
 /// Write the plots of `dir`; returns the exit code. After a sweep or merge
@@ -612,6 +616,12 @@ fn run_plot(dir: &Path, quiet: bool, after_run: bool) -> i32 {
                 }
                 for f in &files {
                     println!("wrote {}", f.display());
+                }
+                if !files.is_empty() {
+                    println!(
+                        "the interactive map (hover, click to animate): gaitopt view {}",
+                        shell_quote(&dir.display().to_string())
+                    );
                 }
             }
             0

@@ -5,7 +5,7 @@
 //! which the map shows in an embedded frame when a cell is clicked.
 //!
 //! Why per-point pages rather than every gait inlined in the map: a gait
-//! JSON is 40–80 kB at 60 intervals, so a 336-point map would be a 15–30 MB
+//! JSON is 30–50 kB at 60 intervals, so a 336-point map would be a 10–17 MB
 //! page before it drew anything; a point page is the ordinary viewer page
 //! (it also works alone, with its plots and units), and a frame loads it
 //! from `file://` with no fetch (which Chromium refuses on `file://`).
@@ -123,6 +123,8 @@ struct MapData {
     curve_axis: Option<usize>,
     /// Whether the winners carry an optimal stride length (free stride).
     free_stride: bool,
+    /// Bounds [D_min, D_max] of a free stride length (l).
+    stride_bounds: Option<(f64, f64)>,
     classes: Vec<ClassInfo>,
     points: Vec<PointData>,
     slices: Vec<SliceData>,
@@ -323,6 +325,12 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
         plane: st.plane(),
         curve_axis: (st.varied.len() == 1).then(|| st.varied[0]),
         free_stride: st.table.has_stride,
+        stride_bounds: st.table.has_stride.then(|| {
+            (
+                base.stride_length_min.unwrap_or(f64::NAN),
+                base.stride_length_max.unwrap_or(f64::NAN),
+            )
+        }),
         classes: CLASSES
             .iter()
             .map(|(name, description)| ClassInfo {

@@ -1,0 +1,237 @@
+"""The sweep map (`gaitopt view DIR/`) in a real headless browser (Debian's
+chromium): a small springless C_w (V, D) sweep and a free-stride COT curve
+are solved in the fixture (30 intervals, one start), turned into pages, and
+opened from file://. The rendered cells must carry points.csv's winners,
+walking must win at the lowest speed and running at the highest (the
+springless biped, Srinivasan & Ruina 2006; Srinivasan 2011 §4), hovering a
+cell must show that row's numbers and clicking it must load the gait of
+that cell's speed and stride; broken directories get a message in the page."""
+
+from __future__ import annotations
+
+import csv
+import shutil
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from conftest import SHOTS, run
+
+SPEEDS = [0.2, 0.6, 1.0, 1.4, 1.8]
+STRIDES = [0.8, 1.4, 2.0]
+RUNNING = {"run", "grounded_run"}
+
+
+def fmt4(v: float) -> str:
+    """The page's number format for a cost: 4 decimals, exponent below 1e-3."""
+    a = abs(v)
+    if a != 0 and (a < 1e-3 or a >= 1e5):
+        return f"{v:.3e}".replace("e-0", "e-").replace("e+0", "e+")
+    return f"{v:.4f}"
+
+
+class Sweep:
+    """A sweep directory, its table and its map page."""
+
+    def __init__(self, root: Path, name: str, args: list[str]):
+        self.dir = root / name
+        r = run(["sweep", "--out", self.dir, "--quiet", *args])
+        assert r.returncode == 0, f"sweep {name}: {r.stderr}"
+        self.view()
+
+    def view(self):
+        self.map = self.dir / "map.html"
+        r = run(["view", self.dir])
+        assert r.returncode == 0, r.stderr
+        self.stderr = r.stderr
+        with open(self.dir / "points.csv", newline="") as f:
+            self.rows = list(csv.DictReader(f))
+        self.winners = {r["point_id"]: r for r in self.rows if r["winner"] == "true"}
+        self.ids = sorted({r["point_id"] for r in self.rows})
+
+    @property
+    def url(self) -> str:
+        return self.map.as_uri()
+
+
+@pytest.fixture(scope="module")
+def root():
+    d = Path(tempfile.mkdtemp(prefix="gaitopt-sweep-map-"))
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def vmap(root) -> Sweep:
+    # the three structures of `auto`, springless telescoping biped, work cost
+    return Sweep(root, "vmap", ["--intervals", "30", "--starts", "1",
+                                "--grid", "speed=0.2:1.8:5", "--grid", "stride_length=0.8:2.0:3"])
+
+
+@pytest.fixture(scope="module")
+def curve(root) -> Sweep:
+    return Sweep(root, "cot", ["--intervals", "30", "--starts", "1", "--stride", "free",
+                               "--stride-min", "0.4", "--stride-max", "3.0",
+                               "--structure", "auto", "--grid", "speed=0.3:1.8:4"])
+
+
+def open_map(watched, sweep: Sweep):
+    w = watched(viewport=(1280, 1000))
+    page = w.open(sweep.url)
+    page.wait_for_function("window.sweepMap !== undefined")
+    return w, page
+
+
+def cells(page):
+    return page.eval_on_selector_all(
+        "#map rect.cell", "els => els.map(e => [e.dataset.id, e.dataset.class, +e.dataset.x, +(e.dataset.y || 'NaN')])")
+
+
+def test_map_loads_cleanly_and_its_cells_are_the_tables_winners(vmap, watched):
+    w, page = open_map(watched, vmap)
+    assert w.errors == [], w.errors
+    assert w.failed == [], w.failed
+    assert w.requests == [vmap.url], w.requests  # nothing fetched until a click
+    got = cells(page)
+    assert len(got) == len(SPEEDS) * len(STRIDES)
+    for pid, cls, v, d in got:
+        win = vmap.winners.get(pid)
+        if win is None:
+            assert cls == "failed", pid  # never shown as a class
+        else:
+            assert cls == win["gait_class"], (pid, cls, win)
+            assert (float(win["speed"]), float(win["stride_length"])) == (v, d)
+    # the legend names every class that wins somewhere, with what it means
+    legend = page.locator("#legend").inner_text()
+    for cls in {c for _, c, _, _ in got if c != "failed"}:
+        assert cls in legend
+    assert "walk–run boundary" in legend and "iso-COT" in legend
+    assert "vaults over the stance leg" in legend  # walk explained
+    # axes are named with their symbols and units
+    texts = page.eval_on_selector_all("#map .axis-title", "els => els.map(e => e.textContent)")
+    assert texts == ["speed V [√(g l)]", "stride_length D [l]"]
+    page.screenshot(path=str(SHOTS / "sweep_map.png"), full_page=True)
+
+
+def test_walking_wins_at_low_speed_running_at_high_speed_and_the_boundary_lies_between(vmap, watched):
+    # Srinivasan & Ruina 2006 (fig. 2) for the springless biped under C_w:
+    # walking at V = 0.2 for every D here, running at V = 1.8 for every D
+    # here (the reduced 7 × 7 map of the README: running everywhere at V ≥ 1.7)
+    w, page = open_map(watched, vmap)
+    by_v: dict[float, set[str]] = {}
+    for _, cls, v, _ in cells(page):
+        by_v.setdefault(v, set()).add(cls)
+    assert by_v[SPEEDS[0]] == {"walk"}, by_v
+    assert by_v[SPEEDS[-1]] <= RUNNING, by_v
+    # the interpolated boundary is drawn, and every vertex of it lies
+    # strictly between the slowest and the fastest speed
+    boundary = page.evaluate("sweepMap.data.slices[0].boundary")
+    assert boundary, "no walk–run boundary"
+    for seg in boundary:
+        for x, y in seg:
+            assert SPEEDS[0] < x < SPEEDS[-1], seg
+            assert STRIDES[0] <= y <= STRIDES[-1], seg
+    assert page.locator("#boundary").get_attribute("d").startswith("M")
+    assert page.locator("#contours path.contour").count() >= 1
+
+
+def test_hover_shows_the_rows_numbers(vmap, watched):
+    w, page = open_map(watched, vmap)
+    for pid in [vmap.ids[0], vmap.ids[len(vmap.ids) // 2], vmap.ids[-1]]:
+        win = vmap.winners[pid]
+        page.locator(f'#map rect.cell[data-id="{pid}"]').hover()
+        tip = page.locator("#tip")
+        assert tip.is_visible()
+        text = tip.inner_text()
+        assert pid in text
+        assert f"V [√(g l)]\t{float(win['speed']):g}" in text.replace(" \t", "\t"), text
+        assert win["gait_class"] in text and win["structure"] in text
+        assert "smoothed objective" in text and fmt4(float(win["cost"])) in text, text
+        assert "exact metabolic cost" in text and fmt4(float(win["metabolic_cost"])) in text, text
+        assert fmt4(float(win["cost_of_transport"])) in text, text
+        assert win["status"] in text
+        assert ("warm" if win["warm"] == "true" else "cold") in text
+    page.mouse.move(2, 2)
+    assert not page.locator("#tip").is_visible()
+    assert w.errors == [], w.errors
+
+
+def test_click_loads_the_gait_of_that_cells_speed_and_stride(vmap, watched):
+    w, page = open_map(watched, vmap)
+    for pid in [vmap.ids[0], vmap.ids[-1]]:
+        win = vmap.winners[pid]
+        page.locator(f'#map rect.cell[data-id="{pid}"]').click()
+        frame_el = page.locator("#gait-frame")
+        assert frame_el.is_visible()
+        frame = page.frame_locator("#gait-frame")
+        handle = frame_el.element_handle().content_frame()
+        handle.wait_for_function("window.gaitViewer !== undefined && gaitViewer.data.speed !== undefined")
+        got = handle.evaluate("[gaitViewer.data.speed, gaitViewer.data.stride_length, gaitViewer.data.structure]")
+        assert got[0] == float(win["speed"]) and got[1] == float(win["stride_length"]), (pid, got)
+        assert got[2] == win["structure"]
+        assert frame.locator("#stage").is_visible()
+        assert page.locator(f'#map rect.cell.selected[data-id="{pid}"]').count() == 1
+        assert pid in page.locator("#details").inner_text()
+    page.wait_for_timeout(300)
+    page.screenshot(path=str(SHOTS / "sweep_map_clicked.png"), full_page=True)
+    assert w.errors == [], w.errors
+    assert w.failed == [], w.failed
+
+
+def test_a_missing_gait_file_and_a_missing_point_are_shown_not_hidden(vmap, root, watched):
+    d = root / "broken"
+    shutil.copytree(vmap.dir, d)
+    lost_gait, lost_point = vmap.ids[1], vmap.ids[4]
+    (d / "gaits" / f"{lost_gait}.json").unlink()
+    lines = (d / "points.csv").read_text().splitlines()
+    (d / "points.csv").write_text("\n".join(l for l in lines if not l.startswith(lost_point + ",")) + "\n")
+    r = run(["view", d])
+    assert r.returncode == 0, r.stderr
+    assert f"{lost_gait}.json" in r.stderr and lost_point in r.stderr
+    w = watched(viewport=(1280, 1000))
+    page = w.open((d / "map.html").as_uri())
+    page.wait_for_function("window.sweepMap !== undefined")
+    banner = page.locator("#problems").inner_text()
+    assert f"{lost_gait}.json" in banner
+    assert f"1 of {len(SPEEDS) * len(STRIDES)} grid points have no row" in banner and lost_point in banner
+    assert page.locator(f'#map rect.cell.missing[data-id="{lost_point}"]').count() == 1
+    assert "missing" in page.locator("#legend").inner_text()
+    page.locator(f'#map rect.cell[data-id="{lost_gait}"]').click()
+    msg = page.locator("#gait-msg")
+    assert msg.is_visible() and f"{lost_gait}.json" in msg.inner_text()
+    assert not page.locator("#gait-frame").is_visible()
+    page.locator(f'#map rect.cell[data-id="{lost_point}"]').click()
+    assert "no row in points.csv" in msg.inner_text()
+    page.screenshot(path=str(SHOTS / "sweep_map_broken.png"), full_page=True)
+    assert w.errors == [], w.errors
+
+
+def test_free_stride_curve_shows_cot_per_class_and_the_optimal_stride(curve, watched):
+    w, page = open_map(watched, curve)
+    assert w.errors == [], w.errors
+    # the winner strip: one cell per speed with the table's winning class
+    got = cells(page)
+    assert len(got) == 4
+    for pid, cls, v, _ in got:
+        win = curve.winners.get(pid)
+        assert cls == (win["gait_class"] if win else "failed"), pid
+    # one COT curve per class that converged somewhere
+    classes = {r["gait_class"] for r in curve.rows if r["status"] in ("converged", "acceptable") and r["gait_class"]}
+    drawn = set(page.eval_on_selector_all("#map polyline.curve", "els => els.map(e => e.dataset.class)"))
+    assert drawn == classes
+    # the optimal stride chart, and a click on its dot loads that point's gait
+    # at the optimal D of the table
+    dots = page.locator("#stride circle.dot")
+    assert dots.count() == len(curve.winners)
+    pid = curve.ids[-1]
+    page.locator(f'#stride circle.dot[data-id="{pid}"]').click()
+    handle = page.locator("#gait-frame").element_handle().content_frame()
+    handle.wait_for_function("window.gaitViewer !== undefined && gaitViewer.data.speed !== undefined")
+    v, d = handle.evaluate("[gaitViewer.data.speed, gaitViewer.data.stride_length]")
+    win = curve.winners[pid]
+    assert v == float(win["speed"])
+    assert abs(d - float(win["optimal_stride_length"])) <= 1e-12 * max(1.0, d)
+    page.wait_for_timeout(300)
+    page.screenshot(path=str(SHOTS / "sweep_cot_curve.png"), full_page=True)
+    assert w.errors == [], w.errors
