@@ -26,13 +26,17 @@
     if (text !== undefined) e.textContent = text;
     return e;
   }
+  // four significant digits (costs span 1e-3 to 1 across a map)
   function f(v, d) {
     if (v === null || v === undefined || !isFinite(v)) return '—';
+    if (d !== undefined) return v.toFixed(d);
     var a = Math.abs(v);
-    if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(3);
-    return v.toFixed(d === undefined ? 4 : d);
+    if (a === 0) return '0';
+    if (a < 1e-4 || a >= 1e4) return v.toExponential(3);
+    return v.toFixed(Math.max(0, 3 - Math.floor(Math.log10(a))));
   }
   function short(v) { return String(Math.round(v * 1e6) / 1e6); }
+  function tick(v) { return String(+v.toPrecision(3)); }
   function axisSym(k) { var a = data.axes[k]; return a.symbol || a.field; }
   function axisTitle(k) {
     var a = data.axes[k];
@@ -144,7 +148,7 @@
       t.appendChild(tr);
     });
     details.appendChild(t);
-    details.appendChild(node('p', { 'class': 'desc' }, 'Bold: the winner (least smoothed objective). objective: smoothed cost per stride; metabolic: exact b1 W⁺ + b2 W⁻ (the cost model\'s exact value) per stride, m g l.'));
+    details.appendChild(node('p', { 'class': 'desc' }, 'Bold: the winner (least smoothed objective). objective: the smoothed cost per stride; metab.: the cost model\'s exact (unsmoothed) value per stride (b1 W⁺ + b2 W⁻ for the work cost), m g l; start: whether the structure\'s best start was the warm (continuation) one.'));
     p.rows.filter(function (r) { return r.message; }).forEach(function (r) {
       details.appendChild(node('p', { 'class': 'msg' }, r.structure + ': ' + r.message));
     });
@@ -216,11 +220,11 @@
     g.appendChild(svg('line', { x1: x0, y1: M.t, x2: x0, y2: y0 }));
     xt.forEach(function (v) {
       g.appendChild(svg('line', { x1: sx(v), y1: y0, x2: sx(v), y2: y0 + 5 }));
-      g.appendChild(svg('text', { x: sx(v), y: y0 + 18, 'text-anchor': 'middle' }, short(v)));
+      g.appendChild(svg('text', { x: sx(v), y: y0 + 18, 'text-anchor': 'middle' }, tick(v)));
     });
     yt.forEach(function (v) {
       g.appendChild(svg('line', { x1: x0 - 5, y1: sy(v), x2: x0, y2: sy(v) }));
-      g.appendChild(svg('text', { x: x0 - 8, y: sy(v) + 4, 'text-anchor': 'end' }, short(v)));
+      g.appendChild(svg('text', { x: x0 - 8, y: sy(v) + 4, 'text-anchor': 'end' }, tick(v)));
     });
     g.appendChild(svg('text', { 'class': 'axis-title', x: (M.l + W - M.r) / 2, y: H - 14, 'text-anchor': 'middle' }, xTitle));
     g.appendChild(svg('text', { 'class': 'axis-title', x: 16, y: (M.t + H - M.b) / 2, 'text-anchor': 'middle', transform: 'rotate(-90 16 ' + (M.t + H - M.b) / 2 + ')' }, yTitle));

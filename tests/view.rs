@@ -310,13 +310,21 @@ fn a_sweep_directory_gets_a_map_and_one_page_per_point() {
         )
         .unwrap();
         assert_eq!(gait["speed"].as_f64(), p["values"][0].as_f64(), "{id}");
-        assert_eq!(gait["stride_length"].as_f64(), p["values"][1].as_f64(), "{id}");
+        assert_eq!(
+            gait["stride_length"].as_f64(),
+            p["values"][1].as_f64(),
+            "{id}"
+        );
         assert!(html.contains("window.gaitViewer"), "{id}");
     }
     // -o elsewhere: the point pages go beside the map, named after it
     let other = root.join("elsewhere").join("vmap.html");
     let out = gaitopt(&["view", s(&dir), "-o", s(&other), "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(out.stdout.is_empty());
     assert!(root.join("elsewhere/vmap-points/p000003.html").is_file());
 }
@@ -363,23 +371,38 @@ fn a_broken_sweep_directory_is_named_in_an_error_or_shown_in_the_page() {
     let out = gaitopt(&["view", s(&d), "--quiet"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
-    assert!(err.contains("warning") && err.contains("p000001.json"), "{err}");
+    assert!(
+        err.contains("warning") && err.contains("p000001.json"),
+        "{err}"
+    );
     let data = map_data(&std::fs::read_to_string(d.join("map.html")).unwrap());
     let p1 = &data["points"][1];
     assert_eq!(p1["id"], "p000001");
     assert!(p1["page"].is_null());
-    assert!(p1["gait_problem"].as_str().unwrap().contains("p000001.json"));
-    assert!(data["problems"][0].as_str().unwrap().contains("p000001.json"));
+    assert!(p1["gait_problem"]
+        .as_str()
+        .unwrap()
+        .contains("p000001.json"));
+    assert!(data["problems"][0]
+        .as_str()
+        .unwrap()
+        .contains("p000001.json"));
 
     // a point without rows (a shard not merged): shown as missing, named
     let d = fresh("missing-point");
     let text = csv_of(&d);
-    let kept: Vec<&str> = text.lines().filter(|l| !l.starts_with("p000002,")).collect();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with("p000002,"))
+        .collect();
     std::fs::write(d.join("points.csv"), kept.join("\n") + "\n").unwrap();
     let out = gaitopt(&["view", s(&d), "--quiet"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
-    assert!(err.contains("1 of 4 grid points have no row") && err.contains("p000002"), "{err}");
+    assert!(
+        err.contains("1 of 4 grid points have no row") && err.contains("p000002"),
+        "{err}"
+    );
     let data = map_data(&std::fs::read_to_string(d.join("map.html")).unwrap());
     assert_eq!(data["missing"][0]["id"], "p000002");
     assert_eq!(data["points"].as_array().unwrap().len(), 3);

@@ -554,7 +554,15 @@ impl SweepTable {
                 .values
                 .iter()
                 .enumerate()
-                .map(|(k, &v)| manifest.grid.axes.get(k)?.values.iter().position(|&x| x == v))
+                .map(|(k, &v)| {
+                    manifest
+                        .grid
+                        .axes
+                        .get(k)?
+                        .values
+                        .iter()
+                        .position(|&x| x == v)
+                })
                 .collect();
             match idx {
                 Some(idx) => {

@@ -162,8 +162,7 @@ fn expected_points(st: &SweepTable) -> Vec<(String, Vec<f64>)> {
     let grid = &st.manifest.grid;
     let order = snake(&grid.shape());
     let [lo, hi] = st.manifest.positions;
-    let range = if st.manifest.shard.is_some_and(|s| s.count > 1) && lo <= hi && hi <= order.len()
-    {
+    let range = if st.manifest.shard.is_some_and(|s| s.count > 1) && lo <= hi && hi <= order.len() {
         lo..hi
     } else {
         0..order.len()
@@ -274,7 +273,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
         }
     };
     let base = &man.base_spec;
-    let model = serde_json::to_value(&base.model)
+    let model = serde_json::to_value(base.model)
         .ok()
         .and_then(|m| {
             let kind = m.get("kind")?.as_str()?.to_string();
@@ -344,9 +343,8 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
         missing,
         problems: problems.clone(),
     };
-    let json = serde_json::to_string(&data).map_err(|e| {
-        ViewError::BadTable(dir.join("points.csv"), format!("cannot encode: {e}"))
-    })?;
+    let json = serde_json::to_string(&data)
+        .map_err(|e| ViewError::BadTable(dir.join("points.csv"), format!("cannot encode: {e}")))?;
     let map = super::fill(
         SWEEP_PAGE,
         &[
@@ -368,8 +366,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
 /// checked to be the gait of that point's winner.
 fn point_page(dir: &Path, p: &Point) -> Result<String, ViewError> {
     let path = crate::sweep::gait_path(dir, &p.id);
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| ViewError::Read(path.clone(), e))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| ViewError::Read(path.clone(), e))?;
     page_from_json_text(&text, &path)
 }
 
@@ -382,7 +379,15 @@ mod tests {
         let colours: std::collections::BTreeSet<String> =
             CLASSES.iter().map(|(c, _)| hex(class_colour(c))).collect();
         assert_eq!(colours.len(), CLASSES.len());
-        for c in ["walk", "run", "grounded_run", "skip", "gallop", "hop", "other"] {
+        for c in [
+            "walk",
+            "run",
+            "grounded_run",
+            "skip",
+            "gallop",
+            "hop",
+            "other",
+        ] {
             assert!(CLASSES.iter().any(|(n, _)| *n == c), "{c}");
         }
     }

@@ -10,6 +10,7 @@ that cell's speed and stride; broken directories get a message in the page."""
 from __future__ import annotations
 
 import csv
+import math
 import shutil
 import tempfile
 from pathlib import Path
@@ -24,11 +25,13 @@ RUNNING = {"run", "grounded_run"}
 
 
 def fmt4(v: float) -> str:
-    """The page's number format for a cost: 4 decimals, exponent below 1e-3."""
+    """The page's number format for a cost: four significant digits."""
     a = abs(v)
-    if a != 0 and (a < 1e-3 or a >= 1e5):
+    if a == 0:
+        return "0"
+    if a < 1e-4 or a >= 1e4:
         return f"{v:.3e}".replace("e-0", "e-").replace("e+0", "e+")
-    return f"{v:.4f}"
+    return f"{v:.{max(0, 3 - math.floor(math.log10(a)))}f}"
 
 
 class Sweep:
