@@ -234,7 +234,11 @@ fn bad_input_exits_2_with_a_message_naming_what_is_wrong() {
 
 /// A tiny real sweep (2 × 2 points, walking only, 16 intervals, one start).
 fn tiny_sweep(dir: &Path) {
-    let out = gaitopt(&[
+    tiny_sweep_with(dir, &[]);
+}
+
+fn tiny_sweep_with(dir: &Path, extra: &[&str]) {
+    let mut args = vec![
         "sweep",
         "--out",
         s(dir),
@@ -249,7 +253,9 @@ fn tiny_sweep(dir: &Path) {
         "--grid",
         "stride_length=0.8:1.0:2",
         "--quiet",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let out = gaitopt(&args);
     assert!(
         out.status.success(),
         "{}",
@@ -410,4 +416,35 @@ fn a_broken_sweep_directory_is_named_in_an_error_or_shown_in_the_page() {
     let ny = 2;
     let cells = data["slices"][0]["cells"].as_array().unwrap();
     assert!(cells[ny].is_null(), "{cells:?}");
+}
+
+#[test]
+fn a_shard_directory_misses_no_point_of_its_own_shard() {
+    // shard 0 of 2 with blocks of 2 points holds the first two points of the
+    // snake order; the other shard's points are not "missing" from it
+    let root = scratch("sweep-shard");
+    let dir = root.join("shard0");
+    tiny_sweep_with(&dir, &["--shard", "0/2", "--block", "2"]);
+    let out = gaitopt(&["view", s(&dir), "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("no row"), "{err}");
+    let data = map_data(&std::fs::read_to_string(dir.join("map.html")).unwrap());
+    assert_eq!(data["points"].as_array().unwrap().len(), 2);
+    assert!(data["missing"].as_array().unwrap().is_empty());
+    assert_eq!(data["shard"], "0/2");
+    // a journaled point taken out of the shard's table is missing, by name
+    let text = std::fs::read_to_string(dir.join("points.csv")).unwrap();
+    let first = data["points"][0]["id"].as_str().unwrap().to_string();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with(&format!("{first},")))
+        .collect();
+    std::fs::write(dir.join("points.csv"), kept.join("\n") + "\n").unwrap();
+    let out = gaitopt(&["view", s(&dir), "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("1 of 2 grid points have no row") && err.contains(&first),
+        "{err}"
+    );
 }

@@ -1,7 +1,8 @@
 //! The self-contained HTML gait viewer (issue 10): one page per gait, with
 //! the gait JSON inlined, the animation and linked plots drawn by plain JS
 //! (`assets/viewer.{html,js,css}`, embedded at compile time), and a gallery
-//! page of the figure cases (`assets/gallery.{html,js}`).
+//! page of the figure cases (`assets/gallery.{html,js}`), and the map of a
+//! sweep directory ([`sweep`]).
 //!
 //! The page needs no network and works from `file://`. The data goes into a
 //! `<script type="application/json">` element with `<`, `>` and `&` written
