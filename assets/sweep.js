@@ -139,11 +139,12 @@
     details.appendChild(node('p', {}, valuesText(p.values)));
     var t = node('table', {});
     var head = node('tr', {});
-    ['structure', 'class', 'status', 'objective', 'metab.', 'COT', 'start'].forEach(function (h) { head.appendChild(node('th', {}, h)); });
+    ['structure', 'class', 'objective', 'metab.', 'COT', 'status, start'].forEach(function (h) { head.appendChild(node('th', {}, h)); });
     t.appendChild(head);
     p.rows.forEach(function (r) {
       var tr = node('tr', { 'class': r.winner ? 'win' : '' });
-      [r.structure, r.gait_class || '—', r.status, f(r.cost), f(r.metabolic_cost), f(r.cost_of_transport), r.status === 'converged' || r.status === 'acceptable' ? (r.warm ? 'warm' : 'cold') : '—']
+      var ok = r.status === 'converged' || r.status === 'acceptable';
+      [r.structure, r.gait_class || '—', f(r.cost), f(r.metabolic_cost), f(r.cost_of_transport), r.status + (ok ? (r.warm ? ', warm' : ', cold') : '')]
         .forEach(function (c) { tr.appendChild(node('td', {}, c)); });
       t.appendChild(tr);
     });
