@@ -215,6 +215,34 @@ pub fn nice_levels(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     out
 }
 
+/// Contour levels for values in (lo, hi): [`nice_levels`] (about 8 evenly
+/// spaced round levels), or, when the values span more than a factor 20 (a
+/// soft-spring map, where a few costly corners would take every evenly
+/// spaced level), the 1-2-5 sequence of each decade inside (lo, hi), so
+/// every part of the map gets contours.
+pub fn contour_levels(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > 20.0 * lo) {
+        return nice_levels(lo, hi, 8);
+    }
+    let mut out = Vec::new();
+    let mut e = lo.log10().floor() as i32;
+    while 10f64.powi(e) < hi {
+        for m in [1.0, 2.0, 5.0] {
+            // m·10^e through an exact power of ten, so labels read 0.002
+            let v = if e < 0 {
+                m / 10f64.powi(-e)
+            } else {
+                m * 10f64.powi(e)
+            };
+            if v > lo && v < hi {
+                out.push(v);
+            }
+        }
+        e += 1;
+    }
+    out
+}
+
 /// Colour of a gait class (a fixed map so every plot agrees).
 pub fn class_colour(class: &str) -> RGBColor {
     match class {
@@ -701,7 +729,7 @@ pub fn phase_layers(xs: &[f64], ys: &[f64], grid: &[Option<&Point>]) -> PhaseLay
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
         });
-    let contours = nice_levels(lo, hi, 8)
+    let contours = contour_levels(lo, hi)
         .into_iter()
         .map(|level| (level, isolines(xs, ys, &cot, level)))
         .filter(|(_, s)| !s.is_empty())
@@ -1204,6 +1232,21 @@ mod tests {
         assert_eq!(l, vec![2.0, 4.0, 6.0, 8.0]);
         assert!(nice_levels(1.0, 1.0, 4).is_empty());
         assert!(nice_levels(f64::INFINITY, 1.0, 4).is_empty());
+    }
+
+    #[test]
+    fn contour_levels_go_logarithmic_over_more_than_a_factor_20() {
+        // within a factor 20: the evenly spaced round levels
+        assert_eq!(contour_levels(0.013, 0.27), nice_levels(0.013, 0.27, 8));
+        // 3e-5 to 0.2: 1-2-5 of every decade in between, exactly written
+        let l = contour_levels(3e-5, 0.2);
+        assert_eq!(
+            l,
+            vec![5e-5, 1e-4, 2e-4, 5e-4, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1]
+        );
+        assert!(l.iter().all(|&v| v > 3e-5 && v < 0.2));
+        // a zero or negative lower end has no decades: even levels
+        assert_eq!(contour_levels(0.0, 1.0), nice_levels(0.0, 1.0, 8));
     }
 
     #[test]
