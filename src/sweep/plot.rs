@@ -1237,7 +1237,7 @@ mod tests {
     #[test]
     fn contour_levels_go_logarithmic_over_more_than_a_factor_20() {
         // within a factor 20: the evenly spaced round levels
-        assert_eq!(contour_levels(0.013, 0.27), nice_levels(0.013, 0.27, 8));
+        assert_eq!(contour_levels(0.02, 0.27), nice_levels(0.02, 0.27, 8));
         // 3e-5 to 0.2: 1-2-5 of every decade in between, exactly written
         let l = contour_levels(3e-5, 0.2);
         assert_eq!(
