@@ -25,6 +25,10 @@ const DELTA_W_MAX: f64 = 1e40;
 const KAPPA_W_MINUS: f64 = 1.0 / 3.0;
 const KAPPA_W_PLUS: f64 = 8.0;
 const KAPPA_W_PLUS_BAR: f64 = 100.0;
+/// Smallest first trial κ_w⁻ δ_w^last that skips the δ_w = 0 trial (see
+/// [`KktSystem::factorize`]): below it the shift is negligible and the
+/// endgame gets the unperturbed Newton step again.
+const DELTA_W_SKIP_FLOOR: f64 = 1e-12;
 /// Constant dual regularisation; always > 0 so that rank-deficient Jacobians
 /// never give a singular K (refinement is done against K with δ_c = 0).
 const DELTA_C: f64 = 1e-8;
@@ -55,6 +59,10 @@ pub(crate) struct KktSystem {
     loaded_delta_w: f64,
     /// max |K_ij|, for the refinement's relative residual.
     vals_max: f64,
+    /// Whether the last Newton factorisation (with a Hessian) needed δ_w > 0.
+    last_newton_shifted: bool,
+    /// Skip the δ_w = 0 trial after a shifted Newton factorisation.
+    skip_zero_trial: bool,
     pub factorizations: usize,
     pub inertia_corrections: usize,
     pub time: Duration,
@@ -158,6 +166,8 @@ impl KktSystem {
             loaded_delta_w: 0.0,
             vals_max: 0.0,
             diag_tmp: vec![0.0; nv],
+            last_newton_shifted: false,
+            skip_zero_trial: std::env::var_os("GAITOPT_IC_ZERO_FIRST").is_none(),
             factorizations: 0,
             inertia_corrections: 0,
             time: t0.elapsed(),
@@ -167,7 +177,7 @@ impl KktSystem {
 
     /// Write K's values for `δ_w = 0` and load them into the factorisation.
     fn assemble(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
-        self.vals.iter_mut().for_each(|v| *v = 0.0);
+        self.vals.fill(0.0);
         if let Some(h) = hess {
             for (k, &hv) in h.iter().enumerate() {
                 self.vals[self.hess_slot[k]] += hv;
@@ -182,12 +192,14 @@ impl KktSystem {
         for i in self.nv..self.dim {
             self.vals[self.diag_slot[i]] -= DELTA_C;
         }
-        if self.vals.iter().any(|v| !v.is_finite()) {
+        // one pass for both: NaN fails `<=` and ∞ exceeds f64::MAX
+        let vals_max = self.vals.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if !(vals_max <= f64::MAX) || self.vals.iter().any(|v| v.is_nan()) {
             return false;
         }
         self.factor.update_values(&self.all_idx, &self.vals);
         self.loaded_delta_w = 0.0;
-        self.vals_max = self.vals.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        self.vals_max = vals_max;
         true
     }
 
@@ -226,11 +238,29 @@ impl KktSystem {
     }
 
     fn factorize_inner(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
+        let ok = self.factorize_ic(hess, diag, jac);
+        if hess.is_some() {
+            self.last_newton_shifted = ok && self.delta_w > 0.0;
+        }
+        ok
+    }
+
+    fn factorize_ic(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
         if !self.assemble(hess, diag, jac) {
             return false;
         }
-        // IC-1: δ_w = 0 (δ_c fixed > 0, see DELTA_C).
-        if self.try_factor(0.0) {
+        let first_shift = (KAPPA_W_MINUS * self.delta_w_last).max(DELTA_W_MIN);
+        // IC-1: δ_w = 0 (δ_c fixed > 0, see DELTA_C). When the previous
+        // Newton matrix needed a shift, the Hessian is most likely still
+        // indefinite there: go straight to IC-2's first trial
+        // κ_w⁻ δ_w^last (fig. 4a refactored 1.5–2× per iteration, one
+        // failed δ_w = 0 trial in nearly every iteration).
+        let skip_zero = self.skip_zero_trial
+            && hess.is_some()
+            && self.last_newton_shifted
+            && self.delta_w_last > 0.0
+            && first_shift >= DELTA_W_SKIP_FLOOR;
+        if !skip_zero && self.try_factor(0.0) {
             self.delta_w = 0.0;
             return true;
         }
@@ -238,7 +268,7 @@ impl KktSystem {
         let mut dw = if self.delta_w_last == 0.0 {
             DELTA_W_0
         } else {
-            (KAPPA_W_MINUS * self.delta_w_last).max(DELTA_W_MIN)
+            first_shift
         };
         loop {
             self.inertia_corrections += 1;

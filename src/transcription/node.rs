@@ -13,7 +13,7 @@
 // Index loops mirror the block formulas of the derivation.
 #![allow(clippy::needless_range_loop)]
 
-use super::emit::Emit;
+use super::emit::{with_buffer, Emit};
 use super::nlp::GaitNlp;
 use super::options::TranscriptionOptions;
 use crate::cost::{smooth_positive, CostModel, MinettiAlexander};
@@ -512,96 +512,104 @@ pub(super) fn hessian(
         let nc = ph.contacts.len();
         let n = ph.intervals;
         let tau = x[ph.duration];
-        let mut second: Vec<NodeSecond> = Vec::with_capacity(ph.nodes() * nc);
-        let mut length: Vec<f64> = Vec::with_capacity(ph.nodes() * nc);
-        for k in 0..ph.nodes() {
-            for c in 0..nc {
-                let mut w = NodeWeights::default();
-                for f in nlp.families() {
-                    f.node_weights(nlp, p, k, c, sigma, lambda, &mut w);
-                }
-                let (v, nl) = nlp.leg_locals(x, ph, k, c);
-                second.push(second_pass(&nlp.node, &v[..nl], w.tau, &w.path[..npath]));
-                length.push(w.length);
-            }
+        thread_local! {
+            static SECOND: std::cell::Cell<Vec<NodeSecond>> = const { std::cell::Cell::new(Vec::new()) };
+            static LENGTH: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
+            static CROSS: std::cell::Cell<Vec<[[f64; NLOC]; NLOC]>> = const { std::cell::Cell::new(Vec::new()) };
         }
-        // midpoint terms: one pass at z̄; each node gets ∇/2 and ∇²/4, the pair ∇²/4
-        // (emitted whenever a family has midpoint terms, whatever their
-        // weight, so that the pattern never depends on values)
-        let cm: Option<f64> = nlp
-            .families()
-            .filter_map(|f| f.midpoint_rate_weight(nlp, p, sigma))
-            .reduce(|a, b| a + b);
-        let mut cross: Vec<[[f64; NLOC]; NLOC]> = Vec::new();
-        if let Some(cm) = cm {
-            cross.reserve(n * nc);
-            for k in 0..n {
-                for c in 0..nc {
-                    let (v, nl) = nlp.mid_locals(x, ph, k, c);
-                    let md = second_pass(&nlp.node, &v[..nl], [0.0, 0.0, cm], &[]);
-                    for side in [k * nc + c, (k + 1) * nc + c] {
-                        let nd = &mut second[side];
-                        for i in 0..NLOC {
-                            nd.g_tau[i] += 0.5 * md.g_tau[i];
-                            for j in 0..NLOC {
-                                nd.h_tau[i][j] += 0.25 * md.h_tau[i][j];
+        with_buffer(&SECOND, |second| {
+            with_buffer(&LENGTH, |length| {
+                with_buffer(&CROSS, |cross| {
+                    for k in 0..ph.nodes() {
+                        for c in 0..nc {
+                            let mut w = NodeWeights::default();
+                            for f in nlp.families() {
+                                f.node_weights(nlp, p, k, c, sigma, lambda, &mut w);
+                            }
+                            let (v, nl) = nlp.leg_locals(x, ph, k, c);
+                            second.push(second_pass(&nlp.node, &v[..nl], w.tau, &w.path[..npath]));
+                            length.push(w.length);
+                        }
+                    }
+                    // midpoint terms: one pass at z̄; each node gets ∇/2 and ∇²/4, the pair ∇²/4
+                    // (emitted whenever a family has midpoint terms, whatever their
+                    // weight, so that the pattern never depends on values)
+                    let cm: Option<f64> = nlp
+                        .families()
+                        .filter_map(|f| f.midpoint_rate_weight(nlp, p, sigma))
+                        .reduce(|a, b| a + b);
+                    if let Some(cm) = cm {
+                        for k in 0..n {
+                            for c in 0..nc {
+                                let (v, nl) = nlp.mid_locals(x, ph, k, c);
+                                let md = second_pass(&nlp.node, &v[..nl], [0.0, 0.0, cm], &[]);
+                                for side in [k * nc + c, (k + 1) * nc + c] {
+                                    let nd = &mut second[side];
+                                    for i in 0..NLOC {
+                                        nd.g_tau[i] += 0.5 * md.g_tau[i];
+                                        for j in 0..NLOC {
+                                            nd.h_tau[i][j] += 0.25 * md.h_tau[i][j];
+                                        }
+                                    }
+                                }
+                                let mut hab = md.h_tau;
+                                hab.iter_mut().flatten().for_each(|h| *h *= 0.25);
+                                cross.push(hab);
                             }
                         }
                     }
-                    let mut hab = md.h_tau;
-                    hab.iter_mut().flatten().for_each(|h| *h *= 0.25);
-                    cross.push(hab);
-                }
-            }
-        }
-        for k in 0..ph.nodes() {
-            for c in 0..nc {
-                let nd = &second[k * nc + c];
-                let gi = nlp.leg_globals(ph, k, c);
-                let h7 = fold_foot(&std::array::from_fn(|i| {
-                    std::array::from_fn(|j| tau * nd.h_tau[i][j] + nd.h_path[i][j])
-                }));
-                let g7 = fold_foot_gradient(&nd.g_tau);
-                // (x, y, vx, vy, F, Ḟ, x_c) plus τ, whose row is ∇ψ_τ
-                let mut h8 = [[0.0f64; 8]; 8];
-                for a in 0..7 {
-                    h8[a][..7].copy_from_slice(&h7[a]);
-                    h8[7][a] = g7[a];
-                }
-                // λ (dx² + y²), dx = x − x_c
-                let lam = 2.0 * length[k * nc + c];
-                h8[0][0] += lam;
-                h8[6][6] += lam;
-                h8[6][0] -= lam;
-                h8[1][1] += lam;
-                let globals = [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], gi[6], ph.duration];
-                e.push_block(&globals, &h8);
-            }
-        }
-        // node-to-node blocks of the midpoint terms
-        for (kc, hab) in cross.iter().enumerate() {
-            let (k, c) = (kc / nc, kc % nc);
-            let ga = nlp.leg_globals(ph, k, c);
-            let gb = nlp.leg_globals(ph, k + 1, c);
-            let h7 = fold_foot(&std::array::from_fn(|i| {
-                std::array::from_fn(|j| tau * hab[i][j])
-            }));
-            for a in 0..7 {
-                if ga[a] == usize::MAX {
-                    continue;
-                }
-                for b in 0..7 {
-                    if gb[b] == usize::MAX {
-                        continue;
+                    for k in 0..ph.nodes() {
+                        for c in 0..nc {
+                            let nd = &second[k * nc + c];
+                            let gi = nlp.leg_globals(ph, k, c);
+                            let h7 = fold_foot(&std::array::from_fn(|i| {
+                                std::array::from_fn(|j| tau * nd.h_tau[i][j] + nd.h_path[i][j])
+                            }));
+                            let g7 = fold_foot_gradient(&nd.g_tau);
+                            // (x, y, vx, vy, F, Ḟ, x_c) plus τ, whose row is ∇ψ_τ
+                            let mut h8 = [[0.0f64; 8]; 8];
+                            for a in 0..7 {
+                                h8[a][..7].copy_from_slice(&h7[a]);
+                                h8[7][a] = g7[a];
+                            }
+                            // λ (dx² + y²), dx = x − x_c
+                            let lam = 2.0 * length[k * nc + c];
+                            h8[0][0] += lam;
+                            h8[6][6] += lam;
+                            h8[6][0] -= lam;
+                            h8[1][1] += lam;
+                            let globals =
+                                [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], gi[6], ph.duration];
+                            e.push_block(&globals, &h8);
+                        }
                     }
-                    if a == 6 && b == 6 {
-                        // x_c with itself: H_ab and H_ba both land on the diagonal
-                        e.push_sym(ga[6], gb[6], 2.0 * h7[6][6]);
-                    } else {
-                        e.push_sym(ga[a], gb[b], h7[a][b]);
+                    // node-to-node blocks of the midpoint terms
+                    for (kc, hab) in cross.iter().enumerate() {
+                        let (k, c) = (kc / nc, kc % nc);
+                        let ga = nlp.leg_globals(ph, k, c);
+                        let gb = nlp.leg_globals(ph, k + 1, c);
+                        let h7 = fold_foot(&std::array::from_fn(|i| {
+                            std::array::from_fn(|j| tau * hab[i][j])
+                        }));
+                        for a in 0..7 {
+                            if ga[a] == usize::MAX {
+                                continue;
+                            }
+                            for b in 0..7 {
+                                if gb[b] == usize::MAX {
+                                    continue;
+                                }
+                                if a == 6 && b == 6 {
+                                    // x_c with itself: H_ab and H_ba both land on the diagonal
+                                    e.push_sym(ga[6], gb[6], 2.0 * h7[6][6]);
+                                } else {
+                                    e.push_sym(ga[a], gb[b], h7[a][b]);
+                                }
+                            }
+                        }
                     }
-                }
-            }
-        }
+                })
+            })
+        });
     }
 }
