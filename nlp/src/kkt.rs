@@ -11,7 +11,11 @@
 //! values, calls `update_values` + `refactor`, and reads the inertia from the
 //! number of positive pivots (`Dsigns` = +1 for primal rows, −1 for dual rows,
 //! QDLDL's dynamic regularisation disabled). Inertia correction follows
-//! W&B 2006 §3.1, Algorithm IC.
+//! W&B 2006 §3.1, Algorithm IC, except that after a Newton matrix that
+//! needed δ_w > 0 the δ_w = 0 trial is skipped and the first trial is
+//! κ_w⁻ δ_w^last (while that is ≥ 1e-12): the Hessian of the next iterate
+//! is then nearly always still indefinite, and the failed trial cost one
+//! refactorisation per iteration.
 
 use std::time::{Duration, Instant};
 
@@ -61,8 +65,6 @@ pub(crate) struct KktSystem {
     vals_max: f64,
     /// Whether the last Newton factorisation (with a Hessian) needed δ_w > 0.
     last_newton_shifted: bool,
-    /// Skip the δ_w = 0 trial after a shifted Newton factorisation.
-    skip_zero_trial: bool,
     pub factorizations: usize,
     pub inertia_corrections: usize,
     pub time: Duration,
@@ -167,7 +169,6 @@ impl KktSystem {
             vals_max: 0.0,
             diag_tmp: vec![0.0; nv],
             last_newton_shifted: false,
-            skip_zero_trial: std::env::var_os("GAITOPT_IC_ZERO_FIRST").is_none(),
             factorizations: 0,
             inertia_corrections: 0,
             time: t0.elapsed(),
@@ -255,8 +256,7 @@ impl KktSystem {
         // indefinite there: go straight to IC-2's first trial
         // κ_w⁻ δ_w^last (fig. 4a refactored 1.5–2× per iteration, one
         // failed δ_w = 0 trial in nearly every iteration).
-        let skip_zero = self.skip_zero_trial
-            && hess.is_some()
+        let skip_zero = hess.is_some()
             && self.last_newton_shifted
             && self.delta_w_last > 0.0
             && first_shift >= DELTA_W_SKIP_FLOOR;
@@ -290,7 +290,10 @@ impl KktSystem {
         }
     }
 
-    /// `out = K₀ x` with K₀ = K without the δ_c block (δ_w kept).
+    /// `out = K₀ x` with K₀ = K without the δ_c block (δ_w kept). Every
+    /// column's rows are sorted and its diagonal is stored, so in the upper
+    /// triangle the diagonal is the column's last entry: the off-diagonal
+    /// loop needs no test.
     fn mul_k0(
         colptr: &[usize],
         rowval: &[usize],
@@ -299,21 +302,18 @@ impl KktSystem {
         x: &[f64],
         out: &mut [f64],
     ) {
-        out.iter_mut().for_each(|v| *v = 0.0);
+        out.fill(0.0);
         for j in 0..x.len() {
             let xj = x[j];
+            let (first, diag) = (colptr[j], colptr[j + 1] - 1);
+            debug_assert_eq!(rowval[diag], j);
             let mut acc = 0.0;
-            for p in colptr[j]..colptr[j + 1] {
-                let i = rowval[p];
-                let a = vals[p];
-                if i != j {
-                    out[i] += a * xj;
-                    acc += a * x[i];
-                } else {
-                    acc += a * xj;
-                }
+            for (&i, &a) in rowval[first..diag].iter().zip(&vals[first..diag]) {
+                out[i] += a * xj;
+                acc += a * x[i];
             }
-            out[j] += acc;
+            // the diagonal last, as the rows are ordered
+            out[j] += acc + vals[diag] * xj;
         }
         for i in nv..x.len() {
             out[i] += DELTA_C * x[i];

@@ -12,8 +12,10 @@
 //! and second-derivative bounds) or a term of the per-(node, leg) function
 //! ([`super::node`]) — accelerations, muscle quantities, cost rate and
 //! force–velocity bounds — differentiated by forward-mode dual numbers: one
-//! vector-dual pass per node and leg for the Jacobian, and hyper-dual passes
-//! over pairs of locals for the multiplier-weighted Lagrangian Hessian.
+//! vector-dual pass per node and leg for the Jacobian, and for the
+//! multiplier-weighted Lagrangian Hessian the chain rule through the leg
+//! geometry (closed form) with hyper-dual pairs over the muscle/cost inputs
+//! (F, l, l̇, Ḟ) only ([`super::node::second_pass`]).
 
 use super::emit::{with_buffer, Emit, Rows};
 use super::families::{self, cost, ConstraintFamily, RowCounter, Setup};

@@ -6,9 +6,12 @@
 //! differentiated by forward-mode dual numbers. Several constraint families
 //! read its outputs (the velocity defects read the accelerations, the
 //! force–velocity rows their path outputs, the cost its rate), so the
-//! Lagrangian Hessian of all of them is taken in one hyper-dual pass per
-//! node and leg, weighted by what each family declares
-//! ([`super::families::ConstraintFamily::node_weights`]).
+//! Lagrangian Hessian of all of them is taken in one fused pass per node
+//! and leg, weighted by what each family declares
+//! ([`super::families::ConstraintFamily::node_weights`]): closed-form leg
+//! geometry and accelerations, chained with hyper-dual numbers over the
+//! few inputs (F, l, l̇, Ḟ) of the model- and cost-dependent rest
+//! ([`second_pass`]; [`second_pass_ad`] is the all-locals reference).
 
 // Index loops mirror the block formulas of the derivation.
 #![allow(clippy::needless_range_loop)]
@@ -291,12 +294,25 @@ pub fn second_pass(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64])
     jac[1][1] = nu[1];
     jac[2] = [pv[0] * il, pv[1] * il, nu[0], nu[1], 0.0, 0.0];
     jac[3][5] = 1.0;
-    // the outer function by hyper-dual pairs over q
+    // the outer function by hyper-dual pairs over the q it depends on: the
+    // telescoping legs' muscle quantities do not depend on l (3 pairs of
+    // (F, l̇) instead of 6 for a springless telescoping leg)
+    let mut act = [0usize, 2, 1, 3];
+    let nact = match (node.model.is_kneed(), nq == 4) {
+        (true, true) => 4,
+        (true, false) => 3,
+        (false, true) => {
+            act[2] = 3;
+            3
+        }
+        (false, false) => 2,
+    };
+    let act = &act[..nact];
     let mut gq = [[0.0; 4]; 2]; // [ψ, path][q]
     let mut hq = [[[0.0; 4]; 4]; 2];
     let mut z = [HyperDual64::from_re(0.0); 4];
-    for i in 0..nq {
-        for j in i..nq {
+    for (ai, &i) in act.iter().enumerate() {
+        for &j in &act[ai..] {
             for k in 0..nq {
                 z[k] = HyperDual64::new(q[k], 0.0, 0.0, 0.0);
             }
