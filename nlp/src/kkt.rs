@@ -193,9 +193,12 @@ impl KktSystem {
         for i in self.nv..self.dim {
             self.vals[self.diag_slot[i]] -= DELTA_C;
         }
-        // one pass for both: NaN fails `<=` and ∞ exceeds f64::MAX
-        let vals_max = self.vals.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        if !(vals_max <= f64::MAX) || self.vals.iter().any(|v| v.is_nan()) {
+        // one pass for both: v·0 is NaN exactly when v is ±∞ or NaN
+        let (vals_max, poison) = self
+            .vals
+            .iter()
+            .fold((0.0f64, 0.0f64), |(a, z), v| (a.max(v.abs()), z + v * 0.0));
+        if poison.is_nan() {
             return false;
         }
         self.factor.update_values(&self.all_idx, &self.vals);
