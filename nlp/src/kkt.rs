@@ -37,6 +37,32 @@ const DELTA_W_SKIP_FLOOR: f64 = 1e-12;
 /// never give a singular K (refinement is done against K with δ_c = 0).
 const DELTA_C: f64 = 1e-8;
 
+/// max |v| and whether every v is finite, in one pass over four independent
+/// lanes (a single `f64::max` chain is serial and was a third of the
+/// assembly). v·0 is NaN exactly when v is ±∞ or NaN; `>` keeps the old
+/// value on NaN, so the maximum is that of the finite entries.
+fn max_abs_and_finite(vals: &[f64]) -> (f64, bool) {
+    let mut mx = [0.0f64; 4];
+    let mut poison = [0.0f64; 4];
+    let chunks = vals.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            let a = c[k].abs();
+            mx[k] = if a > mx[k] { a } else { mx[k] };
+            poison[k] += c[k] * 0.0;
+        }
+    }
+    for (k, v) in rest.iter().enumerate() {
+        let a = v.abs();
+        mx[k] = if a > mx[k] { a } else { mx[k] };
+        poison[k] += v * 0.0;
+    }
+    let m = mx[0].max(mx[1]).max(mx[2].max(mx[3]));
+    let p = poison[0] + poison[1] + poison[2] + poison[3];
+    (m, !p.is_nan())
+}
+
 pub(crate) struct KktSystem {
     nv: usize,
     dim: usize,
@@ -193,12 +219,8 @@ impl KktSystem {
         for i in self.nv..self.dim {
             self.vals[self.diag_slot[i]] -= DELTA_C;
         }
-        // one pass for both: v·0 is NaN exactly when v is ±∞ or NaN
-        let (vals_max, poison) = self
-            .vals
-            .iter()
-            .fold((0.0f64, 0.0f64), |(a, z), v| (a.max(v.abs()), z + v * 0.0));
-        if poison.is_nan() {
+        let (vals_max, finite) = max_abs_and_finite(&self.vals);
+        if !finite {
             return false;
         }
         self.factor.update_values(&self.all_idx, &self.vals);
@@ -380,5 +402,29 @@ impl KktSystem {
             }
         }
         self.time += t0.elapsed();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_abs_and_finite;
+
+    #[test]
+    fn max_abs_and_finite_sees_every_lane_and_every_non_finite_value() {
+        // lengths 1..=9 put the largest entry and the bad one in every lane
+        // and in the remainder
+        for n in 1..=9 {
+            for at in 0..n {
+                let mut v: Vec<f64> = (0..n).map(|i| 0.5 - i as f64 * 0.01).collect();
+                v[at] = -7.25;
+                assert_eq!(max_abs_and_finite(&v), (7.25, true), "n {n}, at {at}");
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut w = v.clone();
+                    w[at] = bad;
+                    assert!(!max_abs_and_finite(&w).1, "n {n}, at {at}: {bad}");
+                }
+            }
+        }
+        assert_eq!(max_abs_and_finite(&[]), (0.0, true));
     }
 }
