@@ -4,7 +4,7 @@
 //! never trusts a stale or corrupt file.
 
 use gaitopt::reference::cache::{CacheStatus, CACHE_FORMAT_VERSION};
-use gaitopt::reference::{CommandOutcome, Library, Robot, Stream, StrideLaw};
+use gaitopt::reference::{CommandOutcome, Library, Robot, Setpoint, Stream, StrideLaw};
 use gaitopt::search::{optimize, SearchOptions, Solution};
 use gaitopt::spec::ProblemSpec;
 use std::path::PathBuf;
@@ -147,6 +147,35 @@ fn blend_at_a_midpoint_is_within_2_percent_of_a_direct_solve_there() {
     assert!((fz - 1.0).abs() < 0.005, "mean vertical force {fz}");
 }
 
+/// Asserts that one sample step of a stream is continuous: the centre of
+/// mass moves no more than one sample's travel (|v| dt, with the curvature
+/// a dt²/2 and 5 % slack) and its velocity changes no more than the model's
+/// dynamics allow in one sample (two legs at F_max = 3 m g each, plus
+/// gravity). Returns the travel as a share of |v| dt.
+fn assert_continuous(prev: &Setpoint, s: &Setpoint, dt: f64, t: f64) -> f64 {
+    let vmax = prev.com_velocity_mps[0]
+        .abs()
+        .max(s.com_velocity_mps[0].abs())
+        .hypot(
+            prev.com_velocity_mps[2]
+                .abs()
+                .max(s.com_velocity_mps[2].abs()),
+        );
+    let dx = ((s.com_position_m[0] - prev.com_position_m[0]).powi(2)
+        + (s.com_position_m[2] - prev.com_position_m[2]).powi(2))
+    .sqrt();
+    let amax = (2.0 * 3.0 + 1.0) * 9.81;
+    assert!(
+        dx <= 1.05 * vmax * dt + 0.5 * amax * dt * dt,
+        "COM jumps {dx} m in one sample at t = {t}"
+    );
+    for c in [0, 2] {
+        let dv = (s.com_velocity_mps[c] - prev.com_velocity_mps[c]).abs();
+        assert!(dv <= amax * dt, "velocity {c} jumps {dv} m/s at t = {t}");
+    }
+    dx / (vmax * dt)
+}
+
 #[test]
 fn stream_through_0_5_1_0_0_7_mps_is_continuous_and_rate_limited() {
     let lib = library();
@@ -167,32 +196,8 @@ fn stream_through_0_5_1_0_0_7_mps_is_continuous_and_rate_limited() {
             assert_eq!(st.command(0.7), CommandOutcome::Accepted);
         }
         let s = st.advance(dt);
-        // position: no jump beyond one sample's travel (|v| dt, with the
-        // curvature a dt²/2 and 5 % slack)
-        let vmax = prev.com_velocity_mps[0]
-            .abs()
-            .max(s.com_velocity_mps[0].abs())
-            .hypot(
-                prev.com_velocity_mps[2]
-                    .abs()
-                    .max(s.com_velocity_mps[2].abs()),
-            );
-        let dx = ((s.com_position_m[0] - prev.com_position_m[0]).powi(2)
-            + (s.com_position_m[2] - prev.com_position_m[2]).powi(2))
-        .sqrt();
-        // two legs at most F_max = 3 m g each, plus gravity: what the model's
-        // dynamics can do to the velocity in one sample
-        let amax = (2.0 * 3.0 + 1.0) * 9.81;
-        assert!(
-            dx <= 1.05 * vmax * dt + 0.5 * amax * dt * dt,
-            "COM jumps {dx} m in one sample at t = {t}"
-        );
-        worst_dx = worst_dx.max(dx / (vmax * dt));
-        // velocity: no jump beyond what the forces give in one sample
-        for c in [0, 2] {
-            let dv = (s.com_velocity_mps[c] - prev.com_velocity_mps[c]).abs();
-            assert!(dv <= amax * dt, "velocity {c} jumps {dv} m/s at t = {t}");
-        }
+        let travel = assert_continuous(&prev, &s, dt, t);
+        worst_dx = worst_dx.max(travel);
         // stride index +1 at a boundary, gait class changes only there
         if s.stride_index != prev.stride_index {
             assert_eq!(s.stride_index, prev.stride_index + 1);
@@ -444,31 +449,12 @@ fn a_stream_across_the_walk_run_transition_switches_class_once_at_a_stride_bound
     let mut st = Stream::new(lib, r, max_accel, lo).unwrap();
     assert_eq!(st.command(hi), CommandOutcome::Accepted);
     let dt = 0.001; // 1 kHz
-    let amax = (2.0 * 3.0 + 1.0) * 9.81; // two legs at F_max = 3 m g, plus gravity
     let mut prev = st.setpoint();
     let mut switches = Vec::new();
     for i in 1..=(12.0 / dt) as usize {
         let s = st.advance(dt);
         let t = i as f64 * dt;
-        let vmax = prev.com_velocity_mps[0]
-            .abs()
-            .max(s.com_velocity_mps[0].abs())
-            .hypot(
-                prev.com_velocity_mps[2]
-                    .abs()
-                    .max(s.com_velocity_mps[2].abs()),
-            );
-        let dx = ((s.com_position_m[0] - prev.com_position_m[0]).powi(2)
-            + (s.com_position_m[2] - prev.com_position_m[2]).powi(2))
-        .sqrt();
-        assert!(
-            dx <= 1.05 * vmax * dt + 0.5 * amax * dt * dt,
-            "COM jumps {dx} m in one sample at t = {t}"
-        );
-        for c in [0, 2] {
-            let dv = (s.com_velocity_mps[c] - prev.com_velocity_mps[c]).abs();
-            assert!(dv <= amax * dt, "velocity {c} jumps {dv} m/s at t = {t}");
-        }
+        assert_continuous(&prev, &s, dt, t);
         if s.gait_class != prev.gait_class {
             assert_eq!(
                 s.stride_index,
