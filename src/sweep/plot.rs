@@ -891,50 +891,37 @@ fn phase_diagram(
     right
         .draw(&Text::new("gait class", (10, y - 25), font.clone()))
         .map_err(&de)?;
+    // one legend entry: a filled swatch or a line sample, then its label
+    let swatch = |y: i32, style: ShapeStyle, label: &str| -> Result<(), PlotError> {
+        right
+            .draw(&Rectangle::new([(10, y - 8), (28, y + 8)], style))
+            .map_err(&de)?;
+        right
+            .draw(&Text::new(label.to_string(), (36, y - 7), font.clone()))
+            .map_err(&de)?;
+        Ok(())
+    };
+    let line = |y: i32, style: ShapeStyle, label: &str| -> Result<(), PlotError> {
+        right
+            .draw(&PathElement::new(vec![(10, y), (28, y)], style))
+            .map_err(&de)?;
+        right
+            .draw(&Text::new(label.to_string(), (36, y - 7), font.clone()))
+            .map_err(&de)?;
+        Ok(())
+    };
     for c in &classes {
-        right
-            .draw(&Rectangle::new(
-                [(10, y - 8), (28, y + 8)],
-                class_colour(c).mix(0.55).filled(),
-            ))
-            .map_err(&de)?;
-        right
-            .draw(&Text::new(c.clone(), (36, y - 7), font.clone()))
-            .map_err(&de)?;
+        swatch(y, class_colour(c).mix(0.55).filled(), c)?;
         y += 26;
     }
     if any_failed {
-        right
-            .draw(&Rectangle::new(
-                [(10, y - 8), (28, y + 8)],
-                RGBColor(235, 235, 235).filled(),
-            ))
-            .map_err(&de)?;
-        right
-            .draw(&Text::new("no converged gait", (36, y - 7), font.clone()))
-            .map_err(&de)?;
+        swatch(y, RGBColor(235, 235, 235).filled(), "no converged gait")?;
         y += 26;
     }
     y += 14;
-    right
-        .draw(&PathElement::new(
-            vec![(10, y), (28, y)],
-            grey.stroke_width(1),
-        ))
-        .map_err(&de)?;
-    right
-        .draw(&Text::new("iso-COT (labelled)", (36, y - 7), font.clone()))
-        .map_err(&de)?;
+    line(y, grey.stroke_width(1), "iso-COT (labelled)")?;
     y += 26;
-    right
-        .draw(&PathElement::new(
-            vec![(10, y), (28, y)],
-            BLACK.stroke_width(3),
-        ))
-        .map_err(&de)?;
-    right
-        .draw(&Text::new("walk–run boundary", (36, y - 7), font.clone()))
-        .map_err(&de)?;
+    line(y, BLACK.stroke_width(3), "walk–run boundary")?;
     right
         .draw(&Text::new(
             "(cheapest walk = cheapest run)",

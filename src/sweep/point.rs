@@ -11,8 +11,9 @@ use crate::transcription::Seed;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-/// One (point, structure) row.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// One (point, structure) row. The default is an empty row with no
+/// results (every measurement absent).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// Structure solved, e.g. `s1 d s2 d`.
     pub structure: String,
@@ -173,23 +174,10 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
 fn failed_row(st: &Structure, e: &SearchError, time_s: f64) -> Row {
     Row {
         structure: st.to_string(),
-        gait_class: None,
         status: e.status().to_string(),
-        cost: None,
-        metabolic_cost: None,
-        positive_work: None,
-        negative_work: None,
-        cost_of_transport: None,
-        optimal_stride_length: None,
-        double_support_fraction: None,
-        flight_fraction: None,
-        peak_leg_force: None,
-        symmetric: None,
-        iterations: None,
         time_s,
-        warm: false,
-        winner: false,
         message: Some(e.to_string()),
+        ..Row::default()
     }
 }
 
