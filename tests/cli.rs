@@ -2,6 +2,8 @@
 //! infeasible request exits 1 with an explicit status and no gait, and a
 //! solve writes JSON/CSV/SVG that agree with each other.
 
+mod common;
+
 use std::process::Command;
 
 fn gaitopt(args: &[&str]) -> std::process::Output {
@@ -46,8 +48,7 @@ fn bad_input_exits_2_with_a_message_naming_the_field() {
 
 #[test]
 fn malformed_config_names_the_key() {
-    let dir = std::env::temp_dir().join(format!("gaitopt-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("cli-bad-key");
     let p = dir.join("bad.toml");
     std::fs::write(&p, "speed = 0.4\nstride_length = 1.3\nmax_leg_forse = 3\n").unwrap();
     let out = gaitopt(&["solve", "--config", p.to_str().unwrap()]);
@@ -58,7 +59,7 @@ fn malformed_config_names_the_key() {
 
 #[test]
 fn infeasible_request_reports_infeasible_and_writes_no_gait() {
-    let dir = std::env::temp_dir().join(format!("gaitopt-inf-{}", std::process::id()));
+    let dir = common::scratch("cli-inf");
     let json = dir.join("r.json");
     let out = gaitopt(&[
         "solve",
@@ -81,7 +82,7 @@ fn infeasible_request_reports_infeasible_and_writes_no_gait() {
 
 #[test]
 fn solve_writes_consistent_json_csv_and_svg() {
-    let dir = std::env::temp_dir().join(format!("gaitopt-out-{}", std::process::id()));
+    let dir = common::scratch("cli-out");
     let out = gaitopt(&[
         "solve",
         "--speed",
@@ -181,7 +182,7 @@ fn solve_writes_consistent_json_csv_and_svg() {
 
 #[test]
 fn reproduce_writes_json_svg_and_a_summary_row_per_selected_case() {
-    let dir = std::env::temp_dir().join(format!("gaitopt-repro-{}", std::process::id()));
+    let dir = common::scratch("cli-repro");
     let out = gaitopt(&[
         "reproduce",
         "fig04d",
@@ -261,12 +262,6 @@ fn gaitopt_env(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
     c.output().expect("run gaitopt")
 }
 
-fn temp_dir(tag: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitopt-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
@@ -339,7 +334,7 @@ fn ignored_and_contradictory_options_are_errors_or_warnings() {
     assert!(err.contains("warning: `beta` has no effect"), "{err}");
     assert!(err.contains("warning: `f0` has no effect"), "{err}");
     // a config's spring that `--model` takes away: dropped with a warning
-    let dir = temp_dir("drop");
+    let dir = common::scratch("cli-drop");
     let p = dir.join("springy.toml");
     std::fs::write(
         &p,
@@ -370,7 +365,7 @@ fn ignored_and_contradictory_options_are_errors_or_warnings() {
 /// issue 12: config errors name the real cause.
 #[test]
 fn config_errors_name_the_field_and_the_real_cause() {
-    let dir = temp_dir("cfg");
+    let dir = common::scratch("cli-cfg");
     for (name, text, words) in [
         (
             "empty_auto.toml",
@@ -506,7 +501,7 @@ fn a_full_stdout_or_stderr_is_no_panic() {
 /// issue 12: a preset's provenance is reported only when the preset is what was solved.
 #[test]
 fn preset_provenance_only_for_the_preset_problem() {
-    let dir = temp_dir("meta");
+    let dir = common::scratch("cli-meta");
     let fast = ["--intervals", "12", "--starts", "1"];
     // solver settings keep the preset
     let json = dir.join("same.json");

@@ -17,25 +17,13 @@
 //! starts, and compares ε-smoothed costs per distance (`cost` / D, what was
 //! minimised) between fixed and free strides of the same discretisation.
 
+mod common;
+
 use serde_json::Value;
-use std::path::PathBuf;
 use std::process::Command;
 
 fn exe() -> Command {
     Command::new(env!("CARGO_BIN_EXE_gaitopt"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "gaitopt_free_stride_{name}_{}_{}",
-        std::process::id(),
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .unwrap()
-            .as_nanos()
-    ));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// Solve walking at V = 0.5 with `extra` flags; `None` when infeasible.
@@ -103,7 +91,7 @@ const TOL: f64 = 1e-3;
 
 #[test]
 fn work_cost_free_stride_goes_to_the_lower_bound() {
-    let dir = temp_dir("work");
+    let dir = common::scratch("free-stride-work");
     // fixed scan: cost of transport rises with D (Appendix C: ∝ V²D)
     let scan: Vec<(f64, f64)> = [0.3, 0.45, 0.6, 0.9]
         .iter()
@@ -156,7 +144,7 @@ fn work_cost_free_stride_goes_to_the_lower_bound() {
 
 #[test]
 fn force_rate_bound_makes_an_interior_optimal_stride() {
-    let dir = temp_dir("rate");
+    let dir = common::scratch("free-stride-rate");
     let rate = ["--force-rate-max", "4"];
     let scan: Vec<(f64, Option<f64>)> = [0.24, 0.27, 0.30, 0.35, 0.45]
         .iter()
@@ -241,7 +229,7 @@ fn force_rate_bound_makes_an_interior_optimal_stride() {
 /// the free stride goes to the lower bound.
 #[test]
 fn kneed_moment_squared_cost_also_prefers_the_shortest_stride() {
-    let dir = temp_dir("kneed");
+    let dir = common::scratch("free-stride-kneed");
     let model = ["--model", "kneed", "--cost", "force-power", "--beta", "2"];
     let run = |tag: &str, stride: &[&str]| {
         let mut a: Vec<&str> = model.to_vec();
@@ -270,7 +258,7 @@ fn kneed_moment_squared_cost_also_prefers_the_shortest_stride() {
 
 #[test]
 fn bad_free_stride_input_names_the_field() {
-    let dir = temp_dir("bad");
+    let dir = common::scratch("free-stride-bad");
     let cfg = |name: &str, text: &str| {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
@@ -345,7 +333,7 @@ fn bad_free_stride_input_names_the_field() {
 /// cost, see the module doc), and its cost of transport.
 #[test]
 fn sweep_over_speed_reports_the_optimal_stride() {
-    let dir = temp_dir("sweep");
+    let dir = common::scratch("free-stride-sweep");
     let out_dir = dir.join("out");
     let out = exe()
         .args([

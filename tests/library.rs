@@ -3,11 +3,12 @@
 //! solve there, a continuous stream through speed changes, and a cache that
 //! never trusts a stale or corrupt file.
 
+mod common;
+
 use gaitopt::reference::cache::{CacheStatus, CACHE_FORMAT_VERSION};
 use gaitopt::reference::{CommandOutcome, Library, Robot, Setpoint, Stream, StrideLaw};
 use gaitopt::search::{optimize, SearchOptions, Solution};
 use gaitopt::spec::ProblemSpec;
-use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
 /// D = 2.5 V^0.6, the human-like stride law of the paper's figs 5–6.
@@ -48,17 +49,6 @@ fn direct(v: f64) -> Solution {
     optimize(&s, &SearchOptions::default(), &|_| {}).unwrap()
 }
 
-/// Linear interpolation of (t, v) samples at t (right limit at repeats).
-fn interp(ts: &[f64], vs: &[f64], t: f64) -> f64 {
-    let j = ts.partition_point(|&q| q <= t).clamp(1, ts.len() - 1);
-    let (a, b) = (ts[j - 1], ts[j]);
-    if b > a {
-        vs[j - 1] + (vs[j] - vs[j - 1]) * (t - a) / (b - a)
-    } else {
-        vs[j]
-    }
-}
-
 #[test]
 fn lookup_at_a_library_speed_matches_a_direct_solve_there() {
     let lib = library();
@@ -79,7 +69,7 @@ fn lookup_at_a_library_speed_matches_a_direct_solve_there() {
     for k in 0..50 {
         let phase = (k as f64 + 0.5) / 50.0;
         let y = r.sample(phase).position[1];
-        let yd = interp(&sol.gait.samples.t, &sol.gait.samples.y, phase * sol.period);
+        let yd = common::interp(&sol.gait.samples.t, &sol.gait.samples.y, phase * sol.period);
         assert!((y - yd).abs() < 1e-3, "y({phase}) = {y} vs {yd}");
     }
     // and a lookup is no solve: time it (under load; not asserted)
@@ -139,7 +129,7 @@ fn blend_at_a_midpoint_is_within_2_percent_of_a_direct_solve_there() {
         let phase = (k as f64 + 0.5) / n as f64;
         let s = r.sample(phase);
         fz += s.legs.iter().map(|l| l.force[1]).sum::<f64>() / n as f64;
-        let yd = interp(&sol.gait.samples.t, &sol.gait.samples.y, phase * sol.period);
+        let yd = common::interp(&sol.gait.samples.t, &sol.gait.samples.y, phase * sol.period);
         dy = dy.max((s.position[1] - yd).abs());
     }
     println!("blend: max |y − y_direct| = {dy:.5} leg lengths, mean F_y = {fz:.5} m g");
@@ -270,22 +260,9 @@ fn out_of_range_negative_and_nan_commands_are_clamped_or_ignored() {
     assert!(lib.lookup(SPEEDS[3] * 1.01).is_err());
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "gaitopt-library-{tag}-{}-{}",
-        std::process::id(),
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .unwrap()
-            .as_nanos()
-    ));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 #[test]
 fn corrupt_truncated_and_stale_caches_are_rebuilt_with_a_warning() {
-    let dir = temp_dir("cache");
+    let dir = common::scratch("library-cache");
     let path = dir.join("lib.json");
     let mut spec = base();
     spec.intervals = 30;
@@ -351,7 +328,7 @@ fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
     use gaitopt::sweep::grid::{Axis, Grid};
     use gaitopt::sweep::order::Shard;
     use gaitopt::sweep::{run, Plan};
-    let dir = temp_dir("sweep");
+    let dir = common::scratch("library-sweep");
     let mut spec = base();
     spec.intervals = 30;
     spec.stride_length = 1.2;

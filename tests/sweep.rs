@@ -2,8 +2,10 @@
 //! has the physically expected gait classes; a SIGKILLed sweep resumes to
 //! the same table as an uninterrupted one; shards merge to the same table.
 
+mod common;
+
 use gaitopt::sweep::journal::{self, Record};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -18,13 +20,6 @@ fn gaitopt(args: &[&str]) -> std::process::Output {
         .env_remove("SLURM_ARRAY_TASK_COUNT")
         .output()
         .expect("run gaitopt")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitopt-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// The 3 × 2 (V, D) telescoping work-cost map of these tests.
@@ -94,7 +89,7 @@ fn winner_class(r: &Record) -> String {
 
 #[test]
 fn bad_input_exits_2_naming_the_field() {
-    let d = tmp("bad");
+    let d = common::scratch("sweep-bad");
     let out = d.to_str().unwrap();
     for (args, word) in [
         (vec!["sweep", "--out", out], "grid"),
@@ -175,7 +170,7 @@ fn bad_input_exits_2_naming_the_field() {
 
 #[test]
 fn config_sweep_table_and_any_numeric_field() {
-    let d = tmp("config");
+    let d = common::scratch("sweep-config");
     let cfg = d.join("map.toml");
     std::fs::write(
         &cfg,
@@ -231,7 +226,7 @@ fn config_sweep_table_and_any_numeric_field() {
 
 #[test]
 fn map_classes_resume_after_sigkill_and_shards_merge() {
-    let root = tmp("e2e");
+    let root = common::scratch("sweep-e2e");
     // the uninterrupted reference
     let full = root.join("full");
     let o = sweep_into(&full, &[]);
@@ -460,7 +455,7 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
 
 #[test]
 fn failed_points_are_rows_with_their_status() {
-    let d = tmp("fail");
+    let d = common::scratch("sweep-fail");
     let o = gaitopt(&[
         "sweep",
         "--out",

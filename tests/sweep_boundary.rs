@@ -4,6 +4,8 @@
 //! (sweep vs single-point solves vs bisection vs Appendix C), and
 //! continuation vs cold starts on a small map.
 
+mod common;
+
 use gaitopt::search::{optimize, SearchOptions};
 use gaitopt::spec::ProblemSpec;
 use gaitopt::sweep::grid::{Axis, Grid};
@@ -11,7 +13,6 @@ use gaitopt::sweep::journal::{self, Record};
 use gaitopt::sweep::order::Shard;
 use gaitopt::sweep::point::{solve_point_warm, Continuation, Neighbour};
 use gaitopt::sweep::{self, Plan};
-use std::path::PathBuf;
 
 /// Modest resolution: the classes and the boundary are resolved at 30
 /// intervals (fig. 4's gaits keep their class from 20 intervals up), and
@@ -22,15 +23,6 @@ fn base() -> ProblemSpec {
     let mut s = ProblemSpec::new(1.0, 1.0);
     s.intervals = INTERVALS;
     s
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "gaitopt-sweep-boundary-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    d
 }
 
 fn plan(speeds: &[f64], strides: &[f64], continuation: Continuation) -> Plan {
@@ -57,7 +49,7 @@ fn plan(speeds: &[f64], strides: &[f64], continuation: Continuation) -> Plan {
 
 /// Run a sweep into a fresh temporary directory; its records by linear index.
 fn run(plan: &Plan, name: &str) -> Vec<Record> {
-    let dir = tmp(name);
+    let dir = common::scratch(&format!("sweep-boundary-{name}"));
     let opts = SearchOptions::default();
     sweep::run(plan, &dir, false, &opts, &|_, _| {}, &|_| {}).expect("sweep runs");
     let mut r = journal::read(&dir.join(journal::JOURNAL)).unwrap();

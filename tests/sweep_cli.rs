@@ -3,8 +3,10 @@
 //! uninterrupted run; the plots of a real sweep name every winning class
 //! once in the legend; the bad input of issue 8 exits 2 naming the field.
 
+mod common;
+
 use gaitopt::sweep::journal::{self, Record};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -29,13 +31,6 @@ fn cmd() -> Command {
 
 fn gaitopt(args: &[&str]) -> std::process::Output {
     cmd().args(args).output().expect("run gaitopt")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitopt-sweep-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// A 3 × 3 (V, D) telescoping work-cost map: walks at low V, runs at high V.
@@ -119,7 +114,7 @@ const CLASSES: [&str; 7] = [
 
 #[test]
 fn sigint_then_resume_equals_uninterrupted_and_plots_name_each_class() {
-    let root = tmp("e2e");
+    let root = common::scratch("sweep-cli-e2e");
     let full = root.join("full");
     let o = gaitopt(&args_for(&full, &["--quiet"]));
     assert_eq!(
@@ -240,7 +235,7 @@ fn sigint_then_resume_equals_uninterrupted_and_plots_name_each_class() {
 
 #[test]
 fn one_axis_sweep_plots_cost_of_transport_per_class() {
-    let d = tmp("oneaxis");
+    let d = common::scratch("sweep-cli-oneaxis");
     let o = gaitopt(&[
         "sweep",
         "--grid",
@@ -273,7 +268,7 @@ fn one_axis_sweep_plots_cost_of_transport_per_class() {
 
 #[test]
 fn bad_input_exits_2_naming_the_field() {
-    let d = tmp("bad");
+    let d = common::scratch("sweep-cli-bad");
     let out = d.to_str().unwrap();
     // issue 8's bad-input cases are in tests/sweep.rs; here the options
     // this file's features added

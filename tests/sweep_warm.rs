@@ -2,6 +2,8 @@
 //! reach the same winners and costs; a warm start that fails falls back to
 //! the structure's cold starts, and the row says so.
 
+mod common;
+
 use gaitopt::search::SearchOptions;
 use gaitopt::spec::ProblemSpec;
 use gaitopt::sweep::grid::{parse_flag, Grid};
@@ -9,13 +11,6 @@ use gaitopt::sweep::journal::{self, Record};
 use gaitopt::sweep::order::Shard;
 use gaitopt::sweep::point::{solve_point, solve_point_warm, Continuation};
 use gaitopt::sweep::{self, Plan};
-use std::path::PathBuf;
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitopt-sweep-warm-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
 
 fn base(intervals: usize, starts: usize) -> ProblemSpec {
     let mut s = ProblemSpec::new(1.0, 1.0);
@@ -74,9 +69,9 @@ fn continuation_and_cold_agree_on_a_small_map() {
         },
     };
     plan.structures = plan.base.structures();
-    let cont = run(&plan, &tmp("cont"));
+    let cont = run(&plan, &common::scratch("sweep-warm-cont"));
     plan.continuation = Continuation::COLD;
-    let cold = run(&plan, &tmp("cold"));
+    let cold = run(&plan, &common::scratch("sweep-warm-cold"));
     assert_eq!(cont.len(), 15);
     let mut warm_winners = 0;
     for (w, c) in cont.iter().zip(&cold) {

@@ -3,6 +3,8 @@
 //! D/V in seconds, and a kneed robot's knee moment is the model's
 //! non-dimensional moment × m g l.
 
+mod common;
+
 use gaitopt::gait::structure::Structure;
 use gaitopt::model::{ModelKind, ModelSpec};
 use gaitopt::reference::{Library, Robot, Stream, StrideLaw};
@@ -125,17 +127,6 @@ fn stride_period_in_seconds_is_stride_length_over_speed() {
     }
 }
 
-/// Linear interpolation of (t, v) samples at t (right limit at repeats).
-fn interp(ts: &[f64], vs: &[f64], t: f64) -> f64 {
-    let j = ts.partition_point(|&q| q <= t).clamp(1, ts.len() - 1);
-    let (a, b) = (ts[j - 1], ts[j]);
-    if b > a {
-        vs[j - 1] + (vs[j] - vs[j - 1]) * (t - a) / (b - a)
-    } else {
-        vs[j]
-    }
-}
-
 #[test]
 fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
     // fig. 11: the kneed biped under the robot cost ∫ M² dt, walking
@@ -171,8 +162,8 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
         };
         let t = sp.phase * sol.period;
         let direct = [
-            interp(&s.t, &s.knee_moment_1, t),
-            interp(&s.t, &s.knee_moment_2, t),
+            common::interp(&s.t, &s.knee_moment_1, t),
+            common::interp(&s.t, &s.knee_moment_2, t),
         ];
         for (leg, d) in sp.legs.iter().zip(direct) {
             // the decoder's moment × m g l; away from the force jumps, where
@@ -236,8 +227,7 @@ fn cli_si_flags_need_a_robot_and_json_carries_si_copies() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(why), "{args:?}: {err}");
     }
-    let dir = std::env::temp_dir().join(format!("gaitopt-units-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("units-cli");
     let json = dir.join("g.json");
     let out = run(&[
         "solve",

@@ -5,6 +5,8 @@
 //! wrong, and never panics. The page itself is tested in a browser by
 //! tests/viewer (pytest + chromium).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -13,13 +15,6 @@ fn gaitopt(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("run gaitopt")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitopt-view-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn s(p: &Path) -> &str {
@@ -63,7 +58,7 @@ fn expect_bad(args: &[&str], words: &[&str]) {
 
 #[test]
 fn view_writes_a_self_contained_page_with_the_json_inlined() {
-    let dir = scratch("good");
+    let dir = common::scratch("view-good");
     let json = solve(&dir);
     let html = dir.join("view.html");
     let out = gaitopt(&["view", s(&json), "-o", s(&html)]);
@@ -125,7 +120,7 @@ fn view_writes_a_self_contained_page_with_the_json_inlined() {
 
 #[test]
 fn a_claim_with_script_tags_cannot_break_out_of_the_data_element() {
-    let dir = scratch("escape");
+    let dir = common::scratch("view-escape");
     let json = solve(&dir);
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -153,7 +148,7 @@ fn a_claim_with_script_tags_cannot_break_out_of_the_data_element() {
 
 #[test]
 fn bad_input_exits_2_with_a_message_naming_what_is_wrong() {
-    let dir = scratch("bad");
+    let dir = common::scratch("view-bad");
     let json = solve(&dir);
     let text = std::fs::read_to_string(&json).unwrap();
     let out = |n: &str| dir.join(n);
@@ -288,7 +283,7 @@ fn copy_dir(from: &Path, to: &Path) {
 
 #[test]
 fn a_sweep_directory_gets_a_map_and_one_page_per_point() {
-    let root = scratch("sweep-map");
+    let root = common::scratch("view-sweep-map");
     let dir = root.join("sweep");
     tiny_sweep(&dir);
     let out = gaitopt(&["view", s(&dir)]);
@@ -337,7 +332,7 @@ fn a_sweep_directory_gets_a_map_and_one_page_per_point() {
 
 #[test]
 fn a_broken_sweep_directory_is_named_in_an_error_or_shown_in_the_page() {
-    let root = scratch("sweep-bad");
+    let root = common::scratch("view-sweep-bad");
     let good = root.join("good");
     tiny_sweep(&good);
     let fresh = |name: &str| {
@@ -422,7 +417,7 @@ fn a_broken_sweep_directory_is_named_in_an_error_or_shown_in_the_page() {
 fn a_shard_directory_misses_no_point_of_its_own_shard() {
     // shard 0 of 2 with blocks of 2 points holds the first two points of the
     // snake order; the other shard's points are not "missing" from it
-    let root = scratch("sweep-shard");
+    let root = common::scratch("view-sweep-shard");
     let dir = root.join("shard0");
     tiny_sweep_with(&dir, &["--shard", "0/2", "--block", "2"]);
     let out = gaitopt(&["view", s(&dir), "--quiet"]);
