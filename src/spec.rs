@@ -154,6 +154,12 @@ pub const DEFAULT_STRIDE_LENGTH_MIN: f64 = 0.2;
 /// Default upper bound of a free stride length (leg lengths).
 pub const DEFAULT_STRIDE_LENGTH_MAX: f64 = 4.0;
 
+/// Longest stride period T = D/V a spec may ask for (dimensionless time,
+/// units of sqrt(l/g): about 320 s for a 1 m leg). Slower than this is not
+/// a gait the transcription can resolve, and a speed near zero would make
+/// T overflow to infinity.
+pub const MAX_PERIOD: f64 = 1e3;
+
 /// Bits of the NaN that stands for `stride_length = "free"` between the
 /// field's deserialiser and [`ProblemSpec`]'s (never stored in a spec: a
 /// free spec has [`ProblemSpec::free_stride`] set and a finite initial D).
@@ -1127,6 +1133,23 @@ impl ProblemSpec {
         check_range("speed", self.speed, 0.0, 10.0, true)?;
         check_range("stride_length", self.stride_length, 0.0, 10.0, true)?;
         self.validate_stride_bounds()?;
+        // the longest stride allowed sets the longest period
+        let longest = if self.free_stride {
+            self.stride_length_bounds().1
+        } else {
+            self.stride_length
+        };
+        if !(longest / self.speed <= MAX_PERIOD) {
+            return invalid(
+                "speed",
+                self.speed.to_string(),
+                format!(
+                    "is too slow: the period T = {} / speed must be at most {MAX_PERIOD} (dimensionless), i.e. speed ≥ {:.3e}",
+                    if self.free_stride { "stride_length_max" } else { "stride_length" },
+                    longest / MAX_PERIOD
+                ),
+            );
+        }
         let cost = de::clip(&self.cost.to_string());
         if self.cost.terms.is_empty() || self.cost.terms.len() > MAX_COST_TERMS {
             return invalid(
@@ -1394,6 +1417,20 @@ impl ProblemSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_speed_whose_period_overflows_is_named() {
+        // D/V = 3.1/1e-308 is +inf: found by the spec fuzzer
+        let s = ProblemSpec::new(1.059056028895825e-308, 3.131815874641468);
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("`speed`") && e.contains("period"), "{e}");
+        // the bound itself is allowed, a free stride is bounded by its longest D
+        ProblemSpec::new(1e-3, 1.0).validate().unwrap();
+        let mut free = ProblemSpec::new(1e-3, 1.0);
+        free.set_free_stride(None, None);
+        let e = free.validate().unwrap_err().to_string();
+        assert!(e.contains("stride_length_max"), "{e}");
+    }
 
     #[test]
     fn defaults_validate_and_bad_fields_are_named() {

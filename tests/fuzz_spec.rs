@@ -304,6 +304,11 @@ fn check_valid(spec: &ProblemSpec) {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: Some(Box::new(
         proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"))),
+        // deterministic unless PROPTEST_RNG_SEED asks for another seed
+        rng_seed: match ProptestConfig::default().rng_seed {
+            proptest::test_runner::RngSeed::Random => proptest::test_runner::RngSeed::Fixed(0x6a17_0b7e),
+            chosen => chosen,
+        },
         ..ProptestConfig::default() })]
 
     #[test]

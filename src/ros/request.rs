@@ -904,7 +904,12 @@ mod tests {
                 failure_persistence: Some(Box::new(
                     proptest::test_runner::FileFailurePersistence::WithSource("regressions"),
                 )),
-                ..ProptestConfig::default()
+                // deterministic unless PROPTEST_RNG_SEED asks for another seed
+        rng_seed: match ProptestConfig::default().rng_seed {
+            proptest::test_runner::RngSeed::Random => proptest::test_runner::RngSeed::Fixed(0x6a17_0b7e),
+            chosen => chosen,
+        },
+        ..ProptestConfig::default()
             })]
 
             #[test]
