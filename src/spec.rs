@@ -1139,7 +1139,8 @@ impl ProblemSpec {
         } else {
             self.stride_length
         };
-        if !(longest / self.speed <= MAX_PERIOD) {
+        let period = longest / self.speed;
+        if !period.is_finite() || period > MAX_PERIOD {
             return invalid(
                 "speed",
                 self.speed.to_string(),
