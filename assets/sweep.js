@@ -44,6 +44,14 @@
   }
   function winnerRow(p) { return p.winner === null || p.winner === undefined ? null : p.rows[p.winner]; }
   function classOf(p) { var w = winnerRow(p); return w ? (w.gait_class || 'other') : 'failed'; }
+  // the converged row of least exact metabolic cost, when its class is not
+  // the winner's (the smoothing decided the ranking there), else null
+  function exactOther(p) {
+    var w = winnerRow(p);
+    if (!w || p.least_exact === null || p.least_exact === undefined) return null;
+    var e = p.rows[p.least_exact];
+    return (e.gait_class || 'other') === (w.gait_class || 'other') ? null : e;
+  }
   function valuesText(values) {
     return values.map(function (v, k) { return axisSym(k) + ' = ' + short(v); }).join(', ');
   }
@@ -92,6 +100,8 @@
       r.push(['exact metabolic cost', f(w.metabolic_cost) + ' m g l']);
       r.push(['cost of transport', f(w.cost_of_transport)]);
       if (w.optimal_stride_length !== null) r.push(['optimal D', f(w.optimal_stride_length, 3) + ' l']);
+      var e = exactOther(p);
+      if (e) r.push(['least exact cost', (e.gait_class || 'other') + ' (' + e.structure + '), ' + f(e.metabolic_cost) + ' m g l: another class than the winner']);
       r.push(['status', w.status]);
       r.push(['start', w.warm ? 'warm (continuation)' : 'cold']);
     } else {
@@ -254,6 +264,7 @@
     var root = svg('svg', { id: 'map', viewBox: '0 0 ' + W + ' ' + H, role: 'img', 'aria-label': 'phase diagram: winning gait class over ' + axisTitle(kx) + ' and ' + axisTitle(ky) });
     defs(root);
     var cells = svg('g', { id: 'cells' });
+    var marks = [];
     counts = {};
     for (var i = 0; i < xs.length; i++) {
       for (var j = 0; j < ny; j++) {
@@ -280,9 +291,19 @@
           hook(r, p);
         }
         cells.appendChild(r);
+        var e = idx === null || idx === undefined ? null : exactOther(data.points[idx]);
+        if (e) {
+          // a ring in the corner, in the colour of the class of least exact cost
+          var rad = Math.max(2.5, Math.min(7, at.width / 6, at.height / 6));
+          var ring = svg('circle', { 'class': 'exact-other', 'data-id': data.points[idx].id, 'data-exact-class': e.gait_class || 'other',
+            cx: at.x + at.width - rad - 2, cy: at.y + rad + 2, r: rad, fill: colour[e.gait_class] || colour.other, stroke: '#1d2330', 'stroke-width': 1.2 });
+          hook(ring, data.points[idx]);
+          marks.push(ring);
+        }
       }
     }
     root.appendChild(cells);
+    counts.exactOther = marks.length;
     var cg = svg('g', { id: 'contours', 'pointer-events': 'none' });
     sl.contours.forEach(function (c) {
       cg.appendChild(svg('path', { 'class': 'contour', d: pathOf(c.segments, sx, sy), 'data-level': c.level }));
@@ -291,6 +312,10 @@
     });
     root.appendChild(cg);
     root.appendChild(svg('path', { id: 'boundary', 'class': 'boundary', d: pathOf(sl.boundary, sx, sy), 'pointer-events': 'none' }));
+    // above the contours and boundary, so they can be hovered and clicked
+    var mg = svg('g', { id: 'exact-marks' });
+    marks.forEach(function (m) { mg.appendChild(m); });
+    root.appendChild(mg);
     axes(root, sx, sy, ticks(xs, 12), ticks(ys, 14), axisTitle(kx), axisTitle(ky));
     var old = document.getElementById('map');
     if (old) old.replaceWith(root); else charts.appendChild(root);
@@ -438,6 +463,10 @@
     var absent = data.classes.filter(function (c) { return !counts[c.name] && curveClasses.indexOf(c.name) < 0; }).map(function (c) { return c.name; });
     if (counts.failed) item(box(FAILED_FILL), 'no converged gait', 'every structure failed here (hover for each one\'s status); never shown as a class', counts.failed);
     if (counts.missing) item(box('#ffffff', { stroke: '#c0392b', 'stroke-dasharray': '3 2' }), 'missing', 'no row in points.csv: not solved, or a shard not merged', counts.missing);
+    if (counts.exactOther) {
+      var lr = svg('svg', { width: 18, height: 14 }); lr.appendChild(svg('circle', { cx: 9, cy: 7, r: 5, fill: '#ffffff', stroke: '#1d2330', 'stroke-width': 1.2 }));
+      item(lr, 'exact cost ranks another class first', 'the cell\'s colour is the winner by the smoothed objective; the ring, in its class colour, marks the class of least exact metabolic cost, where the two differ (the smoothing ε decided the ranking: read such cells with care, or sweep a smaller smoothing)', counts.exactOther);
+    }
     if (data.plane) {
       var l1 = svg('svg', { width: 18, height: 14 }); l1.appendChild(svg('line', { x1: 0, y1: 7, x2: 18, y2: 7, stroke: '#3c3c3c', 'stroke-width': 1 }));
       item(l1, 'iso-COT', 'contours of the winner\'s cost of transport, labelled');

@@ -360,6 +360,22 @@ pub struct Point {
 }
 
 impl Point {
+    /// Index into [`Point::rows`] of the converged row of least *exact*
+    /// metabolic cost. The winner is the row of least smoothed objective;
+    /// where the two differ in gait class, the smoothing (ε of
+    /// [P]± ≈ (±P + √(P² + ε²))/2) decided the ranking, which a map must
+    /// show rather than hide (e.g. the springy k = 16 map, where the
+    /// smoothing term is ~30× the exact cost).
+    pub fn least_exact_cost(&self) -> Option<usize> {
+        self.rows
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.converged())
+            .filter_map(|(i, r)| r.metabolic_cost.filter(|c| c.is_finite()).map(|c| (i, c)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
+    }
+
     /// The cheapest cost of transport over a family of classes (NaN if none).
     pub fn family_cot(&self, family: &[&str]) -> f64 {
         family

@@ -55,6 +55,9 @@ pub const CLASSES: [(&str, &str); 7] = [
     ("other", "any other sequence of phases"),
 ];
 
+/// Gait-file problems listed one by one before the rest are summarised.
+const MAX_LISTED_PROBLEMS: usize = 5;
+
 /// One axis of the page.
 #[derive(Debug, Serialize)]
 struct AxisData {
@@ -78,6 +81,9 @@ struct PointData {
     values: Vec<f64>,
     /// Index of the winning row, if any structure converged.
     winner: Option<usize>,
+    /// Index of the converged row of least exact metabolic cost
+    /// ([`crate::sweep::plot::Point::least_exact_cost`]).
+    least_exact: Option<usize>,
     rows: Vec<StructureRow>,
     /// The point's viewer page, relative to the map.
     page: Option<String>,
@@ -183,6 +189,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
     let man = &st.manifest;
     let mut problems = Vec::new();
     let mut point_pages = Vec::new();
+    let mut gait_problems = Vec::new();
     let mut points = Vec::new();
     let mut pos_of = std::collections::HashMap::new();
     for p in st.table.points.values() {
@@ -197,7 +204,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
                     (Some(link), None)
                 }
                 Err(e) => {
-                    problems.push(format!("point {}: {e}", p.id));
+                    gait_problems.push(format!("point {}: {e}", p.id));
                     (None, Some(e.to_string()))
                 }
             },
@@ -207,11 +214,38 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
             id: p.id.clone(),
             values: p.values.clone(),
             winner,
+            least_exact: p.least_exact_cost(),
             rows: p.rows.clone(),
             page,
             gait_problem,
         });
     }
+    // one line per point for a few, one summary for many (a directory
+    // copied without its gaits/ must not bury the page in warnings)
+    let gaits = dir.join("gaits");
+    if gait_problems.len() > MAX_LISTED_PROBLEMS || !gait_problems.is_empty() && !gaits.is_dir() {
+        let n = gait_problems.len();
+        let why = if gaits.is_dir() {
+            format!(
+                "their files in {} are missing or unreadable",
+                gaits.display()
+            )
+        } else {
+            format!(
+                "{} does not exist (a sweep directory copied without its gaits)",
+                gaits.display()
+            )
+        };
+        gait_problems.truncate(if gaits.is_dir() {
+            MAX_LISTED_PROBLEMS
+        } else {
+            0
+        });
+        gait_problems.push(format!(
+            "{n} points in all have no gait page: {why}; their table numbers are shown, only the animation is not"
+        ));
+    }
+    problems.extend(gait_problems);
     let expected = expected_points(&st);
     let missing: Vec<Missing> = expected
         .into_iter()

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import SHOTS, run
+from conftest import ROOT, SHOTS, run
 
 SPEEDS = [0.2, 0.6, 1.0, 1.4, 1.8]
 STRIDES = [0.8, 1.4, 2.0]
@@ -77,6 +77,41 @@ def curve(root) -> Sweep:
     return Sweep(root, "cot", ["--intervals", "30", "--starts", "1", "--stride", "free",
                                "--stride-min", "0.4", "--stride-max", "3.0",
                                "--structure", "auto", "--grid", "speed=0.3:1.8:4"])
+
+
+@pytest.fixture(scope="module")
+def slices(root) -> Sweep:
+    # a third axis: the phase diagram is drawn per value of the smoothing ε
+    return Sweep(root, "eps", ["--intervals", "30", "--starts", "1",
+                               "--grid", "speed=[0.2,1.0,1.8]", "--grid", "stride_length=[0.8,1.6]",
+                               "--grid", "smoothing=[0.01,0.001]"])
+
+
+def atlas(root: Path, name: str) -> Sweep:
+    """A sweep of docs/atlas (solved by gaitopt, committed without gaits/)."""
+    s = Sweep.__new__(Sweep)
+    s.dir = root / name
+    shutil.copytree(ROOT / "docs" / "atlas" / name, s.dir)
+    s.view()
+    return s
+
+
+def least_exact_other(sweep: Sweep) -> dict[str, str]:
+    """From points.csv alone: the points whose converged row of least exact
+    metabolic cost has another gait class than the winner (least smoothed
+    objective), with that class."""
+    by_point: dict[str, list[dict]] = {}
+    for r in sweep.rows:
+        by_point.setdefault(r["point_id"], []).append(r)
+    out = {}
+    for pid, rows in by_point.items():
+        ok = [r for r in rows if r["status"] in ("converged", "acceptable") and r["metabolic_cost"]]
+        win = [r for r in rows if r["winner"] == "true"]
+        if ok and win:
+            least = min(ok, key=lambda r: float(r["metabolic_cost"]))
+            if (least["gait_class"] or "other") != (win[0]["gait_class"] or "other"):
+                out[pid] = least["gait_class"] or "other"
+    return out
 
 
 def open_map(watched, sweep: Sweep):
@@ -238,3 +273,67 @@ def test_free_stride_curve_shows_cot_per_class_and_the_optimal_stride(curve, wat
     page.wait_for_timeout(300)
     page.screenshot(path=str(SHOTS / "sweep_cot_curve.png"), full_page=True)
     assert w.errors == [], w.errors
+
+
+def test_rings_mark_where_the_exact_cost_ranks_another_class_first(root, watched):
+    # The README's obs. 7 result: on the k = 16 map the class of least exact
+    # cost is the objective winner's at only 24 of 63 points; at k = 500 and
+    # springless at all 63. The map must show where, not only the README.
+    k16 = atlas(root, "springy_k16_map")
+    expected = least_exact_other(k16)
+    assert len(k16.ids) == 63 and len(expected) == 63 - 24, len(expected)
+    assert "63 points in all have no gait page" in k16.stderr  # one summary, not 63 lines
+    w, page = open_map(watched, k16)
+    assert w.errors == [], w.errors
+    rings = page.eval_on_selector_all("#map circle.exact-other", "els => els.map(e => [e.dataset.id, e.dataset.exactClass])")
+    assert dict(rings) == expected and len(rings) == len(expected)
+    legend = page.locator("#legend").inner_text()
+    assert "exact cost ranks another class first" in legend and f"{len(expected)} points" in legend
+    pid = sorted(expected)[0]
+    page.locator(f'#map circle.exact-other[data-id="{pid}"]').hover()
+    text = page.locator("#tip").inner_text()
+    assert pid in text and "least exact cost" in text and expected[pid] in text, text
+    banner = page.locator("#problems").inner_text()
+    assert banner.count("cannot read") == 0 and "gaits does not exist" in banner, banner
+    page.screenshot(path=str(SHOTS / "sweep_map_exact_rings.png"), full_page=True)
+    for name in ["springy_k500_map", "springless_cw_map_9x7"]:
+        s = atlas(root, name)
+        assert least_exact_other(s) == {}, name
+        w, page = open_map(watched, s)
+        assert page.locator("#map circle.exact-other").count() == 0, name
+        assert "exact cost ranks" not in page.locator("#legend").inner_text()
+
+
+def test_a_third_axis_gives_one_phase_diagram_per_value_and_smaller_smoothing_costs_less(slices, watched):
+    w, page = open_map(watched, slices)
+    assert w.errors == [], w.errors
+    options = page.eval_on_selector_all("#slice option", "els => els.map(e => e.textContent)")
+    assert len(options) == 2 and options[0].endswith("smoothing = 0.01") and options[1].endswith("smoothing = 0.001"), options
+    assert page.locator("#slice-row").is_visible()
+    shown: dict[tuple[float, float, float], str] = {}
+    for i, eps in enumerate([0.01, 0.001]):
+        page.select_option("#slice", str(i))
+        got = cells(page)
+        assert len(got) == 6
+        for pid, cls, v, d in got:
+            win = slices.winners[pid]
+            # the cell of this slice is the point with this slice's ε
+            assert float(win["smoothing"]) == eps and (float(win["speed"]), float(win["stride_length"])) == (v, d)
+            assert cls == win["gait_class"], (pid, cls)
+            shown[(v, d, eps)] = pid
+    # [P]+ ≈ (P + √(P² + ε²))/2 is increasing in ε and ≥ [P]+ for every
+    # trajectory, so the least smoothed cost cannot rise as ε falls and
+    # stays above the exact cost, by a gap that shrinks with ε (1e-6 rel
+    # covers the solver tolerance). Walking at V = 0.2, running at 1.8 in both.
+    for v in [0.2, 1.0, 1.8]:
+        for d in [0.8, 1.6]:
+            coarse, fine = (slices.winners[shown[(v, d, e)]] for e in (0.01, 0.001))
+            c1, c2 = float(coarse["cost"]), float(fine["cost"])
+            m1, m2 = float(coarse["metabolic_cost"]), float(fine["metabolic_cost"])
+            assert c2 <= c1 * (1 + 1e-6), (v, d, c1, c2)
+            assert c1 >= m1 * (1 - 1e-9) and c2 >= m2 * (1 - 1e-9), (v, d)
+            assert c2 - m2 < c1 - m1, (v, d)
+    for e in (0.01, 0.001):
+        assert slices.winners[shown[(0.2, 0.8, e)]]["gait_class"] == "walk"
+        assert slices.winners[shown[(1.8, 1.6, e)]]["gait_class"] in RUNNING
+    page.screenshot(path=str(SHOTS / "sweep_map_slices.png"), full_page=True)
