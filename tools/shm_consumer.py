@@ -26,6 +26,8 @@ import time
 
 import numpy as np
 
+from shm_iox import Subscriber
+
 # -- the layout (docs/shm.md); every constant here must equal src/shm/*.rs ----
 
 TYPE_NAME = "gaitopt::GaitMessage::v2"
@@ -215,32 +217,13 @@ def decode(msg: GaitMessage, full: bool = False) -> dict:
     return out
 
 
-class GaitConsumer:
+class GaitConsumer(Subscriber):
     """A subscriber of the gaitopt gait service."""
 
     def __init__(self, service: str = DEFAULT_SERVICE_NAME):
-        import iceoryx2 as iox2
-
-        self._iox2 = iox2
-        iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
-        self.node = (
-            iox2.NodeBuilder.new()
-            .name(iox2.NodeName.new("gaitopt-py-consumer"))
-            .create(iox2.ServiceType.Ipc)
-        )
-        self.service = (
-            self.node.service_builder(iox2.ServiceName.new(service))
-            .publish_subscribe(GaitMessage)
-            .history_size(HISTORY_SIZE)
-            .subscriber_max_buffer_size(SUBSCRIBER_MAX_BUFFER_SIZE)
-            .max_publishers(MAX_PUBLISHERS)
-            .max_subscribers(MAX_SUBSCRIBERS)
-            .max_nodes(MAX_NODES)
-            .open_or_create()
-        )
-        self.subscriber = (
-            self.service.subscriber_builder().buffer_size(SUBSCRIBER_MAX_BUFFER_SIZE).create()
-        )
+        super().__init__(GaitMessage, service, "gaitopt-py-consumer", history_size=HISTORY_SIZE,
+                         buffer_size=SUBSCRIBER_MAX_BUFFER_SIZE, max_publishers=MAX_PUBLISHERS,
+                         max_subscribers=MAX_SUBSCRIBERS, max_nodes=MAX_NODES)
 
     def receive(self, full: bool = False) -> dict | None:
         """The next queued gait, decoded, or None."""
@@ -251,22 +234,6 @@ class GaitConsumer:
             return decode(sample.payload().contents, full=full)
         finally:
             sample.delete()
-
-    def wait(self, seconds: float) -> bool:
-        """Sleep; False on SIGINT/SIGTERM."""
-        try:
-            self.node.wait(self._iox2.Duration.from_millis(max(1, int(seconds * 1000))))
-            return True
-        except self._iox2.NodeWaitFailure:
-            return False
-
-    def close(self) -> None:
-        """Release the subscriber, service and node (also done at exit)."""
-        for attr in ("subscriber", "service", "node"):
-            obj = getattr(self, attr, None)
-            if obj is not None and hasattr(obj, "delete"):
-                obj.delete()
-            setattr(self, attr, None)
 
 
 def _summary(g: dict) -> str:

@@ -16,6 +16,8 @@ import json
 import sys
 import time
 
+from shm_iox import Subscriber
+
 DEFAULT_SERVICE_NAME = "gaitopt/setpoint"
 TYPE_NAME = "gaitopt::SetpointMessage::v1"
 LAYOUT_VERSION = 1
@@ -98,32 +100,13 @@ def to_dict(m: SetpointMessage) -> dict:
         legs=[leg(m.legs[0]), leg(m.legs[1])])
 
 
-class SetpointConsumer:
+class SetpointConsumer(Subscriber):
     """A subscriber of the gaitopt setpoint service."""
 
     def __init__(self, service: str = DEFAULT_SERVICE_NAME):
-        import iceoryx2 as iox2
-
-        self._iox2 = iox2
-        iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
-        self.node = (
-            iox2.NodeBuilder.new()
-            .name(iox2.NodeName.new("gaitopt-py-setpoint"))
-            .create(iox2.ServiceType.Ipc)
-        )
-        self.service = (
-            self.node.service_builder(iox2.ServiceName.new(service))
-            .publish_subscribe(SetpointMessage)
-            .history_size(HISTORY_SIZE)
-            .subscriber_max_buffer_size(SUBSCRIBER_MAX_BUFFER_SIZE)
-            .max_publishers(MAX_PUBLISHERS)
-            .max_subscribers(MAX_SUBSCRIBERS)
-            .max_nodes(MAX_NODES)
-            .open_or_create()
-        )
-        self.subscriber = (
-            self.service.subscriber_builder().buffer_size(SUBSCRIBER_MAX_BUFFER_SIZE).create()
-        )
+        super().__init__(SetpointMessage, service, "gaitopt-py-setpoint", history_size=HISTORY_SIZE,
+                         buffer_size=SUBSCRIBER_MAX_BUFFER_SIZE, max_publishers=MAX_PUBLISHERS,
+                         max_subscribers=MAX_SUBSCRIBERS, max_nodes=MAX_NODES)
 
     def receive(self) -> SetpointMessage | None:
         """The next queued setpoint (a copy), or None. Raises ValueError on
