@@ -34,27 +34,6 @@ pub fn write_value(value: &serde_json::Value, path: &Path) -> Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
-/// Write the sampled trajectories as CSV, one row per sample and one column
-/// per non-empty [`crate::solution::Samples::columns`] array.
-pub fn write_csv(gait: &Gait, path: &Path) -> Result<()> {
-    ensure_parent(path)?;
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
-    // every non-empty sample array (knee columns only for kneed legs)
-    let cols: Vec<(&str, &Vec<f64>)> = gait
-        .samples
-        .columns()
-        .into_iter()
-        .filter(|(_, v)| !v.is_empty())
-        .collect();
-    w.write_record(cols.iter().map(|(name, _)| *name))?;
-    for i in 0..gait.samples.t.len() {
-        w.write_record(cols.iter().map(|(_, v)| format!("{:.10e}", v[i])))?;
-    }
-    w.flush()?;
-    Ok(())
-}
-
 /// Plot the COM path y(x) and both leg forces against time as SVG; springy
 /// models add leg force against leg compression, kneed models the knee moments.
 pub fn write_plot(sol: &Solution, title: &str, path: &Path) -> Result<()> {
@@ -291,13 +270,11 @@ pub fn write_json_units(solution: &Solution, robot: Option<&Robot>, path: &Path)
     write_value(&v, path)
 }
 
-/// Write the samples as CSV; with a robot, the SI columns (unit-suffixed
-/// names) follow the non-dimensional ones (named as in
-/// [`crate::solution::Samples::columns`]).
+/// Write the sampled trajectories as CSV, one row per sample and one column
+/// per non-empty [`crate::solution::Samples::columns`] array (knee columns
+/// only for kneed legs); with a robot, the SI columns (unit-suffixed names)
+/// follow the non-dimensional ones.
 pub fn write_csv_units(gait: &Gait, robot: Option<&Robot>, path: &Path) -> Result<()> {
-    let Some(robot) = robot else {
-        return write_csv(gait, path);
-    };
     ensure_parent(path)?;
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
@@ -307,7 +284,7 @@ pub fn write_csv_units(gait: &Gait, robot: Option<&Robot>, path: &Path) -> Resul
         .into_iter()
         .filter(|(_, v)| !v.is_empty())
         .collect();
-    let si = si_columns(gait, robot);
+    let si = robot.map(|r| si_columns(gait, r)).unwrap_or_default();
     w.write_record(nd.iter().map(|(n, _)| *n).chain(si.iter().map(|(n, _)| *n)))?;
     for i in 0..gait.samples.t.len() {
         w.write_record(
