@@ -9,11 +9,12 @@ use crate::solution::{decode, Gait};
 use crate::spec::{ProblemSpec, SpecError};
 use crate::transcription::warm::Multipliers;
 use crate::transcription::{
-    start_spec, transcribe, transcribe_warm, GuessKind, Seed, TranscriptionError,
+    start_spec, transcribe, transcribe_cross, transcribe_warm, GuessKind, Layout, Seed,
+    TranscriptionError,
 };
 use rayon::prelude::*;
 use serde::Serialize;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -21,7 +22,7 @@ use std::time::{Duration, Instant};
 pub const SAME_OPTIMUM_TOLERANCE: f64 = 1e-3;
 
 /// Options of a search that are not part of the problem.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct SearchOptions {
     /// Worker threads; `None` uses rayon's global pool (all cores).
     pub threads: Option<usize>,
@@ -38,7 +39,31 @@ pub struct SearchOptions {
     /// Run every start to its end, even one that is clearly dominated
     /// ([`dominated`]); by default such starts stop early as `pruned`.
     pub keep_dominated_starts: bool,
+    /// After the multi-start, start every other structure of the search
+    /// once from the winner's gait mapped onto it (cross-structure polish,
+    /// [`POLISH_ROUNDS`]), so that the optimum does not hang on one start's
+    /// path into its basin. Default on; a no-op for a one-structure search.
+    pub cross_structure_polish: bool,
 }
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions {
+            threads: None,
+            verbose: false,
+            cancel: None,
+            deadline: None,
+            keep_dominated_starts: false,
+            cross_structure_polish: true,
+        }
+    }
+}
+
+/// Rounds of cross-structure polish at most: one from the multi-start's
+/// winner and, if a polish start beat it by more than
+/// [`SAME_OPTIMUM_TOLERANCE`], one more from the new winner (whose other
+/// structures include the old winner's).
+pub const POLISH_ROUNDS: usize = 2;
 
 /// Margin of [`dominated`]: a start is pruned only when even its lower
 /// estimate is this much (relative) above the best objective found.
@@ -87,13 +112,17 @@ pub struct StartOutcome {
     pub structure: String,
     /// Start index within the structure (cold starts; 0 for a warm start).
     pub start: usize,
-    /// The start's family (`null` for a warm start).
+    /// The start's family (`null` for a warm or a polish start).
     pub guess: Option<GuessKind>,
     /// Whether the start was warm: resampled from a neighbour's solution
     /// ([`optimize_seeded`]).
     pub warm: bool,
     /// Whether the start was randomly perturbed.
     pub perturbed: bool,
+    /// For a cross-structure polish start, the structure whose optimum it
+    /// was mapped from ([`SearchOptions::cross_structure_polish`]); `null`
+    /// for a start of the multi-start.
+    pub polished_from: Option<String>,
     /// Solver status.
     pub status: Status,
     /// Cost at the end, without the control smoothing (meaningful when
@@ -197,6 +226,10 @@ pub struct Solution {
     pub starts: Vec<StartOutcome>,
     /// Whether the winning start was warm ([`optimize_seeded`]).
     pub warm: bool,
+    /// If the winning start was a cross-structure polish start, the
+    /// structure whose optimum it was mapped from (`null` when the winner is
+    /// a start of the multi-start).
+    pub polished_from: Option<String>,
     /// The spec solved.
     pub spec: ProblemSpec,
     /// The winning NLP point and its layout: the neighbour of a
@@ -248,6 +281,8 @@ struct Job<'s> {
     start: usize,
     /// A warm start's seed; `None` for a cold start `start`.
     warm: Option<&'s Seed>,
+    /// A polish start's source: the winner of another structure.
+    cross: Option<Arc<Seed>>,
 }
 
 impl Job<'_> {
@@ -255,10 +290,16 @@ impl Job<'_> {
         &self,
         spec: &ProblemSpec,
     ) -> Result<crate::transcription::GaitNlp, TranscriptionError> {
-        match self.warm {
-            Some(seed) => transcribe_warm(spec, seed),
-            None => transcribe(spec, &self.structure, start_spec(self.start, spec.seed)),
+        match (self.warm, &self.cross) {
+            (Some(seed), _) => transcribe_warm(spec, seed),
+            (None, Some(seed)) => transcribe_cross(spec, &self.structure, seed),
+            (None, None) => transcribe(spec, &self.structure, start_spec(self.start, spec.seed)),
         }
+    }
+
+    /// A warm or polish start: seeded from a solution, failing alone.
+    fn seeded(&self) -> bool {
+        self.warm.is_some() || self.cross.is_some()
     }
 }
 
@@ -347,6 +388,8 @@ struct Best {
     job: usize,
     cost: f64,
     report: nlp::Report,
+    /// The layout of its NLP (the source of a polish round).
+    layout: Layout,
 }
 
 fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
@@ -465,17 +508,20 @@ pub fn optimize_against(
             structure: seed.structure.clone(),
             start: 0,
             warm: Some(seed),
+            cross: None,
         });
     let cold_jobs = structures.iter().flat_map(|s| {
         (0..cold_starts).map(move |i| Job {
             structure: s.clone(),
             start: i,
             warm: None,
+            cross: None,
         })
     });
-    let jobs: Vec<Job> = warm_jobs.chain(cold_jobs).collect();
-    let total = jobs.len();
-    progress(&ProgressEvent::Started { total });
+    let mut jobs: Vec<Job> = warm_jobs.chain(cold_jobs).collect();
+    // polish rounds add to the total as they are launched
+    let total = AtomicUsize::new(jobs.len());
+    progress(&ProgressEvent::Started { total: jobs.len() });
     let base_opts = solver_options(spec, opts);
     let cancelled = || {
         opts.cancel
@@ -505,7 +551,9 @@ pub fn optimize_against(
         let start = start_spec(job.start, spec.seed);
         let problem = job.transcribe(spec).map_err(Skipped::Invalid)?;
         let duals = job.warm.and_then(|s| s.multipliers_for(&problem.layout));
-        if job.warm.is_some() {
+        if job.seeded() {
+            // a polish start is primal-only warm: its source is a converged
+            // gait, whose multipliers belong to another layout
             warm_options(&mut nlp_opts, duals);
         }
         if cancelled() || past_deadline() {
@@ -534,9 +582,10 @@ pub fn optimize_against(
         let outcome = StartOutcome {
             structure: job.structure.to_string(),
             start: job.start,
-            guess: job.warm.is_none().then_some(start.kind),
+            guess: (!job.seeded()).then_some(start.kind),
             warm: job.warm.is_some(),
-            perturbed: job.warm.is_none() && start.perturbation.is_some(),
+            perturbed: !job.seeded() && start.perturbation.is_some(),
+            polished_from: job.cross.as_ref().map(|s| s.structure.to_string()),
             status: report.status,
             cost: report.objective - problem.regularization(&report.x),
             objective: report.objective,
@@ -560,6 +609,7 @@ pub fn optimize_against(
                     job: j,
                     cost: outcome.cost,
                     report,
+                    layout: problem.layout.clone(),
                 });
             }
         }
@@ -572,20 +622,79 @@ pub fn optimize_against(
             progress(&ProgressEvent::StartFinished {
                 outcome: outcome.clone(),
                 finished: st.0,
-                total,
+                total: total.load(Ordering::Relaxed),
                 best: st.1.clone(),
             });
         }
         Ok(outcome)
     };
-    let results: Vec<Result<StartOutcome, Skipped>> = match opts.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .map_err(|e| SearchError::NotConverged(format!("thread pool: {e}")))?
-            .install(|| jobs.par_iter().enumerate().map(run).collect()),
-        None => jobs.par_iter().enumerate().map(run).collect(),
+    let pool = match opts.threads {
+        Some(n) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .map_err(|e| SearchError::NotConverged(format!("thread pool: {e}")))?,
+        ),
+        None => None,
     };
+    // run jobs[base..] in parallel (job indices stay global)
+    let run_from = |jobs: &[Job], base: usize| -> Vec<Result<StartOutcome, Skipped>> {
+        let go = || {
+            jobs[base..]
+                .par_iter()
+                .enumerate()
+                .map(|(i, job)| run((base + i, job)))
+                .collect()
+        };
+        match &pool {
+            Some(p) => p.install(go),
+            None => go(),
+        }
+    };
+    let mut results = run_from(&jobs, 0);
+    // Cross-structure polish: every other structure once from the winner's
+    // gait. Which basin a structure's default starts fall into can turn on
+    // rounding (issue 11); a start at the winner's contact schedule, with
+    // the structure's extra phases short, reaches a better optimum of that
+    // structure whenever one lies next to the winner's gait.
+    if opts.cross_structure_polish && structures.len() > 1 {
+        for _ in 0..POLISH_ROUNDS {
+            if cancelled() || past_deadline() {
+                break;
+            }
+            let (source, from, cost) = {
+                let b = best.lock().expect("best lock");
+                let Some(b) = b.as_ref() else { break };
+                (
+                    Arc::new(Seed::new(&b.layout, b.report.x.clone())),
+                    b.job,
+                    b.cost,
+                )
+            };
+            let base = jobs.len();
+            jobs.extend(
+                structures
+                    .iter()
+                    .filter(|s| **s != source.structure)
+                    .map(|s| Job {
+                        structure: s.clone(),
+                        start: 0,
+                        warm: None,
+                        cross: Some(Arc::clone(&source)),
+                    }),
+            );
+            total.store(jobs.len(), Ordering::Relaxed);
+            results.extend(run_from(&jobs, base));
+            let b = best.lock().expect("best lock");
+            let improved = b.as_ref().is_some_and(|b| {
+                b.job != from && b.cost < cost - SAME_OPTIMUM_TOLERANCE * cost.abs()
+            });
+            if !improved {
+                break;
+            }
+        }
+    }
+    let total = total.into_inner();
     if cancelled() {
         return Err(SearchError::Cancelled);
     }
@@ -598,10 +707,10 @@ pub fn optimize_against(
         match r {
             Ok(o) => done.push(o),
             Err(Skipped::NotStarted) => not_started += 1,
-            Err(Skipped::Internal(e)) if job.warm.is_some() => {
+            Err(Skipped::Internal(e)) if job.seeded() => {
                 warm_error.get_or_insert(SearchError::NotConverged(e));
             }
-            Err(Skipped::Invalid(e)) if job.warm.is_some() => {
+            Err(Skipped::Invalid(e)) if job.seeded() => {
                 warm_error.get_or_insert(SearchError::Transcription(e));
             }
             Err(Skipped::Internal(e)) => return Err(SearchError::NotConverged(e)),
@@ -695,6 +804,7 @@ pub fn optimize_against(
         starts_not_run: not_started,
         starts: done,
         warm: job.warm.is_some(),
+        polished_from: job.cross.as_ref().map(|s| s.structure.to_string()),
         spec: spec.clone(),
         seed: Seed::new(&problem.layout, x.clone()).with_multipliers(Multipliers {
             lambda: r.lambda.clone(),
@@ -716,6 +826,7 @@ mod tests {
             guess: Some(GuessKind::Pendular),
             warm: false,
             perturbed: false,
+            polished_from: None,
             status: Status::Converged,
             cost: 1.0,
             objective: 1.0,

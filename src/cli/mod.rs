@@ -224,6 +224,9 @@ pub struct SolveArgs {
     /// Print the interior-point iteration log of every start (stderr).
     #[arg(long)]
     pub verbose: bool,
+    /// Skip the cross-structure polish (every other structure started once from the multi-start's winner); it only applies when the search tries more than one structure.
+    #[arg(long)]
+    pub no_polish: bool,
     /// Print nothing but errors and warnings.
     #[arg(long, short)]
     pub quiet: bool,
@@ -503,7 +506,11 @@ fn solve(args: SolveArgs) -> i32 {
         cancel: None,
         deadline: None,
         keep_dominated_starts: false,
+        cross_structure_polish: !args.no_polish,
     };
+    if args.no_polish && spec.structures().len() < 2 {
+        tracing::warn!("--no-polish has no effect: the search tries one structure only");
+    }
     let result = optimize(&spec, &opts, &progress);
     bar.finish_and_clear();
     let sol = match result {
@@ -650,6 +657,21 @@ pub fn summary(sol: &Solution) -> String {
         let _ = writeln!(
             o,
             "  search       {pruned} start(s) pruned: dominated by the best found (not failures)"
+        );
+    }
+    let polished = sol
+        .starts
+        .iter()
+        .filter(|s| s.polished_from.is_some())
+        .count();
+    if polished > 0 {
+        let _ = writeln!(
+            o,
+            "  polish       {polished} cross-structure polish start(s){}",
+            sol.polished_from.as_deref().map_or(
+                "; the winner is a multi-start start".to_string(),
+                |f| format!("; the WINNER came from a polish, mapped from the optimum of `{f}`")
+            )
         );
     }
     let walk = v * v * d * d / 16.0;

@@ -111,6 +111,7 @@ pub fn build_from_params(
         cancel: Some(cancel),
         deadline: None,
         keep_dominated_starts: false,
+        cross_structure_polish: true,
     };
     if params.library_cache.is_empty() {
         let lib = Library::build(&base, &speeds, law, &opts, progress)

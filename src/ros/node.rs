@@ -509,6 +509,7 @@ impl Shared {
             cancel: Some(cancel.flag()),
             deadline,
             keep_dominated_starts: false,
+            cross_structure_polish: true,
         };
         let frame = self.params.frame_id.clone();
         let mut job = tokio::task::spawn_blocking(move || {

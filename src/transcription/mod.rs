@@ -1,6 +1,7 @@
 //! Transcription of a problem spec into a sparse NLP: phases, trapezoidal
 //! collocation, ballistic flight, constraints and starting points.
 
+pub mod cross;
 pub mod emit;
 pub mod families;
 pub mod guess;
@@ -71,6 +72,36 @@ pub fn transcribe_warm(spec: &ProblemSpec, seed: &Seed) -> Result<GaitNlp, Trans
         layout.period = layout.stride_length / f.speed;
     }
     let mut x0 = warm::warm_point(seed, &layout, options.max_leg_force)?;
+    layout.fill_free_stride(&mut x0);
+    GaitNlp::new(
+        layout,
+        spec.model.leg_model(),
+        spec.cost_model(),
+        options,
+        x0,
+    )
+}
+
+/// Transcribe `spec` for `structure`, starting from `seed`, a converged
+/// gait of another structure of the same spec, mapped onto this structure's
+/// phases ([`cross::cross_point`]): the search's cross-structure polish.
+pub fn transcribe_cross(
+    spec: &ProblemSpec,
+    structure: &Structure,
+    seed: &Seed,
+) -> Result<GaitNlp, TranscriptionError> {
+    let (mut layout, options) = setup(spec, structure);
+    if let Some(f) = layout.free_stride {
+        // a free stride starts from the source gait's optimal D
+        layout.stride_length = seed.stride_length.clamp(f.min, f.max);
+        layout.period = layout.stride_length / f.speed;
+    }
+    let mut x0 = cross::cross_point(
+        seed,
+        &layout,
+        options.max_leg_force,
+        options.min_stance_time,
+    )?;
     layout.fill_free_stride(&mut x0);
     GaitNlp::new(
         layout,
