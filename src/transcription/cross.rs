@@ -13,12 +13,12 @@
 //! phases at a phase boundary and lets a neighbour absorb a source phase
 //! the target lacks. The cheapest alignment (time whose contact is wrong,
 //! plus a fixed charge per inserted phase) gives each target phase a span
-//! of source time; a target node at fraction s of its phase takes the source
-//! state at the same fraction of that span, shifted so that x(0) = 0. A
-//! target contact takes the force of its source leg where that leg is on
-//! the ground and zero where it swings. Inserted phases get
-//! [`INSERTED_PHASE_SHARE`] of T (at least 1.5 ε_t for a single stance),
-//! the others shrink in proportion to keep Σ τ = T.
+//! of source time; a target node takes the source
+//! state at the same time, shifted so that x(0) = 0. An inserted phase
+//! gets [`INSERTED_PHASE_SHARE`] of T, centred on its source event and
+//! taken from its neighbours, so the start follows the source trajectory
+//! in time exactly. A target contact takes the force of its source leg
+//! where that leg is on the ground and zero where it swings.
 
 use super::layout::Layout;
 use super::warm::{Seed, WarmError};
@@ -355,18 +355,24 @@ fn align_trajectory(traj: &Trajectory, target: &Layout) -> Alignment {
     }
 }
 
-/// The target's phase durations: each its span of source time, inserted
-/// (or too short) phases raised to their floor, the rest shrunk to keep
-/// Σ τ = T of the target.
-fn durations(al: &Alignment, target: &Layout, min_stance_time: f64) -> Vec<f64> {
-    let source_period = al.bounds[al.bounds.len() - 1] - al.bounds[0];
-    let scale = target.period / source_period;
-    let span: Vec<f64> = al.bounds.windows(2).map(|w| (w[1] - w[0]) * scale).collect();
+/// The target's phase boundaries in source time. Each inserted phase (a
+/// run of them at one source event) is centred on its event with its
+/// floor, [`INSERTED_PHASE_SHARE`] of T (at least 1.5 ε_t for a single
+/// stance), taking the time from its two neighbours; every other boundary
+/// stays on its source event. Target time is then source time: the start
+/// follows the source trajectory exactly, and only the contacts of the
+/// inserted phases differ from it. If the neighbours are too short to give
+/// that time, every phase is scaled instead (inserted ones at their floor,
+/// the others shrunk in proportion to keep T).
+fn boundaries(al: &Alignment, target: &Layout, min_stance_time: f64) -> Vec<f64> {
+    let c = &al.bounds;
+    let m = target.phases.len();
+    let period = c[m] - c[0];
     let floor: Vec<f64> = target
         .phases
         .iter()
         .map(|p| {
-            let f = INSERTED_PHASE_SHARE * target.period;
+            let f = INSERTED_PHASE_SHARE * period;
             if p.kind.is_single_stance() {
                 f.max(1.5 * min_stance_time)
             } else {
@@ -374,28 +380,57 @@ fn durations(al: &Alignment, target: &Layout, min_stance_time: f64) -> Vec<f64> 
             }
         })
         .collect();
-    let raised: Vec<bool> = span
-        .iter()
-        .zip(&floor)
-        .zip(&al.inserted)
-        .map(|((s, f), ins)| *ins || s < f)
-        .collect();
-    let fixed: f64 = (0..span.len())
-        .filter(|&p| raised[p])
-        .map(|p| floor[p])
-        .sum();
-    let free: f64 = (0..span.len())
-        .filter(|&p| !raised[p])
-        .map(|p| span[p])
-        .sum();
+    // work from a phase that is not inserted (one always is: the source
+    // has a phase), so that no run of inserted phases wraps the origin
+    let r = (0..m).find(|&p| !al.inserted[p]).unwrap_or(0);
+    let idx = |j: usize| (r + j) % m;
+    let wrap = |j: usize| if r + j >= m { period } else { 0.0 };
+    let mut e: Vec<f64> = (0..=m).map(|j| c[idx(j)] + wrap(j)).collect();
+    e[m] = e[0] + period;
+    let mut j = 0;
+    while j < m {
+        if !al.inserted[idx(j)] {
+            j += 1;
+            continue;
+        }
+        let run_end = (j..m).find(|&k| !al.inserted[idx(k)]).unwrap_or(m);
+        let total: f64 = (j..run_end).map(|k| floor[idx(k)]).sum();
+        let mut t = e[j] - 0.5 * total;
+        for k in j..run_end {
+            e[k] = t;
+            t += floor[idx(k)];
+        }
+        e[run_end] = t;
+        j = run_end;
+    }
+    // a run before the stride end moves the start of phase r with it
+    e[0] = e[m] - period;
+    let mut b = vec![0.0; m + 1];
+    for j in 0..m {
+        b[idx(j)] = e[j] - wrap(j);
+    }
+    b[m] = b[0] + period;
+    if b.windows(2).all(|w| w[1] > w[0]) {
+        return b;
+    }
+    let span: Vec<f64> = c.windows(2).map(|w| w[1] - w[0]).collect();
+    let fixed: f64 = (0..m).filter(|&p| al.inserted[p]).map(|p| floor[p]).sum();
+    let free: f64 = (0..m).filter(|&p| !al.inserted[p]).map(|p| span[p]).sum();
     let shrink = if free > 0.0 {
-        ((target.period - fixed) / free).max(0.0)
+        ((period - fixed) / free).max(0.0)
     } else {
         0.0
     };
-    (0..span.len())
-        .map(|p| if raised[p] { floor[p] } else { span[p] * shrink })
-        .collect()
+    let mut b = vec![c[0]];
+    for p in 0..m {
+        let d = if al.inserted[p] {
+            floor[p]
+        } else {
+            span[p] * shrink
+        };
+        b.push(b[p] + d);
+    }
+    b
 }
 
 /// The starting vector for `target` (any structure) mapped from the
@@ -410,14 +445,17 @@ pub fn cross_point(
     let src = checked_layout(seed, target)?;
     let traj = Trajectory::new(src, &seed.x);
     let al = align_trajectory(&traj, target);
-    let dur = durations(&al, target, min_stance_time);
-    let origin = traj.state(al.bounds[0], Side::Right)[0];
+    let bounds = boundaries(&al, target, min_stance_time);
+    // the target's period may differ from the source's (a free stride's
+    // clamped D): durations scale with it
+    let t_ratio = target.period / traj.period();
+    let origin = traj.state(bounds[0], Side::Right)[0];
     // positions scale with D (a free stride's clamped D), like a warm start
     let d_ratio = target.stride_length / traj.layout.stride_length;
     let mut x = vec![0.0; target.n];
     for (p, ph) in target.phases.iter().enumerate() {
-        x[ph.duration] = dur[p];
-        let (a, b) = (al.bounds[p], al.bounds[p + 1]);
+        let (a, b) = (bounds[p], bounds[p + 1]);
+        x[ph.duration] = (b - a) * t_ratio;
         for k in 0..ph.nodes() {
             let s = if ph.intervals == 0 {
                 0.0
@@ -437,14 +475,8 @@ pub fn cross_point(
             x[node + 2] = st[2];
             x[node + 3] = st[3];
             for (c, contact) in ph.contacts.iter().enumerate() {
-                let leg = al.legs[contact.leg];
-                // an inserted phase sits on one instant of source time: a
-                // leg takes its force from either side of it (an inserted
-                // double stance hands the weight over from one stance to
-                // the next), zero if it swings on both
-                let both = al.inserted[p].then(|| traj.leg(t, leg, Side::Left)).flatten();
-                let (f, rate) = both
-                    .or_else(|| traj.leg(t, leg, side))
+                let (f, rate) = traj
+                    .leg(t, al.legs[contact.leg], side)
                     .unwrap_or((0.0, 0.0));
                 x[ph.force(k, c)] = f.clamp(0.0, max_leg_force);
                 if let Some(j) = ph.force_rate(k, c) {
@@ -461,8 +493,8 @@ pub fn cross_point(
         let (block, _) = target.structure.contact_block(leg);
         let first = block[0];
         let last = *block.last().expect("non-empty");
-        let t_td = al.bounds[first];
-        let mut t_lo = al.bounds[last + 1];
+        let t_td = bounds[first];
+        let mut t_lo = bounds[last + 1];
         if last < first {
             t_lo += traj.period();
         }
@@ -514,6 +546,20 @@ mod tests {
         x
     }
 
+    /// `x` with phase durations `dur` and the body moving at V = D/T along them.
+    fn retimed(l: &Layout, mut x: Vec<f64>, dur: &[f64]) -> Vec<f64> {
+        let mut t = 0.0;
+        for (ph, d) in l.phases.iter().zip(dur) {
+            x[ph.duration] = *d;
+            for k in 0..ph.nodes() {
+                let tk = t + d * k as f64 / ph.intervals.max(1) as f64;
+                x[ph.node(k)] = tk * l.stride_length / l.period;
+            }
+            t += d;
+        }
+        x
+    }
+
     fn layout(s: &str, pc: usize) -> Layout {
         Layout::new(&s.parse::<Structure>().unwrap(), 8, 4, 1.2, 3.0, pc)
     }
@@ -558,12 +604,8 @@ mod tests {
         // a walk without double support mapped onto `s1 d s2 d`: each d is
         // inserted with 2 % of T, the stances shrink to keep T
         let a = layout("s1 f s2 f", 1);
-        let mut x = point(&a);
         // the flights vanish: single stances take the whole stride
-        x[a.phases[0].duration] = 1.5;
-        x[a.phases[1].duration] = 0.0;
-        x[a.phases[2].duration] = 1.5;
-        x[a.phases[3].duration] = 0.0;
+        let x = retimed(&a, point(&a), &[1.5, 0.0, 1.5, 0.0]);
         let b = layout("s1 d s2 d", 1);
         let seed = Seed::new(&a, x);
         let al = alignment(&seed, &b).unwrap();
@@ -573,19 +615,22 @@ mod tests {
         let t: f64 = dur.iter().sum();
         assert!((t - 3.0).abs() < 1e-12, "Σ τ = T: {dur:?}");
         assert!((dur[1] - 0.06).abs() < 1e-12 && (dur[3] - 0.06).abs() < 1e-12);
-        // the inserted double stance hands over: leg 1 ends its stance and
-        // leg 2 begins its own, both with their source forces
+        // the inserted double stance is centred on the source's hand-over:
+        // in its first half leg 1 still stands with its source force and
+        // leg 2 (still swinging in the source) has none; in its second half
+        // the reverse
         let d = &b.phases[1];
-        for leg in 0..2 {
-            assert!(y[d.force(0, d.contact_index(leg).unwrap())] > 0.3, "leg {leg}");
-        }
+        let (c1, c2) = (d.contact_index(0).unwrap(), d.contact_index(1).unwrap());
+        assert!(y[d.force(0, c1)] > 0.3 && y[d.force(0, c2)] == 0.0);
+        let e = d.intervals;
+        assert!(y[d.force(e, c2)] > 0.3 && y[d.force(e, c1)] == 0.0);
+        // and the body follows the source trajectory in time: across the
+        // inserted phase x advances at the source's V = 0.4
+        let dx = y[d.node(e)] - y[d.node(0)];
+        assert!((dx - 0.4 * 0.06).abs() < 1e-12, "{dx}");
         // with real flights, `d` takes the flights' time: there both source
         // legs swing, so both target forces are zero
-        let mut x = point(&a);
-        x[a.phases[0].duration] = 1.2;
-        x[a.phases[1].duration] = 0.3;
-        x[a.phases[2].duration] = 1.2;
-        x[a.phases[3].duration] = 0.3;
+        let x = retimed(&a, point(&a), &[1.2, 0.3, 1.2, 0.3]);
         let seed = Seed::new(&a, x);
         let al = alignment(&seed, &b).unwrap();
         assert_eq!(al.inserted, vec![false; 4]);
