@@ -485,6 +485,10 @@ struct SearchRow {
     at_iteration_limit: usize,
     /// Wall time of the slowest start, s.
     slowest_start_s: f64,
+    /// Cross-structure polish starts among `starts`.
+    polish_starts: usize,
+    /// The structure the winner was mapped from, if a polish start won.
+    winner_polished_from: Option<String>,
 }
 
 fn search_row(name: &str, spec: &ProblemSpec) -> Result<SearchRow, String> {
@@ -504,17 +508,27 @@ fn search_row(name: &str, spec: &ProblemSpec) -> Result<SearchRow, String> {
             .filter(|s| s.status == nlp::Status::IterationLimit)
             .count(),
         slowest_start_s: sol.starts.iter().map(|s| s.wall_time_s).fold(0.0, f64::max),
+        polish_starts: sol
+            .starts
+            .iter()
+            .filter(|s| s.polished_from.is_some())
+            .count(),
+        winner_polished_from: sol.polished_from.clone(),
     })
 }
 
 fn print_search(r: &SearchRow) {
     outln!(
-        "{:<13} full search {:>8.3} s  winner {} objective {:.6}; {} starts, {} iterations, {} at the iteration limit, slowest start {:.3} s",
+        "{:<13} full search {:>8.3} s  winner {} objective {:.6}{}; {} starts ({} polish), {} iterations, {} at the iteration limit, slowest start {:.3} s",
         r.case,
         r.wall_time_s,
         r.structure,
         r.objective,
+        r.winner_polished_from
+            .as_deref()
+            .map_or(String::new(), |f| format!(" (from a polish of `{f}`)")),
         r.starts,
+        r.polish_starts,
         r.iterations,
         r.at_iteration_limit,
         r.slowest_start_s

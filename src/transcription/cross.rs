@@ -264,8 +264,7 @@ fn checked_layout(seed: &Seed, target: &Layout) -> Result<Layout, WarmError> {
         });
     }
     let ok = |v: f64| v.is_finite() && v > 0.0;
-    if !(ok(src.stride_length) && ok(src.period) && ok(target.stride_length) && ok(target.period))
-    {
+    if !(ok(src.stride_length) && ok(src.period) && ok(target.stride_length) && ok(target.period)) {
         return Err(WarmError::Scale);
     }
     Ok(src)
