@@ -14,6 +14,9 @@ use gaitopt::gait::GaitClass;
 use gaitopt::search::{optimize, SearchOptions, Solution, SAME_OPTIMUM_TOLERANCE};
 use gaitopt::spec::{ProblemSpec, StructureChoice};
 use std::path::Path;
+use std::process::Command;
+
+mod common;
 
 fn fig11_one_start() -> ProblemSpec {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cases/fig11_kneed_walk.toml");
@@ -99,4 +102,44 @@ fn a_one_structure_search_has_no_polish() {
     let sol = search(&spec, true);
     assert_eq!(sol.starts.len(), 1);
     assert!(sol.polished_from.is_none());
+}
+
+#[test]
+fn solve_no_polish_runs_no_polish_start_and_warns_when_it_has_no_effect() {
+    let dir = common::scratch("polish-cli");
+    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cases/fig11_kneed_walk.toml");
+    let solve = |extra: &[&str], json: &Path| {
+        let out = Command::new(env!("CARGO_BIN_EXE_gaitopt"))
+            .args(["solve", "--config"])
+            .arg(&cfg)
+            .args(["--starts", "1", "--intervals", "40", "--quiet", "--json"])
+            .arg(json)
+            .args(extra)
+            .output()
+            .expect("gaitopt runs");
+        assert!(out.status.success(), "{out:?}");
+        let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(json).unwrap()).unwrap();
+        (doc, String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let polished = |doc: &serde_json::Value| {
+        doc["starts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| !s["polished_from"].is_null())
+            .count()
+    };
+    let (on, _) = solve(&[], &dir.join("on.json"));
+    assert!(polished(&on) >= 2, "{}", on["starts"]);
+    let (off, err) = solve(&["--no-polish"], &dir.join("off.json"));
+    assert_eq!(polished(&off), 0);
+    assert_eq!(off["starts"].as_array().unwrap().len(), 3);
+    assert!(!err.contains("no effect"), "{err}");
+    // one structure: nothing to polish, and the flag says so
+    let (one, err) = solve(
+        &["--no-polish", "--structure", "s1 f s2 f"],
+        &dir.join("one.json"),
+    );
+    assert_eq!(polished(&one), 0);
+    assert!(err.contains("--no-polish has no effect"), "{err}");
 }

@@ -509,7 +509,7 @@ fn solve(args: SolveArgs) -> i32 {
         cross_structure_polish: !args.no_polish,
     };
     if args.no_polish && spec.structures().len() < 2 {
-        tracing::warn!("--no-polish has no effect: the search tries one structure only");
+        errln!("warning: --no-polish has no effect: the search tries one structure only");
     }
     let result = optimize(&spec, &opts, &progress);
     bar.finish_and_clear();
