@@ -66,6 +66,7 @@ fn continuation_and_cold_agree_on_a_small_map() {
             enabled: true,
             block: 15,
             net_every: 10,
+            ..Continuation::default()
         },
     };
     plan.structures = plan.base.structures();

@@ -38,6 +38,9 @@ pub struct BenchSweepArgs {
     /// A cold safety net every this many points of a block.
     #[arg(long, default_value_t = Continuation::default().net_every)]
     pub net_every: usize,
+    /// Warm starts from the plain neighbour seed only (no secant predictor).
+    #[arg(long)]
+    pub no_predictor: bool,
     /// Keep the two sweep directories here (default: a temporary directory,
     /// removed at the end).
     #[arg(long, value_name = "DIR")]
@@ -122,6 +125,7 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         enabled: true,
         block: a.block,
         net_every: a.net_every,
+        predictor: !a.no_predictor,
     };
     let mut plan = Plan {
         base,
@@ -136,7 +140,7 @@ pub fn run(a: BenchSweepArgs) -> i32 {
     });
     let n = plan.grid.len();
     outln!(
-        "{n} points ({}), {} structures, {} intervals, {} cold starts; continuation: block {}, net every {}",
+        "{n} points ({}), {} structures, {} intervals, {} cold starts; continuation: block {}, net every {}, predictor {}",
         plan.grid
             .axes
             .iter()
@@ -147,7 +151,8 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         a.intervals,
         a.starts,
         a.block,
-        a.net_every
+        a.net_every,
+        if a.no_predictor { "off" } else { "on" }
     );
     let cont = match run_once(&plan, &tmp.join("continuation")) {
         Ok(r) => r,
@@ -254,6 +259,7 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         higher.len(),
         lower.len()
     );
+    print_breakdown(&cont.records);
     for d in &higher {
         outln!("  continuation worse at {d}");
     }
@@ -264,4 +270,37 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         outln!("  differs at {d}");
     }
     0
+}
+
+/// Where the continuation run's time went: its (point, structure) rows by
+/// why their cold starts ran (`net`, or a warm start alone), with the
+/// summed search time of each kind (a sum over structures, which run in
+/// parallel: more than the wall time), and the warm starts' iterations,
+/// from the secant predictor and from the plain neighbour seed.
+fn print_breakdown(records: &[Record]) {
+    let mut kinds: std::collections::BTreeMap<&str, (usize, f64)> = Default::default();
+    let (mut pred, mut plain) = ((0usize, 0u64), (0usize, 0u64));
+    for r in records.iter().flat_map(|r| &r.rows) {
+        let k = kinds.entry(r.net.as_deref().unwrap_or("warm alone")).or_default();
+        k.0 += 1;
+        k.1 += r.time_s;
+        if let Some(it) = r.warm_iterations {
+            let p = if r.predicted { &mut pred } else { &mut plain };
+            p.0 += 1;
+            p.1 += it;
+        }
+    }
+    let total: f64 = kinds.values().map(|k| k.1).sum();
+    outln!("continuation rows by why cold starts ran (summed search time {total:.1} s):");
+    for (k, (n, t)) in &kinds {
+        outln!("  {k:<12} {n:4} rows {t:7.1} s");
+    }
+    let mean = |(n, it): (usize, u64)| it as f64 / n.max(1) as f64;
+    outln!(
+        "warm starts: {} from the predictor ({:.1} iterations on average), {} from the neighbour ({:.1})",
+        pred.0,
+        mean(pred),
+        plain.0,
+        mean(plain)
+    );
 }

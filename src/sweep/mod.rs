@@ -129,8 +129,10 @@ impl Manifest {
             let says = |c: &Continuation| {
                 if c.enabled {
                     format!(
-                        "continuation (block {}, net every {})",
-                        c.block, c.net_every
+                        "continuation (block {}, net every {}, predictor {})",
+                        c.block,
+                        c.net_every,
+                        if c.predictor { "on" } else { "off" }
                     )
                 } else {
                     "--cold".to_string()
@@ -323,7 +325,9 @@ pub fn run(
                 }
                 let step = pos % block;
                 let nb = prev.as_ref().map(|p| &p.1);
-                let res = point::solve_point_warm(spec, &plan.structures, nb, step, &cont, opts);
+                let values = plan.grid.values(idx);
+                let res =
+                    point::solve_point_at(spec, &values, &plan.structures, nb, step, &cont, opts);
                 // a point the interrupt cut short is not journaled: --resume redoes it
                 if stop_requested(opts) && res.rows.iter().any(|r| r.status == "cancelled") {
                     interrupted = true;

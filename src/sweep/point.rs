@@ -7,6 +7,7 @@
 use crate::gait::structure::Structure;
 use crate::search::{optimize_against, optimize_seeded, SearchError, SearchOptions, Solution};
 use crate::spec::{ProblemSpec, StructureChoice};
+use crate::transcription::warm::warm_point;
 use crate::transcription::Seed;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -55,6 +56,20 @@ pub struct Row {
     /// warm start failed and the cold starts solved the structure instead.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
+    /// Why this structure's cold starts ran at this point, if they did
+    /// ([`Net::name`]); `None` for a warm start that ran alone. In the
+    /// journal only (not a table column): the continuation benchmark
+    /// counts and times the nets by it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub net: Option<String>,
+    /// Interior-point iterations of the warm start (whether or not it won;
+    /// `None` without one). Journal only, like `net`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_iterations: Option<u64>,
+    /// Whether the warm start was the secant predictor's ([`predictor`]).
+    /// Journal only, like `net`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub predicted: bool,
 }
 
 /// A solved point: its rows, the winning solution and the neighbour it
@@ -78,6 +93,14 @@ pub struct Neighbour {
     pub structures: Vec<Option<StructureSeed>>,
     /// The point's winning gait class, if any structure succeeded.
     pub winner_class: Option<String>,
+    /// The point's grid values (empty when the caller gave none: then no
+    /// secant predictor starts from it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub values: Vec<f64>,
+    /// The point before it in its block (with its own `previous` dropped),
+    /// the second point of the secant predictor ([`predictor`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub previous: Option<Box<Neighbour>>,
 }
 
 /// One structure's converged solve at a point.
@@ -126,6 +149,11 @@ pub struct Continuation {
     pub block: usize,
     /// A cold safety net every this many points of a block.
     pub net_every: usize,
+    /// Warm starts from the secant [`predictor`] where the last two points
+    /// allow it (a manifest without the field is of a sweep from before
+    /// the predictor: off).
+    #[serde(default)]
+    pub predictor: bool,
 }
 
 impl Continuation {
@@ -134,6 +162,7 @@ impl Continuation {
         enabled: false,
         block: 1,
         net_every: 1,
+        predictor: false,
     };
 }
 
@@ -143,6 +172,7 @@ impl Default for Continuation {
             enabled: true,
             block: 20,
             net_every: 10,
+            predictor: true,
         }
     }
 }
@@ -168,6 +198,9 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
         warm: false,
         winner: false,
         message: None,
+        net: None,
+        warm_iterations: None,
+        predicted: false,
     }
 }
 
@@ -190,15 +223,53 @@ pub fn solve_point(
     solve_point_warm(spec, structures, None, 0, &Continuation::COLD, opts)
 }
 
+/// Why a structure's cold starts ran at a point (the row's `net`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Net {
+    /// No converged neighbour of the structure (the first point of a block,
+    /// or the neighbour's solve failed): cold starts only.
+    First,
+    /// The periodic safety net, every [`Continuation::net_every`]-th point
+    /// of a block, beside the warm start.
+    Periodic,
+    /// The warm start failed; the cold starts replaced it.
+    WarmFailed,
+    /// The warm optimum changed gait class from its neighbour's.
+    ClassJump,
+    /// The warm start took more than [`WARM_NET_ITERATIONS`] iterations.
+    LongWarm,
+    /// The point's winning class differs from its neighbour's.
+    Boundary,
+}
+
+impl Net {
+    /// The name in the row's `net`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Net::First => "first",
+            Net::Periodic => "periodic",
+            Net::WarmFailed => "warm_failed",
+            Net::ClassJump => "class_jump",
+            Net::LongWarm => "long_warm",
+            Net::Boundary => "boundary",
+        }
+    }
+}
+
 /// One structure's outcome at a point, before it becomes a row.
 struct Solved {
     result: Result<Solution, SearchError>,
     /// Wall time of every search run for it here.
     time_s: f64,
-    /// Whether its cold starts ran here (so no further net is due).
-    netted: bool,
+    /// Why its cold starts ran here, if they did (so no further net is due).
+    net: Option<Net>,
     /// The warm start's failure, if cold starts replaced it.
     fallback: Option<String>,
+    /// Iterations of the warm start that counted (the predictor's, or the
+    /// plain one's when the predictor failed).
+    warm_iterations: Option<u64>,
+    /// Whether that warm start was the predictor's.
+    predicted: bool,
 }
 
 /// The better of two searches of the same structure at the same point: the
@@ -215,13 +286,73 @@ fn better(
     }
 }
 
+/// Largest secant step ratio the predictor extrapolates by: beyond twice
+/// the last step the secant is no better a guess than the neighbour.
+pub const MAX_PREDICTOR_RATIO: f64 = 2.0;
+
+/// The ratio r with `target − last = r (last − before)` when the three grid
+/// points lie on one line in that order (0 < r ≤ [`MAX_PREDICTOR_RATIO`]),
+/// e.g. r = 1 for three consecutive points of a linear axis; `None` at a
+/// turn of the snake, where the last step and the next go along different
+/// axes.
+pub fn step_ratio(before: &[f64], last: &[f64], target: &[f64]) -> Option<f64> {
+    if before.len() != last.len() || last.len() != target.len() || last.is_empty() {
+        return None;
+    }
+    let d1: Vec<f64> = last.iter().zip(before).map(|(a, b)| a - b).collect();
+    let d2: Vec<f64> = target.iter().zip(last).map(|(a, b)| a - b).collect();
+    let (k, big) = d1
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+    if !big.is_finite() || *big == 0.0 {
+        return None;
+    }
+    let r = d2[k] / big;
+    let scale: f64 = d1.iter().chain(&d2).map(|v| v.abs()).fold(0.0, f64::max);
+    let collinear = d1
+        .iter()
+        .zip(&d2)
+        .all(|(a, b)| (b - r * a).abs() <= 1e-9 * scale);
+    (collinear && r > 0.0 && r <= MAX_PREDICTOR_RATIO).then_some(r)
+}
+
+/// The secant predictor of numerical continuation: from the converged
+/// seeds of one structure at the last two points of a block, the seed
+/// `last + r (last − before)`, extrapolated in the normalised-phase
+/// representation of [`crate::transcription::warm`] (`before` is first
+/// resampled onto `last`'s layout, so the difference is of like variables
+/// in like units, and the target's resampling then scales the sum). The
+/// multipliers are `last`'s (the dual warm start still applies). `None`
+/// when the two seeds are of different structures or gait classes (a
+/// secant across a branch jump predicts nothing) or do not resample.
+pub fn predictor(last: &StructureSeed, before: &StructureSeed, r: f64) -> Option<Seed> {
+    if last.seed.structure != before.seed.structure || last.gait_class != before.gait_class {
+        return None;
+    }
+    // forces are not clipped here: the target's resampling clips the sum
+    let y = warm_point(&before.seed, &last.seed.layout(), f64::INFINITY).ok()?;
+    if y.len() != last.seed.x.len() {
+        return None;
+    }
+    let x: Vec<f64> = last
+        .seed
+        .x
+        .iter()
+        .zip(&y)
+        .map(|(a, b)| a + r * (a - b))
+        .collect();
+    x.iter().all(|v| v.is_finite()).then(|| Seed {
+        x,
+        ..last.seed.clone()
+    })
+}
+
 /// Solve one point for every structure, warm-starting each from
 /// `neighbour` by the policy of [`Continuation`]; `step` is the point's
 /// position within its block (0 = the block's first point, all cold).
-///
-/// A warm start that fails (no convergence, or a neighbour that cannot be
-/// resampled onto this point) falls back to the structure's cold starts
-/// here; the row's `message` says so.
+/// Without the point's grid values there is no secant predictor: see
+/// [`solve_point_at`].
 pub fn solve_point_warm(
     spec: &ProblemSpec,
     structures: &[Structure],
@@ -230,12 +361,42 @@ pub fn solve_point_warm(
     cont: &Continuation,
     opts: &SearchOptions,
 ) -> PointResult {
+    solve_point_at(spec, &[], structures, neighbour, step, cont, opts)
+}
+
+/// [`solve_point_warm`] at the grid point `values`: when the neighbour and
+/// the point before it in the block lie on one line with this point
+/// ([`step_ratio`]) and a structure had the same class at both, its warm
+/// start is the secant [`predictor`]'s, and the plain neighbour seed is
+/// tried if that fails.
+///
+/// A warm start that fails (no convergence, or a neighbour that cannot be
+/// resampled onto this point) falls back to the structure's cold starts
+/// here; the row's `message` says so.
+pub fn solve_point_at(
+    spec: &ProblemSpec,
+    values: &[f64],
+    structures: &[Structure],
+    neighbour: Option<&Neighbour>,
+    step: usize,
+    cont: &Continuation,
+    opts: &SearchOptions,
+) -> PointResult {
     let neighbour = neighbour.filter(|_| cont.enabled && step > 0);
-    let seed_of = |i: usize| {
-        neighbour
-            .and_then(|n| n.structures.get(i))
+    fn seed_of<'n>(n: &'n Neighbour, st: &Structure, i: usize) -> Option<&'n StructureSeed> {
+        n.structures
+            .get(i)
             .and_then(|s| s.as_ref())
-            .filter(|s| s.seed.structure == structures[i])
+            .filter(|s| &s.seed.structure == st)
+    }
+    let ratio = neighbour.filter(|_| cont.predictor).and_then(|n| {
+        let before = n.previous.as_deref()?;
+        step_ratio(&before.values, &n.values, values)
+    });
+    let predicted_of = |i: usize| {
+        let n = neighbour?;
+        let st = &structures[i];
+        predictor(seed_of(n, st, i)?, seed_of(n.previous.as_deref()?, st, i)?, ratio?)
     };
     let net_due = step % cont.net_every.max(1) == 0;
     let spec_of = |i: usize| {
@@ -260,17 +421,40 @@ pub fn solve_point_warm(
         let cold_starts = if net { s.starts } else { 0 };
         timed(&|| optimize_seeded(&s, opts, std::slice::from_ref(seed), cold_starts, &|_| {}))
     };
+    let warm_its = |r: &Result<Solution, SearchError>| {
+        r.as_ref()
+            .ok()
+            .and_then(|s| s.starts.iter().find(|o| o.warm))
+            .map(|o| o.iterations as u64)
+    };
     let solve = |i: usize| -> Solved {
-        let Some(nb) = seed_of(i) else {
+        let Some(nb) = neighbour.and_then(|n| seed_of(n, &structures[i], i)) else {
             let (result, time_s) = cold(i, None);
             return Solved {
                 result,
                 time_s,
-                netted: true,
+                net: Some(Net::First),
                 fallback: None,
+                warm_iterations: None,
+                predicted: false,
             };
         };
-        let (result, time_s) = warm(i, &nb.seed, net_due);
+        // the predictor first; the plain neighbour seed if it fails
+        let mut predicted = false;
+        let (mut result, mut time_s) = (Err(SearchError::Cancelled), 0.0);
+        if let Some(p) = predicted_of(i) {
+            (result, time_s) = warm(i, &p, net_due);
+            predicted = true;
+        }
+        if result.is_err() {
+            // at a net step the cold starts already ran (and failed)
+            // beside the predictor: the plain warm start alone
+            let (r2, t2) = warm(i, &nb.seed, net_due && !predicted);
+            result = better(result, r2);
+            time_s += t2;
+            predicted = false;
+        }
+        let warm_iterations = warm_its(&result);
         match result {
             // the warm start failed: the structure's cold starts instead
             // (with the net they already ran beside it)
@@ -279,8 +463,10 @@ pub fn solve_point_warm(
                 Solved {
                     result,
                     time_s: time_s + t2,
-                    netted: true,
+                    net: Some(Net::WarmFailed),
                     fallback: Some(format!("warm start failed ({}: {e})", e.status())),
+                    warm_iterations,
+                    predicted,
                 }
             }
             // a branch jump (the warm optimum changed class from its
@@ -291,19 +477,28 @@ pub fn solve_point_warm(
                     && (sol.gait.gait_class.name() != nb.gait_class
                         || sol.solver.iterations > WARM_NET_ITERATIONS) =>
             {
+                let why = if sol.gait.gait_class.name() != nb.gait_class {
+                    Net::ClassJump
+                } else {
+                    Net::LongWarm
+                };
                 let (r2, t2) = cold(i, Some(&sol));
                 Solved {
                     result: better(Ok(sol), r2),
                     time_s: time_s + t2,
-                    netted: true,
+                    net: Some(why),
                     fallback: None,
+                    warm_iterations,
+                    predicted,
                 }
             }
             result => Solved {
                 result,
                 time_s,
-                netted: net_due,
+                net: net_due.then_some(Net::Periodic),
                 fallback: None,
+                warm_iterations,
+                predicted,
             },
         }
     };
@@ -318,12 +513,12 @@ pub fn solve_point_warm(
     if let Some(nb) = neighbour {
         if winner_class(&results) != nb.winner_class {
             for (i, res) in results.iter_mut().enumerate() {
-                if !res.netted {
+                if res.net.is_none() {
                     let (r2, t2) = cold(i, res.result.as_ref().ok());
                     let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
                     res.result = better(r1, r2);
                     res.time_s += t2;
-                    res.netted = true;
+                    res.net = Some(Net::Boundary);
                 }
             }
         }
@@ -334,10 +529,17 @@ pub fn solve_point_warm(
     let mut next = Neighbour {
         structures: Vec::with_capacity(structures.len()),
         winner_class: winner_class(&results),
+        values: values.to_vec(),
+        previous: neighbour.map(|n| {
+            Box::new(Neighbour {
+                previous: None,
+                ..n.clone()
+            })
+        }),
     };
     for (i, solved) in results.into_iter().enumerate() {
         let dt = solved.time_s;
-        match solved.result {
+        let mut row = match solved.result {
             Ok(sol) => {
                 let mut row = row_of(&sol, dt);
                 row.warm = sol.warm;
@@ -353,7 +555,7 @@ pub fn solve_point_warm(
                     best_row = Some(rows.len());
                     best = Some(sol);
                 }
-                rows.push(row);
+                row
             }
             Err(e) => {
                 next.structures.push(None);
@@ -361,9 +563,13 @@ pub fn solve_point_warm(
                 if let Some(f) = solved.fallback {
                     row.message = Some(format!("{f}; cold starts failed too: {e}"));
                 }
-                rows.push(row);
+                row
             }
-        }
+        };
+        row.net = solved.net.map(|n| n.name().to_string());
+        row.warm_iterations = solved.warm_iterations;
+        row.predicted = solved.predicted;
+        rows.push(row);
     }
     if let Some(i) = best_row {
         rows[i].winner = true;
