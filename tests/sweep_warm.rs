@@ -1,15 +1,19 @@
 //! Continuation (issue 8 item 3) against cold starts: on a small map both
 //! reach the same winners and costs; a warm start that fails falls back to
-//! the structure's cold starts, and the row says so.
+//! the structure's cold starts, and the row says so; the secant predictor
+//! reaches the plain warm start's optima.
 
 mod common;
 
+use gaitopt::gait::structure::Structure;
 use gaitopt::search::SearchOptions;
 use gaitopt::spec::ProblemSpec;
 use gaitopt::sweep::grid::{parse_flag, Grid};
 use gaitopt::sweep::journal::{self, Record};
 use gaitopt::sweep::order::Shard;
-use gaitopt::sweep::point::{solve_point, solve_point_warm, Continuation};
+use gaitopt::sweep::point::{
+    solve_point, solve_point_at, solve_point_warm, Continuation, Neighbour,
+};
 use gaitopt::sweep::{self, Plan};
 
 fn base(intervals: usize, starts: usize) -> ProblemSpec {
@@ -148,4 +152,65 @@ fn a_failed_warm_start_falls_back_to_the_structures_cold_starts() {
             assert!(r.neighbour.structures.iter().all(|s| s.is_some()));
         }
     }
+}
+
+/// Walk a 1-D speed sweep at fixed D as one continuation block, with or
+/// without the secant predictor: per point (cost, warm iterations,
+/// predicted) of the one structure.
+fn speed_chain(speeds: &[f64], predictor: bool) -> Vec<(f64, u64, bool)> {
+    let structures = vec![Structure::walking()];
+    let cont = Continuation {
+        enabled: true,
+        block: speeds.len(),
+        // no periodic net after the first point: the warm starts alone
+        net_every: speeds.len(),
+        predictor,
+    };
+    let opts = SearchOptions::default();
+    let mut prev: Option<Neighbour> = None;
+    let mut out = Vec::new();
+    for (step, &v) in speeds.iter().enumerate() {
+        let mut spec = base(20, 3);
+        spec.speed = v;
+        spec.stride_length = 0.8;
+        let r = solve_point_at(&spec, &[v], &structures, prev.as_ref(), step, &cont, &opts);
+        let row = &r.rows[0];
+        assert!(row.cost.is_some(), "V = {v}: {row:?}");
+        out.push((
+            row.cost.unwrap(),
+            row.warm_iterations.unwrap_or(0),
+            row.predicted,
+        ));
+        prev = Some(r.neighbour);
+    }
+    out
+}
+
+#[test]
+fn the_secant_predictor_reaches_the_plain_warm_starts_optima() {
+    // walking (s1 d s2 d) at D = 0.8 from V = 0.30 to 0.55 in steps of
+    // 0.05: one walking optimum per speed, so the predictor and the plain
+    // neighbour seed must converge to the same point (to the solver's
+    // tolerance 1e-8; 1e-6 relative leaves room for round-off)
+    let speeds: Vec<f64> = (0..6).map(|i| 0.30 + 0.05 * i as f64).collect();
+    let plain = speed_chain(&speeds, false);
+    let pred = speed_chain(&speeds, true);
+    for (i, (p, q)) in plain.iter().zip(&pred).enumerate() {
+        let rel = (p.0 - q.0).abs() / p.0;
+        assert!(
+            rel <= 1e-6,
+            "V = {}: {} vs {} ({rel:e})",
+            speeds[i],
+            p.0,
+            q.0
+        );
+        assert!(!p.2, "no predictor when it is off");
+    }
+    // the first point is cold and the second has one neighbour only; from
+    // the third on every step continues the last one: the predictor runs
+    assert!(!pred[0].2 && !pred[1].2, "{pred:?}");
+    assert!(pred[2..].iter().all(|p| p.2), "{pred:?}");
+    // not asserted: fewer iterations. Measured (deterministic): 72 warm
+    // iterations from the predictor against 60 from the neighbour on this
+    // chain, though 7 % fewer on the bench-sweep map (README, Sweeps)
 }

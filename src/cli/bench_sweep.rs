@@ -280,8 +280,14 @@ pub fn run(a: BenchSweepArgs) -> i32 {
 fn print_breakdown(records: &[Record]) {
     let mut kinds: std::collections::BTreeMap<&str, (usize, f64)> = Default::default();
     let (mut pred, mut plain) = ((0usize, 0u64), (0usize, 0u64));
+    let mut skipped: std::collections::BTreeMap<&str, usize> = Default::default();
     for r in records.iter().flat_map(|r| &r.rows) {
-        let k = kinds.entry(r.net.as_deref().unwrap_or("warm alone")).or_default();
+        if let Some(k) = r.skipped_net.as_deref() {
+            *skipped.entry(k).or_default() += 1;
+        }
+        let k = kinds
+            .entry(r.net.as_deref().unwrap_or("warm alone"))
+            .or_default();
         k.0 += 1;
         k.1 += r.time_s;
         if let Some(it) = r.warm_iterations {
@@ -294,6 +300,17 @@ fn print_breakdown(records: &[Record]) {
     outln!("continuation rows by why cold starts ran (summed search time {total:.1} s):");
     for (k, (n, t)) in &kinds {
         outln!("  {k:<12} {n:4} rows {t:7.1} s");
+    }
+    if !skipped.is_empty() {
+        outln!(
+            "  nets skipped as dominated (> {:.0} % above the point's best): {}",
+            100.0 * crate::sweep::point::DOMINATED_NET_MARGIN,
+            skipped
+                .iter()
+                .map(|(k, n)| format!("{n} {k}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     let mean = |(n, it): (usize, u64)| it as f64 / n.max(1) as f64;
     outln!(

@@ -62,10 +62,19 @@ pub struct Row {
     /// counts and times the nets by it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub net: Option<String>,
+    /// A triggered net ([`Net::name`]) not run because the structure's warm
+    /// optimum was more than [`DOMINATED_NET_MARGIN`] above the point's
+    /// best. Journal only, like `net`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skipped_net: Option<String>,
     /// Interior-point iterations of the warm start (whether or not it won;
     /// `None` without one). Journal only, like `net`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub warm_iterations: Option<u64>,
+    /// Cost reached by the warm start (whether or not it won). Journal
+    /// only, like `net`: what the cold starts improved on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_cost: Option<f64>,
     /// Whether the warm start was the secant predictor's ([`predictor`]).
     /// Journal only, like `net`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -114,12 +123,24 @@ pub struct StructureSeed {
 
 /// A warm start that needs more interior-point iterations than this gets
 /// the cold safety net at once. A warm start from a close neighbour on the
-/// same branch of optima takes ~15–20 (bench sweep: 21 on average, 43 of
-/// 328 above 30); many more mean the optimum moved far from the
+/// same branch of optima takes ~15–20 (bench sweep: 21 on average from the
+/// neighbour, 19 from the secant predictor; about one structure-point in
+/// fifteen above 30); many more mean the optimum moved far from the
 /// neighbour's, which is where the branch followed may no longer be the
 /// cheapest (e.g. V = 0.5, D = 0.8 at 30 intervals: `s1 d s2 d` warm in 33
 /// iterations to a walk 0.28 % above the cold starts' optimum).
 pub const WARM_NET_ITERATIONS: usize = 30;
+
+/// A structure whose warm optimum at a point is more than this (relative)
+/// above the point's best gets no triggered net (class jump, long way,
+/// boundary; the periodic nets still run): for its cold starts to change
+/// the point's winner they would have to find an optimum more than this
+/// below its own warm one. 5 %, the margin by which the search prunes a
+/// start as clearly dominated ([`crate::search::PRUNE_MARGIN`]). On the
+/// bench-sweep map the triggered nets of structures above it improved
+/// them by up to 7.4 % (where they lost by 21 %) and never changed a
+/// winner.
+pub const DOMINATED_NET_MARGIN: f64 = 0.05;
 
 /// Continuation settings of a sweep.
 ///
@@ -128,8 +149,11 @@ pub const WARM_NET_ITERATIONS: usize = 30;
 /// not depend on thread count); the first point of a block, and any
 /// structure without a converged neighbour, is solved from every cold start.
 /// Every other point starts each structure warm from the previous point of
-/// its block. Every [`Continuation::net_every`]-th point of a block adds the
-/// full set of cold starts as a safety net, because a warm start follows
+/// its block (from the secant [`predictor`] where the last two points
+/// allow, [`Continuation::predictor`]). Every [`Continuation::net_every`]-th
+/// point of a block adds the full set of cold starts as a safety net (by
+/// default only the block's first point, which is cold anyway:
+/// `net_every` = `block` = 20), because a warm start follows
 /// its branch of local optima past where another branch becomes cheaper and
 /// only a cold start can find that branch. The net is also added at once
 /// when the warm start fails (its cold starts replace it), when the
@@ -138,16 +162,23 @@ pub const WARM_NET_ITERATIONS: usize = 30;
 /// optimum moved far from the neighbour's), and, for every
 /// structure, when the point's winning class differs from the previous
 /// point's (near a boundary between gait classes, where being on the wrong
-/// branch flips the winner). A cost-ratio test is not used: between grid
+/// branch flips the winner). These triggered nets are skipped for a
+/// structure more than [`DOMINATED_NET_MARGIN`] above the point's best. The
+/// defaults are measured on the bench-sweep map (README, Sweeps): mid-block
+/// periodic nets and blocks of 30 or 40 changed no winner class, but with a
+/// block start not at V = 0.35 (blocks of 30 or 40) `s1 d s2 d` followed a
+/// walking branch 0.2–0.7 % above the cold optimum at two points, so blocks
+/// stay at 20 (two rows of the snake). A cost-ratio test is not used: between grid
 /// neighbours costs change by large factors (W⁺ ∝ V²D² for walking) without
 /// anything being wrong.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Continuation {
     /// Whether warm starts are used at all (`--cold` turns them off).
     pub enabled: bool,
-    /// Points per block of the traversal order.
+    /// Points per block of the traversal order (default 20).
     pub block: usize,
-    /// A cold safety net every this many points of a block.
+    /// A cold safety net every this many points of a block (default 20:
+    /// the block's first point only).
     pub net_every: usize,
     /// Warm starts from the secant [`predictor`] where the last two points
     /// allow it (a manifest without the field is of a sweep from before
@@ -171,7 +202,7 @@ impl Default for Continuation {
         Continuation {
             enabled: true,
             block: 20,
-            net_every: 10,
+            net_every: 20,
             predictor: true,
         }
     }
@@ -199,7 +230,9 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
         winner: false,
         message: None,
         net: None,
+        skipped_net: None,
         warm_iterations: None,
+        warm_cost: None,
         predicted: false,
     }
 }
@@ -263,11 +296,18 @@ struct Solved {
     time_s: f64,
     /// Why its cold starts ran here, if they did (so no further net is due).
     net: Option<Net>,
+    /// A triggered net ([`Net::ClassJump`], [`Net::LongWarm`],
+    /// [`Net::Boundary`]) not yet run: it runs once every structure's warm
+    /// start is known, unless the structure is dominated there
+    /// ([`DOMINATED_NET_MARGIN`]); then it stays here, skipped.
+    pending: Option<Net>,
     /// The warm start's failure, if cold starts replaced it.
     fallback: Option<String>,
     /// Iterations of the warm start that counted (the predictor's, or the
     /// plain one's when the predictor failed).
     warm_iterations: Option<u64>,
+    /// And its cost.
+    warm_cost: Option<f64>,
     /// Whether that warm start was the predictor's.
     predicted: bool,
 }
@@ -323,7 +363,13 @@ pub fn step_ratio(before: &[f64], last: &[f64], target: &[f64]) -> Option<f64> {
 /// representation of [`crate::transcription::warm`] (`before` is first
 /// resampled onto `last`'s layout, so the difference is of like variables
 /// in like units, and the target's resampling then scales the sum). The
-/// multipliers are `last`'s (the dual warm start still applies). `None`
+/// multipliers are `last`'s (the dual warm start still applies).
+///
+/// Measured, not assumed: on the bench-sweep map its warm starts took 7 %
+/// fewer iterations than the plain neighbour's (19.5 against 20.9 on
+/// average), but on the 1-D speed chain of `tests/sweep_warm.rs` more (72
+/// against 60): a secant through a cold first point and its warm successor
+/// can point off the branch. `None`
 /// when the two seeds are of different structures or gait classes (a
 /// secant across a branch jump predicts nothing) or do not resample.
 pub fn predictor(last: &StructureSeed, before: &StructureSeed, r: f64) -> Option<Seed> {
@@ -342,7 +388,10 @@ pub fn predictor(last: &StructureSeed, before: &StructureSeed, r: f64) -> Option
         .zip(&y)
         .map(|(a, b)| a + r * (a - b))
         .collect();
-    x.iter().all(|v| v.is_finite()).then(|| Seed {
+    if !x.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    Some(Seed {
         x,
         ..last.seed.clone()
     })
@@ -396,7 +445,11 @@ pub fn solve_point_at(
     let predicted_of = |i: usize| {
         let n = neighbour?;
         let st = &structures[i];
-        predictor(seed_of(n, st, i)?, seed_of(n.previous.as_deref()?, st, i)?, ratio?)
+        predictor(
+            seed_of(n, st, i)?,
+            seed_of(n.previous.as_deref()?, st, i)?,
+            ratio?,
+        )
     };
     let net_due = step % cont.net_every.max(1) == 0;
     let spec_of = |i: usize| {
@@ -421,11 +474,11 @@ pub fn solve_point_at(
         let cold_starts = if net { s.starts } else { 0 };
         timed(&|| optimize_seeded(&s, opts, std::slice::from_ref(seed), cold_starts, &|_| {}))
     };
-    let warm_its = |r: &Result<Solution, SearchError>| {
+    let warm_start = |r: &Result<Solution, SearchError>| {
         r.as_ref()
             .ok()
-            .and_then(|s| s.starts.iter().find(|o| o.warm))
-            .map(|o| o.iterations as u64)
+            .and_then(|s| s.starts.iter().find(|o| o.warm && o.status.is_success()))
+            .map(|o| (o.iterations as u64, o.cost))
     };
     let solve = |i: usize| -> Solved {
         let Some(nb) = neighbour.and_then(|n| seed_of(n, &structures[i], i)) else {
@@ -434,8 +487,10 @@ pub fn solve_point_at(
                 result,
                 time_s,
                 net: Some(Net::First),
+                pending: None,
                 fallback: None,
                 warm_iterations: None,
+                warm_cost: None,
                 predicted: false,
             };
         };
@@ -454,7 +509,7 @@ pub fn solve_point_at(
             time_s += t2;
             predicted = false;
         }
-        let warm_iterations = warm_its(&result);
+        let (warm_iterations, warm_cost) = warm_start(&result).unzip();
         match result {
             // the warm start failed: the structure's cold starts instead
             // (with the net they already ran beside it)
@@ -464,8 +519,10 @@ pub fn solve_point_at(
                     result,
                     time_s: time_s + t2,
                     net: Some(Net::WarmFailed),
+                    pending: None,
                     fallback: Some(format!("warm start failed ({}: {e})", e.status())),
                     warm_iterations,
+                    warm_cost,
                     predicted,
                 }
             }
@@ -482,13 +539,15 @@ pub fn solve_point_at(
                 } else {
                     Net::LongWarm
                 };
-                let (r2, t2) = cold(i, Some(&sol));
+                // run after every structure's warm start, unless dominated
                 Solved {
-                    result: better(Ok(sol), r2),
-                    time_s: time_s + t2,
-                    net: Some(why),
+                    result: Ok(sol),
+                    time_s,
+                    net: None,
+                    pending: Some(why),
                     fallback: None,
                     warm_iterations,
+                    warm_cost,
                     predicted,
                 }
             }
@@ -496,31 +555,55 @@ pub fn solve_point_at(
                 result,
                 time_s,
                 net: net_due.then_some(Net::Periodic),
+                pending: None,
                 fallback: None,
                 warm_iterations,
+                warm_cost,
                 predicted,
             },
         }
     };
     let mut results: Vec<Solved> = (0..structures.len()).map(solve).collect();
-    // near a class boundary every structure gets the net
     let winner_class = |res: &[Solved]| {
         res.iter()
             .filter_map(|r| r.result.as_ref().ok())
             .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
             .map(|s| s.gait.gait_class.name().to_string())
     };
+    // the triggered nets, except for structures clearly above the point's
+    // best: their cold starts could only change the winner by finding an
+    // optimum more than the margin below their own warm one
+    let run_pending = |results: &mut [Solved]| {
+        let best_cost = results
+            .iter()
+            .filter_map(|r| r.result.as_ref().ok())
+            .map(|s| s.gait.cost)
+            .fold(f64::INFINITY, f64::min);
+        for (i, res) in results.iter_mut().enumerate() {
+            let Some(why) = res.pending else { continue };
+            let dominated = res.result.as_ref().is_ok_and(|s| {
+                best_cost.is_finite()
+                    && s.gait.cost > best_cost + DOMINATED_NET_MARGIN * best_cost.abs()
+            });
+            if dominated {
+                continue;
+            }
+            let (r2, t2) = cold(i, res.result.as_ref().ok());
+            let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
+            res.result = better(r1, r2);
+            res.time_s += t2;
+            res.net = Some(why);
+            res.pending = None;
+        }
+    };
+    run_pending(&mut results);
+    // near a class boundary every structure gets the net
     if let Some(nb) = neighbour {
         if winner_class(&results) != nb.winner_class {
-            for (i, res) in results.iter_mut().enumerate() {
-                if res.net.is_none() {
-                    let (r2, t2) = cold(i, res.result.as_ref().ok());
-                    let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
-                    res.result = better(r1, r2);
-                    res.time_s += t2;
-                    res.net = Some(Net::Boundary);
-                }
+            for res in results.iter_mut().filter(|r| r.net.is_none()) {
+                res.pending.get_or_insert(Net::Boundary);
             }
+            run_pending(&mut results);
         }
     }
     let mut rows = Vec::with_capacity(structures.len());
@@ -530,11 +613,18 @@ pub fn solve_point_at(
         structures: Vec::with_capacity(structures.len()),
         winner_class: winner_class(&results),
         values: values.to_vec(),
+        // the predictor needs only its primal points (extrapolating the
+        // multipliers too took more iterations, not fewer: 76 against 72
+        // on the speed chain of tests/sweep_warm.rs)
         previous: neighbour.map(|n| {
-            Box::new(Neighbour {
+            let mut p = Neighbour {
                 previous: None,
                 ..n.clone()
-            })
+            };
+            for s in p.structures.iter_mut().flatten() {
+                s.seed.multipliers = None;
+            }
+            Box::new(p)
         }),
     };
     for (i, solved) in results.into_iter().enumerate() {
@@ -567,7 +657,9 @@ pub fn solve_point_at(
             }
         };
         row.net = solved.net.map(|n| n.name().to_string());
+        row.skipped_net = solved.pending.map(|n| n.name().to_string());
         row.warm_iterations = solved.warm_iterations;
+        row.warm_cost = solved.warm_cost;
         row.predicted = solved.predicted;
         rows.push(row);
     }
@@ -578,5 +670,29 @@ pub fn solve_point_at(
         rows,
         best,
         neighbour: next,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_ratio_is_the_secant_step_on_a_line_and_none_at_a_turn() {
+        // three consecutive points of a linear axis, either direction
+        assert_eq!(step_ratio(&[0.3, 1.0], &[0.4, 1.0], &[0.5, 1.0]), Some(1.0));
+        let r = step_ratio(&[0.3, 1.2], &[0.3, 0.9], &[0.3, 0.6]).unwrap();
+        assert!((r - 1.0).abs() < 1e-12, "{r}");
+        // a log axis: the step grows by its ratio
+        let r = step_ratio(&[1.0], &[2.0], &[4.0]).unwrap();
+        assert!((r - 2.0).abs() < 1e-12);
+        // a turn of the snake, a reversal, no step, too long a step,
+        // values of another grid: no predictor
+        assert_eq!(step_ratio(&[0.3, 1.2], &[0.3, 1.5], &[0.4, 1.5]), None);
+        assert_eq!(step_ratio(&[0.3], &[0.4], &[0.3]), None);
+        assert_eq!(step_ratio(&[0.4], &[0.4], &[0.5]), None);
+        assert_eq!(step_ratio(&[0.0], &[0.1], &[0.4]), None);
+        assert_eq!(step_ratio(&[], &[], &[]), None);
+        assert_eq!(step_ratio(&[0.3, 1.0], &[0.4], &[0.5]), None);
     }
 }
