@@ -123,13 +123,17 @@ pub struct StructureSeed {
 
 /// A warm start that needs more interior-point iterations than this gets
 /// the cold safety net at once. A warm start from a close neighbour on the
-/// same branch of optima takes ~15–20 (bench sweep: 21 on average from the
-/// neighbour, 19 from the secant predictor; about one structure-point in
-/// fifteen above 30); many more mean the optimum moved far from the
-/// neighbour's, which is where the branch followed may no longer be the
-/// cheapest (e.g. V = 0.5, D = 0.8 at 30 intervals: `s1 d s2 d` warm in 33
-/// iterations to a walk 0.28 % above the cold starts' optimum).
-pub const WARM_NET_ITERATIONS: usize = 30;
+/// same branch of optima takes ~15–25 (bench sweep: 23.6 on average from
+/// the neighbour, 18.6 from the secant predictor); many more mean the
+/// optimum moved far from the neighbour's, which is where the branch
+/// followed may no longer be the cheapest (e.g. V = 0.5, D = 0.8 at 30
+/// intervals, before the predictor: `s1 d s2 d` warm in 33 iterations to a
+/// walk 0.28 % above the cold starts' optimum). It was 30; at 40 (twice the
+/// predictor's average) the 18 of 30 long-way nets of the bench-sweep map
+/// between 31 and 40 iterations go, none of which changed a winner by more
+/// than 0.014 %, and that 30-interval map still agrees with cold starts
+/// (`tests/sweep_warm.rs`, which passes even with no long-way net at all).
+pub const WARM_NET_ITERATIONS: usize = 40;
 
 /// A structure whose warm optimum at a point is more than this (relative)
 /// above the point's best gets no triggered net (class jump, long way,
