@@ -684,9 +684,14 @@ mod tests {
     #[test]
     fn step_ratio_is_the_secant_step_on_a_line_and_none_at_a_turn() {
         // three consecutive points of a linear axis, either direction
-        assert_eq!(step_ratio(&[0.3, 1.0], &[0.4, 1.0], &[0.5, 1.0]), Some(1.0));
-        let r = step_ratio(&[0.3, 1.2], &[0.3, 0.9], &[0.3, 0.6]).unwrap();
-        assert!((r - 1.0).abs() < 1e-12, "{r}");
+        // (to round-off of the grid values: 0.5 − 0.4 ≠ 0.4 − 0.3 in f64)
+        for (a, b, c) in [
+            ([0.3, 1.0], [0.4, 1.0], [0.5, 1.0]),
+            ([0.3, 1.2], [0.3, 0.9], [0.3, 0.6]),
+        ] {
+            let r = step_ratio(&a, &b, &c).unwrap();
+            assert!((r - 1.0).abs() < 1e-12, "{r}");
+        }
         // a log axis: the step grows by its ratio
         let r = step_ratio(&[1.0], &[2.0], &[4.0]).unwrap();
         assert!((r - 2.0).abs() < 1e-12);
