@@ -1,7 +1,8 @@
 //! Continuation (issue 8 item 3) against cold starts: on a small map both
 //! reach the same winners and costs; a warm start that fails falls back to
 //! the structure's cold starts, and the row says so; the secant predictor
-//! reaches the plain warm start's optima.
+//! reaches the plain warm start's optima; a structure far above the
+//! point's best skips a triggered net and keeps its warm row.
 
 mod common;
 
@@ -213,4 +214,49 @@ fn the_secant_predictor_reaches_the_plain_warm_starts_optima() {
     // not asserted: fewer iterations. Measured (deterministic): 72 warm
     // iterations from the predictor against 60 from the neighbour on this
     // chain, though 7 % fewer on the bench-sweep map (README, Sweeps)
+}
+
+#[test]
+fn triggered_nets_skip_structures_dominated_at_the_point() {
+    // V = 0.45, D = 3.0: running wins; the walking structure s1 d s2 d is
+    // ~25 % above it (README, Sweeps), far beyond the 5 % margin
+    let mut spec = base(20, 2);
+    spec.speed = 0.45;
+    spec.stride_length = 3.0;
+    let structures = spec.structures();
+    let opts = SearchOptions::default();
+    let cold = solve_point(&spec, &structures, &opts);
+    // a neighbour at this very point whose classes are relabelled: every
+    // structure's warm optimum then "changes class" (a class-jump trigger)
+    let mut nb = cold.neighbour.clone();
+    for s in nb.structures.iter_mut().flatten() {
+        s.gait_class = "hop".into();
+    }
+    let cont = Continuation::default();
+    let r = solve_point_warm(&spec, &structures, Some(&nb), 1, &cont, &opts);
+    let best = r
+        .rows
+        .iter()
+        .filter_map(|w| w.cost)
+        .fold(f64::INFINITY, f64::min);
+    let margin = gaitopt::sweep::point::DOMINATED_NET_MARGIN;
+    let (mut skipped, mut netted) = (0, 0);
+    for row in &r.rows {
+        let ctx = format!("{}: {row:?}", row.structure);
+        // from its own optimum the warm start stays there: a row either way
+        assert_eq!(row.status, "converged", "{ctx}");
+        let c = row.cost.unwrap();
+        if c > best * (1.0 + margin) {
+            // dominated: the warm optimum alone, the net recorded as skipped
+            assert_eq!(row.skipped_net.as_deref(), Some("class_jump"), "{ctx}");
+            assert_eq!(row.net, None, "{ctx}");
+            assert!(row.warm, "{ctx}");
+            skipped += 1;
+        } else {
+            assert_eq!(row.net.as_deref(), Some("class_jump"), "{ctx}");
+            assert_eq!(row.skipped_net, None, "{ctx}");
+            netted += 1;
+        }
+    }
+    assert!(skipped >= 1 && netted >= 1, "{:?}", r.rows);
 }
