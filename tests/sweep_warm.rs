@@ -1,15 +1,20 @@
 //! Continuation (issue 8 item 3) against cold starts: on a small map both
 //! reach the same winners and costs; a warm start that fails falls back to
-//! the structure's cold starts, and the row says so.
+//! the structure's cold starts, and the row says so; the secant predictor
+//! reaches the plain warm start's optima; a structure far above the
+//! point's best skips a triggered net and keeps its warm row.
 
 mod common;
 
+use gaitopt::gait::structure::Structure;
 use gaitopt::search::SearchOptions;
 use gaitopt::spec::ProblemSpec;
 use gaitopt::sweep::grid::{parse_flag, Grid};
 use gaitopt::sweep::journal::{self, Record};
 use gaitopt::sweep::order::Shard;
-use gaitopt::sweep::point::{solve_point, solve_point_warm, Continuation};
+use gaitopt::sweep::point::{
+    solve_point, solve_point_at, solve_point_warm, Continuation, Neighbour,
+};
 use gaitopt::sweep::{self, Plan};
 
 fn base(intervals: usize, starts: usize) -> ProblemSpec {
@@ -66,6 +71,7 @@ fn continuation_and_cold_agree_on_a_small_map() {
             enabled: true,
             block: 15,
             net_every: 10,
+            ..Continuation::default()
         },
     };
     plan.structures = plan.base.structures();
@@ -147,4 +153,110 @@ fn a_failed_warm_start_falls_back_to_the_structures_cold_starts() {
             assert!(r.neighbour.structures.iter().all(|s| s.is_some()));
         }
     }
+}
+
+/// Walk a 1-D speed sweep at fixed D as one continuation block, with or
+/// without the secant predictor: per point (cost, warm iterations,
+/// predicted) of the one structure.
+fn speed_chain(speeds: &[f64], predictor: bool) -> Vec<(f64, u64, bool)> {
+    let structures = vec![Structure::walking()];
+    let cont = Continuation {
+        enabled: true,
+        block: speeds.len(),
+        // no periodic net after the first point: the warm starts alone
+        net_every: speeds.len(),
+        predictor,
+    };
+    let opts = SearchOptions::default();
+    let mut prev: Option<Neighbour> = None;
+    let mut out = Vec::new();
+    for (step, &v) in speeds.iter().enumerate() {
+        let mut spec = base(20, 3);
+        spec.speed = v;
+        spec.stride_length = 0.8;
+        let r = solve_point_at(&spec, &[v], &structures, prev.as_ref(), step, &cont, &opts);
+        let row = &r.rows[0];
+        assert!(row.cost.is_some(), "V = {v}: {row:?}");
+        out.push((
+            row.cost.unwrap(),
+            row.warm_iterations.unwrap_or(0),
+            row.predicted,
+        ));
+        prev = Some(r.neighbour);
+    }
+    out
+}
+
+#[test]
+fn the_secant_predictor_reaches_the_plain_warm_starts_optima() {
+    // walking (s1 d s2 d) at D = 0.8 from V = 0.30 to 0.55 in steps of
+    // 0.05: one walking optimum per speed, so the predictor and the plain
+    // neighbour seed must converge to the same point (to the solver's
+    // tolerance 1e-8; 1e-6 relative leaves room for round-off)
+    let speeds: Vec<f64> = (0..6).map(|i| 0.30 + 0.05 * i as f64).collect();
+    let plain = speed_chain(&speeds, false);
+    let pred = speed_chain(&speeds, true);
+    for (i, (p, q)) in plain.iter().zip(&pred).enumerate() {
+        let rel = (p.0 - q.0).abs() / p.0;
+        assert!(
+            rel <= 1e-6,
+            "V = {}: {} vs {} ({rel:e})",
+            speeds[i],
+            p.0,
+            q.0
+        );
+        assert!(!p.2, "no predictor when it is off");
+    }
+    // the first point is cold and the second has one neighbour only; from
+    // the third on every step continues the last one: the predictor runs
+    assert!(!pred[0].2 && !pred[1].2, "{pred:?}");
+    assert!(pred[2..].iter().all(|p| p.2), "{pred:?}");
+    // not asserted: fewer iterations. Measured (deterministic): 72 warm
+    // iterations from the predictor against 60 from the neighbour on this
+    // chain, though 7 % fewer on the bench-sweep map (README, Sweeps)
+}
+
+#[test]
+fn triggered_nets_skip_structures_dominated_at_the_point() {
+    // V = 0.45, D = 3.0: running wins; the walking structure s1 d s2 d is
+    // ~25 % above it (README, Sweeps), far beyond the 5 % margin
+    let mut spec = base(20, 2);
+    spec.speed = 0.45;
+    spec.stride_length = 3.0;
+    let structures = spec.structures();
+    let opts = SearchOptions::default();
+    let cold = solve_point(&spec, &structures, &opts);
+    // a neighbour at this very point whose classes are relabelled: every
+    // structure's warm optimum then "changes class" (a class-jump trigger)
+    let mut nb = cold.neighbour.clone();
+    for s in nb.structures.iter_mut().flatten() {
+        s.gait_class = "hop".into();
+    }
+    let cont = Continuation::default();
+    let r = solve_point_warm(&spec, &structures, Some(&nb), 1, &cont, &opts);
+    let best = r
+        .rows
+        .iter()
+        .filter_map(|w| w.cost)
+        .fold(f64::INFINITY, f64::min);
+    let margin = gaitopt::sweep::point::DOMINATED_NET_MARGIN;
+    let (mut skipped, mut netted) = (0, 0);
+    for row in &r.rows {
+        let ctx = format!("{}: {row:?}", row.structure);
+        // from its own optimum the warm start stays there: a row either way
+        assert_eq!(row.status, "converged", "{ctx}");
+        let c = row.cost.unwrap();
+        if c > best * (1.0 + margin) {
+            // dominated: the warm optimum alone, the net recorded as skipped
+            assert_eq!(row.skipped_net.as_deref(), Some("class_jump"), "{ctx}");
+            assert_eq!(row.net, None, "{ctx}");
+            assert!(row.warm, "{ctx}");
+            skipped += 1;
+        } else {
+            assert_eq!(row.net.as_deref(), Some("class_jump"), "{ctx}");
+            assert_eq!(row.skipped_net, None, "{ctx}");
+            netted += 1;
+        }
+    }
+    assert!(skipped >= 1 && netted >= 1, "{:?}", r.rows);
 }
