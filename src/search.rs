@@ -39,10 +39,12 @@ pub struct SearchOptions {
     /// Run every start to its end, even one that is clearly dominated
     /// ([`dominated`]); by default such starts stop early as `pruned`.
     pub keep_dominated_starts: bool,
-    /// After the multi-start, start every other structure of the search
-    /// once from the winner's gait mapped onto it (cross-structure polish,
+    /// After the multi-start, when the winner has a phase of (near) zero
+    /// length, start every other structure of the search once from the
+    /// winner's gait mapped onto it (cross-structure polish,
     /// [`POLISH_ROUNDS`]), so that the optimum does not hang on one start's
-    /// path into its basin. Default on; a no-op for a one-structure search.
+    /// path into its basin. Default on; a no-op for a one-structure search
+    /// and for a winner whose phases are all long.
     pub cross_structure_polish: bool,
 }
 
@@ -64,6 +66,22 @@ impl Default for SearchOptions {
 /// [`SAME_OPTIMUM_TOLERANCE`], one more from the new winner (whose other
 /// structures include the old winner's).
 pub const POLISH_ROUNDS: usize = 2;
+
+/// Whether a solved gait has a phase shorter than
+/// [`crate::transcription::cross::DROPPED_PHASE_SHARE`] of its period: its
+/// duration sits at (or next to) its bound, the inequality is active, and
+/// the gait is also a member of every structure that has its remaining
+/// phases, where the cost may fall further (e.g. an `s1 f s2 f` walk with
+/// zero flight is the edge of `s1 d s2 d`). A gait whose phases are all
+/// long is interior to its structure: no other structure holds a gait near
+/// it, so a polish from it starts a different gait and is not run.
+fn on_a_structure_boundary(layout: &Layout, x: &[f64]) -> bool {
+    let period = layout.period_at(x);
+    layout
+        .phases
+        .iter()
+        .any(|p| x[p.duration] < crate::transcription::cross::DROPPED_PHASE_SHARE * period)
+}
 
 /// Margin of [`dominated`]: a start is pruned only when even its lower
 /// estimate is this much (relative) above the best objective found.
@@ -665,6 +683,9 @@ pub fn optimize_against(
             let (source, from, cost) = {
                 let b = best.lock().expect("best lock");
                 let Some(b) = b.as_ref() else { break };
+                if !on_a_structure_boundary(&b.layout, &b.report.x) {
+                    break;
+                }
                 (
                     Arc::new(Seed::new(&b.layout, b.report.x.clone())),
                     b.job,
