@@ -60,9 +60,10 @@ fn records(dir: &Path) -> Vec<Record> {
 }
 
 /// Same points and rows (structure, status, class, winner); costs within
-/// 1e-6 relative (a resumed point may start from another neighbour than in
-/// the uninterrupted run; both converge to the KKT tolerance 1e-8).
-fn assert_same(a: &[Record], b: &[Record]) {
+/// `tol` relative (1e-6 for a resumed run: a resumed point may start from
+/// another neighbour than in the uninterrupted run; both converge to the
+/// KKT tolerance 1e-8).
+fn assert_same(a: &[Record], b: &[Record], tol: f64) {
     assert_eq!(a.len(), b.len());
     for (p, q) in a.iter().zip(b) {
         assert_eq!((&p.id, &p.values), (&q.id, &q.values));
@@ -76,7 +77,7 @@ fn assert_same(a: &[Record], b: &[Record]) {
             );
             match (x.cost, y.cost) {
                 (Some(c), Some(d)) => assert!(
-                    (c - d).abs() <= 1e-6 * c.abs().max(d.abs()),
+                    (c - d).abs() <= tol * c.abs().max(d.abs()),
                     "{}: {c} vs {d}",
                     p.id
                 ),
@@ -229,8 +230,91 @@ fn sigint_then_resume_equals_uninterrupted_and_plots_name_each_class() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    assert_same(&records(&killed), &reference);
+    assert_same(&records(&killed), &reference, 1e-6);
     let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn resume_keeps_the_continuation_a_sweep_was_started_with() {
+    // A sweep started by an older gaitopt (other continuation defaults:
+    // nets every 10, no predictor) and cut short: `--resume` without
+    // continuation flags finishes it with the directory's own settings, to
+    // the same table as an uninterrupted run with those settings; a flag
+    // that asks for other settings is a contradiction, exit 2.
+    let fresh = common::scratch("sweep-cli-resume-fresh");
+    let o = gaitopt(&args_for(&fresh, &["--quiet"]));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fresh.join("sweep.json")).unwrap()).unwrap();
+    let old =
+        serde_json::json!({"enabled": true, "block": 20, "net_every": 10, "predictor": false});
+    m["continuation"] = old.clone();
+    let with_old_manifest = |name: &str| {
+        let d = common::scratch(name);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("sweep.json"), serde_json::to_string(&m).unwrap()).unwrap();
+        d
+    };
+    // the uninterrupted run with the old settings: its manifest alone, resumed
+    let whole = with_old_manifest("sweep-cli-resume-whole");
+    let o = gaitopt(&args_for(&whole, &["--resume", "--quiet"]));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // cut after its first four points
+    let cut = with_old_manifest("sweep-cli-resume-cut");
+    let journal = std::fs::read_to_string(whole.join(journal::JOURNAL)).unwrap();
+    let kept: Vec<&str> = journal.lines().take(4).collect();
+    std::fs::write(cut.join(journal::JOURNAL), kept.join("\n") + "\n").unwrap();
+
+    let o = gaitopt(&args_for(&cut, &["--resume", "--block", "5", "--quiet"]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("continuation differs"), "{err}");
+
+    let o = gaitopt(&args_for(&cut, &["--resume"]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("keeps") && err.contains("net every 10"),
+        "{err}"
+    );
+    let after: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cut.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(after["continuation"], old);
+    // nothing lost: every point, every structure's row and status. The
+    // truncated directory has no continuation seed of its last point (an
+    // interrupted sweep would), so the next point starts cold and may end
+    // on another local optimum of a losing structure: the winners must
+    // agree as the continuation benchmark requires (class, cost ≤ 0.1 %).
+    let (a, b) = (records(&whole), records(&cut));
+    assert_eq!(a.len(), b.len());
+    for (p, q) in a.iter().zip(&b) {
+        assert_eq!((&p.id, p.rows.len()), (&q.id, q.rows.len()));
+        for (x, y) in p.rows.iter().zip(&q.rows) {
+            assert_eq!(
+                (&x.structure, &x.status),
+                (&y.structure, &y.status),
+                "{}",
+                p.id
+            );
+        }
+        let win = |r: &Record| {
+            let w = r.rows.iter().find(|w| w.winner).expect("a winner");
+            (w.gait_class.clone(), w.cost.expect("a winner's cost"))
+        };
+        let ((ca, xa), (cb, xb)) = (win(p), win(q));
+        assert_eq!(ca, cb, "{}", p.id);
+        assert!((xa - xb).abs() <= 1e-3 * xa.abs(), "{}: {xa} vs {xb}", p.id);
+    }
 }
 
 #[test]

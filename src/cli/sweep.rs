@@ -391,10 +391,30 @@ fn fail(e: &SweepError) -> i32 {
 }
 
 fn run_sweep(a: SweepRunArgs) -> i32 {
-    let plan = match plan(&a) {
+    let mut plan = match plan(&a) {
         Ok(p) => p,
         Err(e) => return fail(&e),
     };
+    // --resume continues a sweep with the continuation it was started with
+    // (an older gaitopt's defaults included), unless --block or --cold ask
+    // for other settings, which then must match
+    if let (true, None, false, Some(out)) = (a.resume, a.block, a.cold, a.out.as_ref()) {
+        if let Ok(old) = sweep::read_manifest(out) {
+            if old.continuation != plan.continuation {
+                if !a.quiet {
+                    eprintln!(
+                        "note: --resume keeps {}'s continuation settings (block {}, net every {}, predictor {}{})",
+                        out.display(),
+                        old.continuation.block,
+                        old.continuation.net_every,
+                        if old.continuation.predictor { "on" } else { "off" },
+                        if old.continuation.enabled { "" } else { "; cold" }
+                    );
+                }
+                plan.continuation = old.continuation;
+            }
+        }
+    }
     if a.dry_run {
         return match sweep::shard_points(&plan) {
             Ok(points) => {
