@@ -21,7 +21,7 @@
 //! where that leg is on the ground and zero where it swings.
 
 use super::layout::Layout;
-use super::warm::{Seed, WarmError};
+use super::warm::{source_layout, Seed, WarmError};
 use crate::gait::structure::PhaseKind;
 
 /// Duration given to a target phase the source gait lacks, as a share of T.
@@ -244,30 +244,9 @@ pub struct Alignment {
 
 /// The alignment of `target`'s phases with the gait `seed`.
 pub fn alignment(seed: &Seed, target: &Layout) -> Result<Alignment, WarmError> {
-    let src = checked_layout(seed, target)?;
+    let src = source_layout(seed, target)?;
     let traj = Trajectory::new(src, &seed.x);
     Ok(align_trajectory(&traj, target))
-}
-
-fn checked_layout(seed: &Seed, target: &Layout) -> Result<Layout, WarmError> {
-    if seed.per_contact != target.per_contact {
-        return Err(WarmError::Model {
-            seed: seed.per_contact,
-            target: target.per_contact,
-        });
-    }
-    let src = seed.layout();
-    if seed.x.len() != src.n {
-        return Err(WarmError::Length {
-            expected: src.n,
-            got: seed.x.len(),
-        });
-    }
-    let ok = |v: f64| v.is_finite() && v > 0.0;
-    if !(ok(src.stride_length) && ok(src.period) && ok(target.stride_length) && ok(target.period)) {
-        return Err(WarmError::Scale);
-    }
-    Ok(src)
 }
 
 fn align_trajectory(traj: &Trajectory, target: &Layout) -> Alignment {
@@ -441,7 +420,7 @@ pub fn cross_point(
     max_leg_force: f64,
     min_stance_time: f64,
 ) -> Result<Vec<f64>, WarmError> {
-    let src = checked_layout(seed, target)?;
+    let src = source_layout(seed, target)?;
     let traj = Trajectory::new(src, &seed.x);
     let al = align_trajectory(&traj, target);
     let bounds = boundaries(&al, target, min_stance_time);

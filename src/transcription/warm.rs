@@ -172,15 +172,10 @@ impl Seed {
     }
 }
 
-/// The starting vector for `target` (same structure) resampled from `seed`;
-/// `max_leg_force` is the target's F_max (forces are clipped below it).
-pub fn warm_point(seed: &Seed, target: &Layout, max_leg_force: f64) -> Result<Vec<f64>, WarmError> {
-    if seed.structure != target.structure {
-        return Err(WarmError::Structure {
-            seed: seed.structure.to_string(),
-            target: target.structure.to_string(),
-        });
-    }
+/// The seed's layout, checked against `target` (of any structure): the same
+/// leg model, a point of the seed's own length, and finite positive
+/// stride lengths and periods on both sides (they scale the resampling).
+pub(super) fn source_layout(seed: &Seed, target: &Layout) -> Result<Layout, WarmError> {
     if seed.per_contact != target.per_contact {
         return Err(WarmError::Model {
             seed: seed.per_contact,
@@ -198,6 +193,19 @@ pub fn warm_point(seed: &Seed, target: &Layout, max_leg_force: f64) -> Result<Ve
     if !(ok(src.stride_length) && ok(src.period) && ok(target.stride_length) && ok(target.period)) {
         return Err(WarmError::Scale);
     }
+    Ok(src)
+}
+
+/// The starting vector for `target` (same structure) resampled from `seed`;
+/// `max_leg_force` is the target's F_max (forces are clipped below it).
+pub fn warm_point(seed: &Seed, target: &Layout, max_leg_force: f64) -> Result<Vec<f64>, WarmError> {
+    if seed.structure != target.structure {
+        return Err(WarmError::Structure {
+            seed: seed.structure.to_string(),
+            target: target.structure.to_string(),
+        });
+    }
+    let src = source_layout(seed, target)?;
     let xs = &seed.x;
     let d_ratio = target.stride_length / src.stride_length;
     let t_ratio = target.period / src.period;
