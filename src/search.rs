@@ -43,7 +43,9 @@ pub struct SearchOptions {
     /// length, start every other structure of the search once from the
     /// winner's gait mapped onto it (cross-structure polish,
     /// [`POLISH_ROUNDS`]), so that the optimum does not hang on one start's
-    /// path into its basin. Default on; a no-op for a one-structure search
+    /// path into its basin; in a search without warm seeds the first round
+    /// also gives each of those structures one more cold start
+    /// ([`probe_start`]). Default on; a no-op for a one-structure search
     /// and for a winner whose phases are all long.
     pub cross_structure_polish: bool,
 }
