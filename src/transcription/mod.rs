@@ -51,35 +51,17 @@ pub fn transcribe(
     start: StartSpec,
 ) -> Result<GaitNlp, TranscriptionError> {
     let (layout, options) = setup(spec, structure);
-    let mut x0 = guess::initial_point(&layout, spec, &options, start);
-    layout.fill_free_stride(&mut x0);
-    GaitNlp::new(
-        layout,
-        spec.model.leg_model(),
-        spec.cost_model(),
-        options,
-        x0,
-    )
+    let x0 = guess::initial_point(&layout, spec, &options, start);
+    finish(spec, layout, options, x0)
 }
 
 /// Transcribe `spec` for `seed`'s structure, starting from `seed` resampled
 /// to this spec's (V, D) and intervals ([`warm::warm_point`]).
 pub fn transcribe_warm(spec: &ProblemSpec, seed: &Seed) -> Result<GaitNlp, TranscriptionError> {
     let (mut layout, options) = setup(spec, &seed.structure);
-    if let Some(f) = layout.free_stride {
-        // a free stride starts from the neighbour's optimal D
-        layout.stride_length = seed.stride_length.clamp(f.min, f.max);
-        layout.period = layout.stride_length / f.speed;
-    }
-    let mut x0 = warm::warm_point(seed, &layout, options.max_leg_force)?;
-    layout.fill_free_stride(&mut x0);
-    GaitNlp::new(
-        layout,
-        spec.model.leg_model(),
-        spec.cost_model(),
-        options,
-        x0,
-    )
+    start_at_seed_stride(&mut layout, seed);
+    let x0 = warm::warm_point(seed, &layout, options.max_leg_force)?;
+    finish(spec, layout, options, x0)
 }
 
 /// Transcribe `spec` for `structure`, starting from `seed`, a converged
@@ -91,17 +73,24 @@ pub fn transcribe_cross(
     seed: &Seed,
 ) -> Result<GaitNlp, TranscriptionError> {
     let (mut layout, options) = setup(spec, structure);
-    if let Some(f) = layout.free_stride {
-        // a free stride starts from the source gait's optimal D
-        layout.stride_length = seed.stride_length.clamp(f.min, f.max);
-        layout.period = layout.stride_length / f.speed;
-    }
-    let mut x0 = cross::cross_point(
+    start_at_seed_stride(&mut layout, seed);
+    let x0 = cross::cross_point(
         seed,
         &layout,
         options.max_leg_force,
         options.min_stance_time,
     )?;
+    finish(spec, layout, options, x0)
+}
+
+/// The NLP of `layout` from its starting point `x0` (a free stride's D and
+/// T entries filled in).
+fn finish(
+    spec: &ProblemSpec,
+    layout: Layout,
+    options: TranscriptionOptions,
+    mut x0: Vec<f64>,
+) -> Result<GaitNlp, TranscriptionError> {
     layout.fill_free_stride(&mut x0);
     GaitNlp::new(
         layout,
@@ -110,6 +99,15 @@ pub fn transcribe_cross(
         options,
         x0,
     )
+}
+
+/// A free stride seeded from a solved gait starts at that gait's optimal D
+/// (clipped to the bounds), not at the spec's initial D.
+fn start_at_seed_stride(layout: &mut Layout, seed: &Seed) {
+    if let Some(f) = layout.free_stride {
+        layout.stride_length = seed.stride_length.clamp(f.min, f.max);
+        layout.period = layout.stride_length / f.speed;
+    }
 }
 
 /// The layout and transcription options of `spec` for `structure`.
