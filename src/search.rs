@@ -43,7 +43,9 @@ pub struct SearchOptions {
     /// length, start every other structure of the search once from the
     /// winner's gait mapped onto it (cross-structure polish,
     /// [`POLISH_ROUNDS`]), so that the optimum does not hang on one start's
-    /// path into its basin. Default on; a no-op for a one-structure search
+    /// path into its basin; in a search without warm seeds the first round
+    /// also gives each of those structures one more cold start
+    /// ([`probe_start`]). Default on; a no-op for a one-structure search
     /// and for a winner whose phases are all long.
     pub cross_structure_polish: bool,
 }
@@ -66,6 +68,30 @@ impl Default for SearchOptions {
 /// [`SAME_OPTIMUM_TOLERANCE`], one more from the new winner (whose other
 /// structures include the old winner's).
 pub const POLISH_ROUNDS: usize = 2;
+
+/// Index of the extra cold start that the first polish round adds to every
+/// structure other than the winner's, in a search without warm seeds that
+/// ran `cold_starts` cold starts: the next *bouncing* start of the start
+/// sequence ([`start_spec`]; index ≥ 3, so randomly perturbed with the
+/// spec's seed, hence deterministic). A polish start is the winner's gait
+/// and keeps its left–right symmetry, so it cannot reach an asymmetric
+/// optimum of a neighbouring structure such as fig. 6a's walk with one
+/// short double support (0.29 % of T) and one instantaneous transition;
+/// the bouncing family starts farthest from a boundary gait (20 % double
+/// support and flight), and its perturbation makes the two transitions
+/// unequal. Under the per-iteration kernels no default start and no polish
+/// start of fig. 6a reached that optimum (+0.59 % cost); its `s1 d s2 d`
+/// bouncing starts 4 and 7 both do.
+pub fn probe_start(cold_starts: usize) -> usize {
+    let bouncing = GuessKind::ALL
+        .iter()
+        .position(|k| *k == GuessKind::Bouncing)
+        .expect("bouncing is a family");
+    let n = GuessKind::ALL.len();
+    // the first index ≥ max(cold_starts, n) of the bouncing family
+    let from = cold_starts.max(n);
+    from + (bouncing + n - from % n) % n
+}
 
 /// Whether a solved gait has a phase shorter than
 /// [`crate::transcription::cross::DROPPED_PHASE_SHARE`] of its period: its
@@ -676,7 +702,7 @@ pub fn optimize_against(
     // the structure's extra phases short, reaches a better optimum of that
     // structure whenever one lies next to the winner's gait.
     if opts.cross_structure_polish && structures.len() > 1 {
-        for _ in 0..POLISH_ROUNDS {
+        for round in 0..POLISH_ROUNDS {
             if cancelled() || past_deadline() {
                 break;
             }
@@ -693,17 +719,26 @@ pub fn optimize_against(
                 )
             };
             let base = jobs.len();
-            jobs.extend(
-                structures
-                    .iter()
-                    .filter(|s| **s != source.structure)
-                    .map(|s| Job {
+            // the first round also probes each other structure with one
+            // more (perturbed bouncing) cold start, [`probe_start`]; a
+            // warm-seeded search (a sweep point) follows its seeds instead
+            let probe = (round == 0 && warm.is_empty()).then(|| probe_start(cold_starts));
+            for s in structures.iter().filter(|s| **s != source.structure) {
+                jobs.push(Job {
+                    structure: s.clone(),
+                    start: 0,
+                    warm: None,
+                    cross: Some(Arc::clone(&source)),
+                });
+                if let Some(start) = probe {
+                    jobs.push(Job {
                         structure: s.clone(),
-                        start: 0,
+                        start,
                         warm: None,
-                        cross: Some(Arc::clone(&source)),
-                    }),
-            );
+                        cross: None,
+                    });
+                }
+            }
             total.store(jobs.len(), Ordering::Relaxed);
             results.extend(run_from(&jobs, base));
             let b = best.lock().expect("best lock");

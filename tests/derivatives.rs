@@ -8,7 +8,8 @@ use gaitopt::gait::structure::Structure;
 use gaitopt::model::ModelKind;
 use gaitopt::nlp::{check_derivatives, Nlp};
 use gaitopt::spec::{ForceVelocityKind, ProblemSpec, StructureChoice};
-use gaitopt::transcription::{start_spec, transcribe};
+use gaitopt::transcription::node::{second_pass, second_pass_ad, NodeSecond};
+use gaitopt::transcription::{start_spec, transcribe, GaitNlp};
 
 fn check(spec: &ProblemSpec, structures: &[Structure], label: &str) {
     check_one(spec, structures, label);
@@ -71,6 +72,91 @@ fn base() -> ProblemSpec {
 #[test]
 fn work_cost_telescoping_all_structures() {
     check(&base(), &Structure::all_primary(), "telescoping work");
+}
+
+/// The chain-rule node Hessian ([`second_pass`]) equals the hyper-dual
+/// reference over every local ([`second_pass_ad`]) at every stance node of
+/// the start, with weights on every output (accelerations, rate, path
+/// rows), to 1e-9 relative: both are exact, so they differ by rounding only.
+fn node_pass_matches_reference(nlp: &GaitNlp, label: &str) {
+    let x = nlp.x0.clone();
+    let npath = nlp.node.path.len();
+    let close = |a: f64, b: f64, what: &str, k: usize| {
+        assert!(
+            (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs())),
+            "{label}: node {k}: {what}: chain rule {a} vs hyper-dual {b}"
+        );
+    };
+    let mut checked = 0;
+    for ph in nlp.layout.phases.iter().filter(|p| p.is_collocated()) {
+        for k in 0..ph.nodes() {
+            for c in 0..ph.contacts.len() {
+                let (v, n) = nlp.leg_locals(&x, ph, k, c);
+                // weights of mixed signs and sizes, different per node
+                let s = (k * 7 + c * 3) as f64;
+                let w_tau = [0.3 + 0.1 * s.sin(), -1.7 + 0.2 * s.cos(), 0.9 + 0.05 * s];
+                let w_path: Vec<f64> = (0..npath).map(|j| 0.5 - 0.7 * j as f64).collect();
+                let a: NodeSecond = second_pass(&nlp.node, &v[..n], w_tau, &w_path);
+                let b: NodeSecond = second_pass_ad(&nlp.node, &v[..n], w_tau, &w_path);
+                for i in 0..n {
+                    close(a.g_tau[i], b.g_tau[i], &format!("∂ψ/∂z{i}"), k);
+                    for j in 0..n {
+                        close(a.h_tau[i][j], b.h_tau[i][j], &format!("∂²ψ/∂z{i}∂z{j}"), k);
+                        close(
+                            a.h_path[i][j],
+                            b.h_path[i][j],
+                            &format!("∂²path/∂z{i}∂z{j}"),
+                            k,
+                        );
+                    }
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0, "{label}: no stance node checked");
+}
+
+#[test]
+fn node_hessian_chain_rule_matches_hyper_dual_reference() {
+    let costs = [
+        ("work", None),
+        ("generalized", Some("(v-0.5)^2")),
+        ("minetti-alexander", None),
+        ("force-power", None),
+        ("0.75*work + 0.25*force-power", None),
+    ];
+    for kind in ModelKind::ALL {
+        for (cost, g) in costs {
+            let mut spec = base();
+            spec.model.kind = kind;
+            spec.cost = cost.parse().unwrap();
+            if let Some(g) = g {
+                spec.g = g.parse().unwrap();
+                spec.g_constant = 0.3;
+            }
+            spec.f0 = Some(3.0);
+            spec.vmax = Some(1.5);
+            if kind == ModelKind::Kneed || kind == ModelKind::SpringyKneed {
+                spec.max_leg_length = 0.95;
+                spec.model.knee_regularization = Some(1e-4);
+                spec.max_knee_moment = Some(0.6);
+                spec.force_velocity = Some(ForceVelocityKind::MinettiAlexander);
+            } else {
+                spec.force_velocity = Some(ForceVelocityKind::Linear);
+            }
+            let label = format!("{kind} / {cost}");
+            spec.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
+            for s in [Structure::running(), Structure::walking()] {
+                for start in [0usize, 4] {
+                    let nlp = transcribe(&spec, &s, start_spec(start, 7))
+                        .unwrap_or_else(|e| panic!("{label}, {s}: {e}"));
+                    assert!(!nlp.node.path.is_empty(), "{label}: path rows exercised");
+                    node_pass_matches_reference(&nlp, &format!("{label}, {s}, start {start}"));
+                }
+            }
+        }
+    }
 }
 
 #[test]

@@ -38,14 +38,21 @@ fn springy_k16_search_has_no_start_at_the_iteration_limit() {
     }
     assert_eq!(best.gait.structure, "s1 f s2 f");
     // The winner is the best objective any start reached (pruned starts are
-    // stopped above it by construction).
+    // stopped above it by construction), up to 1e-6 relative: the search
+    // ranks starts by metabolic cost, and starts at one optimum differ by
+    // the solver's tolerance (here 2.3e-7 in objective, in the opposite
+    // order to their costs, with the per-iteration kernels).
     let lowest = best
         .starts
         .iter()
         .filter(|s| s.status.is_success())
         .map(|s| s.objective)
         .fold(f64::INFINITY, f64::min);
-    assert!(best.gait.objective <= lowest * (1.0 + 1e-9));
+    assert!(
+        best.gait.objective <= lowest * (1.0 + 1e-6),
+        "{} vs {lowest}",
+        best.gait.objective
+    );
     // Cross-check: the three primary structures the default search leaves
     // out (the asymmetric `s1 d s1 f`, `s2 d s1 f`, `s2 d s2 f`), with the
     // default starts, must not find a gait more than 0.1 % cheaper (the

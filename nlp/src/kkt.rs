@@ -11,7 +11,11 @@
 //! values, calls `update_values` + `refactor`, and reads the inertia from the
 //! number of positive pivots (`Dsigns` = +1 for primal rows, −1 for dual rows,
 //! QDLDL's dynamic regularisation disabled). Inertia correction follows
-//! W&B 2006 §3.1, Algorithm IC.
+//! W&B 2006 §3.1, Algorithm IC, except that after a Newton matrix that
+//! needed δ_w > 0 the δ_w = 0 trial is skipped and the first trial is
+//! κ_w⁻ δ_w^last (while that is ≥ 1e-12): the Hessian of the next iterate
+//! is then nearly always still indefinite, and the failed trial cost one
+//! refactorisation per iteration.
 
 use std::time::{Duration, Instant};
 
@@ -25,9 +29,39 @@ const DELTA_W_MAX: f64 = 1e40;
 const KAPPA_W_MINUS: f64 = 1.0 / 3.0;
 const KAPPA_W_PLUS: f64 = 8.0;
 const KAPPA_W_PLUS_BAR: f64 = 100.0;
+/// Smallest first trial κ_w⁻ δ_w^last that skips the δ_w = 0 trial (see
+/// [`KktSystem::factorize`]): below it the shift is negligible and the
+/// endgame gets the unperturbed Newton step again.
+const DELTA_W_SKIP_FLOOR: f64 = 1e-12;
 /// Constant dual regularisation; always > 0 so that rank-deficient Jacobians
 /// never give a singular K (refinement is done against K with δ_c = 0).
 const DELTA_C: f64 = 1e-8;
+
+/// max |v| and whether every v is finite, in one pass over four independent
+/// lanes (a single `f64::max` chain is serial and was a third of the
+/// assembly). v·0 is NaN exactly when v is ±∞ or NaN; `>` keeps the old
+/// value on NaN, so the maximum is that of the finite entries.
+fn max_abs_and_finite(vals: &[f64]) -> (f64, bool) {
+    let mut mx = [0.0f64; 4];
+    let mut poison = [0.0f64; 4];
+    let chunks = vals.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            let a = c[k].abs();
+            mx[k] = if a > mx[k] { a } else { mx[k] };
+            poison[k] += c[k] * 0.0;
+        }
+    }
+    for (k, v) in rest.iter().enumerate() {
+        let a = v.abs();
+        mx[k] = if a > mx[k] { a } else { mx[k] };
+        poison[k] += v * 0.0;
+    }
+    let m = mx[0].max(mx[1]).max(mx[2].max(mx[3]));
+    let p = poison[0] + poison[1] + poison[2] + poison[3];
+    (m, !p.is_nan())
+}
 
 pub(crate) struct KktSystem {
     nv: usize,
@@ -55,6 +89,8 @@ pub(crate) struct KktSystem {
     loaded_delta_w: f64,
     /// max |K_ij|, for the refinement's relative residual.
     vals_max: f64,
+    /// Whether the last Newton factorisation (with a Hessian) needed δ_w > 0.
+    last_newton_shifted: bool,
     pub factorizations: usize,
     pub inertia_corrections: usize,
     pub time: Duration,
@@ -158,6 +194,7 @@ impl KktSystem {
             loaded_delta_w: 0.0,
             vals_max: 0.0,
             diag_tmp: vec![0.0; nv],
+            last_newton_shifted: false,
             factorizations: 0,
             inertia_corrections: 0,
             time: t0.elapsed(),
@@ -167,7 +204,7 @@ impl KktSystem {
 
     /// Write K's values for `δ_w = 0` and load them into the factorisation.
     fn assemble(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
-        self.vals.iter_mut().for_each(|v| *v = 0.0);
+        self.vals.fill(0.0);
         if let Some(h) = hess {
             for (k, &hv) in h.iter().enumerate() {
                 self.vals[self.hess_slot[k]] += hv;
@@ -182,12 +219,13 @@ impl KktSystem {
         for i in self.nv..self.dim {
             self.vals[self.diag_slot[i]] -= DELTA_C;
         }
-        if self.vals.iter().any(|v| !v.is_finite()) {
+        let (vals_max, finite) = max_abs_and_finite(&self.vals);
+        if !finite {
             return false;
         }
         self.factor.update_values(&self.all_idx, &self.vals);
         self.loaded_delta_w = 0.0;
-        self.vals_max = self.vals.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        self.vals_max = vals_max;
         true
     }
 
@@ -226,11 +264,28 @@ impl KktSystem {
     }
 
     fn factorize_inner(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
+        let ok = self.factorize_ic(hess, diag, jac);
+        if hess.is_some() {
+            self.last_newton_shifted = ok && self.delta_w > 0.0;
+        }
+        ok
+    }
+
+    fn factorize_ic(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
         if !self.assemble(hess, diag, jac) {
             return false;
         }
-        // IC-1: δ_w = 0 (δ_c fixed > 0, see DELTA_C).
-        if self.try_factor(0.0) {
+        let first_shift = (KAPPA_W_MINUS * self.delta_w_last).max(DELTA_W_MIN);
+        // IC-1: δ_w = 0 (δ_c fixed > 0, see DELTA_C). When the previous
+        // Newton matrix needed a shift, the Hessian is most likely still
+        // indefinite there: go straight to IC-2's first trial
+        // κ_w⁻ δ_w^last (fig. 4a refactored 1.5–2× per iteration, one
+        // failed δ_w = 0 trial in nearly every iteration).
+        let skip_zero = hess.is_some()
+            && self.last_newton_shifted
+            && self.delta_w_last > 0.0
+            && first_shift >= DELTA_W_SKIP_FLOOR;
+        if !skip_zero && self.try_factor(0.0) {
             self.delta_w = 0.0;
             return true;
         }
@@ -238,7 +293,7 @@ impl KktSystem {
         let mut dw = if self.delta_w_last == 0.0 {
             DELTA_W_0
         } else {
-            (KAPPA_W_MINUS * self.delta_w_last).max(DELTA_W_MIN)
+            first_shift
         };
         loop {
             self.inertia_corrections += 1;
@@ -260,7 +315,10 @@ impl KktSystem {
         }
     }
 
-    /// `out = K₀ x` with K₀ = K without the δ_c block (δ_w kept).
+    /// `out = K₀ x` with K₀ = K without the δ_c block (δ_w kept). Every
+    /// column's rows are sorted and its diagonal is stored, so in the upper
+    /// triangle the diagonal is the column's last entry: the off-diagonal
+    /// loop needs no test.
     fn mul_k0(
         colptr: &[usize],
         rowval: &[usize],
@@ -269,21 +327,18 @@ impl KktSystem {
         x: &[f64],
         out: &mut [f64],
     ) {
-        out.iter_mut().for_each(|v| *v = 0.0);
+        out.fill(0.0);
         for j in 0..x.len() {
             let xj = x[j];
+            let (first, diag) = (colptr[j], colptr[j + 1] - 1);
+            debug_assert_eq!(rowval[diag], j);
             let mut acc = 0.0;
-            for p in colptr[j]..colptr[j + 1] {
-                let i = rowval[p];
-                let a = vals[p];
-                if i != j {
-                    out[i] += a * xj;
-                    acc += a * x[i];
-                } else {
-                    acc += a * xj;
-                }
+            for (&i, &a) in rowval[first..diag].iter().zip(&vals[first..diag]) {
+                out[i] += a * xj;
+                acc += a * x[i];
             }
-            out[j] += acc;
+            // the diagonal last, as the rows are ordered
+            out[j] += acc + vals[diag] * xj;
         }
         for i in nv..x.len() {
             out[i] += DELTA_C * x[i];
@@ -347,5 +402,29 @@ impl KktSystem {
             }
         }
         self.time += t0.elapsed();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_abs_and_finite;
+
+    #[test]
+    fn max_abs_and_finite_sees_every_lane_and_every_non_finite_value() {
+        // lengths 1..=9 put the largest entry and the bad one in every lane
+        // and in the remainder
+        for n in 1..=9 {
+            for at in 0..n {
+                let mut v: Vec<f64> = (0..n).map(|i| 0.5 - i as f64 * 0.01).collect();
+                v[at] = -7.25;
+                assert_eq!(max_abs_and_finite(&v), (7.25, true), "n {n}, at {at}");
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut w = v.clone();
+                    w[at] = bad;
+                    assert!(!max_abs_and_finite(&w).1, "n {n}, at {at}: {bad}");
+                }
+            }
+        }
+        assert_eq!(max_abs_and_finite(&[]), (0.0, true));
     }
 }

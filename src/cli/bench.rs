@@ -57,6 +57,10 @@ pub struct BenchArgs {
     /// Skip each case's full default search (per-start rows only).
     #[arg(long)]
     pub skip_search: bool,
+    /// Print the interior-point iteration log of each per-start solve
+    /// (stderr; the log's printing is inside the timed solve).
+    #[arg(long)]
+    pub verbose: bool,
 }
 
 /// Subcommands of `bench`.
@@ -369,6 +373,7 @@ pub fn run(args: BenchArgs) -> i32 {
             // the spec's iteration limit, as the search uses it
             let opts = nlp::Options {
                 max_iter: spec.max_iterations,
+                verbose: args.verbose,
                 ..nlp::Options::default()
             };
             let mut best: Option<(f64, nlp::Report)> = None;

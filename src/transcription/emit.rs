@@ -5,6 +5,22 @@
 // Index loops mirror the block formulas.
 #![allow(clippy::needless_range_loop)]
 
+/// Run `f` with this thread's reusable buffer `key`, cleared: the
+/// derivative passes run at every iteration and line-search trial, and
+/// their per-node scratch (hundreds of kB) would otherwise be allocated,
+/// page-faulted and freed each time. A nested use of the same key gets a
+/// fresh buffer (`take` leaves an empty one behind), never a panic.
+pub fn with_buffer<T, R>(
+    key: &'static std::thread::LocalKey<std::cell::Cell<Vec<T>>>,
+    f: impl FnOnce(&mut Vec<T>) -> R,
+) -> R {
+    let mut buf = key.take();
+    buf.clear();
+    let r = f(&mut buf);
+    key.set(buf);
+    r
+}
+
 /// A sink for sparse entries: records the pattern, or writes values in order.
 pub enum Emit<'a> {
     /// Record (row, col) pairs.

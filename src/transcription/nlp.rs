@@ -12,10 +12,12 @@
 //! and second-derivative bounds) or a term of the per-(node, leg) function
 //! ([`super::node`]) — accelerations, muscle quantities, cost rate and
 //! force–velocity bounds — differentiated by forward-mode dual numbers: one
-//! vector-dual pass per node and leg for the Jacobian, and hyper-dual passes
-//! over pairs of locals for the multiplier-weighted Lagrangian Hessian.
+//! vector-dual pass per node and leg for the Jacobian, and for the
+//! multiplier-weighted Lagrangian Hessian the chain rule through the leg
+//! geometry (closed form) with hyper-dual pairs over the muscle/cost inputs
+//! (F, l, l̇, Ḟ) only ([`super::node::second_pass`]).
 
-use super::emit::{Emit, Rows};
+use super::emit::{with_buffer, Emit, Rows};
 use super::families::{self, cost, ConstraintFamily, RowCounter, Setup};
 use super::layout::{Layout, PhaseLayout};
 use super::node::{self, first_pass, NodeFirst, NodeModel, PathKind, NLOC, NOUT};
@@ -226,34 +228,38 @@ impl GaitNlp {
     /// by phase, then the global ones, in one traversal so that the pattern
     /// and the values can never disagree.
     fn traverse_constraints(&self, x: &[f64], mut out: Rows) {
+        thread_local! {
+            static NODES: std::cell::Cell<Vec<NodeFirst>> = const { std::cell::Cell::new(Vec::new()) };
+        }
         let want_jac = out.wants_jacobian();
-        let mut nodes: Vec<NodeFirst> = Vec::new();
-        for (p, ph) in self.layout.phases.iter().enumerate() {
-            if !self.active[p] {
-                continue;
-            }
-            // the node function at every node, once per phase (plain values
-            // when no Jacobian is wanted: line-search trial points)
-            nodes.clear();
-            if ph.is_collocated() {
-                for k in 0..ph.nodes() {
-                    for c in 0..ph.contacts.len() {
-                        let (v, nl) = self.leg_locals(x, ph, k, c);
-                        nodes.push(if want_jac {
-                            first_pass(&self.node, &v, nl)
-                        } else {
-                            NodeFirst {
-                                val: self.node.eval(&v[..nl]),
-                                grad: [[0.0; NLOC]; NOUT],
-                            }
-                        });
+        with_buffer(&NODES, |nodes| {
+            for (p, ph) in self.layout.phases.iter().enumerate() {
+                if !self.active[p] {
+                    continue;
+                }
+                // the node function at every node, once per phase (plain values
+                // when no Jacobian is wanted: line-search trial points)
+                nodes.clear();
+                if ph.is_collocated() {
+                    for k in 0..ph.nodes() {
+                        for c in 0..ph.contacts.len() {
+                            let (v, nl) = self.leg_locals(x, ph, k, c);
+                            nodes.push(if want_jac {
+                                first_pass(&self.node, &v, nl)
+                            } else {
+                                NodeFirst {
+                                    val: self.node.eval(&v[..nl]),
+                                    grad: [[0.0; NLOC]; NOUT],
+                                }
+                            });
+                        }
                     }
                 }
+                for f in &self.families {
+                    f.phase_rows(self, x, p, nodes, &mut out);
+                }
             }
-            for f in &self.families {
-                f.phase_rows(self, x, p, &nodes, &mut out);
-            }
-        }
+        });
         for f in &self.families {
             f.global_rows(self, x, &mut out);
         }

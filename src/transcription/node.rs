@@ -6,14 +6,17 @@
 //! differentiated by forward-mode dual numbers. Several constraint families
 //! read its outputs (the velocity defects read the accelerations, the
 //! force–velocity rows their path outputs, the cost its rate), so the
-//! Lagrangian Hessian of all of them is taken in one hyper-dual pass per
-//! node and leg, weighted by what each family declares
-//! ([`super::families::ConstraintFamily::node_weights`]).
+//! Lagrangian Hessian of all of them is taken in one fused pass per node
+//! and leg, weighted by what each family declares
+//! ([`super::families::ConstraintFamily::node_weights`]): closed-form leg
+//! geometry and accelerations, chained with hyper-dual numbers over the
+//! few inputs (F, l, l̇, Ḟ) of the model- and cost-dependent rest
+//! ([`second_pass`]; [`second_pass_ad`] is the all-locals reference).
 
 // Index loops mirror the block formulas of the derivation.
 #![allow(clippy::needless_range_loop)]
 
-use super::emit::Emit;
+use super::emit::{with_buffer, Emit};
 use super::nlp::GaitNlp;
 use super::options::TranscriptionOptions;
 use crate::cost::{smooth_positive, CostModel, MinettiAlexander};
@@ -125,10 +128,25 @@ impl NodeModel {
         let (dx, y, vx, vy, f) = (z[0], z[1], z[2], z[3], z[4]);
         let fdot = if z.len() > 5 { z[5] } else { T::from(0.0) };
         let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
-        let (fm, vm) = self.model.muscle(f, fdot, l, ldot);
         let il = l.recip();
         sink(0, f * dx * il);
         sink(1, f * y * il);
+        self.visit_muscle(f, fdot, l, ldot, sink);
+    }
+
+    /// The outputs past the accelerations (rate, F_m, v_m, path rows) as
+    /// functions of q = (F, Ḟ, l, l̇) only: the part of the node function
+    /// that depends on the leg and cost models. `sink` gets indices 2...
+    #[inline]
+    fn visit_muscle<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        f: T,
+        fdot: T,
+        l: T,
+        ldot: T,
+        mut sink: impl FnMut(usize, T),
+    ) {
+        let (fm, vm) = self.model.muscle(f, fdot, l, ldot);
         sink(2, self.cost.rate(fm, vm));
         sink(3, fm);
         sink(4, vm);
@@ -145,6 +163,31 @@ impl NodeModel {
             };
             sink(5 + j, g);
         }
+    }
+
+    /// w_rate · rate and Σ w_path · path as functions of
+    /// q = (F, l, l̇[, Ḟ]) (Ḟ only for springy legs): the outer function of
+    /// [`second_pass`]'s chain rule.
+    #[inline]
+    fn muscle_weighted<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[T],
+        w_rate: f64,
+        w_path: &[f64],
+    ) -> (T, T) {
+        let fdot = if q.len() > 3 { q[3] } else { T::from(0.0) };
+        let mut psi = T::from(0.0);
+        let mut path = T::from(0.0);
+        self.visit_muscle(q[0], fdot, q[1], q[2], |j, v| {
+            if j == 2 {
+                if w_rate != 0.0 {
+                    psi += v * w_rate;
+                }
+            } else if let Some(w) = j.checked_sub(5).and_then(|i| w_path.get(i)) {
+                path += v * *w;
+            }
+        });
+        (psi, path)
     }
 }
 
@@ -200,13 +243,172 @@ pub fn first_pass(node: &NodeModel, v: &[f64; NLOC], nloc: usize) -> NodeFirst {
     }
 }
 
-/// Gradient and Hessian of ψ_τ and the Hessian of the path sum by
-/// hyper-dual numbers: one evaluation per pair i ≤ j of locals, with
-/// z_i + ε1 and z_j + ε2, gives ∂²/∂z_i∂z_j in ε1ε2 and ∂/∂z_i in ε1. The
-/// numbers stay four floats wide, so the n(n+1)/2 passes run in registers
-/// (a vector second-order dual of n locals is n² + n + 1 floats wide and its
-/// arithmetic is dominated by moving it around).
+/// Gradient and Hessian of ψ_τ and the Hessian of the path sum by the
+/// chain rule through q = (F, l, l̇[, Ḟ]): the leg geometry l = √(dx² + y²),
+/// l̇ = (dx vx + y vy)/l and the accelerations (ax, ay) = F (dx, y)/l have
+/// closed-form first and second derivatives, and only the model- and
+/// cost-dependent rest ([`NodeModel::muscle_weighted`], a function of 3 or
+/// 4 variables) is differentiated by hyper-dual numbers:
+///
+/// ```text
+///   ∇²ψ = Jᵀ ∇²_q Φ J + ∂Φ/∂l ∇²l + ∂Φ/∂l̇ ∇²l̇ + ∇²(w_x ax + w_y ay),   J = ∂q/∂z.
+/// ```
+///
+/// With u = (dx, y), n = u/l, P = I − n nᵀ: ∇_u l = n, ∇²_u l = P/l;
+/// ∇_u l̇ = P v/l, ∇_v l̇ = n, ∇²_uv l̇ = P/l,
+/// ∇²_uu (n·a) = −[(n·a) P + n (Pa)ᵀ + (Pa) nᵀ]/l² for a constant a.
+/// [`second_pass_ad`] is the same quantity by hyper-dual numbers over every
+/// local, the reference that `tests/derivatives.rs` checks this against.
 pub fn second_pass(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64]) -> NodeSecond {
+    let n = v.len();
+    let (dx, y, vx, vy, f) = (v[0], v[1], v[2], v[3], v[4]);
+    let l = (dx * dx + y * y).sqrt();
+    let il = 1.0 / l;
+    let nu = [dx * il, y * il];
+    let ldot = (dx * vx + y * vy) / l;
+    let pm = [
+        [1.0 - nu[0] * nu[0], -nu[0] * nu[1]],
+        [-nu[0] * nu[1], 1.0 - nu[1] * nu[1]],
+    ];
+    let pmul = |a: [f64; 2]| {
+        [
+            pm[0][0] * a[0] + pm[0][1] * a[1],
+            pm[1][0] * a[0] + pm[1][1] * a[1],
+        ]
+    };
+    // ∇²_uu (n·a) for a constant vector a
+    let huu = |a: [f64; 2]| -> [[f64; 2]; 2] {
+        let pa = pmul(a);
+        let na = nu[0] * a[0] + nu[1] * a[1];
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| -(na * pm[i][j] + nu[i] * pa[j] + pa[i] * nu[j]) * il * il)
+        })
+    };
+    let pv = pmul([vx, vy]);
+    // q = (F, l, l̇, Ḟ) and J = ∂q/∂z over z = (dx, y, vx, vy, F, Ḟ)
+    let nq = if n > 5 { 4 } else { 3 };
+    let q = [f, l, ldot, if n > 5 { v[5] } else { 0.0 }];
+    let mut jac = [[0.0; NLOC]; 4];
+    jac[0][4] = 1.0;
+    jac[1][0] = nu[0];
+    jac[1][1] = nu[1];
+    jac[2] = [pv[0] * il, pv[1] * il, nu[0], nu[1], 0.0, 0.0];
+    jac[3][5] = 1.0;
+    // the outer function by hyper-dual pairs over the q it depends on: the
+    // telescoping legs' muscle quantities do not depend on l (3 pairs of
+    // (F, l̇) instead of 6 for a springless telescoping leg)
+    let mut act = [0usize, 2, 1, 3];
+    let nact = match (node.model.is_kneed(), nq == 4) {
+        (true, true) => 4,
+        (true, false) => 3,
+        (false, true) => {
+            act[2] = 3;
+            3
+        }
+        (false, false) => 2,
+    };
+    let act = &act[..nact];
+    let mut gq = [[0.0; 4]; 2]; // [ψ, path][q]
+    let mut hq = [[[0.0; 4]; 4]; 2];
+    let mut z = [HyperDual64::from_re(0.0); 4];
+    for (ai, &i) in act.iter().enumerate() {
+        for &j in &act[ai..] {
+            for k in 0..nq {
+                z[k] = HyperDual64::new(q[k], 0.0, 0.0, 0.0);
+            }
+            z[i].eps1 = 1.0;
+            z[j].eps2 = 1.0;
+            let (psi, path) = node.muscle_weighted(&z[..nq], w_tau[2], w_path);
+            for (s, o) in [psi, path].iter().enumerate() {
+                hq[s][i][j] = o.eps1eps2;
+                hq[s][j][i] = o.eps1eps2;
+                if j == i {
+                    gq[s][i] = o.eps1;
+                }
+            }
+        }
+    }
+    // ∇²l and ∇²l̇ over z (only their (u, u) and (u, v) blocks are nonzero)
+    let hl = [
+        [pm[0][0] * il, pm[0][1] * il],
+        [pm[1][0] * il, pm[1][1] * il],
+    ];
+    let hldot_uu = huu([vx, vy]);
+    let mut out = [[[0.0; NLOC]; NLOC]; 2];
+    let mut grad = [[0.0; NLOC]; 2];
+    for s in 0..2 {
+        let (g, h) = (&gq[s], &hq[s]);
+        let o = &mut out[s];
+        // Jᵀ ∇²Φ J
+        for a in 0..n {
+            for b in a..n {
+                let mut acc = 0.0;
+                for i in 0..nq {
+                    if jac[i][a] == 0.0 {
+                        continue;
+                    }
+                    let mut t = 0.0;
+                    for j in 0..nq {
+                        t += h[i][j] * jac[j][b];
+                    }
+                    acc += jac[i][a] * t;
+                }
+                o[a][b] = acc;
+            }
+        }
+        // ∂Φ/∂l ∇²l + ∂Φ/∂l̇ ∇²l̇
+        for i in 0..2 {
+            for j in 0..2 {
+                o[i][j] += g[1] * hl[i][j] + g[2] * hldot_uu[i][j];
+            }
+            // (u, v) block of ∇²l̇ is P/l; o is filled on a ≤ b
+            for j in 0..2 {
+                o[i][2 + j] += g[2] * hl[i][j];
+            }
+        }
+        for a in 0..n {
+            for i in 0..nq {
+                grad[s][a] += g[i] * jac[i][a];
+            }
+        }
+    }
+    // the accelerations' part of ψ_τ: F (w·n), w = (w_ax, w_ay)
+    let w = [w_tau[0], w_tau[1]];
+    if w != [0.0, 0.0] {
+        let pw = pmul(w);
+        let hw = huu(w);
+        let o = &mut out[0];
+        for i in 0..2 {
+            for j in i..2 {
+                o[i][j] += f * hw[i][j];
+            }
+            o[i][4] += pw[i] * il;
+            grad[0][i] += f * pw[i] * il;
+        }
+        grad[0][4] += nu[0] * w[0] + nu[1] * w[1];
+    }
+    let mut r = NodeSecond {
+        g_tau: [0.0; NLOC],
+        h_tau: [[0.0; NLOC]; NLOC],
+        h_path: [[0.0; NLOC]; NLOC],
+    };
+    r.g_tau[..n].copy_from_slice(&grad[0][..n]);
+    for a in 0..n {
+        for b in a..n {
+            r.h_tau[a][b] = out[0][a][b];
+            r.h_tau[b][a] = out[0][a][b];
+            r.h_path[a][b] = out[1][a][b];
+            r.h_path[b][a] = out[1][a][b];
+        }
+    }
+    r
+}
+
+/// [`second_pass`] by hyper-dual numbers over every local: one evaluation
+/// of the whole node function per pair i ≤ j of locals, with z_i + ε1 and
+/// z_j + ε2, gives ∂²/∂z_i∂z_j in ε1ε2 and ∂/∂z_i in ε1. Kept as the checked
+/// reference of the chain rule (it is 2–3× slower).
+pub fn second_pass_ad(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64]) -> NodeSecond {
     let n = v.len();
     let mut r = NodeSecond {
         g_tau: [0.0; NLOC],
@@ -326,96 +528,104 @@ pub(super) fn hessian(
         let nc = ph.contacts.len();
         let n = ph.intervals;
         let tau = x[ph.duration];
-        let mut second: Vec<NodeSecond> = Vec::with_capacity(ph.nodes() * nc);
-        let mut length: Vec<f64> = Vec::with_capacity(ph.nodes() * nc);
-        for k in 0..ph.nodes() {
-            for c in 0..nc {
-                let mut w = NodeWeights::default();
-                for f in nlp.families() {
-                    f.node_weights(nlp, p, k, c, sigma, lambda, &mut w);
-                }
-                let (v, nl) = nlp.leg_locals(x, ph, k, c);
-                second.push(second_pass(&nlp.node, &v[..nl], w.tau, &w.path[..npath]));
-                length.push(w.length);
-            }
+        thread_local! {
+            static SECOND: std::cell::Cell<Vec<NodeSecond>> = const { std::cell::Cell::new(Vec::new()) };
+            static LENGTH: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
+            static CROSS: std::cell::Cell<Vec<[[f64; NLOC]; NLOC]>> = const { std::cell::Cell::new(Vec::new()) };
         }
-        // midpoint terms: one pass at z̄; each node gets ∇/2 and ∇²/4, the pair ∇²/4
-        // (emitted whenever a family has midpoint terms, whatever their
-        // weight, so that the pattern never depends on values)
-        let cm: Option<f64> = nlp
-            .families()
-            .filter_map(|f| f.midpoint_rate_weight(nlp, p, sigma))
-            .reduce(|a, b| a + b);
-        let mut cross: Vec<[[f64; NLOC]; NLOC]> = Vec::new();
-        if let Some(cm) = cm {
-            cross.reserve(n * nc);
-            for k in 0..n {
-                for c in 0..nc {
-                    let (v, nl) = nlp.mid_locals(x, ph, k, c);
-                    let md = second_pass(&nlp.node, &v[..nl], [0.0, 0.0, cm], &[]);
-                    for side in [k * nc + c, (k + 1) * nc + c] {
-                        let nd = &mut second[side];
-                        for i in 0..NLOC {
-                            nd.g_tau[i] += 0.5 * md.g_tau[i];
-                            for j in 0..NLOC {
-                                nd.h_tau[i][j] += 0.25 * md.h_tau[i][j];
+        with_buffer(&SECOND, |second| {
+            with_buffer(&LENGTH, |length| {
+                with_buffer(&CROSS, |cross| {
+                    for k in 0..ph.nodes() {
+                        for c in 0..nc {
+                            let mut w = NodeWeights::default();
+                            for f in nlp.families() {
+                                f.node_weights(nlp, p, k, c, sigma, lambda, &mut w);
+                            }
+                            let (v, nl) = nlp.leg_locals(x, ph, k, c);
+                            second.push(second_pass(&nlp.node, &v[..nl], w.tau, &w.path[..npath]));
+                            length.push(w.length);
+                        }
+                    }
+                    // midpoint terms: one pass at z̄; each node gets ∇/2 and ∇²/4, the pair ∇²/4
+                    // (emitted whenever a family has midpoint terms, whatever their
+                    // weight, so that the pattern never depends on values)
+                    let cm: Option<f64> = nlp
+                        .families()
+                        .filter_map(|f| f.midpoint_rate_weight(nlp, p, sigma))
+                        .reduce(|a, b| a + b);
+                    if let Some(cm) = cm {
+                        for k in 0..n {
+                            for c in 0..nc {
+                                let (v, nl) = nlp.mid_locals(x, ph, k, c);
+                                let md = second_pass(&nlp.node, &v[..nl], [0.0, 0.0, cm], &[]);
+                                for side in [k * nc + c, (k + 1) * nc + c] {
+                                    let nd = &mut second[side];
+                                    for i in 0..NLOC {
+                                        nd.g_tau[i] += 0.5 * md.g_tau[i];
+                                        for j in 0..NLOC {
+                                            nd.h_tau[i][j] += 0.25 * md.h_tau[i][j];
+                                        }
+                                    }
+                                }
+                                let mut hab = md.h_tau;
+                                hab.iter_mut().flatten().for_each(|h| *h *= 0.25);
+                                cross.push(hab);
                             }
                         }
                     }
-                    let mut hab = md.h_tau;
-                    hab.iter_mut().flatten().for_each(|h| *h *= 0.25);
-                    cross.push(hab);
-                }
-            }
-        }
-        for k in 0..ph.nodes() {
-            for c in 0..nc {
-                let nd = &second[k * nc + c];
-                let gi = nlp.leg_globals(ph, k, c);
-                let h7 = fold_foot(&std::array::from_fn(|i| {
-                    std::array::from_fn(|j| tau * nd.h_tau[i][j] + nd.h_path[i][j])
-                }));
-                let g7 = fold_foot_gradient(&nd.g_tau);
-                // (x, y, vx, vy, F, Ḟ, x_c) plus τ, whose row is ∇ψ_τ
-                let mut h8 = [[0.0f64; 8]; 8];
-                for a in 0..7 {
-                    h8[a][..7].copy_from_slice(&h7[a]);
-                    h8[7][a] = g7[a];
-                }
-                // λ (dx² + y²), dx = x − x_c
-                let lam = 2.0 * length[k * nc + c];
-                h8[0][0] += lam;
-                h8[6][6] += lam;
-                h8[6][0] -= lam;
-                h8[1][1] += lam;
-                let globals = [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], gi[6], ph.duration];
-                e.push_block(&globals, &h8);
-            }
-        }
-        // node-to-node blocks of the midpoint terms
-        for (kc, hab) in cross.iter().enumerate() {
-            let (k, c) = (kc / nc, kc % nc);
-            let ga = nlp.leg_globals(ph, k, c);
-            let gb = nlp.leg_globals(ph, k + 1, c);
-            let h7 = fold_foot(&std::array::from_fn(|i| {
-                std::array::from_fn(|j| tau * hab[i][j])
-            }));
-            for a in 0..7 {
-                if ga[a] == usize::MAX {
-                    continue;
-                }
-                for b in 0..7 {
-                    if gb[b] == usize::MAX {
-                        continue;
+                    for k in 0..ph.nodes() {
+                        for c in 0..nc {
+                            let nd = &second[k * nc + c];
+                            let gi = nlp.leg_globals(ph, k, c);
+                            let h7 = fold_foot(&std::array::from_fn(|i| {
+                                std::array::from_fn(|j| tau * nd.h_tau[i][j] + nd.h_path[i][j])
+                            }));
+                            let g7 = fold_foot_gradient(&nd.g_tau);
+                            // (x, y, vx, vy, F, Ḟ, x_c) plus τ, whose row is ∇ψ_τ
+                            let mut h8 = [[0.0f64; 8]; 8];
+                            for a in 0..7 {
+                                h8[a][..7].copy_from_slice(&h7[a]);
+                                h8[7][a] = g7[a];
+                            }
+                            // λ (dx² + y²), dx = x − x_c
+                            let lam = 2.0 * length[k * nc + c];
+                            h8[0][0] += lam;
+                            h8[6][6] += lam;
+                            h8[6][0] -= lam;
+                            h8[1][1] += lam;
+                            let globals =
+                                [gi[0], gi[1], gi[2], gi[3], gi[4], gi[5], gi[6], ph.duration];
+                            e.push_block(&globals, &h8);
+                        }
                     }
-                    if a == 6 && b == 6 {
-                        // x_c with itself: H_ab and H_ba both land on the diagonal
-                        e.push_sym(ga[6], gb[6], 2.0 * h7[6][6]);
-                    } else {
-                        e.push_sym(ga[a], gb[b], h7[a][b]);
+                    // node-to-node blocks of the midpoint terms
+                    for (kc, hab) in cross.iter().enumerate() {
+                        let (k, c) = (kc / nc, kc % nc);
+                        let ga = nlp.leg_globals(ph, k, c);
+                        let gb = nlp.leg_globals(ph, k + 1, c);
+                        let h7 = fold_foot(&std::array::from_fn(|i| {
+                            std::array::from_fn(|j| tau * hab[i][j])
+                        }));
+                        for a in 0..7 {
+                            if ga[a] == usize::MAX {
+                                continue;
+                            }
+                            for b in 0..7 {
+                                if gb[b] == usize::MAX {
+                                    continue;
+                                }
+                                if a == 6 && b == 6 {
+                                    // x_c with itself: H_ab and H_ba both land on the diagonal
+                                    e.push_sym(ga[6], gb[6], 2.0 * h7[6][6]);
+                                } else {
+                                    e.push_sym(ga[a], gb[b], h7[a][b]);
+                                }
+                            }
+                        }
                     }
-                }
-            }
-        }
+                })
+            })
+        });
     }
 }

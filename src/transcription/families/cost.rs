@@ -28,7 +28,7 @@ use crate::model::leg_length_and_rate;
 use crate::transcription::emit::Emit;
 use crate::transcription::nlp::GaitNlp;
 use crate::transcription::node::{
-    first_pass, node_weight, NodeFirst, NodeModel, NodeWeights, MID_WEIGHT, NLOC, NOUT,
+    first_pass, node_weight, NodeModel, NodeWeights, MID_WEIGHT, NLOC, NOUT,
 };
 
 /// The cost family (no rows).
@@ -229,12 +229,7 @@ fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
         let n = ph.intervals;
         let tau = x[ph.duration];
         for c in 0..ph.contacts.len() {
-            let firsts: Vec<NodeFirst> = (0..ph.nodes())
-                .map(|k| {
-                    let (v, nl) = nlp.leg_locals(x, ph, k, c);
-                    first_pass(&nlp.node, &v, nl)
-                })
-                .collect();
+            // the node passes are independent: no buffer needed, one node at a time
             let scatter = |grad: &mut [f64], k: usize, g: &[f64; NLOC], s: f64| {
                 let gi = nlp.leg_globals(ph, k, c);
                 grad[gi[0]] += s * g[0];
@@ -246,7 +241,9 @@ fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
                     grad[gi[5]] += s * g[5];
                 }
             };
-            for (k, nf) in firsts.iter().enumerate() {
+            for k in 0..ph.nodes() {
+                let (v, nl) = nlp.leg_locals(x, ph, k, c);
+                let nf = first_pass(&nlp.node, &v, nl);
                 let w = node_weight(k, n) / n as f64;
                 scatter(grad, k, &nf.grad[2], w * tau);
                 grad[ph.duration] += w * nf.val[2];
