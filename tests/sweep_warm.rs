@@ -158,7 +158,7 @@ fn a_failed_warm_start_falls_back_to_the_structures_cold_starts() {
 /// Walk a 1-D speed sweep at fixed D as one continuation block, with or
 /// without the secant predictor: per point (cost, warm iterations,
 /// predicted) of the one structure.
-fn speed_chain(speeds: &[f64], predictor: bool) -> Vec<(f64, u64, bool)> {
+fn speed_chain(speeds: &[f64], predictor: bool) -> Vec<(f64, u64, bool, bool)> {
     let structures = vec![Structure::walking()];
     let cont = Continuation {
         enabled: true,
@@ -181,6 +181,7 @@ fn speed_chain(speeds: &[f64], predictor: bool) -> Vec<(f64, u64, bool)> {
             row.cost.unwrap(),
             row.warm_iterations.unwrap_or(0),
             row.predicted,
+            r.best.as_ref().is_some_and(|b| b.gait.symmetric),
         ));
         prev = Some(r.neighbour);
     }
@@ -209,8 +210,14 @@ fn the_secant_predictor_reaches_the_plain_warm_starts_optima() {
     }
     // the first point is cold and the second has one neighbour only; from
     // the third on every step continues the last one: the predictor runs
+    // unless the last two optima differ in left–right symmetry (a secant
+    // across the symmetric and the asymmetric branch; Net::Asymmetric)
     assert!(!pred[0].2 && !pred[1].2, "{pred:?}");
-    assert!(pred[2..].iter().all(|p| p.2), "{pred:?}");
+    for i in 2..pred.len() {
+        let same_branch = pred[i - 1].3 == pred[i - 2].3;
+        assert_eq!(pred[i].2, same_branch, "step {i}: {pred:?}");
+    }
+    assert!(pred.iter().filter(|p| p.2).count() >= 2, "{pred:?}");
     // not asserted: fewer iterations. Measured (deterministic): 72 warm
     // iterations from the predictor against 60 from the neighbour on this
     // chain, though 7 % fewer on the bench-sweep map (README, Sweeps)

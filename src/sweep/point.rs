@@ -119,6 +119,11 @@ pub struct StructureSeed {
     pub seed: Seed,
     /// Its gait class.
     pub gait_class: String,
+    /// Whether its gait is left–right symmetric
+    /// ([`crate::solution::Gait::symmetric`]); `None` in a seed written
+    /// before the field.
+    #[serde(default)]
+    pub symmetric: Option<bool>,
 }
 
 /// A warm start that needs more interior-point iterations than this gets
@@ -166,7 +171,8 @@ pub const DOMINATED_NET_MARGIN: f64 = 0.05;
 /// optimum moved far from the neighbour's), and, for every
 /// structure, when the point's winning class differs from the previous
 /// point's (near a boundary between gait classes, where being on the wrong
-/// branch flips the winner). These triggered nets are skipped for a
+/// branch flips the winner) or the point's winner is left–right asymmetric
+/// ([`Net::Asymmetric`]: its mirror-symmetric rival branch). These triggered nets are skipped for a
 /// structure more than [`DOMINATED_NET_MARGIN`] above the point's best. The
 /// defaults are measured on the bench-sweep map (README, Sweeps): mid-block
 /// periodic nets and blocks of 30 or 40 changed no winner class, but with a
@@ -277,6 +283,18 @@ pub enum Net {
     LongWarm,
     /// The point's winning class differs from its neighbour's.
     Boundary,
+    /// The point's winner is left–right asymmetric (not
+    /// [`crate::solution::Gait::symmetric`]). The models are left–right
+    /// symmetric, so an asymmetric optimum is one of a mirror pair, on a
+    /// branch of its own beside the symmetric branch of the same
+    /// structures; the two can cross in cost (fig. 6a: the asymmetric walk,
+    /// one double support of 0.3 % of T, is 0.6 % below the symmetric
+    /// one). A warm start stays on its neighbour's branch and cannot see
+    /// the crossing: on `tests/sweep_warm.rs`'s map, warm `s1 d s2 d` and
+    /// `f s1 d s2` followed the asymmetric walk to V = 0.5, D = 1.0,
+    /// 0.11 % above the symmetric walk that cold starts find. Asymmetric
+    /// winners are rare (1 of 15 points there), so the net is cheap.
+    Asymmetric,
 }
 
 impl Net {
@@ -289,6 +307,7 @@ impl Net {
             Net::ClassJump => "class_jump",
             Net::LongWarm => "long_warm",
             Net::Boundary => "boundary",
+            Net::Asymmetric => "asymmetric",
         }
     }
 }
@@ -377,7 +396,12 @@ pub fn step_ratio(before: &[f64], last: &[f64], target: &[f64]) -> Option<f64> {
 /// when the two seeds are of different structures or gait classes (a
 /// secant across a branch jump predicts nothing) or do not resample.
 pub fn predictor(last: &StructureSeed, before: &StructureSeed, r: f64) -> Option<Seed> {
-    if last.seed.structure != before.seed.structure || last.gait_class != before.gait_class {
+    // a secant through a symmetric and an asymmetric optimum joins two
+    // branches and points at neither ([`Net::Asymmetric`])
+    if last.seed.structure != before.seed.structure
+        || last.gait_class != before.gait_class
+        || last.symmetric != before.symmetric
+    {
         return None;
     }
     // forces are not clipped here: the target's resampling clips the sum
@@ -419,7 +443,7 @@ pub fn solve_point_warm(
 
 /// [`solve_point_warm`] at the grid point `values`: when the neighbour and
 /// the point before it in the block lie on one line with this point
-/// ([`step_ratio`]) and a structure had the same class at both, its warm
+/// ([`step_ratio`]) and a structure had the same class and symmetry at both, its warm
 /// start is the secant [`predictor`]'s, and the plain neighbour seed is
 /// tried if that fails.
 ///
@@ -610,6 +634,19 @@ pub fn solve_point_at(
             run_pending(&mut results);
         }
     }
+    // an asymmetric winner: the symmetric branch may be cheaper (or the
+    // other way round); only cold starts can tell
+    let winner_asymmetric = results
+        .iter()
+        .filter_map(|r| r.result.as_ref().ok())
+        .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
+        .is_some_and(|s| !s.gait.symmetric);
+    if winner_asymmetric {
+        for res in results.iter_mut().filter(|r| r.net.is_none()) {
+            res.pending.get_or_insert(Net::Asymmetric);
+        }
+        run_pending(&mut results);
+    }
     let mut rows = Vec::with_capacity(structures.len());
     let mut best: Option<Solution> = None;
     let mut best_row = None;
@@ -643,6 +680,7 @@ pub fn solve_point_at(
                 next.structures.push(Some(StructureSeed {
                     seed: sol.seed.clone(),
                     gait_class: sol.gait.gait_class.name().to_string(),
+                    symmetric: Some(sol.gait.symmetric),
                 }));
                 let better = best.as_ref().is_none_or(|b| sol.gait.cost < b.gait.cost);
                 if better {
