@@ -303,8 +303,9 @@ fn print_breakdown(records: &[Record]) {
     }
     if !skipped.is_empty() {
         outln!(
-            "  nets skipped as dominated (> {:.0} % above the point's best): {}",
+            "  nets skipped as dominated (> {:.0} % above the point's best, {:.0} % for asymmetric): {}",
             100.0 * crate::sweep::point::DOMINATED_NET_MARGIN,
+            100.0 * crate::sweep::point::ASYMMETRIC_NET_MARGIN,
             skipped
                 .iter()
                 .map(|(k, n)| format!("{n} {k}"))

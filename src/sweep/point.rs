@@ -151,6 +151,12 @@ pub const WARM_NET_ITERATIONS: usize = 40;
 /// winner.
 pub const DOMINATED_NET_MARGIN: f64 = 0.05;
 
+/// The margin of [`DOMINATED_NET_MARGIN`] for the asymmetric net
+/// ([`Net::Asymmetric`]): the rival branches it looks for are near-ties
+/// (0.11 % apart on `tests/sweep_warm.rs`'s map, 0.6 % at fig. 6a), so a
+/// structure more than 1 % above the point's best gets none.
+pub const ASYMMETRIC_NET_MARGIN: f64 = 0.01;
+
 /// Continuation settings of a sweep.
 ///
 /// Policy (issue 8 item 3): the traversal order is cut into blocks of
@@ -285,15 +291,17 @@ pub enum Net {
     Boundary,
     /// The point's winner is left–right asymmetric (not
     /// [`crate::solution::Gait::symmetric`]). The models are left–right
-    /// symmetric, so an asymmetric optimum is one of a mirror pair, on a
-    /// branch of its own beside the symmetric branch of the same
-    /// structures; the two can cross in cost (fig. 6a: the asymmetric walk,
-    /// one double support of 0.3 % of T, is 0.6 % below the symmetric
-    /// one). A warm start stays on its neighbour's branch and cannot see
-    /// the crossing: on `tests/sweep_warm.rs`'s map, warm `s1 d s2 d` and
-    /// `f s1 d s2` followed the asymmetric walk to V = 0.5, D = 1.0,
-    /// 0.11 % above the symmetric walk that cold starts find. Asymmetric
-    /// winners are rare (1 of 15 points there), so the net is cheap.
+    /// symmetric, so an asymmetric optimum is one of a mirror pair, and it
+    /// marks a region of several near-tied optima in the same structures
+    /// (symmetric and asymmetric branches, and asymmetric variants) whose
+    /// costs cross: at fig. 6a the asymmetric walk (one double support of
+    /// 0.3 % of T) is 0.6 % below the symmetric one. A warm start stays on
+    /// its neighbour's branch and cannot see a crossing: on
+    /// `tests/sweep_warm.rs`'s map, warm `s1 d s2 d` and `f s1 d s2`
+    /// followed an asymmetric walk (one double support of 1.3 % of T) to
+    /// V = 0.5, D = 1.0, 0.11 % above another asymmetric walk (double
+    /// supports of 0.9 and 0.3 % of T) that a cold start finds. Only
+    /// structures within [`ASYMMETRIC_NET_MARGIN`] of the best get it.
     Asymmetric,
 }
 
@@ -609,9 +617,12 @@ pub fn solve_point_at(
             .fold(f64::INFINITY, f64::min);
         for (i, res) in results.iter_mut().enumerate() {
             let Some(why) = res.pending else { continue };
+            let margin = match why {
+                Net::Asymmetric => ASYMMETRIC_NET_MARGIN,
+                _ => DOMINATED_NET_MARGIN,
+            };
             let dominated = res.result.as_ref().is_ok_and(|s| {
-                best_cost.is_finite()
-                    && s.gait.cost > best_cost + DOMINATED_NET_MARGIN * best_cost.abs()
+                best_cost.is_finite() && s.gait.cost > best_cost + margin * best_cost.abs()
             });
             if dominated {
                 continue;
