@@ -17,5 +17,6 @@ pub mod shm;
 pub mod solution;
 pub mod spec;
 pub mod sweep;
+pub mod thread_pool;
 pub mod transcription;
 pub mod viewer;

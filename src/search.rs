@@ -674,9 +674,7 @@ pub fn optimize_against(
     };
     let pool = match opts.threads {
         Some(n) => Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n.max(1))
-                .build()
+            crate::thread_pool::lease(n)
                 .map_err(|e| SearchError::NotConverged(format!("thread pool: {e}")))?,
         ),
         None => None,
