@@ -153,14 +153,31 @@ def test_units_mean_vertical_force_and_stride_period(domain, start_node, ros_fac
     col = Collector(ros)
     node.wait_log("setpoint stream started")
     # ~/setpoint is best effort (sensor-data QoS): a sample may be lost on
-    # the way, which the QoS allows. The check is of the stream, so it uses
-    # the first stride received whole: its largest phase gap at most 5
-    # samples' worth (the trapezoid error from such a gap is then far below
-    # the tolerance), with at most 8 strides to find one.
+    # the way, which the QoS allows, and under load a tick may be late (the
+    # stream then advances by the measured dt). The check is of the stream,
+    # so it uses the first stride received whole, with at most 8 strides to
+    # find one: its largest phase gap at most 5 samples' worth, and any gap
+    # over 1.5 samples inside one single stance. In single stance the force
+    # is smooth (≲ 1.5 m g, slowly varying), so such a gap moves the
+    # trapezoid by far less than the tolerance; around double support the
+    # force is near-impulsive (up to 6 m g within ~10 ms at 24 intervals),
+    # and a 5-sample gap there put the mean 0.65 % low under load.
+    def single_stance_leg(m):
+        on = [i for i, leg in enumerate(m.legs) if leg.contact]
+        return on[0] if len(on) == 1 else None
+
     def whole(s):
-        gaps = [b.phase - a.phase for a, b in zip(s, s[1:])]
         step = 1.0 / (500 * s[0].stride_period)
-        return s[0].phase < 5 * step and s[-1].phase > 1 - 5 * step and max(gaps) <= 5 * step
+        if not (s[0].phase < 5 * step and s[-1].phase > 1 - 5 * step):
+            return False
+        for a, b in zip(s, s[1:]):
+            gap = b.phase - a.phase
+            if gap > 5 * step:
+                return False
+            if gap > 1.5 * step and (single_stance_leg(a) is None
+                                     or single_stance_leg(a) != single_stance_leg(b)):
+                return False
+        return True
 
     full = None
     for k in range(3, 11):
@@ -173,8 +190,8 @@ def test_units_mean_vertical_force_and_stride_period(domain, start_node, ros_fac
     s2 = got[got.index(full) + 1]
     # the phase-weighted mean (trapezoid over the received samples, closed
     # at phase 0 and 1 by the neighbours): independent of arrival timing.
-    # 0.5 %: the issue's tolerance; a lost sample or two changes the
-    # quadrature by far less at 500 Hz over a ~1.3 s stride.
+    # 0.5 %: the issue's tolerance; a gap of a few samples in single stance
+    # changes the quadrature by far less at 500 Hz over a ~1.3 s stride.
     ph = [m.phase for m in full]
     fz = [m.legs[0].force.z + m.legs[1].force.z for m in full]
     integral = sum(0.5 * (fz[i] + fz[i + 1]) * (ph[i + 1] - ph[i]) for i in range(len(ph) - 1))
