@@ -157,7 +157,9 @@ impl std::str::FromStr for GFunction {
     /// Accepts `v^2`, `(v-c)^2`, `(v+c)^2`, `minetti-alexander`, or a
     /// polynomial such as `0.5 + 0.1*v + 2*v^2`.
     fn from_str(s: &str) -> Result<Self, String> {
+        // "+-" as "-": older gaitopt wrote negative terms as "+ -1*v"
         let t: String = s.chars().filter(|c| !c.is_whitespace()).collect();
+        let t = t.replace("+-", "-");
         if t == "minetti-alexander" {
             return Ok(GFunction::MinettiAlexander);
         }
@@ -219,21 +221,28 @@ impl fmt::Display for GFunction {
         match self {
             GFunction::MinettiAlexander => f.write_str("minetti-alexander"),
             GFunction::Polynomial(c) => {
-                let parts: Vec<String> = c
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, v)| **v != 0.0)
-                    .map(|(i, v)| match i {
-                        0 => format!("{v}"),
-                        1 => format!("{v}*v"),
-                        _ => format!("{v}*v^{i}"),
-                    })
-                    .collect();
-                if parts.is_empty() {
-                    f.write_str("0")
-                } else {
-                    f.write_str(&parts.join(" + "))
+                // "0.25 - 1*v + 1*v^2": a negative coefficient is a minus
+                // between terms (the parser reads "+ -1*v" as an empty term)
+                let mut out = String::new();
+                for (i, v) in c.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+                    let term = match i {
+                        0 => format!("{}", v.abs()),
+                        1 => format!("{}*v", v.abs()),
+                        _ => format!("{}*v^{i}", v.abs()),
+                    };
+                    let sign = v.is_sign_negative();
+                    match (out.is_empty(), sign) {
+                        (true, false) => {}
+                        (true, true) => out.push('-'),
+                        (false, false) => out.push_str(" + "),
+                        (false, true) => out.push_str(" - "),
+                    }
+                    out.push_str(&term);
                 }
+                if out.is_empty() {
+                    out.push('0');
+                }
+                f.write_str(&out)
             }
         }
     }
@@ -399,6 +408,26 @@ mod tests {
         let g: GFunction = "0.5 - 2*v + 3v^2".parse().unwrap();
         assert_eq!(g, GFunction::Polynomial(vec![0.5, -2.0, 3.0]));
         assert!("v^x".parse::<GFunction>().is_err());
+        // Display is the serialised form: it must parse back to itself,
+        // negative coefficients included ((v − 0.5)² = 0.25 − v + v²)
+        for g in [
+            GFunction::Polynomial(vec![0.25, -1.0, 1.0]),
+            GFunction::Polynomial(vec![-0.1, 0.0, -2.5, 1e-7]),
+            GFunction::Polynomial(vec![0.0, -1.0]),
+            GFunction::Polynomial(vec![0.0]),
+            GFunction::MinettiAlexander,
+        ] {
+            let text = g.to_string();
+            assert!(!text.contains("+ -"), "{text}");
+            assert_eq!(text.parse::<GFunction>(), Ok(g), "{text}");
+        }
+        assert_eq!(
+            GFunction::Polynomial(vec![0.25, -1.0, 1.0]).to_string(),
+            "0.25 - 1*v + 1*v^2"
+        );
+        // what an older gaitopt wrote into manifests and caches
+        let g: GFunction = "0.25 + -1*v + 1*v^2".parse().unwrap();
+        assert_eq!(g, GFunction::Polynomial(vec![0.25, -1.0, 1.0]));
         assert!("banana".parse::<GFunction>().is_err());
     }
 
