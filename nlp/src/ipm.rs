@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use crate::filter::Filter;
 use crate::kkt::KktSystem;
-use crate::options::{IterateInfo, MuStrategy, Options};
+use crate::options::{IterateInfo, MuOracle, MuStrategy, Options};
 use crate::problem::Nlp;
 use crate::reformulation::Problem;
 use crate::restoration::{self, RestoOutcome};
@@ -55,6 +55,98 @@ const DAMPING_MAX: f64 = 1e6;
 const DAMPING_OFF: f64 = 1e-8;
 /// Ipopt's `acceptable_constr_viol_tol`.
 const ACCEPTABLE_CONSTR_VIOL: f64 = 1e-2;
+/// Ipopt's `adaptive_mu_kkterror_red_fact`: the KKT error that counts as
+/// progress in the free mode of the adaptive μ (Nocedal, Wächter & Waltz
+/// 2009, §4: "sufficient progress" against the last references).
+const KKT_RED_FACT: f64 = 0.9999;
+/// Ipopt's `adaptive_mu_kkterror_red_iters`: the number of references.
+const KKT_RED_ITERS: usize = 4;
+/// Ipopt's `adaptive_mu_monotone_init_factor`: the fixed mode starts at this
+/// fraction of the average complementarity.
+const MONOTONE_INIT_FACTOR: f64 = 0.8;
+/// Ipopt's `sigma_max` of the probing oracle.
+const PROBING_SIGMA_MAX: f64 = 100.0;
+
+/// State of [`MuStrategy::Adaptive`] (Nocedal, Wächter & Waltz 2009,
+/// Algorithm 2 with the KKT-error globalization).
+struct AdaptiveMu {
+    /// Free mode (μ from the oracle) or fixed mode (monotone rule).
+    free: bool,
+    /// KKT errors of the last accepted free-mode iterates, oldest first.
+    refs: std::collections::VecDeque<f64>,
+    /// Upper bound on μ, set from the starting point's complementarity.
+    mu_max: Option<f64>,
+}
+
+impl AdaptiveMu {
+    /// Progress is sufficient while fewer than [`KKT_RED_ITERS`] references
+    /// exist, or when the error is below [`KKT_RED_FACT`] times one of them.
+    fn sufficient_progress(&self, kkt_error: f64) -> bool {
+        self.refs.len() < KKT_RED_ITERS || self.refs.iter().any(|&r| kkt_error <= KKT_RED_FACT * r)
+    }
+    fn remember(&mut self, kkt_error: f64) {
+        if self.refs.len() >= KKT_RED_ITERS {
+            self.refs.pop_front();
+        }
+        self.refs.push_back(kkt_error);
+    }
+}
+
+/// `(Σ s_i z_i, min_i s_i z_i, N)` over every finite bound.
+fn complementarity(lo: &[f64], hi: &[f64], v: &[f64], zl: &[f64], zu: &[f64]) -> (f64, f64, usize) {
+    let (mut sum, mut mn, mut cnt) = (0.0, f64::INFINITY, 0usize);
+    for i in 0..v.len() {
+        if lo[i].is_finite() {
+            let p = (v[i] - lo[i]) * zl[i];
+            sum += p;
+            mn = mn.min(p);
+            cnt += 1;
+        }
+        if hi[i].is_finite() {
+            let p = (hi[i] - v[i]) * zu[i];
+            sum += p;
+            mn = mn.min(p);
+            cnt += 1;
+        }
+    }
+    (sum, mn, cnt)
+}
+
+/// The primal-dual KKT error the adaptive μ measures progress with (Ipopt's
+/// `quality_function_pd_system`, 2-norm-squared form): `‖∇L‖²/n + ‖c‖²/m +
+/// ‖s∘z‖²/N`, each term averaged over its own length.
+#[allow(clippy::too_many_arguments)]
+fn kkt_error(
+    lo: &[f64],
+    hi: &[f64],
+    v: &[f64],
+    zl: &[f64],
+    zu: &[f64],
+    dual_res: &[f64],
+    c: &[f64],
+) -> f64 {
+    let sq = |x: &[f64]| x.iter().map(|a| a * a).sum::<f64>();
+    let per = |t: f64, n: usize| if n > 0 { t / n as f64 } else { 0.0 };
+    let (mut comp, mut nb) = (0.0, 0usize);
+    for i in 0..v.len() {
+        if lo[i].is_finite() {
+            comp += ((v[i] - lo[i]) * zl[i]).powi(2);
+            nb += 1;
+        }
+        if hi[i].is_finite() {
+            comp += ((hi[i] - v[i]) * zu[i]).powi(2);
+            nb += 1;
+        }
+    }
+    per(sq(dual_res), dual_res.len()) + per(sq(c), c.len()) + per(comp, nb)
+}
+
+/// LOQO's barrier rule (Vanderbei & Shanno 1999; Ipopt's `LoqoMuOracle`).
+fn loqo_mu(avg: f64, min: f64) -> f64 {
+    let xi = (min / avg).clamp(1e-12, 1.0);
+    let sigma = 0.1 * (0.05 * (1.0 - xi) / xi).min(2.0).powi(3);
+    sigma * avg
+}
 
 /// Starting point given by the restoration phase (skips the bound push).
 pub(crate) struct WarmStart {
@@ -446,7 +538,14 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let theta_max = 1e4 * theta0.max(1.0);
     let theta_min = 1e-4 * theta0.max(1.0);
     let mut filter = Filter::new(theta_max);
-    let mut adaptive = opts.mu_strategy == MuStrategy::Adaptive && !is_resto;
+    // the restoration phase's inner solve is always monotone
+    let mut adaptive =
+        (opts.mu_strategy == MuStrategy::Adaptive && !is_resto).then(|| AdaptiveMu {
+            free: true,
+            refs: std::collections::VecDeque::with_capacity(KKT_RED_ITERS),
+            mu_max: None,
+        });
+    // the monotone rule's floor (and the fixed mode's)
     let mu_min = opts.tol / 10.0;
 
     let mut acceptable_count = 0usize;
@@ -581,35 +680,58 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
 
         // ---- barrier parameter update ----
         let mu_before = mu;
-        if adaptive {
-            // LOQO rule (Vanderbei & Shanno 1999)
-            let (mut sum, mut mn, mut cnt) = (0.0, f64::INFINITY, 0usize);
-            for i in 0..nv {
-                if lo[i].is_finite() {
-                    let p = (v[i] - lo[i]) * zl[i];
-                    sum += p;
-                    mn = mn.min(p);
-                    cnt += 1;
+        // the free mode's μ comes from the probing oracle once the Newton
+        // matrix is factorized (it uses that factorization)
+        let mut probe = false;
+        let mut avg_compl = 0.0;
+        let mut monotone = true;
+        if let Some(am) = adaptive.as_mut() {
+            let (sum, mn, cnt) = complementarity(&lo, &hi, &v, &zl, &zu);
+            if cnt == 0 {
+                // no bounds: μ means nothing; the monotone rule drives it down
+                adaptive = None;
+            } else {
+                avg_compl = sum / cnt as f64;
+                let mu_max = *am
+                    .mu_max
+                    .get_or_insert((opts.mu_max_fact * avg_compl).max(opts.mu_min));
+                let q = kkt_error(&lo, &hi, &v, &zl, &zu, &dual_res, &c);
+                // a tiny step ends the free mode like a lack of progress
+                let tiny_flag = force_mu_decrease;
+                if am.free {
+                    if am.sufficient_progress(q) && !tiny_flag {
+                        am.remember(q);
+                    } else {
+                        // NWW 2009 Algorithm 2: switch to the fixed mode
+                        am.free = false;
+                        stats.fixed_mu_switches += 1;
+                        mu = (MONOTONE_INIT_FACTOR * avg_compl).clamp(opts.mu_min, mu_max);
+                        tau = TAU_MIN.max(1.0 - mu);
+                        filter.reset();
+                        force_mu_decrease = false;
+                        monotone = false;
+                    }
+                } else if am.sufficient_progress(q) && !tiny_flag {
+                    am.free = true;
+                    am.remember(q);
                 }
-                if hi[i].is_finite() {
-                    let p = (hi[i] - v[i]) * zu[i];
-                    sum += p;
-                    mn = mn.min(p);
-                    cnt += 1;
-                }
-            }
-            if cnt > 0 {
-                let avg = sum / cnt as f64;
-                let xi = (mn / avg).clamp(1e-12, 1.0);
-                let sig = 0.1 * (0.05 * (1.0 - xi) / xi).min(2.0).powi(3);
-                let new_mu = (sig * avg).max(mu_min).min(1e5);
-                if (new_mu - mu).abs() > 1e-3 * mu {
-                    mu = new_mu;
+                if am.free {
+                    monotone = false;
+                    tau = TAU_MIN.max(1.0 - errs.e0);
+                    match opts.mu_oracle {
+                        MuOracle::Loqo => {
+                            mu = loqo_mu(avg_compl, mn).clamp(opts.mu_min, mu_max);
+                        }
+                        MuOracle::Probing => probe = true,
+                    }
+                    // each free iteration poses a new barrier problem
                     filter.reset();
+                } else {
+                    stats.fixed_mu_iterations += 1;
                 }
-                tau = TAU_MIN.max(1.0 - mu);
             }
-        } else {
+        }
+        if monotone {
             // W&B 2006 Algorithm A step A-3, eq. (7); repeated while satisfied.
             let mut e_mu = errs.e_mu;
             while (e_mu <= KAPPA_EPS * mu || force_mu_decrease) && mu > mu_min {
@@ -621,41 +743,93 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             }
             force_mu_decrease = false;
         }
-        if mu != mu_before {
-            // the watchdog's stored φ belongs to the old barrier problem
-            watchdog = None;
-            shortened_in_a_row = 0;
-        }
 
         // ---- Newton step (W&B 2006 eq. (13)) ----
         prob.eval_hess(&v, 1.0, &y, &mut hess);
+        // the Newton matrix does not depend on μ
         for i in 0..nv {
-            let mut gp = grad[i];
             let mut sg = 0.0;
-            let (hl, hu) = (lo[i].is_finite(), hi[i].is_finite());
-            if hl {
-                let s = v[i] - lo[i];
-                gp -= mu / s;
-                sg += zl[i] / s;
-                if !hu {
-                    gp += KAPPA_D * mu;
-                }
+            if lo[i].is_finite() {
+                sg += zl[i] / (v[i] - lo[i]);
             }
-            if hu {
-                let s = hi[i] - v[i];
-                gp += mu / s;
-                sg += zu[i] / s;
-                if !hl {
-                    gp -= KAPPA_D * mu;
-                }
+            if hi[i].is_finite() {
+                sg += zu[i] / (hi[i] - v[i]);
             }
-            grad_phi[i] = gp;
             sigma[i] = sg + delta_p;
         }
         if delta_p > 0.0 {
             stats.damped_iterations += 1;
         }
         let mut step_ok = kkt.factorize(Some(&hess), &sigma, &jac);
+        if probe {
+            let mu_max = adaptive.as_ref().and_then(|a| a.mu_max).unwrap_or(mu);
+            let (_, mn, _) = complementarity(&lo, &hi, &v, &zl, &zu);
+            let mut new_mu = loqo_mu(avg_compl, mn);
+            if step_ok {
+                // Mehrotra's probing: the affine-scaling (μ = 0) step
+                for i in 0..nv {
+                    rhs[i] = -(grad[i] + jty[i]);
+                }
+                for i in 0..m {
+                    rhs[nv + i] = -c[i];
+                }
+                kkt.solve(&mut rhs);
+                if all_finite(&rhs) {
+                    let dv_aff = &rhs[..nv];
+                    for i in 0..nv {
+                        dzl[i] = 0.0;
+                        dzu[i] = 0.0;
+                        if lo[i].is_finite() {
+                            dzl[i] = -zl[i] - zl[i] / (v[i] - lo[i]) * dv_aff[i];
+                        }
+                        if hi[i].is_finite() {
+                            dzu[i] = -zu[i] + zu[i] / (hi[i] - v[i]) * dv_aff[i];
+                        }
+                    }
+                    let ap = ftb_primal(&lo, &hi, &v, dv_aff, 1.0);
+                    let ad = ftb_dual(&lo, &zl, &dzl, 1.0).min(ftb_dual(&hi, &zu, &dzu, 1.0));
+                    let (mut sum, mut cnt) = (0.0, 0usize);
+                    for i in 0..nv {
+                        if lo[i].is_finite() {
+                            sum += (v[i] - lo[i] + ap * dv_aff[i]) * (zl[i] + ad * dzl[i]);
+                            cnt += 1;
+                        }
+                        if hi[i].is_finite() {
+                            sum += (hi[i] - v[i] - ap * dv_aff[i]) * (zu[i] + ad * dzu[i]);
+                            cnt += 1;
+                        }
+                    }
+                    let mu_aff = sum / cnt as f64;
+                    let sigma_c = (mu_aff / avg_compl).powi(3).min(PROBING_SIGMA_MAX);
+                    if sigma_c.is_finite() && sigma_c >= 0.0 {
+                        new_mu = sigma_c * avg_compl;
+                    }
+                }
+            }
+            mu = new_mu.clamp(opts.mu_min, mu_max);
+        }
+        if mu != mu_before {
+            // the watchdog's stored φ belongs to the old barrier problem
+            watchdog = None;
+            shortened_in_a_row = 0;
+        }
+        for i in 0..nv {
+            let mut gp = grad[i];
+            let (hl, hu) = (lo[i].is_finite(), hi[i].is_finite());
+            if hl {
+                gp -= mu / (v[i] - lo[i]);
+                if !hu {
+                    gp += KAPPA_D * mu;
+                }
+            }
+            if hu {
+                gp += mu / (hi[i] - v[i]);
+                if !hl {
+                    gp -= KAPPA_D * mu;
+                }
+            }
+            grad_phi[i] = gp;
+        }
         if step_ok {
             for i in 0..nv {
                 rhs[i] = -(grad_phi[i] + jty[i]);
@@ -922,9 +1096,6 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         alpha *= 0.5;
                         ls += 1;
                     }
-                    if ls > 5 && adaptive {
-                        adaptive = false; // fall back to monotone mode
-                    }
                     // the watchdog's trigger: steps cut below α_max in a row
                     if accepted {
                         if ls == 0 {
@@ -1024,8 +1195,14 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
         }
 
         if need_restoration {
-            // W&B 2006 A-9: feasibility restoration
-            adaptive = false;
+            // W&B 2006 A-9: feasibility restoration; the adaptive μ goes
+            // on in its fixed mode (NWW 2009 §4)
+            if let Some(am) = adaptive.as_mut() {
+                if am.free {
+                    am.free = false;
+                    stats.fixed_mu_switches += 1;
+                }
+            }
             watchdog = None;
             shortened_in_a_row = 0;
             if is_resto || m == 0 || errs.c_inf <= opts.tol {

@@ -32,7 +32,7 @@ use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 pub use derivative_check::{check_derivatives, DerivativeCheck};
-pub use options::{IterateInfo, Monitor, MuStrategy, Options};
+pub use options::{IterateInfo, Monitor, MuOracle, MuStrategy, Options};
 pub use problem::{Nlp, WarmStarted};
 pub use status::{KktResiduals, Report, SolveError, Stats, Status};
 
@@ -111,6 +111,12 @@ fn check_options(o: &Options) -> Result<(), SolveError> {
     }
     if !o.mu_init.is_finite() || o.mu_init <= 0.0 {
         return bad("mu_init", "must be finite and > 0");
+    }
+    if !o.mu_min.is_finite() || o.mu_min <= 0.0 {
+        return bad("mu_min", "must be finite and > 0");
+    }
+    if !o.mu_max_fact.is_finite() || o.mu_max_fact <= 0.0 {
+        return bad("mu_max_fact", "must be finite and > 0");
     }
     if o.bound_push.is_nan() || o.bound_push <= 0.0 {
         return bad("bound_push", "must be > 0");

@@ -8,15 +8,39 @@ use std::time::Duration;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MuStrategy {
-    /// Fiacco–McCormick monotone decrease (W&B 2006 §2.1, eq. (7)). Default.
+    /// Fiacco–McCormick monotone decrease (W&B 2006 §2.1, eq. (7)): μ is
+    /// held until the barrier problem is solved to `κ_ε μ`, then cut to
+    /// `min(κ_μ μ, μ^θ_μ)`. Default.
     #[default]
     Monotone,
-    /// LOQO-style adaptive rule `μ = σ · (sᵀz)/N` with
-    /// `σ = 0.1 · min(0.05 · (1 − ξ)/ξ, 2)³`, `ξ = min_i(s_i z_i)/(sᵀz/N)`.
-    /// Falls back to [`MuStrategy::Monotone`] for the rest of the solve as soon
-    /// as the filter line search needs more than a few backtracks or the
-    /// restoration phase is entered.
+    /// Adaptive ("free") μ (Nocedal, Wächter & Waltz 2009; Ipopt's
+    /// `mu_strategy adaptive` with `adaptive_mu_globalization kkt-error`):
+    /// every iteration μ is chosen afresh by [`Options::mu_oracle`] within
+    /// `[Options::mu_min, Options::mu_max_fact · (sᵀz/N)₀]`, the filter is
+    /// reset and `τ = max(τ_min, 1 − E_0)`. As long as the primal-dual KKT
+    /// error `‖∇L‖²/n + ‖c‖²/m + ‖s∘z‖²/N` falls to 0.9999 of one of the
+    /// last 4 accepted free-mode values, the free mode goes on; otherwise
+    /// (and after a tiny step or a feasibility restoration) the solver
+    /// switches to the monotone rule ("fixed mode", starting at
+    /// `μ = 0.8 · sᵀz/N`) until the KKT error is back below the references.
     Adaptive,
+}
+
+/// How [`MuStrategy::Adaptive`] picks μ in its free mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MuOracle {
+    /// Mehrotra's probing (Ipopt's `mu_oracle probing`): the affine-scaling
+    /// step (μ = 0) is solved with the iteration's own factorization (one
+    /// extra back-solve, no extra factorization), cut to the boundary, and
+    /// `μ = σ · sᵀz/N` with `σ = min((μ_aff / (sᵀz/N))³, 100)`, `μ_aff` the
+    /// average complementarity at the end of that step. Default.
+    #[default]
+    Probing,
+    /// LOQO's rule (Vanderbei & Shanno 1999; Ipopt's `mu_oracle loqo`), no
+    /// extra solve: `μ = σ · sᵀz/N`, `σ = 0.1 · min(0.05 · (1 − ξ)/ξ, 2)³`,
+    /// `ξ = min_i(s_i z_i)/(sᵀz/N)`.
+    Loqo,
 }
 
 /// What a [`Monitor`] sees after each regular (not restoration) iteration.
@@ -67,6 +91,17 @@ pub struct Options {
     pub mu_init: f64,
     /// Barrier update strategy. Default [`MuStrategy::Monotone`].
     pub mu_strategy: MuStrategy,
+    /// The free-mode rule of [`MuStrategy::Adaptive`] (unused by
+    /// [`MuStrategy::Monotone`]). Default [`MuOracle::Probing`].
+    pub mu_oracle: MuOracle,
+    /// Lower bound on μ in the free mode of [`MuStrategy::Adaptive`]
+    /// (Ipopt's `mu_min`; the fixed mode keeps the monotone floor
+    /// `tol / 10`). Must be `> 0`. Default `1e-11`.
+    pub mu_min: f64,
+    /// Upper bound on μ in [`MuStrategy::Adaptive`], as a multiple of the
+    /// average complementarity `sᵀz/N` at the starting point (Ipopt's
+    /// `mu_max_fact`). Must be `> 0`. Default `1e3`.
+    pub mu_max_fact: f64,
     /// Absolute push `κ_1` of the starting point into the bounds
     /// (W&B 2006 §3.6). Default `1e-2`.
     pub bound_push: f64,
@@ -144,6 +179,9 @@ impl Default for Options {
             max_wall_time: None,
             mu_init: 0.1,
             mu_strategy: MuStrategy::Monotone,
+            mu_oracle: MuOracle::Probing,
+            mu_min: 1e-11,
+            mu_max_fact: 1e3,
             bound_push: 1e-2,
             bound_frac: 1e-2,
             nlp_scaling_max_gradient: Some(100.0),
@@ -173,6 +211,9 @@ impl std::fmt::Debug for Options {
             .field("max_wall_time", &self.max_wall_time)
             .field("mu_init", &self.mu_init)
             .field("mu_strategy", &self.mu_strategy)
+            .field("mu_oracle", &self.mu_oracle)
+            .field("mu_min", &self.mu_min)
+            .field("mu_max_fact", &self.mu_max_fact)
             .field("bound_push", &self.bound_push)
             .field("bound_frac", &self.bound_frac)
             .field("nlp_scaling_max_gradient", &self.nlp_scaling_max_gradient)

@@ -86,6 +86,12 @@ pub struct Stats {
     /// Iterations whose Newton matrix carried the proximal damping of
     /// [`crate::Options::pinned_step_damping`].
     pub damped_iterations: usize,
+    /// Regular iterations that [`crate::MuStrategy::Adaptive`] spent in its
+    /// fixed (monotone) mode; `0` under [`crate::MuStrategy::Monotone`].
+    pub fixed_mu_iterations: usize,
+    /// Times [`crate::MuStrategy::Adaptive`] fell back from its free mode to
+    /// the fixed (monotone) mode.
+    pub fixed_mu_switches: usize,
     /// Times the watchdog was started (W&B 2006 §3.2).
     pub watchdog_activations: usize,
     /// Times the watchdog's tentative full steps failed and the solver
