@@ -76,6 +76,9 @@ struct AdaptiveMu {
     refs: std::collections::VecDeque<f64>,
     /// Upper bound on μ, set from the starting point's complementarity.
     mu_max: Option<f64>,
+    /// Average dual and primal infeasibility (1-norms over their lengths)
+    /// at the start, floored at 1: the scale of the μ safeguard.
+    init_inf: Option<(f64, f64)>,
 }
 
 impl AdaptiveMu {
@@ -139,6 +142,142 @@ fn kkt_error(
         }
     }
     per(sq(dual_res), dual_res.len()) + per(sq(c), c.len()) + per(comp, nb)
+}
+
+/// Ipopt's `sigma_min` of the quality-function oracle: μ ≥ this · sᵀz/N.
+const QF_SIGMA_MIN: f64 = 1e-6;
+/// Ipopt's `quality_function_max_section_steps`.
+const QF_SECTION_STEPS: usize = 8;
+
+/// The quality-function oracle (NWW 2009 §3; Ipopt's
+/// `QualityFunctionMuOracle`, 2-norm-squared form, no centrality term). The
+/// Newton step is affine in μ, `d(μ) = d_aff + μ d_1`, so two back-solves
+/// with the factorized matrix give it for every μ; μ minimises the
+/// linearized KKT error after the step cut to the boundary,
+/// `q(μ) = (1 − α_d)² ‖∇L‖²/n + (1 − α_p)² ‖c‖²/m + ‖(s + α_p Δs)∘(z + α_d Δz)‖²/N`,
+/// by a golden-section search over `ln μ ∈ [ln μ_lo, ln μ_hi]`. `None` when
+/// a back-solve is not finite.
+#[allow(clippy::too_many_arguments)]
+fn quality_function_mu(
+    kkt: &mut KktSystem,
+    lo: &[f64],
+    hi: &[f64],
+    v: &[f64],
+    zl: &[f64],
+    zu: &[f64],
+    grad: &[f64],
+    jty: &[f64],
+    c: &[f64],
+    dual_res: &[f64],
+    tau: f64,
+    (mu_lo, mu_hi): (f64, f64),
+    (aff, cen): (&mut [f64], &mut [f64]),
+) -> Option<f64> {
+    let nv = v.len();
+    let m = c.len();
+    // affine (μ = 0) and centring (∂/∂μ) right-hand sides of eq. (13)
+    for i in 0..nv {
+        aff[i] = -(grad[i] + jty[i]);
+        let (hl, hu) = (lo[i].is_finite(), hi[i].is_finite());
+        let mut r = 0.0;
+        if hl {
+            r += 1.0 / (v[i] - lo[i]) - if hu { 0.0 } else { KAPPA_D };
+        }
+        if hu {
+            r -= 1.0 / (hi[i] - v[i]) - if hl { 0.0 } else { KAPPA_D };
+        }
+        cen[i] = r;
+    }
+    for i in 0..m {
+        aff[nv + i] = -c[i];
+        cen[nv + i] = 0.0;
+    }
+    kkt.solve_unrefined(aff);
+    kkt.solve_unrefined(cen);
+    if !all_finite(aff) || !all_finite(cen) {
+        return None;
+    }
+    let per = |t: f64, n: usize| if n > 0 { t / n as f64 } else { 0.0 };
+    let d2 = per(dual_res.iter().map(|a| a * a).sum(), nv);
+    let p2 = per(c.iter().map(|a| a * a).sum(), m);
+    // two passes, nothing stored: the step lengths, then the
+    // complementarity at the end of the cut step
+    let q = |mu: f64| -> f64 {
+        let (mut ap, mut ad): (f64, f64) = (1.0, 1.0);
+        for i in 0..nv {
+            let d = aff[i] + mu * cen[i];
+            if lo[i].is_finite() {
+                let s = v[i] - lo[i];
+                if d < 0.0 {
+                    ap = ap.min(-tau * s / d);
+                }
+                let dz = mu / s - zl[i] - zl[i] / s * d;
+                if dz < 0.0 {
+                    ad = ad.min(-tau * zl[i] / dz);
+                }
+            }
+            if hi[i].is_finite() {
+                let s = hi[i] - v[i];
+                if d > 0.0 {
+                    ap = ap.min(tau * s / d);
+                }
+                let dz = mu / s - zu[i] + zu[i] / s * d;
+                if dz < 0.0 {
+                    ad = ad.min(-tau * zu[i] / dz);
+                }
+            }
+        }
+        let (mut comp, mut nb) = (0.0, 0usize);
+        for i in 0..nv {
+            let d = aff[i] + mu * cen[i];
+            if lo[i].is_finite() {
+                let s = v[i] - lo[i];
+                let dz = mu / s - zl[i] - zl[i] / s * d;
+                comp += ((s + ap * d) * (zl[i] + ad * dz)).powi(2);
+                nb += 1;
+            }
+            if hi[i].is_finite() {
+                let s = hi[i] - v[i];
+                let dz = mu / s - zu[i] + zu[i] / s * d;
+                comp += ((s - ap * d) * (zu[i] + ad * dz)).powi(2);
+                nb += 1;
+            }
+        }
+        (1.0 - ad).powi(2) * d2 + (1.0 - ap).powi(2) * p2 + per(comp, nb)
+    };
+    // golden section in ln μ
+    const G: f64 = 0.618_033_988_749_894_8;
+    let (mut a, mut b) = (mu_lo.ln(), mu_hi.ln());
+    if !(a < b) {
+        return Some(mu_hi);
+    }
+    // μ_lo is often the best near the end (superlinear steps)
+    let q_lo = q(mu_lo);
+    let mut x1 = b - G * (b - a);
+    let mut x2 = a + G * (b - a);
+    let (mut q1, mut q2) = (q(x1.exp()), q(x2.exp()));
+    for _ in 0..QF_SECTION_STEPS {
+        if q1 <= q2 {
+            b = x2;
+            x2 = x1;
+            q2 = q1;
+            x1 = b - G * (b - a);
+            q1 = q(x1.exp());
+        } else {
+            a = x1;
+            x1 = x2;
+            q1 = q2;
+            x2 = a + G * (b - a);
+            q2 = q(x2.exp());
+        }
+    }
+    let mut best = (q1, x1);
+    for cand in [(q2, x2), (q_lo, mu_lo.ln())] {
+        if cand.0 < best.0 {
+            best = cand;
+        }
+    }
+    best.0.is_finite().then(|| best.1.exp())
 }
 
 /// LOQO's barrier rule (Vanderbei & Shanno 1999; Ipopt's `LoqoMuOracle`).
@@ -452,6 +591,11 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let mut dy = vec![0.0; m];
     let mut dzl = vec![0.0; nv];
     let mut dzu = vec![0.0; nv];
+    // the quality-function oracle's two directions
+    let qf =
+        opts.mu_strategy == MuStrategy::Adaptive && opts.mu_oracle == MuOracle::QualityFunction;
+    let mut qf_aff = vec![0.0; if qf { nv + m } else { 0 }];
+    let mut qf_cen = vec![0.0; if qf { nv + m } else { 0 }];
     let mut vt = vec![0.0; nv];
     let mut ct = vec![0.0; m];
     let mut vsoc = vec![0.0; nv];
@@ -544,6 +688,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             free: true,
             refs: std::collections::VecDeque::with_capacity(KKT_RED_ITERS),
             mu_max: None,
+            init_inf: None,
         });
     // the monotone rule's floor (and the fixed mode's)
     let mu_min = opts.tol / 10.0;
@@ -684,6 +829,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
         // matrix is factorized (it uses that factorization)
         let mut probe = false;
         let mut avg_compl = 0.0;
+        let mut mu_floor = opts.mu_min;
         let mut monotone = true;
         if let Some(am) = adaptive.as_mut() {
             let (sum, mn, cnt) = complementarity(&lo, &hi, &v, &zl, &zu);
@@ -696,6 +842,16 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                     .mu_max
                     .get_or_insert((opts.mu_max_fact * avg_compl).max(opts.mu_min));
                 let q = kkt_error(&lo, &hi, &v, &zl, &zu, &dual_res, &c);
+                // Ipopt's `lower_mu_safeguard`: μ stays above a fraction of
+                // the infeasibility left, relative to the start's
+                let d_inf = norm_1(&dual_res) / nv.max(1) as f64;
+                let p_inf = if m > 0 { norm_1(&c) / m as f64 } else { 0.0 };
+                let (d0, p0) = *am.init_inf.get_or_insert((d_inf.max(1.0), p_inf.max(1.0)));
+                // (Ipopt also caps it by the smallest KKT-error reference,
+                // a squared norm, which makes it vanish near the end; not
+                // done here: the safeguard is the infeasibility ratio only)
+                let safeguard = opts.adaptive_mu_safeguard_factor * (d_inf / d0).max(p_inf / p0);
+                mu_floor = opts.mu_min.max(safeguard).min(mu_max);
                 // a tiny step ends the free mode like a lack of progress
                 let tiny_flag = force_mu_decrease;
                 if am.free {
@@ -705,7 +861,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         // NWW 2009 Algorithm 2: switch to the fixed mode
                         am.free = false;
                         stats.fixed_mu_switches += 1;
-                        mu = (MONOTONE_INIT_FACTOR * avg_compl).clamp(opts.mu_min, mu_max);
+                        mu = (MONOTONE_INIT_FACTOR * avg_compl).clamp(mu_floor, mu_max);
                         tau = TAU_MIN.max(1.0 - mu);
                         filter.reset();
                         force_mu_decrease = false;
@@ -720,9 +876,9 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                     tau = TAU_MIN.max(1.0 - errs.e0);
                     match opts.mu_oracle {
                         MuOracle::Loqo => {
-                            mu = loqo_mu(avg_compl, mn).clamp(opts.mu_min, mu_max);
+                            mu = loqo_mu(avg_compl, mn).clamp(mu_floor, mu_max);
                         }
-                        MuOracle::Probing => probe = true,
+                        MuOracle::Probing | MuOracle::QualityFunction => probe = true,
                     }
                     // each free iteration poses a new barrier problem
                     filter.reset();
@@ -765,7 +921,29 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             let mu_max = adaptive.as_ref().and_then(|a| a.mu_max).unwrap_or(mu);
             let (_, mn, _) = complementarity(&lo, &hi, &v, &zl, &zu);
             let mut new_mu = loqo_mu(avg_compl, mn);
-            if step_ok {
+            if step_ok && opts.mu_oracle == MuOracle::QualityFunction {
+                let lo_hi = (
+                    mu_floor.max(QF_SIGMA_MIN * avg_compl).min(mu_max),
+                    (PROBING_SIGMA_MAX * avg_compl).min(mu_max),
+                );
+                if let Some(q) = quality_function_mu(
+                    &mut kkt,
+                    &lo,
+                    &hi,
+                    &v,
+                    &zl,
+                    &zu,
+                    &grad,
+                    &jty,
+                    &c,
+                    &dual_res,
+                    tau,
+                    lo_hi,
+                    (&mut qf_aff, &mut qf_cen),
+                ) {
+                    new_mu = q;
+                }
+            } else if step_ok {
                 // Mehrotra's probing: the affine-scaling (μ = 0) step
                 for i in 0..nv {
                     rhs[i] = -(grad[i] + jty[i]);
@@ -773,7 +951,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 for i in 0..m {
                     rhs[nv + i] = -c[i];
                 }
-                kkt.solve(&mut rhs);
+                kkt.solve_unrefined(&mut rhs);
                 if all_finite(&rhs) {
                     let dv_aff = &rhs[..nv];
                     for i in 0..nv {
@@ -806,7 +984,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                     }
                 }
             }
-            mu = new_mu.clamp(opts.mu_min, mu_max);
+            mu = new_mu.clamp(mu_floor, mu_max);
         }
         if mu != mu_before {
             // the watchdog's stored φ belongs to the old barrier problem
@@ -1373,5 +1551,58 @@ fn all_fixed(prob: &Problem, opts: &Options) -> Outcome {
         complementarity: 0.0,
         stats: Stats::default(),
         hook_fired: false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{kkt_error, AdaptiveMu, KKT_RED_FACT, KKT_RED_ITERS};
+
+    fn fresh() -> AdaptiveMu {
+        AdaptiveMu {
+            free: true,
+            refs: Default::default(),
+            mu_max: None,
+            init_inf: None,
+        }
+    }
+
+    #[test]
+    fn progress_is_measured_against_the_last_four_references() {
+        let mut a = fresh();
+        // fewer than 4 references: any error is progress (Ipopt's rule)
+        for e in [1.0, 2.0, 4.0] {
+            assert!(a.sufficient_progress(1e9));
+            a.remember(e);
+        }
+        a.remember(8.0);
+        assert_eq!(a.refs.len(), KKT_RED_ITERS);
+        // below 0.9999 × the largest reference (8) is progress, at it not
+        assert!(a.sufficient_progress(KKT_RED_FACT * 8.0));
+        assert!(!a.sufficient_progress(8.0));
+        // the oldest reference (1) is dropped, the largest stays 8 ...
+        a.remember(0.5);
+        assert_eq!(
+            a.refs.iter().copied().collect::<Vec<_>>(),
+            [2.0, 4.0, 8.0, 0.5]
+        );
+        // ... until four smaller ones have pushed it out
+        for _ in 0..3 {
+            a.remember(0.5);
+        }
+        assert!(!a.sufficient_progress(1.0));
+        assert!(a.sufficient_progress(0.49));
+    }
+
+    #[test]
+    fn kkt_error_averages_each_squared_residual_over_its_length() {
+        // x in [0, 2] at 0.5 with z_l = 2, z_u = 1: products 1 and 1.5
+        let (lo, hi, v) = ([0.0], [2.0], [0.5]);
+        let (zl, zu) = ([2.0], [1.0]);
+        let dual = [3.0];
+        let c = [1.0, -1.0];
+        let want = 9.0 / 1.0 + (1.0 + 1.0) / 2.0 + (1.0 + 2.25) / 2.0;
+        let got = kkt_error(&lo, &hi, &v, &zl, &zu, &dual, &c);
+        assert!((got - want).abs() < 1e-14, "{got} vs {want}");
     }
 }

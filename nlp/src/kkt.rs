@@ -362,6 +362,15 @@ impl KktSystem {
         nrm
     }
 
+    /// Solve `K sol = rhs` in place with one back-solve and no refinement
+    /// (residuals about 1e-7 relative): for the adaptive μ's trial
+    /// directions, which only choose μ.
+    pub fn solve_unrefined(&mut self, rhs: &mut [f64]) {
+        let t0 = Instant::now();
+        self.factor.solve(rhs);
+        self.time += t0.elapsed();
+    }
+
     /// Solve `K sol = rhs` in place with iterative refinement against K₀.
     pub fn solve(&mut self, rhs: &mut [f64]) {
         let t0 = Instant::now();

@@ -118,6 +118,9 @@ fn check_options(o: &Options) -> Result<(), SolveError> {
     if !o.mu_max_fact.is_finite() || o.mu_max_fact <= 0.0 {
         return bad("mu_max_fact", "must be finite and > 0");
     }
+    if !o.adaptive_mu_safeguard_factor.is_finite() || o.adaptive_mu_safeguard_factor < 0.0 {
+        return bad("adaptive_mu_safeguard_factor", "must be finite and >= 0");
+    }
     if o.bound_push.is_nan() || o.bound_push <= 0.0 {
         return bad("bound_push", "must be > 0");
     }

@@ -34,13 +34,21 @@ pub enum MuOracle {
     /// step (μ = 0) is solved with the iteration's own factorization (one
     /// extra back-solve, no extra factorization), cut to the boundary, and
     /// `μ = σ · sᵀz/N` with `σ = min((μ_aff / (sᵀz/N))³, 100)`, `μ_aff` the
-    /// average complementarity at the end of that step. Default.
-    #[default]
+    /// average complementarity at the end of that step.
     Probing,
     /// LOQO's rule (Vanderbei & Shanno 1999; Ipopt's `mu_oracle loqo`), no
     /// extra solve: `μ = σ · sᵀz/N`, `σ = 0.1 · min(0.05 · (1 − ξ)/ξ, 2)³`,
     /// `ξ = min_i(s_i z_i)/(sᵀz/N)`.
     Loqo,
+    /// The quality function (NWW 2009 §3; Ipopt's `mu_oracle
+    /// quality-function`, its default): the Newton step is affine in μ, so
+    /// two extra back-solves (no extra factorization) give it for every μ,
+    /// and μ minimises the linearized KKT error after the step cut to the
+    /// boundary, by a golden-section search over
+    /// `ln μ ∈ [ln(10⁻⁶ sᵀz/N), ln(100 sᵀz/N)]`. Default: of the three it
+    /// took the fewest iterations on the gait benchmarks (nlp/README.md).
+    #[default]
+    QualityFunction,
 }
 
 /// What a [`Monitor`] sees after each regular (not restoration) iteration.
@@ -92,7 +100,7 @@ pub struct Options {
     /// Barrier update strategy. Default [`MuStrategy::Monotone`].
     pub mu_strategy: MuStrategy,
     /// The free-mode rule of [`MuStrategy::Adaptive`] (unused by
-    /// [`MuStrategy::Monotone`]). Default [`MuOracle::Probing`].
+    /// [`MuStrategy::Monotone`]). Default [`MuOracle::QualityFunction`].
     pub mu_oracle: MuOracle,
     /// Lower bound on μ in the free mode of [`MuStrategy::Adaptive`]
     /// (Ipopt's `mu_min`; the fixed mode keeps the monotone floor
@@ -102,6 +110,12 @@ pub struct Options {
     /// average complementarity `sᵀz/N` at the starting point (Ipopt's
     /// `mu_max_fact`). Must be `> 0`. Default `1e3`.
     pub mu_max_fact: f64,
+    /// Lower safeguard of the adaptive μ (Ipopt's
+    /// `adaptive_mu_safeguard_factor`): in the free mode μ is kept above
+    /// this factor times `max(d/d₀, p/p₀)`, the average dual and primal
+    /// infeasibility relative to the start's (each floored at 1), capped by
+    /// the smallest KKT-error reference. `0` disables it. Default `0`.
+    pub adaptive_mu_safeguard_factor: f64,
     /// Absolute push `κ_1` of the starting point into the bounds
     /// (W&B 2006 §3.6). Default `1e-2`.
     pub bound_push: f64,
@@ -179,9 +193,10 @@ impl Default for Options {
             max_wall_time: None,
             mu_init: 0.1,
             mu_strategy: MuStrategy::Monotone,
-            mu_oracle: MuOracle::Probing,
+            mu_oracle: MuOracle::QualityFunction,
             mu_min: 1e-11,
             mu_max_fact: 1e3,
+            adaptive_mu_safeguard_factor: 0.0,
             bound_push: 1e-2,
             bound_frac: 1e-2,
             nlp_scaling_max_gradient: Some(100.0),
@@ -214,6 +229,10 @@ impl std::fmt::Debug for Options {
             .field("mu_oracle", &self.mu_oracle)
             .field("mu_min", &self.mu_min)
             .field("mu_max_fact", &self.mu_max_fact)
+            .field(
+                "adaptive_mu_safeguard_factor",
+                &self.adaptive_mu_safeguard_factor,
+            )
             .field("bound_push", &self.bound_push)
             .field("bound_frac", &self.bound_frac)
             .field("nlp_scaling_max_gradient", &self.nlp_scaling_max_gradient)

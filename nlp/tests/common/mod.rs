@@ -301,3 +301,30 @@ pub fn hs076() -> Prob {
         }),
     }
 }
+
+/// Wächter & Biegler (2000) example with the extra bound x1 >= −0.45:
+/// min x1 s.t. x1² − x2 − 1 = 0, x1 − x3 − 1/2 = 0, x2, x3 >= 0, from
+/// (−0.3, 0.5, 2). Newton steps are blocked by the bounds on x2, x3 (the
+/// classic stall of infeasible interior-point methods). Optimum x = (1, 0,
+/// 1/2), f* = 1.
+pub fn wachter_biegler_bounded() -> Prob {
+    Prob {
+        n: 3,
+        m: 2,
+        xl: vec![-0.45, 0.0, 0.0],
+        xu: vec![INF; 3],
+        gl: vec![1.0, 0.5],
+        gu: vec![1.0, 0.5],
+        x0: vec![-0.3, 0.5, 2.0],
+        f: Box::new(|x| x[0]),
+        grad: Box::new(|_, g| g.copy_from_slice(&[1.0, 0.0, 0.0])),
+        g: Box::new(|x, g| {
+            g[0] = x[0] * x[0] - x[1];
+            g[1] = x[0] - x[2];
+        }),
+        js: vec![(0, 0), (0, 1), (1, 0), (1, 2)],
+        jac: Box::new(|x, v| v.copy_from_slice(&[2.0 * x[0], -1.0, 1.0, -1.0])),
+        hs: vec![(0, 0)],
+        hess: Box::new(|_, _, l, v| v[0] = 2.0 * l[0]),
+    }
+}
