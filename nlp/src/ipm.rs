@@ -248,7 +248,7 @@ fn quality_function_mu(
     // golden section in ln μ
     const G: f64 = 0.618_033_988_749_894_8;
     let (mut a, mut b) = (mu_lo.ln(), mu_hi.ln());
-    if !(a < b) {
+    if a.partial_cmp(&b) != Some(std::cmp::Ordering::Less) {
         return Some(mu_hi);
     }
     // μ_lo is often the best near the end (superlinear steps)
