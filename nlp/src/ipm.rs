@@ -150,12 +150,13 @@ const QF_SIGMA_MIN: f64 = 1e-6;
 const QF_SECTION_STEPS: usize = 8;
 
 /// The quality-function oracle (NWW 2009 §3; Ipopt's
-/// `QualityFunctionMuOracle`, 2-norm-squared form, no centrality term). The
+/// `QualityFunctionMuOracle`, 2-norm-squared form, optionally with its centrality term). The
 /// Newton step is affine in μ, `d(μ) = d_aff + μ d_1`, so two back-solves
 /// with the factorized matrix give it for every μ; μ minimises the
 /// linearized KKT error after the step cut to the boundary,
 /// `q(μ) = (1 − α_d)² ‖∇L‖²/n + (1 − α_p)² ‖c‖²/m + ‖(s + α_p Δs)∘(z + α_d Δz)‖²/N`,
-/// by a golden-section search over `ln μ ∈ [ln μ_lo, ln μ_hi]`. `None` when
+/// by a golden-section search over `ln μ ∈ [ln μ_lo, ln μ_hi]`; with
+/// `centrality_on` plus Ipopt's `C/ξ³`. `None` when
 /// a back-solve is not finite.
 #[allow(clippy::too_many_arguments)]
 fn quality_function_mu(
@@ -170,6 +171,7 @@ fn quality_function_mu(
     c: &[f64],
     dual_res: &[f64],
     tau: f64,
+    centrality_on: bool,
     (mu_lo, mu_hi): (f64, f64),
     (aff, cen): (&mut [f64], &mut [f64]),
 ) -> Option<f64> {
@@ -228,22 +230,38 @@ fn quality_function_mu(
             }
         }
         let (mut comp, mut nb) = (0.0, 0usize);
+        let (mut psum, mut pmin) = (0.0, f64::INFINITY);
         for i in 0..nv {
             let d = aff[i] + mu * cen[i];
             if lo[i].is_finite() {
                 let s = v[i] - lo[i];
                 let dz = mu / s - zl[i] - zl[i] / s * d;
-                comp += ((s + ap * d) * (zl[i] + ad * dz)).powi(2);
+                let p = (s + ap * d) * (zl[i] + ad * dz);
+                comp += p * p;
+                psum += p;
+                pmin = pmin.min(p);
                 nb += 1;
             }
             if hi[i].is_finite() {
                 let s = hi[i] - v[i];
                 let dz = mu / s - zu[i] + zu[i] / s * d;
-                comp += ((s - ap * d) * (zu[i] + ad * dz)).powi(2);
+                let p = (s - ap * d) * (zu[i] + ad * dz);
+                comp += p * p;
+                psum += p;
+                pmin = pmin.min(p);
                 nb += 1;
             }
         }
-        (1.0 - ad).powi(2) * d2 + (1.0 - ap).powi(2) * p2 + per(comp, nb)
+        let c2 = per(comp, nb);
+        // Ipopt's `quality_function_centrality cubed-reciprocal`: C / ξ³,
+        // ξ = min(s∘z) / (sᵀz/N) after the step
+        let centrality = if centrality_on && nb > 0 && psum > 0.0 {
+            let xi = (pmin / (psum / nb as f64)).max(1e-300);
+            c2 / xi.powi(3)
+        } else {
+            0.0
+        };
+        (1.0 - ad).powi(2) * d2 + (1.0 - ap).powi(2) * p2 + c2 + centrality
     };
     // golden section in ln μ
     const G: f64 = 0.618_033_988_749_894_8;
@@ -938,6 +956,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                     &c,
                     &dual_res,
                     tau,
+                    opts.quality_function_centrality,
                     lo_hi,
                     (&mut qf_aff, &mut qf_cen),
                 ) {

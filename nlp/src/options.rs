@@ -116,6 +116,11 @@ pub struct Options {
     /// infeasibility relative to the start's (each floored at 1), capped by
     /// the smallest KKT-error reference. `0` disables it. Default `0`.
     pub adaptive_mu_safeguard_factor: f64,
+    /// Add Ipopt's centrality term `C/ξ³` (`quality_function_centrality
+    /// cubed-reciprocal`, ξ = min(s∘z)/(sᵀz/N) after the step) to the
+    /// quality function of [`MuOracle::QualityFunction`], which keeps μ from
+    /// collapsing while products s_i z_i are far apart. Default `false`.
+    pub quality_function_centrality: bool,
     /// Absolute push `κ_1` of the starting point into the bounds
     /// (W&B 2006 §3.6). Default `1e-2`.
     pub bound_push: f64,
@@ -197,6 +202,7 @@ impl Default for Options {
             mu_min: 1e-11,
             mu_max_fact: 1e3,
             adaptive_mu_safeguard_factor: 0.0,
+            quality_function_centrality: false,
             bound_push: 1e-2,
             bound_frac: 1e-2,
             nlp_scaling_max_gradient: Some(100.0),
@@ -232,6 +238,10 @@ impl std::fmt::Debug for Options {
             .field(
                 "adaptive_mu_safeguard_factor",
                 &self.adaptive_mu_safeguard_factor,
+            )
+            .field(
+                "quality_function_centrality",
+                &self.quality_function_centrality,
             )
             .field("bound_push", &self.bound_push)
             .field("bound_frac", &self.bound_frac)

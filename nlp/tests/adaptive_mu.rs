@@ -32,9 +32,13 @@ fn every_oracle_reaches_the_hock_schittkowski_optima() {
         ("hs035", hs035(), 1.0 / 9.0),
         ("hs039", hs039(), -1.0),
     ];
-    for oracle in ORACLES {
+    let mut centred = adaptive(MuOracle::QualityFunction);
+    centred.quality_function_centrality = true;
+    let variants = ORACLES.map(adaptive).into_iter().chain([centred]);
+    for opts in variants {
+        let oracle = (opts.mu_oracle, opts.quality_function_centrality);
         for (name, p, fstar) in &cases {
-            let r = solve(p, &adaptive(oracle)).unwrap();
+            let r = solve(p, &opts).unwrap();
             eprintln!(
                 "{name} [{oracle:?}]: {} f {:.10} iters {} fixed-mode iters {} switches {}",
                 r.status,
