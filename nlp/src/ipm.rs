@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use crate::filter::Filter;
 use crate::kkt::KktSystem;
-use crate::options::{IterateInfo, MuStrategy, Options};
+use crate::options::{IterateInfo, MuOracle, MuStrategy, Options};
 use crate::problem::Nlp;
 use crate::reformulation::Problem;
 use crate::restoration::{self, RestoOutcome};
@@ -55,6 +55,255 @@ const DAMPING_MAX: f64 = 1e6;
 const DAMPING_OFF: f64 = 1e-8;
 /// Ipopt's `acceptable_constr_viol_tol`.
 const ACCEPTABLE_CONSTR_VIOL: f64 = 1e-2;
+/// Ipopt's `adaptive_mu_kkterror_red_fact`: the KKT error that counts as
+/// progress in the free mode of the adaptive μ (Nocedal, Wächter & Waltz
+/// 2009, §4: "sufficient progress" against the last references).
+const KKT_RED_FACT: f64 = 0.9999;
+/// Ipopt's `adaptive_mu_kkterror_red_iters`: the number of references.
+const KKT_RED_ITERS: usize = 4;
+/// Ipopt's `adaptive_mu_monotone_init_factor`: the fixed mode starts at this
+/// fraction of the average complementarity.
+const MONOTONE_INIT_FACTOR: f64 = 0.8;
+/// Ipopt's `sigma_max` of the probing oracle.
+const PROBING_SIGMA_MAX: f64 = 100.0;
+
+/// State of [`MuStrategy::Adaptive`] (Nocedal, Wächter & Waltz 2009,
+/// Algorithm 2 with the KKT-error globalization).
+struct AdaptiveMu {
+    /// Free mode (μ from the oracle) or fixed mode (monotone rule).
+    free: bool,
+    /// KKT errors of the last accepted free-mode iterates, oldest first.
+    refs: std::collections::VecDeque<f64>,
+    /// Upper bound on μ, set from the starting point's complementarity.
+    mu_max: Option<f64>,
+    /// Average dual and primal infeasibility (1-norms over their lengths)
+    /// at the start, floored at 1: the scale of the μ safeguard.
+    init_inf: Option<(f64, f64)>,
+}
+
+impl AdaptiveMu {
+    /// Progress is sufficient while fewer than [`KKT_RED_ITERS`] references
+    /// exist, or when the error is below [`KKT_RED_FACT`] times one of them.
+    fn sufficient_progress(&self, kkt_error: f64) -> bool {
+        self.refs.len() < KKT_RED_ITERS || self.refs.iter().any(|&r| kkt_error <= KKT_RED_FACT * r)
+    }
+    fn remember(&mut self, kkt_error: f64) {
+        if self.refs.len() >= KKT_RED_ITERS {
+            self.refs.pop_front();
+        }
+        self.refs.push_back(kkt_error);
+    }
+}
+
+/// `(Σ s_i z_i, min_i s_i z_i, N)` over every finite bound.
+fn complementarity(lo: &[f64], hi: &[f64], v: &[f64], zl: &[f64], zu: &[f64]) -> (f64, f64, usize) {
+    let (mut sum, mut mn, mut cnt) = (0.0, f64::INFINITY, 0usize);
+    for i in 0..v.len() {
+        if lo[i].is_finite() {
+            let p = (v[i] - lo[i]) * zl[i];
+            sum += p;
+            mn = mn.min(p);
+            cnt += 1;
+        }
+        if hi[i].is_finite() {
+            let p = (hi[i] - v[i]) * zu[i];
+            sum += p;
+            mn = mn.min(p);
+            cnt += 1;
+        }
+    }
+    (sum, mn, cnt)
+}
+
+/// The primal-dual KKT error the adaptive μ measures progress with (Ipopt's
+/// `quality_function_pd_system`, 2-norm-squared form): `‖∇L‖²/n + ‖c‖²/m +
+/// ‖s∘z‖²/N`, each term averaged over its own length.
+#[allow(clippy::too_many_arguments)]
+fn kkt_error(
+    lo: &[f64],
+    hi: &[f64],
+    v: &[f64],
+    zl: &[f64],
+    zu: &[f64],
+    dual_res: &[f64],
+    c: &[f64],
+) -> f64 {
+    let sq = |x: &[f64]| x.iter().map(|a| a * a).sum::<f64>();
+    let per = |t: f64, n: usize| if n > 0 { t / n as f64 } else { 0.0 };
+    let (mut comp, mut nb) = (0.0, 0usize);
+    for i in 0..v.len() {
+        if lo[i].is_finite() {
+            comp += ((v[i] - lo[i]) * zl[i]).powi(2);
+            nb += 1;
+        }
+        if hi[i].is_finite() {
+            comp += ((hi[i] - v[i]) * zu[i]).powi(2);
+            nb += 1;
+        }
+    }
+    per(sq(dual_res), dual_res.len()) + per(sq(c), c.len()) + per(comp, nb)
+}
+
+/// Ipopt's `sigma_min` of the quality-function oracle: μ ≥ this · sᵀz/N.
+const QF_SIGMA_MIN: f64 = 1e-6;
+/// Ipopt's `quality_function_max_section_steps`.
+const QF_SECTION_STEPS: usize = 8;
+
+/// The quality-function oracle (NWW 2009 §3; Ipopt's
+/// `QualityFunctionMuOracle`, 2-norm-squared form, optionally with its centrality term). The
+/// Newton step is affine in μ, `d(μ) = d_aff + μ d_1`, so two back-solves
+/// with the factorized matrix give it for every μ; μ minimises the
+/// linearized KKT error after the step cut to the boundary,
+/// `q(μ) = (1 − α_d)² ‖∇L‖²/n + (1 − α_p)² ‖c‖²/m + ‖(s + α_p Δs)∘(z + α_d Δz)‖²/N`,
+/// by a golden-section search over `ln μ ∈ [ln μ_lo, ln μ_hi]`; with
+/// `centrality_on` plus Ipopt's `C/ξ³`. `None` when
+/// a back-solve is not finite.
+#[allow(clippy::too_many_arguments)]
+fn quality_function_mu(
+    kkt: &mut KktSystem,
+    lo: &[f64],
+    hi: &[f64],
+    v: &[f64],
+    zl: &[f64],
+    zu: &[f64],
+    grad: &[f64],
+    jty: &[f64],
+    c: &[f64],
+    dual_res: &[f64],
+    tau: f64,
+    centrality_on: bool,
+    (mu_lo, mu_hi): (f64, f64),
+    (aff, cen): (&mut [f64], &mut [f64]),
+) -> Option<f64> {
+    let nv = v.len();
+    let m = c.len();
+    // affine (μ = 0) and centring (∂/∂μ) right-hand sides of eq. (13)
+    for i in 0..nv {
+        aff[i] = -(grad[i] + jty[i]);
+        let (hl, hu) = (lo[i].is_finite(), hi[i].is_finite());
+        let mut r = 0.0;
+        if hl {
+            r += 1.0 / (v[i] - lo[i]) - if hu { 0.0 } else { KAPPA_D };
+        }
+        if hu {
+            r -= 1.0 / (hi[i] - v[i]) - if hl { 0.0 } else { KAPPA_D };
+        }
+        cen[i] = r;
+    }
+    for i in 0..m {
+        aff[nv + i] = -c[i];
+        cen[nv + i] = 0.0;
+    }
+    kkt.solve_unrefined(aff);
+    kkt.solve_unrefined(cen);
+    if !all_finite(aff) || !all_finite(cen) {
+        return None;
+    }
+    let per = |t: f64, n: usize| if n > 0 { t / n as f64 } else { 0.0 };
+    let d2 = per(dual_res.iter().map(|a| a * a).sum(), nv);
+    let p2 = per(c.iter().map(|a| a * a).sum(), m);
+    // two passes, nothing stored: the step lengths, then the
+    // complementarity at the end of the cut step
+    let q = |mu: f64| -> f64 {
+        let (mut ap, mut ad): (f64, f64) = (1.0, 1.0);
+        for i in 0..nv {
+            let d = aff[i] + mu * cen[i];
+            if lo[i].is_finite() {
+                let s = v[i] - lo[i];
+                if d < 0.0 {
+                    ap = ap.min(-tau * s / d);
+                }
+                let dz = mu / s - zl[i] - zl[i] / s * d;
+                if dz < 0.0 {
+                    ad = ad.min(-tau * zl[i] / dz);
+                }
+            }
+            if hi[i].is_finite() {
+                let s = hi[i] - v[i];
+                if d > 0.0 {
+                    ap = ap.min(tau * s / d);
+                }
+                let dz = mu / s - zu[i] + zu[i] / s * d;
+                if dz < 0.0 {
+                    ad = ad.min(-tau * zu[i] / dz);
+                }
+            }
+        }
+        let (mut comp, mut nb) = (0.0, 0usize);
+        let (mut psum, mut pmin) = (0.0, f64::INFINITY);
+        for i in 0..nv {
+            let d = aff[i] + mu * cen[i];
+            if lo[i].is_finite() {
+                let s = v[i] - lo[i];
+                let dz = mu / s - zl[i] - zl[i] / s * d;
+                let p = (s + ap * d) * (zl[i] + ad * dz);
+                comp += p * p;
+                psum += p;
+                pmin = pmin.min(p);
+                nb += 1;
+            }
+            if hi[i].is_finite() {
+                let s = hi[i] - v[i];
+                let dz = mu / s - zu[i] + zu[i] / s * d;
+                let p = (s - ap * d) * (zu[i] + ad * dz);
+                comp += p * p;
+                psum += p;
+                pmin = pmin.min(p);
+                nb += 1;
+            }
+        }
+        let c2 = per(comp, nb);
+        // Ipopt's `quality_function_centrality cubed-reciprocal`: C / ξ³,
+        // ξ = min(s∘z) / (sᵀz/N) after the step
+        let centrality = if centrality_on && nb > 0 && psum > 0.0 {
+            let xi = (pmin / (psum / nb as f64)).max(1e-300);
+            c2 / xi.powi(3)
+        } else {
+            0.0
+        };
+        (1.0 - ad).powi(2) * d2 + (1.0 - ap).powi(2) * p2 + c2 + centrality
+    };
+    // golden section in ln μ
+    const G: f64 = 0.618_033_988_749_894_8;
+    let (mut a, mut b) = (mu_lo.ln(), mu_hi.ln());
+    if a.partial_cmp(&b) != Some(std::cmp::Ordering::Less) {
+        return Some(mu_hi);
+    }
+    // μ_lo is often the best near the end (superlinear steps)
+    let q_lo = q(mu_lo);
+    let mut x1 = b - G * (b - a);
+    let mut x2 = a + G * (b - a);
+    let (mut q1, mut q2) = (q(x1.exp()), q(x2.exp()));
+    for _ in 0..QF_SECTION_STEPS {
+        if q1 <= q2 {
+            b = x2;
+            x2 = x1;
+            q2 = q1;
+            x1 = b - G * (b - a);
+            q1 = q(x1.exp());
+        } else {
+            a = x1;
+            x1 = x2;
+            q1 = q2;
+            x2 = a + G * (b - a);
+            q2 = q(x2.exp());
+        }
+    }
+    let mut best = (q1, x1);
+    for cand in [(q2, x2), (q_lo, mu_lo.ln())] {
+        if cand.0 < best.0 {
+            best = cand;
+        }
+    }
+    best.0.is_finite().then(|| best.1.exp())
+}
+
+/// LOQO's barrier rule (Vanderbei & Shanno 1999; Ipopt's `LoqoMuOracle`).
+fn loqo_mu(avg: f64, min: f64) -> f64 {
+    let xi = (min / avg).clamp(1e-12, 1.0);
+    let sigma = 0.1 * (0.05 * (1.0 - xi) / xi).min(2.0).powi(3);
+    sigma * avg
+}
 
 /// Starting point given by the restoration phase (skips the bound push).
 pub(crate) struct WarmStart {
@@ -360,6 +609,11 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let mut dy = vec![0.0; m];
     let mut dzl = vec![0.0; nv];
     let mut dzu = vec![0.0; nv];
+    // the quality-function oracle's two directions
+    let qf =
+        opts.mu_strategy == MuStrategy::Adaptive && opts.mu_oracle == MuOracle::QualityFunction;
+    let mut qf_aff = vec![0.0; if qf { nv + m } else { 0 }];
+    let mut qf_cen = vec![0.0; if qf { nv + m } else { 0 }];
     let mut vt = vec![0.0; nv];
     let mut ct = vec![0.0; m];
     let mut vsoc = vec![0.0; nv];
@@ -446,7 +700,15 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let theta_max = 1e4 * theta0.max(1.0);
     let theta_min = 1e-4 * theta0.max(1.0);
     let mut filter = Filter::new(theta_max);
-    let mut adaptive = opts.mu_strategy == MuStrategy::Adaptive && !is_resto;
+    // the restoration phase's inner solve is always monotone
+    let mut adaptive =
+        (opts.mu_strategy == MuStrategy::Adaptive && !is_resto).then(|| AdaptiveMu {
+            free: true,
+            refs: std::collections::VecDeque::with_capacity(KKT_RED_ITERS),
+            mu_max: None,
+            init_inf: None,
+        });
+    // the monotone rule's floor (and the fixed mode's)
     let mu_min = opts.tol / 10.0;
 
     let mut acceptable_count = 0usize;
@@ -581,35 +843,69 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
 
         // ---- barrier parameter update ----
         let mu_before = mu;
-        if adaptive {
-            // LOQO rule (Vanderbei & Shanno 1999)
-            let (mut sum, mut mn, mut cnt) = (0.0, f64::INFINITY, 0usize);
-            for i in 0..nv {
-                if lo[i].is_finite() {
-                    let p = (v[i] - lo[i]) * zl[i];
-                    sum += p;
-                    mn = mn.min(p);
-                    cnt += 1;
+        // the free mode's μ comes from the probing oracle once the Newton
+        // matrix is factorized (it uses that factorization)
+        let mut probe = false;
+        let mut avg_compl = 0.0;
+        let mut mu_floor = opts.mu_min;
+        let mut monotone = true;
+        if let Some(am) = adaptive.as_mut() {
+            let (sum, mn, cnt) = complementarity(&lo, &hi, &v, &zl, &zu);
+            if cnt == 0 {
+                // no bounds: μ means nothing; the monotone rule drives it down
+                adaptive = None;
+            } else {
+                avg_compl = sum / cnt as f64;
+                let mu_max = *am
+                    .mu_max
+                    .get_or_insert((opts.mu_max_fact * avg_compl).max(opts.mu_min));
+                let q = kkt_error(&lo, &hi, &v, &zl, &zu, &dual_res, &c);
+                // Ipopt's `lower_mu_safeguard`: μ stays above a fraction of
+                // the infeasibility left, relative to the start's
+                let d_inf = norm_1(&dual_res) / nv.max(1) as f64;
+                let p_inf = if m > 0 { norm_1(&c) / m as f64 } else { 0.0 };
+                let (d0, p0) = *am.init_inf.get_or_insert((d_inf.max(1.0), p_inf.max(1.0)));
+                // (Ipopt also caps it by the smallest KKT-error reference,
+                // a squared norm, which makes it vanish near the end; not
+                // done here: the safeguard is the infeasibility ratio only)
+                let safeguard = opts.adaptive_mu_safeguard_factor * (d_inf / d0).max(p_inf / p0);
+                mu_floor = opts.mu_min.max(safeguard).min(mu_max);
+                // a tiny step ends the free mode like a lack of progress
+                let tiny_flag = force_mu_decrease;
+                if am.free {
+                    if am.sufficient_progress(q) && !tiny_flag {
+                        am.remember(q);
+                    } else {
+                        // NWW 2009 Algorithm 2: switch to the fixed mode
+                        am.free = false;
+                        stats.fixed_mu_switches += 1;
+                        mu = (MONOTONE_INIT_FACTOR * avg_compl).clamp(mu_floor, mu_max);
+                        tau = TAU_MIN.max(1.0 - mu);
+                        filter.reset();
+                        force_mu_decrease = false;
+                        monotone = false;
+                    }
+                } else if am.sufficient_progress(q) && !tiny_flag {
+                    am.free = true;
+                    am.remember(q);
                 }
-                if hi[i].is_finite() {
-                    let p = (hi[i] - v[i]) * zu[i];
-                    sum += p;
-                    mn = mn.min(p);
-                    cnt += 1;
-                }
-            }
-            if cnt > 0 {
-                let avg = sum / cnt as f64;
-                let xi = (mn / avg).clamp(1e-12, 1.0);
-                let sig = 0.1 * (0.05 * (1.0 - xi) / xi).min(2.0).powi(3);
-                let new_mu = (sig * avg).max(mu_min).min(1e5);
-                if (new_mu - mu).abs() > 1e-3 * mu {
-                    mu = new_mu;
+                if am.free {
+                    monotone = false;
+                    tau = TAU_MIN.max(1.0 - errs.e0);
+                    match opts.mu_oracle {
+                        MuOracle::Loqo => {
+                            mu = loqo_mu(avg_compl, mn).clamp(mu_floor, mu_max);
+                        }
+                        MuOracle::Probing | MuOracle::QualityFunction => probe = true,
+                    }
+                    // each free iteration poses a new barrier problem
                     filter.reset();
+                } else {
+                    stats.fixed_mu_iterations += 1;
                 }
-                tau = TAU_MIN.max(1.0 - mu);
             }
-        } else {
+        }
+        if monotone {
             // W&B 2006 Algorithm A step A-3, eq. (7); repeated while satisfied.
             let mut e_mu = errs.e_mu;
             while (e_mu <= KAPPA_EPS * mu || force_mu_decrease) && mu > mu_min {
@@ -621,41 +917,116 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             }
             force_mu_decrease = false;
         }
-        if mu != mu_before {
-            // the watchdog's stored φ belongs to the old barrier problem
-            watchdog = None;
-            shortened_in_a_row = 0;
-        }
 
         // ---- Newton step (W&B 2006 eq. (13)) ----
         prob.eval_hess(&v, 1.0, &y, &mut hess);
+        // the Newton matrix does not depend on μ
         for i in 0..nv {
-            let mut gp = grad[i];
             let mut sg = 0.0;
-            let (hl, hu) = (lo[i].is_finite(), hi[i].is_finite());
-            if hl {
-                let s = v[i] - lo[i];
-                gp -= mu / s;
-                sg += zl[i] / s;
-                if !hu {
-                    gp += KAPPA_D * mu;
-                }
+            if lo[i].is_finite() {
+                sg += zl[i] / (v[i] - lo[i]);
             }
-            if hu {
-                let s = hi[i] - v[i];
-                gp += mu / s;
-                sg += zu[i] / s;
-                if !hl {
-                    gp -= KAPPA_D * mu;
-                }
+            if hi[i].is_finite() {
+                sg += zu[i] / (hi[i] - v[i]);
             }
-            grad_phi[i] = gp;
             sigma[i] = sg + delta_p;
         }
         if delta_p > 0.0 {
             stats.damped_iterations += 1;
         }
         let mut step_ok = kkt.factorize(Some(&hess), &sigma, &jac);
+        if probe {
+            let mu_max = adaptive.as_ref().and_then(|a| a.mu_max).unwrap_or(mu);
+            let (_, mn, _) = complementarity(&lo, &hi, &v, &zl, &zu);
+            let mut new_mu = loqo_mu(avg_compl, mn);
+            if step_ok && opts.mu_oracle == MuOracle::QualityFunction {
+                let lo_hi = (
+                    mu_floor.max(QF_SIGMA_MIN * avg_compl).min(mu_max),
+                    (PROBING_SIGMA_MAX * avg_compl).min(mu_max),
+                );
+                if let Some(q) = quality_function_mu(
+                    &mut kkt,
+                    &lo,
+                    &hi,
+                    &v,
+                    &zl,
+                    &zu,
+                    &grad,
+                    &jty,
+                    &c,
+                    &dual_res,
+                    tau,
+                    opts.quality_function_centrality,
+                    lo_hi,
+                    (&mut qf_aff, &mut qf_cen),
+                ) {
+                    new_mu = q;
+                }
+            } else if step_ok {
+                // Mehrotra's probing: the affine-scaling (μ = 0) step
+                for i in 0..nv {
+                    rhs[i] = -(grad[i] + jty[i]);
+                }
+                for i in 0..m {
+                    rhs[nv + i] = -c[i];
+                }
+                kkt.solve_unrefined(&mut rhs);
+                if all_finite(&rhs) {
+                    let dv_aff = &rhs[..nv];
+                    for i in 0..nv {
+                        dzl[i] = 0.0;
+                        dzu[i] = 0.0;
+                        if lo[i].is_finite() {
+                            dzl[i] = -zl[i] - zl[i] / (v[i] - lo[i]) * dv_aff[i];
+                        }
+                        if hi[i].is_finite() {
+                            dzu[i] = -zu[i] + zu[i] / (hi[i] - v[i]) * dv_aff[i];
+                        }
+                    }
+                    let ap = ftb_primal(&lo, &hi, &v, dv_aff, 1.0);
+                    let ad = ftb_dual(&lo, &zl, &dzl, 1.0).min(ftb_dual(&hi, &zu, &dzu, 1.0));
+                    let (mut sum, mut cnt) = (0.0, 0usize);
+                    for i in 0..nv {
+                        if lo[i].is_finite() {
+                            sum += (v[i] - lo[i] + ap * dv_aff[i]) * (zl[i] + ad * dzl[i]);
+                            cnt += 1;
+                        }
+                        if hi[i].is_finite() {
+                            sum += (hi[i] - v[i] - ap * dv_aff[i]) * (zu[i] + ad * dzu[i]);
+                            cnt += 1;
+                        }
+                    }
+                    let mu_aff = sum / cnt as f64;
+                    let sigma_c = (mu_aff / avg_compl).powi(3).min(PROBING_SIGMA_MAX);
+                    if sigma_c.is_finite() && sigma_c >= 0.0 {
+                        new_mu = sigma_c * avg_compl;
+                    }
+                }
+            }
+            mu = new_mu.clamp(mu_floor, mu_max);
+        }
+        if mu != mu_before {
+            // the watchdog's stored φ belongs to the old barrier problem
+            watchdog = None;
+            shortened_in_a_row = 0;
+        }
+        for i in 0..nv {
+            let mut gp = grad[i];
+            let (hl, hu) = (lo[i].is_finite(), hi[i].is_finite());
+            if hl {
+                gp -= mu / (v[i] - lo[i]);
+                if !hu {
+                    gp += KAPPA_D * mu;
+                }
+            }
+            if hu {
+                gp += mu / (hi[i] - v[i]);
+                if !hl {
+                    gp -= KAPPA_D * mu;
+                }
+            }
+            grad_phi[i] = gp;
+        }
         if step_ok {
             for i in 0..nv {
                 rhs[i] = -(grad_phi[i] + jty[i]);
@@ -922,9 +1293,6 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         alpha *= 0.5;
                         ls += 1;
                     }
-                    if ls > 5 && adaptive {
-                        adaptive = false; // fall back to monotone mode
-                    }
                     // the watchdog's trigger: steps cut below α_max in a row
                     if accepted {
                         if ls == 0 {
@@ -1024,8 +1392,14 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
         }
 
         if need_restoration {
-            // W&B 2006 A-9: feasibility restoration
-            adaptive = false;
+            // W&B 2006 A-9: feasibility restoration; the adaptive μ goes
+            // on in its fixed mode (NWW 2009 §4)
+            if let Some(am) = adaptive.as_mut() {
+                if am.free {
+                    am.free = false;
+                    stats.fixed_mu_switches += 1;
+                }
+            }
             watchdog = None;
             shortened_in_a_row = 0;
             if is_resto || m == 0 || errs.c_inf <= opts.tol {
@@ -1196,5 +1570,58 @@ fn all_fixed(prob: &Problem, opts: &Options) -> Outcome {
         complementarity: 0.0,
         stats: Stats::default(),
         hook_fired: false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{kkt_error, AdaptiveMu, KKT_RED_FACT, KKT_RED_ITERS};
+
+    fn fresh() -> AdaptiveMu {
+        AdaptiveMu {
+            free: true,
+            refs: Default::default(),
+            mu_max: None,
+            init_inf: None,
+        }
+    }
+
+    #[test]
+    fn progress_is_measured_against_the_last_four_references() {
+        let mut a = fresh();
+        // fewer than 4 references: any error is progress (Ipopt's rule)
+        for e in [1.0, 2.0, 4.0] {
+            assert!(a.sufficient_progress(1e9));
+            a.remember(e);
+        }
+        a.remember(8.0);
+        assert_eq!(a.refs.len(), KKT_RED_ITERS);
+        // below 0.9999 × the largest reference (8) is progress, at it not
+        assert!(a.sufficient_progress(KKT_RED_FACT * 8.0));
+        assert!(!a.sufficient_progress(8.0));
+        // the oldest reference (1) is dropped, the largest stays 8 ...
+        a.remember(0.5);
+        assert_eq!(
+            a.refs.iter().copied().collect::<Vec<_>>(),
+            [2.0, 4.0, 8.0, 0.5]
+        );
+        // ... until four smaller ones have pushed it out
+        for _ in 0..3 {
+            a.remember(0.5);
+        }
+        assert!(!a.sufficient_progress(1.0));
+        assert!(a.sufficient_progress(0.49));
+    }
+
+    #[test]
+    fn kkt_error_averages_each_squared_residual_over_its_length() {
+        // x in [0, 2] at 0.5 with z_l = 2, z_u = 1: products 1 and 1.5
+        let (lo, hi, v) = ([0.0], [2.0], [0.5]);
+        let (zl, zu) = ([2.0], [1.0]);
+        let dual = [3.0];
+        let c = [1.0, -1.0];
+        let want = 9.0 / 1.0 + (1.0 + 1.0) / 2.0 + (1.0 + 2.25) / 2.0;
+        let got = kkt_error(&lo, &hi, &v, &zl, &zu, &dual, &c);
+        assert!((got - want).abs() < 1e-14, "{got} vs {want}");
     }
 }
