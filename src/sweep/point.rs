@@ -178,8 +178,9 @@ pub const ASYMMETRIC_NET_MARGIN: f64 = 0.01;
 /// structure, when the point's winning class differs from the previous
 /// point's (near a boundary between gait classes, where being on the wrong
 /// branch flips the winner) or the point's winner is left–right asymmetric
-/// ([`Net::Asymmetric`]: its mirror-symmetric rival branch). These triggered nets are skipped for a
-/// structure more than [`DOMINATED_NET_MARGIN`] above the point's best. The
+/// ([`Net::Asymmetric`]: near-tied rival branches). These triggered nets are
+/// skipped for a structure more than [`DOMINATED_NET_MARGIN`] above the
+/// point's best ([`ASYMMETRIC_NET_MARGIN`] for the asymmetric net). The
 /// defaults are measured on the bench-sweep map (README, Sweeps): mid-block
 /// periodic nets and blocks of 30 or 40 changed no winner class, but with a
 /// block start not at V = 0.35 (blocks of 30 or 40) `s1 d s2 d` followed a
@@ -401,8 +402,9 @@ pub fn step_ratio(before: &[f64], last: &[f64], target: &[f64]) -> Option<f64> {
 /// average), but on the 1-D speed chain of `tests/sweep_warm.rs` more (72
 /// against 60): a secant through a cold first point and its warm successor
 /// can point off the branch. `None`
-/// when the two seeds are of different structures or gait classes (a
-/// secant across a branch jump predicts nothing) or do not resample.
+/// when the two seeds are of different structures, gait classes or
+/// symmetry (a secant across a branch jump predicts nothing) or do not
+/// resample.
 pub fn predictor(last: &StructureSeed, before: &StructureSeed, r: f64) -> Option<Seed> {
     // a secant through a symmetric and an asymmetric optimum joins two
     // branches and points at neither ([`Net::Asymmetric`])
@@ -451,9 +453,9 @@ pub fn solve_point_warm(
 
 /// [`solve_point_warm`] at the grid point `values`: when the neighbour and
 /// the point before it in the block lie on one line with this point
-/// ([`step_ratio`]) and a structure had the same class and symmetry at both, its warm
-/// start is the secant [`predictor`]'s, and the plain neighbour seed is
-/// tried if that fails.
+/// ([`step_ratio`]) and a structure had the same class and symmetry at
+/// both, its warm start is the secant [`predictor`]'s, and the plain
+/// neighbour seed is tried if that fails.
 ///
 /// A warm start that fails (no convergence, or a neighbour that cannot be
 /// resampled onto this point) falls back to the structure's cold starts
@@ -645,8 +647,8 @@ pub fn solve_point_at(
             run_pending(&mut results);
         }
     }
-    // an asymmetric winner: the symmetric branch may be cheaper (or the
-    // other way round); only cold starts can tell
+    // an asymmetric winner: a near-tied rival branch (symmetric, mirrored
+    // or another asymmetric walk) may be cheaper; only cold starts can tell
     let winner_asymmetric = results
         .iter()
         .filter_map(|r| r.result.as_ref().ok())
