@@ -9,7 +9,8 @@ use crate::solution::{decode, Gait};
 use crate::spec::{ProblemSpec, SpecError};
 use crate::transcription::warm::Multipliers;
 use crate::transcription::{
-    start_spec, transcribe, transcribe_cross, transcribe_warm, GuessKind, Layout, Seed,
+    guess::start_spec_for, transcribe, transcribe_cross, transcribe_warm, GuessKind, Layout, Seed,
+    StartSpec,
     TranscriptionError,
 };
 use rayon::prelude::*;
@@ -72,7 +73,7 @@ pub const POLISH_ROUNDS: usize = 2;
 /// Index of the extra cold start that the first polish round adds to every
 /// structure other than the winner's, in a search without warm seeds that
 /// ran `cold_starts` cold starts: the next *bouncing* start of the start
-/// sequence ([`start_spec`]; index ≥ 3, so randomly perturbed with the
+/// sequence ([`crate::transcription::start_spec`]; index ≥ 3, so randomly perturbed with the
 /// spec's seed, hence deterministic). A polish start is the winner's gait
 /// and keeps its left–right symmetry, so it cannot reach an asymmetric
 /// optimum of a neighbouring structure such as fig. 6a's walk with one
@@ -337,7 +338,7 @@ impl Job<'_> {
         match (self.warm, &self.cross) {
             (Some(seed), _) => transcribe_warm(spec, seed),
             (None, Some(seed)) => transcribe_cross(spec, &self.structure, seed),
-            (None, None) => transcribe(spec, &self.structure, start_spec(self.start, spec.seed)),
+            (None, None) => transcribe(spec, &self.structure, start_spec_for(self.start, spec, &self.structure)),
         }
     }
 
@@ -394,6 +395,19 @@ fn warm_options(o: &mut nlp::Options, duals: Option<&Multipliers>) {
             o.warm_start_bound_frac = WARM_DUAL_BOUND_PUSH;
             o.warm_start_mult_bound_push = WARM_DUAL_BOUND_PUSH;
         }
+    }
+}
+
+/// The solver options of cold start `start`: the defaults, except that the
+/// spring-mass start ([`GuessKind::SpringMass`]) is primal-only warm
+/// ([`WARM_MU_INIT`], [`WARM_BOUND_PUSH`]). It is a work-free gait whose
+/// smoothed cost is within ~10 % of the springy optimum; the cold μ₀ = 0.1
+/// pulled it to 50 × that cost in three iterations (springy k = 16,
+/// `s1 f s2 f`: 246 iterations cold, as many as the other families; 25
+/// warm).
+pub fn cold_start_options(o: &mut nlp::Options, start: StartSpec) {
+    if start.kind == GuessKind::SpringMass {
+        warm_options(o, None);
     }
 }
 
@@ -592,13 +606,15 @@ pub fn optimize_against(
             let left = d.saturating_duration_since(Instant::now());
             nlp_opts.max_wall_time = Some(nlp_opts.max_wall_time.map_or(left, |t| t.min(left)));
         }
-        let start = start_spec(job.start, spec.seed);
+        let start = start_spec_for(job.start, spec, &job.structure);
         let problem = job.transcribe(spec).map_err(Skipped::Invalid)?;
         let duals = job.warm.and_then(|s| s.multipliers_for(&problem.layout));
         if job.seeded() {
             // a polish start is primal-only warm: its source is a converged
             // gait, whose multipliers belong to another layout
             warm_options(&mut nlp_opts, duals);
+        } else {
+            cold_start_options(&mut nlp_opts, start);
         }
         if cancelled() || past_deadline() {
             return Err(Skipped::NotStarted);

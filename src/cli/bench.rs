@@ -8,9 +8,9 @@
 
 use crate::gait::structure::Structure;
 use crate::nlp::{self, Nlp};
-use crate::search::{optimize, SearchOptions};
+use crate::search::{cold_start_options, optimize, SearchOptions};
 use crate::spec::ProblemSpec;
-use crate::transcription::{start_spec, transcribe, GaitNlp};
+use crate::transcription::{guess::start_spec_for, transcribe, GaitNlp};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -320,7 +320,7 @@ pub fn run(args: BenchArgs) -> i32 {
             let (name, structure) = (case.name, &case.structure);
             let mut spec = case.spec.clone();
             spec.intervals = args.intervals;
-            let problem = match transcribe(&spec, structure, start_spec(0, spec.seed)) {
+            let problem = match transcribe(&spec, structure, start_spec_for(0, &spec, structure)) {
                 Ok(p) => p,
                 Err(e) => {
                     errln!("error: {name}: {e}");
@@ -363,7 +363,8 @@ pub fn run(args: BenchArgs) -> i32 {
         spec.intervals = args.intervals;
         let per_start = if args.search_only { 0 } else { args.starts };
         for i in 0..per_start {
-            let problem = match transcribe(&spec, structure, start_spec(i, spec.seed)) {
+            let start = start_spec_for(i, &spec, structure);
+            let problem = match transcribe(&spec, structure, start) {
                 Ok(p) => p,
                 Err(e) => {
                     errln!("error: {name}: {e}");
@@ -371,11 +372,12 @@ pub fn run(args: BenchArgs) -> i32 {
                 }
             };
             // the spec's iteration limit, as the search uses it
-            let opts = nlp::Options {
+            let mut opts = nlp::Options {
                 max_iter: spec.max_iterations,
                 verbose: args.verbose,
                 ..nlp::Options::default()
             };
+            cold_start_options(&mut opts, start);
             let mut best: Option<(f64, nlp::Report)> = None;
             for _ in 0..args.repeat {
                 let t0 = Instant::now();

@@ -2,11 +2,15 @@
 //! arcs over straight legs), bouncing running (a sinusoidal body path that
 //! dips in stance), level walking (horizontal body path), and seeded random
 //! perturbations of these. Forces come from inverse dynamics of the guessed
-//! body path, so every start is close to dynamically consistent.
+//! body path, so every start is close to dynamically consistent. A springy
+//! telescoping leg's running start is the spring-mass orbit instead
+//! ([`slip`], [`GuessKind::SpringMass`]): dynamically exact and work-free.
+
+pub mod slip;
 
 use super::layout::Layout;
 use super::options::TranscriptionOptions;
-use crate::gait::structure::PhaseKind;
+use crate::gait::structure::{PhaseKind, Structure};
 use crate::model::ModelKind;
 use crate::spec::ProblemSpec;
 use rand::{Rng, SeedableRng};
@@ -23,6 +27,10 @@ pub enum GuessKind {
     Bouncing,
     /// Horizontal body path (level walking).
     Level,
+    /// The spring-mass (SLIP) running orbit at the same V and D
+    /// ([`slip::SlipOrbit`]), mapped onto the structure: a springy
+    /// telescoping leg's bouncing start ([`start_spec_for`]).
+    SpringMass,
 }
 
 impl GuessKind {
@@ -51,6 +59,138 @@ pub fn start_spec(index: usize, seed: u64) -> StartSpec {
     StartSpec { kind, perturbation }
 }
 
+/// Start `index` of a multi-start of `spec` on `structure` ([`start_spec`]),
+/// with a springy telescoping leg's unperturbed bouncing start replaced by
+/// the spring-mass orbit ([`GuessKind::SpringMass`]) where the structure
+/// has a flight and the orbit exists. The bouncing family's sinusoidal dip
+/// with windowed inverse-dynamics forces is far from work-free for a series
+/// spring (v_m = l̇ + Ḟ/k ≠ 0 throughout stance): under issue 11 every
+/// default start of the springy k = 16, V = 1, D = 2.4 search took 230–450
+/// iterations, most of them wandering at μ ≈ 1e-4 (cost between 1.1 and 4 ×
+/// its optimum) before finding the work-free gait, which the spring-mass
+/// orbit is a member of. A walk (no flight) keeps the bouncing start: it
+/// would hold a foot on the ground under each ballistic arc of the orbit
+/// (figs. 15 and 18's `s1 d s2 d` took 188 and 172 iterations from the
+/// mapped orbit, 100 and 54 from the bouncing family).
+pub fn start_spec_for(index: usize, spec: &ProblemSpec, structure: &Structure) -> StartSpec {
+    let s = start_spec(index, spec.seed);
+    let flight = structure.phases().contains(&PhaseKind::Flight);
+    if s.kind == GuessKind::Bouncing
+        && s.perturbation.is_none()
+        && flight
+        && spring_mass_orbit(spec).is_some_and(|o| o.is_ok())
+    {
+        StartSpec {
+            kind: GuessKind::SpringMass,
+            perturbation: None,
+        }
+    } else {
+        s
+    }
+}
+
+/// Share of F_max taken as the spring-mass start's peak leg force: the
+/// cheapest work-free gait has the largest peak force ([`slip`]), and the
+/// start stays inside the bound by the guesses' usual margin.
+pub const SPRING_MASS_PEAK_FORCE_SHARE: f64 = 0.95;
+
+/// The spring-mass running orbit of `spec` at its V and D
+/// ([`slip::SlipTarget`]): peak force [`SPRING_MASS_PEAK_FORCE_SHARE`] ·
+/// F_max, rest length at most 0.985 l_max (as the other guesses' legs),
+/// lowest leg length 0.01 above `min_leg_length`. `None` for a leg without
+/// a series spring or a free stride.
+pub fn spring_mass_orbit(spec: &ProblemSpec) -> Option<Result<slip::SlipOrbit, slip::SlipError>> {
+    let crate::model::LegModel::SpringyTelescoping { stiffness } = spec.model.leg_model() else {
+        return None;
+    };
+    if spec.free_stride {
+        return None;
+    }
+    Some(
+        slip::SlipTarget {
+            stiffness,
+            speed: spec.speed,
+            stride_length: spec.stride_length,
+            peak_force: SPRING_MASS_PEAK_FORCE_SHARE * spec.max_leg_force,
+            max_leg_length: 0.985 * spec.max_leg_length,
+            min_leg_length: spec.min_leg_length.map(|m| m + 0.01),
+        }
+        .solve(),
+    )
+}
+
+/// The spring-mass start on `layout`: the orbit laid out on `s1 f s2 f`
+/// (leg 1 touches down at t = 0, x = 0), mapped onto any other structure by
+/// the cross-structure map ([`super::cross::cross_point`]; missing phases
+/// get a short span). `None` when no orbit exists (the caller falls back
+/// to the bouncing family) or D is free. Its peak force is clipped to
+/// 0.98 F_max (as the other guesses) if `spec` and `options` disagree.
+fn spring_mass_point(
+    layout: &Layout,
+    spec: &ProblemSpec,
+    options: &TranscriptionOptions,
+) -> Option<Vec<f64>> {
+    if layout.free_stride.is_some() {
+        return None;
+    }
+    let orbit = spring_mass_orbit(spec)?.ok()?;
+    let intervals = |want: fn(PhaseKind) -> bool| {
+        layout
+            .phases
+            .iter()
+            .find(|p| want(p.kind))
+            .map(|p| p.intervals)
+    };
+    let singles = intervals(PhaseKind::is_single_stance)?;
+    let doubles = intervals(|k| k == PhaseKind::Double).unwrap_or(singles);
+    let running = Structure::running();
+    let run = Layout::new(
+        &running,
+        singles,
+        doubles,
+        layout.stride_length,
+        layout.period,
+        layout.per_contact,
+    );
+    let d = layout.stride_length;
+    let foot = [-orbit.touchdown[0], -orbit.touchdown[0] + 0.5 * d];
+    let samples = orbit.stance_samples(singles);
+    let lift_off = *samples.last().expect("n + 1 samples");
+    let mut x = vec![0.0; run.n];
+    x[run.foot[0]] = foot[0];
+    x[run.foot[1]] = foot[1];
+    for (p, ph) in run.phases.iter().enumerate() {
+        // s1 f s2 f: phase p belongs to step p / 2, whose foot is foot[p / 2]
+        let base = foot[p / 2];
+        if ph.kind == PhaseKind::Flight {
+            x[ph.duration] = orbit.flight_time;
+            let b = ph.node(0);
+            x[b] = base + lift_off[0];
+            x[b + 1..b + 4].copy_from_slice(&lift_off[1..]);
+            continue;
+        }
+        x[ph.duration] = orbit.stance_time;
+        for (k, s) in samples.iter().enumerate() {
+            let b = ph.node(k);
+            x[b] = base + s[0];
+            x[b + 1..b + 4].copy_from_slice(&s[1..]);
+            x[ph.force(k, 0)] = orbit.leg_force(s).min(0.98 * options.max_leg_force);
+            if let Some(j) = ph.force_rate(k, 0) {
+                let r = orbit.leg_force_rate(s);
+                x[j] = match options.force_rate_max {
+                    Some(m) => r.clamp(-0.95 * m, 0.95 * m),
+                    None => r,
+                };
+            }
+        }
+    }
+    if layout.structure == running {
+        return Some(x);
+    }
+    let seed = super::warm::Seed::new(&run, x);
+    super::cross::cross_point(&seed, layout, options.max_leg_force, options.min_stance_time).ok()
+}
+
 /// Build the starting vector for `layout` at speed `speed`.
 pub fn initial_point(
     layout: &Layout,
@@ -66,11 +206,16 @@ pub fn initial_point(
     let d = layout.stride_length;
     let kinds: Vec<PhaseKind> = layout.phases.iter().map(|p| p.kind).collect();
     let mut rng = start.perturbation.map(ChaCha8Rng::seed_from_u64);
+    if start.kind == GuessKind::SpringMass {
+        if let Some(x) = spring_mass_point(layout, spec, options) {
+            return x;
+        }
+    }
 
     // durations by family
     let (f_share, d_share) = match start.kind {
         GuessKind::Pendular => (0.005, 0.02),
-        GuessKind::Bouncing => (0.2, 0.2),
+        GuessKind::Bouncing | GuessKind::SpringMass => (0.2, 0.2),
         GuessKind::Level => (0.005, 0.08),
     };
     let mut dur: Vec<f64> = kinds
@@ -166,7 +311,7 @@ pub fn initial_point(
         let x = speed * t;
         match start.kind {
             GuessKind::Pendular => arc(x - nearest(x, 0)).min(arc(x - nearest(x, 1))),
-            GuessKind::Bouncing => {
+            GuessKind::Bouncing | GuessKind::SpringMass => {
                 let ph = 2.0 * std::f64::consts::PI * (t - t_mid1) / (0.5 * t_total);
                 y_low + amp * (1.0 - ph.cos())
             }
