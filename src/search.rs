@@ -129,6 +129,59 @@ pub fn dominated(it: &nlp::IterateInfo, best: f64) -> bool {
         && it.objective - it.complementarity_gap > best + PRUNE_MARGIN * best.abs() + 1e-6
 }
 
+/// A lower bound on the objective of every gait of `structure` for `spec`,
+/// known before solving: the ε-floor of a smoothed work cost (supplement
+/// §2.1). With P = F_m v_m the smoothed rate is
+/// (b₁ − b₂)/2 · P + (b₁ + b₂)/2 · √(P² + ε²) ≥ (b₁ − b₂)/2 · P + (b₁ + b₂)/2 · ε
+/// for every leg on the ground. Over a periodic level stride the muscles'
+/// net work ∫ P dt is zero (the body's energy and, for a springy leg, the
+/// spring's, which is zero at touchdown and lift-off, return to their
+/// start), so the cost is at least (b₁ + b₂)/2 · ε times the legs' total
+/// ground time. A structure without flight has a leg on the ground at
+/// every instant, so that time is at least T: the floor is
+/// Σ w (b₁ + b₂)/2 · ε · T, per distance (÷ D = ÷ V T) with a free stride.
+/// `None` for a structure with a flight (its ground time has no bound
+/// above zero) and for a cost with a term that may be negative (only work
+/// and force-power terms, both ≥ 0, are counted). The collocation's
+/// quadrature integrates a constant exactly, so the floor holds for the
+/// NLP's objective up to the discrete net work (≈ 1e-13 at the springy
+/// k = 16 optimum), far inside [`PRUNE_MARGIN`].
+pub fn objective_floor(spec: &ProblemSpec, structure: &Structure) -> Option<f64> {
+    use crate::cost::CostTerm;
+    if structure
+        .phases()
+        .contains(&crate::gait::structure::PhaseKind::Flight)
+    {
+        return None;
+    }
+    let mut rate = 0.0;
+    for (w, term) in &spec.cost_model().terms {
+        match term {
+            CostTerm::Work { b1, b2, smoothing } => rate += w * 0.5 * (b1 + b2) * smoothing,
+            CostTerm::ForcePower { .. } => {}
+            _ => return None,
+        }
+        if *w < 0.0 {
+            return None;
+        }
+    }
+    let per_stride = rate * spec.period();
+    Some(if spec.free_stride {
+        rate / spec.speed
+    } else {
+        per_stride
+    })
+    .filter(|f| *f > 0.0)
+}
+
+/// Whether a structure whose [`objective_floor`] is `floor` cannot reach
+/// the incumbent `best`: the floor exceeds it by [`PRUNE_MARGIN`] (the
+/// margin of [`dominated`]). Its starts stop at their first iteration as
+/// `pruned`.
+pub fn floor_dominated(floor: Option<f64>, best: f64) -> bool {
+    floor.is_some_and(|f| best.is_finite() && f > best + PRUNE_MARGIN * best.abs() + 1e-6)
+}
+
 /// Progress reported while the search runs.
 #[derive(Debug, Clone)]
 pub enum ProgressEvent {
@@ -576,7 +629,15 @@ pub fn optimize_against(
             cross: None,
         })
     });
-    let mut jobs: Vec<Job> = warm_jobs.chain(cold_jobs).collect();
+    // spring-mass starts run first among the cold ones (a stable
+    // partition; warm seeds stay ahead): they reach the springy optimum in
+    // tens of iterations, and the incumbent they set prunes the other
+    // starts ([`floor_dominated`], [`dominated`]) from their beginning
+    let (mut cold_first, cold_rest): (Vec<Job>, Vec<Job>) = cold_jobs.partition(|j| {
+        start_spec_for(j.start, spec, &j.structure).kind == GuessKind::SpringMass
+    });
+    cold_first.extend(cold_rest);
+    let mut jobs: Vec<Job> = warm_jobs.chain(cold_first).collect();
     // polish rounds add to the total as they are launched
     let total = AtomicUsize::new(jobs.len());
     progress(&ProgressEvent::Started { total: jobs.len() });
@@ -598,8 +659,10 @@ pub fn optimize_against(
         let mut nlp_opts = base_opts.clone();
         if !opts.keep_dominated_starts {
             let inc = Arc::clone(&incumbent);
+            let floor = objective_floor(spec, &job.structure);
             nlp_opts.monitor = Some(Arc::new(move |it: &nlp::IterateInfo| {
-                dominated(it, f64::from_bits(inc.load(Ordering::Relaxed)))
+                let best = f64::from_bits(inc.load(Ordering::Relaxed));
+                floor_dominated(floor, best) || dominated(it, best)
             }));
         }
         if let Some(d) = opts.deadline {
