@@ -10,8 +10,7 @@ use crate::spec::{ProblemSpec, SpecError};
 use crate::transcription::warm::Multipliers;
 use crate::transcription::{
     guess::start_spec_for, transcribe, transcribe_cross, transcribe_warm, GuessKind, Layout, Seed,
-    StartSpec,
-    TranscriptionError,
+    StartSpec, TranscriptionError,
 };
 use rayon::prelude::*;
 use serde::Serialize;
@@ -391,7 +390,11 @@ impl Job<'_> {
         match (self.warm, &self.cross) {
             (Some(seed), _) => transcribe_warm(spec, seed),
             (None, Some(seed)) => transcribe_cross(spec, &self.structure, seed),
-            (None, None) => transcribe(spec, &self.structure, start_spec_for(self.start, spec, &self.structure)),
+            (None, None) => transcribe(
+                spec,
+                &self.structure,
+                start_spec_for(self.start, spec, &self.structure),
+            ),
         }
     }
 
@@ -633,9 +636,8 @@ pub fn optimize_against(
     // partition; warm seeds stay ahead): they reach the springy optimum in
     // tens of iterations, and the incumbent they set prunes the other
     // starts ([`floor_dominated`], [`dominated`]) from their beginning
-    let (mut cold_first, cold_rest): (Vec<Job>, Vec<Job>) = cold_jobs.partition(|j| {
-        start_spec_for(j.start, spec, &j.structure).kind == GuessKind::SpringMass
-    });
+    let (mut cold_first, cold_rest): (Vec<Job>, Vec<Job>) = cold_jobs
+        .partition(|j| start_spec_for(j.start, spec, &j.structure).kind == GuessKind::SpringMass);
     cold_first.extend(cold_rest);
     let mut jobs: Vec<Job> = warm_jobs.chain(cold_first).collect();
     // polish rounds add to the total as they are launched

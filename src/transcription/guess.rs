@@ -188,7 +188,13 @@ fn spring_mass_point(
         return Some(x);
     }
     let seed = super::warm::Seed::new(&run, x);
-    super::cross::cross_point(&seed, layout, options.max_leg_force, options.min_stance_time).ok()
+    super::cross::cross_point(
+        &seed,
+        layout,
+        options.max_leg_force,
+        options.min_stance_time,
+    )
+    .ok()
 }
 
 /// Build the starting vector for `layout` at speed `speed`.

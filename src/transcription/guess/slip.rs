@@ -284,13 +284,3 @@ impl SlipOrbit {
         out
     }
 }
-
-#[cfg(test)]
-mod probe {
-    use super::*;
-    #[test]
-    fn probe_k16() {
-        let o = SlipTarget { stiffness: 16.0, speed: 1.0, stride_length: 2.4, peak_force: 2.85, max_leg_length: 0.985, min_leg_length: None }.solve();
-        println!("{o:?}");
-    }
-}
