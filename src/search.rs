@@ -9,8 +9,8 @@ use crate::solution::{decode, Gait};
 use crate::spec::{ProblemSpec, SpecError};
 use crate::transcription::warm::Multipliers;
 use crate::transcription::{
-    start_spec, transcribe, transcribe_cross, transcribe_warm, GuessKind, Layout, Seed,
-    TranscriptionError,
+    guess::start_spec_for, transcribe, transcribe_cross, transcribe_warm, GuessKind, Layout, Seed,
+    StartSpec, TranscriptionError,
 };
 use rayon::prelude::*;
 use serde::Serialize;
@@ -72,7 +72,7 @@ pub const POLISH_ROUNDS: usize = 2;
 /// Index of the extra cold start that the first polish round adds to every
 /// structure other than the winner's, in a search without warm seeds that
 /// ran `cold_starts` cold starts: the next *bouncing* start of the start
-/// sequence ([`start_spec`]; index ≥ 3, so randomly perturbed with the
+/// sequence ([`crate::transcription::start_spec`]; index ≥ 3, so randomly perturbed with the
 /// spec's seed, hence deterministic). A polish start is the winner's gait
 /// and keeps its left–right symmetry, so it cannot reach an asymmetric
 /// optimum of a neighbouring structure such as fig. 6a's walk with one
@@ -126,6 +126,59 @@ pub fn dominated(it: &nlp::IterateInfo, best: f64) -> bool {
         && it.primal_infeasibility <= 1e-6
         && it.dual_infeasibility <= 1e-3
         && it.objective - it.complementarity_gap > best + PRUNE_MARGIN * best.abs() + 1e-6
+}
+
+/// A lower bound on the objective of every gait of `structure` for `spec`,
+/// known before solving: the ε-floor of a smoothed work cost (supplement
+/// §2.1). With P = F_m v_m the smoothed rate is
+/// (b₁ − b₂)/2 · P + (b₁ + b₂)/2 · √(P² + ε²) ≥ (b₁ − b₂)/2 · P + (b₁ + b₂)/2 · ε
+/// for every leg on the ground. Over a periodic level stride the muscles'
+/// net work ∫ P dt is zero (the body's energy and, for a springy leg, the
+/// spring's, which is zero at touchdown and lift-off, return to their
+/// start), so the cost is at least (b₁ + b₂)/2 · ε times the legs' total
+/// ground time. A structure without flight has a leg on the ground at
+/// every instant, so that time is at least T: the floor is
+/// Σ w (b₁ + b₂)/2 · ε · T, per distance (÷ D = ÷ V T) with a free stride.
+/// `None` for a structure with a flight (its ground time has no bound
+/// above zero) and for a cost with a term that may be negative (only work
+/// and force-power terms, both ≥ 0, are counted). The collocation's
+/// quadrature integrates a constant exactly, so the floor holds for the
+/// NLP's objective up to the discrete net work (≈ 1e-13 at the springy
+/// k = 16 optimum), far inside [`PRUNE_MARGIN`].
+pub fn objective_floor(spec: &ProblemSpec, structure: &Structure) -> Option<f64> {
+    use crate::cost::CostTerm;
+    if structure
+        .phases()
+        .contains(&crate::gait::structure::PhaseKind::Flight)
+    {
+        return None;
+    }
+    let mut rate = 0.0;
+    for (w, term) in &spec.cost_model().terms {
+        match term {
+            CostTerm::Work { b1, b2, smoothing } => rate += w * 0.5 * (b1 + b2) * smoothing,
+            CostTerm::ForcePower { .. } => {}
+            _ => return None,
+        }
+        if *w < 0.0 {
+            return None;
+        }
+    }
+    let per_stride = rate * spec.period();
+    Some(if spec.free_stride {
+        rate / spec.speed
+    } else {
+        per_stride
+    })
+    .filter(|f| *f > 0.0)
+}
+
+/// Whether a structure whose [`objective_floor`] is `floor` cannot reach
+/// the incumbent `best`: the floor exceeds it by [`PRUNE_MARGIN`] (the
+/// margin of [`dominated`]). Its starts stop at their first iteration as
+/// `pruned`.
+pub fn floor_dominated(floor: Option<f64>, best: f64) -> bool {
+    floor.is_some_and(|f| best.is_finite() && f > best + PRUNE_MARGIN * best.abs() + 1e-6)
 }
 
 /// Progress reported while the search runs.
@@ -337,7 +390,11 @@ impl Job<'_> {
         match (self.warm, &self.cross) {
             (Some(seed), _) => transcribe_warm(spec, seed),
             (None, Some(seed)) => transcribe_cross(spec, &self.structure, seed),
-            (None, None) => transcribe(spec, &self.structure, start_spec(self.start, spec.seed)),
+            (None, None) => transcribe(
+                spec,
+                &self.structure,
+                start_spec_for(self.start, spec, &self.structure),
+            ),
         }
     }
 
@@ -394,6 +451,19 @@ fn warm_options(o: &mut nlp::Options, duals: Option<&Multipliers>) {
             o.warm_start_bound_frac = WARM_DUAL_BOUND_PUSH;
             o.warm_start_mult_bound_push = WARM_DUAL_BOUND_PUSH;
         }
+    }
+}
+
+/// The solver options of cold start `start`: the defaults, except that the
+/// spring-mass start ([`GuessKind::SpringMass`]) is primal-only warm
+/// ([`WARM_MU_INIT`], [`WARM_BOUND_PUSH`]). It is a work-free gait whose
+/// smoothed cost is within ~10 % of the springy optimum; the cold μ₀ = 0.1
+/// pulled it to 50 × that cost in three iterations (springy k = 16,
+/// `s1 f s2 f`: 246 iterations cold, as many as the other families; 25
+/// warm).
+pub fn cold_start_options(o: &mut nlp::Options, start: StartSpec) {
+    if start.kind == GuessKind::SpringMass {
+        warm_options(o, None);
     }
 }
 
@@ -562,7 +632,14 @@ pub fn optimize_against(
             cross: None,
         })
     });
-    let mut jobs: Vec<Job> = warm_jobs.chain(cold_jobs).collect();
+    // spring-mass starts run first among the cold ones (a stable
+    // partition; warm seeds stay ahead): they reach the springy optimum in
+    // tens of iterations, and the incumbent they set prunes the other
+    // starts ([`floor_dominated`], [`dominated`]) from their beginning
+    let (mut cold_first, cold_rest): (Vec<Job>, Vec<Job>) = cold_jobs
+        .partition(|j| start_spec_for(j.start, spec, &j.structure).kind == GuessKind::SpringMass);
+    cold_first.extend(cold_rest);
+    let mut jobs: Vec<Job> = warm_jobs.chain(cold_first).collect();
     // polish rounds add to the total as they are launched
     let total = AtomicUsize::new(jobs.len());
     progress(&ProgressEvent::Started { total: jobs.len() });
@@ -584,21 +661,25 @@ pub fn optimize_against(
         let mut nlp_opts = base_opts.clone();
         if !opts.keep_dominated_starts {
             let inc = Arc::clone(&incumbent);
+            let floor = objective_floor(spec, &job.structure);
             nlp_opts.monitor = Some(Arc::new(move |it: &nlp::IterateInfo| {
-                dominated(it, f64::from_bits(inc.load(Ordering::Relaxed)))
+                let best = f64::from_bits(inc.load(Ordering::Relaxed));
+                floor_dominated(floor, best) || dominated(it, best)
             }));
         }
         if let Some(d) = opts.deadline {
             let left = d.saturating_duration_since(Instant::now());
             nlp_opts.max_wall_time = Some(nlp_opts.max_wall_time.map_or(left, |t| t.min(left)));
         }
-        let start = start_spec(job.start, spec.seed);
+        let start = start_spec_for(job.start, spec, &job.structure);
         let problem = job.transcribe(spec).map_err(Skipped::Invalid)?;
         let duals = job.warm.and_then(|s| s.multipliers_for(&problem.layout));
         if job.seeded() {
             // a polish start is primal-only warm: its source is a converged
             // gait, whose multipliers belong to another layout
             warm_options(&mut nlp_opts, duals);
+        } else {
+            cold_start_options(&mut nlp_opts, start);
         }
         if cancelled() || past_deadline() {
             return Err(Skipped::NotStarted);
