@@ -117,8 +117,11 @@ fn node_pass_matches_reference(nlp: &GaitNlp, label: &str) {
     assert!(checked > 0, "{label}: no stance node checked");
 }
 
-#[test]
-fn node_hessian_chain_rule_matches_hyper_dual_reference() {
+/// Every model with every cost (work, generalized with g = (v − 0.5)² + 0.3,
+/// Minetti–Alexander, force-power, a weighted sum), F0 = 3 and v_max = 1.5;
+/// kneed legs kept away from the regularised singularity at the start.
+/// `kneed_extra` sets what one test adds for the kneed models.
+fn every_model_and_cost(kneed_extra: impl Fn(&mut ProblemSpec)) -> Vec<(String, ProblemSpec)> {
     let costs = [
         ("work", None),
         ("generalized", Some("(v-0.5)^2")),
@@ -126,48 +129,7 @@ fn node_hessian_chain_rule_matches_hyper_dual_reference() {
         ("force-power", None),
         ("0.75*work + 0.25*force-power", None),
     ];
-    for kind in ModelKind::ALL {
-        for (cost, g) in costs {
-            let mut spec = base();
-            spec.model.kind = kind;
-            spec.cost = cost.parse().unwrap();
-            if let Some(g) = g {
-                spec.g = g.parse().unwrap();
-                spec.g_constant = 0.3;
-            }
-            spec.f0 = Some(3.0);
-            spec.vmax = Some(1.5);
-            if kind == ModelKind::Kneed || kind == ModelKind::SpringyKneed {
-                spec.max_leg_length = 0.95;
-                spec.model.knee_regularization = Some(1e-4);
-                spec.max_knee_moment = Some(0.6);
-                spec.force_velocity = Some(ForceVelocityKind::MinettiAlexander);
-            } else {
-                spec.force_velocity = Some(ForceVelocityKind::Linear);
-            }
-            let label = format!("{kind} / {cost}");
-            spec.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
-            for s in [Structure::running(), Structure::walking()] {
-                for start in [0usize, 4] {
-                    let nlp = transcribe(&spec, &s, start_spec(start, 7))
-                        .unwrap_or_else(|e| panic!("{label}, {s}: {e}"));
-                    assert!(!nlp.node.path.is_empty(), "{label}: path rows exercised");
-                    node_pass_matches_reference(&nlp, &format!("{label}, {s}, start {start}"));
-                }
-            }
-        }
-    }
-}
-
-#[test]
-fn every_model_with_every_cost() {
-    let costs = [
-        ("work", None),
-        ("generalized", Some("(v-0.5)^2")),
-        ("minetti-alexander", None),
-        ("force-power", None),
-        ("0.75*work + 0.25*force-power", None),
-    ];
+    let mut out = Vec::new();
     for kind in ModelKind::ALL {
         for (cost, g) in costs {
             let mut spec = base();
@@ -181,16 +143,42 @@ fn every_model_with_every_cost() {
             spec.vmax = Some(1.5);
             spec.beta = 2.0;
             if kind == ModelKind::Kneed || kind == ModelKind::SpringyKneed {
-                // keep the legs away from the regularised singularity at the start
                 spec.max_leg_length = 0.95;
                 spec.model.knee_regularization = Some(1e-4);
+                kneed_extra(&mut spec);
             }
-            check(
-                &spec,
-                &[Structure::running(), Structure::walking()],
-                &format!("{kind} / {cost}"),
-            );
+            out.push((format!("{kind} / {cost}"), spec));
         }
+    }
+    out
+}
+
+#[test]
+fn node_hessian_chain_rule_matches_hyper_dual_reference() {
+    let specs = every_model_and_cost(|spec| {
+        spec.max_knee_moment = Some(0.6);
+        spec.force_velocity = Some(ForceVelocityKind::MinettiAlexander);
+    });
+    for (label, mut spec) in specs {
+        if spec.force_velocity.is_none() {
+            spec.force_velocity = Some(ForceVelocityKind::Linear);
+        }
+        spec.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
+        for s in [Structure::running(), Structure::walking()] {
+            for start in [0usize, 4] {
+                let nlp = transcribe(&spec, &s, start_spec(start, 7))
+                    .unwrap_or_else(|e| panic!("{label}, {s}: {e}"));
+                assert!(!nlp.node.path.is_empty(), "{label}: path rows exercised");
+                node_pass_matches_reference(&nlp, &format!("{label}, {s}, start {start}"));
+            }
+        }
+    }
+}
+
+#[test]
+fn every_model_with_every_cost() {
+    for (label, spec) in every_model_and_cost(|_| {}) {
+        check(&spec, &[Structure::running(), Structure::walking()], &label);
     }
 }
 

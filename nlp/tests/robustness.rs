@@ -306,25 +306,7 @@ fn restoration_phase_recovers() {
     // (the classic stall of infeasible IPMs); the filter line search falls back
     // to the restoration phase, which returns, and the regular iteration then
     // converges to x = (1, 0, 1/2), f* = 1.
-    let p = Prob {
-        n: 3,
-        m: 2,
-        xl: vec![-0.45, 0.0, 0.0],
-        xu: vec![INF; 3],
-        gl: vec![1.0, 0.5],
-        gu: vec![1.0, 0.5],
-        x0: vec![-0.3, 0.5, 2.0],
-        f: Box::new(|x| x[0]),
-        grad: Box::new(|_, g| g.copy_from_slice(&[1.0, 0.0, 0.0])),
-        g: Box::new(|x, g| {
-            g[0] = x[0] * x[0] - x[1];
-            g[1] = x[0] - x[2];
-        }),
-        js: vec![(0, 0), (0, 1), (1, 0), (1, 2)],
-        jac: Box::new(|x, v| v.copy_from_slice(&[2.0 * x[0], -1.0, 1.0, -1.0])),
-        hs: vec![(0, 0)],
-        hess: Box::new(|_, _, l, v| v[0] = 2.0 * l[0]),
-    };
+    let p = wachter_biegler_bounded();
     let opts = Options {
         verbose: true,
         ..Options::default()
