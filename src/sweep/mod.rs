@@ -328,8 +328,12 @@ pub fn run(
                 let values = plan.grid.values(idx);
                 let res =
                     point::solve_point_at(spec, &values, &plan.structures, nb, step, &cont, opts);
-                // a point the interrupt cut short is not journaled: --resume redoes it
-                if stop_requested(opts) && res.rows.iter().any(|r| r.status == "cancelled") {
+                // a point the interrupt reached is not journaled: --resume
+                // redoes it. Not only a cancelled row marks one: a cold net
+                // cut short leaves its structure's warm row converged but
+                // without the net's optimum (an interrupted run then kept a
+                // walk 4.6e-4 above the uninterrupted one's; sweep_cli).
+                if stop_requested(opts) {
                     interrupted = true;
                     break;
                 }
