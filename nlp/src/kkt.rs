@@ -17,6 +17,7 @@
 //! is then nearly always still indefinite, and the failed trial cost one
 //! refactorisation per iteration.
 
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 use clarabel::algebra::CscMatrix;
@@ -97,17 +98,57 @@ pub(crate) struct KktSystem {
     pub max_refinement: usize,
 }
 
-impl KktSystem {
-    /// `hess`: internal lower-triangle triplets (row >= col) over `nv`
-    /// primal variables; `jac`: `(row < m, col < nv)`.
-    pub fn new(
-        nv: usize,
-        m: usize,
-        hess: &[(usize, usize)],
-        jac: &[(usize, usize)],
-        max_refinement: usize,
-    ) -> Result<Self, String> {
-        let t0 = Instant::now();
+/// The symbolic part of a KKT system, a function of the Hessian and
+/// Jacobian patterns alone: the upper-triangle CSC pattern, where each
+/// source entry lands, and QDLDL's AMD ordering. Every start of one gait
+/// structure has the same patterns, and building this took about 10 % of a
+/// fig. 4d start (AMD 3 %), so it is kept for the next start
+/// ([`SYMBOLIC_CACHE_SIZE`] patterns, most recent first).
+struct Symbolic {
+    nv: usize,
+    m: usize,
+    hess: Vec<(usize, usize)>,
+    jac: Vec<(usize, usize)>,
+    colptr: Vec<usize>,
+    rowval: Vec<usize>,
+    /// Slot in `rowval` of each source: the dim diagonals, then the
+    /// Hessian, then the Jacobian entries.
+    slot_of: Vec<usize>,
+    perm: OnceLock<Vec<usize>>,
+}
+
+/// Patterns kept by [`Symbolic`]'s cache: a search's structures (3 to 6)
+/// and the restoration phase's, with room to spare. About 1 MB each at 240
+/// intervals.
+pub const SYMBOLIC_CACHE_SIZE: usize = 8;
+
+static SYMBOLIC: Mutex<Vec<Arc<Symbolic>>> = Mutex::new(Vec::new());
+
+/// The cached symbolic part of exactly these patterns, if any (compared
+/// entry by entry: no hash can alias two patterns).
+fn symbolic_lookup(
+    nv: usize,
+    m: usize,
+    hess: &[(usize, usize)],
+    jac: &[(usize, usize)],
+) -> Option<Arc<Symbolic>> {
+    let mut cache = SYMBOLIC.lock().unwrap_or_else(|e| e.into_inner());
+    let i = cache
+        .iter()
+        .position(|s| s.nv == nv && s.m == m && s.hess == hess && s.jac == jac)?;
+    let s = cache.remove(i);
+    cache.insert(0, s.clone());
+    Some(s)
+}
+
+fn symbolic_insert(s: Arc<Symbolic>) {
+    let mut cache = SYMBOLIC.lock().unwrap_or_else(|e| e.into_inner());
+    cache.insert(0, s);
+    cache.truncate(SYMBOLIC_CACHE_SIZE);
+}
+
+impl Symbolic {
+    fn build(nv: usize, m: usize, hess: &[(usize, usize)], jac: &[(usize, usize)]) -> Symbolic {
         let dim = nv + m;
         // Sources: 0..dim diagonals, then Hessian, then Jacobian triplets, each
         // mapped to an upper-triangle (row, col). Bucket by column (counting
@@ -156,6 +197,37 @@ impl KktSystem {
             }
             colptr[c + 1] = rowval.len();
         }
+        Symbolic {
+            nv,
+            m,
+            hess: hess.to_vec(),
+            jac: jac.to_vec(),
+            colptr,
+            rowval,
+            slot_of,
+            perm: OnceLock::new(),
+        }
+    }
+}
+
+impl KktSystem {
+    /// `hess`: internal lower-triangle triplets (row >= col) over `nv`
+    /// primal variables; `jac`: `(row < m, col < nv)`.
+    pub fn new(
+        nv: usize,
+        m: usize,
+        hess: &[(usize, usize)],
+        jac: &[(usize, usize)],
+        max_refinement: usize,
+    ) -> Result<Self, String> {
+        let t0 = Instant::now();
+        let dim = nv + m;
+        let cached = symbolic_lookup(nv, m, hess, jac);
+        let sym = match &cached {
+            Some(s) => s.clone(),
+            None => Arc::new(Symbolic::build(nv, m, hess, jac)),
+        };
+        let (colptr, rowval, slot_of) = (sym.colptr.clone(), sym.rowval.clone(), &sym.slot_of);
         let nnz = rowval.len();
         let vals = vec![0.0; nnz];
         let mut init = vals.clone();
@@ -167,13 +239,19 @@ impl KktSystem {
         for s in signs.iter_mut().skip(nv) {
             *s = -1;
         }
-        let settings = QDLDLSettingsBuilder::default()
-            .logical(true)
-            .regularize_enable(false)
-            .Dsigns(signs)
-            .build()
-            .map_err(|e| e.to_string())?;
+        let mut builder = QDLDLSettingsBuilder::default();
+        builder.logical(true).regularize_enable(false).Dsigns(signs);
+        // a pattern seen before: its AMD ordering again (the ordering is a
+        // function of the pattern alone)
+        if let Some(perm) = sym.perm.get() {
+            builder.perm(perm.clone());
+        }
+        let settings = builder.build().map_err(|e| e.to_string())?;
         let factor = QDLDLFactorisation::new(&kmat, Some(settings)).map_err(|e| e.to_string())?;
+        if cached.is_none() {
+            let _ = sym.perm.set(factor.perm.clone());
+            symbolic_insert(sym.clone());
+        }
         Ok(KktSystem {
             nv,
             dim,
@@ -416,7 +494,34 @@ impl KktSystem {
 
 #[cfg(test)]
 mod tests {
-    use super::max_abs_and_finite;
+    use super::{max_abs_and_finite, symbolic_lookup, KktSystem};
+
+    #[test]
+    fn a_second_system_of_one_pattern_reuses_its_ordering_and_solves_alike() {
+        // a 3-variable, 2-row system whose pattern no other test builds:
+        // H = diag(2, 3, 4) + H[2][0] = 1, J = [[1, 1, 0], [0, 1, 1]]
+        let hess = [(0, 0), (1, 1), (2, 2), (2, 0)];
+        let jac = [(0, 0), (0, 1), (1, 1), (1, 2)];
+        let (h, j, diag) = ([2.0, 3.0, 4.0, 1.0], [1.0, 1.0, 1.0, 1.0], [0.5; 3]);
+        let solve = || {
+            let mut k = KktSystem::new(3, 2, &hess, &jac, 3).unwrap();
+            assert!(k.factorize(Some(&h), &diag, &j));
+            let mut x = vec![1.0, -2.0, 0.5, 3.0, -1.0];
+            k.solve(&mut x);
+            (k.factor.perm.clone(), x)
+        };
+        let first = solve();
+        assert!(
+            symbolic_lookup(3, 2, &hess, &jac).is_some(),
+            "the pattern is kept"
+        );
+        let second = solve();
+        // the same ordering, so the very same factorisation and solution
+        assert_eq!(first.0, second.0);
+        assert_eq!(first.1, second.1);
+        // another pattern is not mistaken for it
+        assert!(symbolic_lookup(3, 2, &hess[..3], &jac).is_none());
+    }
 
     #[test]
     fn max_abs_and_finite_sees_every_lane_and_every_non_finite_value() {
