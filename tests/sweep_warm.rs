@@ -218,7 +218,8 @@ fn the_secant_predictor_reaches_the_plain_warm_starts_optima() {
         assert_eq!(pred[i].2, same_branch, "step {i}: {pred:?}");
     }
     assert!(pred.iter().filter(|p| p.2).count() >= 2, "{pred:?}");
-    // not asserted: fewer iterations. Measured (deterministic): 72 warm
+    // not asserted: fewer iterations. Measured (before the asymmetric net
+    // changed this chain): 72 warm
     // iterations from the predictor against 60 from the neighbour on this
     // chain, though 7 % fewer on the bench-sweep map (README, Sweeps)
 }

@@ -602,12 +602,14 @@ pub fn solve_point_at(
         }
     };
     let mut results: Vec<Solved> = (0..structures.len()).map(solve).collect();
-    let winner_class = |res: &[Solved]| {
+    // the point's winner: its structure of least cost
+    fn winner_of(res: &[Solved]) -> Option<&Solution> {
         res.iter()
             .filter_map(|r| r.result.as_ref().ok())
             .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
-            .map(|s| s.gait.gait_class.name().to_string())
-    };
+    }
+    let winner_class =
+        |res: &[Solved]| winner_of(res).map(|s| s.gait.gait_class.name().to_string());
     // the triggered nets, except for structures clearly above the point's
     // best: their cold starts could only change the winner by finding an
     // optimum more than the margin below their own warm one
@@ -649,12 +651,7 @@ pub fn solve_point_at(
     }
     // an asymmetric winner: a near-tied rival branch (symmetric, mirrored
     // or another asymmetric walk) may be cheaper; only cold starts can tell
-    let winner_asymmetric = results
-        .iter()
-        .filter_map(|r| r.result.as_ref().ok())
-        .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
-        .is_some_and(|s| !s.gait.symmetric);
-    if winner_asymmetric {
+    if winner_of(&results).is_some_and(|s| !s.gait.symmetric) {
         for res in results.iter_mut().filter(|r| r.net.is_none()) {
             res.pending.get_or_insert(Net::Asymmetric);
         }
