@@ -229,6 +229,9 @@ pub struct StartOutcome {
     pub objective: f64,
     /// Interior-point iterations.
     pub iterations: usize,
+    /// Numerical LDLᵀ factorisations of the start, inertia-correcting
+    /// retries included.
+    pub factorizations: usize,
     /// Wall time of this solve.
     pub wall_time_s: f64,
     /// Phase durations reached, in stride order.
@@ -410,6 +413,17 @@ impl Job<'_> {
 /// 0.1 would first pull it back into the interior; the bound multipliers
 /// restart at 1, so μ₀ is not taken lower (a choice, not tuned).
 pub const WARM_MU_INIT: f64 = 1e-3;
+
+/// Initial barrier parameter μ₀ of a cross-structure polish start. Its
+/// source is a converged optimum (complementarity about 1e-9), and many of
+/// its bounds are nearly active (the leg straight on 87 % of fig. 11's
+/// stance nodes). At [`WARM_MU_INIT`] the barrier term, about μ per nearly
+/// active bound, outweighed the kneed walk's cost of 0.0087 forty-fold: the
+/// polish start climbed to 0.67 in ten iterations and ended at the 4× worse
+/// long-double-support walk, or reached the good one, as rounding fell. At
+/// 1e-4 it stays in the source's basin: fig. 11 keeps its walk and fig. 13a
+/// reaches a walk with double support 3.1 % below the zero-flight one.
+pub const POLISH_MU_INIT: f64 = 1e-4;
 
 /// Bound push κ₁ = κ₂ of a primal-only warm start (cold: 1e-2): the
 /// neighbour's active bounds (F = F_max, ε_t stances) stay nearly active.
@@ -678,6 +692,9 @@ pub fn optimize_against(
             // a polish start is primal-only warm: its source is a converged
             // gait, whose multipliers belong to another layout
             warm_options(&mut nlp_opts, duals);
+            if job.cross.is_some() {
+                nlp_opts.mu_init = POLISH_MU_INIT;
+            }
         } else {
             cold_start_options(&mut nlp_opts, start);
         }
@@ -715,6 +732,7 @@ pub fn optimize_against(
             cost: report.objective - problem.regularization(&report.x),
             objective: report.objective,
             iterations: report.stats.iterations,
+            factorizations: report.stats.factorizations,
             wall_time_s: t0.elapsed().as_secs_f64(),
             durations: problem
                 .layout
@@ -966,6 +984,7 @@ mod tests {
             cost: 1.0,
             objective: 1.0,
             iterations: 1,
+            factorizations: 1,
             wall_time_s: 0.0,
             durations: durations.to_vec(),
             foot_positions: feet,
