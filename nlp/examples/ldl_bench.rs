@@ -173,6 +173,152 @@ fn bench_qdldl(d: &Dump, b: &[f64]) -> Row {
     }
 }
 
+/// Upper bound on what a static-pattern up-looking LDLᵀ gains over QDLDL:
+/// QDLDL's numeric loop with each row's elimination reach (and the slot of
+/// each new L entry) computed once instead of at every factorisation. Same
+/// operations in the same order, so the same D bit for bit.
+struct StaticLdl {
+    n: usize,
+    ap: Vec<usize>,
+    ai: Vec<usize>,
+    lp: Vec<usize>,
+    li: Vec<usize>,
+    rp: Vec<usize>,
+    rc: Vec<usize>,
+    rs: Vec<usize>,
+    lx: Vec<f64>,
+    d: Vec<f64>,
+    dinv: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl StaticLdl {
+    /// `ap`, `ai`: P K Pᵀ upper triangle, sorted columns.
+    fn new(n: usize, ap: Vec<usize>, ai: Vec<usize>) -> StaticLdl {
+        const NONE: usize = usize::MAX;
+        let mut etree = vec![NONE; n];
+        let mut lnz = vec![0usize; n];
+        let mut work = vec![0usize; n];
+        for j in 0..n {
+            work[j] = j;
+            for &i0 in &ai[ap[j]..ap[j + 1]] {
+                let mut i = i0;
+                while work[i] != j {
+                    if etree[i] == NONE {
+                        etree[i] = j;
+                    }
+                    lnz[i] += 1;
+                    work[i] = j;
+                    i = etree[i];
+                }
+            }
+        }
+        let mut lp = vec![0; n + 1];
+        for i in 0..n {
+            lp[i + 1] = lp[i] + lnz[i];
+        }
+        let mut next = lp[..n].to_vec();
+        let mut li = vec![0; lp[n]];
+        let (mut rp, mut rc, mut rs) = (vec![0], Vec::new(), Vec::new());
+        let mut mark = vec![false; n];
+        let mut buf = Vec::new();
+        let mut yidx = Vec::new();
+        for k in 0..n {
+            yidx.clear();
+            for &b in &ai[ap[k]..ap[k + 1]] {
+                if b == k || mark[b] {
+                    continue;
+                }
+                buf.clear();
+                let mut i = b;
+                while i != NONE && i < k && !mark[i] {
+                    mark[i] = true;
+                    buf.push(i);
+                    i = etree[i];
+                }
+                yidx.extend(buf.iter().rev());
+            }
+            for &c in yidx.iter().rev() {
+                rc.push(c);
+                rs.push(next[c]);
+                li[next[c]] = k;
+                next[c] += 1;
+                mark[c] = false;
+            }
+            rp.push(rc.len());
+        }
+        let nnz = lp[n];
+        StaticLdl {
+            n,
+            ap,
+            ai,
+            lp,
+            li,
+            rp,
+            rc,
+            rs,
+            lx: vec![0.0; nnz],
+            d: vec![0.0; n],
+            dinv: vec![0.0; n],
+            y: vec![0.0; n],
+        }
+    }
+
+    fn factor(&mut self, ax: &[f64]) -> Option<usize> {
+        let mut pos = 0;
+        for k in 0..self.n {
+            let mut dk = 0.0;
+            for p in self.ap[k]..self.ap[k + 1] {
+                let i = self.ai[p];
+                if i == k {
+                    dk = ax[p];
+                } else {
+                    self.y[i] = ax[p];
+                }
+            }
+            for t in self.rp[k]..self.rp[k + 1] {
+                let (c, slot) = (self.rc[t], self.rs[t]);
+                let yc = self.y[c];
+                self.y[c] = 0.0;
+                let f = self.lp[c];
+                for (&x, &i) in self.lx[f..slot].iter().zip(&self.li[f..slot]) {
+                    self.y[i] -= x * yc;
+                }
+                let l = yc * self.dinv[c];
+                self.lx[slot] = l;
+                dk -= yc * l;
+            }
+            if dk == 0.0 {
+                return None;
+            }
+            if dk > 0.0 {
+                pos += 1;
+            }
+            self.d[k] = dk;
+            self.dinv[k] = 1.0 / dk;
+        }
+        Some(pos)
+    }
+}
+
+/// (factor ms, positive pivots) of [`StaticLdl`].
+fn bench_static(d: &Dump) -> (f64, usize) {
+    let (colptr, rowval, map) = permute(d, true);
+    let mut vals = vec![0.0; d.vals.len()];
+    for (k, &v) in d.vals.iter().enumerate() {
+        vals[map[k]] = v;
+    }
+    let mut f = StaticLdl::new(d.dim, colptr, rowval);
+    let mut ft = Vec::new();
+    let mut pos = 0;
+    for _ in 0..REPS {
+        let t = Instant::now();
+        pos = f.factor(&vals).unwrap_or(usize::MAX);
+        ft.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    (median(ft), pos)
+}
+
 fn bench_faer(d: &Dump, b: &[f64], supernodal: bool) -> Row {
     // simplicial factors the upper triangle as given; supernodal wants the
     // lower one (else faer transposes A on every factorisation)
@@ -332,6 +478,11 @@ fn main() {
             "  qdldl: {:.2} M multiply-adds, {:.2} GFlop/s",
             q.flops / 1e6,
             2.0 * q.flops / 1e6 / q.factor_ms
+        );
+        let (st_ms, st_pos) = bench_static(&d);
+        eprintln!(
+            "  static-pattern QDLDL loop: factor {st_ms:.2} ms ({:.2}x QDLDL), {st_pos} positive pivots",
+            q.factor_ms / st_ms
         );
         eprintln!("  faer AMD nnz(L) incl. diagonal: {}", faer_amd_fill(&d));
         let name = std::path::Path::new(&path)
