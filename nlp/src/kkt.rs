@@ -323,15 +323,13 @@ impl KktSystem {
             self.loaded_delta_w = delta_w;
         }
         self.factorizations += 1;
-        let ok = match self.factor.refactor() {
+        match self.factor.refactor() {
             Ok(()) => {
                 self.factor.positive_inertia() == self.nv
                     && self.factor.D.iter().all(|d| d.is_finite())
             }
             Err(_) => false,
-        };
-        scratch_dump(self, delta_w, ok);
-        ok
+        }
     }
 
     /// Factorize with inertia correction (W&B 2006 §3.1, Algorithm IC).
@@ -491,36 +489,6 @@ impl KktSystem {
             }
         }
         self.time += t0.elapsed();
-    }
-}
-
-// SCRATCH: dump KKT matrices for the LDL micro-benchmark (dropped later).
-fn scratch_dump(k: &KktSystem, delta_w: f64, ok: bool) {
-    use std::io::Write;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let Ok(dir) = std::env::var("GAITOPT_KKT_DUMP") else { return };
-    if k.dim < 1000 {
-        return;
-    }
-    let f = k.factorizations;
-    if !(f == 3 || f == 15 || f == 40 || (delta_w > 0.0 && f > 3 && f < 60)) {
-        return;
-    }
-    let i = N.fetch_add(1, Ordering::SeqCst);
-    if i >= 6 {
-        return;
-    }
-    let name = format!("{dir}/kkt_{i}_f{f}_dw{delta_w:.1e}_ok{}.bin", ok as u8);
-    let mut w = std::io::BufWriter::new(std::fs::File::create(name).unwrap());
-    for v in [k.nv, k.dim, k.rowval.len(), k.factor.positive_inertia()] {
-        w.write_all(&(v as u64).to_le_bytes()).unwrap();
-    }
-    for v in k.colptr.iter().chain(&k.rowval).chain(&k.factor.perm) {
-        w.write_all(&(*v as u64).to_le_bytes()).unwrap();
-    }
-    for v in &k.vals {
-        w.write_all(&v.to_le_bytes()).unwrap();
     }
 }
 
