@@ -342,7 +342,8 @@ fn bench_faer(d: &Dump, b: &[f64], supernodal: bool) -> Row {
         ..Default::default()
     };
     let symbolic: SymbolicCholesky<usize> =
-        factorize_symbolic_cholesky(sym_u, Side::Upper, SymmetricOrdering::Identity, params).unwrap();
+        factorize_symbolic_cholesky(sym_u, Side::Upper, SymmetricOrdering::Identity, params)
+            .unwrap();
     let par = Par::Seq;
     let req = StackReq::any_of(&[
         symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),

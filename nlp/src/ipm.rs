@@ -588,8 +588,15 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
     let lo = prob.lo.clone();
     let hi = prob.hi.clone();
     let mut stats = Stats::default();
-    let mut kkt = KktSystem::new(nv, m, &prob.hess, &prob.jac, opts.max_refinement_steps)
-        .map_err(SolveError::LinearSolver)?;
+    let mut kkt = KktSystem::new(
+        nv,
+        m,
+        &prob.hess,
+        &prob.jac,
+        opts.max_refinement_steps,
+        opts.linear_solver,
+    )
+    .map_err(SolveError::LinearSolver)?;
 
     // ---- work vectors (allocated once) ----
     let mut v = vec![0.0; nv];

@@ -1,4 +1,5 @@
-//! Primal-dual augmented KKT system (W&B 2006 eq. (13)) on Clarabel's QDLDL.
+//! Primal-dual augmented KKT system (W&B 2006 eq. (13)) on a sparse LDLᵀ
+//! ([`crate::linsolve`]).
 //!
 //! ```text
 //!     K = [ W + Σ + δ_w I    Jᵀ    ]   over (x, s | y)
@@ -21,7 +22,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 use clarabel::algebra::CscMatrix;
-use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
+
+use crate::linsolve::{Ldl, LinearSolver, Qdldl, StaticLdl, StaticSymbolic};
 
 /// Algorithm IC constants (W&B 2006 §3.1).
 const DELTA_W_0: f64 = 1e-4;
@@ -74,7 +76,7 @@ pub(crate) struct KktSystem {
     jac_slot: Vec<usize>,
     diag_slot: Vec<usize>,
     all_idx: Vec<usize>,
-    factor: QDLDLFactorisation<f64>,
+    factor: Box<dyn Ldl>,
     // work vectors for refinement
     b: Vec<f64>,
     r: Vec<f64>,
@@ -100,7 +102,8 @@ pub(crate) struct KktSystem {
 
 /// The symbolic part of a KKT system, a function of the Hessian and
 /// Jacobian patterns alone: the upper-triangle CSC pattern, where each
-/// source entry lands, and QDLDL's AMD ordering. Every start of one gait
+/// source entry lands, the AMD ordering and [`StaticLdl`]'s symbolic
+/// factorisation. Every start of one gait
 /// structure has the same patterns, and building this took about 10 % of a
 /// fig. 4d start (AMD 3 %), so it is kept for the next start
 /// ([`SYMBOLIC_CACHE_SIZE`] patterns, most recent first).
@@ -114,7 +117,10 @@ struct Symbolic {
     /// Slot in `rowval` of each source: the dim diagonals, then the
     /// Hessian, then the Jacobian entries.
     slot_of: Vec<usize>,
+    /// AMD ordering of the pattern (new → old), the one QDLDL computes
+    /// itself (default `amd` control).
     perm: OnceLock<Vec<usize>>,
+    static_ldl: OnceLock<Arc<StaticSymbolic>>,
 }
 
 /// Patterns kept by [`Symbolic`]'s cache: a search's structures (3 to 6)
@@ -206,7 +212,30 @@ impl Symbolic {
             rowval,
             slot_of,
             perm: OnceLock::new(),
+            static_ldl: OnceLock::new(),
         }
+    }
+
+    fn perm(&self) -> Result<&[usize], String> {
+        if let Some(p) = self.perm.get() {
+            return Ok(p);
+        }
+        let n = self.colptr.len() - 1;
+        let (p, _, _) = amd::order(n, &self.colptr, &self.rowval, &amd::Control::default())
+            .map_err(|e| format!("AMD ordering failed: {e:?}"))?;
+        Ok(self.perm.get_or_init(|| p))
+    }
+
+    fn static_ldl(&self) -> Result<Arc<StaticSymbolic>, String> {
+        if let Some(s) = self.static_ldl.get() {
+            return Ok(s.clone());
+        }
+        let s = Arc::new(StaticSymbolic::new(
+            &self.colptr,
+            &self.rowval,
+            self.perm()?,
+        ));
+        Ok(self.static_ldl.get_or_init(|| s).clone())
     }
 }
 
@@ -219,6 +248,7 @@ impl KktSystem {
         hess: &[(usize, usize)],
         jac: &[(usize, usize)],
         max_refinement: usize,
+        solver: LinearSolver,
     ) -> Result<Self, String> {
         let t0 = Instant::now();
         let dim = nv + m;
@@ -230,26 +260,18 @@ impl KktSystem {
         let (colptr, rowval, slot_of) = (sym.colptr.clone(), sym.rowval.clone(), &sym.slot_of);
         let nnz = rowval.len();
         let vals = vec![0.0; nnz];
-        let mut init = vals.clone();
-        for i in 0..dim {
-            init[slot_of[i]] = if i < nv { 1.0 } else { -1.0 };
-        }
-        let kmat = CscMatrix::new(dim, dim, colptr.clone(), rowval.clone(), init);
-        let mut signs = vec![1i8; dim];
-        for s in signs.iter_mut().skip(nv) {
-            *s = -1;
-        }
-        let mut builder = QDLDLSettingsBuilder::default();
-        builder.logical(true).regularize_enable(false).Dsigns(signs);
-        // a pattern seen before: its AMD ordering again (the ordering is a
-        // function of the pattern alone)
-        if let Some(perm) = sym.perm.get() {
-            builder.perm(perm.clone());
-        }
-        let settings = builder.build().map_err(|e| e.to_string())?;
-        let factor = QDLDLFactorisation::new(&kmat, Some(settings)).map_err(|e| e.to_string())?;
+        let factor: Box<dyn Ldl> = match solver {
+            LinearSolver::Qdldl => {
+                let mut init = vals.clone();
+                for i in 0..dim {
+                    init[slot_of[i]] = if i < nv { 1.0 } else { -1.0 };
+                }
+                let kmat = CscMatrix::new(dim, dim, colptr.clone(), rowval.clone(), init);
+                Box::new(Qdldl::new(&kmat, nv, sym.perm()?)?)
+            }
+            LinearSolver::StaticLdl => Box::new(StaticLdl::new(sym.static_ldl()?)),
+        };
         if cached.is_none() {
-            let _ = sym.perm.set(factor.perm.clone());
             symbolic_insert(sym.clone());
         }
         Ok(KktSystem {
@@ -323,13 +345,9 @@ impl KktSystem {
             self.loaded_delta_w = delta_w;
         }
         self.factorizations += 1;
-        match self.factor.refactor() {
-            Ok(()) => {
-                self.factor.positive_inertia() == self.nv
-                    && self.factor.D.iter().all(|d| d.is_finite())
-            }
-            Err(_) => false,
-        }
+        self.factor.refactor()
+            && self.factor.positive_inertia() == self.nv
+            && self.factor.d_finite()
     }
 
     /// Factorize with inertia correction (W&B 2006 §3.1, Algorithm IC).
@@ -494,33 +512,115 @@ impl KktSystem {
 
 #[cfg(test)]
 mod tests {
+    use std::sync::Arc;
+
     use super::{max_abs_and_finite, symbolic_lookup, KktSystem};
+    use crate::LinearSolver;
 
     #[test]
-    fn a_second_system_of_one_pattern_reuses_its_ordering_and_solves_alike() {
+    fn a_second_system_of_one_pattern_reuses_its_symbolic_part_and_solves_alike() {
         // a 3-variable, 2-row system whose pattern no other test builds:
         // H = diag(2, 3, 4) + H[2][0] = 1, J = [[1, 1, 0], [0, 1, 1]]
         let hess = [(0, 0), (1, 1), (2, 2), (2, 0)];
         let jac = [(0, 0), (0, 1), (1, 1), (1, 2)];
         let (h, j, diag) = ([2.0, 3.0, 4.0, 1.0], [1.0, 1.0, 1.0, 1.0], [0.5; 3]);
-        let solve = || {
-            let mut k = KktSystem::new(3, 2, &hess, &jac, 3).unwrap();
+        let solve = |solver| {
+            let mut k = KktSystem::new(3, 2, &hess, &jac, 3, solver).unwrap();
             assert!(k.factorize(Some(&h), &diag, &j));
             let mut x = vec![1.0, -2.0, 0.5, 3.0, -1.0];
             k.solve(&mut x);
-            (k.factor.perm.clone(), x)
+            x
         };
-        let first = solve();
-        assert!(
-            symbolic_lookup(3, 2, &hess, &jac).is_some(),
-            "the pattern is kept"
-        );
-        let second = solve();
-        // the same ordering, so the very same factorisation and solution
-        assert_eq!(first.0, second.0);
-        assert_eq!(first.1, second.1);
+        let first = solve(LinearSolver::StaticLdl);
+        let kept = symbolic_lookup(3, 2, &hess, &jac).expect("the pattern is kept");
+        assert!(kept.perm.get().is_some() && kept.static_ldl.get().is_some());
+        for solver in [LinearSolver::StaticLdl, LinearSolver::Qdldl] {
+            // the same ordering (and StaticLdl's reach), so the very same
+            // factorisation and solution
+            assert_eq!(first, solve(solver), "{solver:?}");
+            let again = symbolic_lookup(3, 2, &hess, &jac).unwrap();
+            assert!(Arc::ptr_eq(&kept, &again), "{solver:?}: built anew");
+        }
         // another pattern is not mistaken for it
         assert!(symbolic_lookup(3, 2, &hess[..3], &jac).is_none());
+    }
+
+    /// A KKT system over nv = 30 primal variables and m = 12 constraints:
+    /// H banded (off-diagonals 0.4 and 0.2) with diagonal −1 on every third
+    /// variable and 1.5 elsewhere (indefinite: negative curvature along
+    /// those variables), Σ = `sigma` I, J three entries a row.
+    fn indefinite_system(
+        sigma: f64,
+    ) -> (
+        Vec<(usize, usize)>,
+        Vec<f64>,
+        Vec<(usize, usize)>,
+        Vec<f64>,
+        Vec<f64>,
+    ) {
+        let (nv, m) = (30, 12);
+        let (mut hp, mut hv) = (Vec::new(), Vec::new());
+        for i in 0..nv {
+            hp.push((i, i));
+            hv.push(if i % 3 == 0 { -1.0 } else { 1.5 });
+            if i >= 1 {
+                hp.push((i, i - 1));
+                hv.push(0.4);
+            }
+            if i >= 3 {
+                hp.push((i, i - 3));
+                hv.push(0.2);
+            }
+        }
+        let (mut jp, mut jv) = (Vec::new(), Vec::new());
+        for r in 0..m {
+            for (c, v) in [
+                (2 * r, 1.0 + 0.1 * r as f64),
+                (2 * r + 1, -0.7),
+                ((2 * r + 5) % nv, 0.3),
+            ] {
+                jp.push((r, c));
+                jv.push(v);
+            }
+        }
+        (hp, hv, jp, jv, vec![sigma; nv])
+    }
+
+    #[test]
+    fn both_linear_solvers_agree_bit_for_bit_on_indefinite_and_shifted_systems() {
+        // Σ = 3: W + Σ is diagonally dominant (2 > 0.4 + 0.4 + 0.2 + 0.2)
+        // although H has negative curvature, so δ_w = 0. Σ = 0.01: W + Σ
+        // has 10 negative diagonal entries, more than the 12 rows of J can
+        // fix on the 18-dimensional null space, so the inertia correction
+        // must shift.
+        for (sigma, shifted) in [(3.0, false), (0.01, true)] {
+            let (hp, hv, jp, jv, diag) = indefinite_system(sigma);
+            let run = |solver| {
+                let mut k = KktSystem::new(30, 12, &hp, &jp, 3, solver).unwrap();
+                assert!(k.factorize(Some(&hv), &diag, &jv));
+                assert_eq!(k.factor.positive_inertia(), 30, "{solver:?}");
+                let rhs: Vec<f64> = (0..42).map(|i| (i % 5) as f64 - 2.0).collect();
+                let mut x = rhs.clone();
+                k.solve(&mut x);
+                // ‖b − K₀ x‖∞ relative to ‖b‖ + ‖K‖‖x‖: refinement against
+                // K₀ (the δ_c block off) brings it to rounding level
+                let mut kx = vec![0.0; 42];
+                KktSystem::mul_k0(&k.colptr, &k.rowval, &k.vals, 30, &x, &mut kx);
+                let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+                let r: Vec<f64> = rhs.iter().zip(&kx).map(|(b, a)| b - a).collect();
+                let scale = inf(&rhs) + k.vals_max * inf(&x);
+                assert!(inf(&r) <= 1e-12 * scale, "{solver:?}: {}", inf(&r) / scale);
+                (k.delta_w, k.factorizations, x)
+            };
+            let s = run(LinearSolver::StaticLdl);
+            let q = run(LinearSolver::Qdldl);
+            assert_eq!(s.0 > 0.0, shifted, "σ = {sigma}: δ_w = {}", s.0);
+            // same operations in the same order: identical trials, shifts
+            // and solutions, not merely close ones
+            assert_eq!(s.0, q.0, "σ = {sigma}");
+            assert_eq!(s.1, q.1, "σ = {sigma}");
+            assert_eq!(s.2, q.2, "σ = {sigma}");
+        }
     }
 
     #[test]

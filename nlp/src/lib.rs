@@ -20,6 +20,7 @@ mod derivative_check;
 mod filter;
 mod ipm;
 mod kkt;
+mod linsolve;
 mod options;
 pub mod problem;
 mod reformulation;
@@ -32,6 +33,7 @@ use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 pub use derivative_check::{check_derivatives, DerivativeCheck};
+pub use linsolve::LinearSolver;
 pub use options::{IterateInfo, Monitor, MuOracle, MuStrategy, Options};
 pub use problem::{Nlp, WarmStarted};
 pub use status::{KktResiduals, Report, SolveError, Stats, Status};

@@ -4,6 +4,8 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Duration;
 
+use crate::LinearSolver;
+
 /// Barrier-parameter update strategy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -135,6 +137,10 @@ pub struct Options {
     /// Maximum number of iterative-refinement steps after each KKT solve.
     /// Default `3`.
     pub max_refinement_steps: usize,
+    /// Sparse LDLᵀ of the KKT systems. Both give the same factors bit for
+    /// bit; [`LinearSolver::StaticLdl`] is faster. Default
+    /// [`LinearSolver::StaticLdl`].
+    pub linear_solver: LinearSolver,
     /// Watchdog (W&B 2006 §3.2, Chamberlain et al. 1982; Ipopt's
     /// `watchdog_shortened_iter_trigger`): after this many consecutive
     /// iterations whose accepted step was shorter than the fraction-to-the-
@@ -207,6 +213,7 @@ impl Default for Options {
             bound_frac: 1e-2,
             nlp_scaling_max_gradient: Some(100.0),
             max_refinement_steps: 3,
+            linear_solver: LinearSolver::default(),
             watchdog_shortened_iter_trigger: 0,
             watchdog_trial_iter_max: 3,
             pinned_step_damping: true,
@@ -247,6 +254,7 @@ impl std::fmt::Debug for Options {
             .field("bound_frac", &self.bound_frac)
             .field("nlp_scaling_max_gradient", &self.nlp_scaling_max_gradient)
             .field("max_refinement_steps", &self.max_refinement_steps)
+            .field("linear_solver", &self.linear_solver)
             .field(
                 "watchdog_shortened_iter_trigger",
                 &self.watchdog_shortened_iter_trigger,
