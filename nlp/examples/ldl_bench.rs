@@ -2,7 +2,10 @@
 //! sparse LDLᵀ (simplicial and supernodal, `Par::Seq`) on KKT matrices dumped
 //! by a gaitopt run. Each file: u64 nv, dim, nnz, qdldl positive pivots, then
 //! colptr (dim+1), rowval (nnz), QDLDL's AMD perm (dim) as u64, vals (nnz) as
-//! f64 — upper-triangular CSC, values as factored.
+//! f64 — upper-triangular CSC, values as factored (written by the scratch
+//! commit e863a73 of branch `ldl`, `GAITOPT_KKT_DUMP=DIR gaitopt solve ...`).
+//! It also times the prototype of `linsolve::StaticLdl` (factor only; a copy,
+//! as the crate's back ends are private).
 //!
 //! `cargo run --release -p gaitopt-nlp --example ldl_bench -- FILE...`
 

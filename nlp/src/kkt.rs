@@ -10,8 +10,8 @@
 //! once; every Hessian / Jacobian triplet (duplicates included) and every
 //! diagonal is mapped to its nonzero slot. Each factorization writes the
 //! values, calls `update_values` + `refactor`, and reads the inertia from the
-//! number of positive pivots (`Dsigns` = +1 for primal rows, −1 for dual rows,
-//! QDLDL's dynamic regularisation disabled). Inertia correction follows
+//! number of positive pivots (no dynamic regularisation: the signs of D are
+//! the inertia). Inertia correction follows
 //! W&B 2006 §3.1, Algorithm IC, except that after a Newton matrix that
 //! needed δ_w > 0 the δ_w = 0 trial is skipped and the first trial is
 //! κ_w⁻ δ_w^last (while that is ≥ 1e-12): the Hessian of the next iterate

@@ -1,8 +1,9 @@
 //! `gaitopt-nlp`: a primal-dual interior-point solver for sparse nonlinear
 //! programs, following Wächter & Biegler (2006), "On the implementation of an
 //! interior-point filter line-search algorithm for large-scale nonlinear
-//! programming" (the Ipopt paper; cited below as W&B 2006), with Clarabel's
-//! QDLDL sparse LDLᵀ as the linear solver.
+//! programming" (the Ipopt paper; cited below as W&B 2006), with QDLDL's
+//! sparse LDLᵀ (its symbolic work kept per pattern, or Clarabel's own) as the
+//! linear solver.
 //!
 //! ```text
 //!     minimise f(x)  s.t.  g_l <= g(x) <= g_u,  x_l <= x <= x_u
