@@ -9,6 +9,9 @@
 //!
 //! `cargo run --release -p gaitopt-nlp --example ldl_bench -- FILE...`
 
+// index loops over parallel arrays, as in the crate's kernels
+#![allow(clippy::needless_range_loop)]
+
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;

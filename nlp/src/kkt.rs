@@ -545,19 +545,14 @@ mod tests {
         assert!(symbolic_lookup(3, 2, &hess[..3], &jac).is_none());
     }
 
+    type Triplets = (Vec<(usize, usize)>, Vec<f64>);
+
     /// A KKT system over nv = 30 primal variables and m = 12 constraints:
     /// H banded (off-diagonals 0.4 and 0.2) with diagonal −1 on every third
     /// variable and 1.5 elsewhere (indefinite: negative curvature along
     /// those variables), Σ = `sigma` I, J three entries a row.
-    fn indefinite_system(
-        sigma: f64,
-    ) -> (
-        Vec<(usize, usize)>,
-        Vec<f64>,
-        Vec<(usize, usize)>,
-        Vec<f64>,
-        Vec<f64>,
-    ) {
+    /// Returns (H pattern, H values), (J pattern, J values), Σ.
+    fn indefinite_system(sigma: f64) -> (Triplets, Triplets, Vec<f64>) {
         let (nv, m) = (30, 12);
         let (mut hp, mut hv) = (Vec::new(), Vec::new());
         for i in 0..nv {
@@ -583,7 +578,7 @@ mod tests {
                 jv.push(v);
             }
         }
-        (hp, hv, jp, jv, vec![sigma; nv])
+        ((hp, hv), (jp, jv), vec![sigma; nv])
     }
 
     #[test]
@@ -594,7 +589,7 @@ mod tests {
         // fix on the 18-dimensional null space, so the inertia correction
         // must shift.
         for (sigma, shifted) in [(3.0, false), (0.01, true)] {
-            let (hp, hv, jp, jv, diag) = indefinite_system(sigma);
+            let ((hp, hv), (jp, jv), diag) = indefinite_system(sigma);
             let run = |solver| {
                 let mut k = KktSystem::new(30, 12, &hp, &jp, 3, solver).unwrap();
                 assert!(k.factorize(Some(&hv), &diag, &jv));
