@@ -3,7 +3,7 @@
 //!
 //! Row k of L is the solution of `L₀₀ D₀ y = K(0..k, k)`; its nonzeros are
 //! the reach of K(0..k, k)'s pattern in the elimination tree, and QDLDL
-//! walks the tree for every row of every factorisation (about a third of its
+//! walks the tree for every row of every factorisation (a quarter to a third of its
 //! time on the gait KKT matrices). [`StaticSymbolic`] records, per row, the
 //! columns of that reach in QDLDL's processing order and the slot of L each
 //! new entry goes to; [`StaticLdl::refactor`] then only does the arithmetic,
