@@ -47,9 +47,14 @@ pub(crate) struct Problem<'a> {
     pub x0_user: Vec<f64>,
     /// internal Jacobian structure (user entries on free columns, then slacks)
     pub jac: Vec<(usize, usize)>,
-    jac_src: Vec<usize>,
+    /// where each internal user-Jacobian entry comes from in the user's values
+    jac_src: Runs,
+    /// per internal user-Jacobian entry, its row's scale σ_i (row-major
+    /// lookups `row_scale[jac[k].0]` at every evaluation cost a gather)
+    jac_scale: Vec<f64>,
     pub hess: Vec<(usize, usize)>,
-    hess_src: Vec<usize>,
+    /// where each internal Hessian entry comes from in the user's values
+    hess_src: Runs,
     n_user_jac: usize,
     n_user_hess: usize,
     scratch: RefCell<Scratch>,
@@ -188,7 +193,7 @@ impl<'a> Problem<'a> {
                 }
                 (
                     scaling::objective_scale(&grad, mg),
-                    scaling::row_scales(m, &user_jac, &jv, mg),
+                    scaling::row_scales(m, n, &user_jac, &jv, mg),
                 )
             }
             None => (1.0, vec![1.0; m]),
@@ -212,33 +217,48 @@ impl<'a> Problem<'a> {
             hi.push(relax(g_u[r] * row_scale[r], 1.0));
         }
 
-        let mut jac = Vec::new();
-        let mut jac_src = Vec::new();
-        for (k, &(r, c)) in user_jac.iter().enumerate() {
+        // The internal patterns reuse the user patterns' memory: entries on
+        // free columns move down in place (k' <= k), the slack columns follow.
+        let (n_user_jac, n_user_hess) = (user_jac.len(), user_hess.len());
+        let mut jac = user_jac;
+        let mut jac_src = Vec::with_capacity(n_user_jac);
+        for k in 0..n_user_jac {
+            let (r, c) = jac[k];
             let f = user_to_free[c];
             if f != usize::MAX {
-                jac.push((r, f));
+                jac[jac_src.len()] = (r, f);
                 jac_src.push(k);
             }
         }
-        for (k, &r) in slack_row.iter().enumerate() {
-            jac.push((r, nx + k));
-        }
-        let mut hess = Vec::new();
-        let mut hess_src = Vec::new();
-        for (k, &(r, c)) in user_hess.iter().enumerate() {
+        jac.truncate(jac_src.len());
+        jac.extend(slack_row.iter().enumerate().map(|(k, &r)| (r, nx + k)));
+        let mut hess = user_hess;
+        let mut hess_src = Vec::with_capacity(n_user_hess);
+        for k in 0..n_user_hess {
+            let (r, c) = hess[k];
             let (fr, fc) = (user_to_free[r], user_to_free[c]);
             if fr != usize::MAX && fc != usize::MAX {
-                hess.push((fr, fc));
+                hess[hess_src.len()] = (fr, fc);
                 hess_src.push(k);
             }
         }
+        hess.truncate(hess_src.len());
+        let jac_scale: Vec<f64> = jac[..jac_src.len()]
+            .iter()
+            .map(|&(r, _)| row_scale[r])
+            .collect();
+        let (jac_src, hess_src) = (Runs::new(&jac_src), Runs::new(&hess_src));
         let scratch = Scratch {
             x: x0.clone(),
             grad: vec![0.0; n],
             g: vec![0.0; m],
-            jac: vec![0.0; user_jac.len()],
-            hess: vec![0.0; user_hess.len()],
+            jac: vec![0.0; n_user_jac],
+            // unused when the user's Hessian values are the internal ones
+            hess: if hess_src.is_identity(n_user_hess) {
+                Vec::new()
+            } else {
+                vec![0.0; n_user_hess]
+            },
             lam: vec![0.0; m],
         };
         Ok(Problem {
@@ -258,10 +278,11 @@ impl<'a> Problem<'a> {
             obj_scale,
             row_scale,
             x0_user: x0,
-            n_user_jac: user_jac.len(),
-            n_user_hess: user_hess.len(),
+            n_user_jac,
+            n_user_hess,
             jac,
             jac_src,
+            jac_scale,
             hess,
             hess_src,
             scratch: RefCell::new(scratch),
@@ -323,9 +344,12 @@ impl<'a> Problem<'a> {
         if self.n_user_jac > 0 {
             self.nlp.jacobian_values(&sc.x, &mut sc.jac);
         }
-        let nu = self.jac_src.len();
-        for k in 0..nu {
-            out[k] = self.row_scale[self.jac[k].0] * sc.jac[self.jac_src[k]];
+        let nu = self.jac_scale.len();
+        for &(dst, src, len) in &self.jac_src.0 {
+            let (o, u) = (&mut out[dst..dst + len], &sc.jac[src..src + len]);
+            for ((o, &s), &u) in o.iter_mut().zip(&self.jac_scale[dst..dst + len]).zip(u) {
+                *o = s * u;
+            }
         }
         for o in out[nu..].iter_mut() {
             *o = -1.0;
@@ -340,12 +364,72 @@ impl<'a> Problem<'a> {
         for i in 0..self.m {
             sc.lam[i] = y[i] * self.row_scale[i];
         }
-        if self.n_user_hess > 0 {
-            self.nlp
-                .hessian_values(&sc.x, sigma * self.obj_scale, &sc.lam, &mut sc.hess);
+        if self.hess_src.is_identity(self.n_user_hess) {
+            // no entry dropped: the user writes the internal values directly
+            if self.n_user_hess > 0 {
+                self.nlp
+                    .hessian_values(&sc.x, sigma * self.obj_scale, &sc.lam, out);
+            }
+            return;
         }
-        for (k, &src) in self.hess_src.iter().enumerate() {
-            out[k] = sc.hess[src];
+        self.nlp
+            .hessian_values(&sc.x, sigma * self.obj_scale, &sc.lam, &mut sc.hess);
+        for &(dst, src, len) in &self.hess_src.0 {
+            out[dst..dst + len].copy_from_slice(&sc.hess[src..src + len]);
         }
+    }
+}
+
+/// An increasing index map `dst k -> src[k]` as maximal runs of consecutive
+/// sources `(dst, src, len)`: entries dropped for fixed variables are few, so
+/// the values move in a handful of block copies instead of one gather per
+/// entry at every evaluation.
+struct Runs(Vec<(usize, usize, usize)>);
+
+impl Runs {
+    fn new(src: &[usize]) -> Self {
+        let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+        for (k, &s) in src.iter().enumerate() {
+            match runs.last_mut() {
+                Some((d0, s0, len)) if *s0 + *len == s && *d0 + *len == k => *len += 1,
+                _ => runs.push((k, s, 1)),
+            }
+        }
+        Runs(runs)
+    }
+
+    /// Whether the map is `k -> k` for all `n` user entries.
+    fn is_identity(&self, n: usize) -> bool {
+        match self.0.as_slice() {
+            [] => n == 0,
+            [(0, 0, len)] => *len == n,
+            _ => false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Runs;
+
+    #[test]
+    fn runs_cover_an_increasing_map_exactly() {
+        // entries 2 and 5 of 8 dropped (on a fixed variable)
+        let src = [0, 1, 3, 4, 6, 7];
+        let r = Runs::new(&src);
+        assert_eq!(r.0, vec![(0, 0, 2), (2, 3, 2), (4, 6, 2)]);
+        assert!(!r.is_identity(8));
+        let mut rebuilt = vec![usize::MAX; src.len()];
+        for &(d, s, len) in &r.0 {
+            for i in 0..len {
+                rebuilt[d + i] = s + i;
+            }
+        }
+        assert_eq!(rebuilt, src);
+        assert!(Runs::new(&[0, 1, 2]).is_identity(3));
+        // a prefix of the user entries is not all of them
+        assert!(!Runs::new(&[0, 1, 2]).is_identity(4));
+        assert!(Runs::new(&[]).is_identity(0));
+        assert!(!Runs::new(&[]).is_identity(1));
     }
 }

@@ -9,6 +9,7 @@ pub mod layout;
 pub mod nlp;
 pub mod node;
 pub mod options;
+pub mod pattern;
 pub mod warm;
 
 pub use guess::{start_spec, GuessKind, StartSpec};

@@ -22,6 +22,7 @@ use super::families::{self, cost, ConstraintFamily, RowCounter, Setup};
 use super::layout::{Layout, PhaseLayout};
 use super::node::{self, first_pass, NodeFirst, NodeModel, PathKind, NLOC, NOUT};
 use super::options::TranscriptionOptions;
+use super::pattern::{self, Which};
 use super::TranscriptionError;
 use crate::cost::CostModel;
 use crate::model::LegModel;
@@ -113,6 +114,39 @@ impl GaitNlp {
             control_chains,
             x0,
         })
+    }
+
+    /// The Jacobian pattern built by traversal, bypassing the per-thread
+    /// cache ([`super::pattern`]) that [`Nlp::jacobian_structure`] serves.
+    pub fn jacobian_structure_uncached(&self) -> Vec<(usize, usize)> {
+        let mut p = Vec::new();
+        self.traverse_constraints(&self.x0, Rows::new(None, Some(Emit::Pattern(&mut p))));
+        p
+    }
+
+    /// The Hessian pattern built by traversal, bypassing the per-thread
+    /// cache ([`super::pattern`]) that [`Nlp::hessian_structure`] serves.
+    pub fn hessian_structure_uncached(&self) -> Vec<(usize, usize)> {
+        let mut p = Vec::new();
+        let lambda = vec![0.0; self.m];
+        self.traverse_hessian(&self.x0, 1.0, &lambda, Emit::Pattern(&mut p));
+        p
+    }
+
+    /// The pattern cache's key: everything the sparsity patterns depend on
+    /// (all but the starting point), rendered exactly.
+    fn pattern_key(&self) -> String {
+        format!(
+            "{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{}",
+            self.layout,
+            self.node,
+            self.model,
+            self.cost,
+            self.options,
+            self.active,
+            self.families,
+            self.m
+        )
     }
 
     /// The constraint families, in registry order.
@@ -414,9 +448,9 @@ impl Nlp for GaitNlp {
     }
 
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        let mut p = Vec::new();
-        self.traverse_constraints(&self.x0, Rows::new(None, Some(Emit::Pattern(&mut p))));
-        p
+        pattern::cached(&self.pattern_key(), Which::Jacobian, || {
+            self.jacobian_structure_uncached()
+        })
     }
 
     fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
@@ -424,10 +458,9 @@ impl Nlp for GaitNlp {
     }
 
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        let mut p = Vec::new();
-        let lambda = vec![0.0; self.m];
-        self.traverse_hessian(&self.x0, 1.0, &lambda, Emit::Pattern(&mut p));
-        p
+        pattern::cached(&self.pattern_key(), Which::Hessian, || {
+            self.hessian_structure_uncached()
+        })
     }
 
     fn hessian_values(&self, x: &[f64], obj_factor: f64, lambda: &[f64], values: &mut [f64]) {
