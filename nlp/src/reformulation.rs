@@ -388,12 +388,15 @@ struct Runs(Vec<(usize, usize, usize)>);
 
 impl Runs {
     fn new(src: &[usize]) -> Self {
-        let mut runs: Vec<(usize, usize, usize)> = Vec::new();
-        for (k, &s) in src.iter().enumerate() {
-            match runs.last_mut() {
-                Some((d0, s0, len)) if *s0 + *len == s && *d0 + *len == k => *len += 1,
-                _ => runs.push((k, s, 1)),
+        let mut runs = Vec::new();
+        let mut k = 0;
+        while k < src.len() {
+            let (d, s) = (k, src[k]);
+            k += 1;
+            while k < src.len() && src[k] == s + (k - d) {
+                k += 1;
             }
+            runs.push((d, s, k - d));
         }
         Runs(runs)
     }
