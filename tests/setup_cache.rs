@@ -21,9 +21,12 @@ fn structure(name: &str) -> Structure {
     name.parse().unwrap()
 }
 
+/// A sparsity pattern.
+type Pattern = Vec<(usize, usize)>;
+
 /// Patterns via the cache, checked against the traversal; returns whether
 /// both requests were hits.
-fn patterns(nlp: &GaitNlp) -> (Vec<(usize, usize)>, Vec<(usize, usize)>, bool) {
+fn patterns(nlp: &GaitNlp) -> (Pattern, Pattern, bool) {
     let before = thread_stats();
     let (j, h) = (nlp.jacobian_structure(), nlp.hessian_structure());
     let after = thread_stats();
