@@ -367,6 +367,7 @@ impl<'a> Problem<'a> {
         if self.hess_src.is_identity(self.n_user_hess) {
             // no entry dropped: the user writes the internal values directly
             if self.n_user_hess > 0 {
+                let out = &mut out[..self.n_user_hess];
                 self.nlp
                     .hessian_values(&sc.x, sigma * self.obj_scale, &sc.lam, out);
             }
