@@ -9,7 +9,9 @@ same and the smoothed objective and the exact metabolic cost within 0.1 %
 gaits have costs of order 1e-4, where 0.1 % is below the solver tolerance).
 It also prints each case's search wall time, old and new, the starts that
 ended at the iteration limit, and the starts that took more than 5x the
-winner's time. Exit code 1 when any case differs, 2 on bad input.
+winner's time. A case whose new objective is lower by more than 0.1 % is
+reported `BETTER` (a better optimum found, e.g. another structure), not as
+a difference. Exit code 1 when any case differs otherwise, 2 on bad input.
 """
 
 import json
@@ -70,6 +72,7 @@ def main():
         print("error: no case JSON in both directories", file=sys.stderr)
         sys.exit(2)
     bad = 0
+    n_better = 0
     t_old = t_new = 0.0
     print(f"{'case':34} {'structure':12} {'d obj %':>9} {'d cost %':>9} {'old s':>7} {'new s':>7}  verdict")
     for n in names:
@@ -87,8 +90,15 @@ def main():
         to, tn = o.get("total_wall_time_s", 0.0), w.get("total_wall_time_s", 0.0)
         t_old += to
         t_new += tn
-        verdict = "ok" if ok else f"DIFFERS ({so} -> {sn})"
-        bad += 0 if ok else 1
+        better = not ok and w["objective"] < o["objective"] * (1.0 - REL_TOL)
+        if ok:
+            verdict = "ok"
+        elif better:
+            verdict = f"BETTER ({so} -> {sn})"
+            n_better += 1
+        else:
+            verdict = f"DIFFERS ({so} -> {sn})"
+            bad += 1
         print(f"{case:34} {str(sn):12} {100 * do:9.4f} {100 * dc:9.4f} {to:7.2f} {tn:7.2f}  {verdict}")
         for label, doc in (("old", o), ("new", w)):
             limit, slow = tail(doc)
@@ -97,7 +107,7 @@ def main():
             if slow:
                 print(f"    {label} >5x winner: {', '.join(slow)}")
     print(f"sum of search wall times: old {t_old:.2f} s, new {t_new:.2f} s")
-    print(f"{len(names)} cases, {bad} differ")
+    print(f"{len(names)} cases, {bad} differ, {n_better} better")
     sys.exit(1 if bad else 0)
 
 
