@@ -28,10 +28,26 @@ LARGEST = dict(speed=0.39, stride_length=1.36, intervals=1000, starts=16,
                structure="auto", options="double_intervals = 1000")
 
 
+def node_answer_time(node, status):
+    """The node's own time to answer its last request of `status`, seconds,
+    from its debug log line "request N answered `status` after D"."""
+    import re
+
+    found = re.findall(r"answered `" + status + r"` after ([0-9.]+)(ms|s|µs)",
+                       node.log_path.read_text(errors="replace"))
+    assert found, f"no `{status}` answer in the node log"
+    value, unit = found[-1]
+    return float(value) * {"s": 1.0, "ms": 1e-3, "µs": 1e-6}[unit]
+
+
 def test_time_limit_bounds_the_largest_request(domain, start_node, ros_factory):
-    """Under time_limit_s = 2 the largest allowed request is answered within
-    2 s + 1 s (before: 158 s under a 10 s limit), and the slot is free again."""
-    start_node(domain, ["time_limit_s:=2.0", "max_concurrent_solves:=1"])
+    """Under time_limit_s = 2 the largest allowed request is answered by the
+    node within 2 s + 0.5 s (before: 158 s under a 10 s limit), and the slot
+    is free again. The client's end-to-end time also holds the transport of
+    the 1000-interval gait: a reliable multi-fragment reply sometimes needs
+    one more heartbeat round (about 1.1 s, seen with the old and the new
+    solver alike), so end to end is bounded at 2 s + 2.5 s."""
+    node = start_node(domain, ["time_limit_s:=2.0", "max_concurrent_solves:=1"])
     ros = ros_factory(domain)
     c = client(ros)
     call(c, timeout=10, speed=-1.0, stride_length=1.0)  # the client is known
@@ -41,7 +57,9 @@ def test_time_limit_bounds_the_largest_request(domain, start_node, ros_factory):
     print(f"largest request answered in {took:.3f} s: {r.status}: {r.message[:200]}")
     assert r.status == "time_limit", (r.status, r.message)
     assert "time_limit_s" in r.message
-    assert took < 3.0, f"answered after {took:.2f} s"
+    answered = node_answer_time(node, "time_limit")
+    assert answered < 2.5, f"the node answered after {answered:.2f} s"
+    assert took < 4.5, f"received after {took:.2f} s"
     # the slot frees once the solve has stopped by itself
     t1 = time.monotonic()
     while True:

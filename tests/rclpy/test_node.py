@@ -212,7 +212,10 @@ def test_busy_and_time_limit(domain, start_node, ros_factory):
     ros = ros_factory(domain)
     c = client(ros)
     t0 = time.monotonic()
-    slow = c.call_async(request(speed=0.39, stride_length=1.36, intervals=400, starts=8))
+    # 3 structures x 16 starts at 600 intervals: about 20 s of work on 2
+    # cores, so it cannot finish inside the 3 s limit (at 400 intervals and
+    # 8 starts a faster solver converged in 3.007 s)
+    slow = c.call_async(request(speed=0.39, stride_length=1.36, intervals=600, starts=16))
     time.sleep(0.3)  # let it be admitted first
     for _ in range(3):
         t1 = time.monotonic()
