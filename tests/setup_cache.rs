@@ -1,8 +1,8 @@
 //! The per-start setup caches give exactly what a fresh build gives: the
-//! transcription's per-thread pattern cache ([`gaitopt::transcription::pattern`])
+//! transcription's process-wide pattern cache ([`gaitopt::transcription::pattern`])
 //! serves the traversal's own pattern, a different NLP is never served
 //! another's, and a solve on warm caches (patterns, the KKT system's
-//! symbolic analysis, the reformulation) is bit-identical to a cold one.
+//! symbolic analysis) is bit-identical to a cold one.
 
 use gaitopt::gait::structure::Structure;
 use gaitopt::nlp::{self, Nlp};
@@ -38,11 +38,13 @@ fn patterns(nlp: &GaitNlp) -> (Pattern, Pattern, bool) {
 
 #[test]
 fn cached_patterns_are_the_traversals_and_never_another_nlps() {
-    let run = spec("config/cases/fig04d_run.toml", 24);
+    // 22 intervals: no other test of this binary builds these NLPs (the
+    // cache is the process's, shared with the test running beside this one)
+    let run = spec("config/cases/fig04d_run.toml", 22);
     let walk = structure("s1 d s2 d");
     let a = transcribe(&run, &walk, start_spec(0, 3)).unwrap();
     let (ja, ha, hit) = patterns(&a);
-    assert!(!hit, "a fresh thread has nothing cached");
+    assert!(!hit, "nothing has built this NLP yet");
     // another start of the same NLP: same pattern, served from the cache
     let a2 = transcribe(&run, &walk, start_spec(2, 3)).unwrap();
     assert_ne!(a.x0, a2.x0, "the starts must differ for this check");
@@ -78,9 +80,20 @@ fn cached_patterns_are_the_traversals_and_never_another_nlps() {
         assert!(!hit, "NLP {i} differs from the cached ones");
         assert_eq!(jb != ja || hb != ha, *differs, "NLP {i}");
     }
-    // five NLPs are ten patterns: the least recently used (the first NLP's)
-    // were evicted ([`MAX_ENTRIES`]), rebuilt now, then cached again
-    assert_eq!(MAX_ENTRIES, 8);
+    // fill the cache with MAX_ENTRIES / 2 NLPs (two patterns each) built
+    // after the first: the least recently used (the first NLP's) are
+    // evicted, rebuilt now, then cached again
+    let fill = (MAX_ENTRIES / 2).saturating_sub(others.len());
+    for k in 0..fill {
+        let b = transcribe(
+            &spec("config/cases/fig04d_run.toml", 30 + 2 * k),
+            &walk,
+            start_spec(0, 3),
+        )
+        .unwrap();
+        let (_, _, hit) = patterns(&b);
+        assert!(!hit, "filler NLP {k} is new");
+    }
     let (ja3, ha3, hit) = patterns(&a);
     assert!(!hit, "the bound must evict");
     assert_eq!((&ja3, &ha3), (&ja, &ha));

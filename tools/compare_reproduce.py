@@ -9,8 +9,8 @@ same and the smoothed objective and the exact metabolic cost within 0.1 %
 gaits have costs of order 1e-4, where 0.1 % is below the solver tolerance).
 It also prints each case's search wall time, old and new, the starts that
 ended at the iteration limit, and the starts that took more than 5x the
-winner's time. A case whose new objective is lower by more than 0.1 % is
-reported `BETTER` (a better optimum found, e.g. another structure), not as
+winner's time. A case whose new objective is lower by more than 0.1 %, with an
+exact cost no higher, is reported `BETTER` (a better optimum found, e.g. another structure), not as
 a difference. Exit code 1 when any case differs otherwise, 2 on bad input.
 """
 
@@ -90,7 +90,11 @@ def main():
         to, tn = o.get("total_wall_time_s", 0.0), w.get("total_wall_time_s", 0.0)
         t_old += to
         t_new += tn
-        better = not ok and w["objective"] < o["objective"] * (1.0 - REL_TOL)
+        # better: a lower objective and no higher exact cost (a bug that
+        # dropped a constraint would lower the objective, not be better)
+        better = (not ok
+                  and w["objective"] < o["objective"] - REL_TOL * abs(o["objective"])
+                  and w["cost"] <= o["cost"] + REL_TOL * abs(o["cost"]))
         if ok:
             verdict = "ok"
         elif better:

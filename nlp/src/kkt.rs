@@ -124,9 +124,15 @@ struct Symbolic {
 }
 
 /// Patterns kept by [`Symbolic`]'s cache: a search's structures (3 to 6)
-/// and the restoration phase's, with room to spare. About 1 MB each at 240
-/// intervals.
+/// and the restoration phase's, with room to spare. About 5–6 MB each at
+/// 240 intervals with [`StaticLdl`]'s part, so the count alone would let a
+/// long-running node keep a few hundred MB after large requests (1000
+/// intervals): [`SYMBOLIC_CACHE_BYTES`] bounds the total too.
 pub const SYMBOLIC_CACHE_SIZE: usize = 8;
+
+/// Byte budget of [`Symbolic`]'s cache: the oldest patterns are dropped
+/// while the kept ones exceed it (the newest is always kept).
+pub const SYMBOLIC_CACHE_BYTES: usize = 64 << 20;
 
 static SYMBOLIC: Mutex<Vec<Arc<Symbolic>>> = Mutex::new(Vec::new());
 
@@ -147,10 +153,23 @@ fn symbolic_lookup(
     Some(s)
 }
 
+/// Keep `s` first, unless an equal pattern was kept meanwhile (starts of
+/// one structure that began together each built their own), then drop the
+/// oldest patterns beyond [`SYMBOLIC_CACHE_SIZE`] or [`SYMBOLIC_CACHE_BYTES`].
 fn symbolic_insert(s: Arc<Symbolic>) {
     let mut cache = SYMBOLIC.lock().unwrap_or_else(|e| e.into_inner());
+    if cache
+        .iter()
+        .any(|c| c.nv == s.nv && c.m == s.m && c.hess == s.hess && c.jac == s.jac)
+    {
+        return;
+    }
     cache.insert(0, s);
     cache.truncate(SYMBOLIC_CACHE_SIZE);
+    let mut total: usize = cache.iter().map(|c| c.bytes()).sum();
+    while cache.len() > 1 && total > SYMBOLIC_CACHE_BYTES {
+        total -= cache.pop().map_or(0, |c| c.bytes());
+    }
 }
 
 impl Symbolic {
@@ -224,6 +243,14 @@ impl Symbolic {
         let (p, _, _) = amd::order(n, &self.colptr, &self.rowval, &amd::Control::default())
             .map_err(|e| format!("AMD ordering failed: {e:?}"))?;
         Ok(self.perm.get_or_init(|| p))
+    }
+
+    /// Heap bytes held (the vectors' lengths; what the cache budget counts).
+    fn bytes(&self) -> usize {
+        16 * (self.hess.len() + self.jac.len())
+            + 8 * (self.colptr.len() + self.rowval.len() + self.slot_of.len())
+            + 8 * self.perm.get().map_or(0, |p| p.len())
+            + self.static_ldl.get().map_or(0, |s| s.bytes())
     }
 
     fn static_ldl(&self) -> Result<Arc<StaticSymbolic>, String> {
@@ -590,9 +617,9 @@ mod tests {
     fn both_linear_solvers_agree_bit_for_bit_on_indefinite_and_shifted_systems() {
         // Σ = 3: W + Σ is diagonally dominant (2 > 0.4 + 0.4 + 0.2 + 0.2)
         // although H has negative curvature, so δ_w = 0. Σ = 0.01: W + Σ
-        // has 10 negative diagonal entries, more than the 12 rows of J can
-        // fix on the 18-dimensional null space, so the inertia correction
-        // must shift.
+        // has 10 negative diagonal entries, and the reduced Hessian on J's
+        // 18-dimensional null space is indefinite: the inertia correction
+        // has to shift (asserted below, not derived from the count).
         for (sigma, shifted) in [(3.0, false), (0.01, true)] {
             let ((hp, hv), (jp, jv), diag) = indefinite_system(sigma);
             let run = |solver| {

@@ -116,7 +116,7 @@ impl GaitNlp {
         })
     }
 
-    /// The Jacobian pattern built by traversal, bypassing the per-thread
+    /// The Jacobian pattern built by traversal, bypassing the
     /// cache ([`super::pattern`]) that [`Nlp::jacobian_structure`] serves.
     pub fn jacobian_structure_uncached(&self) -> Vec<(usize, usize)> {
         let mut p = Vec::new();
@@ -124,7 +124,7 @@ impl GaitNlp {
         p
     }
 
-    /// The Hessian pattern built by traversal, bypassing the per-thread
+    /// The Hessian pattern built by traversal, bypassing the
     /// cache ([`super::pattern`]) that [`Nlp::hessian_structure`] serves.
     pub fn hessian_structure_uncached(&self) -> Vec<(usize, usize)> {
         let mut p = Vec::new();
@@ -137,7 +137,7 @@ impl GaitNlp {
     /// (all but the starting point), rendered exactly.
     fn pattern_key(&self) -> String {
         format!(
-            "{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{}",
+            "{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{}",
             self.layout,
             self.node,
             self.model,
@@ -145,6 +145,7 @@ impl GaitNlp {
             self.options,
             self.active,
             self.families,
+            self.control_chains,
             self.m
         )
     }

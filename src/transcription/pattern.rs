@@ -1,4 +1,4 @@
-//! A per-thread cache of the gait NLP's Jacobian and Hessian sparsity
+//! A process-wide cache of the gait NLP's Jacobian and Hessian sparsity
 //! patterns.
 //!
 //! A pattern depends only on what the NLP is (layout, node function, leg
@@ -13,18 +13,22 @@
 //! depends on (`f64`s print round-trip exact) and is compared in full, never
 //! by hash only, so a different NLP cannot be mistaken for a cached one.
 //!
-//! Memory: per thread at most [`MAX_ENTRIES`] patterns and [`MAX_BYTES`]
-//! bytes of them (a larger pattern is built and not kept), so long-running
-//! processes stay flat. A fig. 4d walking structure at 240 intervals has a
-//! 1.3 MB Hessian and a 0.5 MB Jacobian pattern.
+//! Memory: one cache for the process, shared by every thread (the starts
+//! of a search run on several), of at most [`MAX_ENTRIES`] patterns and
+//! [`MAX_BYTES`] bytes of them (a larger pattern is built and not kept), so
+//! long-running processes stay flat whatever their thread pools. A fig. 4d
+//! walking structure at 240 intervals has a 1.3 MB Hessian and a 0.5 MB
+//! Jacobian pattern.
 
-use std::cell::RefCell;
+use std::cell::Cell;
+use std::sync::{Arc, Mutex};
 
-/// Patterns kept per thread (two per NLP: Jacobian and Hessian).
-pub const MAX_ENTRIES: usize = 8;
+/// Patterns kept (two per NLP: Jacobian and Hessian): a search's three to
+/// six structures, with room for a second search beside it.
+pub const MAX_ENTRIES: usize = 16;
 
-/// Bytes of patterns kept per thread.
-pub const MAX_BYTES: usize = 16 << 20;
+/// Bytes of patterns kept.
+pub const MAX_BYTES: usize = 64 << 20;
 
 /// Which pattern of an NLP.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,23 +42,19 @@ pub(super) enum Which {
 struct Entry {
     key: String,
     which: Which,
-    pattern: Vec<(usize, usize)>,
+    pattern: Arc<[(usize, usize)]>,
 }
 
 impl Entry {
     fn bytes(&self) -> usize {
-        self.key.len() + std::mem::size_of_val(self.pattern.as_slice())
+        self.key.len() + std::mem::size_of_val(&*self.pattern)
     }
 }
 
-#[derive(Default)]
-struct Cache {
-    /// Most recently used first.
-    entries: Vec<Entry>,
-    stats: CacheStats,
-}
+/// Most recently used first.
+static CACHE: Mutex<Vec<Entry>> = Mutex::new(Vec::new());
 
-/// This thread's cache counters since it started.
+/// This thread's lookups in the cache since it started.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct CacheStats {
     /// Patterns served from the cache.
@@ -64,60 +64,69 @@ pub struct CacheStats {
 }
 
 thread_local! {
-    static CACHE: RefCell<Cache> = RefCell::new(Cache::default());
+    static STATS: Cell<CacheStats> = const { Cell::new(CacheStats { hits: 0, misses: 0 }) };
 }
 
 /// This thread's hit and miss counts (for tests and diagnostics).
 pub fn thread_stats() -> CacheStats {
-    CACHE.with(|c| c.borrow().stats)
+    STATS.with(|s| s.get())
+}
+
+fn count(hit: bool) {
+    STATS.with(|s| {
+        let mut c = s.get();
+        if hit {
+            c.hits += 1;
+        } else {
+            c.misses += 1;
+        }
+        s.set(c);
+    });
 }
 
 /// The `which` pattern of the NLP `key`: a copy of the cached one, or
 /// `build()`'s, which is then kept (least recently used evicted first).
+/// The lock is not held while building, so two threads may build one
+/// pattern at once; it is then kept once.
 pub(super) fn cached(
     key: &str,
     which: Which,
     build: impl FnOnce() -> Vec<(usize, usize)>,
 ) -> Vec<(usize, usize)> {
-    let hit = CACHE.with(|c| {
-        let mut c = c.borrow_mut();
-        let i = c
-            .entries
-            .iter()
-            .position(|e| e.which == which && e.key == key)?;
-        let e = c.entries.remove(i);
-        let pattern = e.pattern.clone();
-        c.entries.insert(0, e);
-        c.stats.hits += 1;
-        Some(pattern)
-    });
-    if let Some(p) = hit {
-        return p;
-    }
-    let pattern = build();
-    CACHE.with(|c| {
-        let mut c = c.borrow_mut();
-        c.stats.misses += 1;
-        let e = Entry {
-            key: key.to_owned(),
-            which,
-            pattern: pattern.clone(),
-        };
-        if e.bytes() > MAX_BYTES {
-            return;
+    {
+        let mut c = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(i) = c.iter().position(|e| e.which == which && e.key == key) {
+            let e = c.remove(i);
+            let pattern = e.pattern.to_vec();
+            c.insert(0, e);
+            count(true);
+            return pattern;
         }
-        c.entries.insert(0, e);
-        let mut bytes = 0;
-        let keep = c
-            .entries
-            .iter()
-            .take(MAX_ENTRIES)
-            .take_while(|e| {
-                bytes += e.bytes();
-                bytes <= MAX_BYTES
-            })
-            .count();
-        c.entries.truncate(keep);
-    });
+    }
+    count(false);
+    let pattern = build();
+    let e = Entry {
+        key: key.to_owned(),
+        which,
+        pattern: pattern.as_slice().into(),
+    };
+    if e.bytes() > MAX_BYTES {
+        return pattern;
+    }
+    let mut c = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if c.iter().any(|x| x.which == which && x.key == key) {
+        return pattern;
+    }
+    c.insert(0, e);
+    let mut bytes = 0;
+    let keep = c
+        .iter()
+        .take(MAX_ENTRIES)
+        .take_while(|e| {
+            bytes += e.bytes();
+            bytes <= MAX_BYTES
+        })
+        .count();
+    c.truncate(keep);
     pattern
 }

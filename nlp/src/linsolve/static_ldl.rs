@@ -40,6 +40,19 @@ pub(crate) struct StaticSymbolic {
 }
 
 impl StaticSymbolic {
+    /// Heap bytes held (the vectors' lengths).
+    pub fn bytes(&self) -> usize {
+        8 * (self.perm.len()
+            + self.ap.len()
+            + self.ai.len()
+            + self.a_map.len()
+            + self.lp.len()
+            + self.li.len()
+            + self.rp.len()
+            + self.rc.len()
+            + self.rs.len())
+    }
+
     /// `colptr`, `rowval`: K's upper triangle (CSC, diagonal stored);
     /// `perm`: the fill-reducing order (new → old).
     pub fn new(colptr: &[usize], rowval: &[usize], perm: &[usize]) -> StaticSymbolic {
