@@ -58,6 +58,12 @@ pub(crate) fn row_scales(
         }
         rowmax[r] = touched.iter().fold(0.0f64, |a, &c| a.max(acc[c].abs()));
     }
+    scales_of(&rowmax, max_gradient)
+}
+
+/// Ipopt's gradient-based scale of each row from its largest |entry|:
+/// `max_gradient / g`, at least 1e-8, where `g` exceeds `max_gradient`.
+fn scales_of(rowmax: &[f64], max_gradient: f64) -> Vec<f64> {
     rowmax
         .iter()
         .map(|&g| {
@@ -99,16 +105,7 @@ mod tests {
             }
             rowmax[key.0] = rowmax[key.0].max(s.abs());
         }
-        rowmax
-            .iter()
-            .map(|&g| {
-                if g > max_gradient {
-                    (max_gradient / g).max(1e-8)
-                } else {
-                    1.0
-                }
-            })
-            .collect()
+        scales_of(&rowmax, max_gradient)
     }
 
     /// A fixed pseudo-random pattern (splitmix64) with each (row, col) at
