@@ -128,3 +128,39 @@ fn a_solve_on_warm_caches_is_bit_identical_to_a_cold_one() {
     let again = nlp::solve(&problem("s1 f s2 f"), &opts).unwrap();
     assert_eq!(fingerprint(&again), fingerprint(&cold));
 }
+
+/// `nlp/src/scaling.rs::row_scales` sums a row's duplicate Jacobian
+/// entries in pattern order, where the old code summed them sorted; the two
+/// agree to the bit only because the gait transcription emits each
+/// (row, col) at most twice (a + b = b + a; a third term would make the
+/// order matter). Checked on every preset and every structure it searches.
+#[test]
+fn every_preset_emits_each_jacobian_entry_at_most_twice() {
+    let mut checked = 0;
+    let mut presets: Vec<_> = std::fs::read_dir("config/cases")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    presets.sort();
+    for path in presets {
+        let spec = spec(path.to_str().unwrap(), 12);
+        for s in spec.structures() {
+            let nlp = transcribe(&spec, &s, start_spec(0, 3)).unwrap();
+            let mut p = nlp.jacobian_structure_uncached();
+            p.sort_unstable();
+            let most = p
+                .chunk_by(|a, b| a == b)
+                .map(|run| run.len())
+                .max()
+                .unwrap_or(0);
+            assert!(
+                most <= 2,
+                "{} {s}: a Jacobian entry emitted {most} times",
+                path.display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 23, "only {checked} NLPs checked");
+}
