@@ -69,12 +69,12 @@ fn max_abs_and_finite(vals: &[f64]) -> (f64, bool) {
 pub(crate) struct KktSystem {
     nv: usize,
     dim: usize,
-    colptr: Vec<usize>,
-    rowval: Vec<usize>,
+    /// The pattern, shared with the symbolic cache: K's CSC and the slot
+    /// of every diagonal, Hessian and Jacobian entry ([`Symbolic::slot_of`]).
+    sym: Arc<Symbolic>,
+    /// Hessian entries (the slots `dim..dim + n_hess` of `sym.slot_of`).
+    n_hess: usize,
     vals: Vec<f64>,
-    hess_slot: Vec<usize>,
-    jac_slot: Vec<usize>,
-    diag_slot: Vec<usize>,
     all_idx: Vec<usize>,
     factor: Box<dyn Ldl>,
     // work vectors for refinement
@@ -284,8 +284,8 @@ impl KktSystem {
             Some(s) => s.clone(),
             None => Arc::new(Symbolic::build(nv, m, hess, jac)),
         };
-        let (colptr, rowval, slot_of) = (sym.colptr.clone(), sym.rowval.clone(), &sym.slot_of);
-        let nnz = rowval.len();
+        let slot_of = &sym.slot_of;
+        let nnz = sym.rowval.len();
         let vals = vec![0.0; nnz];
         let factor: Box<dyn Ldl> = match solver {
             LinearSolver::Qdldl => {
@@ -293,7 +293,7 @@ impl KktSystem {
                 for i in 0..dim {
                     init[slot_of[i]] = if i < nv { 1.0 } else { -1.0 };
                 }
-                let kmat = CscMatrix::new(dim, dim, colptr.clone(), rowval.clone(), init);
+                let kmat = CscMatrix::new(dim, dim, sym.colptr.clone(), sym.rowval.clone(), init);
                 Box::new(Qdldl::new(&kmat, nv, sym.perm()?)?)
             }
             LinearSolver::StaticLdl => Box::new(StaticLdl::new(sym.static_ldl()?)),
@@ -304,12 +304,9 @@ impl KktSystem {
         Ok(KktSystem {
             nv,
             dim,
-            colptr,
-            rowval,
+            n_hess: hess.len(),
+            sym,
             vals,
-            hess_slot: slot_of[dim..dim + hess.len()].to_vec(),
-            jac_slot: slot_of[dim + hess.len()..].to_vec(),
-            diag_slot: slot_of[..dim].to_vec(),
             all_idx: (0..nnz).collect(),
             factor,
             b: vec![0.0; dim],
@@ -332,19 +329,24 @@ impl KktSystem {
     /// Write K's values for `δ_w = 0` and load them into the factorisation.
     fn assemble(&mut self, hess: Option<&[f64]>, diag: &[f64], jac: &[f64]) -> bool {
         self.vals.fill(0.0);
+        let (diag_slot, rest) = self.sym.slot_of.split_at(self.dim);
+        let (hess_slot, jac_slot) = rest.split_at(self.n_hess);
+        debug_assert!(
+            hess.is_none_or(|h| h.len() == hess_slot.len()) && jac.len() == jac_slot.len()
+        );
         if let Some(h) = hess {
-            for (k, &hv) in h.iter().enumerate() {
-                self.vals[self.hess_slot[k]] += hv;
+            for (&slot, &hv) in hess_slot.iter().zip(h) {
+                self.vals[slot] += hv;
             }
         }
-        for (k, &jv) in jac.iter().enumerate() {
-            self.vals[self.jac_slot[k]] += jv;
+        for (&slot, &jv) in jac_slot.iter().zip(jac) {
+            self.vals[slot] += jv;
         }
         for i in 0..self.nv {
-            self.vals[self.diag_slot[i]] += diag[i];
+            self.vals[diag_slot[i]] += diag[i];
         }
-        for i in self.nv..self.dim {
-            self.vals[self.diag_slot[i]] -= DELTA_C;
+        for &slot in &diag_slot[self.nv..] {
+            self.vals[slot] -= DELTA_C;
         }
         let (vals_max, finite) = max_abs_and_finite(&self.vals);
         if !finite {
@@ -362,13 +364,13 @@ impl KktSystem {
         if delta_w != self.loaded_delta_w {
             let shift = delta_w - self.loaded_delta_w;
             for i in 0..self.nv {
-                self.vals[self.diag_slot[i]] += shift;
+                self.vals[self.sym.slot_of[i]] += shift;
             }
-            for (t, &k) in self.diag_tmp.iter_mut().zip(&self.diag_slot[..self.nv]) {
+            for (t, &k) in self.diag_tmp.iter_mut().zip(&self.sym.slot_of[..self.nv]) {
                 *t = self.vals[k];
             }
             self.factor
-                .update_values(&self.diag_slot[..self.nv], &self.diag_tmp);
+                .update_values(&self.sym.slot_of[..self.nv], &self.diag_tmp);
             self.loaded_delta_w = delta_w;
         }
         self.factorizations += 1;
@@ -470,8 +472,8 @@ impl KktSystem {
 
     fn residual(&mut self, x: &[f64]) -> f64 {
         Self::mul_k0(
-            &self.colptr,
-            &self.rowval,
+            &self.sym.colptr,
+            &self.sym.rowval,
             &self.vals,
             self.nv,
             x,
@@ -632,7 +634,7 @@ mod tests {
                 // ‖b − K₀ x‖∞ relative to ‖b‖ + ‖K‖‖x‖: refinement against
                 // K₀ (the δ_c block off) brings it to rounding level
                 let mut kx = vec![0.0; 42];
-                KktSystem::mul_k0(&k.colptr, &k.rowval, &k.vals, 30, &x, &mut kx);
+                KktSystem::mul_k0(&k.sym.colptr, &k.sym.rowval, &k.vals, 30, &x, &mut kx);
                 let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
                 let r: Vec<f64> = rhs.iter().zip(&kx).map(|(b, a)| b - a).collect();
                 let scale = inf(&rhs) + k.vals_max * inf(&x);
