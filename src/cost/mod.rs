@@ -336,6 +336,67 @@ impl CostModel {
         c
     }
 
+    /// The rate, its gradient and its Hessian over (F_m, v_m) in closed form
+    /// (the same function as [`CostModel::rate`]); `None` for a cost with a
+    /// Minetti–Alexander term, whose γ/φ is left to dual numbers. For the
+    /// work term, rate = b̄ r + b̃ P with P = F_m v_m, r = √(P² + ε²),
+    /// b̄ = (b₁ + b₂)/2, b̃ = (b₁ − b₂)/2: ∂rate/∂P = b̃ + b̄ P/r,
+    /// ∂²rate/∂P² = b̄ ε²/r³, ∇P = (v_m, F_m), ∇²P = [[0, 1], [1, 0]].
+    pub fn rate_second(&self, fm: f64, vm: f64) -> Option<(f64, [f64; 2], [[f64; 2]; 2])> {
+        let (mut val, mut grad, mut hess) = (0.0, [0.0; 2], [[0.0; 2]; 2]);
+        for (w, term) in &self.terms {
+            let (v, g, h) = match term {
+                CostTerm::Work { b1, b2, smoothing } => {
+                    let p = fm * vm;
+                    let e2 = smoothing * smoothing;
+                    let r = (p * p + e2).sqrt();
+                    let (bbar, btilde) = (0.5 * (b1 + b2), 0.5 * (b1 - b2));
+                    let d1 = btilde + bbar * p / r;
+                    let d2 = bbar * e2 / (r * r * r);
+                    let cross = d2 * vm * fm + d1;
+                    (
+                        bbar * r + btilde * p,
+                        [d1 * vm, d1 * fm],
+                        [[d2 * vm * vm, cross], [cross, d2 * fm * fm]],
+                    )
+                }
+                CostTerm::Polynomial { coeffs, constant } => {
+                    // g and its first two derivatives by Horner
+                    let (mut g0, mut g1, mut g2) = (0.0, 0.0, 0.0);
+                    for c in coeffs.iter().rev() {
+                        g2 = g2 * vm + 2.0 * g1;
+                        g1 = g1 * vm + g0;
+                        g0 = g0 * vm + *c;
+                    }
+                    (
+                        fm * (g0 + constant),
+                        [g0 + constant, fm * g1],
+                        [[0.0, g1], [g1, fm * g2]],
+                    )
+                }
+                CostTerm::MinettiAlexander { .. } => return None,
+                CostTerm::ForcePower { beta } => {
+                    if *beta == 2.0 {
+                        (fm * fm, [2.0 * fm, 0.0], [[2.0, 0.0], [0.0, 0.0]])
+                    } else {
+                        let s = fm * fm + 1e-12;
+                        let a = s.powf(0.5 * beta - 1.0);
+                        let d2 = beta * a + beta * (beta - 2.0) * fm * fm * a / s;
+                        (a * s, [beta * fm * a, 0.0], [[d2, 0.0], [0.0, 0.0]])
+                    }
+                }
+            };
+            val += w * v;
+            for i in 0..2 {
+                grad[i] += w * g[i];
+                for j in 0..2 {
+                    hess[i][j] += w * h[i][j];
+                }
+            }
+        }
+        Some((val, grad, hess))
+    }
+
     /// Metabolic rate for muscle force `fm` (≥ 0) and shortening velocity `vm`.
     #[inline]
     pub fn rate<T: DualNum<Primitive = f64> + Copy>(&self, fm: T, vm: T) -> T {
@@ -375,6 +436,70 @@ impl CostModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn closed_form_rate_derivatives_match_hyper_dual_numbers() {
+        use num_dual::HyperDual64;
+        let mixed = CostModel {
+            terms: vec![
+                (
+                    0.9,
+                    CostTerm::Work {
+                        b1: 4.0,
+                        b2: 0.8,
+                        smoothing: 0.01,
+                    },
+                ),
+                (0.1, CostTerm::ForcePower { beta: 2.0 }),
+                (0.3, CostTerm::ForcePower { beta: 3.0 }),
+                (
+                    0.7,
+                    CostTerm::Polynomial {
+                        coeffs: vec![0.25, -1.0, 1.0, 0.5],
+                        constant: 0.3,
+                    },
+                ),
+            ],
+        };
+        // across the smoothed kink (P = F_m v_m near 0) and away from it
+        for &(fm, vm) in &[
+            (1.3, 0.4),
+            (2.1, -0.7),
+            (0.8, 1e-3),
+            (1.0, 0.0),
+            (0.05, -2.0),
+        ] {
+            let (val, g, h) = mixed
+                .rate_second(fm, vm)
+                .expect("no Minetti–Alexander term");
+            let at = |i: usize, j: usize| {
+                let mut z = [HyperDual64::from_re(fm), HyperDual64::from_re(vm)];
+                z[i].eps1 = 1.0;
+                z[j].eps2 = 1.0;
+                mixed.rate(z[0], z[1])
+            };
+            // both exact: they differ by rounding only
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+            assert!(close(val, mixed.rate(fm, vm)), "value at ({fm}, {vm})");
+            for i in 0..2 {
+                assert!(close(g[i], at(i, i).eps1), "∂{i} at ({fm}, {vm})");
+                for (j, &hij) in h[i].iter().enumerate() {
+                    let r = at(i, j).eps1eps2;
+                    assert!(close(hij, r), "∂{i}∂{j} at ({fm}, {vm}): {hij} vs {r}");
+                }
+            }
+        }
+        let ma = CostModel {
+            terms: vec![(
+                1.0,
+                CostTerm::MinettiAlexander {
+                    muscle: MinettiAlexander::new(3.0, 0.8, 4.0),
+                    constant: 0.0,
+                },
+            )],
+        };
+        assert!(ma.rate_second(1.0, 0.1).is_none());
+    }
 
     #[test]
     fn smoothed_work_rate_approaches_the_exact_positive_and_negative_parts() {

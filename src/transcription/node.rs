@@ -327,8 +327,43 @@ fn second_pass_n<const N: usize>(
     let act = &act[..nact];
     let mut gq = [[0.0; 4]; 2]; // [ψ, path][q]
     let mut hq = [[[0.0; 4]; 4]; 2];
+    // A springless telescoping leg's (F_m, v_m) = (F, l̇) is linear in q:
+    // with no path row weighted, ∇²_q Φ = w_rate Jₘᵀ ∇²rate Jₘ, and the
+    // rate's derivatives over (F_m, v_m) are closed-form for every cost but
+    // Minetti–Alexander's ([`CostModel::rate_second`]); 7 % off a fig. 4a
+    // or 4d start. The springy leg's v_m = l̇ + Ḟ/k is linear too (`ik`
+    // below), but its searches turn on rounding: the closed form, exact as
+    // well, took springy-k16's starts from 365, 213, 250 to 555, 293, 414
+    // iterations, so those keep the hyper-dual pass.
+    let linear_muscle = match node.model {
+        LegModel::Telescoping => Some(0.0),
+        _ => None,
+    };
+    let closed = match linear_muscle {
+        Some(ik) if w_path.iter().all(|&w| w == 0.0) => {
+            let vm = q[2] + ik * q[3];
+            node.cost.rate_second(q[0], vm).map(|r| (ik, r))
+        }
+        _ => None,
+    };
+    if let Some((ik, (_, g2, h2))) = closed {
+        // ∂(F_m, v_m)/∂q over q = (F, l, l̇, Ḟ)
+        let dm = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, ik]];
+        for &i in act {
+            gq[0][i] = w_tau[2] * (g2[0] * dm[0][i] + g2[1] * dm[1][i]);
+            for &j in act {
+                let mut acc = 0.0;
+                for a in 0..2 {
+                    for b in 0..2 {
+                        acc += dm[a][i] * h2[a][b] * dm[b][j];
+                    }
+                }
+                hq[0][i][j] = w_tau[2] * acc;
+            }
+        }
+    }
     let mut z = [HyperDual64::from_re(0.0); 4];
-    for (ai, &i) in act.iter().enumerate() {
+    for (ai, &i) in act.iter().enumerate().filter(|_| closed.is_none()) {
         for &j in &act[ai..] {
             for k in 0..nq {
                 z[k] = HyperDual64::new(q[k], 0.0, 0.0, 0.0);
