@@ -243,6 +243,33 @@ pub fn first_pass(node: &NodeModel, v: &[f64; NLOC], nloc: usize) -> NodeFirst {
     }
 }
 
+/// The rate (output 2) and its gradient over the leg locals in closed
+/// form, for a springless telescoping leg and a cost without a
+/// Minetti–Alexander term (`None` otherwise): rate(F, l̇) with
+/// ∇l̇ = (P v/l, n) over (u, v), as in [`second_pass`]. The cost gradient's
+/// node and midpoint passes need only this output, not the whole
+/// [`first_pass`].
+pub fn rate_and_gradient(node: &NodeModel, v: &[f64]) -> Option<(f64, [f64; NLOC])> {
+    if node.model != LegModel::Telescoping {
+        return None;
+    }
+    let (dx, y, vx, vy, f) = (v[0], v[1], v[2], v[3], v[4]);
+    let (l, ldot) = leg_length_and_rate(dx, y, vx, vy);
+    let (val, g, _) = node.cost.rate_second(f, ldot)?;
+    let il = 1.0 / l;
+    let nu = [dx * il, y * il];
+    // P v / l with P = I − n nᵀ
+    let nv = nu[0] * vx + nu[1] * vy;
+    let pv = [vx - nu[0] * nv, vy - nu[1] * nv];
+    let mut grad = [0.0; NLOC];
+    grad[0] = g[1] * pv[0] * il;
+    grad[1] = g[1] * pv[1] * il;
+    grad[2] = g[1] * nu[0];
+    grad[3] = g[1] * nu[1];
+    grad[4] = g[0];
+    Some((val, grad))
+}
+
 /// Gradient and Hessian of ψ_τ and the Hessian of the path sum by the
 /// chain rule through q = (F, l, l̇[, Ḟ]): the leg geometry l = √(dx² + y²),
 /// l̇ = (dx vx + y vy)/l and the accelerations (ax, ay) = F (dx, y)/l have

@@ -28,7 +28,7 @@ use crate::model::leg_length_and_rate;
 use crate::transcription::emit::Emit;
 use crate::transcription::nlp::GaitNlp;
 use crate::transcription::node::{
-    first_pass, node_weight, NodeModel, NodeWeights, MID_WEIGHT, NLOC, NOUT,
+    first_pass, node_weight, rate_and_gradient, NodeModel, NodeWeights, MID_WEIGHT, NLOC, NOUT,
 };
 
 /// The cost family (no rows).
@@ -228,6 +228,14 @@ fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
     for ph in nlp.layout.phases.iter().filter(|p| p.is_collocated()) {
         let n = ph.intervals;
         let tau = x[ph.duration];
+        // the rate and its gradient: closed-form where it exists
+        // ([`node::rate_and_gradient`]), else the node's full first pass
+        let rate_of = |v: &[f64; NLOC], nl: usize| {
+            rate_and_gradient(&nlp.node, &v[..nl]).unwrap_or_else(|| {
+                let nf = first_pass(&nlp.node, v, nl);
+                (nf.val[2], nf.grad[2])
+            })
+        };
         for c in 0..ph.contacts.len() {
             // the node passes are independent: no buffer needed, one node at a time
             let scatter = |grad: &mut [f64], k: usize, g: &[f64; NLOC], s: f64| {
@@ -243,21 +251,21 @@ fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
             };
             for k in 0..ph.nodes() {
                 let (v, nl) = nlp.leg_locals(x, ph, k, c);
-                let nf = first_pass(&nlp.node, &v, nl);
+                let (val, g) = rate_of(&v, nl);
                 let w = node_weight(k, n) / n as f64;
-                scatter(grad, k, &nf.grad[2], w * tau);
-                grad[ph.duration] += w * nf.val[2];
-                total += w * tau * nf.val[2];
+                scatter(grad, k, &g, w * tau);
+                grad[ph.duration] += w * val;
+                total += w * tau * val;
             }
             let w = MID_WEIGHT / n as f64;
             for k in 0..n {
                 let (v, nl) = nlp.mid_locals(x, ph, k, c);
-                let md = first_pass(&nlp.node, &v, nl);
-                let half: [f64; NLOC] = std::array::from_fn(|i| 0.5 * md.grad[2][i]);
+                let (val, g) = rate_of(&v, nl);
+                let half: [f64; NLOC] = std::array::from_fn(|i| 0.5 * g[i]);
                 scatter(grad, k, &half, w * tau);
                 scatter(grad, k + 1, &half, w * tau);
-                grad[ph.duration] += w * md.val[2];
-                total += w * tau * md.val[2];
+                grad[ph.duration] += w * val;
+                total += w * tau * val;
             }
         }
     }
