@@ -358,24 +358,18 @@ fn second_pass_n<const N: usize>(
     // with no path row weighted, ∇²_q Φ = w_rate Jₘᵀ ∇²rate Jₘ, and the
     // rate's derivatives over (F_m, v_m) are closed-form for every cost but
     // Minetti–Alexander's ([`CostModel::rate_second`]); 7 % off a fig. 4a
-    // or 4d start. The springy leg's v_m = l̇ + Ḟ/k is linear too (`ik`
-    // below), but its searches turn on rounding: the closed form, exact as
-    // well, took springy-k16's starts from 365, 213, 250 to 555, 293, 414
-    // iterations, so those keep the hyper-dual pass.
-    let linear_muscle = match node.model {
-        LegModel::Telescoping => Some(0.0),
-        _ => None,
+    // or 4d start. A springy leg's v_m = l̇ + Ḟ/k is linear too, but its
+    // searches turn on rounding: the closed form, exact as well, took
+    // springy-k16's starts from 365, 213, 250 to 555, 293, 414 iterations,
+    // so they keep the hyper-dual pass.
+    let closed = if node.model == LegModel::Telescoping && w_path.iter().all(|&w| w == 0.0) {
+        node.cost.rate_second(q[0], q[2])
+    } else {
+        None
     };
-    let closed = match linear_muscle {
-        Some(ik) if w_path.iter().all(|&w| w == 0.0) => {
-            let vm = q[2] + ik * q[3];
-            node.cost.rate_second(q[0], vm).map(|r| (ik, r))
-        }
-        _ => None,
-    };
-    if let Some((ik, (_, g2, h2))) = closed {
-        // ∂(F_m, v_m)/∂q over q = (F, l, l̇, Ḟ)
-        let dm = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, ik]];
+    if let Some((_, g2, h2)) = closed {
+        // ∂(F_m, v_m)/∂q over q = (F, l, l̇)
+        let dm = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
         for &i in act {
             gq[0][i] = w_tau[2] * (g2[0] * dm[0][i] + g2[1] * dm[1][i]);
             for &j in act {
