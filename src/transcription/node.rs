@@ -368,18 +368,13 @@ fn second_pass_n<const N: usize>(
         None
     };
     if let Some((_, g2, h2)) = closed {
-        // ∂(F_m, v_m)/∂q over q = (F, l, l̇)
-        let dm = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
-        for &i in act {
-            gq[0][i] = w_tau[2] * (g2[0] * dm[0][i] + g2[1] * dm[1][i]);
-            for &j in act {
-                let mut acc = 0.0;
-                for a in 0..2 {
-                    for b in 0..2 {
-                        acc += dm[a][i] * h2[a][b] * dm[b][j];
-                    }
-                }
-                hq[0][i][j] = w_tau[2] * acc;
+        // F_m = q₀ = F and v_m = q₂ = l̇: ∇_q and ∇²_q are the rate's own,
+        // placed at those two indices
+        let at = [0, 2];
+        for (a, &i) in at.iter().enumerate() {
+            gq[0][i] = w_tau[2] * g2[a];
+            for (b, &j) in at.iter().enumerate() {
+                hq[0][i][j] = w_tau[2] * h2[a][b];
             }
         }
     }

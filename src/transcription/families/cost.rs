@@ -225,17 +225,17 @@ pub fn gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) {
 /// return C (linear in each τ at fixed nodes: C = Σ τ ∂C/∂τ).
 fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
     let mut total = 0.0;
+    // the rate and its gradient: closed-form where it exists
+    // ([`rate_and_gradient`]), else the node's full first pass
+    let rate_of = |v: &[f64; NLOC], nl: usize| {
+        rate_and_gradient(&nlp.node, &v[..nl]).unwrap_or_else(|| {
+            let nf = first_pass(&nlp.node, v, nl);
+            (nf.val[2], nf.grad[2])
+        })
+    };
     for ph in nlp.layout.phases.iter().filter(|p| p.is_collocated()) {
         let n = ph.intervals;
         let tau = x[ph.duration];
-        // the rate and its gradient: closed-form where it exists
-        // ([`node::rate_and_gradient`]), else the node's full first pass
-        let rate_of = |v: &[f64; NLOC], nl: usize| {
-            rate_and_gradient(&nlp.node, &v[..nl]).unwrap_or_else(|| {
-                let nf = first_pass(&nlp.node, v, nl);
-                (nf.val[2], nf.grad[2])
-            })
-        };
         for c in 0..ph.contacts.len() {
             // the node passes are independent: no buffer needed, one node at a time
             let scatter = |grad: &mut [f64], k: usize, g: &[f64; NLOC], s: f64| {
