@@ -257,11 +257,10 @@ impl Symbolic {
         if let Some(s) = self.static_ldl.get() {
             return Ok(s.clone());
         }
-        let s = Arc::new(StaticSymbolic::new(
-            &self.colptr,
-            &self.rowval,
-            self.perm()?,
-        ));
+        let s = Arc::new(
+            StaticSymbolic::new(&self.colptr, &self.rowval, self.perm()?)
+                .map_err(|e| e.to_string())?,
+        );
         Ok(self.static_ldl.get_or_init(|| s).clone())
     }
 }

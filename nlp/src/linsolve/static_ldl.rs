@@ -26,37 +26,53 @@ pub(crate) struct StaticSymbolic {
     /// Upper triangle of P K Pᵀ (CSC; rows within a column in QDLDL's
     /// order, which fixes the order of the arithmetic).
     ap: Vec<usize>,
-    ai: Vec<usize>,
+    ai: Vec<Idx>,
     /// Slot in `ai` of each slot of the caller's K.
     a_map: Vec<usize>,
     /// Strict lower triangle of L (CSC, rows increasing).
     lp: Vec<usize>,
-    li: Vec<usize>,
+    li: Vec<Idx>,
     /// Row k of L: columns `rc[rp[k]..rp[k+1]]` in processing order, and
     /// the slot of L (`rs`) that entry (k, column) fills.
     rp: Vec<usize>,
-    rc: Vec<usize>,
-    rs: Vec<usize>,
+    rc: Vec<Idx>,
+    rs: Vec<Idx>,
+}
+
+/// Row, column and slot indices of the factorisation's inner loops. Half
+/// of `usize`: the loops stream `li`, `rc`, `rs` and `ai` once per
+/// refactor, and at fig. 4a's size (87 465 entries of L) the 8-byte
+/// arrays alone were 2.7 MB, more than this machine's 2 MB L2 per core.
+type Idx = u32;
+
+/// Why a pattern cannot take [`StaticSymbolic`]'s 32-bit indices.
+#[derive(Debug, thiserror::Error)]
+#[error("the KKT factor has {entries} entries, more than 32-bit indices address")]
+pub struct TooLarge {
+    /// Entries of K or L, whichever overflowed.
+    pub entries: usize,
 }
 
 impl StaticSymbolic {
     /// Heap bytes held (the vectors' lengths).
     pub fn bytes(&self) -> usize {
-        8 * (self.perm.len()
-            + self.ap.len()
-            + self.ai.len()
-            + self.a_map.len()
-            + self.lp.len()
-            + self.li.len()
-            + self.rp.len()
-            + self.rc.len()
-            + self.rs.len())
+        8 * (self.perm.len() + self.ap.len() + self.a_map.len() + self.lp.len() + self.rp.len())
+            + 4 * (self.ai.len() + self.li.len() + self.rc.len() + self.rs.len())
     }
 
     /// `colptr`, `rowval`: K's upper triangle (CSC, diagonal stored);
     /// `perm`: the fill-reducing order (new → old).
-    pub fn new(colptr: &[usize], rowval: &[usize], perm: &[usize]) -> StaticSymbolic {
+    pub fn new(
+        colptr: &[usize],
+        rowval: &[usize],
+        perm: &[usize],
+    ) -> Result<StaticSymbolic, TooLarge> {
         let n = colptr.len() - 1;
+        if rowval.len() >= Idx::MAX as usize {
+            return Err(TooLarge {
+                entries: rowval.len(),
+            });
+        }
         let mut iperm = vec![0; n];
         for (new, &old) in perm.iter().enumerate() {
             iperm[old] = new;
@@ -75,7 +91,7 @@ impl StaticSymbolic {
         }
         let ap = count.clone();
         let mut next = count;
-        let mut ai = vec![0; rowval.len()];
+        let mut ai: Vec<Idx> = vec![0; rowval.len()];
         let mut a_map = vec![0; rowval.len()];
         for j in 0..n {
             for (slot, &i) in rowval
@@ -86,7 +102,7 @@ impl StaticSymbolic {
             {
                 let (r, c) = (iperm[i], iperm[j]);
                 let col = r.max(c);
-                ai[next[col]] = r.min(c);
+                ai[next[col]] = r.min(c) as Idx;
                 a_map[slot] = next[col];
                 next[col] += 1;
             }
@@ -98,7 +114,7 @@ impl StaticSymbolic {
         for j in 0..n {
             work[j] = j;
             for &i0 in &ai[ap[j]..ap[j + 1]] {
-                let mut i = i0;
+                let mut i = i0 as usize;
                 while work[i] != j {
                     if etree[i] == NONE {
                         etree[i] = j;
@@ -113,18 +129,22 @@ impl StaticSymbolic {
         for i in 0..n {
             lp[i + 1] = lp[i] + lnz[i];
         }
+        if lp[n] >= Idx::MAX as usize {
+            return Err(TooLarge { entries: lp[n] });
+        }
         // each row's reach, in the order QDLDL's `_factor_inner` finds and
         // then processes it (the buffered paths reversed, the list read
         // backwards: a topological order of the tree)
         let mut next_col = lp[..n].to_vec();
-        let mut li = vec![0; lp[n]];
+        let mut li: Vec<Idx> = vec![0; lp[n]];
         let (mut rp, mut rc, mut rs) = (Vec::with_capacity(n + 1), Vec::new(), Vec::new());
         rp.push(0);
         let mut marked = vec![false; n];
-        let (mut path, mut reach) = (Vec::new(), Vec::new());
+        let (mut path, mut reach): (Vec<usize>, Vec<usize>) = (Vec::new(), Vec::new());
         for k in 0..n {
             reach.clear();
             for &b in &ai[ap[k]..ap[k + 1]] {
+                let b = b as usize;
                 if b == k || marked[b] {
                     continue;
                 }
@@ -138,15 +158,15 @@ impl StaticSymbolic {
                 reach.extend(path.iter().rev());
             }
             for &c in reach.iter().rev() {
-                rc.push(c);
-                rs.push(next_col[c]);
-                li[next_col[c]] = k;
+                rc.push(c as Idx);
+                rs.push(next_col[c] as Idx);
+                li[next_col[c]] = k as Idx;
                 next_col[c] += 1;
                 marked[c] = false;
             }
             rp.push(rc.len());
         }
-        StaticSymbolic {
+        Ok(StaticSymbolic {
             n,
             perm: perm.to_vec(),
             ap,
@@ -157,7 +177,7 @@ impl StaticSymbolic {
             rp,
             rc,
             rs,
-        }
+        })
     }
 }
 
@@ -209,6 +229,7 @@ impl Ldl for StaticLdl {
                 .iter()
                 .zip(&self.ax[s.ap[k]..s.ap[k + 1]])
             {
+                let i = i as usize;
                 if i == k {
                     dk = a;
                 } else {
@@ -220,10 +241,11 @@ impl Ldl for StaticLdl {
                 .iter()
                 .zip(&s.rs[s.rp[k]..s.rp[k + 1]])
             {
+                let (c, slot) = (c as usize, slot as usize);
                 let yc = y[c];
                 let f = s.lp[c];
                 for (&l, &i) in lx[f..slot].iter().zip(&s.li[f..slot]) {
-                    y[i] -= l * yc;
+                    y[i as usize] -= l * yc;
                 }
                 let l = yc * self.dinv[c];
                 lx[slot] = l;
@@ -263,7 +285,7 @@ impl Ldl for StaticLdl {
                 .iter()
                 .zip(&s.li[s.lp[i]..s.lp[i + 1]])
             {
-                x[r] -= l * xi;
+                x[r as usize] -= l * xi;
             }
         }
         // D (L + I)ᵀ x = z, in one backward pass
@@ -273,7 +295,7 @@ impl Ldl for StaticLdl {
                 .iter()
                 .zip(&s.li[s.lp[i]..s.lp[i + 1]])
             {
-                acc += l * x[r];
+                acc += l * x[r as usize];
             }
             x[i] *= self.dinv[i];
             x[i] -= acc;
