@@ -37,7 +37,58 @@ pub(crate) struct StaticSymbolic {
     rp: Vec<usize>,
     rc: Vec<Idx>,
     rs: Vec<Idx>,
+    /// Runs of rows at the end of the order factorised together
+    /// ([`TailGroup`]), by first row.
+    groups: Vec<TailGroup>,
 }
+
+/// Lanes of a [`TailGroup`]'s blocked pass: one row of the group each.
+const LANES: usize = 8;
+
+/// Rows in a group, at least: fewer gain too little over the row loop.
+const GROUP_MIN_ROWS: usize = 4;
+
+/// The reach (below the group) a row needs before grouping pays.
+const GROUP_MIN_REACH: usize = 256;
+
+/// How much larger than its smallest member's reach a group's union may
+/// be: every lane pays for the union.
+const GROUP_MAX_UNION: f64 = 1.25;
+
+/// Consecutive rows k₁ .. k₁ + w of the trailing dense block whose reaches
+/// nearly coincide, factorised as one block.
+///
+/// In the gait KKT matrices these are the borders of a phase (its duration,
+/// its foot position, the nodes that close the periodic chain). Each
+/// reaches a whole phase, and in fig. 4a eight such rows with the same
+/// ~1200 columns did a fifth of all the factorisation's multiply-adds,
+/// row after row over the same columns. Done together, each entry of L
+/// below the group is read once and applied to all rows as one short
+/// vector (`LANES` wide), and the rows' mutual terms (their Schur
+/// complement) are a dense rank-1 update per column. Same arithmetic per
+/// entry as the row loop; only the order of the updates to one y differs
+/// (columns in increasing order, a topological order of the tree).
+struct TailGroup {
+    k1: usize,
+    w: usize,
+    /// The union of the rows' reaches below k₁, increasing.
+    cols: Vec<Idx>,
+    /// Column `cols[p]`'s entries of L in rows below k₁ are its first
+    /// `lo[p+1] - lo[p]` entries; `loc[lo[p]..lo[p+1]]` are their rows'
+    /// positions in `cols`.
+    lo: Vec<usize>,
+    loc: Vec<Idx>,
+    /// Slot of L(k₁ + j, cols[p]) at `p * LANES + j`, or [`NO_SLOT`].
+    slots: Vec<Idx>,
+    /// K's entries in the group's columns: (slot in `ax`, target); a target
+    /// below `cols.len() * LANES` is a place in the blocked y, the others
+    /// (less that) in the group's block `S[a * LANES + b]`.
+    kmap: Vec<(Idx, Idx)>,
+    /// Slot of L(k₁ + a, k₁ + b) at `a * LANES + b`, b < a.
+    gslot: Vec<Idx>,
+}
+
+const NO_SLOT: Idx = Idx::MAX;
 
 /// Row, column and slot indices of the factorisation's inner loops. Half
 /// of `usize`: the loops stream `li`, `rc`, `rs` and `ai` once per
@@ -166,6 +217,7 @@ impl StaticSymbolic {
             }
             rp.push(rc.len());
         }
+        let groups = tail_groups(n, &ap, &ai, &lp, &li, &lnz, &rp, &rc, &rs);
         Ok(StaticSymbolic {
             n,
             perm: perm.to_vec(),
@@ -177,8 +229,159 @@ impl StaticSymbolic {
             rp,
             rc,
             rs,
+            groups,
         })
     }
+}
+
+/// The [`TailGroup`]s of a pattern: runs of rows in the trailing dense
+/// block (where every pair of rows has an entry of L) with nearly equal
+/// reaches.
+#[allow(clippy::too_many_arguments)]
+fn tail_groups(
+    n: usize,
+    ap: &[usize],
+    ai: &[Idx],
+    lp: &[usize],
+    li: &[Idx],
+    lnz: &[usize],
+    rp: &[usize],
+    rc: &[Idx],
+    rs: &[Idx],
+) -> Vec<TailGroup> {
+    let mut s0 = n;
+    while s0 > 0 && lnz[s0 - 1] == n - s0 {
+        s0 -= 1;
+    }
+    let below = |k: usize, k1: usize| {
+        rc[rp[k]..rp[k + 1]]
+            .iter()
+            .filter(move |&&c| (c as usize) < k1)
+    };
+    let mut groups = Vec::new();
+    let mut pos = vec![NONE; n];
+    let mut k1 = s0;
+    while k1 < n {
+        let mut union: Vec<Idx> = below(k1, k1).copied().collect();
+        let mut smallest = union.len();
+        let mut w = 1;
+        if smallest >= GROUP_MIN_REACH {
+            union.sort_unstable();
+            while w < LANES && k1 + w < n {
+                let mut u = union.clone();
+                u.extend(below(k1 + w, k1));
+                u.sort_unstable();
+                u.dedup();
+                // every lane pays for the whole union: each row's own
+                // reach must nearly fill it
+                let r = below(k1 + w, k1).count();
+                smallest = smallest.min(r);
+                if (u.len() as f64) > GROUP_MAX_UNION * smallest as f64 {
+                    break;
+                }
+                union = u;
+                w += 1;
+            }
+        }
+        if w < GROUP_MIN_ROWS {
+            k1 += 1;
+            continue;
+        }
+        if let Some(g) = tail_group(k1, w, union, &mut pos, ap, ai, lp, li, rp, rc, rs) {
+            groups.push(g);
+        }
+        k1 += w;
+    }
+    groups
+}
+
+/// One [`TailGroup`] of rows `k1..k1 + w` over `cols`, or `None` if the
+/// rows' pattern does not allow it (a missing entry in the group's block).
+#[allow(clippy::too_many_arguments)]
+fn tail_group(
+    k1: usize,
+    w: usize,
+    cols: Vec<Idx>,
+    pos: &mut [usize],
+    ap: &[usize],
+    ai: &[Idx],
+    lp: &[usize],
+    li: &[Idx],
+    rp: &[usize],
+    rc: &[Idx],
+    rs: &[Idx],
+) -> Option<TailGroup> {
+    for (p, &c) in cols.iter().enumerate() {
+        pos[c as usize] = p;
+    }
+    let ny = cols.len() * LANES;
+    let build = || {
+        let (mut lo, mut loc) = (vec![0], Vec::new());
+        for &c in &cols {
+            let c = c as usize;
+            for &i in li[lp[c]..lp[c + 1]]
+                .iter()
+                .take_while(|&&i| (i as usize) < k1)
+            {
+                // an entry of L below a reached column is itself reached
+                let q = pos[i as usize];
+                if q == NONE {
+                    return None;
+                }
+                loc.push(q as Idx);
+            }
+            lo.push(loc.len());
+        }
+        let mut slots = vec![NO_SLOT; ny];
+        let mut gslot = vec![NO_SLOT; LANES * LANES];
+        for j in 0..w {
+            for (&c, &slot) in rc[rp[k1 + j]..rp[k1 + j + 1]]
+                .iter()
+                .zip(&rs[rp[k1 + j]..rp[k1 + j + 1]])
+            {
+                let c = c as usize;
+                if c < k1 {
+                    slots[pos[c] * LANES + j] = slot;
+                } else {
+                    gslot[j * LANES + (c - k1)] = slot;
+                }
+            }
+            if (0..j).any(|b| gslot[j * LANES + b] == NO_SLOT) {
+                return None;
+            }
+        }
+        let mut kmap = Vec::new();
+        for j in 0..w {
+            let k = k1 + j;
+            for (slot, &i) in ai.iter().enumerate().take(ap[k + 1]).skip(ap[k]) {
+                let i = i as usize;
+                let t = if i < k1 {
+                    if pos[i] == NONE {
+                        return None;
+                    }
+                    pos[i] * LANES + j
+                } else {
+                    ny + (i - k1) * LANES + j
+                };
+                kmap.push((slot as Idx, t as Idx));
+            }
+        }
+        Some(TailGroup {
+            k1,
+            w,
+            cols: cols.clone(),
+            lo,
+            loc,
+            slots,
+            kmap,
+            gslot,
+        })
+    };
+    let g = build();
+    for &c in &cols {
+        pos[c as usize] = NONE;
+    }
+    g
 }
 
 /// The numeric factorisation on a shared [`StaticSymbolic`].
@@ -193,6 +396,8 @@ pub(crate) struct StaticLdl {
     /// Row of L being computed (zero between rows); the permuted
     /// right-hand side in solves.
     y: Vec<f64>,
+    /// The blocked y of a [`TailGroup`] (`cols.len() × LANES`).
+    ty: Vec<f64>,
 }
 
 impl StaticLdl {
@@ -200,13 +405,21 @@ impl StaticLdl {
     pub fn new(sym: Arc<StaticSymbolic>) -> StaticLdl {
         let (n, nnz_a, nnz_l) = (sym.n, sym.ai.len(), sym.lp[sym.n]);
         StaticLdl {
-            sym,
+            sym: sym.clone(),
             ax: vec![0.0; nnz_a],
             lx: vec![0.0; nnz_l],
             d: vec![0.0; n],
             dinv: vec![0.0; n],
             positive: 0,
             y: vec![0.0; n],
+            ty: vec![
+                0.0;
+                sym.groups
+                    .iter()
+                    .map(|g| g.cols.len() * LANES)
+                    .max()
+                    .unwrap_or(0)
+            ],
         }
     }
 }
@@ -219,49 +432,17 @@ impl Ldl for StaticLdl {
     }
 
     fn refactor(&mut self) -> bool {
-        let s = &*self.sym;
-        let (y, lx) = (&mut self.y, &mut self.lx);
+        let sym = self.sym.clone();
+        let s = &*sym;
         self.positive = 0;
-        for k in 0..s.n {
-            // y = K(0..k, k), D[k] = K(k, k)
-            let mut dk = 0.0;
-            for (&i, &a) in s.ai[s.ap[k]..s.ap[k + 1]]
-                .iter()
-                .zip(&self.ax[s.ap[k]..s.ap[k + 1]])
-            {
-                let i = i as usize;
-                if i == k {
-                    dk = a;
-                } else {
-                    y[i] = a;
-                }
-            }
-            // y = (L₀₀ D₀)⁻¹ y over the reach; row k of L = y / D
-            for (&c, &slot) in s.rc[s.rp[k]..s.rp[k + 1]]
-                .iter()
-                .zip(&s.rs[s.rp[k]..s.rp[k + 1]])
-            {
-                let (c, slot) = (c as usize, slot as usize);
-                let yc = y[c];
-                let f = s.lp[c];
-                for (&l, &i) in lx[f..slot].iter().zip(&s.li[f..slot]) {
-                    y[i as usize] -= l * yc;
-                }
-                let l = yc * self.dinv[c];
-                lx[slot] = l;
-                dk -= yc * l;
-                y[c] = 0.0;
-            }
-            self.d[k] = dk;
-            if dk == 0.0 {
+        let mut k = 0;
+        for g in &s.groups {
+            if !self.rows(s, k, g.k1) || !self.group(s, g) {
                 return false;
             }
-            if dk > 0.0 {
-                self.positive += 1;
-            }
-            self.dinv[k] = 1.0 / dk;
+            k = g.k1 + g.w;
         }
-        true
+        self.rows(s, k, s.n)
     }
 
     fn positive_inertia(&self) -> usize {
@@ -304,5 +485,243 @@ impl Ldl for StaticLdl {
             b[old] = xk;
         }
         x.fill(0.0);
+    }
+}
+
+impl StaticLdl {
+    /// Rows `k0..k1` of L and D, one at a time (QDLDL's loop); `false` on a
+    /// zero pivot.
+    fn rows(&mut self, s: &StaticSymbolic, k0: usize, k1: usize) -> bool {
+        let (y, lx) = (&mut self.y, &mut self.lx);
+        for k in k0..k1 {
+            // y = K(0..k, k), D[k] = K(k, k)
+            let mut dk = 0.0;
+            for (&i, &a) in s.ai[s.ap[k]..s.ap[k + 1]]
+                .iter()
+                .zip(&self.ax[s.ap[k]..s.ap[k + 1]])
+            {
+                let i = i as usize;
+                if i == k {
+                    dk = a;
+                } else {
+                    y[i] = a;
+                }
+            }
+            // y = (L₀₀ D₀)⁻¹ y over the reach; row k of L = y / D
+            for (&c, &slot) in s.rc[s.rp[k]..s.rp[k + 1]]
+                .iter()
+                .zip(&s.rs[s.rp[k]..s.rp[k + 1]])
+            {
+                let (c, slot) = (c as usize, slot as usize);
+                let yc = y[c];
+                let f = s.lp[c];
+                for (&l, &i) in lx[f..slot].iter().zip(&s.li[f..slot]) {
+                    y[i as usize] -= l * yc;
+                }
+                let l = yc * self.dinv[c];
+                lx[slot] = l;
+                dk -= yc * l;
+                y[c] = 0.0;
+            }
+            self.d[k] = dk;
+            if dk == 0.0 {
+                return false;
+            }
+            if dk > 0.0 {
+                self.positive += 1;
+            }
+            self.dinv[k] = 1.0 / dk;
+        }
+        true
+    }
+
+    /// The rows of `g` as one block; `false` on a zero pivot.
+    fn group(&mut self, s: &StaticSymbolic, g: &TailGroup) -> bool {
+        let ny = g.cols.len() * LANES;
+        let (ty, lx) = (&mut self.ty[..ny], &mut self.lx);
+        ty.fill(0.0);
+        // the group's block: S[a·LANES + b] holds row k₁+b's y at row k₁+a
+        // (a < b) and its pivot (a = b)
+        let mut sb = [0.0f64; LANES * LANES];
+        for &(slot, t) in &g.kmap {
+            let (v, t) = (self.ax[slot as usize], t as usize);
+            if t < ny {
+                ty[t] = v;
+            } else {
+                sb[t - ny] = v;
+            }
+        }
+        for (p, &c) in g.cols.iter().enumerate() {
+            let c = c as usize;
+            let yc: [f64; LANES] = ty[p * LANES..(p + 1) * LANES]
+                .try_into()
+                .expect("LANES-wide");
+            let dinv = self.dinv[c];
+            let lc = yc.map(|v| v * dinv);
+            for (j, &slot) in g.slots[p * LANES..p * LANES + g.w].iter().enumerate() {
+                if slot != NO_SLOT {
+                    lx[slot as usize] = lc[j];
+                }
+            }
+            let f = s.lp[c];
+            for (&l, &q) in lx[f..].iter().zip(&g.loc[g.lo[p]..g.lo[p + 1]]) {
+                let q = q as usize * LANES;
+                let row: &mut [f64; LANES] =
+                    (&mut ty[q..q + LANES]).try_into().expect("LANES-wide");
+                for (r, &v) in row.iter_mut().zip(&yc) {
+                    *r -= l * v;
+                }
+            }
+            // the rows' mutual terms: S -= L(group, c) y(group, c)ᵀ
+            for (a, &la) in lc.iter().enumerate().take(g.w) {
+                for (r, &v) in sb[a * LANES..(a + 1) * LANES].iter_mut().zip(&yc) {
+                    *r -= la * v;
+                }
+            }
+        }
+        // the block itself, row by row over the group's own columns
+        for j in 0..g.w {
+            let k = g.k1 + j;
+            let mut dk = sb[j * LANES + j];
+            let mut y = [0.0f64; LANES];
+            for (a, ya) in y.iter_mut().enumerate().take(j) {
+                *ya = sb[a * LANES + j];
+            }
+            for a in 0..j {
+                let ya = y[a];
+                for b in a + 1..j {
+                    y[b] -= lx[g.gslot[b * LANES + a] as usize] * ya;
+                }
+                let l = ya * self.dinv[g.k1 + a];
+                lx[g.gslot[j * LANES + a] as usize] = l;
+                dk -= ya * l;
+            }
+            self.d[k] = dk;
+            if dk == 0.0 {
+                return false;
+            }
+            if dk > 0.0 {
+                self.positive += 1;
+            }
+            self.dinv[k] = 1.0 / dk;
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Upper-triangle CSC (rows sorted, diagonal stored) of a bordered
+    /// indefinite matrix: a chain of `n_band` variables (diagonal −2 on
+    /// every third, 3 elsewhere, off-diagonal 0.5) and `n_border` dense
+    /// rows at the end, each coupled to nearly every chain variable from
+    /// `first` on (a phase duration's row in a gait KKT matrix), with
+    /// pivots ±5. Returns (colptr, rowval, values).
+    fn bordered(
+        n_band: usize,
+        n_border: usize,
+        first: usize,
+    ) -> (Vec<usize>, Vec<usize>, Vec<f64>) {
+        let n = n_band + n_border;
+        let (mut colptr, mut rowval, mut vals) = (vec![0], Vec::new(), Vec::new());
+        for j in 0..n {
+            if j < n_band {
+                if j > 0 {
+                    rowval.push(j - 1);
+                    vals.push(0.5);
+                }
+                rowval.push(j);
+                vals.push(if j % 3 == 0 { -2.0 } else { 3.0 });
+            } else {
+                let b = j - n_band;
+                for i in (first..n_band).filter(|i| i % 7 != b) {
+                    rowval.push(i);
+                    vals.push(0.02 * ((i * (b + 3)) % 5) as f64 - 0.04);
+                }
+                for i in n_band..j {
+                    rowval.push(i);
+                    vals.push(0.1);
+                }
+                rowval.push(j);
+                vals.push(if b % 2 == 0 { 5.0 } else { -5.0 });
+            }
+            colptr.push(rowval.len());
+        }
+        (colptr, rowval, vals)
+    }
+
+    fn factor(sym: Arc<StaticSymbolic>, vals: &[f64]) -> StaticLdl {
+        let mut f = StaticLdl::new(sym);
+        let idx: Vec<usize> = (0..vals.len()).collect();
+        f.update_values(&idx, vals);
+        assert!(f.refactor());
+        f
+    }
+
+    #[test]
+    fn a_tail_group_factorises_like_the_row_loop() {
+        let (n_band, n_border) = (1500, 6);
+        let (colptr, rowval, vals) = bordered(n_band, n_border, 900);
+        let n = n_band + n_border;
+        let perm: Vec<usize> = (0..n).collect();
+        let grouped = StaticSymbolic::new(&colptr, &rowval, &perm).unwrap();
+        // the six border rows reach columns 900.. of the chain (≥ 256) and
+        // nearly coincide: one group of all six
+        assert_eq!(grouped.groups.len(), 1);
+        assert_eq!(
+            (grouped.groups[0].k1, grouped.groups[0].w),
+            (n_band, n_border)
+        );
+        let mut rows = StaticSymbolic::new(&colptr, &rowval, &perm).unwrap();
+        rows.groups.clear();
+        let (g, r) = (
+            factor(Arc::new(grouped), &vals),
+            factor(Arc::new(rows), &vals),
+        );
+        // the same arithmetic per entry, the updates to one row in another
+        // order: equal to rounding, and the same inertia exactly
+        assert_eq!(g.positive_inertia(), r.positive_inertia());
+        let close = |a: &[f64], b: &[f64]| {
+            let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-13 * scale)
+        };
+        assert!(close(&g.d, &r.d));
+        assert!(close(&g.lx, &r.lx));
+        // and it solves K x = b: ‖b − K x‖∞ at rounding level
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7) % 11) as f64 - 5.0).collect();
+        let mut x = b.clone();
+        let mut g = g;
+        g.solve(&mut x);
+        let mut kx = vec![0.0; n];
+        for j in 0..n {
+            for (&i, &a) in rowval[colptr[j]..colptr[j + 1]]
+                .iter()
+                .zip(&vals[colptr[j]..colptr[j + 1]])
+            {
+                kx[i] += a * x[j];
+                if i != j {
+                    kx[j] += a * x[i];
+                }
+            }
+        }
+        let res = b
+            .iter()
+            .zip(&kx)
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+        assert!(res <= 1e-11, "residual {res}");
+    }
+
+    #[test]
+    fn rows_of_short_reach_are_not_grouped() {
+        // border rows coupled from column 1400 reach 100 chain columns, too
+        // few to pay for a group; the row loop does them
+        let (colptr, rowval, _) = bordered(1500, 6, 1400);
+        let perm: Vec<usize> = (0..1506).collect();
+        assert!(StaticSymbolic::new(&colptr, &rowval, &perm)
+            .unwrap()
+            .groups
+            .is_empty());
     }
 }
