@@ -75,7 +75,6 @@ pub(crate) struct KktSystem {
     /// Hessian entries (the slots `dim..dim + n_hess` of `sym.slot_of`).
     n_hess: usize,
     vals: Vec<f64>,
-    all_idx: Vec<usize>,
     factor: Box<dyn Ldl>,
     // work vectors for refinement
     b: Vec<f64>,
@@ -113,7 +112,9 @@ struct Symbolic {
     hess: Vec<(usize, usize)>,
     jac: Vec<(usize, usize)>,
     colptr: Vec<usize>,
-    rowval: Vec<usize>,
+    /// Rows of K's upper triangle, 32-bit: [`KktSystem::mul_k0`] streams
+    /// them in every refinement residual.
+    rowval: Vec<u32>,
     /// Slot in `rowval` of each source: the dim diagonals, then the
     /// Hessian, then the Jacobian entries.
     slot_of: Vec<usize>,
@@ -208,14 +209,14 @@ impl Symbolic {
         }
         let mut slot_of = vec![0usize; nsrc];
         let mut colptr = vec![0usize; dim + 1];
-        let mut rowval = Vec::with_capacity(nsrc);
+        let mut rowval: Vec<u32> = Vec::with_capacity(nsrc);
         for c in 0..dim {
             let col = &mut bucket[count[c]..count[c + 1]];
             col.sort_unstable();
             let mut last = usize::MAX;
             for &(r, src) in col.iter() {
                 if r != last {
-                    rowval.push(r);
+                    rowval.push(r as u32);
                     last = r;
                 }
                 slot_of[src] = rowval.len() - 1;
@@ -235,20 +236,32 @@ impl Symbolic {
         }
     }
 
+    /// `rowval` as `usize`, for the once-per-pattern consumers (AMD, the
+    /// symbolic factorisations).
+    fn rowval_usize(&self) -> Vec<usize> {
+        self.rowval.iter().map(|&r| r as usize).collect()
+    }
+
     fn perm(&self) -> Result<&[usize], String> {
         if let Some(p) = self.perm.get() {
             return Ok(p);
         }
         let n = self.colptr.len() - 1;
-        let (p, _, _) = amd::order(n, &self.colptr, &self.rowval, &amd::Control::default())
-            .map_err(|e| format!("AMD ordering failed: {e:?}"))?;
+        let (p, _, _) = amd::order(
+            n,
+            &self.colptr,
+            &self.rowval_usize(),
+            &amd::Control::default(),
+        )
+        .map_err(|e| format!("AMD ordering failed: {e:?}"))?;
         Ok(self.perm.get_or_init(|| p))
     }
 
     /// Heap bytes held (the vectors' lengths; what the cache budget counts).
     fn bytes(&self) -> usize {
         16 * (self.hess.len() + self.jac.len())
-            + 8 * (self.colptr.len() + self.rowval.len() + self.slot_of.len())
+            + 8 * (self.colptr.len() + self.slot_of.len())
+            + 4 * self.rowval.len()
             + 8 * self.perm.get().map_or(0, |p| p.len())
             + self.static_ldl.get().map_or(0, |s| s.bytes())
     }
@@ -258,7 +271,7 @@ impl Symbolic {
             return Ok(s.clone());
         }
         let s = Arc::new(
-            StaticSymbolic::new(&self.colptr, &self.rowval, self.perm()?)
+            StaticSymbolic::new(&self.colptr, &self.rowval_usize(), self.perm()?)
                 .map_err(|e| e.to_string())?,
         );
         Ok(self.static_ldl.get_or_init(|| s).clone())
@@ -278,6 +291,11 @@ impl KktSystem {
     ) -> Result<Self, String> {
         let t0 = Instant::now();
         let dim = nv + m;
+        if dim >= u32::MAX as usize {
+            return Err(format!(
+                "the KKT system has {dim} rows, more than 32-bit indices address"
+            ));
+        }
         let cached = symbolic_lookup(nv, m, hess, jac);
         let sym = match &cached {
             Some(s) => s.clone(),
@@ -292,7 +310,7 @@ impl KktSystem {
                 for i in 0..dim {
                     init[slot_of[i]] = if i < nv { 1.0 } else { -1.0 };
                 }
-                let kmat = CscMatrix::new(dim, dim, sym.colptr.clone(), sym.rowval.clone(), init);
+                let kmat = CscMatrix::new(dim, dim, sym.colptr.clone(), sym.rowval_usize(), init);
                 Box::new(Qdldl::new(&kmat, nv, sym.perm()?)?)
             }
             LinearSolver::StaticLdl => Box::new(StaticLdl::new(sym.static_ldl()?)),
@@ -306,7 +324,6 @@ impl KktSystem {
             n_hess: hess.len(),
             sym,
             vals,
-            all_idx: (0..nnz).collect(),
             factor,
             b: vec![0.0; dim],
             r: vec![0.0; dim],
@@ -351,7 +368,7 @@ impl KktSystem {
         if !finite {
             return false;
         }
-        self.factor.update_values(&self.all_idx, &self.vals);
+        self.factor.load(&self.vals);
         self.loaded_delta_w = 0.0;
         self.vals_max = vals_max;
         true
@@ -445,7 +462,7 @@ impl KktSystem {
     /// loop needs no test.
     fn mul_k0(
         colptr: &[usize],
-        rowval: &[usize],
+        rowval: &[u32],
         vals: &[f64],
         nv: usize,
         x: &[f64],
@@ -455,9 +472,10 @@ impl KktSystem {
         for j in 0..x.len() {
             let xj = x[j];
             let (first, diag) = (colptr[j], colptr[j + 1] - 1);
-            debug_assert_eq!(rowval[diag], j);
+            debug_assert_eq!(rowval[diag] as usize, j);
             let mut acc = 0.0;
             for (&i, &a) in rowval[first..diag].iter().zip(&vals[first..diag]) {
+                let i = i as usize;
                 out[i] += a * xj;
                 acc += a * x[i];
             }

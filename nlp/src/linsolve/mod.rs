@@ -21,6 +21,8 @@ pub(crate) use static_ldl::{StaticLdl, StaticSymbolic};
 pub(crate) trait Ldl: Send {
     /// Set K's values at the slots `idx` (in the caller's CSC) to `vals`.
     fn update_values(&mut self, idx: &[usize], vals: &[f64]);
+    /// Set all of K's values (`vals[i]` at the caller's slot i).
+    fn load(&mut self, vals: &[f64]);
     /// Factorise the current values; `false` on a zero pivot.
     fn refactor(&mut self) -> bool;
     /// Number of positive entries of D of the last factorisation.

@@ -7,7 +7,7 @@ use super::Ldl;
 
 /// Clarabel's QDLDL, dynamic regularisation off (the inertia is read from
 /// the signs of D, see [`crate::kkt`]).
-pub(crate) struct Qdldl(QDLDLFactorisation<f64>);
+pub(crate) struct Qdldl(QDLDLFactorisation<f64>, Vec<usize>);
 
 impl Qdldl {
     /// A logical factorisation of the upper-triangle CSC `k` (values only
@@ -25,13 +25,17 @@ impl Qdldl {
             .perm(perm.to_vec());
         let settings = builder.build().map_err(|e| e.to_string())?;
         let factor = QDLDLFactorisation::new(k, Some(settings)).map_err(|e| e.to_string())?;
-        Ok(Qdldl(factor))
+        Ok(Qdldl(factor, (0..k.nnz()).collect()))
     }
 }
 
 impl Ldl for Qdldl {
     fn update_values(&mut self, idx: &[usize], vals: &[f64]) {
         self.0.update_values(idx, vals);
+    }
+
+    fn load(&mut self, vals: &[f64]) {
+        self.0.update_values(&self.1, vals);
     }
 
     fn refactor(&mut self) -> bool {

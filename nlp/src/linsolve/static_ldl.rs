@@ -28,7 +28,7 @@ pub(crate) struct StaticSymbolic {
     ap: Vec<usize>,
     ai: Vec<Idx>,
     /// Slot in `ai` of each slot of the caller's K.
-    a_map: Vec<usize>,
+    a_map: Vec<Idx>,
     /// Strict lower triangle of L (CSC, rows increasing).
     lp: Vec<usize>,
     li: Vec<Idx>,
@@ -107,8 +107,8 @@ pub struct TooLarge {
 impl StaticSymbolic {
     /// Heap bytes held (the vectors' lengths).
     pub fn bytes(&self) -> usize {
-        8 * (self.perm.len() + self.ap.len() + self.a_map.len() + self.lp.len() + self.rp.len())
-            + 4 * (self.ai.len() + self.li.len() + self.rc.len() + self.rs.len())
+        8 * (self.perm.len() + self.ap.len() + self.lp.len() + self.rp.len())
+            + 4 * (self.ai.len() + self.a_map.len() + self.li.len() + self.rc.len() + self.rs.len())
     }
 
     /// `colptr`, `rowval`: K's upper triangle (CSC, diagonal stored);
@@ -143,7 +143,7 @@ impl StaticSymbolic {
         let ap = count.clone();
         let mut next = count;
         let mut ai: Vec<Idx> = vec![0; rowval.len()];
-        let mut a_map = vec![0; rowval.len()];
+        let mut a_map: Vec<Idx> = vec![0; rowval.len()];
         for j in 0..n {
             for (slot, &i) in rowval
                 .iter()
@@ -154,7 +154,7 @@ impl StaticSymbolic {
                 let (r, c) = (iperm[i], iperm[j]);
                 let col = r.max(c);
                 ai[next[col]] = r.min(c) as Idx;
-                a_map[slot] = next[col];
+                a_map[slot] = next[col] as Idx;
                 next[col] += 1;
             }
         }
@@ -427,7 +427,13 @@ impl StaticLdl {
 impl Ldl for StaticLdl {
     fn update_values(&mut self, idx: &[usize], vals: &[f64]) {
         for (&i, &v) in idx.iter().zip(vals) {
-            self.ax[self.sym.a_map[i]] = v;
+            self.ax[self.sym.a_map[i] as usize] = v;
+        }
+    }
+
+    fn load(&mut self, vals: &[f64]) {
+        for (&j, &v) in self.sym.a_map.iter().zip(vals) {
+            self.ax[j as usize] = v;
         }
     }
 
