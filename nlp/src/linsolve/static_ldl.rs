@@ -8,7 +8,9 @@
 //! columns of that reach in QDLDL's processing order and the slot of L each
 //! new entry goes to; [`StaticLdl::refactor`] then only does the arithmetic,
 //! the same operations in the same order as QDLDL, so D, L and every solve
-//! agree with it bit for bit.
+//! agree with it bit for bit, except in the [`TailGroup`]s: runs of dense
+//! border rows at the end of the order that are factorised as one block,
+//! with the same operations in another order (equal to rounding).
 
 use std::sync::Arc;
 
@@ -42,35 +44,60 @@ pub(crate) struct StaticSymbolic {
     groups: Vec<TailGroup>,
 }
 
-/// Lanes of a [`TailGroup`]'s blocked pass: one row of the group each.
+/// Most lanes of a [`TailGroup`]'s blocked pass (one row of the group
+/// each); groups of up to 4 rows take 4.
 const LANES: usize = 8;
 
-/// Rows in a group, at least: fewer gain too little over the row loop.
-const GROUP_MIN_ROWS: usize = 4;
+/// Estimated cost of one entry of L in the row loop (load it, its row,
+/// y; multiply, subtract, store), in the same units as [`lane_cost`]:
+/// about the instructions of each, as the loops are load- and
+/// store-bound. Only the ratios decide which rows are grouped.
+const ROW_ENTRY_COST: f64 = 6.0;
 
-/// The reach (below the group) a row needs before grouping pays.
-const GROUP_MIN_REACH: usize = 256;
+/// Estimated overhead of one column of a row's reach in the row loop.
+const ROW_COLUMN_COST: f64 = 10.0;
 
-/// How much larger than its smallest member's reach a group's union may
-/// be: every lane pays for the union.
-const GROUP_MAX_UNION: f64 = 1.25;
+/// Columns a group's union needs: below this the row loop's few
+/// hundred operations are not worth a group's set-up.
+const GROUP_MIN_COLUMNS: usize = 256;
+
+/// A group is formed only if it is estimated to take at most this share
+/// of the row loop's cost for its rows.
+const GROUP_MAX_COST_RATIO: f64 = 0.9;
+
+/// Estimated cost of one entry of L applied to `lanes` rows, and of one
+/// column's rank-1 update of the group's block with `w` rows. Measured on
+/// fig. 4a's KKT (x86-64 baseline, two-wide vectors): eight lanes cost
+/// little more per entry than four, as the loop waits on loading the
+/// entry and its row more than on the arithmetic; one group of its eight
+/// like rows took 0.86–0.88 of the row loop's refactor time, two groups
+/// of four 0.91.
+fn lane_cost(lanes: usize) -> (f64, impl Fn(usize) -> f64) {
+    let l = lanes as f64;
+    (6.0 + l, move |w: usize| {
+        0.75 * w as f64 * l + 2.0 * w as f64 + 10.0
+    })
+}
 
 /// Consecutive rows k₁ .. k₁ + w of the trailing dense block whose reaches
-/// nearly coincide, factorised as one block.
+/// overlap enough, factorised as one block.
 ///
 /// In the gait KKT matrices these are the borders of a phase (its duration,
 /// its foot position, the nodes that close the periodic chain). Each
-/// reaches a whole phase, and in fig. 4a eight such rows with the same
-/// ~1200 columns did a fifth of all the factorisation's multiply-adds,
-/// row after row over the same columns. Done together, each entry of L
-/// below the group is read once and applied to all rows as one short
-/// vector (`LANES` wide), and the rows' mutual terms (their Schur
+/// reaches a whole phase: in fig. 4a the last 12 of 8460 rows did half of
+/// the factorisation's 630 000 multiply-adds, eight of them over the same
+/// ~1200 columns, row after row. Done together, each entry of L below
+/// the group is read once and applied to all its rows as one short vector
+/// (4 or [`LANES`] wide), and the rows' mutual terms (their Schur
 /// complement) are a dense rank-1 update per column. Same arithmetic per
 /// entry as the row loop; only the order of the updates to one y differs
-/// (columns in increasing order, a topological order of the tree).
+/// (columns in increasing order, a topological order of the tree), so L
+/// and D agree with QDLDL's to rounding, not bit for bit.
 struct TailGroup {
     k1: usize,
     w: usize,
+    /// 4 or [`LANES`]: the stride of `slots`, `kmap`'s targets and `gslot`.
+    lanes: usize,
     /// The union of the rows' reaches below k₁, increasing.
     cols: Vec<Idx>,
     /// Column `cols[p]`'s entries of L in rows below k₁ are its first
@@ -78,13 +105,13 @@ struct TailGroup {
     /// positions in `cols`.
     lo: Vec<usize>,
     loc: Vec<Idx>,
-    /// Slot of L(k₁ + j, cols[p]) at `p * LANES + j`, or [`NO_SLOT`].
+    /// Slot of L(k₁ + j, cols[p]) at `p * lanes + j`, or [`NO_SLOT`].
     slots: Vec<Idx>,
     /// K's entries in the group's columns: (slot in `ax`, target); a target
-    /// below `cols.len() * LANES` is a place in the blocked y, the others
-    /// (less that) in the group's block `S[a * LANES + b]`.
+    /// below `cols.len() * lanes` is a place in the blocked y, the others
+    /// (less that) in the group's block `S[a * lanes + b]`.
     kmap: Vec<(Idx, Idx)>,
-    /// Slot of L(k₁ + a, k₁ + b) at `a * LANES + b`, b < a.
+    /// Slot of L(k₁ + a, k₁ + b) at `a * lanes + b`, b < a.
     gslot: Vec<Idx>,
 }
 
@@ -234,9 +261,10 @@ impl StaticSymbolic {
     }
 }
 
-/// The [`TailGroup`]s of a pattern: runs of rows in the trailing dense
-/// block (where every pair of rows has an entry of L) with nearly equal
-/// reaches.
+/// The [`TailGroup`]s of a pattern: the cut of the trailing dense block
+/// (where every pair of rows has an entry of L) into groups and single
+/// rows with the least estimated cost ([`lane_cost`] against the row
+/// loop's [`ROW_ENTRY_COST`] and [`ROW_COLUMN_COST`]).
 #[allow(clippy::too_many_arguments)]
 fn tail_groups(
     n: usize,
@@ -258,39 +286,70 @@ fn tail_groups(
             .iter()
             .filter(move |&&c| (c as usize) < k1)
     };
-    let mut groups = Vec::new();
-    let mut pos = vec![NONE; n];
-    let mut k1 = s0;
-    while k1 < n {
-        let mut union: Vec<Idx> = below(k1, k1).copied().collect();
-        let mut smallest = union.len();
-        let mut w = 1;
-        if smallest >= GROUP_MIN_REACH {
-            union.sort_unstable();
-            while w < LANES && k1 + w < n {
-                let mut u = union.clone();
-                u.extend(below(k1 + w, k1));
-                u.sort_unstable();
-                u.dedup();
-                // every lane pays for the whole union: each row's own
-                // reach must nearly fill it
-                let r = below(k1 + w, k1).count();
-                smallest = smallest.min(r);
-                if (u.len() as f64) > GROUP_MAX_UNION * smallest as f64 {
-                    break;
+    // entries of column c of L below row k1 (rows are increasing)
+    let entries_below = |c: usize, k1: usize| {
+        li[lp[c]..lp[c + 1]]
+            .iter()
+            .take_while(|&&i| (i as usize) < k1)
+            .count()
+    };
+    // The saving of grouping rows k1..k1+w (w ≥ 2) over the row loop, if a
+    // group of them is worth forming, with the group's union.
+    let saving = |k1: usize, w: usize| -> Option<(f64, Vec<Idx>)> {
+        let (mut row_cost, mut union) = (0.0, Vec::<Idx>::new());
+        for k in k1..k1 + w {
+            // the row loop's inner loop over column c runs to row k's slot
+            for (&c, &slot) in rc[rp[k]..rp[k + 1]].iter().zip(&rs[rp[k]..rp[k + 1]]) {
+                if (c as usize) < k1 {
+                    let len = slot as usize - lp[c as usize];
+                    row_cost += ROW_COLUMN_COST + ROW_ENTRY_COST * len as f64;
                 }
-                union = u;
-                w += 1;
+            }
+            union.extend(below(k, k1));
+        }
+        union.sort_unstable();
+        union.dedup();
+        if union.len() < GROUP_MIN_COLUMNS {
+            return None;
+        }
+        let (entry, column) = lane_cost(if w <= 4 { 4 } else { LANES });
+        let group_cost: f64 = union
+            .iter()
+            .map(|&c| entry * entries_below(c as usize, k1) as f64 + column(w))
+            .sum();
+        (group_cost <= GROUP_MAX_COST_RATIO * row_cost).then_some((row_cost - group_cost, union))
+    };
+    // The best cut of the trailing block into groups and single rows
+    // (dynamic programming from the end: best[k] is the largest saving
+    // over rows k..n, next[k] the length of its first piece).
+    let mut best = vec![0.0f64; n + 1 - s0];
+    let mut first = vec![1usize; n + 1 - s0];
+    let mut union_of = std::collections::HashMap::new();
+    for k in (s0..n).rev() {
+        let r = k - s0;
+        best[r] = best[r + 1];
+        for w in 2..=LANES.min(n - k) {
+            if let Some((sv, u)) = saving(k, w) {
+                if sv + best[r + w] > best[r] {
+                    best[r] = sv + best[r + w];
+                    first[r] = w;
+                    union_of.insert((k, w), u);
+                }
             }
         }
-        if w < GROUP_MIN_ROWS {
-            k1 += 1;
-            continue;
+    }
+    let mut groups = Vec::new();
+    let mut pos = vec![NONE; n];
+    let mut k = s0;
+    while k < n {
+        let w = first[k - s0];
+        if w > 1 {
+            let cols = union_of.remove(&(k, w)).expect("kept with its saving");
+            if let Some(g) = tail_group(k, w, cols, &mut pos, ap, ai, lp, li, rp, rc, rs) {
+                groups.push(g);
+            }
         }
-        if let Some(g) = tail_group(k1, w, union, &mut pos, ap, ai, lp, li, rp, rc, rs) {
-            groups.push(g);
-        }
-        k1 += w;
+        k += w;
     }
     groups
 }
@@ -314,7 +373,8 @@ fn tail_group(
     for (p, &c) in cols.iter().enumerate() {
         pos[c as usize] = p;
     }
-    let ny = cols.len() * LANES;
+    let lanes = if w <= 4 { 4 } else { LANES };
+    let ny = cols.len() * lanes;
     let build = || {
         let (mut lo, mut loc) = (vec![0], Vec::new());
         for &c in &cols {
@@ -333,7 +393,7 @@ fn tail_group(
             lo.push(loc.len());
         }
         let mut slots = vec![NO_SLOT; ny];
-        let mut gslot = vec![NO_SLOT; LANES * LANES];
+        let mut gslot = vec![NO_SLOT; lanes * lanes];
         for j in 0..w {
             for (&c, &slot) in rc[rp[k1 + j]..rp[k1 + j + 1]]
                 .iter()
@@ -341,12 +401,12 @@ fn tail_group(
             {
                 let c = c as usize;
                 if c < k1 {
-                    slots[pos[c] * LANES + j] = slot;
+                    slots[pos[c] * lanes + j] = slot;
                 } else {
-                    gslot[j * LANES + (c - k1)] = slot;
+                    gslot[j * lanes + (c - k1)] = slot;
                 }
             }
-            if (0..j).any(|b| gslot[j * LANES + b] == NO_SLOT) {
+            if (0..j).any(|b| gslot[j * lanes + b] == NO_SLOT) {
                 return None;
             }
         }
@@ -359,9 +419,9 @@ fn tail_group(
                     if pos[i] == NONE {
                         return None;
                     }
-                    pos[i] * LANES + j
+                    pos[i] * lanes + j
                 } else {
-                    ny + (i - k1) * LANES + j
+                    ny + (i - k1) * lanes + j
                 };
                 kmap.push((slot as Idx, t as Idx));
             }
@@ -369,6 +429,7 @@ fn tail_group(
         Some(TailGroup {
             k1,
             w,
+            lanes,
             cols: cols.clone(),
             lo,
             loc,
@@ -543,10 +604,19 @@ impl StaticLdl {
 
     /// The rows of `g` as one block; `false` on a zero pivot.
     fn group(&mut self, s: &StaticSymbolic, g: &TailGroup) -> bool {
-        let ny = g.cols.len() * LANES;
+        if g.lanes == 4 {
+            self.group_lanes::<4>(s, g)
+        } else {
+            self.group_lanes::<LANES>(s, g)
+        }
+    }
+
+    fn group_lanes<const W: usize>(&mut self, s: &StaticSymbolic, g: &TailGroup) -> bool {
+        debug_assert_eq!(g.lanes, W);
+        let ny = g.cols.len() * W;
         let (ty, lx) = (&mut self.ty[..ny], &mut self.lx);
         ty.fill(0.0);
-        // the group's block: S[a·LANES + b] holds row k₁+b's y at row k₁+a
+        // the group's block: S[a·W + b] holds row k₁+b's y at row k₁+a
         // (a < b) and its pivot (a = b)
         let mut sb = [0.0f64; LANES * LANES];
         for &(slot, t) in &g.kmap {
@@ -559,28 +629,25 @@ impl StaticLdl {
         }
         for (p, &c) in g.cols.iter().enumerate() {
             let c = c as usize;
-            let yc: [f64; LANES] = ty[p * LANES..(p + 1) * LANES]
-                .try_into()
-                .expect("LANES-wide");
+            let yc: [f64; W] = ty[p * W..(p + 1) * W].try_into().expect("lanes-wide");
             let dinv = self.dinv[c];
             let lc = yc.map(|v| v * dinv);
-            for (j, &slot) in g.slots[p * LANES..p * LANES + g.w].iter().enumerate() {
+            for (j, &slot) in g.slots[p * W..p * W + g.w].iter().enumerate() {
                 if slot != NO_SLOT {
                     lx[slot as usize] = lc[j];
                 }
             }
             let f = s.lp[c];
             for (&l, &q) in lx[f..].iter().zip(&g.loc[g.lo[p]..g.lo[p + 1]]) {
-                let q = q as usize * LANES;
-                let row: &mut [f64; LANES] =
-                    (&mut ty[q..q + LANES]).try_into().expect("LANES-wide");
+                let q = q as usize * W;
+                let row: &mut [f64; W] = (&mut ty[q..q + W]).try_into().expect("lanes-wide");
                 for (r, &v) in row.iter_mut().zip(&yc) {
                     *r -= l * v;
                 }
             }
             // the rows' mutual terms: S -= L(group, c) y(group, c)ᵀ
             for (a, &la) in lc.iter().enumerate().take(g.w) {
-                for (r, &v) in sb[a * LANES..(a + 1) * LANES].iter_mut().zip(&yc) {
+                for (r, &v) in sb[a * W..(a + 1) * W].iter_mut().zip(&yc) {
                     *r -= la * v;
                 }
             }
@@ -588,18 +655,18 @@ impl StaticLdl {
         // the block itself, row by row over the group's own columns
         for j in 0..g.w {
             let k = g.k1 + j;
-            let mut dk = sb[j * LANES + j];
-            let mut y = [0.0f64; LANES];
+            let mut dk = sb[j * W + j];
+            let mut y = [0.0f64; W];
             for (a, ya) in y.iter_mut().enumerate().take(j) {
-                *ya = sb[a * LANES + j];
+                *ya = sb[a * W + j];
             }
             for a in 0..j {
                 let ya = y[a];
                 for b in a + 1..j {
-                    y[b] -= lx[g.gslot[b * LANES + a] as usize] * ya;
+                    y[b] -= lx[g.gslot[b * W + a] as usize] * ya;
                 }
                 let l = ya * self.dinv[g.k1 + a];
-                lx[g.gslot[j * LANES + a] as usize] = l;
+                lx[g.gslot[j * W + a] as usize] = l;
                 dk -= ya * l;
             }
             self.d[k] = dk;
