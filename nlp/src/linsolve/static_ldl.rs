@@ -69,9 +69,9 @@ const GROUP_MAX_COST_RATIO: f64 = 0.9;
 /// column's rank-1 update of the group's block with `w` rows. Measured on
 /// fig. 4a's KKT (x86-64 baseline, two-wide vectors): eight lanes cost
 /// little more per entry than four, as the loop waits on loading the
-/// entry and its row more than on the arithmetic; one group of its eight
-/// like rows took 0.86–0.88 of the row loop's refactor time, two groups
-/// of four 0.91.
+/// entry and its row more than on the arithmetic; with one group of its
+/// eight like rows a refactor took 0.86–0.89 of the row loop's time, with
+/// two groups of four 0.88–0.96.
 fn lane_cost(lanes: usize) -> (f64, impl Fn(usize) -> f64) {
     let l = lanes as f64;
     (6.0 + l, move |w: usize| {
