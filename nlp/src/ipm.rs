@@ -43,6 +43,15 @@ const MAX_FILTER_RESETS: usize = 5;
 /// here reset the filter in ordinary short-step phases too and cost fig. 14's
 /// level start 1,500 extra iterations.
 const PINNED_BACKTRACKS: usize = 8;
+/// Backtracks (α ≤ α_max / 2³) after which the next Newton matrices get the
+/// proximal damping `δ_p` ([`crate::Options::pinned_step_damping`]). It was 8
+/// (the pinned searches only) until session 9; measured over `reproduce
+/// --all` in four rounding variants of the KKT factorisation (the order of
+/// the same operations), 3 took the springy presets from 1990–2588
+/// iterations to 1707–2164 (lower in each variant), the others from
+/// 7246–7346 to 7252–7380, and the starts over 5× their winner's time and
+/// iterations from 2–4 to 0–2; 4 gave 1906–2074 and 7232–7358.
+const DAMPING_BACKTRACKS: usize = 3;
 /// First proximal damping `δ_p` after a pinned line search: W&B's first
 /// inertia-correction trial `δ_w^0`.
 const DAMPING_INIT: f64 = 1e-4;
@@ -1307,8 +1316,8 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         } else {
                             shortened_in_a_row += 1;
                         }
-                        // A step cut 2⁸ times means the Newton model is wrong
-                        // at the scale of its own step: on a curved
+                        // A step cut 2³ times or more means the Newton model
+                        // is wrong at the scale of its own step: on a curved
                         // constraint manifold θ grows like α²‖d‖² and the
                         // filter's corners at θ ≈ θ_k pin α (springy k = 16
                         // `f s1 d s2` took 2,600 iterations of α = 2⁻¹⁷ along
@@ -1317,7 +1326,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                         // and bends the next direction; it decays after each
                         // full step, so the local Newton steps are unchanged.
                         if damping_on {
-                            if ls >= PINNED_BACKTRACKS {
+                            if ls >= DAMPING_BACKTRACKS {
                                 delta_p =
                                     (DAMPING_GROWTH * delta_p).clamp(DAMPING_INIT, DAMPING_MAX);
                             } else if ls == 0 {

@@ -155,7 +155,7 @@ pub struct Options {
     /// `watchdog_trial_iter_max`). Must be `>= 1`. Default `3`.
     pub watchdog_trial_iter_max: usize,
     /// Proximal damping after pinned line searches (not in Ipopt): when a
-    /// filter line search had to halve the step at least 8 times, the next
+    /// filter line search had to halve the step at least 3 times, the next
     /// Newton matrices get `δ_p I` added to their primal block, `δ_p = 1e-4`
     /// and ×10 after each further such line search (at most 1e6), ÷10 after
     /// each full step (0 below 1e-8), like a trust region that shrinks when

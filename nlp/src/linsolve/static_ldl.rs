@@ -117,6 +117,15 @@ struct TailGroup {
 
 const NO_SLOT: Idx = Idx::MAX;
 
+impl TailGroup {
+    /// Heap bytes held.
+    fn bytes(&self) -> usize {
+        8 * self.lo.len()
+            + 4 * (self.cols.len() + self.loc.len() + self.slots.len() + self.gslot.len())
+            + 8 * self.kmap.len()
+    }
+}
+
 /// Row, column and slot indices of the factorisation's inner loops. Half
 /// of `usize`: the loops stream `li`, `rc`, `rs` and `ai` once per
 /// refactor, and at fig. 4a's size (87 465 entries of L) the 8-byte
@@ -125,10 +134,12 @@ type Idx = u32;
 
 /// Why a pattern cannot take [`StaticSymbolic`]'s 32-bit indices.
 #[derive(Debug, thiserror::Error)]
-#[error("the KKT factor has {entries} entries, more than 32-bit indices address")]
+#[error(
+    "the KKT matrix or its factor has {size} rows or entries, more than 32-bit indices address"
+)]
 pub struct TooLarge {
-    /// Entries of K or L, whichever overflowed.
-    pub entries: usize,
+    /// Rows of K, or entries of K or L: the one that overflowed.
+    pub size: usize,
 }
 
 impl StaticSymbolic {
@@ -136,6 +147,7 @@ impl StaticSymbolic {
     pub fn bytes(&self) -> usize {
         8 * (self.perm.len() + self.ap.len() + self.lp.len() + self.rp.len())
             + 4 * (self.ai.len() + self.a_map.len() + self.li.len() + self.rc.len() + self.rs.len())
+            + self.groups.iter().map(TailGroup::bytes).sum::<usize>()
     }
 
     /// `colptr`, `rowval`: K's upper triangle (CSC, diagonal stored);
@@ -146,9 +158,9 @@ impl StaticSymbolic {
         perm: &[usize],
     ) -> Result<StaticSymbolic, TooLarge> {
         let n = colptr.len() - 1;
-        if rowval.len() >= Idx::MAX as usize {
+        if rowval.len().max(n) >= Idx::MAX as usize {
             return Err(TooLarge {
-                entries: rowval.len(),
+                size: rowval.len().max(n),
             });
         }
         let mut iperm = vec![0; n];
@@ -208,7 +220,7 @@ impl StaticSymbolic {
             lp[i + 1] = lp[i] + lnz[i];
         }
         if lp[n] >= Idx::MAX as usize {
-            return Err(TooLarge { entries: lp[n] });
+            return Err(TooLarge { size: lp[n] });
         }
         // each row's reach, in the order QDLDL's `_factor_inner` finds and
         // then processes it (the buffered paths reversed, the list read
@@ -287,54 +299,46 @@ fn tail_groups(
             .filter(move |&&c| (c as usize) < k1)
     };
     // entries of column c of L below row k1 (rows are increasing)
-    let entries_below = |c: usize, k1: usize| {
-        li[lp[c]..lp[c + 1]]
-            .iter()
-            .take_while(|&&i| (i as usize) < k1)
-            .count()
-    };
-    // The saving of grouping rows k1..k1+w (w ≥ 2) over the row loop, if a
-    // group of them is worth forming, with the group's union.
-    let saving = |k1: usize, w: usize| -> Option<(f64, Vec<Idx>)> {
-        let (mut row_cost, mut union) = (0.0, Vec::<Idx>::new());
-        for k in k1..k1 + w {
-            // the row loop's inner loop over column c runs to row k's slot
-            for (&c, &slot) in rc[rp[k]..rp[k + 1]].iter().zip(&rs[rp[k]..rp[k + 1]]) {
-                if (c as usize) < k1 {
-                    let len = slot as usize - lp[c as usize];
-                    row_cost += ROW_COLUMN_COST + ROW_ENTRY_COST * len as f64;
-                }
-            }
-            union.extend(below(k, k1));
-        }
-        union.sort_unstable();
-        union.dedup();
-        if union.len() < GROUP_MIN_COLUMNS {
-            return None;
-        }
-        let (entry, column) = lane_cost(if w <= 4 { 4 } else { LANES });
-        let group_cost: f64 = union
-            .iter()
-            .map(|&c| entry * entries_below(c as usize, k1) as f64 + column(w))
-            .sum();
-        (group_cost <= GROUP_MAX_COST_RATIO * row_cost).then_some((row_cost - group_cost, union))
-    };
+    let entries_below =
+        |c: usize, k1: usize| li[lp[c]..lp[c + 1]].partition_point(|&i| (i as usize) < k1);
     // The best cut of the trailing block into groups and single rows
-    // (dynamic programming from the end: best[k] is the largest saving
-    // over rows k..n, next[k] the length of its first piece).
+    // (dynamic programming from the end: best[r] is the largest estimated
+    // saving over rows s0 + r..n, first[r] the length of its first piece).
+    // For each first row k the candidates k..k + w grow one row at a time,
+    // with the row loop's cost, the union and its entries kept as they go.
     let mut best = vec![0.0f64; n + 1 - s0];
     let mut first = vec![1usize; n + 1 - s0];
-    let mut union_of = std::collections::HashMap::new();
+    let mut in_union = vec![NONE; n];
     for k in (s0..n).rev() {
         let r = k - s0;
         best[r] = best[r + 1];
-        for w in 2..=LANES.min(n - k) {
-            if let Some((sv, u)) = saving(k, w) {
-                if sv + best[r + w] > best[r] {
-                    best[r] = sv + best[r + w];
-                    first[r] = w;
-                    union_of.insert((k, w), u);
+        let (mut row_cost, mut columns, mut entries) = (0.0, 0usize, 0usize);
+        for w in 1..=LANES.min(n - k) {
+            let row = k + w - 1;
+            // the row loop's inner loop over column c runs to the row's slot
+            for (&c, &slot) in rc[rp[row]..rp[row + 1]]
+                .iter()
+                .zip(&rs[rp[row]..rp[row + 1]])
+            {
+                let c = c as usize;
+                if c < k {
+                    row_cost += ROW_COLUMN_COST + ROW_ENTRY_COST * (slot as usize - lp[c]) as f64;
+                    if in_union[c] != k {
+                        in_union[c] = k;
+                        columns += 1;
+                        entries += entries_below(c, k);
+                    }
                 }
+            }
+            if w < 2 || columns < GROUP_MIN_COLUMNS {
+                continue;
+            }
+            let (entry, column) = lane_cost(if w <= 4 { 4 } else { LANES });
+            let group_cost = entry * entries as f64 + column(w) * columns as f64;
+            let saving = row_cost - group_cost;
+            if group_cost <= GROUP_MAX_COST_RATIO * row_cost && saving + best[r + w] > best[r] {
+                best[r] = saving + best[r + w];
+                first[r] = w;
             }
         }
     }
@@ -344,7 +348,9 @@ fn tail_groups(
     while k < n {
         let w = first[k - s0];
         if w > 1 {
-            let cols = union_of.remove(&(k, w)).expect("kept with its saving");
+            let mut cols: Vec<Idx> = (k..k + w).flat_map(|row| below(row, k)).copied().collect();
+            cols.sort_unstable();
+            cols.dedup();
             if let Some(g) = tail_group(k, w, cols, &mut pos, ap, ai, lp, li, rp, rc, rs) {
                 groups.push(g);
             }
@@ -423,7 +429,8 @@ fn tail_group(
                 } else {
                     ny + (i - k1) * lanes + j
                 };
-                kmap.push((slot as Idx, t as Idx));
+                // a target past 32 bits leaves these rows to the row loop
+                kmap.push((slot as Idx, Idx::try_from(t).ok()?));
             }
         }
         Some(TailGroup {
