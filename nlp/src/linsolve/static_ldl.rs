@@ -452,6 +452,20 @@ fn tail_group(
     g
 }
 
+/// Record pivot `dk` of row k in D, its inverse and the count of positive
+/// pivots; `false` (a zero pivot) stops the factorisation.
+fn set_pivot(d: &mut [f64], dinv: &mut [f64], positive: &mut usize, k: usize, dk: f64) -> bool {
+    d[k] = dk;
+    if dk == 0.0 {
+        return false;
+    }
+    if dk > 0.0 {
+        *positive += 1;
+    }
+    dinv[k] = 1.0 / dk;
+    true
+}
+
 /// The numeric factorisation on a shared [`StaticSymbolic`].
 pub(crate) struct StaticLdl {
     sym: Arc<StaticSymbolic>,
@@ -597,14 +611,9 @@ impl StaticLdl {
                 dk -= yc * l;
                 y[c] = 0.0;
             }
-            self.d[k] = dk;
-            if dk == 0.0 {
+            if !set_pivot(&mut self.d, &mut self.dinv, &mut self.positive, k, dk) {
                 return false;
             }
-            if dk > 0.0 {
-                self.positive += 1;
-            }
-            self.dinv[k] = 1.0 / dk;
         }
         true
     }
@@ -676,14 +685,9 @@ impl StaticLdl {
                 lx[g.gslot[j * W + a] as usize] = l;
                 dk -= ya * l;
             }
-            self.d[k] = dk;
-            if dk == 0.0 {
+            if !set_pivot(&mut self.d, &mut self.dinv, &mut self.positive, k, dk) {
                 return false;
             }
-            if dk > 0.0 {
-                self.positive += 1;
-            }
-            self.dinv[k] = 1.0 / dk;
         }
         true
     }
