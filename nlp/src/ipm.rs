@@ -49,7 +49,7 @@ const PINNED_BACKTRACKS: usize = 8;
 /// --all` in four rounding variants of the KKT factorisation (the order of
 /// the same operations), 3 took the springy presets from 1990–2588
 /// iterations to 1707–2164 (lower in each variant), the others from
-/// 7246–7346 to 7252–7380, and the starts over 5× their winner's time and
+/// 7247–7346 to 7252–7380, and the starts over 5× their winner's time and
 /// iterations from 2–4 to 0–2; 4 gave 1906–2074 and 7232–7358.
 const DAMPING_BACKTRACKS: usize = 3;
 /// First proximal damping `δ_p` after a pinned line search: W&B's first

@@ -6,7 +6,8 @@ use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
 use super::Ldl;
 
 /// Clarabel's QDLDL, dynamic regularisation off (the inertia is read from
-/// the signs of D, see [`crate::kkt`]).
+/// the signs of D, see [`crate::kkt`]), with the slots 0..nnz of K that
+/// [`Ldl::load`] passes to QDLDL's indexed update.
 pub(crate) struct Qdldl(QDLDLFactorisation<f64>, Vec<usize>);
 
 impl Qdldl {

@@ -45,8 +45,17 @@ pub(crate) struct StaticSymbolic {
 }
 
 /// Most lanes of a [`TailGroup`]'s blocked pass (one row of the group
-/// each); groups of up to 4 rows take 4.
+/// each); groups of up to 4 rows take 4 ([`lanes_for`]).
 const LANES: usize = 8;
+
+/// Lanes of a group of `w` rows.
+fn lanes_for(w: usize) -> usize {
+    if w <= 4 {
+        4
+    } else {
+        LANES
+    }
+}
 
 /// Estimated cost of one entry of L in the row loop (load it, its row,
 /// y; multiply, subtract, store), in the same units as [`lane_cost`]:
@@ -333,7 +342,7 @@ fn tail_groups(
             if w < 2 || columns < GROUP_MIN_COLUMNS {
                 continue;
             }
-            let (entry, column) = lane_cost(if w <= 4 { 4 } else { LANES });
+            let (entry, column) = lane_cost(lanes_for(w));
             let group_cost = entry * entries as f64 + column(w) * columns as f64;
             let saving = row_cost - group_cost;
             if group_cost <= GROUP_MAX_COST_RATIO * row_cost && saving + best[r + w] > best[r] {
@@ -379,7 +388,7 @@ fn tail_group(
     for (p, &c) in cols.iter().enumerate() {
         pos[c as usize] = p;
     }
-    let lanes = if w <= 4 { 4 } else { LANES };
+    let lanes = lanes_for(w);
     let ny = cols.len() * lanes;
     let build = || {
         let (mut lo, mut loc) = (vec![0], Vec::new());
@@ -437,7 +446,7 @@ fn tail_group(
             k1,
             w,
             lanes,
-            cols: cols.clone(),
+            cols: Vec::new(),
             lo,
             loc,
             slots,
@@ -449,7 +458,7 @@ fn tail_group(
     for &c in &cols {
         pos[c as usize] = NONE;
     }
-    g
+    g.map(|g| TailGroup { cols, ..g })
 }
 
 /// Record pivot `dk` of row k in D, its inverse and the count of positive
@@ -478,7 +487,7 @@ pub(crate) struct StaticLdl {
     /// Row of L being computed (zero between rows); the permuted
     /// right-hand side in solves.
     y: Vec<f64>,
-    /// The blocked y of a [`TailGroup`] (`cols.len() × LANES`).
+    /// The blocked y of a [`TailGroup`] (`cols.len() × lanes`, the largest).
     ty: Vec<f64>,
 }
 
@@ -486,22 +495,16 @@ impl StaticLdl {
     /// A factorisation of the pattern `sym` with all values 0.
     pub fn new(sym: Arc<StaticSymbolic>) -> StaticLdl {
         let (n, nnz_a, nnz_l) = (sym.n, sym.ai.len(), sym.lp[sym.n]);
+        let ny = sym.groups.iter().map(|g| g.cols.len() * g.lanes).max();
         StaticLdl {
-            sym: sym.clone(),
+            sym,
             ax: vec![0.0; nnz_a],
             lx: vec![0.0; nnz_l],
             d: vec![0.0; n],
             dinv: vec![0.0; n],
             positive: 0,
             y: vec![0.0; n],
-            ty: vec![
-                0.0;
-                sym.groups
-                    .iter()
-                    .map(|g| g.cols.len() * LANES)
-                    .max()
-                    .unwrap_or(0)
-            ],
+            ty: vec![0.0; ny.unwrap_or(0)],
         }
     }
 }
@@ -738,26 +741,30 @@ mod tests {
 
     fn factor(sym: Arc<StaticSymbolic>, vals: &[f64]) -> StaticLdl {
         let mut f = StaticLdl::new(sym);
-        let idx: Vec<usize> = (0..vals.len()).collect();
-        f.update_values(&idx, vals);
+        f.load(vals);
         assert!(f.refactor());
         f
     }
 
     #[test]
     fn a_tail_group_factorises_like_the_row_loop() {
-        let (n_band, n_border) = (1500, 6);
+        // four border rows take the 4-lane pass, six the 8-lane one
+        for (n_border, lanes) in [(4, 4), (6, LANES)] {
+            tail_group_against_row_loop(n_border, lanes);
+        }
+    }
+
+    fn tail_group_against_row_loop(n_border: usize, lanes: usize) {
+        let n_band = 1500;
         let (colptr, rowval, vals) = bordered(n_band, n_border, 900);
         let n = n_band + n_border;
         let perm: Vec<usize> = (0..n).collect();
         let grouped = StaticSymbolic::new(&colptr, &rowval, &perm).unwrap();
-        // the six border rows reach columns 900.. of the chain (≥ 256) and
-        // nearly coincide: one group of all six
-        assert_eq!(grouped.groups.len(), 1);
-        assert_eq!(
-            (grouped.groups[0].k1, grouped.groups[0].w),
-            (n_band, n_border)
-        );
+        // the border rows reach columns 900.. of the chain (≥ 256) and
+        // nearly coincide: one group of all of them
+        assert_eq!(grouped.groups.len(), 1, "{n_border} border rows");
+        let g = &grouped.groups[0];
+        assert_eq!((g.k1, g.w, g.lanes), (n_band, n_border, lanes));
         let mut rows = StaticSymbolic::new(&colptr, &rowval, &perm).unwrap();
         rows.groups.clear();
         let (g, r) = (
@@ -771,8 +778,8 @@ mod tests {
             let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-13 * scale)
         };
-        assert!(close(&g.d, &r.d));
-        assert!(close(&g.lx, &r.lx));
+        assert!(close(&g.d, &r.d), "{n_border} border rows");
+        assert!(close(&g.lx, &r.lx), "{n_border} border rows");
         // and it solves K x = b: ‖b − K x‖∞ at rounding level
         let b: Vec<f64> = (0..n).map(|i| ((i * 7) % 11) as f64 - 5.0).collect();
         let mut x = b.clone();
@@ -794,7 +801,7 @@ mod tests {
             .iter()
             .zip(&kx)
             .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
-        assert!(res <= 1e-11, "residual {res}");
+        assert!(res <= 1e-11, "{n_border} border rows: residual {res}");
     }
 
     #[test]
