@@ -7,7 +7,8 @@ latched topics, the node's RSS sampled as it goes.
     tools/soak_node.py --pid PID --domain D --requests 1000      # an already running node
 
 Every request is fig. 4a (V = 0.39, D = 1.36, walking, 1 start) at
-`--intervals`. After `--warmup` requests (allocator and caches settle) the
+`--intervals`, a service call, or with `--action` an action goal whose
+feedback is received and whose result is asked for. After `--warmup` requests (allocator and caches settle) the
 RSS is the baseline; the report gives the growth from there to the end, the
 growth per request, the growth of the RSS floor (minimum over the first and
 the last tenth of the requests, which a solve's transient allocations do not
@@ -36,6 +37,19 @@ def rss_kb(pid):
     raise RuntimeError(f"no VmRSS for pid {pid}")
 
 
+def action_goal(executor, action, goal, timeout):
+    """One goal to its result (None if not accepted or no result in time)."""
+    feedback = []
+    sent = action.send_goal_async(goal, feedback_callback=feedback.append)
+    executor.spin_until_future_complete(sent, timeout_sec=timeout)
+    handle = sent.result()
+    if handle is None or not handle.accepted:
+        return None
+    res = handle.get_result_async()
+    executor.spin_until_future_complete(res, timeout_sec=timeout)
+    return None if res.result() is None else res.result().result
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--requests", type=int, default=1000)
@@ -48,6 +62,7 @@ def main():
     ap.add_argument("--max-seconds", type=float, default=7 * 24 * 3600)
     ap.add_argument("--timeout", type=float, default=120.0, help="per request, s")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--action", action="store_true", help="goals of the action, not service calls")
     a = ap.parse_args()
     if a.requests < 1 or a.warmup < 0 or a.warmup >= a.requests:
         ap.error("need 0 <= --warmup < --requests")
@@ -68,6 +83,10 @@ def main():
     rclpy.init(context=ctx, domain_id=a.domain)
     node = rclpy.create_node("gaitopt_soak", context=ctx)
     client = node.create_client(OptimizeGait, "/gaitopt/optimize_gait")
+    if a.action:
+        from rclpy.action import ActionClient
+        from gaitopt_msgs.action import OptimizeGait as OptimizeGaitAction
+        action = ActionClient(node, OptimizeGaitAction, "/gaitopt/optimize_gait_action")
     from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
@@ -81,12 +100,18 @@ def main():
     try:
         if not client.wait_for_service(timeout_sec=30):
             raise SystemExit("soak_node: service not available within 30 s")
-        req = OptimizeGait.Request(speed=0.39, stride_length=1.36, structure="s1 d s2 d",
-                                   intervals=a.intervals, starts=1)
+        if a.action and not action.wait_for_server(timeout_sec=30):
+            raise SystemExit("soak_node: action server not available within 30 s")
+        fields = dict(speed=0.39, stride_length=1.36, structure="s1 d s2 d",
+                      intervals=a.intervals, starts=1)
+        req = OptimizeGait.Request(**fields)
         for i in range(1, a.requests + 1):
-            fut = client.call_async(req)
-            executor.spin_until_future_complete(fut, timeout_sec=a.timeout)
-            r = fut.result()
+            if a.action:
+                r = action_goal(executor, action, OptimizeGaitAction.Goal(**fields), a.timeout)
+            else:
+                fut = client.call_async(req)
+                executor.spin_until_future_complete(fut, timeout_sec=a.timeout)
+                r = fut.result()
             if r is None or not r.success:
                 failures += 1
                 print(f"request {i}: {'no reply' if r is None else r.status + ': ' + r.message}", file=out)

@@ -207,9 +207,15 @@ fn service_qos() -> QosProfile {
 /// iteration and then releases its slot).
 const TIME_LIMIT_GRACE: Duration = Duration::from_millis(500);
 
-/// How often a running service request checks that its client can still
-/// receive the reply.
+/// How often a running service request or action goal checks that its
+/// client can still receive the reply.
 const CLIENT_CHECK_PERIOD: Duration = Duration::from_millis(200);
+
+/// How many known clients trigger a prune of those no longer discovered.
+const KNOWN_CLIENTS_PRUNE: usize = 256;
+
+/// The cancel reason of a solve whose client (service or action) is gone.
+const CLIENT_GONE: &str = "the client is gone";
 
 /// How long the node waits at shutdown for the `cancelled` replies of
 /// in-flight requests to be written and delivered.
@@ -358,6 +364,9 @@ struct Shared {
     participant: DomainParticipant,
     /// DDS topic of the service replies, `rr/<service>Reply`.
     reply_topic: String,
+    /// DDS topic of the action's goal replies,
+    /// `rr/<action>/_action/send_goalReply`: an action client's presence.
+    goal_reply_topic: String,
     /// (reply topic, client participant) whose reply reader has been seen.
     known_clients: Mutex<HashSet<(String, [u8; 12])>>,
     /// Requests in flight.
@@ -388,12 +397,24 @@ impl Shared {
         }
         let limit = self.params.reply_match_timeout();
         loop {
-            let found = self.participant.discovered_readers().iter().any(|r| {
+            let readers = self.participant.discovered_readers();
+            let found = readers.iter().any(|r| {
                 r.reader_proxy.remote_reader_guid.prefix == prefix
                     && r.subscription_topic_data.topic_name == reply_topic
             });
             if found {
                 if let Ok(mut k) = self.known_clients.lock() {
+                    if k.len() >= KNOWN_CLIENTS_PRUNE {
+                        // clients that left between requests: else one entry
+                        // stayed per client ever seen (`ros2 service call`
+                        // is a new participant per call)
+                        k.retain(|(topic, key)| {
+                            readers.iter().any(|r| {
+                                r.reader_proxy.remote_reader_guid.prefix.as_ref() == &key[..]
+                                    && &r.subscription_topic_data.topic_name == topic
+                            })
+                        });
+                    }
                     k.insert(known);
                 }
                 // discovery hands the reader to the writer through a channel
@@ -410,29 +431,32 @@ impl Shared {
         }
     }
 
-    /// Whether the reply reader of the client that sent `req` is discovered now.
-    fn reply_reader_present(&self, req: &RmwRequestId) -> bool {
+    /// Whether the reader on `reply_topic` of the client that sent `req` is
+    /// discovered now.
+    fn reply_reader_present(&self, req: &RmwRequestId, reply_topic: &str) -> bool {
         let prefix = GUID::from(req.writer_gid).prefix;
         self.participant.discovered_readers().iter().any(|r| {
             r.reader_proxy.remote_reader_guid.prefix == prefix
-                && r.subscription_topic_data.topic_name == self.reply_topic
+                && r.subscription_topic_data.topic_name == reply_topic
         })
     }
 
-    /// Resolves when the client of `req`, whose reply reader had been
-    /// discovered, has lost it (the client was destroyed or killed and its
-    /// participant's lease ran out): its reply can no longer be delivered.
-    async fn client_gone(&self, req: &RmwRequestId) {
+    /// Resolves when the client of `req`, whose reader on `reply_topic` had
+    /// been discovered, has lost it (the client was destroyed or killed and
+    /// its participant's lease ran out): its reply can no longer be delivered.
+    /// `reply_topic` is the service's reply topic, or for an action goal the
+    /// action's `send_goal` reply topic.
+    async fn client_gone(&self, req: &RmwRequestId, reply_topic: &str) {
         let mut seen = false;
         loop {
-            let present = self.reply_reader_present(req);
+            let present = self.reply_reader_present(req, reply_topic);
             if present {
                 seen = true;
             } else if seen {
                 let mut key = [0u8; 12];
                 key.copy_from_slice(&req.writer_gid.as_bytes()[..12]);
                 if let Ok(mut k) = self.known_clients.lock() {
-                    k.remove(&(self.reply_topic.clone(), key));
+                    k.remove(&(reply_topic.to_string(), key));
                 }
                 return;
             }
@@ -701,6 +725,7 @@ pub async fn run(
         .map_err(create_err("optimize_gait service"))?;
     let server = Arc::new(server);
     let reply_topic = format!("rr{}Reply", ep.service);
+    let goal_reply_topic = format!("rr{}/_action/send_goalReply", ep.action);
 
     let action_qos = ActionServerQosPolicies {
         goal_service: service_qos(),
@@ -739,6 +764,7 @@ pub async fn run(
         on_result: on_result.map(Arc::new),
         participant,
         reply_topic,
+        goal_reply_topic,
         known_clients: Mutex::new(HashSet::new()),
         inflight: Arc::default(),
         robot,
@@ -1390,17 +1416,17 @@ async fn serve_request(
         let shared = Arc::clone(&shared);
         let cancel = cancel.clone();
         tokio::spawn(async move {
-            shared.client_gone(&id).await;
+            shared.client_gone(&id, &shared.reply_topic).await;
             warn!(
                 "client of request {} is gone; cancelling its solve",
                 id.sequence_number
             );
-            cancel.cancel("the client is gone");
+            cancel.cancel(CLIENT_GONE);
         })
     };
     let resp = shared.solve(req, cancel.clone(), None).await;
     watch.abort();
-    if cancel.is_cancelled() && cancel.reason() == "the client is gone" {
+    if cancel.is_cancelled() && cancel.reason() == CLIENT_GONE {
         debug!("request {} dropped: its client is gone", id.sequence_number);
         return;
     }
@@ -1471,6 +1497,7 @@ async fn run_goal(
     let cancel = Cancel::default();
     let _guard = shared.inflight.register(&cancel);
     let id = handle.goal_id();
+    let client = handle.request_id();
     let Some(goal) = server.get_new_goal(handle.clone()) else {
         warn!("goal {id:?} vanished before it was accepted");
         return;
@@ -1493,6 +1520,17 @@ async fn run_goal(
     if let Ok(mut g) = goals.lock() {
         g.insert(id, cancel.clone());
     }
+    // A killed client never cancels and never asks for the result: its solve
+    // is cancelled once its goal reply reader is gone (its lease ran out).
+    let watch = {
+        let shared = Arc::clone(&shared);
+        let cancel = cancel.clone();
+        tokio::spawn(async move {
+            shared.client_gone(&client, &shared.goal_reply_topic).await;
+            warn!("client of goal {id:?} is gone; cancelling its solve");
+            cancel.cancel(CLIENT_GONE);
+        })
+    };
     let (tx, mut rx) = mpsc::unbounded_channel::<ProgressEvent>();
     let mut solve = {
         let shared = Arc::clone(&shared);
@@ -1533,9 +1571,19 @@ async fn run_goal(
             debug!("feedback for goal {id:?} not sent: {e:?}");
         }
     };
+    watch.abort();
     let resp = resp.unwrap_or_else(|_| {
         OptimizeGaitResponse::failure("internal_error", "the solve task failed unexpectedly")
     });
+    if cancel.is_cancelled() && cancel.reason() == CLIENT_GONE {
+        debug!("goal {id:?} dropped: its client is gone");
+        // the server ended it (ROS's aborted), not the client (canceled)
+        end_unclaimed_goal(&server, executing, GoalEndStatus::Aborted, id).await;
+        if let Ok(mut g) = goals.lock() {
+            g.remove(&id);
+        }
+        return;
+    }
     let end = if resp.success {
         GoalEndStatus::Succeeded
     } else if resp.status == "cancelled" {
@@ -1549,17 +1597,35 @@ async fn run_goal(
         let _one = results_lock.lock().await;
         match tokio::time::timeout(
             Duration::from_secs(10),
-            server.send_result_response(executing, end, resp),
+            server.send_result_response(executing.clone(), end, resp),
         )
         .await
         {
             Ok(Ok(())) => {}
             Ok(Err(e)) => warn!("sending the result of goal {id:?} failed: {e:?}"),
-            Err(_) => warn!("no client asked for the result of goal {id:?} within 10 s"),
+            Err(_) => {
+                warn!("no client asked for the result of goal {id:?} within 10 s");
+                end_unclaimed_goal(&server, executing, end, id).await;
+            }
         }
     }
     if let Ok(mut g) = goals.lock() {
         g.remove(&id);
+    }
+}
+
+/// Ends a goal whose result nobody will ask for (its client is gone, or did
+/// not ask in time) with status `end`, so that it leaves the action server's
+/// goals and the status topic instead of staying there as executing for the
+/// node's lifetime.
+async fn end_unclaimed_goal(
+    server: &GoalServer,
+    executing: ExecutingGoalHandle<OptimizeGaitRequest>,
+    end: GoalEndStatus,
+    id: GoalId,
+) {
+    if let Err(e) = server.end_unclaimed_goal(executing, end).await {
+        warn!("ending the unclaimed goal {id:?} failed: {e:?}");
     }
 }
 

@@ -333,6 +333,109 @@ def test_killed_client_frees_its_slot(domain, start_node, ros_factory, tmp_path)
             doomed.kill()
 
 
+ACTION_CLIENT = textwrap.dedent("""
+    import sys, rclpy
+    from rclpy.action import ActionClient
+    from gaitopt_msgs.action import OptimizeGait
+    rclpy.init(domain_id=int(sys.argv[1]))
+    node = rclpy.create_node("doomed_action_client")
+    a = ActionClient(node, OptimizeGait, "/gaitopt/optimize_gait_action")
+    assert a.wait_for_server(timeout_sec=20)
+    sent = a.send_goal_async(OptimizeGait.Goal(speed=0.39, stride_length=1.36,
+                                               intervals=1000, starts=16, structure="auto"))
+    rclpy.spin_until_future_complete(node, sent, timeout_sec=20)
+    assert sent.result().accepted
+    sent.result().get_result_async()
+    print("accepted", flush=True)
+    while True:
+        rclpy.spin_once(node, timeout_sec=0.1)
+""")
+
+ACTIVE = (GoalStatus.STATUS_ACCEPTED, GoalStatus.STATUS_EXECUTING, GoalStatus.STATUS_CANCELING)
+
+
+def goal_statuses(ros):
+    """The action's latched status topic: a list that receives every
+    GoalStatusArray."""
+    from action_msgs.msg import GoalStatusArray
+    from test_node import LATCHED
+
+    got = []
+    ros.node.create_subscription(GoalStatusArray, "/gaitopt/optimize_gait_action/_action/status",
+                                 got.append, LATCHED)
+    return got
+
+
+def test_killed_action_client_frees_its_slot(domain, start_node, ros_factory, tmp_path):
+    """A SIGKILLed action client's goal is cancelled once its goal reply
+    reader is gone (its lease, 2 s here, ran out): the slot is free long
+    before the solve would have ended, and the goal leaves the status list as
+    aborted (before: the slot was held until the solve ended, minutes for
+    this goal, and the goal stayed executing in every status message)."""
+    node = start_node(domain, ["max_concurrent_solves:=1", "time_limit_s:=120.0"])
+    profile = tmp_path / "short_lease.xml"
+    profile.write_text(SHORT_LEASE)
+    env = dict(os.environ, FASTDDS_DEFAULT_PROFILES_FILE=str(profile))
+    doomed = subprocess.Popen([sys.executable, "-c", ACTION_CLIENT, str(domain)], env=env,
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert doomed.stdout.readline().strip() == "accepted"
+        node.wait_log("solving: 3 structure(s) × 16 start(s)", timeout=20)
+        ros = ros_factory(domain)
+        statuses = goal_statuses(ros)
+        c = client(ros)
+        r = call(c, timeout=10, **dict(FIG4A, intervals=20))
+        assert r.status == "busy", (r.status, r.message)
+        doomed.kill()
+        doomed.wait()
+        t0 = time.monotonic()
+        while True:
+            r = call(c, timeout=30, **dict(FIG4A, intervals=20))
+            if r.status != "busy":
+                break
+            assert time.monotonic() - t0 < 15.0, "the killed action client's slot was not freed"
+            time.sleep(0.2)
+        print(f"slot free {time.monotonic() - t0:.2f} s after the kill")
+        assert r.success, r.message
+        node.wait_log("is gone; cancelling its solve", timeout=1)
+        t1 = time.monotonic()
+        while not (statuses and statuses[-1].status_list
+                   and all(s.status not in ACTIVE for s in statuses[-1].status_list)):
+            assert time.monotonic() - t1 < 5.0, f"the goal stayed active: {statuses[-1:]}"
+            time.sleep(0.05)
+        assert [s.status for s in statuses[-1].status_list] == [GoalStatus.STATUS_ABORTED]
+    finally:
+        if doomed.poll() is None:
+            doomed.kill()
+
+
+def test_unclaimed_goal_leaves_the_status_list(domain, start_node, ros_factory):
+    """A goal whose client never asks for its result ends, 10 s after its
+    solve, with its real end status (succeeded), instead of staying executing
+    in every status message for the node's lifetime."""
+    node = start_node(domain)
+    ros = ros_factory(domain)
+    statuses = goal_statuses(ros)
+    a = action_client(ros)
+    goal = wait(a.send_goal_async(request(OptimizeGaitAction.Goal, **dict(FIG4A, intervals=20))), 10)
+    assert goal.accepted
+    uuid = bytes(goal.goal_id.uuid)
+
+    def status():
+        for msg in reversed(statuses):
+            for s in msg.status_list:
+                if bytes(s.goal_info.goal_id.uuid) == uuid:
+                    return s.status
+        return None
+
+    node.wait_log("no client asked for the result of goal", timeout=20)
+    t0 = time.monotonic()
+    while status() in ACTIVE:
+        assert time.monotonic() - t0 < 5.0, f"the unclaimed goal stayed {status()}"
+        time.sleep(0.05)
+    assert status() == GoalStatus.STATUS_SUCCEEDED, status()
+
+
 def test_metabolic_cost_and_objective(domain, start_node, ros_factory, tmp_path):
     """metabolic_cost is the exact b1 W+ + b2 W- (default b1 = b2 = 1),
     objective ≥ cost, and the cost of transport is metabolic_cost / D; all
