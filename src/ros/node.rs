@@ -214,6 +214,10 @@ const CLIENT_CHECK_PERIOD: Duration = Duration::from_millis(200);
 /// How many known clients trigger a prune of those no longer discovered.
 const KNOWN_CLIENTS_PRUNE: usize = 256;
 
+/// How long an action goal's finished result waits for its GetResult request
+/// once its turn has come (results are sent one at a time).
+const RESULT_WAIT: Duration = Duration::from_secs(10);
+
 /// The cancel reason of a solve whose client (service or action) is gone.
 const CLIENT_GONE: &str = "the client is gone";
 
@@ -1521,8 +1525,9 @@ async fn run_goal(
         g.insert(id, cancel.clone());
     }
     // A killed client never cancels and never asks for the result: its solve
-    // is cancelled once its goal reply reader is gone (its lease ran out).
-    let watch = {
+    // is cancelled, or its result's wait ended, once its goal reply reader is
+    // gone (its lease ran out). The task ends only then.
+    let mut watch = {
         let shared = Arc::clone(&shared);
         let cancel = cancel.clone();
         tokio::spawn(async move {
@@ -1571,43 +1576,55 @@ async fn run_goal(
             debug!("feedback for goal {id:?} not sent: {e:?}");
         }
     };
-    watch.abort();
     let resp = resp.unwrap_or_else(|_| {
         OptimizeGaitResponse::failure("internal_error", "the solve task failed unexpectedly")
     });
-    if cancel.is_cancelled() && cancel.reason() == CLIENT_GONE {
-        debug!("goal {id:?} dropped: its client is gone");
-        // the server ended it (ROS's aborted), not the client (canceled)
-        end_unclaimed_goal(&server, executing, GoalEndStatus::Aborted, id).await;
-        if let Ok(mut g) = goals.lock() {
-            g.remove(&id);
-        }
-        return;
-    }
     let end = if resp.success {
         GoalEndStatus::Succeeded
+    } else if cancel.is_cancelled() && cancel.reason() == CLIENT_GONE {
+        // the server ended it (ROS's aborted), not the client (canceled)
+        GoalEndStatus::Aborted
     } else if resp.status == "cancelled" {
         GoalEndStatus::Canceled
     } else {
         GoalEndStatus::Aborted
     };
-    {
-        // one result at a time: each waits for its own GetResult request and
-        // stores the others' (AsyncActionServer's design)
-        let _one = results_lock.lock().await;
-        match tokio::time::timeout(
-            Duration::from_secs(10),
-            server.send_result_response(executing.clone(), end, resp),
-        )
-        .await
-        {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => warn!("sending the result of goal {id:?} failed: {e:?}"),
-            Err(_) => {
-                warn!("no client asked for the result of goal {id:?} within 10 s");
-                end_unclaimed_goal(&server, executing, end, id).await;
+    // One result at a time: each waits for its own GetResult request and
+    // stores the others' (AsyncActionServer's design), at most RESULT_WAIT
+    // once its turn has come; a client that dies meanwhile ends the wait.
+    let claimed = if watch.is_finished() {
+        Err("its client is gone")
+    } else {
+        let sent = {
+            let server = Arc::clone(&server);
+            let results_lock = Arc::clone(&results_lock);
+            let executing = executing.clone();
+            async move {
+                let _one = results_lock.lock().await;
+                tokio::time::timeout(
+                    RESULT_WAIT,
+                    server.send_result_response(executing, end, resp),
+                )
+                .await
             }
+        };
+        tokio::select! {
+            biased;
+            _ = &mut watch => Err("its client is gone"),
+            r = sent => match r {
+                Ok(Ok(())) => Ok(()),
+                Ok(Err(e)) => {
+                    warn!("sending the result of goal {id:?} failed: {e:?}");
+                    Err("its result could not be sent")
+                }
+                Err(_) => Err("no client asked for its result within 10 s"),
+            },
         }
+    };
+    watch.abort();
+    if let Err(why) = claimed {
+        info!("goal {id:?} ends unclaimed ({end:?}): {why}");
+        end_unclaimed_goal(&server, executing, end, id).await;
     }
     if let Ok(mut g) = goals.lock() {
         g.remove(&id);
@@ -1615,9 +1632,9 @@ async fn run_goal(
 }
 
 /// Ends a goal whose result nobody will ask for (its client is gone, or did
-/// not ask in time) with status `end`, so that it leaves the action server's
-/// goals and the status topic instead of staying there as executing for the
-/// node's lifetime.
+/// not ask in time, or the result could not be sent) with status `end`, so
+/// that the status topic shows it ended and the action server drops it (at
+/// its next goal) instead of listing it as executing for the node's lifetime.
 async fn end_unclaimed_goal(
     server: &GoalServer,
     executing: ExecutingGoalHandle<OptimizeGaitRequest>,

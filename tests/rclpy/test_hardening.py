@@ -351,6 +351,23 @@ ACTION_CLIENT = textwrap.dedent("""
         rclpy.spin_once(node, timeout_sec=0.1)
 """)
 
+IDLE_ACTION_CLIENT = textwrap.dedent("""
+    import sys, rclpy
+    from rclpy.action import ActionClient
+    from gaitopt_msgs.action import OptimizeGait
+    rclpy.init(domain_id=int(sys.argv[1]))
+    node = rclpy.create_node("idle_action_client")
+    a = ActionClient(node, OptimizeGait, "/gaitopt/optimize_gait_action")
+    assert a.wait_for_server(timeout_sec=20)
+    sent = a.send_goal_async(OptimizeGait.Goal(speed=0.39, stride_length=1.36, intervals=20,
+                                               starts=1, structure="s1 d s2 d"))
+    rclpy.spin_until_future_complete(node, sent, timeout_sec=20)
+    assert sent.result().accepted
+    print("accepted", flush=True)  # and never asks for the result
+    while True:
+        rclpy.spin_once(node, timeout_sec=0.1)
+""")
+
 ACTIVE = (GoalStatus.STATUS_ACCEPTED, GoalStatus.STATUS_EXECUTING, GoalStatus.STATUS_CANCELING)
 
 
@@ -409,6 +426,37 @@ def test_killed_action_client_frees_its_slot(domain, start_node, ros_factory, tm
             doomed.kill()
 
 
+def test_killed_client_ends_the_wait_for_its_result(domain, start_node, ros_factory, tmp_path):
+    """A client killed after its solve ended, before it asked for the result,
+    ends the result's wait once its lease (2 s) ran out, not after the 10 s
+    wait, and the goal ends with its real status (succeeded)."""
+    node = start_node(domain)
+    ros = ros_factory(domain)
+    statuses = goal_statuses(ros)
+    profile = tmp_path / "short_lease.xml"
+    profile.write_text(SHORT_LEASE)
+    env = dict(os.environ, FASTDDS_DEFAULT_PROFILES_FILE=str(profile))
+    doomed = subprocess.Popen([sys.executable, "-c", IDLE_ACTION_CLIENT, str(domain)], env=env,
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert doomed.stdout.readline().strip() == "accepted"
+        node.wait_log("solved", timeout=20)
+        doomed.kill()
+        doomed.wait()
+        t0 = time.monotonic()
+        node.wait_log("ends unclaimed (Succeeded): its client is gone", timeout=9)
+        print(f"the wait ended {time.monotonic() - t0:.2f} s after the kill")
+        t1 = time.monotonic()
+        while not (statuses and statuses[-1].status_list
+                   and all(s.status not in ACTIVE for s in statuses[-1].status_list)):
+            assert time.monotonic() - t1 < 5.0, f"the goal stayed active: {statuses[-1:]}"
+            time.sleep(0.05)
+        assert [s.status for s in statuses[-1].status_list] == [GoalStatus.STATUS_SUCCEEDED]
+    finally:
+        if doomed.poll() is None:
+            doomed.kill()
+
+
 def test_unclaimed_goal_leaves_the_status_list(domain, start_node, ros_factory):
     """A goal whose client never asks for its result ends, 10 s after its
     solve, with its real end status (succeeded), instead of staying executing
@@ -428,7 +476,7 @@ def test_unclaimed_goal_leaves_the_status_list(domain, start_node, ros_factory):
                     return s.status
         return None
 
-    node.wait_log("no client asked for the result of goal", timeout=20)
+    node.wait_log("no client asked for its result within 10 s", timeout=20)
     t0 = time.monotonic()
     while status() in ACTIVE:
         assert time.monotonic() - t0 < 5.0, f"the unclaimed goal stayed {status()}"
