@@ -299,40 +299,6 @@ SHORT_LEASE = """<?xml version="1.0" encoding="UTF-8" ?>
 """
 
 
-def test_killed_client_frees_its_slot(domain, start_node, ros_factory, tmp_path):
-    """A SIGKILLed client's solve is cancelled once its reply reader is gone
-    (its participant's lease, 2 s here, ran out), so the slot is free long
-    before the solve would have ended (before: held until the time limit)."""
-    node = start_node(domain, ["max_concurrent_solves:=1", "time_limit_s:=120.0"])
-    profile = tmp_path / "short_lease.xml"
-    profile.write_text(SHORT_LEASE)
-    env = dict(os.environ, FASTDDS_DEFAULT_PROFILES_FILE=str(profile))
-    doomed = subprocess.Popen([sys.executable, "-c", CLIENT, str(domain)], env=env,
-                              stdout=subprocess.PIPE, text=True)
-    try:
-        assert doomed.stdout.readline().strip() == "sent"
-        node.wait_log("solving: 3 structure(s) × 16 start(s)", timeout=20)
-        ros = ros_factory(domain)
-        c = client(ros)
-        r = call(c, timeout=10, **dict(FIG4A, intervals=20))
-        assert r.status == "busy", (r.status, r.message)
-        doomed.kill()
-        doomed.wait()
-        t0 = time.monotonic()
-        while True:
-            r = call(c, timeout=30, **dict(FIG4A, intervals=20))
-            if r.status != "busy":
-                break
-            assert time.monotonic() - t0 < 15.0, "the killed client's slot was not freed"
-            time.sleep(0.2)
-        print(f"slot free {time.monotonic() - t0:.2f} s after the kill")
-        assert r.success, r.message
-        node.wait_log("is gone; cancelling its solve", timeout=1)
-    finally:
-        if doomed.poll() is None:
-            doomed.kill()
-
-
 ACTION_CLIENT = textwrap.dedent("""
     import sys, rclpy
     from rclpy.action import ActionClient
@@ -383,47 +349,83 @@ def goal_statuses(ros):
     return got
 
 
-def test_killed_action_client_frees_its_slot(domain, start_node, ros_factory, tmp_path):
-    """A SIGKILLed action client's goal is cancelled once its goal reply
-    reader is gone (its lease, 2 s here, ran out): the slot is free long
-    before the solve would have ended, and the goal leaves the status list as
-    aborted (before: the slot was held until the solve ended, minutes for
-    this goal, and the goal stayed executing in every status message)."""
+class Doomed:
+    """A client process (`script`, on `domain`) under the 2 s lease of
+    SHORT_LEASE, which prints `ready` once its request is in; killed on exit."""
+
+    def __init__(self, tmp_path, script, domain, ready):
+        profile = tmp_path / "short_lease.xml"
+        profile.write_text(SHORT_LEASE)
+        env = dict(os.environ, FASTDDS_DEFAULT_PROFILES_FILE=str(profile))
+        self.proc = subprocess.Popen([sys.executable, "-c", script, str(domain)], env=env,
+                                     stdout=subprocess.PIPE, text=True)
+        self.ready = ready
+
+    def __enter__(self):
+        assert self.proc.stdout.readline().strip() == self.ready
+        return self
+
+    def kill(self):
+        self.proc.kill()
+        self.proc.wait()
+        return time.monotonic()
+
+    def __exit__(self, *exc):
+        if self.proc.poll() is None:
+            self.proc.kill()
+
+
+def killed_client_frees_its_slot(domain, start_node, ros_factory, tmp_path, script, ready):
+    """The shared body of the killed-client tests: a doomed client's largest
+    request takes the one slot; after the kill the slot is free within 15 s
+    (the lease is 2 s) and the node logs why. Returns the test's Ros."""
     node = start_node(domain, ["max_concurrent_solves:=1", "time_limit_s:=120.0"])
-    profile = tmp_path / "short_lease.xml"
-    profile.write_text(SHORT_LEASE)
-    env = dict(os.environ, FASTDDS_DEFAULT_PROFILES_FILE=str(profile))
-    doomed = subprocess.Popen([sys.executable, "-c", ACTION_CLIENT, str(domain)], env=env,
-                              stdout=subprocess.PIPE, text=True)
-    try:
-        assert doomed.stdout.readline().strip() == "accepted"
+    with Doomed(tmp_path, script, domain, ready) as doomed:
         node.wait_log("solving: 3 structure(s) × 16 start(s)", timeout=20)
         ros = ros_factory(domain)
         statuses = goal_statuses(ros)
         c = client(ros)
         r = call(c, timeout=10, **dict(FIG4A, intervals=20))
         assert r.status == "busy", (r.status, r.message)
-        doomed.kill()
-        doomed.wait()
-        t0 = time.monotonic()
+        t0 = doomed.kill()
         while True:
             r = call(c, timeout=30, **dict(FIG4A, intervals=20))
             if r.status != "busy":
                 break
-            assert time.monotonic() - t0 < 15.0, "the killed action client's slot was not freed"
+            assert time.monotonic() - t0 < 15.0, "the killed client's slot was not freed"
             time.sleep(0.2)
         print(f"slot free {time.monotonic() - t0:.2f} s after the kill")
         assert r.success, r.message
         node.wait_log("is gone; cancelling its solve", timeout=1)
-        t1 = time.monotonic()
-        while not (statuses and statuses[-1].status_list
-                   and all(s.status not in ACTIVE for s in statuses[-1].status_list)):
-            assert time.monotonic() - t1 < 5.0, f"the goal stayed active: {statuses[-1:]}"
-            time.sleep(0.05)
-        assert [s.status for s in statuses[-1].status_list] == [GoalStatus.STATUS_ABORTED]
-    finally:
-        if doomed.poll() is None:
-            doomed.kill()
+    return statuses
+
+
+def wait_ended(statuses):
+    """The last status list once no goal in it is active (within 5 s)."""
+    t0 = time.monotonic()
+    while not (statuses and statuses[-1].status_list
+               and all(s.status not in ACTIVE for s in statuses[-1].status_list)):
+        assert time.monotonic() - t0 < 5.0, f"a goal stayed active: {statuses[-1:]}"
+        time.sleep(0.05)
+    return [s.status for s in statuses[-1].status_list]
+
+
+def test_killed_client_frees_its_slot(domain, start_node, ros_factory, tmp_path):
+    """A SIGKILLed client's solve is cancelled once its reply reader is gone
+    (its participant's lease, 2 s here, ran out), so the slot is free long
+    before the solve would have ended (before: held until the time limit)."""
+    killed_client_frees_its_slot(domain, start_node, ros_factory, tmp_path, CLIENT, "sent")
+
+
+def test_killed_action_client_frees_its_slot(domain, start_node, ros_factory, tmp_path):
+    """A SIGKILLed action client's goal is cancelled once its goal reply
+    reader is gone (its lease, 2 s here, ran out): the slot is free long
+    before the solve would have ended, and the goal ends aborted on the
+    status topic (before: the slot was held until the solve ended, minutes
+    for this goal, and the goal stayed executing in every status message)."""
+    statuses = killed_client_frees_its_slot(domain, start_node, ros_factory, tmp_path,
+                                            ACTION_CLIENT, "accepted")
+    assert wait_ended(statuses) == [GoalStatus.STATUS_ABORTED]
 
 
 def test_killed_client_ends_the_wait_for_its_result(domain, start_node, ros_factory, tmp_path):
@@ -433,28 +435,12 @@ def test_killed_client_ends_the_wait_for_its_result(domain, start_node, ros_fact
     node = start_node(domain)
     ros = ros_factory(domain)
     statuses = goal_statuses(ros)
-    profile = tmp_path / "short_lease.xml"
-    profile.write_text(SHORT_LEASE)
-    env = dict(os.environ, FASTDDS_DEFAULT_PROFILES_FILE=str(profile))
-    doomed = subprocess.Popen([sys.executable, "-c", IDLE_ACTION_CLIENT, str(domain)], env=env,
-                              stdout=subprocess.PIPE, text=True)
-    try:
-        assert doomed.stdout.readline().strip() == "accepted"
+    with Doomed(tmp_path, IDLE_ACTION_CLIENT, domain, "accepted") as doomed:
         node.wait_log("solved", timeout=20)
-        doomed.kill()
-        doomed.wait()
-        t0 = time.monotonic()
+        t0 = doomed.kill()
         node.wait_log("ends unclaimed (Succeeded): its client is gone", timeout=9)
         print(f"the wait ended {time.monotonic() - t0:.2f} s after the kill")
-        t1 = time.monotonic()
-        while not (statuses and statuses[-1].status_list
-                   and all(s.status not in ACTIVE for s in statuses[-1].status_list)):
-            assert time.monotonic() - t1 < 5.0, f"the goal stayed active: {statuses[-1:]}"
-            time.sleep(0.05)
-        assert [s.status for s in statuses[-1].status_list] == [GoalStatus.STATUS_SUCCEEDED]
-    finally:
-        if doomed.poll() is None:
-            doomed.kill()
+    assert wait_ended(statuses) == [GoalStatus.STATUS_SUCCEEDED]
 
 
 def test_unclaimed_goal_leaves_the_status_list(domain, start_node, ros_factory):
@@ -467,21 +453,8 @@ def test_unclaimed_goal_leaves_the_status_list(domain, start_node, ros_factory):
     a = action_client(ros)
     goal = wait(a.send_goal_async(request(OptimizeGaitAction.Goal, **dict(FIG4A, intervals=20))), 10)
     assert goal.accepted
-    uuid = bytes(goal.goal_id.uuid)
-
-    def status():
-        for msg in reversed(statuses):
-            for s in msg.status_list:
-                if bytes(s.goal_info.goal_id.uuid) == uuid:
-                    return s.status
-        return None
-
     node.wait_log("no client asked for its result within 10 s", timeout=20)
-    t0 = time.monotonic()
-    while status() in ACTIVE:
-        assert time.monotonic() - t0 < 5.0, f"the unclaimed goal stayed {status()}"
-        time.sleep(0.05)
-    assert status() == GoalStatus.STATUS_SUCCEEDED, status()
+    assert wait_ended(statuses) == [GoalStatus.STATUS_SUCCEEDED]
 
 
 def test_metabolic_cost_and_objective(domain, start_node, ros_factory, tmp_path):
