@@ -371,6 +371,9 @@ struct Shared {
     /// DDS topic of the action's goal replies,
     /// `rr/<action>/_action/send_goalReply`: an action client's presence.
     goal_reply_topic: String,
+    /// DDS topic of the action's result replies,
+    /// `rr/<action>/_action/get_resultReply`.
+    result_reply_topic: String,
     /// (reply topic, client participant) whose reply reader has been seen.
     known_clients: Mutex<HashSet<(String, [u8; 12])>>,
     /// Requests in flight.
@@ -730,6 +733,7 @@ pub async fn run(
     let server = Arc::new(server);
     let reply_topic = format!("rr{}Reply", ep.service);
     let goal_reply_topic = format!("rr{}/_action/send_goalReply", ep.action);
+    let result_reply_topic = format!("rr{}/_action/get_resultReply", ep.action);
 
     let action_qos = ActionServerQosPolicies {
         goal_service: service_qos(),
@@ -769,6 +773,7 @@ pub async fn run(
         participant,
         reply_topic,
         goal_reply_topic,
+        result_reply_topic,
         known_clients: Mutex::new(HashSet::new()),
         inflight: Arc::default(),
         robot,
@@ -1506,6 +1511,12 @@ async fn run_goal(
         warn!("goal {id:?} vanished before it was accepted");
         return;
     };
+    // As for the service: the acceptance is a reply, and one written before
+    // our reply writer matched the new client's reader is lost (the client
+    // then never learns its goal was accepted).
+    shared
+        .wait_for_reply_reader_on(&client, &shared.goal_reply_topic)
+        .await;
     let accepted = match server.accept_goal(handle).await {
         Ok(a) => a,
         Err(e) => {
@@ -1596,10 +1607,14 @@ async fn run_goal(
         Err("its client is gone")
     } else {
         let sent = {
+            let shared = Arc::clone(&shared);
             let server = Arc::clone(&server);
             let results_lock = Arc::clone(&results_lock);
             let executing = executing.clone();
             async move {
+                shared
+                    .wait_for_reply_reader_on(&client, &shared.result_reply_topic)
+                    .await;
                 let _one = results_lock.lock().await;
                 tokio::time::timeout(
                     RESULT_WAIT,
