@@ -1603,8 +1603,8 @@ async fn run_goal(
     // One result at a time: each waits for its own GetResult request and
     // stores the others' (AsyncActionServer's design), at most RESULT_WAIT
     // once its turn has come; a client that dies meanwhile ends the wait.
-    let claimed = if watch.is_finished() {
-        Err("its client is gone")
+    let claimed: Result<(), String> = if watch.is_finished() {
+        Err("its client is gone".into())
     } else {
         let sent = {
             let shared = Arc::clone(&shared);
@@ -1625,14 +1625,17 @@ async fn run_goal(
         };
         tokio::select! {
             biased;
-            _ = &mut watch => Err("its client is gone"),
+            _ = &mut watch => Err("its client is gone".into()),
             r = sent => match r {
                 Ok(Ok(())) => Ok(()),
                 Ok(Err(e)) => {
                     warn!("sending the result of goal {id:?} failed: {e:?}");
-                    Err("its result could not be sent")
+                    Err("its result could not be sent".into())
                 }
-                Err(_) => Err("no client asked for its result within 10 s"),
+                Err(_) => Err(format!(
+                    "no client asked for its result within {} s",
+                    RESULT_WAIT.as_secs()
+                )),
             },
         }
     };
