@@ -4,8 +4,8 @@
 Usage: python bench/casadi_gait.py PROBLEM.json [--repeat R] [--check-only]
 
 PROBLEM.json is written by `gaitopt bench` (see `export()` in
-src/cli/bench.rs). The script rebuilds exactly the transcription of
-src/transcription/nlp.rs (same variables, same rows in the same order, same
+crates/cli/src/bench.rs). The script rebuilds exactly the transcription of
+crates/gaitopt/src/transcription/nlp.rs (same variables, same rows in the same order, same
 objective quadrature: Simpson with the midpoint at the averaged leg locals,
 plus the control-smoothing term) as CasADi SX expressions, checks it against gaitopt's own
 values f0 and g0 at the exported starting point x0, and solves it with Ipopt

@@ -1,6 +1,6 @@
 /* gaitopt shared-memory gait message, layout version 1.
  *
- * C mirror of gaitopt::shm::GaitMessage (src/shm/layout.rs); see docs/shm.md
+ * C mirror of gaitopt_shm::GaitMessage (crates/shm/src/layout.rs); see docs/shm.md
  * for the meaning of every field. Little-endian x86_64/aarch64, natural
  * alignment, no packing pragmas needed: every field is naturally aligned and
  * the compiler inserts no padding (checked by the static asserts below and by
@@ -139,8 +139,8 @@ _Static_assert(sizeof(gaitopt_gait_message) == 426440, "gaitopt_gait_message lay
 /* ------------------------------------------------------------------------
  * The setpoint stream (issue 9): one gaitopt_setpoint_message per control
  * tick on its own service (gaitopt_node: publish_setpoint_shm,
- * setpoint_shm_service). C mirror of gaitopt::shm::SetpointMessage
- * (src/shm/setpoint.rs). SI units of the node's robot, x forward, y left,
+ * setpoint_shm_service). C mirror of gaitopt_shm::SetpointMessage
+ * (crates/shm/src/setpoint.rs). SI units of the node's robot, x forward, y left,
  * z up (REP 103; the biped is planar, every y is 0).
  *
  * iceoryx2 service settings every consumer must request: payload type name

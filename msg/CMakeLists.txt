@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(gaitopt_msgs)
 
-# Interfaces of the gaitopt ROS 2 node (src/ros/ in the gaitopt crate mirrors
+# Interfaces of the gaitopt ROS 2 node (crates/ros/src/, the gaitopt-ros crate, mirrors
 # them field for field). Builds with colcon in a ROS 2 install, or with plain
 # cmake against the PyPI ROS wheels (tests/rclpy/setup.sh).
 

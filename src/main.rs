@@ -11,6 +11,6 @@ fn main() {
         .with_writer(std::io::stderr)
         .with_ansi(ansi)
         .init();
-    let cli = gaitopt::cli::Cli::parse();
-    std::process::exit(gaitopt::cli::run(cli));
+    let cli = gaitopt_cli::Cli::parse();
+    std::process::exit(gaitopt_cli::run(cli));
 }

@@ -4,7 +4,7 @@
 //! code tables) never panics, never reads past the fixed capacities and
 //! returns only what the header's counts allow.
 
-use gaitopt::shm::{
+use gaitopt_shm::{
     phase_kind, structure_code, GaitHeader, GaitMessage, MAX_PHASES, MAX_SAMPLES, NAME_CAPACITY,
     SAMPLE_FIELDS,
 };

@@ -5,10 +5,10 @@
 
 mod common;
 
-use gaitopt::reference::cache::{CacheStatus, CACHE_FORMAT_VERSION};
-use gaitopt::reference::{CommandOutcome, Library, Robot, Setpoint, Stream, StrideLaw};
 use gaitopt::search::{optimize, SearchOptions, Solution};
 use gaitopt::spec::ProblemSpec;
+use gaitopt_sweep::reference::cache::{CacheStatus, CACHE_FORMAT_VERSION};
+use gaitopt_sweep::reference::{CommandOutcome, Library, Robot, Setpoint, Stream, StrideLaw};
 use std::sync::{Arc, OnceLock};
 
 /// D = 2.5 V^0.6, the human-like stride law of the paper's figs 5–6.
@@ -325,9 +325,9 @@ fn corrupt_truncated_and_stale_caches_are_rebuilt_with_a_warning() {
 #[test]
 fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
     use gaitopt::gait::structure::Structure;
-    use gaitopt::sweep::grid::{Axis, Grid};
-    use gaitopt::sweep::order::Shard;
-    use gaitopt::sweep::{run, Plan};
+    use gaitopt_sweep::grid::{Axis, Grid};
+    use gaitopt_sweep::order::Shard;
+    use gaitopt_sweep::{run, Plan};
     let dir = common::scratch("library-sweep");
     let mut spec = base();
     spec.intervals = 30;
@@ -344,7 +344,7 @@ fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
         shard: Shard::WHOLE,
         // cold, so each point is exactly a direct `optimize` (a warm start
         // may end on the same optimum to the solver's tolerance only)
-        continuation: gaitopt::sweep::point::Continuation::COLD,
+        continuation: gaitopt_sweep::point::Continuation::COLD,
     };
     let opts = SearchOptions::default();
     let out = dir.join("speed");

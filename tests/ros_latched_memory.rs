@@ -8,8 +8,8 @@
 //! they would be 30 MB of resident memory. Its own test binary, so that no
 //! other test's allocations blur the process's RSS.
 
-use gaitopt::ros::msgs::{GaitTrajectory, PACKAGE};
-use gaitopt::ros::node::latched_qos;
+use gaitopt_ros::msgs::{GaitTrajectory, PACKAGE};
+use gaitopt_ros::node::latched_qos;
 use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions};
 use rustdds::DomainParticipantBuilder;
 use std::net::{IpAddr, Ipv4Addr};

@@ -59,7 +59,7 @@ suite_shm() {
     fi
     setup .venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/shm/requirements.txt
     setup .venv/bin/python -c "import iceoryx2, numpy, pytest" # fail loudly if the install is broken
-    setup cargo build --release --bins --examples
+    setup cargo build --release --workspace --bins --examples
     .venv/bin/python -m pytest tests/shm -q
 }
 

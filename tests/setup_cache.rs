@@ -129,7 +129,7 @@ fn a_solve_on_warm_caches_is_bit_identical_to_a_cold_one() {
     assert_eq!(fingerprint(&again), fingerprint(&cold));
 }
 
-/// `nlp/src/scaling.rs::row_scales` sums a row's duplicate Jacobian
+/// `crates/nlp/src/scaling.rs::row_scales` sums a row's duplicate Jacobian
 /// entries in pattern order, where the old code summed them sorted; the two
 /// agree to the bit only because the gait transcription emits each
 /// (row, col) at most twice (a + b = b + a; a third term would make the

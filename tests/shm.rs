@@ -5,13 +5,13 @@
 //! cross; publishers and subscribers are dropped at the end of each test,
 //! which removes the service.
 
-use gaitopt::cli::shm::predicted_sample_count;
 use gaitopt::search::{optimize, SearchOptions, Solution};
-use gaitopt::shm::{
-    self, structure_code, GaitMessage, GaitPublisher, GaitSubscriber, ShmOpenError,
+use gaitopt::spec::ProblemSpec;
+use gaitopt_cli::shm::predicted_sample_count;
+use gaitopt_shm::{
+    self as shm, structure_code, GaitMessage, GaitPublisher, GaitSubscriber, ShmOpenError,
     ShmPublishError, FLAG_KNEE_DATA, MAX_SAMPLES, SAMPLE_FIELDS,
 };
-use gaitopt::spec::ProblemSpec;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 

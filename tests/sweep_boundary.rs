@@ -8,11 +8,11 @@ mod common;
 
 use gaitopt::search::{optimize, SearchOptions};
 use gaitopt::spec::ProblemSpec;
-use gaitopt::sweep::grid::{Axis, Grid};
-use gaitopt::sweep::journal::{self, Record};
-use gaitopt::sweep::order::Shard;
-use gaitopt::sweep::point::{solve_point_warm, Continuation, Neighbour};
-use gaitopt::sweep::{self, Plan};
+use gaitopt_sweep::grid::{Axis, Grid};
+use gaitopt_sweep::journal::{self, Record};
+use gaitopt_sweep::order::Shard;
+use gaitopt_sweep::point::{solve_point_warm, Continuation, Neighbour};
+use gaitopt_sweep::{self as sweep, Plan};
 
 /// Modest resolution: the classes and the boundary are resolved at 30
 /// intervals (fig. 4's gaits keep their class from 20 intervals up), and

@@ -5,7 +5,7 @@
 
 mod common;
 
-use gaitopt::sweep::journal::{self, Record};
+use gaitopt_sweep::journal::{self, Record};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};

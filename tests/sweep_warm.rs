@@ -9,13 +9,13 @@ mod common;
 use gaitopt::gait::structure::Structure;
 use gaitopt::search::SearchOptions;
 use gaitopt::spec::ProblemSpec;
-use gaitopt::sweep::grid::{parse_flag, Grid};
-use gaitopt::sweep::journal::{self, Record};
-use gaitopt::sweep::order::Shard;
-use gaitopt::sweep::point::{
+use gaitopt_sweep::grid::{parse_flag, Grid};
+use gaitopt_sweep::journal::{self, Record};
+use gaitopt_sweep::order::Shard;
+use gaitopt_sweep::point::{
     solve_point, solve_point_at, solve_point_warm, Continuation, Neighbour,
 };
-use gaitopt::sweep::{self, Plan};
+use gaitopt_sweep::{self as sweep, Plan};
 
 fn base(intervals: usize, starts: usize) -> ProblemSpec {
     let mut s = ProblemSpec::new(1.0, 1.0);
@@ -46,7 +46,7 @@ fn winner(r: &Record) -> (String, f64, bool) {
 }
 
 /// The regression map of the long-way net
-/// ([`gaitopt::sweep::point::WARM_NET_ITERATIONS`]):
+/// ([`gaitopt_sweep::point::WARM_NET_ITERATIONS`]):
 /// without it, `s1 d s2 d` at V = 0.5, D = 0.8 followed its neighbour's
 /// branch (33 iterations) to a walk 0.28 % above the cold starts' optimum,
 /// and that walk won the point.
@@ -247,7 +247,7 @@ fn triggered_nets_skip_structures_dominated_at_the_point() {
         .iter()
         .filter_map(|w| w.cost)
         .fold(f64::INFINITY, f64::min);
-    let margin = gaitopt::sweep::point::DOMINATED_NET_MARGIN;
+    let margin = gaitopt_sweep::point::DOMINATED_NET_MARGIN;
     let (mut skipped, mut netted) = (0, 0);
     for row in &r.rows {
         let ctx = format!("{}: {row:?}", row.structure);

@@ -7,9 +7,9 @@ mod common;
 
 use gaitopt::gait::structure::Structure;
 use gaitopt::model::{ModelKind, ModelSpec};
-use gaitopt::reference::{Library, Robot, Stream, StrideLaw};
 use gaitopt::search::{optimize, SearchOptions, Solution};
 use gaitopt::spec::{ProblemSpec, StructureChoice};
+use gaitopt_sweep::reference::{Library, Robot, Stream, StrideLaw};
 use std::sync::Arc;
 
 fn robot() -> Robot {

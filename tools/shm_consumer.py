@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Receive optimal gaits from gaitopt over iceoryx2 shared memory (issue 5).
 
-Mirrors ``gaitopt::shm::GaitMessage`` (docs/shm.md, docs/gaitopt_shm.h) as a
+Mirrors ``gaitopt_shm::GaitMessage`` (docs/shm.md, docs/gaitopt_shm.h) as a
 ``ctypes.Structure`` and decodes it zero-copy with numpy.
 
     python tools/shm_consumer.py --count 1 --timeout 30          # summary line per gait
@@ -28,7 +28,7 @@ import numpy as np
 
 from shm_iox import Subscriber
 
-# -- the layout (docs/shm.md); every constant here must equal src/shm/*.rs ----
+# -- the layout (docs/shm.md); every constant here must equal crates/shm/src/*.rs ----
 
 TYPE_NAME = "gaitopt::GaitMessage::v2"
 LAYOUT_VERSION = 2

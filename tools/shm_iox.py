@@ -1,7 +1,7 @@
 """The iceoryx2 subscriber both gaitopt shared-memory consumers open
 (tools/shm_consumer.py for gaits, tools/shm_setpoint.py for setpoints): a
 publish-subscribe service whose settings must equal the Rust publisher's
-(src/shm/), or iceoryx2 refuses to open it."""
+(crates/shm/src/), or iceoryx2 refuses to open it."""
 
 from __future__ import annotations
 

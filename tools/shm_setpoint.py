@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """ctypes mirror of gaitopt's shared-memory setpoint (docs/shm.md, "Setpoint
-stream"; Rust: gaitopt::shm::SetpointMessage, C: docs/gaitopt_shm.h) and a
+stream"; Rust: gaitopt_shm::SetpointMessage, C: docs/gaitopt_shm.h) and a
 small consumer.
 
     .venv/bin/python tools/shm_setpoint.py --service gaitopt/setpoint --count 10 --json

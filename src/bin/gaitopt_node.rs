@@ -9,10 +9,10 @@
 //! SIGINT, SIGTERM and SIGHUP stop it gracefully: requests in flight are
 //! cancelled and answered `cancelled` first.
 
-use gaitopt::ros::args::parse_ros_args;
-use gaitopt::ros::node::{run, NodeConfig, ResultHook};
-use gaitopt::ros::params::NodeParams;
-use gaitopt::shm::GaitPublisher;
+use gaitopt_ros::args::parse_ros_args;
+use gaitopt_ros::node::{run, NodeConfig, ResultHook};
+use gaitopt_ros::params::NodeParams;
+use gaitopt_shm::GaitPublisher;
 use std::sync::Mutex;
 use std::time::Duration;
 

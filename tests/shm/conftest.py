@@ -48,7 +48,7 @@ def pytest_sessionstart(session):
     for exe in (GAITOPT, RUST_CONSUMER, RUST_PUBLISHER):
         if not exe.exists():
             raise pytest.UsageError(
-                f"{exe} missing: run `cargo build --release --examples` first (tests/run.sh does)"
+                f"{exe} missing: run `cargo build --release --workspace --examples` first (tests/run.sh does)"
             )
     (ISOLATION_DIR / "config").mkdir(parents=True, exist_ok=True)
     (ISOLATION_DIR / "config" / "iceoryx2.toml").write_text(

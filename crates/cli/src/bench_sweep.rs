@@ -1,0 +1,324 @@
+//! `gaitopt bench sweep`: the continuation benchmark of issue 8. A 12 × 10
+//! (V, D) map of the springless telescoping biped under the work cost C_w,
+//! the three structures of `auto`, run twice in one process: continuation
+//! (warm starts plus cold safety nets), then cold starts only. Prints wall
+//! time and points/s of both, the speedup, the share of points whose
+//! winning gait class agrees, the largest relative cost difference of the
+//! points where it agrees, and, with its sign, every point where one run
+//! found an optimum more than 0.1 % cheaper than the other (both are local
+//! optima: the cheaper one is the better answer, whichever run found it).
+
+use clap::Args;
+use gaitopt::search::{SearchOptions, SAME_OPTIMUM_TOLERANCE};
+use gaitopt::spec::ProblemSpec;
+use gaitopt_sweep::grid::{Axis, Grid};
+use gaitopt_sweep::journal::{self, Record};
+use gaitopt_sweep::order::Shard;
+use gaitopt_sweep::point::Continuation;
+use gaitopt_sweep::{self as sweep, Plan};
+
+/// `gaitopt bench sweep` flags.
+#[derive(Debug, Args)]
+pub struct BenchSweepArgs {
+    /// Collocation intervals per single-stance phase.
+    #[arg(long, default_value_t = 60)]
+    pub intervals: usize,
+    /// Cold starts per structure (the physical families first).
+    #[arg(long, default_value_t = 3)]
+    pub starts: usize,
+    /// Speeds V: `a:b:n` (linear, ends included).
+    #[arg(long, default_value = "0.15:1.25:12")]
+    pub speed: String,
+    /// Stride lengths D: `a:b:n`.
+    #[arg(long, default_value = "0.3:3.0:10")]
+    pub stride_length: String,
+    /// Points per continuation block (the first of each is cold).
+    #[arg(long, default_value_t = Continuation::default().block)]
+    pub block: usize,
+    /// A cold safety net every this many points of a block.
+    #[arg(long, default_value_t = Continuation::default().net_every)]
+    pub net_every: usize,
+    /// Warm starts from the plain neighbour seed only (no secant predictor).
+    #[arg(long)]
+    pub no_predictor: bool,
+    /// Keep the two sweep directories here (default: a temporary directory,
+    /// removed at the end).
+    #[arg(long, value_name = "DIR")]
+    pub keep: Option<std::path::PathBuf>,
+}
+
+/// One run's records by linear index, its wall time and the process's CPU
+/// time during it.
+struct RunResult {
+    records: Vec<Record>,
+    wall_s: f64,
+    cpu_s: Option<f64>,
+}
+
+/// CPU time (user + system, all threads) of this process so far, from
+/// `/proc/self/stat` (Linux; `None` elsewhere). Unlike wall time it is
+/// nearly independent of other load on the machine: the two runs of the
+/// benchmark are compared on both.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the parenthesised command name; utime and stime are
+    // fields 14 and 15 of proc(5), in clock ticks (USER_HZ = 100 on Linux)
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
+}
+
+fn run_once(plan: &Plan, dir: &std::path::Path) -> Result<RunResult, String> {
+    let _ = std::fs::remove_dir_all(dir);
+    let opts = SearchOptions::default();
+    let cpu0 = process_cpu_s();
+    let s = sweep::run(plan, dir, false, &opts, &|_, _| {}, &|_| {}).map_err(|e| e.to_string())?;
+    let mut records = journal::read(&dir.join(journal::JOURNAL)).map_err(|e| format!("{e:#}"))?;
+    records.sort_by_key(|r| r.linear);
+    Ok(RunResult {
+        records,
+        wall_s: s.wall_time_s,
+        cpu_s: cpu0.zip(process_cpu_s()).map(|(a, b)| b - a),
+    })
+}
+
+/// The winning (class, cost) of a point.
+fn winner(r: &Record) -> Option<(&str, f64, bool)> {
+    r.rows
+        .iter()
+        .find(|w| w.winner)
+        .and_then(|w| Some((w.gait_class.as_deref()?, w.cost?, w.warm)))
+}
+
+fn axis(field: &str, spec: &str) -> Result<Axis, String> {
+    gaitopt_sweep::grid::parse_flag(&format!("{field}={spec}")).map_err(|e| e.to_string())
+}
+
+/// Run the benchmark; returns the exit code.
+pub fn run(a: BenchSweepArgs) -> i32 {
+    if !(4..=gaitopt::spec::MAX_INTERVALS).contains(&a.intervals)
+        || a.starts == 0
+        || a.block == 0
+        || a.net_every == 0
+    {
+        errln!(
+            "error: --intervals must be in [4, 2000]; --starts, --block and --net-every at least 1"
+        );
+        return super::EXIT_BAD_INPUT;
+    }
+    let axes = match (
+        axis("speed", &a.speed),
+        axis("stride_length", &a.stride_length),
+    ) {
+        (Ok(v), Ok(d)) => vec![v, d],
+        (Err(e), _) | (_, Err(e)) => {
+            errln!("error: {e}");
+            return super::EXIT_BAD_INPUT;
+        }
+    };
+    let mut base = ProblemSpec::new(1.0, 1.0);
+    base.intervals = a.intervals;
+    base.starts = a.starts;
+    let grid = Grid { axes };
+    let warm = Continuation {
+        enabled: true,
+        block: a.block,
+        net_every: a.net_every,
+        predictor: !a.no_predictor,
+    };
+    let mut plan = Plan {
+        base,
+        grid,
+        structures: Vec::new(),
+        shard: Shard::WHOLE,
+        continuation: warm,
+    };
+    plan.structures = plan.base.structures();
+    let tmp = a.keep.clone().unwrap_or_else(|| {
+        std::env::temp_dir().join(format!("gaitopt-bench-sweep-{}", std::process::id()))
+    });
+    let n = plan.grid.len();
+    outln!(
+        "{n} points ({}), {} structures, {} intervals, {} cold starts; continuation: block {}, net every {}, predictor {}",
+        plan.grid
+            .axes
+            .iter()
+            .map(|x| format!("{} {}", x.field, x.values.len()))
+            .collect::<Vec<_>>()
+            .join(" × "),
+        plan.structures.len(),
+        a.intervals,
+        a.starts,
+        a.block,
+        a.net_every,
+        if a.no_predictor { "off" } else { "on" }
+    );
+    let cont = match run_once(&plan, &tmp.join("continuation")) {
+        Ok(r) => r,
+        Err(e) => {
+            errln!("error: continuation sweep: {e}");
+            return super::EXIT_NO_GAIT;
+        }
+    };
+    plan.continuation = Continuation::COLD;
+    let cold = match run_once(&plan, &tmp.join("cold")) {
+        Ok(r) => r,
+        Err(e) => {
+            errln!("error: cold sweep: {e}");
+            return super::EXIT_NO_GAIT;
+        }
+    };
+    if a.keep.is_none() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    let (mut agree, mut both, mut max_rel, mut warm_wins) = (0usize, 0usize, 0.0f64, 0usize);
+    let mut worst = String::new();
+    let mut disagreements = Vec::new();
+    // where the classes agree, which run found the cheaper optimum: both
+    // are local optima, so neither is the ground truth, and a difference
+    // is reported with its sign (continuation − cold, relative to cold)
+    let (mut lower, mut higher) = (Vec::new(), Vec::new());
+    for (w, c) in cont.records.iter().zip(&cold.records) {
+        match (winner(w), winner(c)) {
+            (Some((kw, cw, is_warm)), Some((kc, cc, _))) => {
+                both += 1;
+                warm_wins += is_warm as usize;
+                if kw == kc {
+                    agree += 1;
+                    let signed = (cw - cc) / cc.abs().max(1e-12);
+                    let rel = signed.abs();
+                    if rel > max_rel {
+                        max_rel = rel;
+                        worst = format!("{:?}: {cw:.6} vs {cc:.6}", w.values);
+                    }
+                    if rel > SAME_OPTIMUM_TOLERANCE {
+                        let at = format!(
+                            "{:?} {kw}: continuation {cw:.6}, cold {cc:.6} ({:+.2} %)",
+                            w.values,
+                            100.0 * signed
+                        );
+                        if signed < 0.0 {
+                            lower.push(at);
+                        } else {
+                            higher.push(at);
+                        }
+                    }
+                } else {
+                    disagreements.push(format!(
+                        "{:?}: continuation {kw} {cw:.6}, cold {kc} {cc:.6}",
+                        w.values
+                    ));
+                }
+            }
+            (x, y) => disagreements.push(format!(
+                "{:?}: continuation {}, cold {}",
+                w.values,
+                x.map_or("no gait", |x| x.0),
+                y.map_or("no gait", |y| y.0)
+            )),
+        }
+    }
+    let pps = |r: &RunResult| n as f64 / r.wall_s.max(1e-9);
+    outln!(
+        "continuation: {:8.1} s wall, {:6.3} points/s ({warm_wins} of {both} winners from a warm start)",
+        cont.wall_s,
+        pps(&cont)
+    );
+    outln!(
+        "cold only:    {:8.1} s wall, {:6.3} points/s",
+        cold.wall_s,
+        pps(&cold)
+    );
+    outln!(
+        "speedup:      {:8.2}x   (goal ≥ 3)",
+        cold.wall_s / cont.wall_s.max(1e-9)
+    );
+    if let (Some(a), Some(b)) = (cont.cpu_s, cold.cpu_s) {
+        outln!(
+            "CPU time:     {a:8.1} s continuation, {b:.1} s cold: {:.2}x (less sensitive to other load than wall time)",
+            b / a.max(1e-9)
+        );
+    }
+    outln!(
+        "class agrees: {:7.1} %  ({agree} of {n}; goal ≥ 98 %)",
+        100.0 * agree as f64 / n.max(1) as f64
+    );
+    outln!(
+        "max relative cost difference where classes agree: {:.2e} (goal ≤ 1e-3){}",
+        max_rel,
+        if worst.is_empty() {
+            String::new()
+        } else {
+            format!(", at {worst}")
+        }
+    );
+    outln!(
+        "where classes agree, continuation higher (worse) than cold by more than {:.1} % at {} points, lower (better) at {}",
+        100.0 * SAME_OPTIMUM_TOLERANCE,
+        higher.len(),
+        lower.len()
+    );
+    print_breakdown(&cont.records);
+    for d in &higher {
+        outln!("  continuation worse at {d}");
+    }
+    for d in &lower {
+        outln!("  cold worse at {d}");
+    }
+    for d in &disagreements {
+        outln!("  differs at {d}");
+    }
+    0
+}
+
+/// Where the continuation run's time went: its (point, structure) rows by
+/// why their cold starts ran (`net`, or a warm start alone), with the
+/// summed search time of each kind (a sum over structures, which run in
+/// parallel: more than the wall time), and the warm starts' iterations,
+/// from the secant predictor and from the plain neighbour seed.
+fn print_breakdown(records: &[Record]) {
+    let mut kinds: std::collections::BTreeMap<&str, (usize, f64)> = Default::default();
+    let (mut pred, mut plain) = ((0usize, 0u64), (0usize, 0u64));
+    let mut skipped: std::collections::BTreeMap<&str, usize> = Default::default();
+    for r in records.iter().flat_map(|r| &r.rows) {
+        if let Some(k) = r.skipped_net.as_deref() {
+            *skipped.entry(k).or_default() += 1;
+        }
+        let k = kinds
+            .entry(r.net.as_deref().unwrap_or("warm alone"))
+            .or_default();
+        k.0 += 1;
+        k.1 += r.time_s;
+        if let Some(it) = r.warm_iterations {
+            let p = if r.predicted { &mut pred } else { &mut plain };
+            p.0 += 1;
+            p.1 += it;
+        }
+    }
+    let total: f64 = kinds.values().map(|k| k.1).sum();
+    outln!("continuation rows by why cold starts ran (summed search time {total:.1} s):");
+    for (k, (n, t)) in &kinds {
+        outln!("  {k:<12} {n:4} rows {t:7.1} s");
+    }
+    if !skipped.is_empty() {
+        outln!(
+            "  nets skipped as dominated (> {:.0} % above the point's best, {:.0} % for asymmetric): {}",
+            100.0 * gaitopt_sweep::point::DOMINATED_NET_MARGIN,
+            100.0 * gaitopt_sweep::point::ASYMMETRIC_NET_MARGIN,
+            skipped
+                .iter()
+                .map(|(k, n)| format!("{n} {k}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let mean = |(n, it): (usize, u64)| it as f64 / n.max(1) as f64;
+    outln!(
+        "warm starts: {} from the predictor ({:.1} iterations on average), {} from the neighbour ({:.1})",
+        pred.0,
+        mean(pred),
+        plain.0,
+        mean(plain)
+    );
+}

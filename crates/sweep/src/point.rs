@@ -1,0 +1,755 @@
+//! Solving one grid point: one search per structure (the spec's
+//! `structure` fixed to it), so every structure gets a full row of gait
+//! figures, not only a best cost. The cheapest successful structure wins.
+//! Continuation ([`Continuation`]) starts each structure warm from the
+//! previous point's solution of the same structure.
+
+use gaitopt::gait::structure::Structure;
+use gaitopt::search::{optimize_against, optimize_seeded, SearchError, SearchOptions, Solution};
+use gaitopt::spec::{ProblemSpec, StructureChoice};
+use gaitopt::transcription::warm::warm_point;
+use gaitopt::transcription::Seed;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// One (point, structure) row. The default is an empty row with no
+/// results (every measurement absent).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Structure solved, e.g. `s1 d s2 d`.
+    pub structure: String,
+    /// Gait class of the optimum (none when the solve failed).
+    pub gait_class: Option<String>,
+    /// `converged`, `acceptable`, or the failure (`infeasible`,
+    /// `not_converged`, `time_limit`, `invalid_request`, …).
+    pub status: String,
+    /// Smoothed cost per stride (the objective without control smoothing).
+    pub cost: Option<f64>,
+    /// Exact metabolic cost b1 W⁺ + b2 W⁻ per stride.
+    pub metabolic_cost: Option<f64>,
+    /// Positive muscle work per stride.
+    pub positive_work: Option<f64>,
+    /// Negative muscle work per stride (magnitude).
+    pub negative_work: Option<f64>,
+    /// Cost per unit weight and distance.
+    pub cost_of_transport: Option<f64>,
+    /// With a free stride length, the optimal D (leg lengths) at this point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimal_stride_length: Option<f64>,
+    /// Fraction of T in double stance.
+    pub double_support_fraction: Option<f64>,
+    /// Fraction of T in flight.
+    pub flight_fraction: Option<f64>,
+    /// Largest leg force, body weights.
+    pub peak_leg_force: Option<f64>,
+    /// Whether the gait is left–right symmetric.
+    pub symmetric: Option<bool>,
+    /// Interior-point iterations of the winning start.
+    pub iterations: Option<u64>,
+    /// Wall time of this structure's search, seconds.
+    pub time_s: f64,
+    /// Whether the winning start was warm (from a neighbour).
+    pub warm: bool,
+    /// Whether this structure is the point's best.
+    pub winner: bool,
+    /// Error message of a failed solve, or, for a solved one, a note: the
+    /// warm start failed and the cold starts solved the structure instead.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+    /// Why this structure's cold starts ran at this point, if they did
+    /// ([`Net::name`]); `None` for a warm start that ran alone. In the
+    /// journal only (not a table column): the continuation benchmark
+    /// counts and times the nets by it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub net: Option<String>,
+    /// A triggered net ([`Net::name`]) not run because the structure's warm
+    /// optimum was more than [`DOMINATED_NET_MARGIN`] above the point's
+    /// best. Journal only, like `net`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skipped_net: Option<String>,
+    /// Interior-point iterations of the warm start (whether or not it won;
+    /// `None` without one). Journal only, like `net`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_iterations: Option<u64>,
+    /// Cost reached by the warm start (whether or not it won). Journal
+    /// only, like `net`: what the cold starts improved on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_cost: Option<f64>,
+    /// Whether the warm start was the secant predictor's ([`predictor`]).
+    /// Journal only, like `net`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub predicted: bool,
+}
+
+/// A solved point: its rows, the winning solution and the neighbour it
+/// leaves for the next point.
+pub struct PointResult {
+    /// One row per structure, in the order given.
+    pub rows: Vec<Row>,
+    /// The winning structure's solution, if any structure succeeded.
+    pub best: Option<Solution>,
+    /// Per-structure seeds of this point, for the next point's warm starts.
+    pub neighbour: Neighbour,
+}
+
+/// What a solved point leaves for the next one: per structure (in the
+/// sweep's order) its converged NLP point and gait class, and the point's
+/// winning class. Serialisable, so that a resumed sweep continues from the
+/// same neighbour as an uninterrupted one.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Neighbour {
+    /// Per structure: its last successful solve, or `None`.
+    pub structures: Vec<Option<StructureSeed>>,
+    /// The point's winning gait class, if any structure succeeded.
+    pub winner_class: Option<String>,
+    /// The point's grid values (empty when the caller gave none: then no
+    /// secant predictor starts from it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub values: Vec<f64>,
+    /// The point before it in its block (with its own `previous` dropped),
+    /// the second point of the secant predictor ([`predictor`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub previous: Option<Box<Neighbour>>,
+}
+
+/// One structure's converged solve at a point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StructureSeed {
+    /// The NLP point and layout.
+    pub seed: Seed,
+    /// Its gait class.
+    pub gait_class: String,
+    /// Whether its gait is left–right symmetric
+    /// ([`gaitopt::solution::Gait::symmetric`]); `None` in a seed written
+    /// before the field.
+    #[serde(default)]
+    pub symmetric: Option<bool>,
+}
+
+/// A warm start that needs more interior-point iterations than this gets
+/// the cold safety net at once. A warm start from a close neighbour on the
+/// same branch of optima takes ~15–25 (bench sweep: 23.6 on average from
+/// the neighbour, 18.6 from the secant predictor); many more mean the
+/// optimum moved far from the neighbour's, which is where the branch
+/// followed may no longer be the cheapest (e.g. V = 0.5, D = 0.8 at 30
+/// intervals, before the predictor: `s1 d s2 d` warm in 33 iterations to a
+/// walk 0.28 % above the cold starts' optimum). It was 30; at 40 (twice the
+/// predictor's average) the 18 of 30 long-way nets of the bench-sweep map
+/// between 31 and 40 iterations go, none of which changed a winner by more
+/// than 0.014 %, and that 30-interval map still agrees with cold starts
+/// (`tests/sweep_warm.rs`, which passes even with no long-way net at all).
+pub const WARM_NET_ITERATIONS: usize = 40;
+
+/// A structure whose warm optimum at a point is more than this (relative)
+/// above the point's best gets no triggered net (class jump, long way,
+/// boundary; the periodic nets still run): for its cold starts to change
+/// the point's winner they would have to find an optimum more than this
+/// below its own warm one. 5 %, the margin by which the search prunes a
+/// start as clearly dominated ([`gaitopt::search::PRUNE_MARGIN`]). On the
+/// bench-sweep map the triggered nets of structures above it improved
+/// them by up to 7.4 % (where they lost by 21 %) and never changed a
+/// winner.
+pub const DOMINATED_NET_MARGIN: f64 = 0.05;
+
+/// The margin of [`DOMINATED_NET_MARGIN`] for the asymmetric net
+/// ([`Net::Asymmetric`]): the rival branches it looks for are near-ties
+/// (0.11 % apart on `tests/sweep_warm.rs`'s map, 0.6 % at fig. 6a), so a
+/// structure more than 1 % above the point's best gets none.
+pub const ASYMMETRIC_NET_MARGIN: f64 = 0.01;
+
+/// Continuation settings of a sweep.
+///
+/// Policy (issue 8 item 3): the traversal order is cut into blocks of
+/// [`Continuation::block`] points, fixed on the global order (so results do
+/// not depend on thread count); the first point of a block, and any
+/// structure without a converged neighbour, is solved from every cold start.
+/// Every other point starts each structure warm from the previous point of
+/// its block (from the secant [`predictor`] where the last two points
+/// allow, [`Continuation::predictor`]). Every [`Continuation::net_every`]-th
+/// point of a block adds the full set of cold starts as a safety net (by
+/// default only the block's first point, which is cold anyway:
+/// `net_every` = `block` = 20), because a warm start follows
+/// its branch of local optima past where another branch becomes cheaper and
+/// only a cold start can find that branch. The net is also added at once
+/// when the warm start fails (its cold starts replace it), when the
+/// structure's warm optimum changes gait class from its neighbour's (a
+/// branch jump) or took more than [`WARM_NET_ITERATIONS`] iterations (the
+/// optimum moved far from the neighbour's), and, for every
+/// structure, when the point's winning class differs from the previous
+/// point's (near a boundary between gait classes, where being on the wrong
+/// branch flips the winner) or the point's winner is left–right asymmetric
+/// ([`Net::Asymmetric`]: near-tied rival branches). These triggered nets are
+/// skipped for a structure more than [`DOMINATED_NET_MARGIN`] above the
+/// point's best ([`ASYMMETRIC_NET_MARGIN`] for the asymmetric net). The
+/// defaults are measured on the bench-sweep map (README, Sweeps): mid-block
+/// periodic nets and blocks of 30 or 40 changed no winner class, but with a
+/// block start not at V = 0.35 (blocks of 30 or 40) `s1 d s2 d` followed a
+/// walking branch 0.2–0.7 % above the cold optimum at two points, so blocks
+/// stay at 20 (two rows of the snake). A cost-ratio test is not used: between grid
+/// neighbours costs change by large factors (W⁺ ∝ V²D² for walking) without
+/// anything being wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Continuation {
+    /// Whether warm starts are used at all (`--cold` turns them off).
+    pub enabled: bool,
+    /// Points per block of the traversal order (default 20).
+    pub block: usize,
+    /// A cold safety net every this many points of a block (default 20:
+    /// the block's first point only).
+    pub net_every: usize,
+    /// Warm starts from the secant [`predictor`] where the last two points
+    /// allow it (a manifest without the field is of a sweep from before
+    /// the predictor: off).
+    #[serde(default)]
+    pub predictor: bool,
+}
+
+impl Continuation {
+    /// Warm starts off: every point solved from cold starts only.
+    pub const COLD: Continuation = Continuation {
+        enabled: false,
+        block: 1,
+        net_every: 1,
+        predictor: false,
+    };
+}
+
+impl Default for Continuation {
+    fn default() -> Self {
+        Continuation {
+            enabled: true,
+            block: 20,
+            net_every: 20,
+            predictor: true,
+        }
+    }
+}
+
+fn row_of(sol: &Solution, time_s: f64) -> Row {
+    let g = &sol.gait;
+    Row {
+        structure: g.structure.clone(),
+        gait_class: Some(g.gait_class.name().to_string()),
+        status: sol.status.to_string(),
+        cost: Some(g.cost),
+        metabolic_cost: Some(g.metabolic_cost),
+        positive_work: Some(g.positive_work),
+        negative_work: Some(g.negative_work),
+        cost_of_transport: Some(g.cost_of_transport),
+        optimal_stride_length: g.free_stride.as_ref().map(|f| f.stride_length),
+        double_support_fraction: Some(g.double_support_fraction),
+        flight_fraction: Some(g.flight_fraction),
+        peak_leg_force: Some(g.peak_leg_force),
+        symmetric: Some(g.symmetric),
+        iterations: Some(sol.solver.iterations as u64),
+        time_s,
+        warm: false,
+        winner: false,
+        message: None,
+        net: None,
+        skipped_net: None,
+        warm_iterations: None,
+        warm_cost: None,
+        predicted: false,
+    }
+}
+
+fn failed_row(st: &Structure, e: &SearchError, time_s: f64) -> Row {
+    Row {
+        structure: st.to_string(),
+        status: e.status().to_string(),
+        time_s,
+        message: Some(e.to_string()),
+        ..Row::default()
+    }
+}
+
+/// Solve one point for every structure, cold only (no neighbour).
+pub fn solve_point(
+    spec: &ProblemSpec,
+    structures: &[Structure],
+    opts: &SearchOptions,
+) -> PointResult {
+    solve_point_warm(spec, structures, None, 0, &Continuation::COLD, opts)
+}
+
+/// Why a structure's cold starts ran at a point (the row's `net`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Net {
+    /// No converged neighbour of the structure (the first point of a block,
+    /// or the neighbour's solve failed): cold starts only.
+    First,
+    /// The periodic safety net, every [`Continuation::net_every`]-th point
+    /// of a block, beside the warm start.
+    Periodic,
+    /// The warm start failed; the cold starts replaced it.
+    WarmFailed,
+    /// The warm optimum changed gait class from its neighbour's.
+    ClassJump,
+    /// The warm start took more than [`WARM_NET_ITERATIONS`] iterations.
+    LongWarm,
+    /// The point's winning class differs from its neighbour's.
+    Boundary,
+    /// The point's winner is left–right asymmetric (not
+    /// [`gaitopt::solution::Gait::symmetric`]). The models are left–right
+    /// symmetric, so an asymmetric optimum is one of a mirror pair, and it
+    /// marks a region of several near-tied optima in the same structures
+    /// (symmetric and asymmetric branches, and asymmetric variants) whose
+    /// costs cross: at fig. 6a the asymmetric walk (one double support of
+    /// 0.3 % of T) is 0.6 % below the symmetric one. A warm start stays on
+    /// its neighbour's branch and cannot see a crossing: on
+    /// `tests/sweep_warm.rs`'s map, warm `s1 d s2 d` and `f s1 d s2`
+    /// followed an asymmetric walk (one double support of 1.3 % of T) to
+    /// V = 0.5, D = 1.0, 0.11 % above another asymmetric walk (double
+    /// supports of 0.9 and 0.3 % of T) that a cold start finds. Only
+    /// structures within [`ASYMMETRIC_NET_MARGIN`] of the best get it.
+    Asymmetric,
+}
+
+impl Net {
+    /// The name in the row's `net`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Net::First => "first",
+            Net::Periodic => "periodic",
+            Net::WarmFailed => "warm_failed",
+            Net::ClassJump => "class_jump",
+            Net::LongWarm => "long_warm",
+            Net::Boundary => "boundary",
+            Net::Asymmetric => "asymmetric",
+        }
+    }
+}
+
+/// One structure's outcome at a point, before it becomes a row.
+struct Solved {
+    result: Result<Solution, SearchError>,
+    /// Wall time of every search run for it here.
+    time_s: f64,
+    /// Why its cold starts ran here, if they did (so no further net is due).
+    net: Option<Net>,
+    /// A triggered net ([`Net::ClassJump`], [`Net::LongWarm`],
+    /// [`Net::Boundary`]) not yet run: it runs once every structure's warm
+    /// start is known, unless the structure is dominated there
+    /// ([`DOMINATED_NET_MARGIN`]); then it stays here, skipped.
+    pending: Option<Net>,
+    /// The warm start's failure, if cold starts replaced it.
+    fallback: Option<String>,
+    /// Iterations of the warm start that counted (the predictor's, or the
+    /// plain one's when the predictor failed).
+    warm_iterations: Option<u64>,
+    /// And its cost.
+    warm_cost: Option<f64>,
+    /// Whether that warm start was the predictor's.
+    predicted: bool,
+}
+
+/// The better of two searches of the same structure at the same point: the
+/// cheaper success; with no success the second's error (the cold starts'
+/// reason is the one to report).
+fn better(
+    a: Result<Solution, SearchError>,
+    b: Result<Solution, SearchError>,
+) -> Result<Solution, SearchError> {
+    match (a, b) {
+        (Ok(a), Ok(b)) => Ok(if b.gait.cost < a.gait.cost { b } else { a }),
+        (Ok(a), Err(_)) => Ok(a),
+        (Err(_), b) => b,
+    }
+}
+
+/// Largest secant step ratio the predictor extrapolates by: beyond twice
+/// the last step the secant is no better a guess than the neighbour.
+pub const MAX_PREDICTOR_RATIO: f64 = 2.0;
+
+/// The ratio r with `target − last = r (last − before)` when the three grid
+/// points lie on one line in that order (0 < r ≤ [`MAX_PREDICTOR_RATIO`]),
+/// e.g. r = 1 for three consecutive points of a linear axis; `None` at a
+/// turn of the snake, where the last step and the next go along different
+/// axes.
+pub fn step_ratio(before: &[f64], last: &[f64], target: &[f64]) -> Option<f64> {
+    if before.len() != last.len() || last.len() != target.len() || last.is_empty() {
+        return None;
+    }
+    let d1: Vec<f64> = last.iter().zip(before).map(|(a, b)| a - b).collect();
+    let d2: Vec<f64> = target.iter().zip(last).map(|(a, b)| a - b).collect();
+    let (k, big) = d1
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+    if !big.is_finite() || *big == 0.0 {
+        return None;
+    }
+    let r = d2[k] / big;
+    let scale: f64 = d1.iter().chain(&d2).map(|v| v.abs()).fold(0.0, f64::max);
+    let collinear = d1
+        .iter()
+        .zip(&d2)
+        .all(|(a, b)| (b - r * a).abs() <= 1e-9 * scale);
+    (collinear && r > 0.0 && r <= MAX_PREDICTOR_RATIO).then_some(r)
+}
+
+/// The secant predictor of numerical continuation: from the converged
+/// seeds of one structure at the last two points of a block, the seed
+/// `last + r (last − before)`, extrapolated in the normalised-phase
+/// representation of [`gaitopt::transcription::warm`] (`before` is first
+/// resampled onto `last`'s layout, so the difference is of like variables
+/// in like units, and the target's resampling then scales the sum). The
+/// multipliers are `last`'s (the dual warm start still applies).
+///
+/// Measured, not assumed: on the bench-sweep map its warm starts took 7 %
+/// fewer iterations than the plain neighbour's (19.5 against 20.9 on
+/// average), but on the 1-D speed chain of `tests/sweep_warm.rs` more (72
+/// against 60): a secant through a cold first point and its warm successor
+/// can point off the branch. `None`
+/// when the two seeds are of different structures, gait classes or
+/// symmetry (a secant across a branch jump predicts nothing) or do not
+/// resample.
+pub fn predictor(last: &StructureSeed, before: &StructureSeed, r: f64) -> Option<Seed> {
+    // a secant through a symmetric and an asymmetric optimum joins two
+    // branches and points at neither ([`Net::Asymmetric`])
+    if last.seed.structure != before.seed.structure
+        || last.gait_class != before.gait_class
+        || last.symmetric != before.symmetric
+    {
+        return None;
+    }
+    // forces are not clipped here: the target's resampling clips the sum
+    let y = warm_point(&before.seed, &last.seed.layout(), f64::INFINITY).ok()?;
+    if y.len() != last.seed.x.len() {
+        return None;
+    }
+    let x: Vec<f64> = last
+        .seed
+        .x
+        .iter()
+        .zip(&y)
+        .map(|(a, b)| a + r * (a - b))
+        .collect();
+    if !x.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    Some(Seed {
+        x,
+        ..last.seed.clone()
+    })
+}
+
+/// Solve one point for every structure, warm-starting each from
+/// `neighbour` by the policy of [`Continuation`]; `step` is the point's
+/// position within its block (0 = the block's first point, all cold).
+/// Without the point's grid values there is no secant predictor: see
+/// [`solve_point_at`].
+pub fn solve_point_warm(
+    spec: &ProblemSpec,
+    structures: &[Structure],
+    neighbour: Option<&Neighbour>,
+    step: usize,
+    cont: &Continuation,
+    opts: &SearchOptions,
+) -> PointResult {
+    solve_point_at(spec, &[], structures, neighbour, step, cont, opts)
+}
+
+/// [`solve_point_warm`] at the grid point `values`: when the neighbour and
+/// the point before it in the block lie on one line with this point
+/// ([`step_ratio`]) and a structure had the same class and symmetry at
+/// both, its warm start is the secant [`predictor`]'s, and the plain
+/// neighbour seed is tried if that fails.
+///
+/// A warm start that fails (no convergence, or a neighbour that cannot be
+/// resampled onto this point) falls back to the structure's cold starts
+/// here; the row's `message` says so.
+pub fn solve_point_at(
+    spec: &ProblemSpec,
+    values: &[f64],
+    structures: &[Structure],
+    neighbour: Option<&Neighbour>,
+    step: usize,
+    cont: &Continuation,
+    opts: &SearchOptions,
+) -> PointResult {
+    let neighbour = neighbour.filter(|_| cont.enabled && step > 0);
+    fn seed_of<'n>(n: &'n Neighbour, st: &Structure, i: usize) -> Option<&'n StructureSeed> {
+        n.structures
+            .get(i)
+            .and_then(|s| s.as_ref())
+            .filter(|s| &s.seed.structure == st)
+    }
+    let ratio = neighbour.filter(|_| cont.predictor).and_then(|n| {
+        let before = n.previous.as_deref()?;
+        step_ratio(&before.values, &n.values, values)
+    });
+    let predicted_of = |i: usize| {
+        let n = neighbour?;
+        let st = &structures[i];
+        predictor(
+            seed_of(n, st, i)?,
+            seed_of(n.previous.as_deref()?, st, i)?,
+            ratio?,
+        )
+    };
+    let net_due = step % cont.net_every.max(1) == 0;
+    let spec_of = |i: usize| {
+        let mut s = spec.clone();
+        s.structure = StructureChoice::Fixed(structures[i].clone());
+        s
+    };
+    let timed = |f: &dyn Fn() -> Result<Solution, SearchError>| {
+        let t0 = Instant::now();
+        let r = f();
+        (r, t0.elapsed().as_secs_f64())
+    };
+    // the structure's cold starts, pruned against what it already reached
+    let cold = |i: usize, incumbent: Option<&Solution>| {
+        let s = spec_of(i);
+        let inc = incumbent.map(|b| b.gait.objective);
+        timed(&|| optimize_against(&s, opts, &[], s.starts, inc, &|_| {}))
+    };
+    // the warm start, with the cold starts when `net`
+    let warm = |i: usize, seed: &Seed, net: bool| {
+        let s = spec_of(i);
+        let cold_starts = if net { s.starts } else { 0 };
+        timed(&|| optimize_seeded(&s, opts, std::slice::from_ref(seed), cold_starts, &|_| {}))
+    };
+    let warm_start = |r: &Result<Solution, SearchError>| {
+        r.as_ref()
+            .ok()
+            .and_then(|s| s.starts.iter().find(|o| o.warm && o.status.is_success()))
+            .map(|o| (o.iterations as u64, o.cost))
+    };
+    let solve = |i: usize| -> Solved {
+        let Some(nb) = neighbour.and_then(|n| seed_of(n, &structures[i], i)) else {
+            let (result, time_s) = cold(i, None);
+            return Solved {
+                result,
+                time_s,
+                net: Some(Net::First),
+                pending: None,
+                fallback: None,
+                warm_iterations: None,
+                warm_cost: None,
+                predicted: false,
+            };
+        };
+        // the predictor first; the plain neighbour seed if it fails
+        let mut predicted = false;
+        let (mut result, mut time_s) = (Err(SearchError::Cancelled), 0.0);
+        if let Some(p) = predicted_of(i) {
+            (result, time_s) = warm(i, &p, net_due);
+            predicted = true;
+        }
+        if result.is_err() {
+            // at a net step the cold starts already ran (and failed)
+            // beside the predictor: the plain warm start alone
+            let (r2, t2) = warm(i, &nb.seed, net_due && !predicted);
+            result = better(result, r2);
+            time_s += t2;
+            predicted = false;
+        }
+        let (warm_iterations, warm_cost) = warm_start(&result).unzip();
+        match result {
+            // the warm start failed: the structure's cold starts instead
+            // (with the net they already ran beside it)
+            Err(e) if !net_due => {
+                let (result, t2) = cold(i, None);
+                Solved {
+                    result,
+                    time_s: time_s + t2,
+                    net: Some(Net::WarmFailed),
+                    pending: None,
+                    fallback: Some(format!("warm start failed ({}: {e})", e.status())),
+                    warm_iterations,
+                    warm_cost,
+                    predicted,
+                }
+            }
+            // a branch jump (the warm optimum changed class from its
+            // neighbour's) or a long way from the neighbour (many
+            // iterations): the cold starts check it
+            Ok(sol)
+                if !net_due
+                    && (sol.gait.gait_class.name() != nb.gait_class
+                        || sol.solver.iterations > WARM_NET_ITERATIONS) =>
+            {
+                let why = if sol.gait.gait_class.name() != nb.gait_class {
+                    Net::ClassJump
+                } else {
+                    Net::LongWarm
+                };
+                // run after every structure's warm start, unless dominated
+                Solved {
+                    result: Ok(sol),
+                    time_s,
+                    net: None,
+                    pending: Some(why),
+                    fallback: None,
+                    warm_iterations,
+                    warm_cost,
+                    predicted,
+                }
+            }
+            result => Solved {
+                result,
+                time_s,
+                net: net_due.then_some(Net::Periodic),
+                pending: None,
+                fallback: None,
+                warm_iterations,
+                warm_cost,
+                predicted,
+            },
+        }
+    };
+    let mut results: Vec<Solved> = (0..structures.len()).map(solve).collect();
+    // the point's winner: its structure of least cost
+    fn winner_of(res: &[Solved]) -> Option<&Solution> {
+        res.iter()
+            .filter_map(|r| r.result.as_ref().ok())
+            .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
+    }
+    let winner_class =
+        |res: &[Solved]| winner_of(res).map(|s| s.gait.gait_class.name().to_string());
+    // the triggered nets, except for structures clearly above the point's
+    // best: their cold starts could only change the winner by finding an
+    // optimum more than the margin below their own warm one
+    let run_pending = |results: &mut [Solved]| {
+        let best_cost = results
+            .iter()
+            .filter_map(|r| r.result.as_ref().ok())
+            .map(|s| s.gait.cost)
+            .fold(f64::INFINITY, f64::min);
+        for (i, res) in results.iter_mut().enumerate() {
+            let Some(why) = res.pending else { continue };
+            let margin = match why {
+                Net::Asymmetric => ASYMMETRIC_NET_MARGIN,
+                _ => DOMINATED_NET_MARGIN,
+            };
+            let dominated = res.result.as_ref().is_ok_and(|s| {
+                best_cost.is_finite() && s.gait.cost > best_cost + margin * best_cost.abs()
+            });
+            if dominated {
+                continue;
+            }
+            let (r2, t2) = cold(i, res.result.as_ref().ok());
+            let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
+            res.result = better(r1, r2);
+            res.time_s += t2;
+            res.net = Some(why);
+            res.pending = None;
+        }
+    };
+    run_pending(&mut results);
+    // near a class boundary every structure gets the net
+    if let Some(nb) = neighbour {
+        if winner_class(&results) != nb.winner_class {
+            for res in results.iter_mut().filter(|r| r.net.is_none()) {
+                res.pending.get_or_insert(Net::Boundary);
+            }
+            run_pending(&mut results);
+        }
+    }
+    // an asymmetric winner: a near-tied rival branch (symmetric, mirrored
+    // or another asymmetric walk) may be cheaper; only cold starts can tell
+    if winner_of(&results).is_some_and(|s| !s.gait.symmetric) {
+        for res in results.iter_mut().filter(|r| r.net.is_none()) {
+            res.pending.get_or_insert(Net::Asymmetric);
+        }
+        run_pending(&mut results);
+    }
+    let mut rows = Vec::with_capacity(structures.len());
+    let mut best: Option<Solution> = None;
+    let mut best_row = None;
+    let mut next = Neighbour {
+        structures: Vec::with_capacity(structures.len()),
+        winner_class: winner_class(&results),
+        values: values.to_vec(),
+        // the predictor needs only its primal points (extrapolating the
+        // multipliers too took more iterations, not fewer: 76 against 72
+        // on the speed chain of tests/sweep_warm.rs)
+        previous: neighbour.map(|n| {
+            let mut p = Neighbour {
+                previous: None,
+                ..n.clone()
+            };
+            for s in p.structures.iter_mut().flatten() {
+                s.seed.multipliers = None;
+            }
+            Box::new(p)
+        }),
+    };
+    for (i, solved) in results.into_iter().enumerate() {
+        let dt = solved.time_s;
+        let mut row = match solved.result {
+            Ok(sol) => {
+                let mut row = row_of(&sol, dt);
+                row.warm = sol.warm;
+                row.message = solved
+                    .fallback
+                    .map(|f| format!("{f}; solved from cold starts"));
+                next.structures.push(Some(StructureSeed {
+                    seed: sol.seed.clone(),
+                    gait_class: sol.gait.gait_class.name().to_string(),
+                    symmetric: Some(sol.gait.symmetric),
+                }));
+                let better = best.as_ref().is_none_or(|b| sol.gait.cost < b.gait.cost);
+                if better {
+                    best_row = Some(rows.len());
+                    best = Some(sol);
+                }
+                row
+            }
+            Err(e) => {
+                next.structures.push(None);
+                let mut row = failed_row(&structures[i], &e, dt);
+                if let Some(f) = solved.fallback {
+                    row.message = Some(format!("{f}; cold starts failed too: {e}"));
+                }
+                row
+            }
+        };
+        row.net = solved.net.map(|n| n.name().to_string());
+        row.skipped_net = solved.pending.map(|n| n.name().to_string());
+        row.warm_iterations = solved.warm_iterations;
+        row.warm_cost = solved.warm_cost;
+        row.predicted = solved.predicted;
+        rows.push(row);
+    }
+    if let Some(i) = best_row {
+        rows[i].winner = true;
+    }
+    PointResult {
+        rows,
+        best,
+        neighbour: next,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_ratio_is_the_secant_step_on_a_line_and_none_at_a_turn() {
+        // three consecutive points of a linear axis, either direction
+        // (to round-off of the grid values: 0.5 − 0.4 ≠ 0.4 − 0.3 in f64)
+        for (a, b, c) in [
+            ([0.3, 1.0], [0.4, 1.0], [0.5, 1.0]),
+            ([0.3, 1.2], [0.3, 0.9], [0.3, 0.6]),
+        ] {
+            let r = step_ratio(&a, &b, &c).unwrap();
+            assert!((r - 1.0).abs() < 1e-12, "{r}");
+        }
+        // a log axis: the step grows by its ratio
+        let r = step_ratio(&[1.0], &[2.0], &[4.0]).unwrap();
+        assert!((r - 2.0).abs() < 1e-12);
+        // a turn of the snake, a reversal, no step, too long a step,
+        // values of another grid: no predictor
+        assert_eq!(step_ratio(&[0.3, 1.2], &[0.3, 1.5], &[0.4, 1.5]), None);
+        assert_eq!(step_ratio(&[0.3], &[0.4], &[0.3]), None);
+        assert_eq!(step_ratio(&[0.4], &[0.4], &[0.5]), None);
+        assert_eq!(step_ratio(&[0.0], &[0.1], &[0.4]), None);
+        assert_eq!(step_ratio(&[], &[], &[]), None);
+        assert_eq!(step_ratio(&[0.3, 1.0], &[0.4], &[0.5]), None);
+    }
+}

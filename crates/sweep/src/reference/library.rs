@@ -1,0 +1,758 @@
+//! A gait library: optimal gaits over speed for one model and cost, each at
+//! the stride length of a [`StrideLaw`], resampled at load time onto the
+//! common phase grid ([`PhaseGrid`]) so that [`Library::lookup`] is a
+//! weighted sum of two arrays, never a solve (issue 9, item 2).
+//!
+//! Three sources: [`Library::build`] (one [`optimize`] per speed, in
+//! parallel), [`Library::from_sweep_dir`] (a `gaitopt sweep` directory) and
+//! the versioned disk cache of [`crate::reference::cache`].
+
+use super::grid::{sample_point, PhaseGrid, StrideSample, PHASE_INTERVALS};
+use crate::journal::{self, JOURNAL};
+use crate::{gait_path, read_manifest, MANIFEST};
+use gaitopt::gait::structure::PhaseKind;
+use gaitopt::gait::GaitClass;
+use gaitopt::search::{optimize, SearchError, SearchOptions};
+use gaitopt::solution::Gait;
+use gaitopt::spec::ProblemSpec;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How a library chooses the stride length D at each speed V
+/// (non-dimensional). A free (optimal) stride is not offered yet: the free
+/// stride length of the `free` branch had not landed when this was written.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StrideLaw {
+    /// The same D at every speed.
+    Fixed(f64),
+    /// D = coefficient · V^exponent, e.g. the human-like D = 2.5 V^0.6 the
+    /// paper's fig. 5 uses.
+    Power {
+        /// c in D = c V^e.
+        coefficient: f64,
+        /// e in D = c V^e.
+        exponent: f64,
+    },
+}
+
+impl StrideLaw {
+    /// The stride length at speed `speed`.
+    pub fn stride_length(&self, speed: f64) -> f64 {
+        match *self {
+            StrideLaw::Fixed(d) => d,
+            StrideLaw::Power {
+                coefficient,
+                exponent,
+            } => coefficient * speed.powf(exponent),
+        }
+    }
+
+    /// Check the law's numbers (finite; D > 0).
+    pub fn validate(&self) -> Result<(), LibraryError> {
+        let ok = match *self {
+            StrideLaw::Fixed(d) => d.is_finite() && d > 0.0,
+            StrideLaw::Power {
+                coefficient,
+                exponent,
+            } => coefficient.is_finite() && coefficient > 0.0 && exponent.is_finite(),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(LibraryError::StrideLaw(format!(
+                "{self:?}: D must be finite and > 0 (coefficient > 0, finite exponent)"
+            )))
+        }
+    }
+}
+
+impl std::fmt::Display for StrideLaw {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StrideLaw::Fixed(d) => write!(f, "D = {d}"),
+            StrideLaw::Power {
+                coefficient,
+                exponent,
+            } => write!(f, "D = {coefficient} V^{exponent}"),
+        }
+    }
+}
+
+/// Why a library could not be made or asked.
+#[derive(Debug, thiserror::Error)]
+pub enum LibraryError {
+    /// No gait in the library (no speed given, or no sweep point solved).
+    #[error("empty library: {0}")]
+    Empty(String),
+    /// A requested speed is not a finite number > 0.
+    #[error("invalid speed #{index} = {value}: must be a finite number > 0 (non-dimensional)")]
+    Speed {
+        /// Position in the list.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// Two gaits at the same speed.
+    #[error("two library gaits at speed {0}: speeds must be distinct")]
+    DuplicateSpeed(f64),
+    /// A bad stride law.
+    #[error("invalid stride law: {0}")]
+    StrideLaw(String),
+    /// The base spec is unusable for a library.
+    #[error("invalid base spec for a library: {0}")]
+    Spec(String),
+    /// The solve at one speed failed.
+    #[error("library speed {speed}: {source}")]
+    Solve {
+        /// The speed.
+        speed: f64,
+        /// The search failure.
+        #[source]
+        source: SearchError,
+    },
+    /// A lookup speed outside the library's range.
+    #[error("speed {speed} outside the library's range [{min}, {max}] (non-dimensional)")]
+    OutOfRange {
+        /// The speed asked.
+        speed: f64,
+        /// Slowest gait.
+        min: f64,
+        /// Fastest gait.
+        max: f64,
+    },
+    /// A lookup speed that is NaN or infinite.
+    #[error("speed {0} is not finite")]
+    NotFinite(f64),
+    /// A sweep directory that cannot make a library.
+    #[error("sweep directory {dir}: {message}")]
+    Sweep {
+        /// The directory.
+        dir: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A library that is internally inconsistent (from disk or a sweep).
+    #[error("invalid library: {0}")]
+    Invalid(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The error.
+        message: String,
+    },
+}
+
+impl LibraryError {
+    /// Whether this is the caller's bad input (CLI exit code 2) rather than
+    /// a solver failure or an I/O error.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, LibraryError::Solve { .. } | LibraryError::Io { .. })
+    }
+}
+
+/// A phase of a reference stride, in normalised time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PhaseSpan {
+    /// `s1`, `s2`, `d` or `f`.
+    pub kind: PhaseKind,
+    /// Start as a share of the period.
+    pub start: f64,
+    /// Duration as a share of the period.
+    pub duration: f64,
+}
+
+/// One periodic stride, non-dimensional (l = m = g = 1), resampled in
+/// normalised phase: a library gait or a blend of two.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    /// V.
+    pub speed: f64,
+    /// D.
+    pub stride_length: f64,
+    /// T = D / V.
+    pub period: f64,
+    /// The gait class by the actual phases.
+    pub gait_class: GaitClass,
+    /// Whether the legs have knees (knee angle, velocity and moment defined).
+    pub kneed: bool,
+    /// ε of the knee regularisation (kneed models), for the knee moment.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub knee_regularization: Option<f64>,
+    /// The structure the gait was solved as (the nearer one's for a blend).
+    pub structure: String,
+    /// Phases in normalised time (blended only between equal structures,
+    /// else the nearer gait's).
+    pub phases: Vec<PhaseSpan>,
+    /// Horizontal foot positions x_c1, x_c2 (x(0) = 0).
+    pub foot_positions: [f64; 2],
+    /// Exact metabolic cost per stride of the library's cost model (for a
+    /// blend, interpolated log–log in speed between the two gaits').
+    pub metabolic_cost: f64,
+    /// Smoothed cost per stride, as minimised (log–log interpolated for a blend).
+    pub cost: f64,
+    /// Cost of transport, metabolic cost / D (dimensionless).
+    pub cost_of_transport: f64,
+    /// Positive muscle work per stride (log–log interpolated for a blend).
+    pub positive_work: f64,
+    /// The trajectories on the common phase grid.
+    pub grid: PhaseGrid,
+}
+
+impl Reference {
+    /// A library gait from a solved gait at speed `speed`, stride `d`,
+    /// period `t`; `knee_regularization` for kneed models.
+    pub fn from_gait(
+        gait: &Gait,
+        speed: f64,
+        d: f64,
+        t: f64,
+        knee_regularization: Option<f64>,
+    ) -> Reference {
+        Reference {
+            speed,
+            stride_length: d,
+            period: t,
+            gait_class: gait.gait_class,
+            kneed: knee_regularization.is_some(),
+            knee_regularization,
+            structure: gait.structure.clone(),
+            phases: gait
+                .phases
+                .iter()
+                .map(|p| PhaseSpan {
+                    kind: p.kind,
+                    start: p.start / t,
+                    duration: p.duration / t,
+                })
+                .collect(),
+            foot_positions: gait.foot_positions,
+            metabolic_cost: gait.metabolic_cost,
+            cost: gait.cost,
+            cost_of_transport: gait.cost_of_transport,
+            positive_work: gait.positive_work,
+            grid: PhaseGrid::from_gait(gait, d, t),
+        }
+    }
+
+    /// The non-dimensional state at `phase` ∈ [0, 1] (clamped): body
+    /// position (x from the stride start), velocity, acceleration from the
+    /// leg forces (eq. 2.1), and per leg the force vector, foot, length,
+    /// contact and knee.
+    pub fn sample(&self, phase: f64) -> StrideSample {
+        let p = if phase.is_finite() {
+            phase.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        sample_point(&self.grid.at(p), p, self.period, self.knee_regularization)
+    }
+
+    /// The blend (1 − w) a + w b of two gaits of the same class (w outside
+    /// [0, 1] extrapolates; forces are clamped at 0 when sampled): phase
+    /// grids, speed, stride length, phases and feet with weight w, T = D / V,
+    /// costs log–log in speed.
+    fn blend(a: &Reference, b: &Reference, w: f64) -> Reference {
+        let w = w.clamp(-0.5, 1.5);
+        let mix = |p: f64, q: f64| (1.0 - w) * p + w * q;
+        let near = if w < 0.5 { a } else { b };
+        let same_phases = a.phases.len() == b.phases.len()
+            && a.phases
+                .iter()
+                .zip(&b.phases)
+                .all(|(p, q)| p.kind == q.kind);
+        let phases = if same_phases {
+            a.phases
+                .iter()
+                .zip(&b.phases)
+                .map(|(p, q)| PhaseSpan {
+                    kind: p.kind,
+                    start: mix(p.start, q.start),
+                    duration: mix(p.duration, q.duration),
+                })
+                .collect()
+        } else {
+            near.phases.clone()
+        };
+        let speed = mix(a.speed, b.speed);
+        let d = mix(a.stride_length, b.stride_length);
+        // Costs grow like powers of V (W⁺ ≈ V²D²/16 for a pendular walk,
+        // Appendix C), so they are interpolated linearly in log–log, exact
+        // for a power law; linearly where a cost is not positive.
+        let u = (speed.ln() - a.speed.ln()) / (b.speed.ln() - a.speed.ln());
+        let loglog = |p: f64, q: f64| {
+            if p > 0.0 && q > 0.0 {
+                ((1.0 - u) * p.ln() + u * q.ln()).exp()
+            } else {
+                mix(p, q)
+            }
+        };
+        let cost = loglog(a.metabolic_cost, b.metabolic_cost);
+        Reference {
+            speed,
+            stride_length: d,
+            period: d / speed,
+            gait_class: a.gait_class,
+            kneed: a.kneed,
+            knee_regularization: a.knee_regularization,
+            structure: near.structure.clone(),
+            phases,
+            foot_positions: [
+                mix(a.foot_positions[0], b.foot_positions[0]),
+                mix(a.foot_positions[1], b.foot_positions[1]),
+            ],
+            metabolic_cost: cost,
+            cost: loglog(a.cost, b.cost),
+            cost_of_transport: cost / d,
+            positive_work: loglog(a.positive_work, b.positive_work),
+            grid: PhaseGrid::blend(&a.grid, &b.grid, w),
+        }
+    }
+
+    fn defect(&self) -> Option<String> {
+        let finite = [
+            self.speed,
+            self.stride_length,
+            self.period,
+            self.metabolic_cost,
+            self.cost_of_transport,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        if !finite || self.speed <= 0.0 || self.stride_length <= 0.0 || self.period <= 0.0 {
+            return Some(format!(
+                "gait at V = {}: speed, stride length and period must be finite and > 0",
+                self.speed
+            ));
+        }
+        if (self.period * self.speed - self.stride_length).abs() > 1e-6 * self.stride_length {
+            return Some(format!("gait at V = {}: T ≠ D / V", self.speed));
+        }
+        if self.kneed != self.knee_regularization.is_some() {
+            return Some(format!("gait at V = {}: kneed without ε", self.speed));
+        }
+        if self.grid.len() != PHASE_INTERVALS + 1 {
+            return Some(format!(
+                "gait at V = {}: phase grid of {} points, expected {}",
+                self.speed,
+                self.grid.len(),
+                PHASE_INTERVALS + 1
+            ));
+        }
+        self.grid
+            .defect()
+            .map(|e| format!("gait at V = {}: {e}", self.speed))
+    }
+}
+
+/// A set of optimal gaits over speed, one model and one cost.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Library {
+    /// Leg model name.
+    pub model: String,
+    /// Cost model as written.
+    pub cost_model: String,
+    /// The stride law the gaits were solved on (None: the sweep's fixed or
+    /// varied stride as found).
+    pub stride_law: Option<StrideLaw>,
+    /// Notes from building (sweep points skipped, …), for the caller to show.
+    #[serde(default)]
+    pub notes: Vec<String>,
+    /// The gaits, sorted by speed, strictly increasing.
+    gaits: Vec<Reference>,
+}
+
+fn knee_of(spec: &ProblemSpec) -> Option<f64> {
+    use gaitopt::model::LegModel;
+    match spec.model.leg_model() {
+        LegModel::Kneed { regularization } | LegModel::SpringyKneed { regularization, .. } => {
+            Some(regularization)
+        }
+        _ => None,
+    }
+}
+
+/// The winning solution file of a sweep point (`gaits/<id>.json`): the
+/// fields a library needs of a serialized [`gaitopt::search::Solution`].
+#[derive(Deserialize)]
+struct SolutionFile {
+    speed: f64,
+    stride_length: f64,
+    period: f64,
+    #[serde(flatten)]
+    gait: Gait,
+    spec: ProblemSpec,
+}
+
+impl Library {
+    /// A library from gaits (any order); checks that they are consistent.
+    pub fn from_references(
+        model: String,
+        cost_model: String,
+        stride_law: Option<StrideLaw>,
+        mut gaits: Vec<Reference>,
+    ) -> Result<Library, LibraryError> {
+        if gaits.is_empty() {
+            return Err(LibraryError::Empty("no gaits".into()));
+        }
+        gaits.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+        let lib = Library {
+            model,
+            cost_model,
+            stride_law,
+            notes: Vec::new(),
+            gaits,
+        };
+        lib.check()?;
+        Ok(lib)
+    }
+
+    /// Consistency of a library (from a build, a sweep or the disk): every
+    /// gait finite on the full grid, speeds strictly increasing, one model.
+    pub fn check(&self) -> Result<(), LibraryError> {
+        if self.gaits.is_empty() {
+            return Err(LibraryError::Empty("no gaits".into()));
+        }
+        for g in &self.gaits {
+            if let Some(e) = g.defect() {
+                return Err(LibraryError::Invalid(e));
+            }
+            if g.kneed != self.gaits[0].kneed {
+                return Err(LibraryError::Invalid(
+                    "kneed and telescoping gaits mixed".into(),
+                ));
+            }
+        }
+        for w in self.gaits.windows(2) {
+            if w[1].speed <= w[0].speed {
+                return Err(LibraryError::DuplicateSpeed(w[1].speed));
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve each speed of `speeds` (non-dimensional) with
+    /// `base` at the stride length of `stride`, in parallel (rayon), and
+    /// resample the optima. `progress(done, total)` is called after each
+    /// speed. Any failed speed fails the build, naming the speed.
+    pub fn build(
+        base: &ProblemSpec,
+        speeds: &[f64],
+        stride: StrideLaw,
+        opts: &SearchOptions,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Library, LibraryError> {
+        let specs = Self::specs(base, speeds, stride)?;
+        let done = AtomicUsize::new(0);
+        let total = specs.len();
+        let knee = knee_of(base);
+        let gaits: Vec<Reference> = specs
+            .par_iter()
+            .map(|spec| {
+                let sol = optimize(spec, opts, &|_| {}).map_err(|source| LibraryError::Solve {
+                    speed: spec.speed,
+                    source,
+                })?;
+                let r =
+                    Reference::from_gait(&sol.gait, sol.speed, sol.stride_length, sol.period, knee);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                Ok(r)
+            })
+            .collect::<Result<_, LibraryError>>()?;
+        Self::from_references(
+            base.model.to_string(),
+            base.cost.to_string(),
+            Some(stride),
+            gaits,
+        )
+    }
+
+    /// The spec of each library speed, validated before any solve.
+    pub fn specs(
+        base: &ProblemSpec,
+        speeds: &[f64],
+        stride: StrideLaw,
+    ) -> Result<Vec<ProblemSpec>, LibraryError> {
+        stride.validate()?;
+        if speeds.is_empty() {
+            return Err(LibraryError::Empty("no speeds given".into()));
+        }
+        let mut sorted: Vec<f64> = Vec::with_capacity(speeds.len());
+        for (index, &value) in speeds.iter().enumerate() {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(LibraryError::Speed { index, value });
+            }
+            sorted.push(value);
+        }
+        sorted.sort_by(f64::total_cmp);
+        if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+            return Err(LibraryError::DuplicateSpeed(w[0]));
+        }
+        speeds
+            .iter()
+            .map(|&v| {
+                let mut s = base.clone();
+                s.speed = v;
+                s.stride_length = stride.stride_length(v);
+                s.validate()
+                    .map_err(|e| LibraryError::Spec(format!("at speed {v}: {e}")))?;
+                Ok(s)
+            })
+            .collect()
+    }
+
+    /// A library from a `gaitopt sweep` directory: a 1-D sweep over `speed`,
+    /// or a 2-D sweep over `speed` and `stride_length` (use
+    /// [`Library::from_sweep_dir_with_law`] to say which stride to take).
+    /// Points without a solved gait are skipped and listed in
+    /// [`Library::notes`].
+    pub fn from_sweep_dir(dir: &Path) -> Result<Library, LibraryError> {
+        Self::from_sweep_dir_with_law(dir, None)
+    }
+
+    /// As [`Library::from_sweep_dir`]; with a 2-D speed × stride_length
+    /// sweep, `law` picks at each speed the grid stride nearest D(V), which
+    /// must lie within 1 % of it.
+    pub fn from_sweep_dir_with_law(
+        dir: &Path,
+        law: Option<StrideLaw>,
+    ) -> Result<Library, LibraryError> {
+        let shown = dir.display().to_string();
+        let err = |message: String| LibraryError::Sweep {
+            dir: shown.clone(),
+            message,
+        };
+        if !dir.join(MANIFEST).is_file() {
+            return Err(err(format!("no {MANIFEST} (not a gaitopt sweep output)")));
+        }
+        let man = read_manifest(dir).map_err(|e| err(e.to_string()))?;
+        if let Some(l) = &law {
+            l.validate()?;
+        }
+        let fields: Vec<&str> = man.grid.axes.iter().map(|a| a.field.as_str()).collect();
+        let speed_axis = fields.iter().position(|f| *f == "speed").ok_or_else(|| {
+            err(format!(
+                "the sweep varies {fields:?}; a library needs a sweep over `speed`"
+            ))
+        })?;
+        let stride_axis = match fields.len() {
+            1 => {
+                if law.is_some() {
+                    return Err(err(
+                        "a stride law was given, but the sweep is over speed only \
+                         (its stride length is the base spec's)"
+                            .into(),
+                    ));
+                }
+                None
+            }
+            2 => {
+                let s = fields
+                    .iter()
+                    .position(|f| *f == "stride_length")
+                    .ok_or_else(|| {
+                        err(format!(
+                            "a 2-D sweep must be over speed and stride_length, not {fields:?}"
+                        ))
+                    })?;
+                if law.is_none() {
+                    return Err(err(
+                        "a 2-D speed × stride_length sweep needs a stride law to select \
+                         one stride per speed"
+                            .into(),
+                    ));
+                }
+                Some(s)
+            }
+            _ => {
+                return Err(err(format!(
+                    "a {}-D sweep over {fields:?}: a library needs a 1-D sweep over speed \
+                     or a 2-D one over speed and stride_length",
+                    fields.len()
+                )))
+            }
+        };
+        let records = journal::read(&dir.join(JOURNAL)).map_err(|e| err(format!("{e:#}")))?;
+        if records.is_empty() {
+            return Err(err(format!("no finished points in {JOURNAL}")));
+        }
+        // the points to take: every point (1-D), or per speed the stride
+        // nearest the law
+        let mut chosen: Vec<&journal::Record> = Vec::new();
+        let mut notes = Vec::new();
+        match (stride_axis, law) {
+            (Some(sa), Some(law)) => {
+                for &v in &man.grid.axes[speed_axis].values {
+                    let want = law.stride_length(v);
+                    let best = records
+                        .iter()
+                        .filter(|r| r.values.get(speed_axis) == Some(&v))
+                        .min_by(|a, b| {
+                            (a.values[sa] - want)
+                                .abs()
+                                .total_cmp(&(b.values[sa] - want).abs())
+                        });
+                    match best {
+                        Some(r) if (r.values[sa] - want).abs() <= 0.01 * want => chosen.push(r),
+                        Some(r) => notes.push(format!(
+                            "speed {v}: nearest swept stride {} is more than 1 % from {law} = {want}; skipped",
+                            r.values[sa]
+                        )),
+                        None => notes.push(format!("speed {v}: no finished point; skipped")),
+                    }
+                }
+            }
+            _ => chosen.extend(records.iter()),
+        }
+        let knee = knee_of(&man.base_spec);
+        let mut gaits = Vec::new();
+        for r in chosen {
+            if !r.rows.iter().any(|row| row.winner) {
+                notes.push(format!(
+                    "point {} ({:?}): no structure succeeded; skipped",
+                    r.id, r.values
+                ));
+                continue;
+            }
+            let p = gait_path(dir, &r.id);
+            let text = std::fs::read_to_string(&p).map_err(|e| LibraryError::Io {
+                path: p.display().to_string(),
+                message: e.to_string(),
+            })?;
+            let sol: SolutionFile = serde_json::from_str(&text).map_err(|e| LibraryError::Io {
+                path: p.display().to_string(),
+                message: format!("not a gait solution: {e}"),
+            })?;
+            if sol.spec.model != man.base_spec.model {
+                return Err(err(format!(
+                    "{}: another leg model than the base spec",
+                    p.display()
+                )));
+            }
+            gaits.push(Reference::from_gait(
+                &sol.gait,
+                sol.speed,
+                sol.stride_length,
+                sol.period,
+                knee,
+            ));
+        }
+        if gaits.is_empty() {
+            return Err(LibraryError::Empty(format!(
+                "no solved gait in {shown} ({})",
+                notes.join("; ")
+            )));
+        }
+        let mut lib = Self::from_references(
+            man.base_spec.model.to_string(),
+            man.base_spec.cost.to_string(),
+            law,
+            gaits,
+        )?;
+        lib.notes = notes;
+        Ok(lib)
+    }
+
+    /// The library for (`base`, `speeds`, `stride`) from the versioned disk
+    /// cache `cache` when it is valid for exactly these inputs, else built
+    /// and written there; a stale or corrupt cache is rebuilt with a warning
+    /// in [`crate::reference::cache::Cached::warnings`]. See
+    /// [`crate::reference::cache::load_or_build_cached`].
+    pub fn load_or_build_cached(
+        cache: &Path,
+        base: &ProblemSpec,
+        speeds: &[f64],
+        stride: StrideLaw,
+        opts: &SearchOptions,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<super::cache::Cached, LibraryError> {
+        super::cache::load_or_build_cached(cache, base, speeds, stride, opts, progress)
+    }
+
+    /// The slowest and fastest library speed (non-dimensional).
+    pub fn speed_range(&self) -> (f64, f64) {
+        (
+            self.gaits.first().map_or(f64::NAN, |g| g.speed),
+            self.gaits.last().map_or(f64::NAN, |g| g.speed),
+        )
+    }
+
+    /// Number of gaits.
+    pub fn len(&self) -> usize {
+        self.gaits.len()
+    }
+
+    /// Whether the library has no gait (never, for a library that passed
+    /// [`Library::check`]).
+    pub fn is_empty(&self) -> bool {
+        self.gaits.is_empty()
+    }
+
+    /// The gaits, sorted by speed.
+    pub fn gaits(&self) -> &[Reference] {
+        &self.gaits
+    }
+
+    /// Whether the gaits have knees.
+    pub fn kneed(&self) -> bool {
+        self.gaits.first().is_some_and(|g| g.kneed)
+    }
+
+    /// The reference at speed `speed` (non-dimensional, inside
+    /// [`Library::speed_range`]): the blend, in normalised phase, of the two
+    /// neighbouring gaits when they are of the same gait class, weighted
+    /// linearly in speed. Where the neighbours differ in class there is no
+    /// blend across classes: the nearer gait's class is used, extrapolated
+    /// to `speed` from that gait and its same-class neighbour on the far
+    /// side (at most half a library gap), or, when the nearer gait is the
+    /// only one of its class, that gait itself at its own speed. No solve: a
+    /// binary search and a weighted sum of the phase grids.
+    pub fn lookup(&self, speed: f64) -> Result<Reference, LibraryError> {
+        if !speed.is_finite() {
+            return Err(LibraryError::NotFinite(speed));
+        }
+        let (min, max) = self.speed_range();
+        if self.gaits.is_empty() || speed < min || speed > max {
+            return Err(LibraryError::OutOfRange { speed, min, max });
+        }
+        let j = self.gaits.partition_point(|g| g.speed < speed);
+        if j < self.gaits.len() && self.gaits[j].speed == speed {
+            return Ok(self.gaits[j].clone());
+        }
+        // min < speed < max, so 0 < j < len
+        let (a, b) = (&self.gaits[j - 1], &self.gaits[j]);
+        let w = (speed - a.speed) / (b.speed - a.speed);
+        if a.gait_class == b.gait_class {
+            return Ok(Reference::blend(a, b, w));
+        }
+        // Different classes: the nearer gait's class, extended to `speed`
+        // along its own class (a linear extrapolation in speed from its
+        // same-class neighbour, at most half a library gap), so the speed is
+        // still the one asked; with no same-class neighbour, the nearer gait
+        // itself at its own speed.
+        let g = &self.gaits;
+        if w < 0.5 {
+            match j.checked_sub(2).map(|i| &g[i]) {
+                Some(p) if p.gait_class == a.gait_class => Ok(Reference::blend(
+                    p,
+                    a,
+                    (speed - p.speed) / (a.speed - p.speed),
+                )),
+                _ => Ok(a.clone()),
+            }
+        } else {
+            match g.get(j + 1) {
+                Some(q) if q.gait_class == b.gait_class => Ok(Reference::blend(
+                    b,
+                    q,
+                    (speed - b.speed) / (q.speed - b.speed),
+                )),
+                _ => Ok(b.clone()),
+            }
+        }
+    }
+}

@@ -1,0 +1,377 @@
+//! The continuous setpoint generator (issue 9, items 3–4): stride after
+//! stride of library references in the robot's SI units, REP 103 axes
+//! (x forward, y left, z up; the model is planar, so every y is 0), driven
+//! by the elapsed time the caller measures.
+//!
+//! - The phase advances by dt / T of the running stride; at phase 1 the
+//!   stride index goes up by one and the next stride starts.
+//! - A speed command is a target. It is applied stride by stride: the next
+//!   stride's speed is the target moved at most `max_accel_mps2` × T (T the
+//!   stride just finished) from the last stride's speed, and its gait (and
+//!   gait class) is looked up then, so the class changes only at a stride
+//!   boundary.
+//! - Commands outside the library's range are clamped to it
+//!   ([`CommandOutcome::Clamped`]; the caller throttles the warning). A
+//!   negative command is clamped to the slowest library speed the same way
+//!   (the library has only forward gaits; stopping is not a gait). NaN and
+//!   ±∞ are ignored ([`CommandOutcome::IgnoredNotFinite`]).
+//! - x accumulates stride lengths. Where a new stride starts at another
+//!   height or velocity than the last one ended (a new gait, or a blend at
+//!   a new speed), the difference is carried by an offset that starts at
+//!   the mismatch and decays to zero with zero slope over the first quarter
+//!   of the new stride (a cubic Hermite in time), so position and velocity
+//!   stay continuous; its second derivative is added to the acceleration,
+//!   so the three stay consistent. Outside those windows the acceleration
+//!   is the dynamics' Σ F_i / m − g (eq. 2.1).
+
+use super::grid::StrideSample;
+use super::library::{Library, Reference};
+use super::units::Robot;
+use gaitopt::gait::GaitClass;
+use std::sync::Arc;
+
+/// Share of the new stride's period over which a boundary mismatch decays.
+pub const TRANSITION_SHARE: f64 = 0.25;
+
+/// Why a stream could not start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StreamError {
+    /// `max_accel_mps2` is not a finite number > 0.
+    #[error("invalid max_accel_mps2 = {0}: must be a finite number > 0 (m/s²)")]
+    MaxAccel(f64),
+    /// The initial speed is NaN or infinite.
+    #[error("invalid initial speed {0} m/s: must be finite")]
+    InitialSpeed(f64),
+    /// The library has no gait.
+    #[error("the library is empty")]
+    EmptyLibrary,
+    /// The robot's scaling is invalid.
+    #[error(transparent)]
+    Units(#[from] super::units::UnitsError),
+}
+
+/// What became of a speed command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CommandOutcome {
+    /// Taken as the new target speed.
+    Accepted,
+    /// Outside the library's range (or negative): the target is `to`.
+    Clamped {
+        /// The command, m/s.
+        from: f64,
+        /// The target used, m/s (the nearer end of the library's range).
+        to: f64,
+    },
+    /// NaN or ±∞: ignored, the target is unchanged.
+    IgnoredNotFinite,
+}
+
+/// One leg's setpoint, SI, REP 103.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LegSetpoint {
+    /// Force the leg exerts on the body at the foot, along the leg from the
+    /// foot to the centre of mass, N (0 in swing).
+    pub force_n: [f64; 3],
+    /// Leg length, foot to centre of mass, m.
+    pub leg_length_m: f64,
+    /// Foot position in the world frame, m (z = 0: level ground; in swing a
+    /// straight line from lift-off to the next touchdown point).
+    pub foot_position_m: [f64; 3],
+    /// On the ground.
+    pub contact: bool,
+    /// Knee angle α = 2 acos(l / l_max), rad (kneed models, stance; else 0).
+    pub knee_angle_rad: f64,
+    /// Knee angular velocity, rad/s (kneed models, stance; else 0).
+    pub knee_velocity_radps: f64,
+    /// Knee moment, N·m (kneed models, stance; else 0).
+    pub knee_moment_nm: f64,
+}
+
+/// Everything the `GaitSetpoint` message carries, SI, x forward, z up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setpoint {
+    /// Strides completed since the stream started.
+    pub stride_index: u64,
+    /// Phase in the running stride, [0, 1).
+    pub phase: f64,
+    /// Gait class of the running stride.
+    pub gait_class: GaitClass,
+    /// The target speed (after clamping), m/s.
+    pub commanded_speed_mps: f64,
+    /// The running stride's mean speed D / T, m/s.
+    pub actual_speed_mps: f64,
+    /// Running stride's length, m.
+    pub stride_length_m: f64,
+    /// Running stride's period, s.
+    pub stride_period_s: f64,
+    /// Centre-of-mass position, m (x accumulates stride lengths).
+    pub com_position_m: [f64; 3],
+    /// Centre-of-mass velocity, m/s.
+    pub com_velocity_mps: [f64; 3],
+    /// Centre-of-mass acceleration, m/s²: Σ F_i / m − g (plus the transition
+    /// offset's, see the module doc).
+    pub com_acceleration_mps2: [f64; 3],
+    /// Leg 1, leg 2.
+    pub legs: [LegSetpoint; 2],
+}
+
+/// A decaying boundary offset o(τ) with o(0) = p, o'(0) = v and o = o' = 0
+/// from τ = span on (cubic Hermite).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Offset {
+    p: f64,
+    v: f64,
+    span: f64,
+}
+
+impl Offset {
+    /// (o, o', o'') at time τ since the boundary.
+    fn at(&self, tau: f64) -> (f64, f64, f64) {
+        if self.span <= 0.0 || tau >= self.span {
+            return (0.0, 0.0, 0.0);
+        }
+        let h = self.span;
+        let s = (tau / h).max(0.0);
+        let (s2, s3) = (s * s, s * s * s);
+        let o = self.p * (2.0 * s3 - 3.0 * s2 + 1.0) + self.v * h * (s3 - 2.0 * s2 + s);
+        let d = (self.p * (6.0 * s2 - 6.0 * s) + self.v * h * (3.0 * s2 - 4.0 * s + 1.0)) / h;
+        let dd = (self.p * (12.0 * s - 6.0) + self.v * h * (6.0 * s - 4.0)) / (h * h);
+        (o, d, dd)
+    }
+}
+
+/// The setpoint generator. Not thread-safe by itself; one owner calls
+/// [`Stream::command`] and [`Stream::advance`].
+#[derive(Debug, Clone)]
+pub struct Stream {
+    library: Arc<Library>,
+    pending: Option<Arc<Library>>,
+    robot: Robot,
+    max_accel_mps2: f64,
+    target_mps: f64,
+    current: Reference,
+    stride_index: u64,
+    phase: f64,
+    /// World x of the running stride's start, m.
+    origin_x_m: f64,
+    /// Boundary offsets of x and z (m, m/s).
+    offset: [Offset; 2],
+}
+
+impl Stream {
+    /// A stream at rest in phase 0 of the gait at `initial_speed_mps`
+    /// (clamped to the library's range), stride 0, x = 0.
+    pub fn new(
+        library: Arc<Library>,
+        robot: Robot,
+        max_accel_mps2: f64,
+        initial_speed_mps: f64,
+    ) -> Result<Stream, StreamError> {
+        robot.validate()?;
+        if !(max_accel_mps2.is_finite() && max_accel_mps2 > 0.0) {
+            return Err(StreamError::MaxAccel(max_accel_mps2));
+        }
+        if !initial_speed_mps.is_finite() {
+            return Err(StreamError::InitialSpeed(initial_speed_mps));
+        }
+        if library.is_empty() {
+            return Err(StreamError::EmptyLibrary);
+        }
+        let target = clamp_to(&library, &robot, initial_speed_mps);
+        let current = library
+            .lookup(robot.speed_to_nondim(target))
+            .map_err(|_| StreamError::EmptyLibrary)?;
+        Ok(Stream {
+            library,
+            pending: None,
+            robot,
+            max_accel_mps2,
+            target_mps: target,
+            current,
+            stride_index: 0,
+            phase: 0.0,
+            origin_x_m: 0.0,
+            offset: [Offset::default(); 2],
+        })
+    }
+
+    /// The library's speed range in m/s.
+    pub fn speed_range_mps(&self) -> (f64, f64) {
+        let (a, b) = self.library.speed_range();
+        let s = self.robot.velocity_mps();
+        (a * s, b * s)
+    }
+
+    /// Set the target speed (m/s). It takes effect stride by stride.
+    pub fn command(&mut self, speed_mps: f64) -> CommandOutcome {
+        if !speed_mps.is_finite() {
+            return CommandOutcome::IgnoredNotFinite;
+        }
+        let to = clamp_to(&self.library, &self.robot, speed_mps);
+        self.target_mps = to;
+        if to == speed_mps {
+            CommandOutcome::Accepted
+        } else {
+            CommandOutcome::Clamped {
+                from: speed_mps,
+                to,
+            }
+        }
+    }
+
+    /// Replace the library at the next stride boundary (the target is then
+    /// clamped to the new library's range).
+    pub fn set_library(&mut self, library: Arc<Library>) {
+        if !library.is_empty() {
+            self.pending = Some(library);
+        }
+    }
+
+    /// The running stride's reference (non-dimensional).
+    pub fn reference(&self) -> &Reference {
+        &self.current
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// Advance by `dt_s` seconds of elapsed (monotonic) time and return the
+    /// setpoint there. A negative or non-finite `dt_s` advances nothing.
+    pub fn advance(&mut self, dt_s: f64) -> Setpoint {
+        let dt = if dt_s.is_finite() && dt_s > 0.0 {
+            dt_s
+        } else {
+            0.0
+        };
+        let ts = self.robot.time_s();
+        self.phase += dt / (self.current.period * ts);
+        // a dt longer than a stride crosses several boundaries, one by one
+        while self.phase >= 1.0 {
+            let left_s = (self.phase - 1.0) * self.current.period * ts;
+            self.next_stride();
+            self.phase = left_s / (self.current.period * ts);
+        }
+        self.setpoint()
+    }
+
+    /// The setpoint at the current phase, without advancing.
+    pub fn setpoint(&self) -> Setpoint {
+        let r = &self.robot;
+        let (l, vs, fs) = (r.length_m(), r.velocity_mps(), r.force_n());
+        let s: StrideSample = self.current.sample(self.phase);
+        let tau = self.phase * self.current.period * r.time_s();
+        let (ox, dox, ddox) = self.offset[0].at(tau);
+        let (oz, doz, ddoz) = self.offset[1].at(tau);
+        let g = r.gravity_mps2;
+        let mut legs = [LegSetpoint::default(); 2];
+        for (out, leg) in legs.iter_mut().zip(s.legs.iter()) {
+            out.force_n = [leg.force[0] * fs, 0.0, leg.force[1] * fs];
+            out.leg_length_m = leg.leg_length * l;
+            out.foot_position_m = [self.origin_x_m + leg.foot_x * l, 0.0, 0.0];
+            out.contact = leg.contact;
+            out.knee_angle_rad = leg.knee_angle;
+            out.knee_velocity_radps = leg.knee_velocity * r.angular_velocity_radps();
+            out.knee_moment_nm = leg.knee_moment * r.moment_nm();
+        }
+        Setpoint {
+            stride_index: self.stride_index,
+            phase: self.phase,
+            gait_class: self.current.gait_class,
+            commanded_speed_mps: self.target_mps,
+            actual_speed_mps: self.current.speed * vs,
+            stride_length_m: self.current.stride_length * l,
+            stride_period_s: self.current.period * r.time_s(),
+            com_position_m: [
+                self.origin_x_m + s.position[0] * l + ox,
+                0.0,
+                s.position[1] * l + oz,
+            ],
+            com_velocity_mps: [s.velocity[0] * vs + dox, 0.0, s.velocity[1] * vs + doz],
+            com_acceleration_mps2: [
+                s.acceleration[0] * g + ddox,
+                0.0,
+                s.acceleration[1] * g + ddoz,
+            ],
+            legs,
+        }
+    }
+
+    /// Start the next stride: speed rate-limited from the last stride's,
+    /// the gait looked up, the boundary mismatch carried by the offsets.
+    fn next_stride(&mut self) {
+        let r = self.robot;
+        let (l, vs, ts) = (r.length_m(), r.velocity_mps(), r.time_s());
+        // the end of the running stride, world frame, offsets included
+        let end_tau = self.current.period * ts;
+        let end = self.current.sample(1.0);
+        let (ox, dox, _) = self.offset[0].at(end_tau);
+        let (oz, doz, _) = self.offset[1].at(end_tau);
+        let end_x = self.origin_x_m + end.position[0] * l + ox;
+        let end_z = end.position[1] * l + oz;
+        let end_v = [end.velocity[0] * vs + dox, end.velocity[1] * vs + doz];
+        if let Some(lib) = self.pending.take() {
+            self.library = lib;
+            self.target_mps = clamp_to(&self.library, &self.robot, self.target_mps);
+        }
+        let last = self.current.speed * vs;
+        let step = self.max_accel_mps2 * end_tau;
+        let next_mps = clamp_to(
+            &self.library,
+            &self.robot,
+            self.target_mps.clamp(last - step, last + step),
+        );
+        if let Ok(next) = self.library.lookup(r.speed_to_nondim(next_mps)) {
+            self.current = next;
+        }
+        self.stride_index += 1;
+        self.origin_x_m = end_x;
+        let start = self.current.sample(0.0);
+        let span = TRANSITION_SHARE * self.current.period * ts;
+        self.offset = [
+            Offset {
+                p: 0.0 - start.position[0] * l,
+                v: end_v[0] - start.velocity[0] * vs,
+                span,
+            },
+            Offset {
+                p: end_z - start.position[1] * l,
+                v: end_v[1] - start.velocity[1] * vs,
+                span,
+            },
+        ];
+    }
+}
+
+/// `speed_mps` clamped to `library`'s range in m/s (negative → slowest).
+fn clamp_to(library: &Library, robot: &Robot, speed_mps: f64) -> f64 {
+    let (a, b) = library.speed_range();
+    let s = robot.velocity_mps();
+    speed_mps.clamp(a * s, b * s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hermite_offset_starts_at_the_mismatch_and_ends_flat() {
+        let o = Offset {
+            p: 0.02,
+            v: -0.3,
+            span: 0.1,
+        };
+        let (a, da, _) = o.at(0.0);
+        assert!((a - 0.02).abs() < 1e-15 && (da + 0.3).abs() < 1e-12);
+        let (b, db, ddb) = o.at(0.1);
+        assert_eq!((b, db, ddb), (0.0, 0.0, 0.0));
+        // o'' is the derivative of o' (central difference)
+        let h = 1e-6;
+        let (_, d1, _) = o.at(0.05 - h);
+        let (_, d2, dd) = o.at(0.05);
+        let (_, d3, _) = o.at(0.05 + h);
+        assert!(((d3 - d1) / (2.0 * h) - dd).abs() < 1e-4 * dd.abs().max(1.0));
+        let _ = d2;
+    }
+}
