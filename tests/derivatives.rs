@@ -13,10 +13,10 @@ use gaitopt::transcription::{start_spec, transcribe, GaitNlp};
 
 fn check(spec: &ProblemSpec, structures: &[Structure], label: &str) {
     check_one(spec, structures, label);
-    if !spec.symmetric {
+    if !spec.constraints.symmetric {
         // D free in [1, 3]: the start (2.5 V^0.6 = 2.35 at V = 0.9) is interior
         let mut free = spec.clone();
-        free.set_free_stride(Some(1.0), Some(3.0));
+        free.stride = gaitopt::spec::Stride::free(Some(1.0), Some(3.0));
         check_one(&free, structures, &format!("{label}, free stride"));
     }
 }
@@ -64,8 +64,8 @@ fn hessian_is_linear_in_sigma_and_lambda(nlp: &impl Nlp, x: &[f64], label: &str)
 
 fn base() -> ProblemSpec {
     let mut spec = ProblemSpec::new(0.9, 2.0);
-    spec.intervals = 6;
-    spec.double_intervals = Some(3);
+    spec.solver.intervals = 6;
+    spec.solver.double_intervals = Some(3);
     spec
 }
 
@@ -134,16 +134,16 @@ fn every_model_and_cost(kneed_extra: impl Fn(&mut ProblemSpec)) -> Vec<(String, 
         for (cost, g) in costs {
             let mut spec = base();
             spec.model.kind = kind;
-            spec.cost = cost.parse().unwrap();
+            spec.cost.expr = cost.parse().unwrap();
             if let Some(g) = g {
-                spec.g = g.parse().unwrap();
-                spec.g_constant = 0.3;
+                spec.cost.g = g.parse().unwrap();
+                spec.cost.g_constant = 0.3;
             }
-            spec.f0 = Some(3.0);
-            spec.vmax = Some(1.5);
-            spec.beta = 2.0;
+            spec.muscle.f0 = Some(3.0);
+            spec.muscle.vmax = Some(1.5);
+            spec.cost.beta = 2.0;
             if kind == ModelKind::Kneed || kind == ModelKind::SpringyKneed {
-                spec.max_leg_length = 0.95;
+                spec.constraints.max_leg_length = 0.95;
                 spec.model.knee_regularization = Some(1e-4);
                 kneed_extra(&mut spec);
             }
@@ -156,12 +156,12 @@ fn every_model_and_cost(kneed_extra: impl Fn(&mut ProblemSpec)) -> Vec<(String, 
 #[test]
 fn node_hessian_chain_rule_matches_hyper_dual_reference() {
     let specs = every_model_and_cost(|spec| {
-        spec.max_knee_moment = Some(0.6);
-        spec.force_velocity = Some(ForceVelocityKind::MinettiAlexander);
+        spec.constraints.max_knee_moment = Some(0.6);
+        spec.constraints.force_velocity = Some(ForceVelocityKind::MinettiAlexander);
     });
     for (label, mut spec) in specs {
-        if spec.force_velocity.is_none() {
-            spec.force_velocity = Some(ForceVelocityKind::Linear);
+        if spec.constraints.force_velocity.is_none() {
+            spec.constraints.force_velocity = Some(ForceVelocityKind::Linear);
         }
         spec.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
         for s in [Structure::running(), Structure::walking()] {
@@ -185,10 +185,10 @@ fn every_model_with_every_cost() {
 #[test]
 fn constraint_families() {
     let mut a = base();
-    a.force_velocity = Some(ForceVelocityKind::Linear);
-    a.f0 = Some(3.0);
-    a.vmax = Some(2.0);
-    a.min_leg_length = Some(0.8);
+    a.constraints.force_velocity = Some(ForceVelocityKind::Linear);
+    a.muscle.f0 = Some(3.0);
+    a.muscle.vmax = Some(2.0);
+    a.constraints.min_leg_length = Some(0.8);
     check(
         &a,
         &[Structure::walking(), Structure::skipping()],
@@ -196,24 +196,24 @@ fn constraint_families() {
     );
 
     let mut b = base();
-    b.force_velocity = Some(ForceVelocityKind::MinettiAlexander);
-    b.f0 = Some(3.0);
-    b.vmax = Some(1.0);
+    b.constraints.force_velocity = Some(ForceVelocityKind::MinettiAlexander);
+    b.muscle.f0 = Some(3.0);
+    b.muscle.vmax = Some(1.0);
     b.model.kind = ModelKind::Kneed;
-    b.max_knee_moment = Some(0.6);
-    b.max_leg_length = 0.95;
+    b.constraints.max_knee_moment = Some(0.6);
+    b.constraints.max_leg_length = 0.95;
     check(&b, &[Structure::walking()], "kneed MA F–V, knee moment");
 
     let mut c = base();
-    c.force_rate_max = Some(4.0);
+    c.constraints.force_rate_max = Some(4.0);
     check(&c, &Structure::all_primary(), "force-rate");
 
     let mut d = base();
-    d.force_accel_max = Some(20.0);
+    d.constraints.force_accel_max = Some(20.0);
     check(&d, &Structure::all_primary(), "second derivative");
 
     let mut e = base();
-    e.symmetric = true;
+    e.constraints.symmetric = true;
     e.structure = StructureChoice::Auto;
     check(
         &e,
@@ -224,7 +224,7 @@ fn constraint_families() {
     let mut f = base();
     f.model.kind = ModelKind::SpringyTelescoping;
     f.model.stiffness = Some(16.0);
-    f.symmetric = true;
-    f.force_accel_max = Some(50.0);
+    f.constraints.symmetric = true;
+    f.constraints.force_accel_max = Some(50.0);
     check(&f, &[Structure::walking()], "springy symmetric + F̈");
 }

@@ -15,7 +15,7 @@ use std::path::Path;
 fn preset(name: &str) -> ProblemSpec {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("config/cases/{name}.toml"));
     let mut spec = ProblemSpec::from_toml_file(&p).unwrap();
-    spec.intervals = 120;
+    spec.solver.intervals = 120;
     spec
 }
 
@@ -136,7 +136,7 @@ fn fig06a_walking_hugs_the_force_velocity_bound() {
         "{:?}",
         g.active_constraints
     );
-    let (v, d) = (spec.speed, spec.stride_length);
+    let (v, d) = (spec.speed, spec.stride_length());
     assert!(g.positive_work > v * v * d * d / 16.0 && g.positive_work < 3.0 * v * v * d * d / 16.0);
 }
 
@@ -219,7 +219,7 @@ fn fig09a_force_rate_bound_makes_double_support_optimal() {
         g.double_support_fraction
     );
     assert!(
-        g.peak_leg_force < 0.99 * spec.max_leg_force,
+        g.peak_leg_force < 0.99 * spec.constraints.max_leg_force,
         "peak {}",
         g.peak_leg_force
     );
@@ -246,7 +246,7 @@ fn fig09e_second_derivative_bound_gives_smooth_double_humped_force() {
         "ds {}",
         g.double_support_fraction
     );
-    assert!(g.peak_leg_force < 0.99 * spec.max_leg_force);
+    assert!(g.peak_leg_force < 0.99 * spec.constraints.max_leg_force);
     for leg in 0..2 {
         assert!(
             humps(&stance(&g, leg), 0.05) >= 2,
@@ -341,8 +341,8 @@ fn fig14_springy_running_is_work_free_and_fig16_fig17_respond_to_the_force_cost(
     let spec = preset("fig14_springy_work_free");
     let s14 = solve(&spec);
     // the springless telescoping biped at the same V and D (fig. 4d-like running)
-    let mut springless = ProblemSpec::new(spec.speed, spec.stride_length);
-    springless.intervals = 120;
+    let mut springless = ProblemSpec::new(spec.speed, spec.stride_length());
+    springless.solver.intervals = 120;
     springless.structure = StructureChoice::Fixed("s1 f s2 f".parse().unwrap());
     let w_springless = solve(&springless).gait.positive_work;
     assert!(
@@ -417,9 +417,9 @@ fn time_reversal_maps_the_optimum_for_g_of_v_onto_g_of_minus_v() {
     let mut costs = vec![];
     for g in ["(v-0.5)^2", "(v+0.5)^2"] {
         let mut spec = ProblemSpec::new(0.39, 1.38);
-        spec.intervals = 120;
-        spec.cost = "generalized".parse().unwrap();
-        spec.g = g.parse().unwrap();
+        spec.solver.intervals = 120;
+        spec.cost.expr = "generalized".parse().unwrap();
+        spec.cost.g = g.parse().unwrap();
         let sol = solve(&spec);
         costs.push((sol.gait.cost, sol.gait));
     }

@@ -280,10 +280,10 @@ fn check_valid(spec: &ProblemSpec) {
         !structures.is_empty() && structures.len() <= 6,
         "{structures:?}"
     );
-    if spec.symmetric {
+    if spec.constraints.symmetric {
         assert!(structures.iter().all(|s| s.half_stride_swap().is_some()));
     }
-    assert!(spec.period().is_finite() && spec.period() > 4.0 * spec.min_stance_time);
+    assert!(spec.period().is_finite() && spec.period() > 4.0 * spec.constraints.min_stance_time);
     let _ = spec.cost_model();
     let _ = spec.force_velocity_bounds();
     let _ = spec.effective_force_rate_max();

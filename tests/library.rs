@@ -21,7 +21,7 @@ const LAW: StrideLaw = StrideLaw::Power {
 /// default 3 starts (fewer reach worse local optima at some speeds).
 fn base() -> ProblemSpec {
     let mut s = ProblemSpec::new(0.3, 1.0);
-    s.intervals = 40;
+    s.solver.intervals = 40;
     s
 }
 
@@ -45,7 +45,7 @@ fn library() -> Arc<Library> {
 fn direct(v: f64) -> Solution {
     let mut s = base();
     s.speed = v;
-    s.stride_length = LAW.stride_length(v);
+    s.stride = gaitopt::spec::Stride::Fixed(LAW.stride_length(v));
     optimize(&s, &SearchOptions::default(), &|_| {}).unwrap()
 }
 
@@ -265,7 +265,7 @@ fn corrupt_truncated_and_stale_caches_are_rebuilt_with_a_warning() {
     let dir = common::scratch("library-cache");
     let path = dir.join("lib.json");
     let mut spec = base();
-    spec.intervals = 30;
+    spec.solver.intervals = 30;
     let speeds = [0.2, 0.25];
     let opts = SearchOptions::default();
     let load = |speeds: &[f64]| {
@@ -330,8 +330,8 @@ fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
     use gaitopt_sweep::{run, Plan};
     let dir = common::scratch("library-sweep");
     let mut spec = base();
-    spec.intervals = 30;
-    spec.stride_length = 1.2;
+    spec.solver.intervals = 30;
+    spec.stride = gaitopt::spec::Stride::Fixed(1.2);
     let plan = |field: &str, values: Vec<f64>| Plan {
         base: spec.clone(),
         grid: Grid {

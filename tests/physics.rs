@@ -41,11 +41,11 @@ fn single_stance(g: &Gait, leg: usize) -> Vec<(f64, f64, f64)> {
 #[test]
 fn fig4a_is_inverted_pendulum_walking_with_push_off_and_heel_strike_at_fmax() {
     let mut spec = ProblemSpec::default_case(); // V = 0.39, D = 1.36, F_max = 3
-    spec.intervals = 240;
+    spec.solver.intervals = 240;
     let sol = solve(&spec);
     let g = &sol.gait;
     assert_eq!(g.gait_class, GaitClass::Walk, "{:?}", g.phases);
-    let (v, d) = (spec.speed, spec.stride_length);
+    let (v, d) = (spec.speed, spec.stride_length());
     assert!(g.flight_fraction < 0.01, "flight {}", g.flight_fraction);
     assert!(
         g.double_support_fraction < 0.02,
@@ -58,7 +58,7 @@ fn fig4a_is_inverted_pendulum_walking_with_push_off_and_heel_strike_at_fmax() {
     // before the arc; re-extending it in mid-stance would cost extra positive
     // work. The arc radius therefore sits just below l_max − W⁻/(2 F_max)
     // (it tends to l_max as F_max → ∞, the impulsive limit).
-    let compression = g.negative_work / (2.0 * spec.max_leg_force);
+    let compression = g.negative_work / (2.0 * spec.constraints.max_leg_force);
     for leg in 0..2 {
         let st = single_stance(g, leg);
         let mid: Vec<_> = st.iter().filter(|q| q.0 > 0.2 && q.0 < 0.8).collect();
@@ -70,14 +70,15 @@ fn fig4a_is_inverted_pendulum_walking_with_push_off_and_heel_strike_at_fmax() {
             "leg {leg}: mid-stance length varies {lmin}..{lmax}"
         );
         assert!(
-            lmin >= spec.max_leg_length - 1.1 * compression && lmax <= spec.max_leg_length,
+            lmin >= spec.constraints.max_leg_length - 1.1 * compression
+                && lmax <= spec.constraints.max_leg_length,
             "leg {leg}: mid-stance length {lmin}..{lmax}, compression bound {compression}"
         );
         assert!(lmin > 0.99);
     }
     // push-off (end of a leg's stance) and heel-strike (start) reach F_max
     let s = &g.samples;
-    let fmax = spec.max_leg_force;
+    let fmax = spec.constraints.max_leg_force;
     let mut peaks = vec![];
     for (leg, f) in [&s.leg_force_1, &s.leg_force_2].into_iter().enumerate() {
         let kind = if leg == 0 {
@@ -122,7 +123,7 @@ fn fig4a_is_inverted_pendulum_walking_with_push_off_and_heel_strike_at_fmax() {
 #[test]
 fn fig4d_is_symmetric_running_at_fmax_within_20_percent_of_impulsive() {
     let mut spec = ProblemSpec::new(1.2, 2.8);
-    spec.intervals = 240;
+    spec.solver.intervals = 240;
     let sol = solve(&spec);
     let g = &sol.gait;
     assert_eq!(g.gait_class, GaitClass::Run, "{:?}", g.phases);
@@ -130,7 +131,7 @@ fn fig4d_is_symmetric_running_at_fmax_within_20_percent_of_impulsive() {
     assert!(g.flight_fraction > 0.3, "flight {}", g.flight_fraction);
     assert!(g.symmetric, "asymmetry {}", g.symmetry_error);
     let s = &g.samples;
-    let fmax = spec.max_leg_force;
+    let fmax = spec.constraints.max_leg_force;
     for (i, ph) in g.phases.iter().enumerate() {
         let f = match ph.kind {
             PhaseKind::Stance1 => &s.leg_force_1,
@@ -152,7 +153,7 @@ fn fig4d_is_symmetric_running_at_fmax_within_20_percent_of_impulsive() {
             );
         }
     }
-    let (v, d) = (spec.speed, spec.stride_length);
+    let (v, d) = (spec.speed, spec.stride_length());
     let impulsive = d * d / (16.0 * v * v);
     assert!(
         g.positive_work > impulsive && g.positive_work < 1.2 * impulsive,
@@ -200,8 +201,8 @@ fn grid_refinement_converges_and_resimulation_agrees() {
     for n in [120, 240, 480] {
         let mut spec = ProblemSpec::default_case();
         spec.structure = StructureChoice::Fixed(Structure::walking());
-        spec.intervals = n;
-        spec.starts = 1;
+        spec.solver.intervals = n;
+        spec.solver.starts = 1;
         let sol = solve(&spec);
         if n == 240 {
             let r = sol.resimulation;
@@ -223,8 +224,8 @@ fn grid_refinement_converges_and_resimulation_agrees() {
 #[test]
 fn carrying_body_weight_needs_fmax_above_one_half_so_fmax_04_is_infeasible() {
     let mut spec = ProblemSpec::default_case();
-    spec.max_leg_force = 0.4;
-    spec.intervals = 40;
+    spec.constraints.max_leg_force = 0.4;
+    spec.solver.intervals = 40;
     let r = optimize(&spec, &SearchOptions::default(), &|_| {});
     match r {
         Err(e) => assert_eq!(e.status(), "infeasible", "{e}"),
@@ -258,8 +259,8 @@ fn fig5_pendular_running_has_flight_and_long_stance() {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("config/cases/fig05_pendular_run.toml");
     let mut spec = ProblemSpec::from_toml_file(&p).unwrap();
-    spec.intervals = 120;
-    spec.starts = 3;
+    spec.solver.intervals = 120;
+    spec.solver.starts = 3;
     // every start to its end: the walking starts are compared below
     let sol = optimize(
         &spec,
@@ -299,8 +300,8 @@ fn pruning_dominated_starts_changes_no_winner() {
     // fig. 4a and fig. 8 (whose run and walk starts are dominated by the hop)
     for (v, d, cost) in [(0.39, 1.36, "work"), (2.0, 3.78, "force-power")] {
         let mut spec = ProblemSpec::new(v, d);
-        spec.cost = cost.parse().unwrap();
-        spec.intervals = 60;
+        spec.cost.expr = cost.parse().unwrap();
+        spec.solver.intervals = 60;
         let pruned = solve(&spec);
         let full = optimize(
             &spec,

@@ -21,8 +21,8 @@ mod common;
 fn fig11_one_start() -> ProblemSpec {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cases/fig11_kneed_walk.toml");
     let mut spec = ProblemSpec::from_toml_file(&p).unwrap();
-    spec.intervals = 120;
-    spec.starts = 1;
+    spec.solver.intervals = 120;
+    spec.solver.starts = 1;
     spec
 }
 

@@ -12,7 +12,7 @@ use gaitopt::transcription::{start_spec, transcribe, GaitNlp};
 
 fn spec(file: &str, intervals: usize) -> ProblemSpec {
     let mut s = ProblemSpec::from_toml_file(std::path::Path::new(file)).unwrap();
-    s.intervals = intervals;
+    s.solver.intervals = intervals;
     s.validate().unwrap();
     s
 }
@@ -54,7 +54,7 @@ fn cached_patterns_are_the_traversals_and_never_another_nlps() {
     // NLPs that differ in intervals, structure, leg model or an option
     // (pattern-changing or not) must miss and get their own pattern
     let mut lmin = run.clone();
-    lmin.min_leg_length = Some(0.5);
+    lmin.constraints.min_leg_length = Some(0.5);
     let springy = spec("config/cases/fig15_springy_walk.toml", 24);
     // (NLP, whether its pattern differs from the first's): l_min bounds the
     // existing leg-length rows, the pattern stays, but the key differs

@@ -24,8 +24,8 @@ fn solution() -> &'static Solution {
     static SOL: OnceLock<Solution> = OnceLock::new();
     SOL.get_or_init(|| {
         let mut spec = ProblemSpec::default_case();
-        spec.intervals = 20;
-        spec.starts = 1;
+        spec.solver.intervals = 20;
+        spec.solver.starts = 1;
         spec.structure = "s1 d s2 d".parse().unwrap();
         optimize(&spec, &SearchOptions::default(), &|_| {}).expect("fig. 4a solves")
     })

@@ -72,10 +72,10 @@ fn spring_mass_orbit_is_a_periodic_work_free_orbit_at_the_specs_speed_and_stride
     // peak force at mid-stance (leg vertical, body lowest) is the target
     let peak = k * (rest - o.mid_height);
     assert!(
-        (peak - SPRING_MASS_PEAK_FORCE_SHARE * spec.max_leg_force).abs() < 1e-9,
+        (peak - SPRING_MASS_PEAK_FORCE_SHARE * spec.constraints.max_leg_force).abs() < 1e-9,
         "peak force {peak}"
     );
-    assert!(rest <= spec.max_leg_length);
+    assert!(rest <= spec.constraints.max_leg_length);
     // touchdown at rest length: F = 0, the spring unloaded
     let td = o.touchdown;
     assert!((td[0].hypot(td[1]) - rest).abs() < 1e-9);
@@ -108,7 +108,7 @@ fn spring_mass_orbit_is_a_periodic_work_free_orbit_at_the_specs_speed_and_stride
     );
     let step_length = (lo[0] - td[0]) + lo[2] * flight;
     assert!(
-        (step_length - 0.5 * spec.stride_length).abs() < 1e-4,
+        (step_length - 0.5 * spec.stride_length()).abs() < 1e-4,
         "{step_length}"
     );
     // work-free: mechanical energy ½v² + y + ½k(L − l)² is conserved along
@@ -122,7 +122,7 @@ fn spring_mass_orbit_is_a_periodic_work_free_orbit_at_the_specs_speed_and_stride
     for s in &samples {
         assert!((energy(s) - e0).abs() < 1e-9, "{} vs {e0}", energy(s));
         // the leg is compressed throughout stance: F ≥ 0, below F_max
-        assert!(o.leg_force(s) <= spec.max_leg_force);
+        assert!(o.leg_force(s) <= spec.constraints.max_leg_force);
     }
 }
 
@@ -179,7 +179,7 @@ fn work_cost_floor_lies_below_every_converged_walk() {
     let walk = Structure::walking();
     let floor = objective_floor(&spec, &walk).expect("a walk has a floor");
     // (b1 + b2)/2 · ε per unit ground time, at least T of it
-    let expected = 0.5 * (spec.b1 + spec.b2) * spec.smoothing * spec.period();
+    let expected = 0.5 * (spec.cost.b1 + spec.cost.b2) * spec.cost.smoothing * spec.period();
     assert!((floor - expected).abs() < 1e-15);
     // a structure with a flight has no floor: its ground time can shrink
     assert!(objective_floor(&spec, &Structure::running()).is_none());
@@ -205,5 +205,7 @@ fn work_cost_floor_lies_below_every_converged_walk() {
     let free = ProblemSpec::from_toml_str("speed = 0.39\nstride_length = \"free\"\n", "free")
         .expect("valid");
     let f = objective_floor(&free, &walk).expect("floor");
-    assert!((f - 0.5 * (free.b1 + free.b2) * free.smoothing / free.speed).abs() < 1e-15);
+    assert!(
+        (f - 0.5 * (free.cost.b1 + free.cost.b2) * free.cost.smoothing / free.speed).abs() < 1e-15
+    );
 }

@@ -21,7 +21,7 @@ const INTERVALS: usize = 30;
 
 fn base() -> ProblemSpec {
     let mut s = ProblemSpec::new(1.0, 1.0);
-    s.intervals = INTERVALS;
+    s.solver.intervals = INTERVALS;
     s
 }
 
@@ -113,7 +113,7 @@ fn human_stride(v: f64) -> f64 {
 fn spec_at(v: f64) -> ProblemSpec {
     let mut s = base();
     s.speed = v;
-    s.stride_length = human_stride(v);
+    s.stride = gaitopt::spec::Stride::Fixed(human_stride(v));
     s
 }
 

@@ -19,8 +19,8 @@ use gaitopt_sweep::{self as sweep, Plan};
 
 fn base(intervals: usize, starts: usize) -> ProblemSpec {
     let mut s = ProblemSpec::new(1.0, 1.0);
-    s.intervals = intervals;
-    s.starts = starts;
+    s.solver.intervals = intervals;
+    s.solver.starts = starts;
     s
 }
 
@@ -103,7 +103,7 @@ fn continuation_and_cold_agree_on_a_small_map() {
 fn a_failed_warm_start_falls_back_to_the_structures_cold_starts() {
     let mut spec = base(20, 2);
     spec.speed = 0.4;
-    spec.stride_length = 1.0;
+    spec.stride = gaitopt::spec::Stride::Fixed(1.0);
     let structures = spec.structures();
     let opts = SearchOptions::default();
     let cold = solve_point(&spec, &structures, &opts);
@@ -173,7 +173,7 @@ fn speed_chain(speeds: &[f64], predictor: bool) -> Vec<(f64, u64, bool, bool)> {
     for (step, &v) in speeds.iter().enumerate() {
         let mut spec = base(20, 3);
         spec.speed = v;
-        spec.stride_length = 0.8;
+        spec.stride = gaitopt::spec::Stride::Fixed(0.8);
         let r = solve_point_at(&spec, &[v], &structures, prev.as_ref(), step, &cont, &opts);
         let row = &r.rows[0];
         assert!(row.cost.is_some(), "V = {v}: {row:?}");
@@ -230,7 +230,7 @@ fn triggered_nets_skip_structures_dominated_at_the_point() {
     // ~25 % above it (README, Sweeps), far beyond the 5 % margin
     let mut spec = base(20, 2);
     spec.speed = 0.45;
-    spec.stride_length = 3.0;
+    spec.stride = gaitopt::spec::Stride::Fixed(3.0);
     let structures = spec.structures();
     let opts = SearchOptions::default();
     let cold = solve_point(&spec, &structures, &opts);

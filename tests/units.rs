@@ -19,8 +19,8 @@ fn robot() -> Robot {
 /// A small springless telescoping walk (40 intervals, walking structure).
 fn walk_spec() -> ProblemSpec {
     let mut s = ProblemSpec::new(0.3, 1.0);
-    s.intervals = 40;
-    s.starts = 2;
+    s.solver.intervals = 40;
+    s.solver.starts = 2;
     s.structure = StructureChoice::Fixed(Structure::walking());
     s
 }
@@ -36,7 +36,7 @@ fn one_gait_library(base: &ProblemSpec, v: f64, d: f64) -> (Library, Solution) {
     .unwrap();
     let mut spec = base.clone();
     spec.speed = v;
-    spec.stride_length = d;
+    spec.stride = gaitopt::spec::Stride::Fixed(d);
     let sol = optimize(&spec, &SearchOptions::default(), &|_| {}).unwrap();
     (lib, sol)
 }
@@ -135,9 +135,9 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
         kind: ModelKind::Kneed,
         ..ModelSpec::default()
     };
-    base.cost = "force-power".parse().unwrap();
-    base.beta = 2.0;
-    base.intervals = 50;
+    base.cost.expr = "force-power".parse().unwrap();
+    base.cost.beta = 2.0;
+    base.solver.intervals = 50;
     let (v, d) = (0.39, 1.38);
     let (lib, sol) = one_gait_library(&base, v, d);
     assert!(lib.kneed());

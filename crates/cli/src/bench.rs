@@ -139,14 +139,14 @@ pub fn export(spec: &ProblemSpec, problem: &GaitNlp) -> ExportedProblem {
     ExportedProblem {
         structure: lay.structure.to_string(),
         speed: spec.speed,
-        stride_length: spec.stride_length,
+        stride_length: spec.stride_length(),
         period: lay.period,
-        max_leg_force: spec.max_leg_force,
-        max_leg_length: spec.max_leg_length,
-        min_stance_time: spec.min_stance_time,
-        smoothing: spec.smoothing,
-        b1: spec.b1,
-        b2: spec.b2,
+        max_leg_force: spec.constraints.max_leg_force,
+        max_leg_length: spec.constraints.max_leg_length,
+        min_stance_time: spec.constraints.min_stance_time,
+        smoothing: spec.cost.smoothing,
+        b1: spec.cost.b1,
+        b2: spec.cost.b2,
         phases: lay
             .phases
             .iter()
@@ -168,7 +168,7 @@ pub fn export(spec: &ProblemSpec, problem: &GaitNlp) -> ExportedProblem {
         x_u,
         g_l,
         g_u,
-        force_regularization: spec.force_regularization,
+        force_regularization: spec.cost.force_regularization,
         control_chains: problem.control_chains().to_vec(),
         f0: problem.objective(&problem.x0),
         g0,
@@ -319,7 +319,7 @@ pub fn run(args: BenchArgs) -> i32 {
         for case in selected.iter().filter(|c| c.casadi) {
             let (name, structure) = (case.name, &case.structure);
             let mut spec = case.spec.clone();
-            spec.intervals = args.intervals;
+            spec.solver.intervals = args.intervals;
             let problem = match transcribe(&spec, structure, start_spec_for(0, &spec, structure)) {
                 Ok(p) => p,
                 Err(e) => {
@@ -360,7 +360,7 @@ pub fn run(args: BenchArgs) -> i32 {
     for case in &selected {
         let (name, structure) = (case.name, &case.structure);
         let mut spec = case.spec.clone();
-        spec.intervals = args.intervals;
+        spec.solver.intervals = args.intervals;
         let per_start = if args.search_only { 0 } else { args.starts };
         for i in 0..per_start {
             let start = start_spec_for(i, &spec, structure);
@@ -373,7 +373,7 @@ pub fn run(args: BenchArgs) -> i32 {
             };
             // the spec's iteration limit, as the search uses it
             let mut opts = nlp::Options {
-                max_iter: spec.max_iterations,
+                max_iter: spec.solver.max_iterations,
                 verbose: args.verbose,
                 ..nlp::Options::default()
             };

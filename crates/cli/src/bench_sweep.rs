@@ -118,8 +118,8 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         }
     };
     let mut base = ProblemSpec::new(1.0, 1.0);
-    base.intervals = a.intervals;
-    base.starts = a.starts;
+    base.solver.intervals = a.intervals;
+    base.solver.starts = a.starts;
     let grid = Grid { axes };
     let warm = Continuation {
         enabled: true,

@@ -29,6 +29,7 @@ pub mod bench;
 pub mod bench_sweep;
 pub mod library;
 pub mod output;
+pub mod problem;
 pub mod reproduce;
 pub mod robot;
 pub mod shm;
@@ -38,8 +39,8 @@ pub mod viewer;
 
 use clap::{Args, Parser, Subcommand};
 use gaitopt::search::{optimize, ProgressEvent, SearchError, SearchOptions, Solution};
-use gaitopt::spec::{ProblemSpec, SpecError, StructureChoice};
 use indicatif::{ProgressBar, ProgressStyle};
+pub use problem::ProblemArgs;
 use std::path::PathBuf;
 
 /// Exit code for a bad flag, config file or spec value.
@@ -80,121 +81,6 @@ pub enum Command {
     Sweep(Box<sweep::SweepArgs>),
     /// Gait libraries over speed for a robot (build, cache, show).
     Library(Box<library::LibraryArgs>),
-}
-
-/// Problem flags shared by every command that poses a problem. Each overrides
-/// the same field of `--config`.
-#[derive(Debug, Args, Clone, Default)]
-pub struct ProblemArgs {
-    /// TOML problem spec (e.g. config/cases/fig04a_walk.toml). Flags override its fields.
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-    /// Leg model: telescoping, kneed, springy-telescoping, springy-kneed. [default: telescoping]
-    #[arg(long)]
-    pub model: Option<String>,
-    /// Series spring stiffness k of the springy models, in m·g/l (leg force per
-    /// unit compression; for springy-kneed, knee moment per radian). [default: 16]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "k")]
-    pub stiffness: Option<f64>,
-    /// ε of the knee-singularity regularisation (supplement §2.3). [default: 1e-6]
-    #[arg(long, allow_hyphen_values = true)]
-    pub knee_regularization: Option<f64>,
-    /// Cost: work, generalized, minetti-alexander, force-power, or a weighted
-    /// sum such as "0.9*work + 0.1*force-power". [default: work]
-    #[arg(long)]
-    pub cost: Option<String>,
-    /// Exponent β of the force-power cost ∫ F_m^β dt (on |M| for kneed legs). [default: 2]
-    #[arg(long, allow_hyphen_values = true)]
-    pub beta: Option<f64>,
-    /// g(v) of the generalized cost ∫ F_m g(v_m) dt: "v^2", "(v-0.5)^2", a
-    /// polynomial like "0.1 + v^2", or "minetti-alexander". [default: v^2]
-    #[arg(long)]
-    pub g: Option<String>,
-    /// Constant added to g (a linear force cost), per unit force. [default: 0]
-    #[arg(long, allow_hyphen_values = true)]
-    pub g_constant: Option<f64>,
-    /// Muscle isometric force F0 (body weights; knee moment for kneed legs). [no default]
-    #[arg(long, allow_hyphen_values = true)]
-    pub f0: Option<f64>,
-    /// Muscle maximum shortening velocity v_max (√(g l); rad·√(g/l) for kneed legs). [no default]
-    #[arg(long, allow_hyphen_values = true)]
-    pub vmax: Option<f64>,
-    /// Hill curvature G of the Minetti–Alexander muscle. [default: 4]
-    #[arg(long, allow_hyphen_values = true)]
-    pub curvature: Option<f64>,
-    /// Force–velocity bound: linear (F_m ≤ F0 (1 − v_m/v_max); eq. 8.1 for the
-    /// knee) or minetti-alexander. Needs --f0 and --vmax. [default: none]
-    #[arg(long)]
-    pub force_velocity: Option<String>,
-    /// Bound on the knee moment |M| (kneed models), body weight × leg length. [default: none]
-    #[arg(long, allow_hyphen_values = true)]
-    pub max_knee_moment: Option<f64>,
-    /// Minimum leg length l_min during stance, leg lengths. [default: none]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "min-leg-length")]
-    pub lmin: Option<f64>,
-    /// Force-rate bound |Ḟ| ≤ r, body weights per √(l/g); forces then start and
-    /// end each stance at 0. [default: none; 20 for springy models]
-    #[arg(long, allow_hyphen_values = true)]
-    pub force_rate_max: Option<f64>,
-    /// Second-derivative bound |F̈| ≤ q, body weights per (l/g). [default: none]
-    #[arg(long, allow_hyphen_values = true)]
-    pub force_accel_max: Option<f64>,
-    /// Impose left–right symmetry (stance 2 = stance 1 shifted by D/2).
-    #[arg(long)]
-    pub symmetric: bool,
-    /// Average speed V in √(g·l), in (0, 10]. [default: 0.39 without --config]
-    #[arg(long, allow_hyphen_values = true)]
-    pub speed: Option<f64>,
-    /// Stride length D in leg lengths, in (0, 10]; or `free`: D is optimised
-    /// at the given speed (in [--stride-min, --stride-max]) and the cost of
-    /// transport (cost / D) is minimised. [default: 1.36 without --config]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length")]
-    pub stride: Option<String>,
-    /// Lower bound of a free stride length (--stride free), leg lengths. [default: 0.2]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length-min")]
-    pub stride_min: Option<f64>,
-    /// Upper bound of a free stride length (--stride free), leg lengths. [default: 4]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length-max")]
-    pub stride_max: Option<f64>,
-    /// Maximum leg force F_max in body weights, in (0, 100]. [default: 3]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "max-leg-force")]
-    pub fmax: Option<f64>,
-    /// Maximum leg length l_max in leg lengths, in [0.5, 1]. [default: 1]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "max-leg-length")]
-    pub lmax: Option<f64>,
-    /// Gait structure: auto, or a primary structure such as "s1 d s2 d". [default: auto]
-    #[arg(long)]
-    pub structure: Option<String>,
-    /// Collocation intervals per single-stance phase, in [4, 2000]. [default: 240]
-    #[arg(long)]
-    pub intervals: Option<usize>,
-    /// Collocation intervals per double-stance phase. [default: max(4, intervals/4)]
-    #[arg(long)]
-    pub double_intervals: Option<usize>,
-    /// Starts per structure, in [1, 256]. [default: 3]
-    #[arg(long)]
-    pub starts: Option<usize>,
-    /// Seed for the perturbed starts beyond the first three. [default: 0]
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Smoothing ε of [P]± (dimensionless power), in (0, 1]. [default: 0.01]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "epsilon")]
-    pub smoothing: Option<f64>,
-    /// Inverse efficiency of positive work, ≥ 0. [default: 1]
-    #[arg(long, allow_hyphen_values = true)]
-    pub b1: Option<f64>,
-    /// Inverse efficiency of negative work, ≥ 0. [default: 1]
-    #[arg(long, allow_hyphen_values = true)]
-    pub b2: Option<f64>,
-    /// Shortest single stance ε_t in √(l/g). [default: 0.01]
-    #[arg(long, allow_hyphen_values = true)]
-    pub min_stance_time: Option<f64>,
-    /// Interior-point iteration limit per start. [default: 3000]
-    #[arg(long)]
-    pub max_iter: Option<usize>,
-    /// Wall-time limit per start, seconds. [default: none]
-    #[arg(long, allow_hyphen_values = true, value_name = "SECS")]
-    pub time_limit: Option<f64>,
 }
 
 /// `gaitopt solve`.
@@ -247,184 +133,6 @@ pub struct SolveArgs {
         requires = "publish_shm"
     )]
     pub linger: Option<f64>,
-}
-
-fn bad(field: &'static str, value: &str, allowed: &str) -> SpecError {
-    SpecError::Invalid {
-        field,
-        value: value.to_string(),
-        allowed: allowed.to_string(),
-    }
-}
-
-impl ProblemArgs {
-    /// The spec these flags describe: `--config` (or the built-in default
-    /// case) with every given flag applied, validated.
-    pub fn to_spec(&self) -> Result<ProblemSpec, SpecError> {
-        self.to_spec_with_warnings().map(|(s, _)| s)
-    }
-
-    /// As [`ProblemArgs::to_spec`], with the warnings to print: flags and
-    /// config fields that have no effect, and what the flags dropped.
-    ///
-    /// A preset's `[meta]` (its name, figure and claim) survives only if the
-    /// flags leave its problem unchanged: solver settings
-    /// ([`gaitopt::spec::SOLVER_SETTINGS`]) may change, anything else drops it.
-    pub fn to_spec_with_warnings(&self) -> Result<(ProblemSpec, Vec<String>), SpecError> {
-        let mut s = match &self.config {
-            Some(p) => ProblemSpec::from_toml_file(p)?,
-            None => ProblemSpec::default_case(),
-        };
-        let base = s.clone();
-        let mut warnings = Vec::new();
-        if let Some(m) = &self.model {
-            use gaitopt::model::ModelKind;
-            let kind = ModelKind::parse(m).ok_or_else(|| {
-                bad(
-                    "model",
-                    m,
-                    "must be one of: telescoping, kneed, springy-telescoping, springy-kneed",
-                )
-            })?;
-            // a spring or knee setting of the config that the new leg lacks
-            // is dropped, loudly; the same setting given as a flag is an error
-            let springy = matches!(
-                kind,
-                ModelKind::SpringyTelescoping | ModelKind::SpringyKneed
-            );
-            let kneed = matches!(kind, ModelKind::Kneed | ModelKind::SpringyKneed);
-            if !springy && self.stiffness.is_none() {
-                if let Some(k) = s.model.stiffness.take() {
-                    warnings.push(format!(
-                        "`--model {kind}` drops the config's `model.stiffness` = {k} (a {kind} leg has no spring)"
-                    ));
-                }
-            }
-            if !kneed && self.knee_regularization.is_none() {
-                if let Some(e) = s.model.knee_regularization.take() {
-                    warnings.push(format!(
-                        "`--model {kind}` drops the config's `model.knee_regularization` = {e} (a {kind} leg has no knee)"
-                    ));
-                }
-            }
-            s.model.kind = kind;
-        }
-        if let Some(c) = &self.cost {
-            s.cost = c.parse().map_err(|e: String| bad("cost", c, &e))?;
-        }
-        if let Some(g) = &self.g {
-            s.g = g.parse().map_err(|e: String| bad("g", g, &e))?;
-        }
-        if let Some(fv) = &self.force_velocity {
-            s.force_velocity = Some(match fv.as_str() {
-                "linear" => gaitopt::spec::ForceVelocityKind::Linear,
-                "minetti-alexander" => gaitopt::spec::ForceVelocityKind::MinettiAlexander,
-                _ => {
-                    return Err(bad(
-                        "force_velocity",
-                        fv,
-                        "must be linear or minetti-alexander",
-                    ))
-                }
-            });
-        }
-        if self.stiffness.is_some() {
-            s.model.stiffness = self.stiffness;
-        }
-        if self.knee_regularization.is_some() {
-            s.model.knee_regularization = self.knee_regularization;
-        }
-        macro_rules! set_opt {
-            ($flag:ident, $field:ident) => {
-                if self.$flag.is_some() {
-                    s.$field = self.$flag;
-                }
-            };
-        }
-        set_opt!(f0, f0);
-        set_opt!(vmax, vmax);
-        set_opt!(max_knee_moment, max_knee_moment);
-        set_opt!(lmin, min_leg_length);
-        set_opt!(force_rate_max, force_rate_max);
-        set_opt!(force_accel_max, force_accel_max);
-        if self.symmetric {
-            s.symmetric = true;
-        }
-        macro_rules! set {
-            ($flag:ident, $field:ident) => {
-                if let Some(v) = self.$flag {
-                    s.$field = v;
-                }
-            };
-        }
-        set!(speed, speed);
-        if let Some(d) = &self.stride {
-            if d.trim() == "free" {
-                s.free_stride = true;
-            } else {
-                s.free_stride = false;
-                s.stride_length = d.trim().parse::<f64>().map_err(|_| {
-                    bad(
-                        "stride_length",
-                        d,
-                        "must be a number in (0, 10] (leg lengths) or `free`",
-                    )
-                })?;
-            }
-        }
-        set_opt!(stride_min, stride_length_min);
-        set_opt!(stride_max, stride_length_max);
-        if s.free_stride {
-            // the initial D follows the final speed and bounds
-            s.stride_length = s.initial_stride_length();
-        }
-        set!(fmax, max_leg_force);
-        set!(lmax, max_leg_length);
-        set!(intervals, intervals);
-        set!(starts, starts);
-        set!(seed, seed);
-        set!(smoothing, smoothing);
-        set!(b1, b1);
-        set!(b2, b2);
-        set!(min_stance_time, min_stance_time);
-        set!(max_iter, max_iterations);
-        set!(beta, beta);
-        set!(g_constant, g_constant);
-        set!(curvature, curvature);
-        if let Some(d) = self.double_intervals {
-            s.double_intervals = Some(d);
-        }
-        if let Some(t) = self.time_limit {
-            s.time_limit_s = Some(t);
-        }
-        if let Some(st) = &self.structure {
-            s.structure = st
-                .parse::<StructureChoice>()
-                .map_err(|e| bad("structure", st, &e))?;
-        }
-        s.validate()?;
-        if s.meta.is_some() && !s.same_problem(&base) {
-            s.meta = None;
-        }
-        let explicit: Vec<&str> = [
-            ("beta", self.beta.is_some()),
-            ("g", self.g.is_some()),
-            ("g_constant", self.g_constant.is_some()),
-            ("b1", self.b1.is_some()),
-            ("b2", self.b2.is_some()),
-            ("smoothing", self.smoothing.is_some()),
-            ("f0", self.f0.is_some()),
-            ("vmax", self.vmax.is_some()),
-            ("curvature", self.curvature.is_some()),
-            ("double_intervals", self.double_intervals.is_some()),
-        ]
-        .into_iter()
-        .filter(|(_, given)| *given)
-        .map(|(f, _)| f)
-        .collect();
-        warnings.extend(s.warnings(&explicit));
-        Ok((s, warnings))
-    }
 }
 
 /// Run the CLI; returns the process exit code.
@@ -500,8 +208,8 @@ fn solve(args: SolveArgs) -> i32 {
     tracing::info!(
         "solving {} structure(s) × {} start(s) at {} intervals per stance",
         spec.structures().len(),
-        spec.starts,
-        spec.intervals
+        spec.solver.starts,
+        spec.solver.intervals
     );
     let opts = SearchOptions {
         threads: args.threads,
@@ -569,7 +277,7 @@ fn solve(args: SolveArgs) -> i32 {
         .as_ref()
         .map(|m| m.name.clone())
         .filter(|n| !n.is_empty())
-        .unwrap_or_else(|| format!("V = {}, D = {}", spec.speed, spec.stride_length));
+        .unwrap_or_else(|| format!("V = {}, D = {}", spec.speed, spec.stride_length()));
     for (path, kind) in outputs {
         let r = match kind {
             0 => output::write_json_units(&sol, robot.as_ref(), &path),

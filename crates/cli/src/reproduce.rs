@@ -213,10 +213,10 @@ fn run_inner(args: &ReproduceArgs) -> Result<i32> {
     let mut cases = selected;
     for c in cases.iter_mut() {
         if let Some(n) = args.intervals {
-            c.spec.intervals = n;
+            c.spec.solver.intervals = n;
         }
         if let Some(k) = args.starts {
-            c.spec.starts = k;
+            c.spec.solver.starts = k;
         }
         c.spec.validate()?;
     }

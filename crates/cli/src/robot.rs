@@ -180,7 +180,7 @@ impl RobotArgs {
                     value: d,
                 });
             }
-            spec.stride_length = r.length_to_nondim(d);
+            spec.stride = gaitopt::spec::Stride::Fixed(r.length_to_nondim(d));
         }
         spec.validate()?;
         if spec.meta.is_some() && !spec.same_problem(&before) {

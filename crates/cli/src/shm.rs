@@ -31,7 +31,7 @@ pub fn predicted_sample_count(structure: &Structure, spec: &ProblemSpec) -> usiz
         .map(|k| match k {
             PhaseKind::Flight => 17,
             PhaseKind::Double => spec.double_stance_intervals() + 1,
-            _ => spec.intervals + 1,
+            _ => spec.solver.intervals + 1,
         })
         .sum()
 }

@@ -8,7 +8,7 @@ use gaitopt::spec::ProblemSpec;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // V = 0.39, D = 1.36, F_max = 3, work cost, springless telescoping legs
     let mut spec = ProblemSpec::new(0.39, 1.36);
-    spec.intervals = 120;
+    spec.solver.intervals = 120;
     let progress = |e: &ProgressEvent| {
         if let ProgressEvent::StartFinished {
             finished, total, ..

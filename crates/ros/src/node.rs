@@ -528,8 +528,8 @@ impl Shared {
         info!(
             "solving: {} structure(s) × {} start(s), {} intervals",
             spec.structures().len(),
-            spec.starts,
-            spec.intervals
+            spec.solver.starts,
+            spec.solver.intervals
         );
         let t0 = Instant::now();
         let limit = self.params.time_limit();

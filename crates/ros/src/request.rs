@@ -13,7 +13,7 @@ use super::msgs::{
 };
 use super::params::NodeParams;
 use gaitopt::search::Solution;
-use gaitopt::spec::{ProblemSpec, SpecError};
+use gaitopt::spec::{ProblemSpec, SpecError, SpecPatch};
 
 /// Why a request cannot be solved as asked.
 #[derive(Debug, thiserror::Error)]
@@ -155,7 +155,7 @@ pub fn apply_limits(params: &NodeParams, spec: &mut ProblemSpec) -> Result<(), R
     };
     over(
         "intervals",
-        spec.intervals,
+        spec.solver.intervals,
         params.max_intervals,
         "max_intervals",
     )?;
@@ -165,27 +165,36 @@ pub fn apply_limits(params: &NodeParams, spec: &mut ProblemSpec) -> Result<(), R
         params.max_intervals,
         "max_intervals",
     )?;
-    over("starts", spec.starts, params.max_starts, "max_starts")?;
-    let jobs = spec.structures().len().saturating_mul(spec.starts);
+    over(
+        "starts",
+        spec.solver.starts,
+        params.max_starts,
+        "max_starts",
+    )?;
+    let jobs = spec.structures().len().saturating_mul(spec.solver.starts);
     over("structures × starts", jobs, params.max_jobs, "max_jobs")?;
     Ok(())
 }
 
-/// The spec that `req` asks for on a node with parameters `params`.
+/// The spec that `req` asks for on a node with parameters `params`: the
+/// node's default problem, then the request's set typed fields, then its
+/// `options` table, each field set through a [`SpecPatch`].
 pub fn build_spec(
     params: &NodeParams,
     req: &OptimizeGaitRequest,
 ) -> Result<ProblemSpec, RequestError> {
     check_size(params, req)?;
-    let mut t = params.default_problem_table();
-    let mut set_str = |k: &str, v: &str| {
+    let base = params.default_problem_table();
+    let mut patch = SpecPatch::new();
+    for (k, v) in [
+        ("model", &req.model),
+        ("cost", &req.cost),
+        ("structure", &req.structure),
+    ] {
         if !v.trim().is_empty() {
-            t.insert(k.into(), v.trim().to_string().into());
+            patch.set(k, v.trim())?;
         }
-    };
-    set_str("model", &req.model);
-    set_str("cost", &req.cost);
-    set_str("structure", &req.structure);
+    }
     // 0 is "unset"; anything else (NaN and negatives included) is used and validated
     for (k, v) in [
         ("speed", req.speed),
@@ -193,12 +202,12 @@ pub fn build_spec(
         ("max_leg_force", req.max_leg_force),
     ] {
         if v != 0.0 {
-            t.insert(k.into(), v.into());
+            patch.set(k, v)?;
         }
     }
     for (k, v) in [("intervals", req.intervals), ("starts", req.starts)] {
         if v != 0 {
-            t.insert(k.into(), i64::from(v).into());
+            patch.set(k, i64::from(v))?;
         }
     }
     if req.seed != 0 {
@@ -207,19 +216,18 @@ pub fn build_spec(
             value: req.seed.to_string(),
             allowed: format!("must be at most {}", i64::MAX),
         })?;
-        t.insert("seed".into(), s.into());
+        patch.set("seed", s)?;
     }
     if !req.options.trim().is_empty() {
         let opts: toml::Table = req
             .options
             .parse()
             .map_err(|e: toml::de::Error| RequestError::Options(one_line(&e.to_string())))?;
-        for (k, v) in opts {
-            t.insert(k, v);
-        }
+        patch.set_all(opts)?;
     }
+    let given: Vec<&str> = patch.fields().collect();
     for (k, what) in [("speed", "V"), ("stride_length", "D")] {
-        if !t.contains_key(k) {
+        if !base.contains_key(k) && !given.contains(&k) {
             return Err(RequestError::Field {
                 field: if k == "speed" { "speed" } else { "stride_length" },
                 value: "0 (unset)".into(),
@@ -229,10 +237,10 @@ pub fn build_spec(
             });
         }
     }
-    let spec: ProblemSpec = toml::Value::Table(t)
-        .try_into()
-        .map_err(|e: toml::de::Error| RequestError::Spec(one_line(&e.to_string())))?;
-    let mut spec = spec;
+    let mut spec = patch.apply_to_table(base, "request").map_err(|e| match e {
+        SpecError::Parse { message, .. } => RequestError::Spec(one_line(&message)),
+        other => RequestError::Invalid(other),
+    })?;
     spec.validate()?;
     apply_limits(params, &mut spec)?;
     Ok(spec)
@@ -443,11 +451,11 @@ mod tests {
         r.starts = 2;
         r.options = "b1 = 3\nintervals = 50".into();
         let s = build_spec(&p, &r).unwrap();
-        assert_eq!(s.intervals, 50); // options beat typed fields and defaults
-        assert_eq!(s.starts, 2);
-        assert_eq!((s.b1, s.b2, s.smoothing), (3.0, 2.0, 0.005));
+        assert_eq!(s.solver.intervals, 50); // options beat typed fields and defaults
+        assert_eq!(s.solver.starts, 2);
+        assert_eq!((s.cost.b1, s.cost.b2, s.cost.smoothing), (3.0, 2.0, 0.005));
         assert_eq!(s.structure, "s1 d s2 d".parse().unwrap());
-        assert_eq!(s.max_leg_force, 3.0);
+        assert_eq!(s.constraints.max_leg_force, 3.0);
     }
 
     #[test]
@@ -461,7 +469,7 @@ mod tests {
         let s = build_spec(&p, &r).unwrap();
         assert_eq!(s.model.kind, ModelKind::Kneed);
         assert_eq!(
-            s.cost.terms,
+            s.cost.expr.terms,
             vec![(0.9, TermKind::Work), (0.1, TermKind::ForcePower)]
         );
         // a table model through `options` replaces the typed string
@@ -649,7 +657,7 @@ mod tests {
         };
         let s = build_spec(&p, &r).unwrap();
         assert_eq!(s.auto_structures.len(), 1);
-        assert_eq!(s.structures().len() * s.starts, 4);
+        assert_eq!(s.structures().len() * s.solver.starts, 4);
         // at the limits: accepted
         let s = build_spec(
             &p,
@@ -661,7 +669,7 @@ mod tests {
             },
         )
         .unwrap();
-        assert_eq!((s.intervals, s.starts), (300, 4));
+        assert_eq!((s.solver.intervals, s.solver.starts), (300, 4));
     }
 
     #[test]
@@ -882,10 +890,10 @@ mod tests {
         fn check_one(p: &NodeParams, r: &OptimizeGaitRequest) -> Result<(), TestCaseError> {
             match build_spec(p, r) {
                 Ok(s) => {
-                    prop_assert!(s.intervals <= p.max_intervals as usize);
+                    prop_assert!(s.solver.intervals <= p.max_intervals as usize);
                     prop_assert!(s.double_stance_intervals() <= p.max_intervals as usize);
-                    prop_assert!(s.starts <= p.max_starts as usize);
-                    prop_assert!(s.structures().len() * s.starts <= p.max_jobs as usize);
+                    prop_assert!(s.solver.starts <= p.max_starts as usize);
+                    prop_assert!(s.structures().len() * s.solver.starts <= p.max_jobs as usize);
                     prop_assert!(s.validate().is_ok());
                 }
                 Err(e) => {

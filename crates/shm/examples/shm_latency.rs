@@ -44,8 +44,8 @@ fn main() {
         std::process::exit(2);
     }
     let mut spec = ProblemSpec::default_case();
-    spec.intervals = args.intervals;
-    spec.starts = 1;
+    spec.solver.intervals = args.intervals;
+    spec.solver.starts = 1;
     spec.structure = "s1 d s2 d".parse().expect("valid structure");
     let sol = match optimize(&spec, &SearchOptions::default(), &|_| {}) {
         Ok(s) => s,

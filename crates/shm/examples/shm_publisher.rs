@@ -33,8 +33,8 @@ fn main() {
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let args = Args::parse();
     let mut spec = ProblemSpec::default_case();
-    spec.intervals = args.intervals;
-    spec.starts = 1;
+    spec.solver.intervals = args.intervals;
+    spec.solver.starts = 1;
     spec.structure = "s1 d s2 d".parse().expect("valid structure");
     let sol = match optimize(&spec, &SearchOptions::default(), &|_| {}) {
         Ok(s) => s,

@@ -1,11 +1,10 @@
-//! Grid axes over numeric [`ProblemSpec`] fields and setting a field through
-//! serde (so every numeric field works, and an unknown or non-numeric one is
-//! an error naming it).
+//! Grid axes over numeric [`ProblemSpec`] fields, and setting a field at a
+//! grid point.
 
 use super::SweepError;
-use gaitopt::spec::ProblemSpec;
+use gaitopt::spec::wire::canonical;
+use gaitopt::spec::{ProblemSpec, SpecPatch};
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
 /// Longest accepted axis.
 pub const MAX_AXIS_POINTS: usize = 100_000;
@@ -171,52 +170,23 @@ pub fn from_toml(field: &str, v: &toml::Value) -> Result<Axis, SweepError> {
     })
 }
 
-/// Spec fields that live in the `model` table.
-const MODEL_FIELDS: [&str; 2] = ["stiffness", "knee_regularization"];
-
-/// The canonical key of a field name (a few aliases as in TOML/CLI).
-fn canonical(field: &str) -> &str {
-    match field {
-        "stride" | "D" => "stride_length",
-        "V" => "speed",
-        "F_max" | "fmax" => "max_leg_force",
-        "l_max" | "lmax" => "max_leg_length",
-        "lmin" => "min_leg_length",
-        "epsilon" => "smoothing",
-        "k" | "model.stiffness" => "stiffness",
-        "model.knee_regularization" => "knee_regularization",
-        f => f,
-    }
-}
-
-/// `base` with `field` set to `value`, through serde: the spec is serialized
-/// to JSON, the key set, deserialized and validated. Integral values are
-/// written as integers so integer fields (`intervals`, `starts`, …) work.
+/// `base` with `field` set to `value` through a [`SpecPatch`] (so every
+/// numeric field works, with its aliases, and an unknown or non-numeric one
+/// is an error naming it). Integral values are written as integers so
+/// integer fields (`intervals`, `starts`, …) work.
 pub fn set_field(base: &ProblemSpec, field: &str, value: f64) -> Result<ProblemSpec, SweepError> {
     let key = canonical(field);
-    let mut doc = serde_json::to_value(base).map_err(|e| err(field, e.to_string()))?;
-    let num = if value.fract() == 0.0 && value.abs() < 9e15 {
-        Value::from(value as i64)
-    } else {
-        serde_json::Number::from_f64(value)
-            .map(Value::Number)
-            .ok_or_else(|| err(field, format!("{value} is not finite")))?
+    let table = base.to_table();
+    let current = match key.strip_prefix("model.") {
+        Some(k) => table
+            .get("model")
+            .and_then(|m| m.as_table())
+            .and_then(|m| m.get(k)),
+        None => table.get(key),
     };
-    let obj = doc
-        .as_object_mut()
-        .ok_or_else(|| err(field, "spec is not a table"))?;
-    let target = if MODEL_FIELDS.contains(&key) {
-        let m = obj
-            .get_mut("model")
-            .and_then(|m| m.as_object_mut())
-            .ok_or_else(|| err(field, "model is not a table"))?;
-        m
-    } else {
-        obj
-    };
-    match target.get(key) {
-        Some(Value::Number(_)) | Some(Value::Null) | None => {}
-        Some(Value::String(s)) if key == "stride_length" && s == "free" => {
+    match current {
+        Some(toml::Value::Integer(_)) | Some(toml::Value::Float(_)) | None => {}
+        Some(toml::Value::String(s)) if key == "stride_length" && s == "free" => {
             return Err(err(
                 field,
                 "is free (stride_length = \"free\": the solver chooses D at each point); an axis over it contradicts that: fix stride_length, or sweep stride_length_min/stride_length_max",
@@ -224,9 +194,9 @@ pub fn set_field(base: &ProblemSpec, field: &str, value: f64) -> Result<ProblemS
         }
         Some(other) => {
             let kind = match other {
-                Value::Bool(_) => "a boolean",
-                Value::String(_) => "a string",
-                Value::Array(_) => "a list",
+                toml::Value::Boolean(_) => "a boolean",
+                toml::Value::String(_) => "a string",
+                toml::Value::Array(_) => "a list",
                 _ => "a table",
             };
             return Err(err(
@@ -235,19 +205,24 @@ pub fn set_field(base: &ProblemSpec, field: &str, value: f64) -> Result<ProblemS
             ));
         }
     }
-    target.insert(key.to_string(), num);
-    let spec: ProblemSpec = serde_json::from_value(doc).map_err(|e| {
-        let m = e.to_string();
-        if m.contains("unknown field") {
-            err(field, "unknown spec field")
-        } else {
-            err(field, format!("cannot take {value}: {m}"))
-        }
-    })?;
-    use gaitopt::model::ModelKind as K;
+    if !value.is_finite() {
+        return Err(err(field, format!("{value} is not finite")));
+    }
+    let num = if value.fract() == 0.0 && value.abs() < 9e15 {
+        toml::Value::Integer(value as i64)
+    } else {
+        toml::Value::Float(value)
+    };
+    let mut patch = SpecPatch::new();
+    patch
+        .set(key, num)
+        .map_err(|_| err(field, "unknown spec field"))?;
+    let spec = patch
+        .apply(base)
+        .map_err(|e| err(field, format!("cannot take {value}: {e}")))?;
     let used = match key {
-        "stiffness" => matches!(spec.model.kind, K::SpringyTelescoping | K::SpringyKneed),
-        "knee_regularization" => matches!(spec.model.kind, K::Kneed | K::SpringyKneed),
+        "model.stiffness" => spec.model.kind.is_springy(),
+        "model.knee_regularization" => spec.model.kind.is_kneed(),
         _ => true,
     };
     if !used {
@@ -363,8 +338,11 @@ mod tests {
     fn fields_set_through_serde() {
         let b = ProblemSpec::default_case();
         assert_eq!(set_field(&b, "speed", 0.7).unwrap().speed, 0.7);
-        assert_eq!(set_field(&b, "intervals", 30.0).unwrap().intervals, 30);
-        assert_eq!(set_field(&b, "f0", 2.0).unwrap().f0, Some(2.0));
+        assert_eq!(
+            set_field(&b, "intervals", 30.0).unwrap().solver.intervals,
+            30
+        );
+        assert_eq!(set_field(&b, "f0", 2.0).unwrap().muscle.f0, Some(2.0));
         let mut springy = b.clone();
         springy.model.kind = gaitopt::model::ModelKind::SpringyTelescoping;
         assert_eq!(

@@ -5,7 +5,7 @@
 //! previous point's solution of the same structure.
 
 use gaitopt::gait::structure::Structure;
-use gaitopt::search::{optimize_against, optimize_seeded, SearchError, SearchOptions, Solution};
+use gaitopt::search::{Search, SearchError, SearchOptions, Solution};
 use gaitopt::spec::{ProblemSpec, StructureChoice};
 use gaitopt::transcription::warm::warm_point;
 use gaitopt::transcription::Seed;
@@ -504,13 +504,19 @@ pub fn solve_point_at(
     let cold = |i: usize, incumbent: Option<&Solution>| {
         let s = spec_of(i);
         let inc = incumbent.map(|b| b.gait.objective);
-        timed(&|| optimize_against(&s, opts, &[], s.starts, inc, &|_| {}))
+        timed(&|| Search::new(&s).options(opts).incumbent(inc).run())
     };
     // the warm start, with the cold starts when `net`
     let warm = |i: usize, seed: &Seed, net: bool| {
         let s = spec_of(i);
-        let cold_starts = if net { s.starts } else { 0 };
-        timed(&|| optimize_seeded(&s, opts, std::slice::from_ref(seed), cold_starts, &|_| {}))
+        let cold_starts = if net { s.solver.starts } else { 0 };
+        timed(&|| {
+            Search::new(&s)
+                .options(opts)
+                .warm(std::slice::from_ref(seed))
+                .cold_starts(cold_starts)
+                .run()
+        })
     };
     let warm_start = |r: &Result<Solution, SearchError>| {
         r.as_ref()

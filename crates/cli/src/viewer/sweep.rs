@@ -317,7 +317,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
             })
         })
         .unwrap_or_else(|| "?".into());
-    let cost = serde_json::to_value(&base.cost)
+    let cost = serde_json::to_value(&base.cost.expr)
         .ok()
         .map(|c| match c {
             serde_json::Value::String(s) => s,
@@ -335,7 +335,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
         dir: dir.display().to_string(),
         model,
         cost,
-        intervals: base.intervals,
+        intervals: base.solver.intervals,
         structures: man.structures.clone(),
         shard: man
             .shard
@@ -358,12 +358,10 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
         plane: st.plane(),
         curve_axis: (st.varied.len() == 1).then(|| st.varied[0]),
         free_stride: st.table.has_stride,
-        stride_bounds: st.table.has_stride.then(|| {
-            (
-                base.stride_length_min.unwrap_or(f64::NAN),
-                base.stride_length_max.unwrap_or(f64::NAN),
-            )
-        }),
+        stride_bounds: st
+            .table
+            .has_stride
+            .then(|| base.stride.bounds().unwrap_or((f64::NAN, f64::NAN))),
         classes: CLASSES
             .iter()
             .map(|(name, description)| ClassInfo {

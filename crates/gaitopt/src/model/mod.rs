@@ -52,6 +52,19 @@ impl ModelKind {
     pub fn parse(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.name() == s.trim())
     }
+
+    /// Whether the leg has a series spring (and so a stiffness).
+    pub fn is_springy(self) -> bool {
+        matches!(
+            self,
+            ModelKind::SpringyTelescoping | ModelKind::SpringyKneed
+        )
+    }
+
+    /// Whether the leg has a knee (and so a knee regularisation and moment).
+    pub fn is_kneed(self) -> bool {
+        matches!(self, ModelKind::Kneed | ModelKind::SpringyKneed)
+    }
 }
 
 impl fmt::Display for ModelKind {

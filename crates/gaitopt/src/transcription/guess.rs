@@ -73,7 +73,7 @@ pub fn start_spec(index: usize, seed: u64) -> StartSpec {
 /// (figs. 15 and 18's `s1 d s2 d` took 188 and 172 iterations from the
 /// mapped orbit, 100 and 54 from the bouncing family).
 pub fn start_spec_for(index: usize, spec: &ProblemSpec, structure: &Structure) -> StartSpec {
-    let s = start_spec(index, spec.seed);
+    let s = start_spec(index, spec.solver.seed);
     let flight = structure.phases().contains(&PhaseKind::Flight);
     if s.kind == GuessKind::Bouncing
         && s.perturbation.is_none()
@@ -103,17 +103,17 @@ pub fn spring_mass_orbit(spec: &ProblemSpec) -> Option<Result<slip::SlipOrbit, s
     let crate::model::LegModel::SpringyTelescoping { stiffness } = spec.model.leg_model() else {
         return None;
     };
-    if spec.free_stride {
+    if spec.stride.is_free() {
         return None;
     }
     Some(
         slip::SlipTarget {
             stiffness,
             speed: spec.speed,
-            stride_length: spec.stride_length,
-            peak_force: SPRING_MASS_PEAK_FORCE_SHARE * spec.max_leg_force,
-            max_leg_length: 0.985 * spec.max_leg_length,
-            min_leg_length: spec.min_leg_length.map(|m| m + 0.01),
+            stride_length: spec.stride_length(),
+            peak_force: SPRING_MASS_PEAK_FORCE_SHARE * spec.constraints.max_leg_force,
+            max_leg_length: 0.985 * spec.constraints.max_leg_length,
+            min_leg_length: spec.constraints.min_leg_length.map(|m| m + 0.01),
         }
         .solve(),
     )

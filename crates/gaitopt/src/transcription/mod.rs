@@ -116,32 +116,31 @@ fn setup(spec: &ProblemSpec, structure: &Structure) -> (Layout, TranscriptionOpt
     let model = spec.model.leg_model();
     // a free stride starts from its initial D (the human preferred stride
     // clipped to the bounds): the starting points are laid out for it
-    let d0 = spec.initial_stride_length();
+    let d0 = spec.stride_length();
     let mut layout = Layout::new(
         structure,
-        spec.intervals,
+        spec.solver.intervals,
         spec.double_stance_intervals(),
         d0,
         d0 / spec.speed,
         if model.has_force_rate() { 2 } else { 1 },
     );
-    if spec.free_stride {
-        let (lo, hi) = spec.stride_length_bounds();
+    if let Some((lo, hi)) = spec.stride.bounds() {
         layout = layout.with_free_stride(spec.speed, lo, hi);
     }
     let (linear, ma) = spec.force_velocity_bounds();
     let options = TranscriptionOptions {
-        max_leg_force: spec.max_leg_force,
-        max_leg_length: spec.max_leg_length,
-        min_leg_length: spec.min_leg_length,
-        min_stance_time: spec.min_stance_time,
+        max_leg_force: spec.constraints.max_leg_force,
+        max_leg_length: spec.constraints.max_leg_length,
+        min_leg_length: spec.constraints.min_leg_length,
+        min_stance_time: spec.constraints.min_stance_time,
         force_rate_max: spec.effective_force_rate_max(),
-        force_accel_max: spec.force_accel_max,
+        force_accel_max: spec.constraints.force_accel_max,
         force_velocity_linear: linear,
         force_velocity_ma: ma,
-        max_knee_moment: spec.max_knee_moment,
-        symmetric: spec.symmetric,
-        control_regularization: spec.force_regularization,
+        max_knee_moment: spec.constraints.max_knee_moment,
+        symmetric: spec.constraints.symmetric,
+        control_regularization: spec.cost.force_regularization,
     };
     (layout, options)
 }

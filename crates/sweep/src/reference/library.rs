@@ -14,7 +14,7 @@ use gaitopt::gait::structure::PhaseKind;
 use gaitopt::gait::GaitClass;
 use gaitopt::search::{optimize, SearchError, SearchOptions};
 use gaitopt::solution::Gait;
-use gaitopt::spec::ProblemSpec;
+use gaitopt::spec::{ProblemSpec, Stride};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -497,7 +497,7 @@ impl Library {
             .map(|&v| {
                 let mut s = base.clone();
                 s.speed = v;
-                s.stride_length = stride.stride_length(v);
+                s.stride = Stride::Fixed(stride.stride_length(v));
                 s.validate()
                     .map_err(|e| LibraryError::Spec(format!("at speed {v}: {e}")))?;
                 Ok(s)
