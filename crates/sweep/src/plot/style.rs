@@ -1,0 +1,82 @@
+//! How the plots name and colour things: a fixed colour per gait class,
+//! the paper's symbol and unit of a field, and axis labels.
+
+use plotters::style::RGBColor;
+
+/// Colour of a gait class (a fixed map so every plot agrees).
+pub fn class_colour(class: &str) -> RGBColor {
+    match class {
+        "walk" => RGBColor(66, 133, 244),
+        "run" => RGBColor(219, 68, 55),
+        "grounded_run" => RGBColor(244, 160, 0),
+        "skip" => RGBColor(15, 157, 88),
+        "gallop" => RGBColor(142, 68, 173),
+        "hop" => RGBColor(141, 85, 36),
+        _ => RGBColor(150, 150, 150),
+    }
+}
+
+/// Fields given in the paper's non-dimensional units (leg length, body
+/// mass and g set to 1).
+const NON_DIMENSIONAL: [&str; 19] = [
+    "speed",
+    "V",
+    "stride_length",
+    "stride",
+    "D",
+    "max_leg_force",
+    "F_max",
+    "fmax",
+    "max_leg_length",
+    "l_max",
+    "lmax",
+    "min_leg_length",
+    "lmin",
+    "stiffness",
+    "k",
+    "model.stiffness",
+    "min_stance_time",
+    "max_knee_moment",
+    "vmax",
+];
+
+/// The paper's symbol and the unit of a field (non-dimensional: leg length
+/// l, body mass m and g are 1), e.g. `speed` → (`V`, `√(g l)`).
+pub fn field_unit(field: &str) -> Option<(&'static str, &'static str)> {
+    Some(match field {
+        "speed" | "V" => ("V", "√(g l)"),
+        "stride_length" | "stride" | "D" => ("D", "l"),
+        "max_leg_force" | "F_max" | "fmax" => ("F_max", "m g"),
+        "max_leg_length" | "l_max" | "lmax" => ("l_max", "l"),
+        "min_leg_length" | "lmin" => ("l_min", "l"),
+        "stiffness" | "k" | "model.stiffness" => ("k", "m g / l"),
+        "min_stance_time" => ("ε_t", "√(l/g)"),
+        "max_knee_moment" => ("M_max", "m g l"),
+        "vmax" => ("v_max", "√(g l)"),
+        "force_rate_max" => ("Ḟ_max", "m g / √(l/g)"),
+        _ => return None,
+    })
+}
+
+/// Axis label of a field: its name, plus the unit convention where it applies.
+pub fn axis_label(field: &str) -> String {
+    if NON_DIMENSIONAL.contains(&field) {
+        format!("{field} (non-dimensional: leg length, mass, g = 1)")
+    } else {
+        field.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_state_the_units_where_they_apply() {
+        assert_eq!(
+            axis_label("speed"),
+            "speed (non-dimensional: leg length, mass, g = 1)"
+        );
+        assert_eq!(axis_label("intervals"), "intervals");
+    }
+}

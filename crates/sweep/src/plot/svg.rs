@@ -1,0 +1,353 @@
+//! The SVG files of a sweep: the phase diagram, the cost-of-transport
+//! curves and the optimal-stride curve, drawn with plotters.
+
+use super::contours::phase_layers;
+use super::style::{axis_label, class_colour};
+use super::sweep_table::{Point, SweepTable};
+use super::PlotError;
+use plotters::prelude::*;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+fn draw_err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
+    move |e| PlotError::Draw {
+        path: path.display().to_string(),
+        message: format!("{e:?}"),
+    }
+}
+
+/// Cell edges of grid values: midpoints between neighbours, half a step
+/// beyond the ends (a single value gets ±0.5, or ±5 % of itself).
+fn edges(v: &[f64]) -> Vec<f64> {
+    if v.len() == 1 {
+        let h = if v[0] == 0.0 { 0.5 } else { 0.05 * v[0].abs() };
+        return vec![v[0] - h, v[0] + h];
+    }
+    let n = v.len();
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(v[0] - (v[1] - v[0]) / 2.0);
+    for w in v.windows(2) {
+        e.push((w[0] + w[1]) / 2.0);
+    }
+    e.push(v[n - 1] + (v[n - 1] - v[n - 2]) / 2.0);
+    e
+}
+
+/// Write the plots of sweep directory `dir` into `dir/plots/`; returns the
+/// files written (none when the grid has no varied axis) and notes on what
+/// was skipped and why.
+pub fn write_plots(dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>), PlotError> {
+    let st = SweepTable::load(dir)?;
+    let out = dir.join("plots");
+    std::fs::create_dir_all(&out).map_err(|e| PlotError::Draw {
+        path: out.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let mut written = Vec::new();
+    let mut notes = Vec::new();
+    let fields = &st.fields;
+    match st.varied.len() {
+        0 => notes.push("no varied axis: nothing to plot".into()),
+        1 => {
+            let k = st.varied[0];
+            let pts: Vec<&Point> = st.table.points.values().collect();
+            let f = out.join("cot.svg");
+            cot_curves(&f, &fields[k], k, &pts)?;
+            written.push(f);
+            if st.table.has_stride {
+                let f = out.join("stride.svg");
+                stride_curve(&f, &fields[k], k, &pts)?;
+                written.push(f);
+            } else {
+                notes.push(
+                    "`optimal_stride_length` is empty (not a free-stride sweep): no optimal-stride plot".into(),
+                );
+            }
+        }
+        _ => {
+            let (kx, ky) = st.plane().expect("two varied axes");
+            let (slices, note) = st.slices();
+            notes.extend(note);
+            let xs = &st.manifest.grid.axes[kx].values;
+            let ys = &st.manifest.grid.axes[ky].values;
+            for s in &slices {
+                let grid = st.slice_grid(s);
+                let f = out.join(format!("{}.svg", s.name));
+                phase_diagram(&f, (&fields[kx], xs), (&fields[ky], ys), &grid, &s.title)?;
+                written.push(f);
+            }
+        }
+    }
+    Ok((written, notes))
+}
+
+/// The phase diagram with iso-COT contours and the walk–run boundary.
+fn phase_diagram(
+    path: &Path,
+    (fx, xs): (&str, &[f64]),
+    (fy, ys): (&str, &[f64]),
+    grid: &[Option<&Point>],
+    subtitle: &str,
+) -> Result<(), PlotError> {
+    let de = draw_err(path);
+    let (ex, ey) = (edges(xs), edges(ys));
+    let ny = ys.len();
+    let root = SVGBackend::new(path, (980, 680)).into_drawing_area();
+    root.fill(&WHITE).map_err(&de)?;
+    let (left, right) = root.split_horizontally(740);
+    let caption = if subtitle.is_empty() {
+        "Winning gait class, iso-cost-of-transport contours".to_string()
+    } else {
+        format!("Winning gait class, iso-COT contours ({subtitle})")
+    };
+    let mut chart = ChartBuilder::on(&left)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d(ex[0]..ex[ex.len() - 1], ey[0]..ey[ey.len() - 1])
+        .map_err(&de)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(axis_label(fx))
+        .y_desc(axis_label(fy))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(&de)?;
+    let mut classes: BTreeSet<String> = BTreeSet::new();
+    let mut any_failed = false;
+    let mut cells = Vec::new();
+    for i in 0..xs.len() {
+        for j in 0..ny {
+            let Some(p) = grid[i * ny + j] else { continue };
+            let colour = match &p.winner_class {
+                Some(c) => {
+                    classes.insert(c.clone());
+                    class_colour(c).mix(0.55).filled()
+                }
+                None => {
+                    any_failed = true;
+                    RGBColor(235, 235, 235).filled()
+                }
+            };
+            cells.push(Rectangle::new(
+                [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
+                colour,
+            ));
+        }
+    }
+    chart.draw_series(cells).map_err(&de)?;
+    let layers = phase_layers(xs, ys, grid);
+    let grey = RGBColor(60, 60, 60);
+    for (level, segs) in &layers.contours {
+        chart
+            .draw_series(
+                segs.iter()
+                    .map(|s| PathElement::new(vec![s[0], s[1]], grey.stroke_width(1))),
+            )
+            .map_err(&de)?;
+        let mid = segs[segs.len() / 2];
+        let at = ((mid[0].0 + mid[1].0) / 2.0, (mid[0].1 + mid[1].1) / 2.0);
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{level}"),
+                at,
+                ("sans-serif", 11).into_font().color(&grey),
+            )))
+            .map_err(&de)?;
+    }
+    chart
+        .draw_series(
+            layers
+                .boundary
+                .iter()
+                .map(|s| PathElement::new(vec![s[0], s[1]], BLACK.stroke_width(3))),
+        )
+        .map_err(&de)?;
+
+    // the legend, beside the chart
+    let font = ("sans-serif", 14).into_font();
+    let mut y = 60;
+    right
+        .draw(&Text::new("gait class", (10, y - 25), font.clone()))
+        .map_err(&de)?;
+    // one legend entry: a filled swatch or a line sample, then its label
+    let swatch = |y: i32, style: ShapeStyle, label: &str| -> Result<(), PlotError> {
+        right
+            .draw(&Rectangle::new([(10, y - 8), (28, y + 8)], style))
+            .map_err(&de)?;
+        right
+            .draw(&Text::new(label.to_string(), (36, y - 7), font.clone()))
+            .map_err(&de)?;
+        Ok(())
+    };
+    let line = |y: i32, style: ShapeStyle, label: &str| -> Result<(), PlotError> {
+        right
+            .draw(&PathElement::new(vec![(10, y), (28, y)], style))
+            .map_err(&de)?;
+        right
+            .draw(&Text::new(label.to_string(), (36, y - 7), font.clone()))
+            .map_err(&de)?;
+        Ok(())
+    };
+    for c in &classes {
+        swatch(y, class_colour(c).mix(0.55).filled(), c)?;
+        y += 26;
+    }
+    if any_failed {
+        swatch(y, RGBColor(235, 235, 235).filled(), "no converged gait")?;
+        y += 26;
+    }
+    y += 14;
+    line(y, grey.stroke_width(1), "iso-COT (labelled)")?;
+    y += 26;
+    line(y, BLACK.stroke_width(3), "walk–run boundary")?;
+    right
+        .draw(&Text::new(
+            "(cheapest walk = cheapest run)",
+            (36, y + 10),
+            ("sans-serif", 11).into_font(),
+        ))
+        .map_err(&de)?;
+    root.present().map_err(&de)?;
+    Ok(())
+}
+
+fn range_of(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.05 * lo.abs().max(1.0)
+    };
+    (lo - pad, hi + pad)
+}
+
+/// Cost of transport against the single varied axis, one curve per class.
+fn cot_curves(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<(), PlotError> {
+    let de = draw_err(path);
+    let mut by_class: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for p in pts {
+        for (c, v) in &p.class_cot {
+            by_class
+                .entry(c.clone())
+                .or_default()
+                .push((p.values[k], *v));
+        }
+    }
+    for v in by_class.values_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let (x0, x1) = range_of(pts.iter().map(|p| p.values[k]));
+    let (y0, y1) = range_of(by_class.values().flatten().map(|q| q.1));
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&de)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Cost of transport per gait class (cheapest structure of each class)",
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(&de)?;
+    chart
+        .configure_mesh()
+        .x_desc(axis_label(field))
+        .y_desc("cost of transport (metabolic cost / (weight × distance))")
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(&de)?;
+    for (c, v) in &by_class {
+        let col = class_colour(c);
+        chart
+            .draw_series(LineSeries::new(v.iter().copied(), col.stroke_width(2)))
+            .map_err(&de)?
+            .label(c.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
+        chart
+            .draw_series(v.iter().map(|&q| Circle::new(q, 3, col.filled())))
+            .map_err(&de)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(&de)?;
+    root.present().map_err(&de)?;
+    Ok(())
+}
+
+/// The winner's (optimal) stride length against the single varied axis,
+/// each point coloured by the winner's class.
+fn stride_curve(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<(), PlotError> {
+    let de = draw_err(path);
+    let mut q: Vec<(f64, f64, String)> = pts
+        .iter()
+        .filter_map(|p| {
+            Some((
+                p.values[k],
+                p.winner_stride?,
+                p.winner_class.clone().unwrap_or_default(),
+            ))
+        })
+        .collect();
+    q.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (x0, x1) = range_of(pts.iter().map(|p| p.values[k]));
+    let (y0, y1) = range_of(q.iter().map(|p| p.1));
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(&de)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("Optimal stride length (winning gait)", ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(&de)?;
+    chart
+        .configure_mesh()
+        .x_desc(axis_label(field))
+        .y_desc(axis_label("stride_length"))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(&de)?;
+    chart
+        .draw_series(LineSeries::new(
+            q.iter().map(|p| (p.0, p.1)),
+            BLACK.stroke_width(1),
+        ))
+        .map_err(&de)?;
+    let classes: BTreeSet<String> = q.iter().map(|p| p.2.clone()).collect();
+    for c in classes {
+        let col = class_colour(&c);
+        chart
+            .draw_series(
+                q.iter()
+                    .filter(|p| p.2 == c)
+                    .map(|p| Circle::new((p.0, p.1), 4, col.filled())),
+            )
+            .map_err(&de)?
+            .label(c.clone())
+            .legend(move |(x, y)| Circle::new((x + 8, y), 4, col.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(&de)?;
+    root.present().map_err(&de)?;
+    Ok(())
+}
