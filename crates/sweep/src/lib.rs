@@ -1,11 +1,11 @@
 //! Sweeps: one gait optimisation per point of a grid over numeric spec
-//! fields, every structure of a set at every point (issue 8).
+//! fields, every structure of a set at every point.
 //!
 //! - [`grid`]: axes (`a:b:n`, `log:a:b:n`, `[x1, …]`) and setting a field
 //!   through serde;
 //! - [`order`]: the snake traversal, shards and parallel chunks;
 //! - [`point`]: the point solver, with continuation (warm starts from the
-//!   previous point of a block, cold safety nets);
+//!   previous point of a block or the secant predictor, cold safety nets);
 //! - [`journal`]: the fsync'd JSONL journal that makes a sweep resumable;
 //! - [`table`]: `points.csv` and `points.parquet`, rebuilt from the journal;
 //! - [`merge`]: merging shard directories;

@@ -135,12 +135,13 @@ pub struct StructureSeed {
 /// the neighbour, 18.6 from the secant predictor); many more mean the
 /// optimum moved far from the neighbour's, which is where the branch
 /// followed may no longer be the cheapest (e.g. V = 0.5, D = 0.8 at 30
-/// intervals, before the predictor: `s1 d s2 d` warm in 33 iterations to a
-/// walk 0.28 % above the cold starts' optimum). It was 30; at 40 (twice the
-/// predictor's average) the 18 of 30 long-way nets of the bench-sweep map
-/// between 31 and 40 iterations go, none of which changed a winner by more
-/// than 0.014 %, and that 30-interval map still agrees with cold starts
-/// (`tests/sweep_warm.rs`, which passes even with no long-way net at all).
+/// intervals, without the predictor: `s1 d s2 d` warm in 33 iterations to
+/// a walk 0.28 % above the cold starts' optimum). 40 is twice the
+/// predictor's average: of the 30 long-way nets a threshold of 30 gives on
+/// the bench-sweep map, the 18 at 31 to 40 iterations changed no winner by
+/// more than 0.014 %, and that 30-interval map agrees with cold starts at
+/// 40 (`tests/sweep_warm.rs`, which passes even with no long-way net at
+/// all).
 pub const WARM_NET_ITERATIONS: usize = 40;
 
 /// A structure whose warm optimum at a point is more than this (relative)
@@ -162,7 +163,7 @@ pub const ASYMMETRIC_NET_MARGIN: f64 = 0.01;
 
 /// Continuation settings of a sweep.
 ///
-/// Policy (issue 8 item 3): the traversal order is cut into blocks of
+/// Policy: the traversal order is cut into blocks of
 /// [`Continuation::block`] points, fixed on the global order (so results do
 /// not depend on thread count); the first point of a block, and any
 /// structure without a converged neighbour, is solved from every cold start.
