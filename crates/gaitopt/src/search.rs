@@ -525,7 +525,6 @@ fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
         max_iter: spec.max_iterations,
         max_wall_time: spec.time_limit_s.map(Duration::from_secs_f64),
         verbose: opts.verbose,
-        cancel: opts.cancel.clone(),
         ..nlp::Options::default()
     }
 }
@@ -673,10 +672,14 @@ pub fn optimize_against(
             return Err(Skipped::NotStarted);
         }
         let mut nlp_opts = base_opts.clone();
+        let mut hooks = nlp::Hooks {
+            cancel: opts.cancel.clone(),
+            ..nlp::Hooks::default()
+        };
         if !opts.keep_dominated_starts {
             let inc = Arc::clone(&incumbent);
             let floor = objective_floor(spec, &job.structure);
-            nlp_opts.monitor = Some(Arc::new(move |it: &nlp::IterateInfo| {
+            hooks.monitor = Some(Arc::new(move |it: &nlp::IterateInfo| {
                 let best = f64::from_bits(inc.load(Ordering::Relaxed));
                 floor_dominated(floor, best) || dominated(it, best)
             }));
@@ -703,7 +706,7 @@ pub fn optimize_against(
         }
         let t0 = Instant::now();
         let solved = match duals {
-            Some(d) => nlp::solve(
+            Some(d) => nlp::solve_with_hooks(
                 &nlp::WarmStarted {
                     inner: &problem,
                     lambda: &d.lambda,
@@ -711,8 +714,9 @@ pub fn optimize_against(
                     z_u: &d.z_u,
                 },
                 &nlp_opts,
+                &hooks,
             ),
-            None => nlp::solve(&problem, &nlp_opts),
+            None => nlp::solve_with_hooks(&problem, &nlp_opts, &hooks),
         };
         // A rejected NLP would be a transcription bug; report it, don't panic.
         let report = solved.map_err(|e| {

@@ -3,8 +3,9 @@
 use std::time::Instant;
 
 use crate::filter::Filter;
+use crate::hooks::{Hooks, IterateInfo};
 use crate::kkt::KktSystem;
-use crate::options::{IterateInfo, MuOracle, MuStrategy, Options};
+use crate::options::{MuOracle, MuStrategy, Options};
 use crate::problem::Nlp;
 use crate::reformulation::Problem;
 use crate::restoration::{self, RestoOutcome};
@@ -579,7 +580,12 @@ fn compute_errors(
 }
 
 /// Run the interior-point algorithm on `nlp`.
-pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Outcome, SolveError> {
+pub(crate) fn run(
+    nlp: &dyn Nlp,
+    opts: &Options,
+    hooks: &Hooks,
+    mut ctx: Context,
+) -> Result<Outcome, SolveError> {
     let is_resto = ctx.restoration;
     let prob = Problem::new(
         nlp,
@@ -816,7 +822,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
             }
         }
         if !is_resto && iter > 0 {
-            if let Some(m) = &opts.monitor {
+            if let Some(m) = &hooks.monitor {
                 let mut gap = 0.0;
                 for i in 0..nv {
                     if lo[i].is_finite() {
@@ -850,7 +856,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 break;
             }
         }
-        if let Some(flag) = &opts.cancel {
+        if let Some(flag) = &hooks.cancel {
             if flag.load(std::sync::atomic::Ordering::Relaxed) {
                 status = Status::Interrupted;
                 break;
@@ -1434,7 +1440,7 @@ pub(crate) fn run(nlp: &dyn Nlp, opts: &Options, mut ctx: Context) -> Result<Out
                 .max_iter
                 .saturating_sub(iter + stats.restoration_iterations);
             let res = restoration::restore(
-                &prob, &v, &zl, &zu, mu, &filter, opts, ctx.start, budget, &mut stats,
+                &prob, &v, &zl, &zu, mu, &filter, opts, hooks, ctx.start, budget, &mut stats,
             );
             match res {
                 RestoOutcome::Success {

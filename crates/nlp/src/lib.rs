@@ -19,6 +19,7 @@
 
 mod derivative_check;
 mod filter;
+mod hooks;
 mod ipm;
 mod kkt;
 mod linsolve;
@@ -34,8 +35,9 @@ use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 pub use derivative_check::{check_derivatives, DerivativeCheck};
+pub use hooks::{Hooks, IterateInfo, Monitor};
 pub use linsolve::LinearSolver;
-pub use options::{IterateInfo, Monitor, MuOracle, MuStrategy, Options};
+pub use options::{MuOracle, MuStrategy, Options};
 pub use problem::{Nlp, WarmStarted};
 pub use status::{KktResiduals, Report, SolveError, Stats, Status};
 
@@ -156,12 +158,22 @@ fn check_options(o: &Options) -> Result<(), SolveError> {
     Ok(())
 }
 
-/// Solve `nlp` from its initial point.
+/// Solve `nlp` from its initial point, without hooks.
 ///
 /// Returns `Err` only for defects of the problem definition or the options;
 /// every algorithmic outcome (including failures) is a [`Report`] with a
 /// [`Status`].
 pub fn solve<P: Nlp + ?Sized>(nlp: &P, options: &Options) -> Result<Report, SolveError> {
+    solve_with_hooks(nlp, options, &Hooks::default())
+}
+
+/// Solve `nlp` from its initial point; `hooks` can cancel the solve or
+/// watch (and stop) its iterations. Errors as for [`solve`].
+pub fn solve_with_hooks<P: Nlp + ?Sized>(
+    nlp: &P,
+    options: &Options,
+    hooks: &Hooks,
+) -> Result<Report, SolveError> {
     let start = Instant::now();
     check_options(options)?;
     let counted = Counted {
@@ -181,7 +193,7 @@ pub fn solve<P: Nlp + ?Sized>(nlp: &P, options: &Options) -> Result<Report, Solv
         max_iter: options.max_iter,
         hook: None,
     };
-    let out = ipm::run(&counted, options, ctx)?;
+    let out = ipm::run(&counted, options, hooks, ctx)?;
 
     // ---- unscaled report at the final point ----
     let n = nlp.num_variables();

@@ -1,7 +1,5 @@
 //! Solver options (names and defaults follow Ipopt where an Ipopt option exists).
 
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 use std::time::Duration;
 
 use crate::LinearSolver;
@@ -52,30 +50,6 @@ pub enum MuOracle {
     #[default]
     QualityFunction,
 }
-
-/// What a [`Monitor`] sees after each regular (not restoration) iteration.
-/// Values are in the user's (unscaled) units.
-#[derive(Debug, Clone, Copy)]
-pub struct IterateInfo {
-    /// Iteration number.
-    pub iteration: usize,
-    /// Objective f(x).
-    pub objective: f64,
-    /// `max |violation|` of the constraints and bounds.
-    pub primal_infeasibility: f64,
-    /// `‖∇f + Jᵀλ − z_l + z_u‖∞`.
-    pub dual_infeasibility: f64,
-    /// Σ sᵢ zᵢ over every bound (slacks of inequalities included): for a
-    /// convex problem at a dual-feasible point, f − this is a lower bound
-    /// on the optimum (weak duality).
-    pub complementarity_gap: f64,
-    /// Barrier parameter μ.
-    pub mu: f64,
-}
-
-/// A caller's look at every iterate; returning `true` stops the solve with
-/// [`crate::Status::Pruned`].
-pub type Monitor = Arc<dyn Fn(&IterateInfo) -> bool + Send + Sync>;
 
 /// Options of [`crate::solve`].
 #[derive(Clone)]
@@ -163,14 +137,6 @@ pub struct Options {
     pub pinned_step_damping: bool,
     /// Print an Ipopt-like per-iteration table to stderr. Default `false`.
     pub verbose: bool,
-    /// Cooperative cancellation flag, checked once per iteration; when it is
-    /// `true` the solver stops with [`crate::Status::Interrupted`].
-    /// Default `None`.
-    pub cancel: Option<Arc<AtomicBool>>,
-    /// Called after every regular iteration; `true` stops the solve with
-    /// [`crate::Status::Pruned`] (e.g. a multi-start search dropping a start
-    /// that is dominated by another). Default `None`.
-    pub monitor: Option<Monitor>,
 
     // ---- warm start of the multipliers (Ipopt's `warm_start_*` options) ----
     /// Start the duals from [`crate::Nlp::initial_multipliers`] when it
@@ -218,8 +184,6 @@ impl Default for Options {
             watchdog_trial_iter_max: 3,
             pinned_step_damping: true,
             verbose: false,
-            cancel: None,
-            monitor: None,
             warm_start_init_point: false,
             warm_start_bound_push: 1e-9,
             warm_start_bound_frac: 1e-9,
@@ -262,8 +226,6 @@ impl std::fmt::Debug for Options {
             .field("watchdog_trial_iter_max", &self.watchdog_trial_iter_max)
             .field("pinned_step_damping", &self.pinned_step_damping)
             .field("verbose", &self.verbose)
-            .field("cancel", &self.cancel)
-            .field("monitor", &self.monitor.as_ref().map(|_| "Fn"))
             .field("warm_start_init_point", &self.warm_start_init_point)
             .field("warm_start_bound_push", &self.warm_start_bound_push)
             .field("warm_start_bound_frac", &self.warm_start_bound_frac)

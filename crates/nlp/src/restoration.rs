@@ -18,6 +18,7 @@ use std::cell::RefCell;
 use std::time::Instant;
 
 use crate::filter::Filter;
+use crate::hooks::Hooks;
 use crate::ipm::{self, Context, WarmStart};
 use crate::options::{MuStrategy, Options};
 use crate::problem::Nlp;
@@ -134,6 +135,7 @@ pub(crate) fn restore(
     mu: f64,
     filter: &Filter,
     opts: &Options,
+    hooks: &Hooks,
     start: Instant,
     max_iter: usize,
     stats: &mut Stats,
@@ -214,7 +216,7 @@ pub(crate) fn restore(
         max_iter,
         hook: Some(&mut hook),
     };
-    let out = ipm::run(&rnlp, &inner_opts, ctx);
+    let out = ipm::run(&rnlp, &inner_opts, hooks, ctx);
     let out = match out {
         Ok(o) => o,
         Err(_) => return RestoOutcome::Failed(Status::NumericalFailure),

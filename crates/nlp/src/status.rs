@@ -25,9 +25,9 @@ pub enum Status {
     /// restoration phase, non-finite values that could not be recovered from,
     /// or the inertia correction reached `δ_w > 1e40`).
     NumericalFailure,
-    /// The `cancel` flag was raised.
+    /// The [`crate::Hooks::cancel`] flag was raised.
     Interrupted,
-    /// The caller's [`crate::Options::monitor`] stopped the solve.
+    /// The caller's [`crate::Hooks::monitor`] stopped the solve.
     Pruned,
 }
 

@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use common::*;
-use gaitopt_nlp::{solve, Options, SolveError, Status};
+use gaitopt_nlp::{solve, solve_with_hooks, Hooks, Options, SolveError, Status};
 
 #[test]
 fn hs071_from_infeasible_start_outside_bounds() {
@@ -187,11 +187,11 @@ fn iteration_limit() {
 #[test]
 fn cancel_flag_interrupts() {
     let flag = Arc::new(AtomicBool::new(true));
-    let opts = Options {
+    let hooks = Hooks {
         cancel: Some(flag),
-        ..Options::default()
+        ..Hooks::default()
     };
-    let r = solve(&common::hs071(), &opts).unwrap();
+    let r = solve_with_hooks(&common::hs071(), &Options::default(), &hooks).unwrap();
     assert_eq!(r.status, Status::Interrupted);
     assert_eq!(r.status.to_string(), "interrupted");
 }
