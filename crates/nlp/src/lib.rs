@@ -186,14 +186,17 @@ pub fn solve_with_hooks<P: Nlp + ?Sized>(
         time: Cell::new(Duration::ZERO),
     };
     let ctx = ipm::Context {
-        start,
+        limits: ipm::Limits {
+            start,
+            max_iter: options.max_iter,
+            hooks,
+        },
         restoration: false,
         warm: None,
         mu_init: options.mu_init,
-        max_iter: options.max_iter,
-        hook: None,
+        exit_test: None,
     };
-    let out = ipm::run(&counted, options, hooks, ctx)?;
+    let out = ipm::run(&counted, options, ctx)?;
 
     // ---- unscaled report at the final point ----
     let n = nlp.num_variables();

@@ -15,11 +15,9 @@
 //! point acceptable to the original filter.
 
 use std::cell::RefCell;
-use std::time::Instant;
 
 use crate::filter::Filter;
-use crate::hooks::Hooks;
-use crate::ipm::{self, Context, WarmStart};
+use crate::ipm::{self, Context, Iterate, Limits, WarmStart};
 use crate::options::{MuStrategy, Options};
 use crate::problem::Nlp;
 use crate::reformulation::Problem;
@@ -125,21 +123,17 @@ pub(crate) enum RestoOutcome {
     Failed(Status),
 }
 
-/// Run the restoration phase from the current (interior) point `v`.
-#[allow(clippy::too_many_arguments)]
+/// Run the restoration phase from the current (interior) iterate `it` of the
+/// original problem, whose filter is `filter`, within `limits`.
 pub(crate) fn restore(
     prob: &Problem,
-    v: &[f64],
-    zl: &[f64],
-    zu: &[f64],
-    mu: f64,
+    it: &Iterate,
     filter: &Filter,
     opts: &Options,
-    hooks: &Hooks,
-    start: Instant,
-    max_iter: usize,
+    limits: Limits,
     stats: &mut Stats,
 ) -> RestoOutcome {
+    let (v, zl, zu, mu) = (&it.v[..], &it.zl[..], &it.zu[..], it.mu);
     let (nv, m) = (prob.nv, prob.m);
     let mut c = vec![0.0; m];
     prob.eval_c(v, &mut c);
@@ -192,7 +186,9 @@ pub(crate) fn restore(
     inner_opts.mu_init = mu_r;
 
     let mut cbuf = vec![0.0; m];
-    let mut hook = |x: &[f64]| -> bool {
+    // the phase ends at a point less infeasible by κ_resto that the
+    // original filter accepts
+    let mut exit_test = |x: &[f64]| -> bool {
         let vv = &x[..nv];
         prob.eval_c(vv, &mut cbuf);
         let theta: f64 = cbuf.iter().map(|x| x.abs()).sum();
@@ -204,7 +200,7 @@ pub(crate) fn restore(
         filter.acceptable(theta, phi)
     };
     let ctx = Context {
-        start,
+        limits,
         restoration: true,
         warm: Some(WarmStart {
             x: x0,
@@ -213,10 +209,9 @@ pub(crate) fn restore(
             y: vec![0.0; m],
         }),
         mu_init: mu_r,
-        max_iter,
-        hook: Some(&mut hook),
+        exit_test: Some(&mut exit_test),
     };
-    let out = ipm::run(&rnlp, &inner_opts, hooks, ctx);
+    let out = ipm::run(&rnlp, &inner_opts, ctx);
     let out = match out {
         Ok(o) => o,
         Err(_) => return RestoOutcome::Failed(Status::NumericalFailure),
@@ -227,7 +222,7 @@ pub(crate) fn restore(
     stats.second_order_corrections += out.stats.second_order_corrections;
     stats.linear_solver_time += out.stats.linear_solver_time;
     let vnew = out.x[..nv].to_vec();
-    if out.hook_fired {
+    if out.exit_test_passed {
         return RestoOutcome::Success {
             v: vnew,
             z_l: out.z_l[..nv].to_vec(),
