@@ -4,10 +4,12 @@
 //! Both factor `P K Pᵀ = L D Lᵀ` (P the AMD ordering of K's pattern) by the
 //! up-looking QDLDL algorithm without pivoting, which exists for the
 //! quasi-definite K that the δ_c block and the inertia correction's δ_w
-//! make. They do the same floating-point operations in the same order, so
-//! their factors and solutions agree bit for bit; [`StaticLdl`] computes
-//! each row's elimination reach once per sparsity pattern instead of at
-//! every factorisation.
+//! make. [`StaticLdl`] computes each row's elimination reach once per
+//! sparsity pattern instead of at every factorisation and does the same
+//! floating-point operations in the same order, so the factors and
+//! solutions agree bit for bit, except in its tail groups (dense border
+//! rows factorised as one block, the same operations in another order,
+//! equal to rounding).
 
 mod qdldl;
 mod static_ldl;
@@ -33,16 +35,17 @@ pub(crate) trait Ldl: Send {
     fn solve(&mut self, b: &mut [f64]);
 }
 
-/// Which sparse LDLᵀ factors the KKT systems.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+/// Which sparse LDLᵀ factors the KKT systems ([`crate::Options::linear_solver`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LinearSolver {
     /// QDLDL's up-looking algorithm with each row's elimination reach and
     /// the place of every entry of L computed once per sparsity pattern
-    /// (kept with the pattern for the next start): the same factors as
-    /// [`LinearSolver::Qdldl`] bit for bit, 1.3–1.5× faster numeric
-    /// factorisations on the gait KKT matrices (crates/nlp/README.md). Default.
-    #[default]
+    /// (kept with the pattern for the next start), and the dense border rows
+    /// at the end of the order factorised in groups: the same factors as
+    /// [`LinearSolver::Qdldl`], bit for bit outside the groups and to
+    /// rounding in them, 1.3–1.5× faster numeric factorisations on the gait
+    /// KKT matrices (crates/nlp/README.md).
     StaticLdl,
     /// Clarabel's QDLDL, which walks the elimination tree for every row of
     /// every factorisation.
