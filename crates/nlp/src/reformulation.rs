@@ -81,72 +81,8 @@ impl<'a> Problem<'a> {
         if n == 0 {
             return Err(SolveError::NoVariables);
         }
-        let mut x_l = vec![f64::NEG_INFINITY; n];
-        let mut x_u = vec![f64::INFINITY; n];
-        let mut g_l = vec![f64::NEG_INFINITY; m];
-        let mut g_u = vec![f64::INFINITY; m];
-        nlp.bounds(&mut x_l, &mut x_u, &mut g_l, &mut g_u);
-        // Ipopt convention: |bound| >= 1e19 means "no bound".
-        for b in x_l.iter_mut().chain(g_l.iter_mut()) {
-            if *b <= -INF_BOUND {
-                *b = f64::NEG_INFINITY;
-            }
-        }
-        for b in x_u.iter_mut().chain(g_u.iter_mut()) {
-            if *b >= INF_BOUND {
-                *b = f64::INFINITY;
-            }
-        }
-        for i in 0..n {
-            let (l, u) = (x_l[i], x_u[i]);
-            if l.is_nan() || u.is_nan() || l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
-                return Err(SolveError::InvalidVariableBounds {
-                    index: i,
-                    lower: l,
-                    upper: u,
-                });
-            }
-        }
-        for i in 0..m {
-            let (l, u) = (g_l[i], g_u[i]);
-            if l.is_nan() || u.is_nan() || l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
-                return Err(SolveError::InvalidConstraintBounds {
-                    index: i,
-                    lower: l,
-                    upper: u,
-                });
-            }
-        }
-        let user_jac = nlp.jacobian_structure();
-        for (k, &(r, c)) in user_jac.iter().enumerate() {
-            if r >= m || c >= n {
-                return Err(SolveError::JacobianIndexOutOfRange {
-                    index: k,
-                    row: r,
-                    col: c,
-                    m,
-                    n,
-                });
-            }
-        }
-        let user_hess = nlp.hessian_structure();
-        for (k, &(r, c)) in user_hess.iter().enumerate() {
-            if r >= n || c >= n {
-                return Err(SolveError::HessianIndexOutOfRange {
-                    index: k,
-                    row: r,
-                    col: c,
-                    n,
-                });
-            }
-            if r < c {
-                return Err(SolveError::HessianUpperTriangle {
-                    index: k,
-                    row: r,
-                    col: c,
-                });
-            }
-        }
+        let UserBounds { x_l, x_u, g_l, g_u } = UserBounds::of(nlp, n, m)?;
+        let (user_jac, user_hess) = user_patterns(nlp, n, m)?;
         let mut x0 = vec![0.0; n];
         nlp.initial_point(&mut x0);
         if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
@@ -180,22 +116,7 @@ impl<'a> Problem<'a> {
             xs[i] = xs[i].clamp(x_l[i], x_u[i]);
         }
         let (obj_scale, row_scale) = match max_gradient {
-            Some(mg) => {
-                let mut grad = vec![0.0; n];
-                nlp.gradient(&xs, &mut grad);
-                if grad.iter().any(|v| !v.is_finite()) {
-                    return Err(SolveError::NonFiniteAtStart { what: "gradient" });
-                }
-                let mut jv = vec![0.0; user_jac.len()];
-                nlp.jacobian_values(&xs, &mut jv);
-                if jv.iter().any(|v| !v.is_finite()) {
-                    return Err(SolveError::NonFiniteAtStart { what: "jacobian" });
-                }
-                (
-                    scaling::objective_scale(&grad, mg),
-                    scaling::row_scales(m, n, &user_jac, &jv, mg),
-                )
-            }
+            Some(mg) => scales(nlp, &xs, &user_jac, m, mg)?,
             None => (1.0, vec![1.0; m]),
         };
 
@@ -217,32 +138,9 @@ impl<'a> Problem<'a> {
             hi.push(relax(g_u[r] * row_scale[r], 1.0));
         }
 
-        // The internal patterns reuse the user patterns' memory: entries on
-        // free columns move down in place (k' <= k), the slack columns follow.
         let (n_user_jac, n_user_hess) = (user_jac.len(), user_hess.len());
-        let mut jac = user_jac;
-        let mut jac_src = Vec::with_capacity(n_user_jac);
-        for k in 0..n_user_jac {
-            let (r, c) = jac[k];
-            let f = user_to_free[c];
-            if f != usize::MAX {
-                jac[jac_src.len()] = (r, f);
-                jac_src.push(k);
-            }
-        }
-        jac.truncate(jac_src.len());
-        jac.extend(slack_row.iter().enumerate().map(|(k, &r)| (r, nx + k)));
-        let mut hess = user_hess;
-        let mut hess_src = Vec::with_capacity(n_user_hess);
-        for k in 0..n_user_hess {
-            let (r, c) = hess[k];
-            let (fr, fc) = (user_to_free[r], user_to_free[c]);
-            if fr != usize::MAX && fc != usize::MAX {
-                hess[hess_src.len()] = (fr, fc);
-                hess_src.push(k);
-            }
-        }
-        hess.truncate(hess_src.len());
+        let (jac, jac_src) = internal_jacobian(user_jac, &user_to_free, &slack_row, nx);
+        let (hess, hess_src) = internal_hessian(user_hess, &user_to_free);
         let jac_scale: Vec<f64> = jac[..jac_src.len()]
             .iter()
             .map(|&(r, _)| row_scale[r])
@@ -379,6 +277,166 @@ impl<'a> Problem<'a> {
             out[dst..dst + len].copy_from_slice(&sc.hess[src..src + len]);
         }
     }
+}
+
+/// The user's bounds, with Ipopt's infinity convention applied.
+struct UserBounds {
+    x_l: Vec<f64>,
+    x_u: Vec<f64>,
+    g_l: Vec<f64>,
+    g_u: Vec<f64>,
+}
+
+impl UserBounds {
+    /// Read and validate the bounds of `nlp` (`n` variables, `m` rows).
+    fn of(nlp: &dyn Nlp, n: usize, m: usize) -> Result<UserBounds, SolveError> {
+        let mut x_l = vec![f64::NEG_INFINITY; n];
+        let mut x_u = vec![f64::INFINITY; n];
+        let mut g_l = vec![f64::NEG_INFINITY; m];
+        let mut g_u = vec![f64::INFINITY; m];
+        nlp.bounds(&mut x_l, &mut x_u, &mut g_l, &mut g_u);
+        // Ipopt convention: |bound| >= 1e19 means "no bound".
+        for b in x_l.iter_mut().chain(g_l.iter_mut()) {
+            if *b <= -INF_BOUND {
+                *b = f64::NEG_INFINITY;
+            }
+        }
+        for b in x_u.iter_mut().chain(g_u.iter_mut()) {
+            if *b >= INF_BOUND {
+                *b = f64::INFINITY;
+            }
+        }
+        let bad = |l: f64, u: f64| {
+            l.is_nan() || u.is_nan() || l > u || l == f64::INFINITY || u == f64::NEG_INFINITY
+        };
+        for i in 0..n {
+            let (l, u) = (x_l[i], x_u[i]);
+            if bad(l, u) {
+                return Err(SolveError::InvalidVariableBounds {
+                    index: i,
+                    lower: l,
+                    upper: u,
+                });
+            }
+        }
+        for i in 0..m {
+            let (l, u) = (g_l[i], g_u[i]);
+            if bad(l, u) {
+                return Err(SolveError::InvalidConstraintBounds {
+                    index: i,
+                    lower: l,
+                    upper: u,
+                });
+            }
+        }
+        Ok(UserBounds { x_l, x_u, g_l, g_u })
+    }
+}
+
+/// The user's Jacobian and Hessian patterns, validated: indices in range,
+/// the Hessian in the lower triangle.
+type Patterns = (Vec<(usize, usize)>, Vec<(usize, usize)>);
+
+fn user_patterns(nlp: &dyn Nlp, n: usize, m: usize) -> Result<Patterns, SolveError> {
+    let user_jac = nlp.jacobian_structure();
+    for (k, &(r, c)) in user_jac.iter().enumerate() {
+        if r >= m || c >= n {
+            return Err(SolveError::JacobianIndexOutOfRange {
+                index: k,
+                row: r,
+                col: c,
+                m,
+                n,
+            });
+        }
+    }
+    let user_hess = nlp.hessian_structure();
+    for (k, &(r, c)) in user_hess.iter().enumerate() {
+        if r >= n || c >= n {
+            return Err(SolveError::HessianIndexOutOfRange {
+                index: k,
+                row: r,
+                col: c,
+                n,
+            });
+        }
+        if r < c {
+            return Err(SolveError::HessianUpperTriangle {
+                index: k,
+                row: r,
+                col: c,
+            });
+        }
+    }
+    Ok((user_jac, user_hess))
+}
+
+/// The objective and row scale factors for gradients of at most
+/// `max_gradient` at `xs`.
+fn scales(
+    nlp: &dyn Nlp,
+    xs: &[f64],
+    user_jac: &[(usize, usize)],
+    m: usize,
+    max_gradient: f64,
+) -> Result<(f64, Vec<f64>), SolveError> {
+    let n = xs.len();
+    let mut grad = vec![0.0; n];
+    nlp.gradient(xs, &mut grad);
+    if grad.iter().any(|v| !v.is_finite()) {
+        return Err(SolveError::NonFiniteAtStart { what: "gradient" });
+    }
+    let mut jv = vec![0.0; user_jac.len()];
+    nlp.jacobian_values(xs, &mut jv);
+    if jv.iter().any(|v| !v.is_finite()) {
+        return Err(SolveError::NonFiniteAtStart { what: "jacobian" });
+    }
+    Ok((
+        scaling::objective_scale(&grad, max_gradient),
+        scaling::row_scales(m, n, user_jac, &jv, max_gradient),
+    ))
+}
+
+/// The internal Jacobian pattern, in the user pattern's memory (entries on
+/// free columns move down in place, k' <= k; the slack columns follow), and
+/// the user entry each internal one comes from.
+fn internal_jacobian(
+    mut jac: Vec<(usize, usize)>,
+    user_to_free: &[usize],
+    slack_row: &[usize],
+    nx: usize,
+) -> (Vec<(usize, usize)>, Vec<usize>) {
+    let mut src = Vec::with_capacity(jac.len());
+    for k in 0..jac.len() {
+        let (r, c) = jac[k];
+        let f = user_to_free[c];
+        if f != usize::MAX {
+            jac[src.len()] = (r, f);
+            src.push(k);
+        }
+    }
+    jac.truncate(src.len());
+    jac.extend(slack_row.iter().enumerate().map(|(k, &r)| (r, nx + k)));
+    (jac, src)
+}
+
+/// The internal Hessian pattern (entries between free variables), in place
+/// as [`internal_jacobian`], and the user entry each comes from.
+fn internal_hessian(
+    mut hess: Vec<(usize, usize)>,
+    user_to_free: &[usize],
+) -> (Vec<(usize, usize)>, Vec<usize>) {
+    let mut src = Vec::with_capacity(hess.len());
+    for k in 0..hess.len() {
+        let (r, c) = hess[k];
+        let (fr, fc) = (user_to_free[r], user_to_free[c]);
+        if fr != usize::MAX && fc != usize::MAX {
+            hess[src.len()] = (fr, fc);
+            src.push(k);
+        }
+    }
+    hess.truncate(src.len());
+    (hess, src)
 }
 
 /// An increasing index map `dst k -> src[k]` as maximal runs of consecutive
