@@ -9,8 +9,9 @@
 //!     minimise f(x)  s.t.  g_l <= g(x) <= g_u,  x_l <= x <= x_u
 //! ```
 //!
-//! Implement [`Nlp`] and call [`solve`]. The solver knows nothing about the
-//! application.
+//! Implement [`Nlp`] and call [`solve`] with [`Options`], or
+//! [`solve_with_hooks`] to cancel the solve or watch its iterations
+//! ([`Hooks`]). The solver knows nothing about the application.
 
 #![warn(missing_docs)]
 // Index loops over several parallel arrays are the clearest form for the
