@@ -9,8 +9,9 @@
 //!     minimise f(x)  s.t.  g_l <= g(x) <= g_u,  x_l <= x <= x_u
 //! ```
 //!
-//! Implement [`Nlp`] and call [`solve`]. The solver knows nothing about the
-//! application.
+//! Implement [`Nlp`] and call [`solve`] with [`Options`], or
+//! [`solve_with_hooks`] to cancel the solve or watch its iterations
+//! ([`Hooks`]). The solver knows nothing about the application.
 
 #![warn(missing_docs)]
 // Index loops over several parallel arrays are the clearest form for the
@@ -19,6 +20,7 @@
 
 mod derivative_check;
 mod filter;
+mod hooks;
 mod ipm;
 mod kkt;
 mod linsolve;
@@ -34,8 +36,9 @@ use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 pub use derivative_check::{check_derivatives, DerivativeCheck};
+pub use hooks::{Hooks, IterateInfo, Monitor};
 pub use linsolve::LinearSolver;
-pub use options::{IterateInfo, Monitor, MuOracle, MuStrategy, Options};
+pub use options::{MuOracle, MuStrategy, Options};
 pub use problem::{Nlp, WarmStarted};
 pub use status::{KktResiduals, Report, SolveError, Stats, Status};
 
@@ -156,12 +159,22 @@ fn check_options(o: &Options) -> Result<(), SolveError> {
     Ok(())
 }
 
-/// Solve `nlp` from its initial point.
+/// Solve `nlp` from its initial point, without hooks.
 ///
 /// Returns `Err` only for defects of the problem definition or the options;
 /// every algorithmic outcome (including failures) is a [`Report`] with a
 /// [`Status`].
 pub fn solve<P: Nlp + ?Sized>(nlp: &P, options: &Options) -> Result<Report, SolveError> {
+    solve_with_hooks(nlp, options, &Hooks::default())
+}
+
+/// Solve `nlp` from its initial point; `hooks` can cancel the solve or
+/// watch (and stop) its iterations. Errors as for [`solve`].
+pub fn solve_with_hooks<P: Nlp + ?Sized>(
+    nlp: &P,
+    options: &Options,
+    hooks: &Hooks,
+) -> Result<Report, SolveError> {
     let start = Instant::now();
     check_options(options)?;
     let counted = Counted {
@@ -174,12 +187,15 @@ pub fn solve<P: Nlp + ?Sized>(nlp: &P, options: &Options) -> Result<Report, Solv
         time: Cell::new(Duration::ZERO),
     };
     let ctx = ipm::Context {
-        start,
+        limits: ipm::Limits {
+            start,
+            max_iter: options.max_iter,
+            hooks,
+        },
         restoration: false,
         warm: None,
         mu_init: options.mu_init,
-        max_iter: options.max_iter,
-        hook: None,
+        exit_test: None,
     };
     let out = ipm::run(&counted, options, ctx)?;
 

@@ -56,7 +56,6 @@ fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
         max_iter: spec.solver.max_iterations,
         max_wall_time: spec.solver.time_limit_s.map(Duration::from_secs_f64),
         verbose: opts.verbose,
-        cancel: opts.cancel.clone(),
         ..nlp::Options::default()
     }
 }
@@ -110,18 +109,28 @@ impl<'a> Runner<'a> {
         }
     }
 
-    /// The solver options of `job`: the search's, with the pruning monitor,
-    /// the deadline, and the warm or cold start's initial point settings.
-    fn job_options(&self, job: &Job, problem: &GaitNlp) -> nlp::Options {
-        let mut o = self.base_opts.clone();
+    /// The hooks of `job`'s solve: the search's cancel flag, and the
+    /// monitor that prunes it once the incumbent dominates it.
+    fn job_hooks(&self, job: &Job) -> nlp::Hooks {
+        let mut hooks = nlp::Hooks {
+            cancel: self.opts.cancel.clone(),
+            ..nlp::Hooks::default()
+        };
         if !self.opts.keep_dominated_starts {
             let inc = Arc::clone(&self.incumbent);
             let floor = objective_floor(self.spec, &job.structure);
-            o.monitor = Some(Arc::new(move |it: &nlp::IterateInfo| {
+            hooks.monitor = Some(Arc::new(move |it: &nlp::IterateInfo| {
                 let best = f64::from_bits(inc.load(Ordering::Relaxed));
                 floor_dominated(floor, best) || dominated(it, best)
             }));
         }
+        hooks
+    }
+
+    /// The solver options of `job`: the search's, with the deadline, and
+    /// the warm or cold start's initial point settings.
+    fn job_options(&self, job: &Job, problem: &GaitNlp) -> nlp::Options {
+        let mut o = self.base_opts.clone();
         if let Some(d) = self.opts.deadline {
             let left = d.saturating_duration_since(Instant::now());
             o.max_wall_time = Some(o.max_wall_time.map_or(left, |t| t.min(left)));
@@ -147,13 +156,14 @@ impl<'a> Runner<'a> {
         }
         let problem = job.transcribe(self.spec).map_err(Skipped::Invalid)?;
         let nlp_opts = self.job_options(job, &problem);
+        let hooks = self.job_hooks(job);
         if self.cancelled() || self.past_deadline() {
             return Err(Skipped::NotStarted);
         }
         let t0 = Instant::now();
         let duals = job.warm.and_then(|s| s.multipliers_for(&problem.layout));
         let solved = match duals {
-            Some(d) => nlp::solve(
+            Some(d) => nlp::solve_with_hooks(
                 &nlp::WarmStarted {
                     inner: &problem,
                     lambda: &d.lambda,
@@ -161,8 +171,9 @@ impl<'a> Runner<'a> {
                     z_u: &d.z_u,
                 },
                 &nlp_opts,
+                &hooks,
             ),
-            None => nlp::solve(&problem, &nlp_opts),
+            None => nlp::solve_with_hooks(&problem, &nlp_opts, &hooks),
         };
         // A rejected NLP would be a transcription bug; report it, don't panic.
         let report = solved.map_err(|e| {
