@@ -3,7 +3,9 @@
 //! overrides, resolved once at start-up.
 
 use super::args::RosArgs;
+use ros2_client::ParameterValue;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Every parameter of `gaitopt_node`, with its default.
@@ -744,6 +746,73 @@ impl NodeParams {
             }
         }
         t
+    }
+}
+
+/// The parameters as ROS parameter values (declared on the node, so that
+/// `ros2 param list /gaitopt` shows them; they are read once, at start-up,
+/// and `set_parameters` refuses to change them: [`refuse_parameter_change`]).
+pub fn parameter_values(p: &NodeParams) -> Vec<(&'static str, ParameterValue)> {
+    use ParameterValue::{Boolean, Double, DoubleArray, Integer, String as S};
+    vec![
+        ("model", S(p.model.clone())),
+        ("cost", S(p.cost.clone())),
+        ("structure", S(p.structure.clone())),
+        ("speed", Double(p.speed)),
+        ("stride_length", Double(p.stride_length)),
+        ("max_leg_force", Double(p.max_leg_force)),
+        ("intervals", Integer(p.intervals.into())),
+        ("starts", Integer(p.starts.into())),
+        ("seed", Integer(i64::try_from(p.seed).unwrap_or(i64::MAX))),
+        ("options", S(p.options.clone())),
+        (
+            "max_concurrent_solves",
+            Integer(p.max_concurrent_solves.into()),
+        ),
+        ("time_limit_s", Double(p.time_limit_s)),
+        ("threads", Integer(p.threads.into())),
+        ("frame_id", S(p.frame_id.clone())),
+        ("time_scale_s", Double(p.time_scale_s)),
+        ("publish_shm", Boolean(p.publish_shm)),
+        ("shm_service", S(p.shm_service.clone())),
+        ("loopback_only", Boolean(p.loopback_only)),
+        ("reply_match_timeout_s", Double(p.reply_match_timeout_s)),
+        ("max_intervals", Integer(p.max_intervals.into())),
+        ("max_starts", Integer(p.max_starts.into())),
+        ("max_jobs", Integer(p.max_jobs.into())),
+        ("max_request_bytes", Integer(p.max_request_bytes.into())),
+        ("leg_length_m", Double(p.leg_length_m)),
+        ("body_mass_kg", Double(p.body_mass_kg)),
+        ("gravity_mps2", Double(p.gravity_mps2)),
+        ("library", S(p.library.clone())),
+        ("library_speeds", DoubleArray(p.library_speeds.clone())),
+        ("library_stride", DoubleArray(p.library_stride.clone())),
+        ("library_cache", S(p.library_cache.clone())),
+        ("rate_hz", Double(p.rate_hz)),
+        ("max_accel_mps2", Double(p.max_accel_mps2)),
+        ("initial_speed_mps", Double(p.initial_speed_mps)),
+        ("strides", Integer(p.strides.into())),
+        ("setpoint_frame_id", S(p.setpoint_frame_id.clone())),
+        ("publish_setpoint_shm", Boolean(p.publish_setpoint_shm)),
+        ("setpoint_shm_service", S(p.setpoint_shm_service.clone())),
+    ]
+}
+
+/// The `set_parameters` answer: every change is refused, naming the
+/// parameter and why; a set to the current value (as at start-up) is accepted.
+pub fn refuse_parameter_change(
+    declared: &BTreeMap<&'static str, ParameterValue>,
+    name: &str,
+    value: &ParameterValue,
+) -> Result<(), String> {
+    match declared.get(name) {
+        Some(v) if v == value => Ok(()),
+        Some(_) => Err(format!(
+            "parameter `{name}` is read-only: gaitopt_node reads its parameters once at start-up; restart it with `-p {name}:=VALUE`"
+        )),
+        None => Err(format!(
+            "unknown parameter `{name}`: gaitopt_node has no such parameter (and its parameters are read-only)"
+        )),
     }
 }
 

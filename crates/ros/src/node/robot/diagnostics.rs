@@ -1,0 +1,88 @@
+//! `/diagnostics`: the gait library's status and the setpoint stream's rate
+//! and missed deadlines, published on every change and once a second (so a
+//! late subscriber sees the state).
+
+use super::libraries::{no_robot_message, Libraries};
+use crate::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use tracing::debug;
+
+/// Publish the diagnostics once a second, until the task is aborted.
+pub(super) async fn every_second(libs: Arc<Libraries>) {
+    let mut tick = tokio::time::interval(Duration::from_secs(1));
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    loop {
+        tick.tick().await;
+        libs.publish_diagnostics();
+    }
+}
+
+impl Libraries {
+    /// Publish the library's and the stream's status.
+    pub(super) fn publish_diagnostics(&self) {
+        let msg = DiagnosticArray {
+            header: Header {
+                stamp: Time::now(),
+                frame_id: String::new(),
+            },
+            status: vec![self.status.diagnostic(), self.stream_diagnostic()],
+        };
+        if let Err(e) = self.diagnostics.publish(msg) {
+            debug!("publishing /diagnostics failed: {e:?}");
+        }
+    }
+
+    /// The setpoint thread's rate and missed deadlines since the last call.
+    fn stream_diagnostic(&self) -> DiagnosticStatus {
+        let kv = |k: &str, v: String| KeyValue {
+            key: k.into(),
+            value: v,
+        };
+        let mut d = DiagnosticStatus {
+            level: DiagnosticStatus::OK,
+            name: "gaitopt: setpoint stream".into(),
+            message: String::new(),
+            hardware_id: self.status.diagnostic().hardware_id,
+            values: Vec::new(),
+        };
+        let Some(stats) = &self.stats else {
+            d.level = DiagnosticStatus::WARN;
+            d.message = no_robot_message();
+            return d;
+        };
+        let now = Instant::now();
+        let published = stats.published.load(Ordering::Relaxed);
+        let skipped = stats.skipped.load(Ordering::Relaxed);
+        let last = self
+            .last_stats
+            .lock()
+            .ok()
+            .and_then(|mut g| g.replace((now, published, skipped)));
+        let (rate, missed) = match last {
+            Some((t, p, s)) if now > t => {
+                let dt = now.duration_since(t).as_secs_f64();
+                ((published - p) as f64 / dt, skipped - s)
+            }
+            _ => (0.0, 0),
+        };
+        if published == 0 {
+            d.message = "waiting for a gait library".into();
+        } else {
+            d.message = format!(
+                "{rate:.1} Hz (rate_hz {}), {missed} deadline(s) missed since the last report",
+                self.params.rate_hz
+            );
+            if missed > 0 {
+                d.level = DiagnosticStatus::WARN;
+            }
+        }
+        d.values = vec![
+            kv("rate_hz", format!("{rate:.3}")),
+            kv("published", published.to_string()),
+            kv("missed_deadlines", skipped.to_string()),
+        ];
+        d
+    }
+}
