@@ -3,7 +3,7 @@
 //!
 //! - [`msgs`]: Rust mirrors of `msg/` (`gaitopt_msgs`) and the standard messages used.
 //! - [`args`]: `--ros-args` parsing; [`params`]: the node's parameters.
-//! - [`request`]: request → `ProblemSpec`, solution → messages.
+//! - [`request`]: request → `ProblemSpec` (its sizes and limits), solution → messages.
 //! - [`node`]: the runtime (one module per concept; see its docs).
 //! - [`setpoint`]: the setpoint stream's thread (`~/setpoint`, shared-memory setpoints);
 //!   [`library`]: where its gait library comes from, and its `/diagnostics` status.
