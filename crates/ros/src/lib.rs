@@ -5,9 +5,11 @@
 //! - [`args`]: `--ros-args` parsing; [`params`]: the node's parameters.
 //! - [`request`]: request → `ProblemSpec` (its sizes and limits), solution → messages.
 //! - [`node`]: the runtime (one module per concept; see its docs).
+//! - [`app`]: the `gaitopt_node` program (its `main`).
 //! - [`setpoint`]: the setpoint stream's thread (`~/setpoint`, shared-memory setpoints);
 //!   [`library`]: where its gait library comes from, and its `/diagnostics` status.
 
+pub mod app;
 pub mod args;
 pub mod library;
 pub mod msgs;

@@ -19,7 +19,7 @@ use tracing::warn;
 /// topics.
 ///
 /// With the `publish_shm` parameter, `gaitopt_node` passes the shared-memory
-/// publisher's `publish` here (see `src/bin/gaitopt_node.rs`). It is called on a
+/// publisher's `publish` here (see [`crate::app`]). It is called on a
 /// blocking-pool thread, once per successful solve.
 pub type ResultHook = Box<dyn Fn(&Solution) + Send + Sync>;
 
