@@ -4,6 +4,7 @@
 //!
 //! ```text
 //! gaitopt_node [--ros-args --params-file config/gaitopt_node.yaml -p name:=value -r __ns:=/ns -r __node:=name]
+//! gaitopt_node --print-params-markdown | --print-params-yaml | --help
 //! ```
 //!
 //! The DDS domain is `ROS_DOMAIN_ID` (default 0). `GAITOPT_LOOPBACK_ONLY=1`
@@ -18,13 +19,13 @@ mod signals;
 
 use crate::args::{parse_ros_args, RosArgs};
 use crate::node::{run, NodeConfig, ResultHook};
-use crate::params::NodeParams;
+use crate::params::{self, NodeParams};
 
 /// The node's name unless `-r __node:=` renames it.
 const DEFAULT_NODE: &str = "gaitopt";
 
 /// `--help`.
-const USAGE: &str = "gaitopt_node: the gaitopt ROS 2 node\n\nusage: gaitopt_node [--ros-args --params-file FILE -p NAME:=VALUE -r __ns:=/NS -r __node:=NAME --log-level LEVEL]\n\nenvironment: ROS_DOMAIN_ID (default 0), GAITOPT_LOOPBACK_ONLY=1 (127.0.0.1 only), RUST_LOG\nparameters: see config/gaitopt_node.yaml";
+const USAGE: &str = "gaitopt_node: the gaitopt ROS 2 node\n\nusage: gaitopt_node [--ros-args --params-file FILE -p NAME:=VALUE -r __ns:=/NS -r __node:=NAME --log-level LEVEL]\n\nenvironment: ROS_DOMAIN_ID (default 0), GAITOPT_LOOPBACK_ONLY=1 (127.0.0.1 only), RUST_LOG\nparameters: see config/gaitopt_node.yaml, or print their reference with\n  gaitopt_node --print-params-markdown   (Markdown tables)\n  gaitopt_node --print-params-yaml       (the params file of the defaults)";
 
 /// Run `gaitopt_node` with the process's arguments and environment until a
 /// signal stops it; the exit code: 0 after a graceful stop, 2 for bad
@@ -39,6 +40,15 @@ pub fn main() -> i32 {
     };
     if args.other.iter().any(|a| a == "--help" || a == "-h") {
         println!("{USAGE}");
+        return 0;
+    }
+    // the parameter reference, generated from the declaration
+    if args.other.iter().any(|a| a == "--print-params-yaml") {
+        print!("{}", params::params_yaml());
+        return 0;
+    }
+    if args.other.iter().any(|a| a == "--print-params-markdown") {
+        print!("{}", params::markdown_reference());
         return 0;
     }
     init_logging(args.log_level.as_deref());
