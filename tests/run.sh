@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
 # The whole test suite: Rust unit/integration tests, then the Python
-# end-to-end suites. Idempotent; safe to run on a fresh machine with Rust and
-# Python 3.11 (it creates .venv with the pinned PyPI packages it needs).
+# end-to-end suites, the book and its links, the README's commands and the
+# vendored crates' tests. Idempotent; safe to run on a fresh machine with
+# Rust, Python 3.11, root and the packages of README.md (it creates .venv
+# with the pinned PyPI packages it needs).
+#
+# Usage: tests/run.sh [SUITE...]   (default: all; names: cargo shm viewer
+# sweep slurm rclpy docs readme vendor)
 #
 # Every suite runs, whatever the others did; the failures are listed at the
 # end, followed by one line `N passed, N failed` (suites), and the exit code
@@ -44,11 +49,14 @@ setup() {
     }
 }
 
+# == cargo test
+# The README's quick test command, `cargo test --release`: every crate is a
+# default member, so it is the whole workspace (--workspace says so again).
 suite_cargo() {
     cargo test --release --workspace --no-fail-fast
 }
 
-# == shm end-to-end (issue 5)
+# == shm end-to-end
 # iceoryx2 shared-memory output: `gaitopt solve --publish-shm` and the Rust
 # examples against tools/shm_consumer.py (PyPI iceoryx2 + numpy), under the
 # suite's own iceoryx2 root (tests/shm/conftest.py). Any setup failure fails
@@ -63,7 +71,7 @@ suite_shm() {
     .venv/bin/python -m pytest tests/shm -q
 }
 
-# == sweep tables (issue 8)
+# == sweep tables
 # `gaitopt sweep` writes points.parquet (Rust arrow/parquet crates) beside
 # points.csv; a pytest reads the Parquet with PyPI pyarrow and checks it
 # equals the CSV cell for cell. Any setup failure fails the suite (set -e);
@@ -77,9 +85,9 @@ suite_sweep() {
     setup cargo build --release --bins
     .venv/bin/python -m pytest tests/sweep -q -p no:cacheprovider
 }
-# == end sweep tables (issue 8)
+# == end sweep tables
 
-# == viewer in a browser (issue 10)
+# == viewer in a browser
 # The HTML gait viewer (`gaitopt view`, `solve --html`, reproduce's
 # index.html) in Debian's chromium (.ci/run installs it), driven by PyPI
 # Playwright. A missing browser or a broken install fails the suite; nothing
@@ -97,9 +105,9 @@ suite_viewer() {
     setup cargo build --release --bins
     (cd tests/viewer && ../../.venv/bin/python -m pytest -q .)
 }
-# == end viewer in a browser (issue 10)
+# == end viewer in a browser
 
-# == sweep on a real Slurm (issue 8)
+# == sweep on a real Slurm
 # A private single-node Slurm cluster (Debian's slurm-wlm + munge; .ci/run
 # installs them) started by tests/slurm/conftest.py in its own temp dir, with
 # its own munged, cluster name and ports, and stopped by pid file at the end.
@@ -127,9 +135,9 @@ suite_slurm() {
     setup cargo build --release --bins
     (cd tests/slurm && ../../.venv/bin/python -m pytest -q .)
 }
-# == end sweep on a real Slurm (issue 8)
+# == end sweep on a real Slurm
 
-# == rclpy end-to-end (issue 4)
+# == rclpy end-to-end
 # A real rclpy client (PyPI ROS 2 Kilted wheels, Fast DDS) against the real
 # gaitopt_node on loopback. setup.sh builds .venv and msg/ (gaitopt_msgs); any
 # failure there fails the suite, never skips it.
@@ -141,12 +149,68 @@ suite_rclpy() {
     (cd tests/rclpy && python -m pytest -v -p no:cacheprovider .)
 }
 
-run_suite "cargo test" suite_cargo
-run_suite "shm end-to-end (issue 5)" suite_shm
-run_suite "viewer in a browser (issue 10)" suite_viewer
-run_suite "sweep tables (issue 8)" suite_sweep
-run_suite "sweep on a real Slurm (issue 8)" suite_slurm
-run_suite "rclpy end-to-end (issue 4)" suite_rclpy
+# == the book and its links
+# `mdbook build docs` (mdbook, pinned in .ci/run, which installs it), then
+# tools/check_links.py: every relative link and #anchor of README.md and of
+# docs/**/*.md (as GitHub shows them) and of the built book must resolve.
+# A missing mdbook fails the suite; nothing is skipped. A few seconds.
+suite_docs() {
+    if ! command -v mdbook >/dev/null; then
+        echo "SETUP FAILED: mdbook missing: cargo install mdbook --version 0.5.4 --locked --no-default-features --features search" >&2
+        return 1
+    fi
+    mdbook --version
+    rm -rf docs/book
+    mdbook build docs
+    python3 tools/check_links.py --book docs/book
+}
+
+# == the README's commands
+# tests/readme/run_readme.py runs the README's quickstart, researcher's and
+# robot engineer's commands in order in a fresh copy of the repository,
+# against the release binaries, with a ROS domain of its own and the node on
+# loopback; every process it starts, it stops. The robot path uses the rclpy
+# .venv of the rclpy suite (it runs tests/rclpy/setup.sh, as the README says).
+suite_readme() {
+    setup cargo build --release --bins --examples
+    python3 tests/readme/run_readme.py
+}
+
+# == the vendored crates' tests
+# vendor/rustdds and vendor/ros2-client are excluded from the workspace;
+# tests/vendor/run.sh runs their library unit tests in a private network
+# namespace (root), since many of them open DDS participants.
+suite_vendor() {
+    tests/vendor/run.sh
+}
+
+suites=(cargo shm viewer sweep slurm rclpy docs readme vendor)
+declare -A titles=(
+    [cargo]="cargo test"
+    [shm]="shm end-to-end"
+    [viewer]="viewer in a browser"
+    [sweep]="sweep tables"
+    [slurm]="sweep on a real Slurm"
+    [rclpy]="rclpy end-to-end"
+    [docs]="the book and its links"
+    [readme]="the README's commands"
+    [vendor]="the vendored crates' tests"
+)
+selected=("$@")
+[ ${#selected[@]} -gt 0 ] || selected=("${suites[@]}")
+for name in "${selected[@]}"; do
+    if [ -z "${titles[$name]+x}" ]; then
+        echo "unknown suite \`$name\` (suites: ${suites[*]})" >&2
+        exit 2
+    fi
+done
+for name in "${suites[@]}"; do
+    for want in "${selected[@]}"; do
+        if [ "$want" = "$name" ]; then
+            run_suite "${titles[$name]}" "suite_$name"
+        fi
+    done
+done
 
 echo
 echo "== summary"
