@@ -1,6 +1,6 @@
 //! The parameter reference, generated from the declaration: the shipped
 //! `config/gaitopt_node.yaml` ([`params_yaml`]) and Markdown tables
-//! ([`markdown_reference`], and [`update_markdown_blocks`] for the README's
+//! ([`markdown_reference`], and [`update_markdown_blocks`] for the book's
 //! tables). `gaitopt_node --print-params-yaml` and `--print-params-markdown`
 //! print them; the tests here fail when the shipped files differ from the
 //! declaration (run them with `GAITOPT_BLESS=1` to rewrite the files).
@@ -263,23 +263,30 @@ mod tests {
         );
     }
 
+    /// The book's chapters that hold the generated parameter tables.
+    const DOCUMENTED_IN: [&str; 2] = ["docs/src/robots/node.md", "docs/src/robots/setpoints.md"];
+
     #[test]
-    fn readme_tables_are_generated_from_the_table() {
-        let readme = std::fs::read_to_string(repo_file("README.md")).unwrap();
-        let updated = update_markdown_blocks(&readme).unwrap();
-        // every parameter is in one of the README's tables
-        for name in PARAMETER_NAMES {
-            assert!(
-                updated.contains(&format!("| `{name}` |")),
-                "README.md documents no parameter `{name}`: add its section to a \
-                 `{MARKDOWN_BEGIN} … -->` block"
+    fn book_tables_are_generated_from_the_table() {
+        let mut all = String::new();
+        for path in DOCUMENTED_IN {
+            let text = std::fs::read_to_string(repo_file(path)).unwrap();
+            let updated = update_markdown_blocks(&text).unwrap();
+            all.push_str(&updated);
+            assert_file(
+                path,
+                &updated,
+                "paste `gaitopt_node --print-params-markdown`'s tables into its blocks",
             );
         }
-        assert_file(
-            "README.md",
-            &updated,
-            "paste `gaitopt_node --print-params-markdown`'s tables into its blocks",
-        );
+        // every parameter is in one of the book's tables
+        for name in PARAMETER_NAMES {
+            assert!(
+                all.contains(&format!("| `{name}` |")),
+                "the book documents no parameter `{name}`: add its section to a \
+                 `{MARKDOWN_BEGIN} … -->` block in {DOCUMENTED_IN:?}"
+            );
+        }
     }
 
     #[test]
