@@ -227,6 +227,14 @@ fn config_sweep_table_and_any_numeric_field() {
 #[test]
 fn map_classes_resume_after_sigkill_and_shards_merge() {
     let root = common::scratch("sweep-e2e");
+    let reference = reference_run(&root);
+    resume_after_sigkill(&root, &reference);
+    shards_merge(&root);
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// The uninterrupted sweep: its classes, continuation and files.
+fn reference_run(root: &std::path::Path) -> Vec<Record> {
     // the uninterrupted reference
     let full = root.join("full");
     let o = sweep_into(&full, &[]);
@@ -285,6 +293,11 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
 
+    reference
+}
+
+/// A sweep killed mid-way resumes to the reference, torn line and all.
+fn resume_after_sigkill(root: &std::path::Path, reference: &[Record]) {
     // SIGKILL mid-way, then resume
     let killed = root.join("killed");
     let mut a: Vec<&str> = GRID.to_vec();
@@ -339,7 +352,7 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
         String::from_utf8_lossy(&o.stderr)
     );
     let resumed = records(&killed);
-    assert_same(&resumed, &reference);
+    assert_same(&resumed, reference);
     // no duplicate lines in the journal
     let lines = std::fs::read_to_string(&jp).unwrap().lines().count();
     assert_eq!(lines, 6);
@@ -355,7 +368,10 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
     let o = sweep_into(&killed, &["--resume", "--cold"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("continuation differs"));
+}
 
+/// Shards merge to the cold reference; mismatched shards are refused.
+fn shards_merge(root: &std::path::Path) {
     // Shards: 0/2 and 1/2 merge to the reference; one shard alone is
     // incomplete. A shard's first point has no neighbour and starts cold,
     // so shards equal a single run bit for bit only without continuation.
@@ -450,7 +466,6 @@ fn map_classes_resume_after_sigkill_and_shards_merge() {
     let o = sweep_into(&warm_s1, &["--shard", "1/2"]);
     assert_eq!(o.status.code(), Some(0));
     refused(&warm_s1, "continuation differs");
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]

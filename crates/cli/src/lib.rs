@@ -1,3 +1,4 @@
+#![allow(clippy::too_many_lines)] // until its long command functions are split
 //! The `gaitopt` command line.
 
 /// `outln!` that never panics: a full or closed stdout is ignored.

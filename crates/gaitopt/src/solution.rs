@@ -189,17 +189,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
     let cost = (objective - regularization) * lay.free_stride.map_or(1.0, |_| d_opt);
     let metabolic_cost = nlp.metabolic_cost(x);
     let t_total = lay.period_at(x);
-    let mut phases = Vec::new();
-    let mut t0 = 0.0;
-    for ph in &lay.phases {
-        let d = x[ph.duration];
-        phases.push(Phase {
-            kind: ph.kind,
-            start: t0,
-            duration: d,
-        });
-        t0 += d;
-    }
+    let phases = phases_of(nlp, x);
     let foot = [x[lay.foot[0]], x[lay.foot[1]]];
     let free_stride = lay.free_stride.map(|f| {
         let active_bound = if d_opt <= f.min * (1.0 + ACTIVE_TOLERANCE) {
@@ -219,6 +209,80 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
             smoothed_cost_of_transport: cost / d_opt,
         }
     });
+    let (s, peak) = samples(nlp, x, &phases);
+    let (wp, wn) = nlp.work(x);
+    let (lp, ln) = nlp.leg_work(x);
+    let spans: Vec<(PhaseKind, f64, f64)> = phases
+        .iter()
+        .map(|p| (p.kind, p.start, p.duration))
+        .collect();
+    let gait_class = classify(&spans, t_total, |start, dur| {
+        let y = |t: f64| interpolate(&s.t, &s.y, t);
+        y(start + 0.5 * dur) > 0.5 * (y(start) + y(start + dur))
+    });
+    let active_constraints = active_constraints(nlp, x, &phases, free_stride.as_ref());
+    let frac = |k: PhaseKind| {
+        phases
+            .iter()
+            .filter(|p| p.kind == k)
+            .map(|p| p.duration)
+            .sum::<f64>()
+            .max(0.0)
+            / t_total
+    };
+    let symmetry_error = symmetry_error(nlp, x);
+    let time_reversal_asymmetry = (0..2)
+        .map(|leg| {
+            let (t, p) = stance_profile(nlp, x, leg);
+            time_reversal(&p, t)
+        })
+        .fold(0.0, f64::max);
+    Gait {
+        structure: lay.structure.to_string(),
+        gait_class,
+        cost,
+        regularization,
+        positive_work: wp,
+        negative_work: wn,
+        leg_positive_work: lp,
+        work_free: lp + ln > 0.0 && wp + wn < 0.01 * (lp + ln),
+        metabolic_cost,
+        objective,
+        cost_of_transport: metabolic_cost / d_opt,
+        double_support_fraction: frac(PhaseKind::Double),
+        flight_fraction: frac(PhaseKind::Flight),
+        phases,
+        foot_positions: foot,
+        peak_leg_force: peak,
+        symmetry_error,
+        symmetric: symmetry_error < SYMMETRY_TOLERANCE,
+        time_reversal_asymmetry,
+        active_constraints,
+        free_stride,
+        samples: s,
+    }
+}
+
+/// The phases of the solved stride, with their start times.
+fn phases_of(nlp: &GaitNlp, x: &[f64]) -> Vec<Phase> {
+    let mut phases = Vec::new();
+    let mut t0 = 0.0;
+    for ph in &nlp.layout.phases {
+        let d = x[ph.duration];
+        phases.push(Phase {
+            kind: ph.kind,
+            start: t0,
+            duration: d,
+        });
+        t0 += d;
+    }
+    phases
+}
+
+/// The sampled trajectories (every collocation node, 17 points of each
+/// ballistic arc) and the peak leg force.
+fn samples(nlp: &GaitNlp, x: &[f64], phases: &[Phase]) -> (Samples, f64) {
+    let lay = &nlp.layout;
     let mut s = Samples::default();
     let mut peak: f64 = 0.0;
     let kneed = nlp.model.is_kneed();
@@ -299,17 +363,17 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         s.knee_angle_2 = a2;
         s.knee_moment_2 = m2;
     }
-    let (wp, wn) = nlp.work(x);
-    let (lp, ln) = nlp.leg_work(x);
-    let spans: Vec<(PhaseKind, f64, f64)> = phases
-        .iter()
-        .map(|p| (p.kind, p.start, p.duration))
-        .collect();
-    let gait_class = classify(&spans, t_total, |start, dur| {
-        let y = |t: f64| interpolate(&s.t, &s.y, t);
-        y(start + 0.5 * dur) > 0.5 * (y(start) + y(start + dur))
-    });
-    // ε_t binds when a single stance is as short as allowed
+    (s, peak)
+}
+
+/// The share of stance nodes at each bound, with ε_t (a single stance as
+/// short as allowed) and, with a free stride, its bounds (0 or 1).
+fn active_constraints(
+    nlp: &GaitNlp,
+    x: &[f64],
+    phases: &[Phase],
+    free_stride: Option<&FreeStrideResult>,
+) -> Vec<ActiveConstraint> {
     let eps_t = nlp.options.min_stance_time;
     let singles: Vec<f64> = phases
         .iter()
@@ -320,64 +384,24 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         .iter()
         .filter(|&&d| d <= eps_t * (1.0 + ACTIVE_TOLERANCE))
         .count();
-    let mut active_constraints: Vec<(String, f64)> = nlp.active_constraints(x, ACTIVE_TOLERANCE);
-    active_constraints.push((
+    let mut active: Vec<(String, f64)> = nlp.active_constraints(x, ACTIVE_TOLERANCE);
+    active.push((
         "min_stance_time".to_string(),
         at_eps as f64 / singles.len().max(1) as f64,
     ));
-    if let Some(fs) = &free_stride {
+    if let Some(fs) = free_stride {
         for bound in ["stride_length_min", "stride_length_max"] {
             let on = fs.active_bound.as_deref() == Some(bound);
-            active_constraints.push((bound.to_string(), on as u8 as f64));
+            active.push((bound.to_string(), on as u8 as f64));
         }
     }
-    let active_constraints = active_constraints
+    active
         .into_iter()
         .map(|(name, active_fraction)| ActiveConstraint {
             name,
             active_fraction,
         })
-        .collect();
-    let frac = |k: PhaseKind| {
-        phases
-            .iter()
-            .filter(|p| p.kind == k)
-            .map(|p| p.duration)
-            .sum::<f64>()
-            .max(0.0)
-            / t_total
-    };
-    let symmetry_error = symmetry_error(nlp, x);
-    let time_reversal_asymmetry = (0..2)
-        .map(|leg| {
-            let (t, p) = stance_profile(nlp, x, leg);
-            time_reversal(&p, t)
-        })
-        .fold(0.0, f64::max);
-    Gait {
-        structure: lay.structure.to_string(),
-        gait_class,
-        cost,
-        regularization,
-        positive_work: wp,
-        negative_work: wn,
-        leg_positive_work: lp,
-        work_free: lp + ln > 0.0 && wp + wn < 0.01 * (lp + ln),
-        metabolic_cost,
-        objective,
-        cost_of_transport: metabolic_cost / d_opt,
-        double_support_fraction: frac(PhaseKind::Double),
-        flight_fraction: frac(PhaseKind::Flight),
-        phases,
-        foot_positions: foot,
-        peak_leg_force: peak,
-        symmetry_error,
-        symmetric: symmetry_error < SYMMETRY_TOLERANCE,
-        time_reversal_asymmetry,
-        active_constraints,
-        free_stride,
-        samples: s,
-    }
+        .collect()
 }
 
 /// One leg's stance as (time since touchdown, force, leg length) samples.

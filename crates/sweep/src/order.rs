@@ -132,7 +132,10 @@ mod tests {
             for i in 0..count {
                 let r = Shard::new(i, count).unwrap().block_range(n, block);
                 assert_eq!(r.start, next, "contiguous");
-                assert!(r.start % block == 0 || r.is_empty(), "starts a block");
+                assert!(
+                    r.start.is_multiple_of(block) || r.is_empty(),
+                    "starts a block"
+                );
                 next = r.end;
             }
             assert_eq!(next, n, "covers all {n} points");

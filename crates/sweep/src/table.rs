@@ -2,11 +2,17 @@
 //! `points.parquet`, one row per (point, structure), sorted by point id.
 
 use super::journal::{write_atomic, Record};
-use anyhow::{Context, Result};
+#[cfg(feature = "parquet")]
+use anyhow::Context;
+use anyhow::Result;
+#[cfg(feature = "parquet")]
 use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
+#[cfg(feature = "parquet")]
 use arrow_schema::{DataType, Field, Schema};
+#[cfg(feature = "parquet")]
 use parquet::arrow::ArrowWriter;
 use std::path::Path;
+#[cfg(feature = "parquet")]
 use std::sync::Arc;
 
 /// Columns after the point id and the varied fields.
@@ -80,7 +86,8 @@ fn sorted(records: &[Record]) -> Vec<&Record> {
 }
 
 /// Write `points.csv` (floats in shortest round-trip form; an empty cell is
-/// a missing value) and `points.parquet` into `dir`.
+/// a missing value) and, with the `parquet` feature, `points.parquet` into
+/// `dir`.
 pub fn write_tables(dir: &Path, fields: &[String], records: &[Record]) -> Result<()> {
     let recs = sorted(records);
     let mut rows: Vec<Vec<Cell>> = Vec::new();
@@ -104,8 +111,15 @@ pub fn write_tables(dir: &Path, fields: &[String], records: &[Record]) -> Result
     let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
     write_atomic(&dir.join("points.csv"), &bytes)?;
 
-    // Parquet: one column per header entry, typed by the first row's cells
-    // (the cell kinds are fixed per column).
+    #[cfg(feature = "parquet")]
+    write_parquet(dir, fields, &head, &rows)?;
+    Ok(())
+}
+
+/// `points.parquet`: one column per header entry, typed by the first row's
+/// cells (the cell kinds are fixed per column).
+#[cfg(feature = "parquet")]
+fn write_parquet(dir: &Path, fields: &[String], head: &[String], rows: &[Vec<Cell>]) -> Result<()> {
     let kinds: Vec<DataType> = (0..head.len())
         .map(|j| {
             let probe = cells(

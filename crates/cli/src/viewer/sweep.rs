@@ -150,10 +150,6 @@ pub struct SweepPages {
     pub warnings: Vec<String>,
 }
 
-fn hex(c: plotters::style::RGBColor) -> String {
-    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
-}
-
 fn plot_err(dir: &Path, e: PlotError) -> ViewError {
     match e {
         PlotError::Manifest(m) => ViewError::BadManifest(dir.to_path_buf(), m.to_string()),
@@ -366,7 +362,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
             .iter()
             .map(|(name, description)| ClassInfo {
                 name,
-                colour: hex(class_colour(name)),
+                colour: class_colour(name).hex(),
                 description,
             })
             .collect(),
@@ -409,7 +405,7 @@ mod tests {
     #[test]
     fn every_class_has_a_description_and_a_distinct_colour() {
         let colours: std::collections::BTreeSet<String> =
-            CLASSES.iter().map(|(c, _)| hex(class_colour(c))).collect();
+            CLASSES.iter().map(|(c, _)| class_colour(c).hex()).collect();
         assert_eq!(colours.len(), CLASSES.len());
         for c in [
             "walk",

@@ -133,7 +133,7 @@ impl Structure {
     /// the shift n/2. This is what imposed left–right symmetry needs.
     pub fn half_stride_swap(&self) -> Option<usize> {
         let n = self.phases.len();
-        if n % 2 != 0 {
+        if !n.is_multiple_of(2) {
             return None;
         }
         let swap = |p: PhaseKind| match p {

@@ -62,10 +62,12 @@ pub fn model<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ModelSpec, D::Err
                             return Err(dup());
                         }
                     }
-                    other => return Err(A::Error::custom(format!(
+                    other => {
+                        return Err(A::Error::custom(format!(
                         "unknown key `model.{}` in the `model` table; allowed keys: {MODEL_KEYS}",
                         clip(other)
-                    ))),
+                    )))
+                    }
                 }
             }
             if !has_kind {

@@ -210,7 +210,6 @@ pub fn initial_point(
     let min_stance_time = options.min_stance_time;
     let t_total = layout.period;
     let d = layout.stride_length;
-    let kinds: Vec<PhaseKind> = layout.phases.iter().map(|p| p.kind).collect();
     let mut rng = start.perturbation.map(ChaCha8Rng::seed_from_u64);
     if start.kind == GuessKind::SpringMass {
         if let Some(x) = spring_mass_point(layout, spec, options) {
@@ -218,45 +217,7 @@ pub fn initial_point(
         }
     }
 
-    // durations by family
-    let (f_share, d_share) = match start.kind {
-        GuessKind::Pendular => (0.005, 0.02),
-        GuessKind::Bouncing | GuessKind::SpringMass => (0.2, 0.2),
-        GuessKind::Level => (0.005, 0.08),
-    };
-    let mut dur: Vec<f64> = kinds
-        .iter()
-        .map(|k| match k {
-            PhaseKind::Flight => f_share * t_total,
-            PhaseKind::Double => d_share * t_total,
-            _ => 0.0,
-        })
-        .collect();
-    let singles = kinds.iter().filter(|k| k.is_single_stance()).count().max(1);
-    let mut rest = t_total - dur.iter().sum::<f64>();
-    if rest < singles as f64 * 4.0 * min_stance_time {
-        for v in dur.iter_mut() {
-            *v *= 0.5;
-        }
-        rest = t_total - dur.iter().sum::<f64>();
-    }
-    for (k, v) in kinds.iter().zip(dur.iter_mut()) {
-        if k.is_single_stance() {
-            *v = rest / singles as f64;
-        }
-    }
-    if let Some(r) = rng.as_mut() {
-        for (k, v) in kinds.iter().zip(dur.iter_mut()) {
-            *v *= r.random_range(0.7..1.3);
-            if k.is_single_stance() {
-                *v = v.max(2.0 * min_stance_time);
-            }
-        }
-        let s: f64 = dur.iter().sum();
-        for v in dur.iter_mut() {
-            *v *= t_total / s;
-        }
-    }
+    let dur = durations(layout, start.kind, min_stance_time, &mut rng);
     let mut t_start = vec![0.0; dur.len()];
     for p in 1..dur.len() {
         t_start[p] = t_start[p - 1] + dur[p - 1];
@@ -347,31 +308,12 @@ pub fn initial_point(
             x[b + 2] = pvx;
             x[b + 3] = pvy;
             // inverse dynamics: leg forces that produce (0, ÿ + 1) along the legs
-            let need = [0.0, ay_of(t) + 1.0];
-            let units: Vec<[f64; 2]> = ph
+            let feet: Vec<f64> = ph
                 .contacts
                 .iter()
-                .map(|c| {
-                    let dx = px - (foot[c.leg] + c.foot_shift);
-                    let l = (dx * dx + py * py).sqrt();
-                    [dx / l, py / l]
-                })
+                .map(|c| foot[c.leg] + c.foot_shift)
                 .collect();
-            let forces: Vec<f64> = match units.len() {
-                1 => vec![need[0] * units[0][0] + need[1] * units[0][1]],
-                2 => {
-                    let det = units[0][0] * units[1][1] - units[1][0] * units[0][1];
-                    if det.abs() > 1e-3 {
-                        vec![
-                            (need[0] * units[1][1] - need[1] * units[1][0]) / det,
-                            (units[0][0] * need[1] - units[0][1] * need[0]) / det,
-                        ]
-                    } else {
-                        vec![0.5 * need[1]; 2]
-                    }
-                }
-                _ => vec![],
-            };
+            let forces = inverse_dynamics(px, py, ay_of(t), &feet);
             for (c, f) in forces.into_iter().enumerate() {
                 let mut f = f;
                 if let Some(r) = rng.as_mut() {
@@ -392,6 +334,88 @@ pub fn initial_point(
         shape_stance_forces(layout, &mut x, &t_start, options);
     }
     x
+}
+
+/// Phase durations of a start of family `kind`: flight and double-stance
+/// shares of the period, the rest split among the single stances, then
+/// perturbed (in phase order) when `rng` is set.
+fn durations(
+    layout: &Layout,
+    kind: GuessKind,
+    min_stance_time: f64,
+    rng: &mut Option<ChaCha8Rng>,
+) -> Vec<f64> {
+    let t_total = layout.period;
+    let kinds: Vec<PhaseKind> = layout.phases.iter().map(|p| p.kind).collect();
+    let (f_share, d_share) = match kind {
+        GuessKind::Pendular => (0.005, 0.02),
+        GuessKind::Bouncing | GuessKind::SpringMass => (0.2, 0.2),
+        GuessKind::Level => (0.005, 0.08),
+    };
+    let mut dur: Vec<f64> = kinds
+        .iter()
+        .map(|k| match k {
+            PhaseKind::Flight => f_share * t_total,
+            PhaseKind::Double => d_share * t_total,
+            _ => 0.0,
+        })
+        .collect();
+    let singles = kinds.iter().filter(|k| k.is_single_stance()).count().max(1);
+    let mut rest = t_total - dur.iter().sum::<f64>();
+    if rest < singles as f64 * 4.0 * min_stance_time {
+        for v in dur.iter_mut() {
+            *v *= 0.5;
+        }
+        rest = t_total - dur.iter().sum::<f64>();
+    }
+    for (k, v) in kinds.iter().zip(dur.iter_mut()) {
+        if k.is_single_stance() {
+            *v = rest / singles as f64;
+        }
+    }
+    if let Some(r) = rng.as_mut() {
+        for (k, v) in kinds.iter().zip(dur.iter_mut()) {
+            *v *= r.random_range(0.7..1.3);
+            if k.is_single_stance() {
+                *v = v.max(2.0 * min_stance_time);
+            }
+        }
+        let s: f64 = dur.iter().sum();
+        for v in dur.iter_mut() {
+            *v *= t_total / s;
+        }
+    }
+    dur
+}
+
+/// The leg forces, along the unit vectors from the feet at `feet` to the
+/// body at (px, py), that give the body the acceleration (0, ÿ): the
+/// inverse dynamics of eq. 2.1 for one or two legs.
+fn inverse_dynamics(px: f64, py: f64, ay: f64, feet: &[f64]) -> Vec<f64> {
+    let need = [0.0, ay + 1.0];
+    let units: Vec<[f64; 2]> = feet
+        .iter()
+        .map(|foot| {
+            let dx = px - foot;
+            let l = (dx * dx + py * py).sqrt();
+            [dx / l, py / l]
+        })
+        .collect();
+    match units.len() {
+        1 => vec![need[0] * units[0][0] + need[1] * units[0][1]],
+        2 => {
+            let det = units[0][0] * units[1][1] - units[1][0] * units[0][1];
+            if det.abs() > 1e-3 {
+                vec![
+                    (need[0] * units[1][1] - need[1] * units[1][0]) / det,
+                    (units[0][0] * need[1] - units[0][1] * need[0]) / det,
+                ]
+            } else {
+                vec![0.5 * need[1]; 2]
+            }
+        }
+        _ => vec![],
+    }
 }
 
 /// When forces must rise from and return to zero (springy legs, force-rate

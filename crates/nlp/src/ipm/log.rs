@@ -27,7 +27,7 @@ impl Solver<'_, '_> {
             return;
         }
         let prefix = if self.is_resto { "r" } else { "" };
-        if self.iter % 10 == 0 {
+        if self.iter.is_multiple_of(10) {
             eprintln!(
                 "{}iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls",
                 if self.is_resto { " " } else { "" }

@@ -108,7 +108,12 @@ pub fn apply_limits(params: &NodeParams, spec: &mut ProblemSpec) -> Result<(), R
         params.max_intervals,
         "max_intervals",
     )?;
-    over("starts", spec.solver.starts, params.max_starts, "max_starts")?;
+    over(
+        "starts",
+        spec.solver.starts,
+        params.max_starts,
+        "max_starts",
+    )?;
     let jobs = spec.structures().len().saturating_mul(spec.solver.starts);
     over("structures × starts", jobs, params.max_jobs, "max_jobs")?;
     Ok(())

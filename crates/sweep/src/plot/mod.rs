@@ -1,4 +1,5 @@
-//! Plots of a sweep directory, as SVG with plotters:
+//! Plots of a sweep directory, as SVG with plotters (feature `plots`; the
+//! numbers behind them, read back from the table, are always there):
 //!
 //! - `plots/phase.svg` (two or more varied axes): the phase diagram over the
 //!   first two varied axes, each cell coloured by its winner's `gait_class`,
@@ -31,6 +32,7 @@
 mod contours;
 mod marching;
 mod style;
+#[cfg(feature = "plots")]
 mod svg;
 mod sweep_table;
 
@@ -39,7 +41,8 @@ pub use contours::{
     RUN_FAMILY, WALK_FAMILY,
 };
 pub use marching::{isolines, Segment};
-pub use style::{axis_label, class_colour, field_unit};
+pub use style::{axis_label, class_colour, field_unit, Rgb};
+#[cfg(feature = "plots")]
 pub use svg::write_plots;
 pub use sweep_table::{read_table, Point, Slice, StructureRow, SweepTable, Table, MAX_SLICES};
 

@@ -1,18 +1,27 @@
 //! How the plots name and colour things: a fixed colour per gait class,
 //! the paper's symbol and unit of a field, and axis labels.
 
-use plotters::style::RGBColor;
+/// An sRGB colour, 8 bits per channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rgb(pub u8, pub u8, pub u8);
+
+impl Rgb {
+    /// As CSS writes it: `#rrggbb`.
+    pub fn hex(self) -> String {
+        format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
+    }
+}
 
 /// Colour of a gait class (a fixed map so every plot agrees).
-pub fn class_colour(class: &str) -> RGBColor {
+pub fn class_colour(class: &str) -> Rgb {
     match class {
-        "walk" => RGBColor(66, 133, 244),
-        "run" => RGBColor(219, 68, 55),
-        "grounded_run" => RGBColor(244, 160, 0),
-        "skip" => RGBColor(15, 157, 88),
-        "gallop" => RGBColor(142, 68, 173),
-        "hop" => RGBColor(141, 85, 36),
-        _ => RGBColor(150, 150, 150),
+        "walk" => Rgb(66, 133, 244),
+        "run" => Rgb(219, 68, 55),
+        "grounded_run" => Rgb(244, 160, 0),
+        "skip" => Rgb(15, 157, 88),
+        "gallop" => Rgb(142, 68, 173),
+        "hop" => Rgb(141, 85, 36),
+        _ => Rgb(150, 150, 150),
     }
 }
 

@@ -2,7 +2,7 @@
 //! curves and the optimal-stride curve, drawn with plotters.
 
 use super::contours::phase_layers;
-use super::style::{axis_label, class_colour};
+use super::style::{axis_label, Rgb};
 use super::sweep_table::{Point, SweepTable};
 use super::PlotError;
 use plotters::prelude::*;
@@ -124,7 +124,7 @@ fn phase_diagram(
             let colour = match &p.winner_class {
                 Some(c) => {
                     classes.insert(c.clone());
-                    class_colour(c).mix(0.55).filled()
+                    colour(c).mix(0.55).filled()
                 }
                 None => {
                     any_failed = true;
@@ -192,7 +192,7 @@ fn phase_diagram(
         Ok(())
     };
     for c in &classes {
-        swatch(y, class_colour(c).mix(0.55).filled(), c)?;
+        swatch(y, colour(c).mix(0.55).filled(), c)?;
         y += 26;
     }
     if any_failed {
@@ -268,7 +268,7 @@ fn cot_curves(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<(), 
         .draw()
         .map_err(&de)?;
     for (c, v) in &by_class {
-        let col = class_colour(c);
+        let col = colour(c);
         chart
             .draw_series(LineSeries::new(v.iter().copied(), col.stroke_width(2)))
             .map_err(&de)?
@@ -330,7 +330,7 @@ fn stride_curve(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<()
         .map_err(&de)?;
     let classes: BTreeSet<String> = q.iter().map(|p| p.2.clone()).collect();
     for c in classes {
-        let col = class_colour(&c);
+        let col = colour(&c);
         chart
             .draw_series(
                 q.iter()
@@ -350,4 +350,10 @@ fn stride_curve(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<()
         .map_err(&de)?;
     root.present().map_err(&de)?;
     Ok(())
+}
+
+/// The class colour as plotters draws it.
+fn colour(class: &str) -> RGBColor {
+    let Rgb(r, g, b) = super::style::class_colour(class);
+    RGBColor(r, g, b)
 }

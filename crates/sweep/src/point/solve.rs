@@ -181,7 +181,7 @@ impl<'a> PointSolver<'a> {
             structures,
             neighbour,
             ratio,
-            net_due: step % cont.net_every.max(1) == 0,
+            net_due: step.is_multiple_of(cont.net_every.max(1)),
             opts,
         }
     }

@@ -35,7 +35,7 @@ fn pairs(lay: &Layout) -> Result<Vec<(Option<usize>, usize, f64)>, Transcription
         structure: lay.structure.to_string(),
     };
     let n = lay.phases.len();
-    if n % 2 != 0 {
+    if !n.is_multiple_of(2) {
         return Err(not_symmetric());
     }
     let half = n / 2;

@@ -390,7 +390,7 @@ mod tests {
                     vals.push(0.1);
                 }
                 rowval.push(j);
-                vals.push(if b % 2 == 0 { 5.0 } else { -5.0 });
+                vals.push(if b.is_multiple_of(2) { 5.0 } else { -5.0 });
             }
             colptr.push(rowval.len());
         }
