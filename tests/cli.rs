@@ -154,7 +154,10 @@ fn solve_writes_consistent_json_csv_and_svg() {
         "metabolic cost {} vs W± {exact}",
         f("metabolic_cost")
     );
-    assert!(f("cost") > f("metabolic_cost"));
+    // the default formulation is exact: the minimised cost is the metabolic
+    // cost itself
+    assert_eq!(v["cost_formulation"], "exact");
+    assert_eq!(f("cost"), f("metabolic_cost"));
     assert!((f("objective") - f("cost") - f("regularization")).abs() < 1e-12);
     assert!((f("cost_of_transport") - f("metabolic_cost") / 2.8).abs() < 1e-12);
     // the CSV carries the same samples as the JSON

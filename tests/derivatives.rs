@@ -1,9 +1,11 @@
 //! The transcription's exact sparse derivatives agree with central
 //! differences, for every primary structure, every leg model, every cost
 //! and every constraint family, at perturbed starting points; each case
-//! also with a free stride length (D a variable, objective C/D), except
-//! imposed symmetry, which a free stride rejects.
+//! in both formulations of a work cost (exact, with its slack rows, and
+//! ε-smoothed) and also with a free stride length (D a variable, objective
+//! C/D), except imposed symmetry, which a free stride rejects.
 
+use gaitopt::cost::TermKind;
 use gaitopt::gait::structure::Structure;
 use gaitopt::model::ModelKind;
 use gaitopt::nlp::{check_derivatives, Nlp};
@@ -12,6 +14,16 @@ use gaitopt::transcription::node::{second_pass, second_pass_ad, NodeSecond};
 use gaitopt::transcription::{start_spec, transcribe, GaitNlp};
 
 fn check(spec: &ProblemSpec, structures: &[Structure], label: &str) {
+    check_formulation(spec, structures, label);
+    if spec.cost.uses(TermKind::Work) {
+        // the paper's ε-smoothing instead of the exact slack rows
+        let mut smoothed = spec.clone();
+        smoothed.cost.smoothing = 0.01;
+        check_formulation(&smoothed, structures, &format!("{label}, smoothed"));
+    }
+}
+
+fn check_formulation(spec: &ProblemSpec, structures: &[Structure], label: &str) {
     check_one(spec, structures, label);
     if !spec.constraints.symmetric {
         // D free in [1, 3]: the start (2.5 V^0.6 = 2.35 at V = 0.9) is interior
@@ -27,6 +39,12 @@ fn check_one(spec: &ProblemSpec, structures: &[Structure], label: &str) {
         for start in [0usize, 4] {
             let nlp = transcribe(spec, s, start_spec(start, 7))
                 .unwrap_or_else(|e| panic!("{label}, {s}: {e}"));
+            let exact = spec.cost.uses(TermKind::Work) && spec.cost.smoothing == 0.0;
+            assert_eq!(
+                nlp.layout.work_slacks.is_some(),
+                exact,
+                "{label}: slack rows exactly when the work cost is exact"
+            );
             let mut x = vec![0.0; nlp.num_variables()];
             nlp.initial_point(&mut x);
             let c = check_derivatives(&nlp, &x, 1e-6);
@@ -96,8 +114,10 @@ fn node_pass_matches_reference(nlp: &GaitNlp, label: &str) {
                 let s = (k * 7 + c * 3) as f64;
                 let w_tau = [0.3 + 0.1 * s.sin(), -1.7 + 0.2 * s.cos(), 0.9 + 0.05 * s];
                 let w_path: Vec<f64> = (0..npath).map(|j| 0.5 - 0.7 * j as f64).collect();
-                let a: NodeSecond = second_pass(&nlp.node, &v[..n], w_tau, &w_path);
-                let b: NodeSecond = second_pass_ad(&nlp.node, &v[..n], w_tau, &w_path);
+                // the exact work's τ-scaled weight on P = F_m v_m
+                let w_power = -0.4 + 0.03 * s;
+                let a: NodeSecond = second_pass(&nlp.node, &v[..n], w_tau, &w_path, w_power);
+                let b: NodeSecond = second_pass_ad(&nlp.node, &v[..n], w_tau, &w_path, w_power);
                 for i in 0..n {
                     close(a.g_tau[i], b.g_tau[i], &format!("∂ψ/∂z{i}"), k);
                     for j in 0..n {

@@ -185,10 +185,14 @@ fn auto_walks_at_low_speed_and_runs_at_high_speed_on_the_human_stride_curve() {
             );
             assert_ne!(g.structure, "s1 f s2 f", "V = {v}");
         }
-        // the winner is the cheapest of the structures tried
+        // the winner is the cheapest of the structures tried whose
+        // resimulation reproduces its work (an unresolved optimum can be
+        // cheaper only by the quadrature's artefact)
+        assert!(sol.resimulation.resolved, "V = {v}");
         let best = sol
             .structures_tried
             .iter()
+            .filter(|s| s.resolved == Some(true))
             .filter_map(|s| s.best_cost)
             .fold(f64::INFINITY, f64::min);
         assert_eq!(best, g.cost);

@@ -15,11 +15,13 @@ use gaitopt::spec::{ProblemSpec, StructureChoice};
 use gaitopt::transcription::guess::{spring_mass_orbit, SPRING_MASS_PEAK_FORCE_SHARE};
 use gaitopt::transcription::GuessKind;
 
+/// Fig. 14's springy run (k = 16, V = 1, D = 2.4) with the paper's
+/// smoothed work cost (ε = 0.01); `extra` adds TOML lines.
 fn springy_k16(extra: &str) -> ProblemSpec {
     ProblemSpec::from_toml_str(
         &format!(
             "model = {{ kind = \"springy-telescoping\", stiffness = 16.0 }}\n\
-             speed = 1.0\nstride_length = 2.4\n{extra}"
+             speed = 1.0\nstride_length = 2.4\nsmoothing = 0.01\n{extra}"
         ),
         "springy-k16",
     )
@@ -202,10 +204,37 @@ fn work_cost_floor_lies_below_every_converged_walk() {
     }
     // with a free stride the objective is per distance: the floor is the
     // rate over V, whatever D
-    let free = ProblemSpec::from_toml_str("speed = 0.39\nstride_length = \"free\"\n", "free")
-        .expect("valid");
+    let free = ProblemSpec::from_toml_str(
+        "speed = 0.39\nstride_length = \"free\"\nsmoothing = 0.01\n",
+        "free",
+    )
+    .expect("valid");
     let f = objective_floor(&free, &walk).expect("floor");
     assert!(
         (f - 0.5 * (free.cost.b1 + free.cost.b2) * free.cost.smoothing / free.speed).abs() < 1e-15
+    );
+}
+
+#[test]
+fn the_exact_work_cost_has_no_floor_and_the_springy_run_costs_nothing() {
+    // the exact work cost (the default, ε = 0) is zero for a work-free
+    // gait, so no structure has a positive floor to prune by
+    let exact =
+        ProblemSpec::from_toml_str("speed = 0.39\nstride_length = 0.5\n", "exact").expect("valid");
+    assert_eq!(exact.cost.smoothing, 0.0);
+    assert!(objective_floor(&exact, &Structure::walking()).is_none());
+    // §9, fig. 14: at k = 16 the springy run is work-free, so its exact
+    // optimum is zero work. The bound 1e-5 is the interior point's
+    // complementarity residual (cost ≈ n·μ at μ ≈ 1e-9), five orders
+    // below the impulsive running limit D²/16V² = 0.36.
+    let mut spec = springy_k16("structure = \"s1 f s2 f\"\n");
+    spec.cost.smoothing = 0.0;
+    let best =
+        optimize(&spec, &SearchOptions::default(), &|_| {}).unwrap_or_else(|e| panic!("{e}"));
+    assert!(best.gait.work_free);
+    assert!(
+        best.gait.metabolic_cost < 1e-5,
+        "exact springy run costs {}",
+        best.gait.metabolic_cost
     );
 }

@@ -478,7 +478,7 @@ fn failed_points_are_rows_with_their_status() {
         "--grid",
         "max_leg_force=[0.3,3.0]",
         "--grid",
-        "max_iterations=[2,3000]",
+        "max_iterations=[3,3000]",
         "--speed",
         "0.4",
         "--stride",
@@ -504,22 +504,27 @@ fn failed_points_are_rows_with_their_status() {
         .rows
         .iter()
         .all(|w| w.status == "infeasible" && !w.winner));
-    // two iterations are too few to converge from a cold start (the first
+    // three iterations are too few to converge from a cold start (the first
     // point of the snake order)
-    assert!(at(0.3, 2.0)
+    assert!(at(0.3, 3.0)
         .rows
         .iter()
         .all(|w| w.status == "not_converged" && w.cost.is_none() && w.message.is_some()));
     let ok = at(3.0, 3000.0);
     assert_eq!(ok.rows.iter().filter(|w| w.winner).count(), 1);
-    // (3.0, 2) comes after (3.0, 3000), the same NLP: started warm from
+    // (3.0, 3) comes after (3.0, 3000), the same NLP: started warm from
     // its optimum, primal and duals, it converges at once to that optimum
-    for (w, o) in at(3.0, 2.0).rows.iter().zip(&ok.rows) {
+    // (1 iteration smoothed; up to 3 exact, whose slacks on e = 0 restart
+    // at the warm bound push)
+    for (w, o) in at(3.0, 3.0).rows.iter().zip(&ok.rows) {
         assert!(w.warm && w.status == "converged", "{w:?}");
-        assert!(w.iterations.unwrap() <= 2, "{w:?}");
+        assert!(w.iterations.unwrap() <= 3, "{w:?}");
         let (a, b) = (w.cost.unwrap(), o.cost.unwrap());
-        // the solver's tolerance, 1e-8 on the scaled KKT error
-        assert!((a - b).abs() <= 1e-6 * b, "{a} vs {b}");
+        // the exact cost is complementarity-limited: the restart at
+        // μ₀ = 1e-6 moves each of the ~500 active work-slack rows by
+        // O(μ₀/λ), about 1e-5 of the cost; smoothed, the bound is the KKT
+        // tolerance (1e-8 scaled), 1e-6 of the cost
+        assert!((a - b).abs() <= 1e-5 * b, "{a} vs {b}");
     }
     assert_eq!(
         std::fs::read_dir(d.join("gaits")).unwrap().count(),

@@ -19,9 +19,15 @@ use gaitopt_sweep::{self as sweep, Plan};
 /// the whole file stays well under a minute.
 const INTERVALS: usize = 30;
 
+/// The paper's smoothed work cost (ε = 0.01), whose Appendix C limits
+/// these tests check. Exact, at 30 intervals the long-stride walks are not
+/// resolved (at V = 0.3, D = 1.2 the resimulated W⁺ is 28 % above the
+/// collocation's) and their local optima differ by a few per cent, so
+/// continuation and cold starts reach different ones; smoothed, they agree.
 fn base() -> ProblemSpec {
     let mut s = ProblemSpec::new(1.0, 1.0);
     s.solver.intervals = INTERVALS;
+    s.cost.smoothing = 0.01;
     s
 }
 

@@ -34,7 +34,11 @@ fn gaitopt(args: &[&str]) -> std::process::Output {
 }
 
 /// A 3 × 3 (V, D) telescoping work-cost map: walks at low V, runs at high V.
-const GRID: [&str; 9] = [
+/// The paper's smoothed cost (ε = 0.01): at 20 intervals its optima are
+/// resolved, while the exact cost's long-stride walks are not, and a
+/// resumed run could then end on another of their local optima (see
+/// `tests/sweep_boundary.rs`).
+const GRID: [&str; 11] = [
     "sweep",
     "--grid",
     "speed=[0.3,1.0,2.0]",
@@ -44,6 +48,8 @@ const GRID: [&str; 9] = [
     "20",
     "--starts",
     "1",
+    "--smoothing",
+    "0.01",
 ];
 
 fn args_for<'a>(dir: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {

@@ -17,10 +17,14 @@ use gaitopt_sweep::point::{
 };
 use gaitopt_sweep::{self as sweep, Plan};
 
+/// The paper's smoothed work cost (ε = 0.01): the continuation machinery
+/// is compared on the problem whose optima are resolved at these coarse
+/// interval counts (see `tests/sweep_boundary.rs`'s `base`).
 fn base(intervals: usize, starts: usize) -> ProblemSpec {
     let mut s = ProblemSpec::new(1.0, 1.0);
     s.solver.intervals = intervals;
     s.solver.starts = starts;
+    s.cost.smoothing = 0.01;
     s
 }
 

@@ -15,7 +15,9 @@ string structure              # winning primary structure, e.g. 's1 d s2 d' (the
 string gait_class             # what the gait is by its actual phases: walk, run, grounded_run, skip, gallop, hop, other
 
 # The result
-float64 cost                  # smoothed cost per stride (the epsilon-smoothed cost the solver sees, without regularization)
+string cost_formulation       # 'exact' (work cost's [P]+- split into slacks, exact at the optimum) or 'smoothed'
+float64 cost_smoothing        # epsilon of a smoothed work cost (or Minetti-Alexander's phi blend half-width); 0 when exact
+float64 cost                  # cost per stride as minimised, without regularization: equals metabolic_cost when exact
 float64 metabolic_cost        # exact, unsmoothed cost per stride of the chosen cost model (b1 W+ + b2 W- for the work cost): quote this one
 float64 objective             # the solver's objective per stride: cost + the control-smoothing regularization
 float64 positive_work         # unsmoothed positive muscle work per stride, W+

@@ -458,22 +458,33 @@ def test_unclaimed_goal_leaves_the_status_list(domain, start_node, ros_factory):
 
 
 def test_metabolic_cost_and_objective(domain, start_node, ros_factory, tmp_path):
-    """metabolic_cost is the exact b1 W+ + b2 W- (default b1 = b2 = 1),
-    objective ≥ cost, and the cost of transport is metabolic_cost / D; all
-    equal to the CLI's JSON."""
+    """metabolic_cost is the exact b1 W+ + b2 W- (default b1 = b2 = 1); the
+    node's default formulation is exact, so the minimised cost is the
+    metabolic cost and the objective adds only the regularization; the cost
+    of transport is metabolic_cost / D; all equal to the CLI's JSON."""
     start_node(domain)
     ros = ros_factory(domain)
     r = call(client(ros), **FIG4A)
     assert r.success, r.message
     t = r.trajectory
     assert math.isclose(t.metabolic_cost, t.positive_work + t.negative_work, rel_tol=1e-9)
-    assert t.cost > t.metabolic_cost  # the smoothing adds to the exact cost
-    assert t.objective >= t.cost
+    assert t.cost_formulation == "exact" and t.cost_smoothing == 0.0
+    assert t.cost == t.metabolic_cost
+    # objective = cost + ρ Σ (Δ²u)², ρ = 1e-6: here about 0.1 % of the cost
+    assert t.cost < t.objective < 1.01 * t.cost
     assert math.isclose(t.cost_of_transport, t.metabolic_cost / t.stride_length, rel_tol=1e-12)
     ref = cli_solve(tmp_path, FIG4A)
     assert math.isclose(t.metabolic_cost, ref["metabolic_cost"], rel_tol=1e-9)
     assert math.isclose(t.objective, ref["objective"], rel_tol=1e-9)
+    assert ref["cost_formulation"] == "exact"
     assert "metabolic cost" in r.message
+    # with the paper's smoothing the formulation says so, and the smoothed
+    # cost lies above the exact one
+    r = call(client(ros), **FIG4A, options="smoothing = 0.01")
+    assert r.success, r.message
+    t = r.trajectory
+    assert t.cost_formulation == "smoothed" and t.cost_smoothing == 0.01
+    assert t.cost > t.metabolic_cost
 
 
 def test_soak_memory_is_flat_without_subscribers(domain, start_node, ros_factory):

@@ -185,7 +185,8 @@ def test_hover_shows_the_rows_numbers(vmap, watched):
         assert pid in text
         assert f"V [√(g l)]\t{float(win['speed']):g}" in text.replace(" \t", "\t"), text
         assert win["gait_class"] in text and win["structure"] in text
-        assert "smoothed objective" in text and fmt4(float(win["cost"])) in text, text
+        label = "minimised cost (exact)" if win["cost_formulation"] == "exact" else "minimised cost (smoothed"
+        assert label in text and fmt4(float(win["cost"])) in text, text
         assert "exact metabolic cost" in text and fmt4(float(win["metabolic_cost"])) in text, text
         assert fmt4(float(win["cost_of_transport"])) in text, text
         assert win["status"] in text

@@ -48,7 +48,12 @@ def test_page_loads_from_file_url_with_no_errors_and_no_requests_but_itself(case
     head = page.locator("#head").inner_text()
     assert case.preset in head
     assert case.data["structure"] in head
-    assert "metabolic cost" in head.lower() and "smoothed objective" in head
+    assert "metabolic cost" in head.lower()
+    # the formulation the gait was solved in, from its own JSON
+    if case.data["cost_formulation"] == "exact":
+        assert "solved: exact cost" in head, head
+    else:
+        assert f"solved: smoothed cost (ε = {case.data['cost_smoothing']:g})" in head, head
     assert page.locator("#status-badge").inner_text() == "solver: " + case.data["status"]
     page.screenshot(path=str(SHOTS / f"{case.preset}.png"), full_page=True)
 

@@ -39,7 +39,7 @@
         ['model · cost', m.model + ' · ' + m.cost_model],
         ['V, D', f(m.speed, 3) + ', ' + f(m.stride_length, 3)],
         ['structure', m.structure + (m.gait_class ? ' (' + m.gait_class + ')' : '')],
-        ['metabolic cost', f(m.metabolic_cost) + '  (smoothed objective ' + f(m.cost) + ')'],
+        ['metabolic cost', f(m.metabolic_cost) + (m.cost_formulation === 'smoothed' ? '  (solved smoothed, ε = ' + m.cost_smoothing + ': minimised ' + f(m.cost) + ')' : '  (solved exact)')],
         ['cost of transport', f(m.cost_of_transport)],
         ['W⁺ / W⁻ muscle', f(m.positive_work) + ' / ' + f(m.negative_work) + (m.work_free ? '  — work-free' : '')],
         ['W⁺ legs', f(m.leg_positive_work)],

@@ -82,10 +82,25 @@
   document.getElementById('intro').textContent =
     'Model ' + data.model + ', ' + data.cost + ' cost, ' + data.intervals + ' intervals per single stance; structures tried at every point: ' +
     data.structures.join(', ') + '. Grid ' + grid.join(' × ') + ' (' + nPts + ' points' + (data.shard ? ', shard ' + data.shard : '') + '; ' + won +
-    ' with a converged gait). The winner at a point is the structure of least smoothed objective; its class is read off its actual phases. ' +
+    ' with a converged gait). The winner at a point is the structure of least minimised cost (' + formulationText() + '); its class is read off its actual phases. ' +
     'COT = exact metabolic cost / (m g D). Non-dimensional units: leg length l, body mass m and g are 1.';
   var probs = document.getElementById('problems');
   data.problems.forEach(function (t) { probs.appendChild(node('p', {}, '⚠ ' + t)); });
+
+  // ---- cost formulation --------------------------------------------------
+  // `exact` or `smoothed` per row; a table written before the column says
+  // neither, and then the page says it does not know
+  function costLabel(w) {
+    if (w.cost_formulation === 'exact') return 'minimised cost (exact)';
+    if (w.cost_formulation === 'smoothed') return 'minimised cost (smoothed, ε = ' + w.cost_smoothing + ')';
+    return 'minimised cost (formulation not recorded)';
+  }
+  function formulationText() {
+    var seen = {};
+    data.points.forEach(function (p) { p.rows.forEach(function (r) { if (r.cost_formulation) seen[costLabel(r).replace('minimised cost (', '').replace(')', '')] = 1; }); });
+    var k = Object.keys(seen);
+    return k.length ? k.join(', ') : 'formulation not recorded';
+  }
 
   // ---- tooltip and details ----------------------------------------------
   var tip = document.getElementById('tip');
@@ -96,7 +111,8 @@
     if (w) {
       r.push(['gait class', w.gait_class || 'other']);
       r.push(['structure', w.structure]);
-      r.push(['smoothed objective', f(w.cost) + ' m g l']);
+      r.push([costLabel(w), f(w.cost) + ' m g l']);
+      if (w.tied_with) r.push(['tied with', w.tied_with + ': equal cost within max(2e-5, 0.05 %), another class']);
       r.push(['exact metabolic cost', f(w.metabolic_cost) + ' m g l']);
       r.push(['cost of transport', f(w.cost_of_transport)]);
       if (w.optimal_stride_length !== null) r.push(['optimal D', f(w.optimal_stride_length, 3) + ' l']);
@@ -159,7 +175,7 @@
       t.appendChild(tr);
     });
     details.appendChild(t);
-    details.appendChild(node('p', { 'class': 'desc' }, 'Bold: the winner (least smoothed objective). objective: the smoothed cost per stride; metab.: the cost model\'s exact (unsmoothed) value per stride (b1 W⁺ + b2 W⁻ for the work cost), m g l; start: whether the structure\'s best start was the warm (continuation) one.'));
+    details.appendChild(node('p', { 'class': 'desc' }, 'Bold: the winner (least minimised cost). cost: the cost per stride as minimised (' + formulationText() + '); metab.: the cost model\'s exact (unsmoothed) value per stride (b1 W⁺ + b2 W⁻ for the work cost), m g l; start: whether the structure\'s best start was the warm (continuation) one.'));
     p.rows.filter(function (r) { return r.message; }).forEach(function (r) {
       details.appendChild(node('p', { 'class': 'msg' }, r.structure + ': ' + r.message));
     });

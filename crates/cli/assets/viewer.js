@@ -221,8 +221,12 @@
     var d3 = document.createElement('div'); d3.className = 'sub';
     d3.textContent = 'cost of transport ' + fmt(data.cost_of_transport) + ' (metabolic cost / m g D)';
     var d4 = document.createElement('div'); d4.className = 'sub';
-    d4.textContent = 'smoothed objective (ε = ' + (spec.smoothing !== undefined ? spec.smoothing : '?') + '): ' +
-      fmt(data.cost) + (data.objective !== undefined ? ', solver objective ' + fmt(data.objective) : '');
+    d4.id = 'cost-formulation';
+    var form = data.cost_formulation === 'exact' ? 'exact cost (no smoothing)'
+      : data.cost_formulation === 'smoothed' ? 'smoothed cost (ε = ' + data.cost_smoothing + ')'
+      : 'cost formulation not recorded';
+    d4.textContent = 'solved: ' + form + ', minimised cost ' + fmt(data.cost) +
+      (data.objective !== undefined ? ', objective ' + fmt(data.objective) : '');
     var d5 = document.createElement('div'); d5.className = 'sub';
     var walk = V * V * D * D / 16, run = D * D / (16 * V * V);
     d5.textContent = 'muscle W⁺ ' + q(data.positive_work, 'work') + '; impulsive limits: walking V²D²/16 = ' +

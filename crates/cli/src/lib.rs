@@ -343,13 +343,16 @@ pub fn summary(sol: &Solution) -> String {
     );
     let _ = writeln!(
         o,
-        "  cost         {:.6} per stride (metabolic, exact), cost of transport {:.6}; smoothed objective {:.6}",
-        g.metabolic_cost, g.cost_of_transport, g.objective
+        "  cost         {:.6} per stride (metabolic, unsmoothed), cost of transport {:.6}; solved {}, objective {:.6}",
+        g.metabolic_cost,
+        g.cost_of_transport,
+        g.formulation_label(),
+        g.objective
     );
     if let Some(fs) = &g.free_stride {
         let _ = writeln!(
             o,
-            "  free stride  optimal D = {:.4} leg lengths (T = {:.4}) in [{}, {}]{}; minimised cost of transport (smoothed) {:.6}",
+            "  free stride  optimal D = {:.4} leg lengths (T = {:.4}) in [{}, {}]{}; minimised cost of transport ({}) {:.6}",
             fs.stride_length,
             fs.period,
             fs.stride_length_min,
@@ -357,7 +360,8 @@ pub fn summary(sol: &Solution) -> String {
             fs.active_bound
                 .as_deref()
                 .map_or(String::new(), |b| format!(", at the bound {b} (active)")),
-            fs.smoothed_cost_of_transport
+            g.cost_formulation,
+            fs.minimised_cost_of_transport
         );
     }
     let pruned = sol
@@ -454,13 +458,27 @@ pub fn summary(sol: &Solution) -> String {
     };
     let _ = writeln!(
         o,
-        "  resimulation max defect {:.2e}; W+ {:.6} ({rel:+.2} % vs collocation)",
-        r.max_defect, r.positive_work
+        "  resimulation max defect {:.2e}; W+ {:.6} ({rel:+.2} % vs collocation){}",
+        r.max_defect,
+        r.positive_work,
+        if r.resolved {
+            ""
+        } else {
+            "\n  warning      the collocation does not resolve this gait's work (no resolved start \
+             was found): its cost is a discretisation artefact; raise --intervals"
+        }
     );
     for st in &sol.structures_tried {
         let c = st
             .best_cost
-            .map(|c| format!("{c:.6}"))
+            .map(|c| {
+                let note = if st.resolved == Some(false) {
+                    " (unresolved: its resimulated work disagrees)"
+                } else {
+                    ""
+                };
+                format!("{c:.6}{note}")
+            })
             .unwrap_or_else(|| "no converged start".into());
         let _ = writeln!(
             o,

@@ -102,7 +102,7 @@ pub struct ProblemArgs {
     /// Seed for the perturbed starts beyond the first three. [default: 0]
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Smoothing ε of [P]± (dimensionless power), in (0, 1]. [default: 0.01]
+    /// Smoothing ε of [P]± (dimensionless power), in [0, 1]; 0 solves the exact work cost (slack variables, no smoothing). [default: 0; the paper's presets use 0.01]
     #[arg(long, allow_hyphen_values = true, visible_alias = "epsilon")]
     pub smoothing: Option<f64>,
     /// Inverse efficiency of positive work, ≥ 0. [default: 1]

@@ -4,6 +4,7 @@
 //! prescribes (the right-hand side is only piecewise smooth). A coarse grid
 //! lets an optimiser exploit its own quadrature; this check exposes that.
 
+use crate::cost::CostTerm;
 use crate::model::{leg_length_and_rate, LegModel};
 use crate::transcription::GaitNlp;
 use ode_solvers::{Dopri5, OutputType, System, Vector6};
@@ -20,7 +21,42 @@ pub struct Resimulation {
     pub positive_work: f64,
     /// Negative muscle work per stride from the integrated trajectory.
     pub negative_work: f64,
+    /// |ΔW⁺| + |ΔW⁻| between the integrated and the collocated muscle work
+    /// per stride (m g l).
+    pub work_error: f64,
+    /// Whether the collocation resolves the gait's work, for a cost with a
+    /// work term (always, for another cost: its value does not hang on
+    /// the work's sign between quadrature points): `work_error` ≤
+    /// [`RESOLVED_RELATIVE`] · (W⁺ + W⁻) + [`RESOLVED_LEG_RELATIVE`] · (the
+    /// legs' W⁺ + W⁻) + [`RESOLVED_ABSOLUTE`]. An optimum
+    /// that fails it found its low cost between the quadrature points (the
+    /// exact cost's kink lets the power change sign unseen there), not in
+    /// the dynamics: the search ranks it below every resolved optimum.
+    pub resolved: bool,
 }
+
+/// Relative part of the [`Resimulation::resolved`] test, set between the
+/// two populations measured. Every `reproduce` case agrees to 0.1 % or
+/// 2e-5 absolute; coarse grids that still rank the structures as fine ones
+/// do miss up to 6 % of W⁺ (V = 0.31 on the human stride curve at 40
+/// intervals, whose `s1 d s2 d` walk also wins, resolved, at 80). The
+/// optima seen to win by the quadrature alone miss 14 % or more: a
+/// short-stance walk at V = 1.8, D = 0.4, 30 intervals, exact (8 % below
+/// the run that wins at 60); 28 % for a long-stride walk at V = 0.3,
+/// D = 1.2.
+pub const RESOLVED_RELATIVE: f64 = 0.10;
+
+/// Part of the [`Resimulation::resolved`] test relative to the legs' work:
+/// with springs the muscle work is the small difference of the legs' and
+/// the springs', and the integrator's error scales with the legs' (the
+/// work-free run of fig. 14 at 60 intervals: 1.5e-4 against legs' 0.75).
+/// Without springs the legs' work is the muscles', and this adds 0.1 %.
+pub const RESOLVED_LEG_RELATIVE: f64 = 1e-3;
+
+/// Absolute part of the [`Resimulation::resolved`] test, m g l per stride:
+/// a tenth of the smallest costs of a map's non-work-free gaits, above the
+/// integrator's and the collocation's agreement on work-free ones.
+pub const RESOLVED_ABSOLUTE: f64 = 1e-4;
 
 struct Interval {
     model: LegModel,
@@ -82,6 +118,8 @@ pub fn resimulate(nlp: &GaitNlp, x: &[f64]) -> Resimulation {
         max_defect: 0.0,
         positive_work: 0.0,
         negative_work: 0.0,
+        work_error: 0.0,
+        resolved: true,
     };
     for ph in lay.phases.iter().filter(|p| p.is_collocated()) {
         let h = x[ph.duration] / ph.intervals as f64;
@@ -147,5 +185,17 @@ pub fn resimulate(nlp: &GaitNlp, x: &[f64]) -> Resimulation {
             out.negative_work += end[5];
         }
     }
+    let (wp, wn) = nlp.work(x);
+    let (lp, ln) = nlp.leg_work(x);
+    out.work_error = (out.positive_work - wp).abs() + (out.negative_work - wn).abs();
+    let tolerance =
+        RESOLVED_RELATIVE * (wp + wn) + RESOLVED_LEG_RELATIVE * (lp + ln) + RESOLVED_ABSOLUTE;
+    let work_cost = nlp
+        .cost
+        .terms
+        .iter()
+        .any(|(w, t)| *w != 0.0 && matches!(t, CostTerm::Work { .. }));
+    // NaN (a failed integration) is not resolved
+    out.resolved = out.max_defect.is_finite() && (!work_cost || out.work_error <= tolerance);
     out
 }

@@ -1,6 +1,7 @@
 //! A solved NLP decoded into a gait: phases, foot positions, sampled
 //! trajectories and the summary metrics a locomotion researcher reads.
 
+use crate::cost::CostFormulation;
 use crate::gait::classify::classify;
 use crate::gait::structure::PhaseKind;
 use crate::gait::GaitClass;
@@ -90,14 +91,24 @@ pub struct Gait {
     /// dropped): `walk`, `run`, `grounded_run`, `skip`, `gallop`, `hop` or
     /// `other` ([`GaitClass`]).
     pub gait_class: GaitClass,
-    /// Cost per stride as minimised: ε-smoothed ([P]± ≈ (±P + √(P² + ε²))/2),
-    /// without the control smoothing. Not the metabolic cost: see
-    /// [`Gait::metabolic_cost`].
+    /// How the cost was solved: `exact`, or `smoothed` with
+    /// [`Gait::cost_smoothing`] ([`CostFormulation`]).
+    pub cost_formulation: CostFormulation,
+    /// The smoothing width of a smoothed cost: ε of [P]± (units of power,
+    /// m g √(g L)), or the half-width in v′ of Minetti–Alexander's φ
+    /// blend; 0 when exact.
+    pub cost_smoothing: f64,
+    /// Cost per stride as minimised, without the control smoothing. Exact:
+    /// equal to [`Gait::metabolic_cost`]. Smoothed: the ε-smoothed cost
+    /// ([P]± ≈ (±P + √(P² + ε²))/2), which is not the metabolic cost.
     pub cost: f64,
     /// The exact cost per stride of the chosen cost model at this gait,
     /// unsmoothed (b1 W⁺ + b2 W⁻ for the work cost, eq. 5.1).
     pub metabolic_cost: f64,
-    /// The solver's objective: `cost` + `regularization`.
+    /// The objective: `cost` + `regularization` (per stride; per unit
+    /// distance, `cost` / D + `regularization`, with a free stride). Exact,
+    /// the solver's own objective is above it by the interior point's
+    /// complementarity gap on the work slacks, ≈ 1e-6 relative.
     pub objective: f64,
     /// The control-smoothing penalty in the objective (objective = cost + this).
     pub regularization: f64,
@@ -161,8 +172,10 @@ pub struct FreeStrideResult {
     /// `stride_length_min` or `stride_length_max` when D sits at that bound
     /// (within 0.5 %): then the optimum is the bound's, not the model's.
     pub active_bound: Option<String>,
-    /// What was minimised: the ε-smoothed cost per distance, `cost` / D.
-    pub smoothed_cost_of_transport: f64,
+    /// What was minimised: the cost per distance, `cost` / D, in the
+    /// gait's [`Gait::cost_formulation`] (ε-smoothed, or exact).
+    #[serde(alias = "smoothed_cost_of_transport")]
+    pub minimised_cost_of_transport: f64,
 }
 
 /// One constraint and how much of the stance it binds.
@@ -177,6 +190,17 @@ pub struct ActiveConstraint {
 /// Relative tolerance for calling a constraint active.
 pub const ACTIVE_TOLERANCE: f64 = 5e-3;
 
+impl Gait {
+    /// The cost formulation as a reader should see it: `exact`, or
+    /// `smoothed (ε = 0.01)`.
+    pub fn formulation_label(&self) -> String {
+        match self.cost_formulation {
+            CostFormulation::Exact => "exact".to_string(),
+            CostFormulation::Smoothed => format!("smoothed (ε = {})", self.cost_smoothing),
+        }
+    }
+}
+
 /// Tolerance on [`Gait::symmetry_error`] for calling a gait symmetric.
 pub const SYMMETRY_TOLERANCE: f64 = 0.02;
 
@@ -186,8 +210,19 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
     let lay = &nlp.layout;
     let d_opt = lay.stride_length_at(x);
     // with a free stride the objective holds the cost per distance
-    let cost = (objective - regularization) * lay.free_stride.map_or(1.0, |_| d_opt);
     let metabolic_cost = nlp.metabolic_cost(x);
+    let (cost_formulation, cost_smoothing) = nlp.cost.formulation();
+    let per_distance = lay.free_stride.map_or(1.0, |_| d_opt);
+    // exact: the slacks' sum exceeds the cost by the complementarity gap,
+    // so the cost is evaluated, and the objective rebuilt from it
+    let (cost, objective) = if lay.work_slacks.is_some() {
+        (
+            metabolic_cost,
+            metabolic_cost / per_distance + regularization,
+        )
+    } else {
+        ((objective - regularization) * per_distance, objective)
+    };
     let t_total = lay.period_at(x);
     let phases = phases_of(nlp, x);
     let foot = [x[lay.foot[0]], x[lay.foot[1]]];
@@ -206,7 +241,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
             stride_length_min: f.min,
             stride_length_max: f.max,
             active_bound,
-            smoothed_cost_of_transport: cost / d_opt,
+            minimised_cost_of_transport: cost / d_opt,
         }
     });
     let (s, peak) = samples(nlp, x, &phases);
@@ -240,6 +275,8 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
     Gait {
         structure: lay.structure.to_string(),
         gait_class,
+        cost_formulation,
+        cost_smoothing,
         cost,
         regularization,
         positive_work: wp,

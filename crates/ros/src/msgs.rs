@@ -104,7 +104,12 @@ pub struct GaitTrajectory {
     pub structure: String,
     /// Gait class by the actual phases (walk, run, grounded_run, skip, gallop, hop, other).
     pub gait_class: String,
-    /// Smoothed cost per stride (without the regularization).
+    /// `exact` or `smoothed`.
+    pub cost_formulation: String,
+    /// ε of a smoothed cost; 0 when exact.
+    pub cost_smoothing: f64,
+    /// Cost per stride as minimised (without the regularization): equals
+    /// `metabolic_cost` when exact.
     pub cost: f64,
     /// Exact, unsmoothed cost per stride (b1 W⁺ + b2 W⁻ for the work cost).
     pub metabolic_cost: f64,

@@ -16,7 +16,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// Columns after the point id and the varied fields.
-pub const COLUMNS: [&str; 18] = [
+pub const COLUMNS: [&str; 22] = [
     "structure",
     "gait_class",
     "status",
@@ -34,6 +34,10 @@ pub const COLUMNS: [&str; 18] = [
     "time_s",
     "warm",
     "winner",
+    "cost_formulation",
+    "cost_smoothing",
+    "tied_with",
+    "resolved",
     "message",
 ];
 
@@ -66,6 +70,10 @@ fn cells(rec: &Record, r: &super::point::Row) -> Vec<Cell> {
         Cell::F(Some(r.time_s)),
         Cell::B(Some(r.warm)),
         Cell::B(Some(r.winner)),
+        Cell::Str(r.cost_formulation.clone()),
+        Cell::F(r.cost_smoothing),
+        Cell::Str(r.tied_with.clone()),
+        Cell::B(r.resolved),
         Cell::Str(r.message.clone()),
     ]);
     c

@@ -464,8 +464,12 @@ pub struct Measured {
     pub gait_class: Option<String>,
     /// Exact metabolic cost per stride.
     pub metabolic_cost: f64,
-    /// Smoothed cost per stride (the minimised objective less regularisation).
+    /// Cost per stride as minimised (the objective less regularisation).
     pub cost: f64,
+    /// `exact` or `smoothed`.
+    pub cost_formulation: String,
+    /// ε of a smoothed cost, 0 when exact.
+    pub cost_smoothing: f64,
     /// Cost of transport.
     pub cost_of_transport: f64,
     /// Muscle W⁺.
@@ -501,6 +505,8 @@ impl Measured {
             gait_class: None,
             metabolic_cost: g.metabolic_cost,
             cost: g.cost,
+            cost_formulation: g.cost_formulation.to_string(),
+            cost_smoothing: g.cost_smoothing,
             cost_of_transport: g.cost_of_transport,
             positive_work: g.positive_work,
             negative_work: g.negative_work,

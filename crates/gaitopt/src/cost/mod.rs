@@ -4,12 +4,14 @@
 //!
 //! A cost is a weighted sum of terms, written like `"0.9*work + 0.1*force-power"`.
 
+mod formulation;
 pub mod minetti_alexander;
 
 use num_dual::DualNum;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
+pub use formulation::CostFormulation;
 pub use minetti_alexander::MinettiAlexander;
 
 /// One cost term's kind, as named on the command line and in TOML.
@@ -300,6 +302,26 @@ pub enum CostTerm {
         /// β ≥ 1.
         beta: f64,
     },
+    /// c · F_m v_m: the smooth part of the exact work cost, −b₂ P (see
+    /// [`CostModel::exact_work`]).
+    Power {
+        /// The coefficient c.
+        coefficient: f64,
+    },
+}
+
+/// The work terms of an exact (unsmoothed) cost, rewritten for the NLP:
+/// b₁ [P]⁺ + b₂ [P]⁻ = (b₁ + b₂) s − b₂ P with s = [P]⁺ = min { s ≥ 0,
+/// s ≥ P } (physics notes, "exact non-smooth costs"). At an optimum s sits
+/// at its lower bound whenever b₁ + b₂ > 0, so the objective is the exact
+/// cost; the kink becomes a pair of linear inequalities.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExactWork {
+    /// Σ w (b₁ + b₂) over the work terms: the weight of the slack s.
+    pub slack_weight: f64,
+    /// The cost rate without the work terms' kink: every other term, plus
+    /// −Σ w b₂ · P.
+    pub smooth: CostModel,
 }
 
 /// A resolved cost model: Σ weight · term.
@@ -334,6 +356,47 @@ impl CostModel {
             }
         }
         c
+    }
+
+    /// The exact reformulation of this cost's work terms, if they are
+    /// exact (ε = 0) and weigh anything ([`ExactWork`]); `None` for a cost
+    /// without work terms or with smoothed ones.
+    pub fn exact_work(&self) -> Option<ExactWork> {
+        let (mut b_sum, mut b2_sum, mut exact) = (0.0, 0.0, false);
+        let mut terms = Vec::new();
+        for (w, term) in &self.terms {
+            match term {
+                CostTerm::Work { b1, b2, smoothing } if *smoothing == 0.0 => {
+                    exact = true;
+                    b_sum += w * (b1 + b2);
+                    b2_sum += w * b2;
+                }
+                other => terms.push((*w, other.clone())),
+            }
+        }
+        if !exact || b_sum <= 0.0 {
+            return None;
+        }
+        if b2_sum != 0.0 {
+            terms.push((
+                1.0,
+                CostTerm::Power {
+                    coefficient: -b2_sum,
+                },
+            ));
+        }
+        Some(ExactWork {
+            slack_weight: b_sum,
+            smooth: CostModel { terms },
+        })
+    }
+
+    /// Whether a work term keeps its kink (ε = 0): the NLP then needs
+    /// [`CostModel::exact_work`], never [`CostModel::rate`] at P = 0.
+    pub fn has_exact_work(&self) -> bool {
+        self.terms
+            .iter()
+            .any(|(_, t)| matches!(t, CostTerm::Work { smoothing, .. } if *smoothing == 0.0))
     }
 
     /// The rate, its gradient and its Hessian over (F_m, v_m) in closed form
@@ -375,6 +438,9 @@ impl CostModel {
                     )
                 }
                 CostTerm::MinettiAlexander { .. } => return None,
+                CostTerm::Power { coefficient: c } => {
+                    (c * fm * vm, [c * vm, c * fm], [[0.0, *c], [*c, 0.0]])
+                }
                 CostTerm::ForcePower { beta } => {
                     if *beta == 2.0 {
                         (fm * fm, [2.0 * fm, 0.0], [[2.0, 0.0], [0.0, 0.0]])
@@ -426,6 +492,7 @@ impl CostModel {
                         (fm * fm + 1e-12).powf(0.5 * beta)
                     }
                 }
+                CostTerm::Power { coefficient } => fm * vm * *coefficient,
             };
             total += r * *w;
         }
@@ -499,6 +566,44 @@ mod tests {
             )],
         };
         assert!(ma.rate_second(1.0, 0.1).is_none());
+    }
+
+    #[test]
+    fn the_exact_work_split_is_the_work_cost_at_its_slack_minimum() {
+        // b1 [P]⁺ + b2 [P]⁻ = (b1 + b2) [P]⁺ − b2 P, with another term kept
+        let c = CostModel {
+            terms: vec![
+                (
+                    0.9,
+                    CostTerm::Work {
+                        b1: 4.0,
+                        b2: 0.8,
+                        smoothing: 0.0,
+                    },
+                ),
+                (0.1, CostTerm::ForcePower { beta: 2.0 }),
+            ],
+        };
+        let e = c.exact_work().expect("exact work");
+        assert!((e.slack_weight - 0.9 * 4.8).abs() < 1e-15);
+        for &(fm, vm) in &[(1.3_f64, 0.4_f64), (2.1, -0.7), (0.8, 0.0)] {
+            let s = (fm * vm).max(0.0);
+            let split = e.smooth.rate(fm, vm) + e.slack_weight * s;
+            assert!((split - c.rate(fm, vm)).abs() < 1e-12, "({fm}, {vm})");
+        }
+        // smoothed or weightless work is not split
+        assert!(CostModel::work(1.0, 1.0, 0.01).exact_work().is_none());
+        let none = CostModel {
+            terms: vec![(
+                0.0,
+                CostTerm::Work {
+                    b1: 1.0,
+                    b2: 1.0,
+                    smoothing: 0.0,
+                },
+            )],
+        };
+        assert!(none.exact_work().is_none());
     }
 
     #[test]

@@ -63,9 +63,18 @@ pub(super) fn structures_tried(
             let name = s.to_string();
             let mine: Vec<&StartOutcome> = done.iter().filter(|d| d.structure == name).collect();
             let ok: Vec<&&StartOutcome> = mine.iter().filter(|d| d.status.is_success()).collect();
+            // the best start as the search ranks them: resolved ones first
+            let best = ok
+                .iter()
+                .copied()
+                .fold(None, |b: Option<&&StartOutcome>, d| match b {
+                    Some(b) if (b.resolved, -b.cost) >= (d.resolved, -d.cost) => Some(b),
+                    _ => Some(d),
+                });
             StructureResult {
                 structure: name,
-                best_cost: ok.iter().map(|d| d.cost).reduce(f64::min),
+                best_cost: best.map(|d| d.cost),
+                resolved: best.and_then(|d| d.resolved),
                 successful_starts: ok.len(),
                 pruned_starts: mine.iter().filter(|d| d.status == Status::Pruned).count(),
                 starts: mine.len(),
@@ -217,6 +226,7 @@ mod tests {
 
     fn start(structure: &str, durations: &[f64], feet: [f64; 2]) -> StartOutcome {
         StartOutcome {
+            resolved: Some(true),
             structure: structure.into(),
             start: 0,
             guess: Some(GuessKind::Pendular),

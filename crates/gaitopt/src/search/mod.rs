@@ -14,6 +14,7 @@ mod polish;
 mod prune;
 mod request;
 mod run;
+mod tie;
 mod warm;
 
 pub use options::SearchOptions;
@@ -23,6 +24,7 @@ pub use outcome::{
 pub use polish::{probe_start, POLISH_ROUNDS};
 pub use prune::{dominated, floor_dominated, objective_floor, PRUNE_MARGIN};
 pub use request::Search;
+pub use tie::{is_tie, TIE_ABSOLUTE, TIE_RELATIVE};
 pub use warm::{
     cold_start_options, POLISH_MU_INIT, WARM_BOUND_PUSH, WARM_DUAL_BOUND_PUSH, WARM_DUAL_MU_FACTOR,
     WARM_DUAL_MU_RANGE, WARM_MU_INIT,

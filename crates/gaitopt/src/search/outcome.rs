@@ -54,6 +54,10 @@ pub struct StartOutcome {
     pub cost: f64,
     /// Objective at the end (cost + control smoothing).
     pub objective: f64,
+    /// For a successful start, whether its resimulation agrees with its
+    /// work ([`crate::resimulate::Resimulation::resolved`]); `null` else.
+    /// The best start is the cheapest resolved one, if any start is.
+    pub resolved: Option<bool>,
     /// Interior-point iterations.
     pub iterations: usize,
     /// Numerical LDLᵀ factorisations of the start, inertia-correcting
@@ -72,8 +76,11 @@ pub struct StartOutcome {
 pub struct StructureResult {
     /// The structure.
     pub structure: String,
-    /// Lowest successful cost, if any start succeeded.
+    /// Cost of its best successful start, if any succeeded: the cheapest
+    /// resolved one, or the cheapest if none is resolved.
     pub best_cost: Option<f64>,
+    /// Whether that start is resolved ([`StartOutcome::resolved`]).
+    pub resolved: Option<bool>,
     /// Starts that converged (or ended acceptable).
     pub successful_starts: usize,
     /// Starts stopped early as dominated by another start (not failures).

@@ -7,6 +7,7 @@ use super::prune::{dominated, floor_dominated, objective_floor};
 use super::warm::{cold_start_options, warm_options};
 use super::{SearchOptions, POLISH_MU_INIT};
 use crate::nlp;
+use crate::resimulate::resimulate;
 use crate::spec::ProblemSpec;
 use crate::thread_pool::PoolLease;
 use crate::transcription::{guess::start_spec_for, GaitNlp, Layout, TranscriptionError};
@@ -20,6 +21,8 @@ use std::time::{Duration, Instant};
 pub(super) struct Best {
     pub job: usize,
     pub cost: f64,
+    /// Whether its resimulation agrees with its work.
+    pub resolved: bool,
     pub report: nlp::Report,
     /// The layout of its NLP (the source of a polish round).
     pub layout: Layout,
@@ -49,6 +52,22 @@ pub(super) struct Runner<'a> {
     incumbent: Arc<AtomicU64>,
     /// Starts launched or to launch (polish rounds add to it).
     pub total: AtomicUsize,
+}
+
+/// A start's cost in the objective's units (per stride, or per distance
+/// with a free stride), without the regularization. Exact, it is the
+/// evaluated cost, not the slacks' sum, which exceeds it by the
+/// complementarity gap: so starts compare as their gaits will report.
+fn start_cost(problem: &GaitNlp, report: &nlp::Report) -> f64 {
+    let x = &report.x;
+    if problem.layout.work_slacks.is_none() || !report.status.is_success() {
+        return report.objective - problem.regularization(x);
+    }
+    let per_distance = problem
+        .layout
+        .free_stride
+        .map_or(1.0, |_| problem.layout.stride_length_at(x));
+    problem.metabolic_cost(x) / per_distance
 }
 
 fn solver_options(spec: &ProblemSpec, opts: &SearchOptions) -> nlp::Options {
@@ -206,8 +225,12 @@ impl<'a> Runner<'a> {
             perturbed: !job.seeded() && start.perturbation.is_some(),
             polished_from: job.cross.as_ref().map(|s| s.structure.to_string()),
             status: report.status,
-            cost: report.objective - problem.regularization(&report.x),
+            cost: start_cost(problem, report),
             objective: report.objective,
+            resolved: report
+                .status
+                .is_success()
+                .then(|| resimulate(problem, &report.x).resolved),
             iterations: report.stats.iterations,
             factorizations: report.stats.factorizations,
             wall_time_s,
@@ -221,17 +244,24 @@ impl<'a> Runner<'a> {
         }
     }
 
-    /// Lower the incumbent objective, and keep the report of the cheapest start.
+    /// Lower the incumbent objective, and keep the report of the cheapest
+    /// start, resolved starts first ([`StartOutcome::resolved`]): an
+    /// under-resolved optimum neither prunes others nor beats a resolved one.
     fn record_best(&self, j: usize, outcome: &StartOutcome, report: nlp::Report, layout: &Layout) {
         let mut b = self.best.lock().expect("best lock");
-        if report.objective < f64::from_bits(self.incumbent.load(Ordering::Relaxed)) {
+        let resolved = outcome.resolved == Some(true);
+        if resolved && report.objective < f64::from_bits(self.incumbent.load(Ordering::Relaxed)) {
             self.incumbent
                 .store(report.objective.to_bits(), Ordering::Relaxed);
         }
-        if b.as_ref().is_none_or(|b| outcome.cost < b.cost) {
+        let better = b
+            .as_ref()
+            .is_none_or(|b| (resolved, -outcome.cost) > (b.resolved, -b.cost));
+        if better {
             *b = Some(Best {
                 job: j,
                 cost: outcome.cost,
+                resolved,
                 report,
                 layout: layout.clone(),
             });

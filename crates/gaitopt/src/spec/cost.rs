@@ -13,7 +13,9 @@ pub struct CostSpec {
     pub b1: f64,
     /// Inverse efficiency of negative work b2, ≥ 0. Default 1.
     pub b2: f64,
-    /// Smoothing ε of [P]± (supplement §2.1), in (0, 1]. Default 0.01.
+    /// Smoothing ε of [P]± (supplement §2.1), in [0, 1]. Default 0: the
+    /// exact work cost, through slack variables ([`crate::cost::ExactWork`]);
+    /// the paper's presets use its ε = 0.01.
     pub smoothing: f64,
     /// Exponent β of the force-power cost ∫ F_m^β, in [1, 4]. Default 2.
     pub beta: f64,
@@ -29,8 +31,9 @@ pub struct CostSpec {
     pub force_regularization: f64,
 }
 
-/// Default smoothing ε of [P]± (the paper's supplement, §2.1).
-pub const DEFAULT_SMOOTHING: f64 = 0.01;
+/// Default smoothing ε of [P]±: 0, the exact work cost. (The paper's
+/// supplement, §2.1, smooths with ε = 0.01; its presets keep that.)
+pub const DEFAULT_SMOOTHING: f64 = 0.0;
 /// Default exponent β of the force-power cost.
 pub const DEFAULT_BETA: f64 = 2.0;
 /// Default ρ of the control smoothing.

@@ -100,7 +100,7 @@ impl ProblemSpec {
         let (k, c) = (&self.constraints, &self.cost);
         check_range("max_leg_force", k.max_leg_force, 0.0, 100.0, true)?;
         check_range("max_leg_length", k.max_leg_length, 0.5, 1.0, false)?;
-        check_range("smoothing", c.smoothing, 0.0, 1.0, true)?;
+        check_range("smoothing", c.smoothing, 0.0, 1.0, false)?;
         check_range("b1", c.b1, 0.0, 1e3, false)?;
         check_range("b2", c.b2, 0.0, 1e3, false)?;
         if c.b1 + c.b2 == 0.0 {

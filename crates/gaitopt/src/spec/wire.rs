@@ -84,7 +84,7 @@ named_fields! {
         /// Seed of the perturbed starts.
         #[serde(default)]
         pub seed: u64,
-        /// Smoothing ε of [P]±. Default 0.01.
+        /// Smoothing ε of [P]±; 0 (default) is the exact cost.
         #[serde(default = "defaults::smoothing", alias = "epsilon")]
         pub smoothing: f64,
         /// Inverse efficiency of positive work. Default 1.

@@ -144,7 +144,7 @@ fn spring_mass_point(
     let singles = intervals(PhaseKind::is_single_stance)?;
     let doubles = intervals(|k| k == PhaseKind::Double).unwrap_or(singles);
     let running = Structure::running();
-    let run = Layout::new(
+    let mut run = Layout::new(
         &running,
         singles,
         doubles,
@@ -152,6 +152,10 @@ fn spring_mass_point(
         layout.period,
         layout.per_contact,
     );
+    if layout.work_slacks.is_some() {
+        // the slacks come last, so the running layout is the target's too
+        run = run.with_work_slacks();
+    }
     let d = layout.stride_length;
     let foot = [-orbit.touchdown[0], -orbit.touchdown[0] + 0.5 * d];
     let samples = orbit.stance_samples(singles);

@@ -56,6 +56,30 @@ pub struct FreeStride {
     pub max: f64,
 }
 
+/// The slack variables of an exact work cost: one s ≥ [P]⁺ per quadrature
+/// point of every collocated phase and contact (Simpson's nodes, then its
+/// interval midpoints).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorkSlacks {
+    /// Per phase, the index of its first slack (`None` for flight).
+    pub first: Vec<Option<usize>>,
+}
+
+impl WorkSlacks {
+    /// Quadrature points per contact of a phase of `intervals` intervals:
+    /// its nodes and its midpoints.
+    pub fn points(intervals: usize) -> usize {
+        2 * intervals + 1
+    }
+
+    /// Index of the slack of contact `c` at quadrature point `q` of phase
+    /// `p` (q ≤ n: node q; q > n: midpoint q − n − 1).
+    pub fn index(&self, layout: &Layout, p: usize, c: usize, q: usize) -> usize {
+        let first = self.first[p].expect("a collocated phase");
+        first + c * Self::points(layout.phases[p].intervals) + q
+    }
+}
+
 /// One phase's slice of the variable vector.
 #[derive(Debug, Clone)]
 pub struct PhaseLayout {
@@ -127,6 +151,8 @@ pub struct Layout {
     pub free_stride: Option<FreeStride>,
     /// Variables per contact per node (1, or 2 for springy legs).
     pub per_contact: usize,
+    /// The slacks of an exact work cost, if the cost is exact.
+    pub work_slacks: Option<WorkSlacks>,
 }
 
 /// One node of a leg's stance, in time order: (phase, node index, contact index).
@@ -202,7 +228,37 @@ impl Layout {
             period,
             free_stride: None,
             per_contact,
+            work_slacks: None,
         }
+    }
+
+    /// Mark every work slack of `x` unset (NaN), for
+    /// [`super::GaitNlp::with_work_slacks`] to lay out from the point.
+    pub fn unset_work_slacks(&self, x: &mut [f64]) {
+        let Some(ws) = &self.work_slacks else {
+            return;
+        };
+        for (p, ph) in self.phases.iter().enumerate() {
+            if let Some(first) = ws.first[p] {
+                let count = ph.contacts.len() * WorkSlacks::points(ph.intervals);
+                x[first..first + count].fill(f64::NAN);
+            }
+        }
+    }
+
+    /// Append the slacks of an exact work cost ([`WorkSlacks`]).
+    pub fn with_work_slacks(mut self) -> Self {
+        let mut first = Vec::with_capacity(self.phases.len());
+        for ph in &self.phases {
+            if ph.is_collocated() {
+                first.push(Some(self.n));
+                self.n += ph.contacts.len() * WorkSlacks::points(ph.intervals);
+            } else {
+                first.push(None);
+            }
+        }
+        self.work_slacks = Some(WorkSlacks { first });
+        self
     }
 
     /// Free the stride length at speed `speed` within [min, max]: append D

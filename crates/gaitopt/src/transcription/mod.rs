@@ -43,6 +43,12 @@ pub enum TranscriptionError {
     /// A warm start's seed does not fit the structure or model.
     #[error(transparent)]
     Warm(#[from] WarmError),
+    /// The layout's work slacks and the cost's exactness disagree (a bug
+    /// in the caller).
+    #[error(
+        "internal error: the layout has work slacks if and only if the cost's work term is exact"
+    )]
+    ExactWorkLayout,
 }
 
 /// Transcribe `spec` for one `structure`, starting from `start`.
@@ -52,7 +58,8 @@ pub fn transcribe(
     start: StartSpec,
 ) -> Result<GaitNlp, TranscriptionError> {
     let (layout, options) = setup(spec, structure);
-    let x0 = guess::initial_point(&layout, spec, &options, start);
+    let mut x0 = guess::initial_point(&layout, spec, &options, start);
+    layout.unset_work_slacks(&mut x0);
     finish(spec, layout, options, x0)
 }
 
@@ -75,12 +82,13 @@ pub fn transcribe_cross(
 ) -> Result<GaitNlp, TranscriptionError> {
     let (mut layout, options) = setup(spec, structure);
     start_at_seed_stride(&mut layout, seed);
-    let x0 = cross::cross_point(
+    let mut x0 = cross::cross_point(
         seed,
         &layout,
         options.max_leg_force,
         options.min_stance_time,
     )?;
+    layout.unset_work_slacks(&mut x0);
     finish(spec, layout, options, x0)
 }
 
@@ -127,6 +135,9 @@ fn setup(spec: &ProblemSpec, structure: &Structure) -> (Layout, TranscriptionOpt
     );
     if let Some((lo, hi)) = spec.stride.bounds() {
         layout = layout.with_free_stride(spec.speed, lo, hi);
+    }
+    if spec.cost_model().exact_work().is_some() {
+        layout = layout.with_work_slacks();
     }
     let (linear, ma) = spec.force_velocity_bounds();
     let options = TranscriptionOptions {

@@ -19,7 +19,7 @@
 
 use super::emit::{with_buffer, Emit, Rows};
 use super::families::{self, cost, ConstraintFamily, RowCounter, Setup};
-use super::layout::{Layout, PhaseLayout};
+use super::layout::{Layout, PhaseLayout, WorkSlacks};
 use super::node::{self, first_pass, NodeFirst, NodeModel, PathKind, NLOC, NOUT};
 use super::options::TranscriptionOptions;
 use super::pattern::{self, Which};
@@ -39,6 +39,9 @@ pub struct GaitNlp {
     pub model: LegModel,
     /// Cost model.
     pub cost: CostModel,
+    /// With an exact work cost, the weight b₁ + b₂ of its slacks in the
+    /// objective ([`crate::cost::ExactWork`]); 0 otherwise.
+    pub work_slack_weight: f64,
     /// Options.
     pub options: TranscriptionOptions,
     /// Per phase, whether it has rows of its own ([`Setup::active`]).
@@ -66,7 +69,14 @@ impl GaitNlp {
                 got: x0.len(),
             });
         }
-        let node = NodeModel::new(model, cost.clone(), &options);
+        // an exact work cost: the node function keeps its smooth part, the
+        // kink goes to the slack rows ([`families::work_slack`])
+        let (node_cost, work_slack_weight) = match (&layout.work_slacks, cost.exact_work()) {
+            (Some(_), Some(e)) => (e.smooth, e.slack_weight),
+            (None, None) => (cost.clone(), 0.0),
+            _ => return Err(TranscriptionError::ExactWorkLayout),
+        };
+        let node = NodeModel::new(model, node_cost, &options);
         let nphases = layout.phases.len();
         // With imposed symmetry the second half's rows are images of the
         // first half's; keeping them would make the Jacobian rank-deficient.
@@ -102,18 +112,61 @@ impl GaitNlp {
                     .collect()
             })
             .collect();
-        Ok(GaitNlp {
+        let mut nlp = GaitNlp {
             m: rows.total(),
             layout,
             node,
             model,
             cost,
+            work_slack_weight,
             options,
             active,
             families,
             control_chains,
             x0,
-        })
+        };
+        let x0 = std::mem::take(&mut nlp.x0);
+        nlp.x0 = nlp.with_work_slacks(x0);
+        Ok(nlp)
+    }
+
+    /// `x` with every slack of an exact work cost feasible for e ≥ 0 and
+    /// e ≥ τ P at its quadrature point: an unset slack (NaN, as cold and
+    /// cross-structure starts leave them) is laid just above τ [P]⁺, a set
+    /// one (a warm start's) is raised to τ [P]⁺ if below it. Keeping a warm
+    /// slack keeps the warm point on its optimum, where each slack sits on
+    /// its row or on e = 0.
+    pub fn with_work_slacks(&self, mut x: Vec<f64>) -> Vec<f64> {
+        /// How far above τ [P]⁺ a slack starts, in units of work.
+        const SLACK_PUSH: f64 = 1e-4;
+        let Some(ws) = &self.layout.work_slacks else {
+            return x;
+        };
+        for (p, ph) in self.layout.phases.iter().enumerate() {
+            if !ph.is_collocated() {
+                continue;
+            }
+            let n = ph.intervals;
+            for c in 0..ph.contacts.len() {
+                for q in 0..WorkSlacks::points(n) {
+                    let (v, nl) = if q <= n {
+                        self.leg_locals(&x, ph, q, c)
+                    } else {
+                        self.mid_locals(&x, ph, q - n - 1, c)
+                    };
+                    let o = self.node.eval(&v[..nl]);
+                    let tau = x[ph.duration];
+                    let lower = tau * (o[3] * o[4]).max(0.0);
+                    let e = &mut x[ws.index(&self.layout, p, c, q)];
+                    *e = if e.is_nan() {
+                        lower + SLACK_PUSH
+                    } else {
+                        e.max(lower)
+                    };
+                }
+            }
+        }
+        x
     }
 
     /// The Jacobian pattern built by traversal, bypassing the
@@ -198,7 +251,7 @@ impl GaitNlp {
 
     /// Leg locals at the midpoint of interval k: the average of both nodes'.
     #[inline]
-    pub(super) fn mid_locals(
+    pub fn mid_locals(
         &self,
         x: &[f64],
         ph: &PhaseLayout,

@@ -99,26 +99,36 @@ impl NodeModel {
         out
     }
 
-    /// The weighted sums ψ_τ = w·(ax, ay, rate) and Σ w_path·path of the
-    /// outputs, without materialising them (large dual numbers are costly to move).
+    /// The weighted sums ψ_τ = w·(ax, ay, rate) + w_power·P (P = F_m v_m,
+    /// for the exact work's rows) and Σ w_path·path of the outputs, without
+    /// materialising them (large dual numbers are costly to move).
     #[inline]
     pub fn eval_weighted<T: DualNum<Primitive = f64> + Copy>(
         &self,
         z: &[T],
         w_tau: [f64; 3],
         w_path: &[f64],
+        w_power: f64,
     ) -> (T, T) {
         let mut psi = T::from(0.0);
         let mut path = T::from(0.0);
+        let (mut fm, mut vm) = (T::from(0.0), T::from(0.0));
         self.visit(z, |j, v| {
             if j < 3 {
                 if w_tau[j] != 0.0 {
                     psi += v * w_tau[j];
                 }
+            } else if j == 3 {
+                fm = v;
+            } else if j == 4 {
+                vm = v;
             } else if let Some(w) = j.checked_sub(5).and_then(|i| w_path.get(i)) {
                 path += v * *w;
             }
         });
+        if w_power != 0.0 {
+            psi += fm * vm * w_power;
+        }
         (psi, path)
     }
 
@@ -165,7 +175,7 @@ impl NodeModel {
         }
     }
 
-    /// w_rate · rate and Σ w_path · path as functions of
+    /// w_rate · rate + w_power · P and Σ w_path · path as functions of
     /// q = (F, l, l̇[, Ḟ]) (Ḟ only for springy legs): the outer function of
     /// [`second_pass`]'s chain rule.
     #[inline]
@@ -174,19 +184,28 @@ impl NodeModel {
         q: &[T],
         w_rate: f64,
         w_path: &[f64],
+        w_power: f64,
     ) -> (T, T) {
         let fdot = if q.len() > 3 { q[3] } else { T::from(0.0) };
         let mut psi = T::from(0.0);
         let mut path = T::from(0.0);
+        let (mut fm, mut vm) = (T::from(0.0), T::from(0.0));
         self.visit_muscle(q[0], fdot, q[1], q[2], |j, v| {
             if j == 2 {
                 if w_rate != 0.0 {
                     psi += v * w_rate;
                 }
+            } else if j == 3 {
+                fm = v;
+            } else if j == 4 {
+                vm = v;
             } else if let Some(w) = j.checked_sub(5).and_then(|i| w_path.get(i)) {
                 path += v * *w;
             }
         });
+        if w_power != 0.0 {
+            psi += fm * vm * w_power;
+        }
         (psi, path)
     }
 }
@@ -286,13 +305,62 @@ pub fn rate_and_gradient(node: &NodeModel, v: &[f64]) -> Option<(f64, [f64; NLOC
 /// ∇²_uu (n·a) = −[(n·a) P + n (Pa)ᵀ + (Pa) nᵀ]/l² for a constant a.
 /// [`second_pass_ad`] is the same quantity by hyper-dual numbers over every
 /// local, the reference that `tests/derivatives.rs` checks this against.
-pub fn second_pass(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64]) -> NodeSecond {
+pub fn second_pass(
+    node: &NodeModel,
+    v: &[f64],
+    w_tau: [f64; 3],
+    w_path: &[f64],
+    w_power: f64,
+) -> NodeSecond {
     debug_assert!(v.len() == 5 || v.len() == 6, "{} leg locals", v.len());
     if v.len() == 6 {
-        second_pass_n::<6>(node, v, w_tau, w_path)
+        second_pass_n::<6>(node, v, w_tau, w_path, w_power)
     } else {
-        second_pass_n::<5>(node, v, w_tau, w_path)
+        second_pass_n::<5>(node, v, w_tau, w_path, w_power)
     }
+}
+
+/// The ψ channel's ∇_q and ∇²_q in closed form, where they exist: a
+/// springless telescoping leg's (F_m, v_m) = (F, l̇) is linear in q, so
+/// with no path row weighted ∇²_q Φ = w_rate Jₘᵀ ∇²rate Jₘ, and the rate's
+/// derivatives over (F_m, v_m) are closed-form for every cost but
+/// Minetti–Alexander's ([`CostModel::rate_second`]); 7 % off a fig. 4a or
+/// 4d start. A springy leg's v_m = l̇ + Ḟ/k is linear too, but its searches
+/// turn on rounding: the closed form, exact as well, took springy-k16's
+/// starts from 365, 213, 250 to 555, 293, 414 iterations, so they keep the
+/// hyper-dual pass. Returns whether `g` and `h` were filled.
+fn closed_form_q(
+    node: &NodeModel,
+    q: &[f64; 4],
+    w_rate: f64,
+    w_path: &[f64],
+    w_power: f64,
+    g: &mut [f64; 4],
+    h: &mut [[f64; 4]; 4],
+) -> bool {
+    if node.model != LegModel::Telescoping || w_path.iter().any(|&w| w != 0.0) {
+        return false;
+    }
+    let Some((_, g2, h2)) = node.cost.rate_second(q[0], q[2]) else {
+        return false;
+    };
+    // F_m = q₀ = F and v_m = q₂ = l̇: ∇_q and ∇²_q are the rate's own,
+    // placed at those two indices
+    let at = [0, 2];
+    for (a, &i) in at.iter().enumerate() {
+        g[i] = w_rate * g2[a];
+        for (b, &j) in at.iter().enumerate() {
+            h[i][j] = w_rate * h2[a][b];
+        }
+    }
+    if w_power != 0.0 {
+        // P = F l̇: ∇_q P = (l̇, F) at (0, 2), ∇²_q P = [[0, 1], [1, 0]]
+        g[0] += w_power * q[2];
+        g[2] += w_power * q[0];
+        h[0][2] += w_power;
+        h[2][0] += w_power;
+    }
+    true
 }
 
 /// [`second_pass`] for `N` leg locals (5, or 6 with Ḟ). With the sizes
@@ -303,6 +371,7 @@ fn second_pass_n<const N: usize>(
     v: &[f64],
     w_tau: [f64; 3],
     w_path: &[f64],
+    w_power: f64,
 ) -> NodeSecond {
     let n = N;
     let (dx, y, vx, vy, f) = (v[0], v[1], v[2], v[3], v[4]);
@@ -354,39 +423,16 @@ fn second_pass_n<const N: usize>(
     let act = &act[..nact];
     let mut gq = [[0.0; 4]; 2]; // [ψ, path][q]
     let mut hq = [[[0.0; 4]; 4]; 2];
-    // A springless telescoping leg's (F_m, v_m) = (F, l̇) is linear in q:
-    // with no path row weighted, ∇²_q Φ = w_rate Jₘᵀ ∇²rate Jₘ, and the
-    // rate's derivatives over (F_m, v_m) are closed-form for every cost but
-    // Minetti–Alexander's ([`CostModel::rate_second`]); 7 % off a fig. 4a
-    // or 4d start. A springy leg's v_m = l̇ + Ḟ/k is linear too, but its
-    // searches turn on rounding: the closed form, exact as well, took
-    // springy-k16's starts from 365, 213, 250 to 555, 293, 414 iterations,
-    // so they keep the hyper-dual pass.
-    let closed = if node.model == LegModel::Telescoping && w_path.iter().all(|&w| w == 0.0) {
-        node.cost.rate_second(q[0], q[2])
-    } else {
-        None
-    };
-    if let Some((_, g2, h2)) = closed {
-        // F_m = q₀ = F and v_m = q₂ = l̇: ∇_q and ∇²_q are the rate's own,
-        // placed at those two indices
-        let at = [0, 2];
-        for (a, &i) in at.iter().enumerate() {
-            gq[0][i] = w_tau[2] * g2[a];
-            for (b, &j) in at.iter().enumerate() {
-                hq[0][i][j] = w_tau[2] * h2[a][b];
-            }
-        }
-    }
+    let closed = closed_form_q(node, &q, w_tau[2], w_path, w_power, &mut gq[0], &mut hq[0]);
     let mut z = [HyperDual64::from_re(0.0); 4];
-    for (ai, &i) in act.iter().enumerate().filter(|_| closed.is_none()) {
+    for (ai, &i) in act.iter().enumerate().filter(|_| !closed) {
         for &j in &act[ai..] {
             for k in 0..nq {
                 z[k] = HyperDual64::new(q[k], 0.0, 0.0, 0.0);
             }
             z[i].eps1 = 1.0;
             z[j].eps2 = 1.0;
-            let (psi, path) = node.muscle_weighted(&z[..nq], w_tau[2], w_path);
+            let (psi, path) = node.muscle_weighted(&z[..nq], w_tau[2], w_path, w_power);
             for (s, o) in [psi, path].iter().enumerate() {
                 hq[s][i][j] = o.eps1eps2;
                 hq[s][j][i] = o.eps1eps2;
@@ -476,7 +522,13 @@ fn second_pass_n<const N: usize>(
 /// of the whole node function per pair i ≤ j of locals, with z_i + ε1 and
 /// z_j + ε2, gives ∂²/∂z_i∂z_j in ε1ε2 and ∂/∂z_i in ε1. Kept as the checked
 /// reference of the chain rule (it is 2–3× slower).
-pub fn second_pass_ad(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f64]) -> NodeSecond {
+pub fn second_pass_ad(
+    node: &NodeModel,
+    v: &[f64],
+    w_tau: [f64; 3],
+    w_path: &[f64],
+    w_power: f64,
+) -> NodeSecond {
     let n = v.len();
     let mut r = NodeSecond {
         g_tau: [0.0; NLOC],
@@ -491,7 +543,7 @@ pub fn second_pass_ad(node: &NodeModel, v: &[f64], w_tau: [f64; 3], w_path: &[f6
             }
             z[i].eps1 = 1.0;
             z[j].eps2 = 1.0;
-            let (psi, path) = node.eval_weighted(&z[..n], w_tau, w_path);
+            let (psi, path) = node.eval_weighted(&z[..n], w_tau, w_path, w_power);
             r.h_tau[i][j] = psi.eps1eps2;
             r.h_tau[j][i] = psi.eps1eps2;
             r.h_path[i][j] = path.eps1eps2;
@@ -571,6 +623,9 @@ pub struct NodeWeights {
     /// Multiplier of a row (x − x_c)² + y² at the node (the leg-length
     /// family's): its constant Hessian joins the node block.
     pub length: f64,
+    /// Weight of the muscle power P = F_m v_m in ψ_τ (τ-scaled: an exact
+    /// work cost's slack rows e − τ P ≥ 0, minus their multipliers).
+    pub power: f64,
 }
 
 /// The Hessian blocks of every node function in every stance phase: at each
@@ -611,7 +666,13 @@ pub(super) fn hessian(
                                 f.node_weights(nlp, p, k, c, sigma, lambda, &mut w);
                             }
                             let (v, nl) = nlp.leg_locals(x, ph, k, c);
-                            second.push(second_pass(&nlp.node, &v[..nl], w.tau, &w.path[..npath]));
+                            second.push(second_pass(
+                                &nlp.node,
+                                &v[..nl],
+                                w.tau,
+                                &w.path[..npath],
+                                w.power,
+                            ));
                             length.push(w.length);
                         }
                     }
@@ -626,7 +687,11 @@ pub(super) fn hessian(
                         for k in 0..n {
                             for c in 0..nc {
                                 let (v, nl) = nlp.mid_locals(x, ph, k, c);
-                                let md = second_pass(&nlp.node, &v[..nl], [0.0, 0.0, cm], &[]);
+                                let wp: f64 = nlp
+                                    .families()
+                                    .map(|f| f.midpoint_power_weight(nlp, p, k, c, lambda))
+                                    .sum();
+                                let md = second_pass(&nlp.node, &v[..nl], [0.0, 0.0, cm], &[], wp);
                                 for side in [k * nc + c, (k + 1) * nc + c] {
                                     let nd = &mut second[side];
                                     for i in 0..NLOC {

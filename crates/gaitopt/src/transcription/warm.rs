@@ -37,6 +37,12 @@ pub struct Seed {
     pub per_contact: usize,
     /// The converged NLP vector (layout of the fields above).
     pub x: Vec<f64>,
+    /// Whether `x` ends with the slacks of an exact work cost
+    /// ([`super::layout::WorkSlacks`]). They are kept so the multipliers
+    /// still fit the layout; a warm start recomputes them from the
+    /// resampled point.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub work_slacks: bool,
     /// The converged multipliers, for a warm start of the duals
     /// ([`Seed::multipliers_for`]); `None` for a free-stride solution (its
     /// NLP has more variables and rows than the fixed-stride seed layout).
@@ -98,13 +104,18 @@ impl Seed {
     /// next footfalls, appended after the fixed layout) are dropped, since
     /// the fixed layout places the shifted feet at x_c + D itself.
     pub fn new(layout: &Layout, mut x: Vec<f64>) -> Seed {
-        let (stride_length, period) = match layout.free_stride {
+        let (stride_length, period, work_slacks) = match layout.free_stride {
             Some(f) => {
                 let d = x[f.index];
+                // the slacks come after the free variables: dropped too
                 x.truncate(f.index);
-                (d, d / f.speed)
+                (d, d / f.speed, false)
             }
-            None => (layout.stride_length, layout.period),
+            None => (
+                layout.stride_length,
+                layout.period,
+                layout.work_slacks.is_some(),
+            ),
         };
         let intervals = |want: fn(&super::layout::PhaseLayout) -> bool| {
             layout
@@ -121,6 +132,7 @@ impl Seed {
             period,
             per_contact: layout.per_contact,
             x,
+            work_slacks,
             multipliers: None,
         }
     }
@@ -161,14 +173,19 @@ impl Seed {
 
     /// The seed's own layout.
     pub fn layout(&self) -> Layout {
-        Layout::new(
+        let layout = Layout::new(
             &self.structure,
             self.single_intervals.max(1),
             self.double_intervals.max(1),
             self.stride_length,
             self.period,
             self.per_contact,
-        )
+        );
+        if self.work_slacks {
+            layout.with_work_slacks()
+        } else {
+            layout
+        }
     }
 }
 
@@ -244,7 +261,36 @@ pub fn warm_point(seed: &Seed, target: &Layout, max_leg_force: f64) -> Result<Ve
     for leg in 0..2 {
         x[target.foot[leg]] = xs[src.foot[leg]] * d_ratio;
     }
+    target.unset_work_slacks(&mut x);
+    copy_work_slacks(&src, target, xs, d_ratio, &mut x);
     Ok(x)
+}
+
+/// The seed's work slacks, where seed and target have them on the same
+/// quadrature points (every phase with the same intervals). A slack is an
+/// energy τ·[P]⁺ and scales as force × displacement, so by D. Elsewhere
+/// they stay unset (NaN) and [`super::nlp::GaitNlp::with_work_slacks`]
+/// lays them out from the resampled point.
+fn copy_work_slacks(src: &Layout, target: &Layout, xs: &[f64], d_ratio: f64, x: &mut [f64]) {
+    let (Some(a), Some(b)) = (&src.work_slacks, &target.work_slacks) else {
+        return;
+    };
+    let same = src
+        .phases
+        .iter()
+        .zip(&target.phases)
+        .all(|(p, q)| p.intervals == q.intervals && p.contacts.len() == q.contacts.len());
+    if !same {
+        return;
+    }
+    for (p, ph) in target.phases.iter().enumerate() {
+        if let (Some(i), Some(j)) = (a.first[p], b.first[p]) {
+            let len = ph.contacts.len() * super::layout::WorkSlacks::points(ph.intervals);
+            for k in 0..len {
+                x[j + k] = xs[i + k] * d_ratio;
+            }
+        }
+    }
 }
 
 #[cfg(test)]

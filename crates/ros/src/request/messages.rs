@@ -53,6 +53,8 @@ pub fn trajectory_message(sol: &Solution, frame_id: &str) -> GaitTrajectory {
         period: sol.period,
         structure: g.structure.clone(),
         gait_class: g.gait_class.to_string(),
+        cost_formulation: g.cost_formulation.to_string(),
+        cost_smoothing: g.cost_smoothing,
         cost: g.cost,
         metabolic_cost: g.metabolic_cost,
         objective: g.objective,

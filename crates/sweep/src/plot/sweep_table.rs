@@ -17,8 +17,14 @@ pub struct StructureRow {
     pub gait_class: Option<String>,
     /// `converged`, `acceptable`, or why not.
     pub status: String,
-    /// The smoothed objective per stride (m g l).
+    /// The cost per stride as minimised (m g l), in `cost_formulation`.
     pub cost: Option<f64>,
+    /// `exact` or `smoothed` (none in a table written before the column).
+    pub cost_formulation: Option<String>,
+    /// ε of a smoothed cost, 0 when exact.
+    pub cost_smoothing: Option<f64>,
+    /// On the winner's row, the tied structures of other classes.
+    pub tied_with: Option<String>,
     /// The exact metabolic cost b1 W⁺ + b2 W⁻ per stride (m g l).
     pub metabolic_cost: Option<f64>,
     /// Cost of transport (cost / (weight × D)).
@@ -128,7 +134,19 @@ pub fn read_table(path: &Path, fields: &[String]) -> Result<Table, PlotError> {
         col("warm")?,
         col("winner")?,
     );
-    let message = head.iter().position(|h| h == "message");
+    // optional columns: a table written before them still reads
+    let optional = |name: &str| head.iter().position(|h| h == name);
+    let message = optional("message");
+    let (formulation, smoothing, tied) = (
+        optional("cost_formulation"),
+        optional("cost_smoothing"),
+        optional("tied_with"),
+    );
+    let text = |j: Option<usize>, rec: &csv::StringRecord| {
+        j.and_then(|j| rec.get(j))
+            .filter(|s| !s.is_empty())
+            .map(str::to_string)
+    };
     let axes: Vec<usize> = fields.iter().map(|f| col(f)).collect::<Result<_, _>>()?;
     // a free-stride sweep's optimal D (or a stride_length column that is not
     // an axis)
@@ -182,6 +200,12 @@ pub fn read_table(path: &Path, fields: &[String]) -> Result<Table, PlotError> {
             gait_class: Some(get(class).to_string()).filter(|s| !s.is_empty()),
             status: get(status).to_string(),
             cost: num(get(cost), "cost", line)?,
+            cost_formulation: text(formulation, &rec),
+            cost_smoothing: match smoothing {
+                Some(j) => num(get(j), "cost_smoothing", line)?,
+                None => None,
+            },
+            tied_with: text(tied, &rec),
             metabolic_cost: num(get(metabolic), "metabolic_cost", line)?,
             cost_of_transport: num(get(cot), "cost_of_transport", line)?,
             optimal_stride_length: match stride {
@@ -190,9 +214,7 @@ pub fn read_table(path: &Path, fields: &[String]) -> Result<Table, PlotError> {
             },
             warm: boolean(get(warm), "warm", line)?,
             winner: boolean(get(win), "winner", line)?,
-            message: message
-                .map(|j| get(j).to_string())
-                .filter(|s| !s.is_empty()),
+            message: text(message, &rec),
         };
         let p = points.entry(id.clone()).or_insert_with(|| Point {
             id,

@@ -26,7 +26,8 @@ pub struct Row {
     /// `converged`, `acceptable`, or the failure (`infeasible`,
     /// `not_converged`, `time_limit`, `invalid_request`, …).
     pub status: String,
-    /// Smoothed cost per stride (the objective without control smoothing).
+    /// Cost per stride as minimised (the objective without the control
+    /// smoothing), in the row's `cost_formulation`.
     pub cost: Option<f64>,
     /// Exact metabolic cost b1 W⁺ + b2 W⁻ per stride.
     pub metabolic_cost: Option<f64>,
@@ -55,6 +56,25 @@ pub struct Row {
     pub warm: bool,
     /// Whether this structure is the point's best.
     pub winner: bool,
+    /// `exact` or `smoothed` ([`gaitopt::cost::CostFormulation`]); none
+    /// when the solve failed.
+    #[serde(default)]
+    pub cost_formulation: Option<String>,
+    /// ε of a smoothed cost ([`gaitopt::solution::Gait::cost_smoothing`]),
+    /// 0 when exact.
+    #[serde(default)]
+    pub cost_smoothing: Option<f64>,
+    /// On the winner's row: the other structures whose optimum ties with it
+    /// ([`gaitopt::search::is_tie`]) but is another gait class, as
+    /// `structure (class)` joined by `; `. The winner of a tie is then only
+    /// the first listed, not a better gait.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tied_with: Option<String>,
+    /// Whether the resimulation agrees with the gait's work
+    /// ([`gaitopt::resimulate::Resimulation::resolved`]); an unresolved row
+    /// wins only where no row is resolved. None when the solve failed.
+    #[serde(default)]
+    pub resolved: Option<bool>,
     /// Error message of a failed solve, or, for a solved one, a note: the
     /// warm start failed and the cold starts solved the structure instead.
     #[serde(default, skip_serializing_if = "Option::is_none")]

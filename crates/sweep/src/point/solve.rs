@@ -10,7 +10,7 @@ use super::{
     ASYMMETRIC_NET_MARGIN, DOMINATED_NET_MARGIN, WARM_NET_ITERATIONS,
 };
 use gaitopt::gait::structure::Structure;
-use gaitopt::search::{Search, SearchError, SearchOptions, Solution};
+use gaitopt::search::{is_tie, Search, SearchError, SearchOptions, Solution};
 use gaitopt::spec::{ProblemSpec, StructureChoice};
 use gaitopt::transcription::Seed;
 use std::time::Instant;
@@ -35,6 +35,10 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
         time_s,
         warm: false,
         winner: false,
+        cost_formulation: Some(g.cost_formulation.to_string()),
+        cost_smoothing: Some(g.cost_smoothing),
+        tied_with: None,
+        resolved: Some(sol.resimulation.resolved),
         message: None,
         net: None,
         skipped_net: None,
@@ -119,11 +123,42 @@ fn warm_start(r: &Result<Solution, SearchError>) -> Option<(u64, f64)> {
         .map(|o| (o.iterations as u64, o.cost))
 }
 
-/// The point's winner: its structure of least cost (the first on a tie).
+/// Whether `a` beats `b` for a point's win: a resolved optimum
+/// ([`gaitopt::resimulate::Resimulation::resolved`]) beats an unresolved
+/// one, then the lower cost wins (the first on equal costs).
+fn beats(a: &Solution, b: &Solution) -> bool {
+    let key = |s: &Solution| (s.resimulation.resolved, -s.gait.cost);
+    key(a) > key(b)
+}
+
+/// The point's winner: its best structure by [`beats`].
 fn winner_of(res: &[Solved]) -> Option<&Solution> {
     res.iter()
         .filter_map(|r| r.result.as_ref().ok())
-        .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
+        .fold(None, |best: Option<&Solution>, s| match best {
+            Some(b) if !beats(s, b) => Some(b),
+            _ => Some(s),
+        })
+}
+
+/// The rows that tie with the winner's row `w` ([`is_tie`]) with another
+/// gait class, as `structure (class)` joined by `; `.
+fn ties(rows: &[Row], w: usize) -> Option<String> {
+    let (best, class) = (rows[w].cost?, rows[w].gait_class.as_ref()?);
+    let tied: Vec<String> = rows
+        .iter()
+        .enumerate()
+        .filter(|&(i, r)| i != w && r.gait_class.as_ref().is_some_and(|c| c != class))
+        .filter(|(_, r)| r.resolved == rows[w].resolved && r.cost.is_some_and(|c| is_tie(c, best)))
+        .map(|(_, r)| {
+            format!(
+                "{} ({})",
+                r.structure,
+                r.gait_class.as_deref().unwrap_or("")
+            )
+        })
+        .collect();
+    (!tied.is_empty()).then(|| tied.join("; "))
 }
 
 /// The gait class of the point's winner.
@@ -427,7 +462,7 @@ impl<'a> PointSolver<'a> {
         }
     }
 
-    /// The rows, the winner (the cheapest success, the first on a tie) and
+    /// The rows, the winner ([`beats`]: the cheapest resolved success) and
     /// the neighbour this point leaves, with every converged structure's
     /// seed.
     fn pick_winner(&self, results: Vec<Solved>) -> PointResult {
@@ -450,7 +485,7 @@ impl<'a> PointSolver<'a> {
                         gait_class: sol.gait.gait_class.name().to_string(),
                         symmetric: Some(sol.gait.symmetric),
                     }));
-                    let better = best.as_ref().is_none_or(|b| sol.gait.cost < b.gait.cost);
+                    let better = best.as_ref().is_none_or(|b| beats(&sol, b));
                     if better {
                         best_row = Some(rows.len());
                         best = Some(sol);
@@ -475,6 +510,7 @@ impl<'a> PointSolver<'a> {
         }
         if let Some(i) = best_row {
             rows[i].winner = true;
+            rows[i].tied_with = ties(&rows, i);
         }
         PointResult {
             rows,

@@ -13,6 +13,11 @@
 //! The cost is a family without rows: its Hessian is the σ-weighted rate in
 //! the fused node pass and the smoothing's constant block.
 //!
+//! With an exact work cost ([`crate::cost::ExactWork`]) the objective
+//! also holds (b₁ + b₂) Σ W_q e_q over the slacks e_q ≥ τ [P]⁺ of every
+//! quadrature point ([`super::work_slack`]), the Simpson weights W_q over
+//! τ: linear in e.
+//!
 //! With a free stride length the objective is the cost per distance,
 //! f = C(x)/D + R(x) (C the cost per stride, R the control smoothing). Per
 //! stride is no objective then: C → 0 as D → 0 at any speed (T = D/V → 0),
@@ -108,11 +113,52 @@ fn integrate(
     }
 }
 
-/// The objective: smoothed cost plus control smoothing; with a free
-/// stride, smoothed cost per distance plus control smoothing.
+/// Every slack of an exact work cost as (phase, Simpson weight W_q over
+/// τ, index): its term in the cost per stride is (b₁ + b₂) W_q e.
+fn for_each_slack(nlp: &GaitNlp, mut f: impl FnMut(usize, f64, usize)) {
+    let Some(ws) = &nlp.layout.work_slacks else {
+        return;
+    };
+    for (p, ph) in nlp.layout.phases.iter().enumerate() {
+        if !ph.is_collocated() {
+            continue;
+        }
+        let n = ph.intervals;
+        for c in 0..ph.contacts.len() {
+            for q in 0..=n {
+                f(
+                    p,
+                    node_weight(q, n) / n as f64,
+                    ws.index(&nlp.layout, p, c, q),
+                );
+            }
+            for k in 0..n {
+                f(
+                    p,
+                    MID_WEIGHT / n as f64,
+                    ws.index(&nlp.layout, p, c, n + 1 + k),
+                );
+            }
+        }
+    }
+}
+
+/// The exact work's slack part of the cost per stride, (b₁ + b₂) Σ W_q e_q.
+fn slack_cost(nlp: &GaitNlp, x: &[f64]) -> f64 {
+    let mut f = 0.0;
+    for_each_slack(nlp, |_, w, e| f += w * x[e]);
+    f * nlp.work_slack_weight
+}
+
+/// The objective: cost (smoothed, or exact through the work slacks) plus
+/// control smoothing; with a free stride, cost per distance plus control
+/// smoothing.
 pub fn objective(nlp: &GaitNlp, x: &[f64]) -> f64 {
     let mut f = 0.0;
     integrate(nlp, &nlp.node, x, |w, out, _| f += w * out[2]);
+    if nlp.layout.work_slacks.is_some() {
+        f += slack_cost(nlp, x);
+    }
     f * scale(nlp, x) + regularization(nlp, x)
 }
 
@@ -146,6 +192,9 @@ fn free_stride_hessian(nlp: &GaitNlp, x: &[f64], sigma: f64, e: &mut Emit) {
             }
         }
     }
+    for_each_slack(nlp, |_, _, s| {
+        e.push_sym(f.index, s, -sigma * g[s] / (d * d))
+    });
     e.push_sym(f.index, f.index, 2.0 * sigma * c / (d * d * d));
 }
 
@@ -269,5 +318,10 @@ fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
             }
         }
     }
+    let b = nlp.work_slack_weight;
+    for_each_slack(nlp, |_, w, e| {
+        grad[e] += b * w;
+        total += b * w * x[e];
+    });
     total
 }

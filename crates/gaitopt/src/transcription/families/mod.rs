@@ -20,6 +20,7 @@ pub mod force_rate;
 pub mod force_velocity;
 pub mod leg_length;
 pub mod symmetry;
+pub mod work_slack;
 
 use super::emit::{Emit, Rows};
 use super::layout::Layout;
@@ -126,6 +127,20 @@ pub trait ConstraintFamily: std::fmt::Debug + Send + Sync {
         None
     }
 
+    /// Weight of the muscle power P = F_m v_m at the midpoint of interval
+    /// `k`, contact `c`, of phase `p` (an exact work cost's slack rows: minus
+    /// their multipliers), not τ-scaled. Only the exact work family has one.
+    fn midpoint_power_weight(
+        &self,
+        _nlp: &GaitNlp,
+        _p: usize,
+        _k: usize,
+        _c: usize,
+        _lambda: &[f64],
+    ) -> f64 {
+        0.0
+    }
+
     /// Hessian entries of σ f + λᵀ g outside the node function: those of
     /// phase `p` (`Some`), called right after the fused node pass of that
     /// phase, or the global ones (`None`), called last. (Phase-major order
@@ -143,8 +158,8 @@ pub trait ConstraintFamily: std::fmt::Debug + Send + Sync {
 }
 
 /// Every family, in allocation and bounds order. Per phase: defects,
-/// force–velocity, leg length, force rate, continuity; globally:
-/// second-derivative bounds, symmetry, Σ τ = T. (`bench`'s CasADi
+/// force–velocity, leg length, force rate, continuity, the exact work's
+/// slack rows; globally: second-derivative bounds, symmetry, Σ τ = T. (`bench`'s CasADi
 /// re-implementation follows this row order.)
 pub fn registry(setup: &Setup) -> Result<Vec<Box<dyn ConstraintFamily>>, TranscriptionError> {
     Ok(vec![
@@ -154,6 +169,7 @@ pub fn registry(setup: &Setup) -> Result<Vec<Box<dyn ConstraintFamily>>, Transcr
         Box::new(force_rate::ForceRate::new(setup)),
         Box::new(symmetry::Symmetry::new(setup)?),
         Box::new(continuity::Continuity::new(setup)),
+        Box::new(work_slack::WorkSlack::new(setup)),
         Box::new(cost::Cost),
     ])
 }

@@ -5,7 +5,7 @@
 
 use super::{ConstraintFamily, RowCounter, Setup};
 use crate::transcription::emit::Rows;
-use crate::transcription::layout::{Layout, STATE};
+use crate::transcription::layout::{Layout, WorkSlacks, STATE};
 use crate::transcription::nlp::GaitNlp;
 use crate::transcription::TranscriptionError;
 
@@ -51,6 +51,19 @@ fn pairs(lay: &Layout) -> Result<Vec<(Option<usize>, usize, f64)>, Transcription
             return Err(not_symmetric());
         }
         out.push((Some(pa.duration), pb.duration, 0.0));
+        if let (Some(ws), true) = (&lay.work_slacks, pa.is_collocated()) {
+            // the second half's exact-work slacks are the first half's
+            for (c, ct) in pa.contacts.iter().enumerate() {
+                let cb = pb.contact_index(1 - ct.leg).ok_or_else(not_symmetric)?;
+                for q in 0..WorkSlacks::points(pa.intervals) {
+                    out.push((
+                        Some(ws.index(lay, i, c, q)),
+                        ws.index(lay, i + half, cb, q),
+                        0.0,
+                    ));
+                }
+            }
+        }
         for k in 0..pa.nodes() {
             let (a, b) = (pa.node(k), pb.node(k));
             for s in 0..STATE {
