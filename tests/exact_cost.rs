@@ -97,3 +97,39 @@ fn exact_work_free_springy_gaits_tie_and_the_tie_rule_is_the_documented_one() {
     // the window: max(2e-5, 0.05 % of the best)
     assert!(is_tie(0.1 + 4.9e-5, 0.1) && !is_tie(0.1 + 5.1e-5, 0.1));
 }
+
+#[test]
+fn bad_smoothing_exits_2_naming_it_and_an_inert_one_warns() {
+    let run = |args: &[&str]| {
+        let dir = std::env::temp_dir().join(format!("gaitopt-exact-cli-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_gaitopt"))
+            .args([
+                "solve",
+                "--quiet",
+                "--intervals",
+                "20",
+                "--starts",
+                "1",
+                "--json",
+            ])
+            .arg(dir.join("g.json"))
+            .args(args)
+            .output()
+            .expect("gaitopt runs");
+        let _ = std::fs::remove_dir_all(&dir);
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    for bad in ["-0.1", "NaN", "1.5", "inf"] {
+        let (code, err) = run(&["--smoothing", bad]);
+        assert_eq!(code, Some(2), "{bad}: {err}");
+        assert!(err.contains("`smoothing`"), "{bad}: {err}");
+    }
+    // a cost without a kink has nothing to smooth
+    let (code, err) = run(&["--cost", "force-power", "--smoothing", "0.01"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("warning: `smoothing` has no effect"), "{err}");
+}

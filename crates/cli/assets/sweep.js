@@ -87,6 +87,15 @@
   var probs = document.getElementById('problems');
   data.problems.forEach(function (t) { probs.appendChild(node('p', {}, '⚠ ' + t)); });
 
+  // ---- ties ----------------------------------------------------------------
+  // the first class the winner ties with (`structure (class)` in tied_with)
+  function tiedClass(p) {
+    var w = winnerRow(p);
+    if (!w || !w.tied_with) return null;
+    var m = /\(([^)]*)\)/.exec(w.tied_with);
+    return m ? m[1] : null;
+  }
+
   // ---- cost formulation --------------------------------------------------
   // `exact` or `smoothed` per row; a table written before the column says
   // neither, and then the page says it does not know
@@ -307,6 +316,16 @@
           hook(r, p);
         }
         cells.appendChild(r);
+        var tie = idx === null || idx === undefined ? null : tiedClass(data.points[idx]);
+        if (tie) {
+          // a tie: the lower-right half of the cell in the tied class's colour
+          var tri = svg('path', { 'class': 'cell tie', 'data-id': data.points[idx].id, 'data-tied-class': tie,
+            d: 'M' + (at.x + at.width) + ',' + at.y + 'L' + (at.x + at.width) + ',' + (at.y + at.height) + 'L' + at.x + ',' + (at.y + at.height) + 'Z',
+            fill: colour[tie] || colour.other, 'fill-opacity': 0.62 });
+          hook(tri, data.points[idx]);
+          cells.appendChild(tri);
+          counts.tie = (counts.tie || 0) + 1;
+        }
         var e = idx === null || idx === undefined ? null : exactOther(data.points[idx]);
         if (e) {
           // a ring in the corner, in the colour of the class of least exact cost
@@ -479,6 +498,12 @@
     var absent = data.classes.filter(function (c) { return !counts[c.name] && curveClasses.indexOf(c.name) < 0; }).map(function (c) { return c.name; });
     if (counts.failed) item(box(FAILED_FILL), 'no converged gait', 'every structure failed here (hover for each one\'s status); never shown as a class', counts.failed);
     if (counts.missing) item(box('#ffffff', { stroke: '#c0392b', 'stroke-dasharray': '3 2' }), 'missing', 'no row in points.csv: not solved, or a shard not merged', counts.missing);
+    if (counts.tie) {
+      var tl = svg('svg', { width: 18, height: 14 });
+      tl.appendChild(svg('rect', { x: 1, y: 1, width: 16, height: 12, fill: '#ffffff', stroke: '#1d2330' }));
+      tl.appendChild(svg('path', { d: 'M17,1L17,13L1,13Z', fill: '#1d2330', 'fill-opacity': 0.5 }));
+      item(tl, 'tie', 'two classes within max(2e-5, 0.05 %) of each other: the cell is split, the winner\'s colour upper left, the tied class lower right (hover for both)', counts.tie);
+    }
     if (counts.exactOther) {
       var lr = svg('svg', { width: 18, height: 14 }); lr.appendChild(svg('circle', { cx: 9, cy: 7, r: 5, fill: '#ffffff', stroke: '#1d2330', 'stroke-width': 1.2 }));
       item(lr, 'exact cost ranks another class first', 'the cell\'s colour is the winner by the smoothed objective; the ring, in its class colour, marks the class of least exact metabolic cost, where the two differ (the smoothing ε decided the ranking: read such cells with care, or sweep a smaller smoothing)', counts.exactOther);

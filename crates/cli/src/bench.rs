@@ -61,6 +61,11 @@ pub struct BenchArgs {
     /// (stderr; the log's printing is inside the timed solve).
     #[arg(long)]
     pub verbose: bool,
+    /// Work-cost smoothing ε for every case with a work cost, in [0, 1]:
+    /// 0 benchmarks the exact formulation. [default: each case's own, the
+    /// paper's 0.01, which the CasADi script implements]
+    #[arg(long)]
+    pub smoothing: Option<f64>,
 }
 
 /// Subcommands of `bench`.
@@ -204,9 +209,15 @@ pub struct BenchCase {
     pub casadi: bool,
 }
 
-/// The benchmark cases. The presets are embedded so that the bench does not
-/// depend on the working directory.
+/// The benchmark cases, with the paper's smoothed work cost (ε = 0.01, as
+/// the CasADi script implements it; `--smoothing 0` benchmarks the exact
+/// one). The presets are embedded so that the bench does not depend on
+/// the working directory.
 pub fn cases() -> Vec<BenchCase> {
+    let paper = |mut s: ProblemSpec| {
+        s.cost.smoothing = 0.01;
+        s
+    };
     let preset = |text: &str, origin: &str| {
         ProblemSpec::from_toml_str(text, origin).expect("embedded preset parses")
     };
@@ -214,13 +225,13 @@ pub fn cases() -> Vec<BenchCase> {
     vec![
         BenchCase {
             name: "fig4a-walk",
-            spec: ProblemSpec::new(0.39, 1.36),
+            spec: paper(ProblemSpec::new(0.39, 1.36)),
             structure: Structure::walking(),
             casadi: true,
         },
         BenchCase {
             name: "fig4d-run",
-            spec: ProblemSpec::new(1.2, 2.8),
+            spec: paper(ProblemSpec::new(1.2, 2.8)),
             structure: Structure::running(),
             casadi: true,
         },
@@ -248,7 +259,7 @@ pub fn cases() -> Vec<BenchCase> {
             name: "springy-k16",
             spec: preset(
                 "model = { kind = \"springy-telescoping\", stiffness = 16.0 }\n\
-                 speed = 1.0\nstride_length = 2.4\n",
+                 speed = 1.0\nstride_length = 2.4\nsmoothing = 0.01\n",
                 "springy-k16",
             ),
             structure: parse("f s1 d s2"),
@@ -311,9 +322,19 @@ pub fn run(args: BenchArgs) -> i32 {
         );
         return super::EXIT_BAD_INPUT;
     }
+    if let Some(e) = args.smoothing.filter(|e| !(0.0..=1.0).contains(e)) {
+        errln!("error: invalid `smoothing` = {e}: must be a finite number in [0, 1]");
+        return super::EXIT_BAD_INPUT;
+    }
     let selected: Vec<BenchCase> = cases()
         .into_iter()
         .filter(|c| args.only.is_empty() || args.only.iter().any(|n| n == c.name))
+        .map(|mut c| {
+            if let Some(e) = args.smoothing {
+                c.spec.cost.smoothing = e;
+            }
+            c
+        })
         .collect();
     if let Some(dir) = &args.export {
         for case in selected.iter().filter(|c| c.casadi) {

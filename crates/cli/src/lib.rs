@@ -117,6 +117,11 @@ pub struct SolveArgs {
     /// Skip the cross-structure polish (every other structure started once from the multi-start's winner); it only applies when the search tries more than one structure.
     #[arg(long)]
     pub no_polish: bool,
+    /// More certainty for more time: four times the starts per structure
+    /// (at least 12), none pruned, and the cross-structure polish; the
+    /// summary prints what it cost. Conflicts with --no-polish.
+    #[arg(long, conflicts_with = "no_polish")]
+    pub thorough: bool,
     /// Print nothing but errors and warnings.
     #[arg(long, short)]
     pub quiet: bool,
@@ -147,6 +152,10 @@ pub fn run(cli: Cli) -> i32 {
         Command::Library(a) => library::run(*a),
     }
 }
+
+/// The fewest starts per structure of `solve --thorough`, the count the
+/// best-known optima of `tests/data/best_known.json` were found with.
+const THOROUGH_MIN_STARTS: usize = 12;
 
 fn solve(args: SolveArgs) -> i32 {
     let mut spec = match args.problem.to_spec_with_warnings() {
@@ -212,12 +221,16 @@ fn solve(args: SolveArgs) -> i32 {
         spec.solver.starts,
         spec.solver.intervals
     );
+    let default_starts = spec.solver.starts;
+    if args.thorough {
+        spec.solver.starts = (4 * default_starts).max(THOROUGH_MIN_STARTS);
+    }
     let opts = SearchOptions {
         threads: args.threads,
         verbose: args.verbose,
         cancel: None,
         deadline: None,
-        keep_dominated_starts: false,
+        keep_dominated_starts: args.thorough,
         cross_structure_polish: !args.no_polish,
     };
     if args.no_polish && spec.structures().len() < 2 {
@@ -248,6 +261,14 @@ fn solve(args: SolveArgs) -> i32 {
             return EXIT_NO_GAIT;
         }
     };
+    if args.thorough && !args.quiet {
+        errln!(
+            "thorough: {} starts per structure (the default search runs {default_starts}), {} starts run, none pruned, {:.2} s",
+            spec.solver.starts,
+            sol.starts.len(),
+            sol.total_wall_time_s
+        );
+    }
     if !args.quiet {
         out!("{}", summary(&sol));
         if let Some(r) = robot.as_ref().filter(|r| args.robot.si_summary(Some(r))) {

@@ -82,14 +82,14 @@ struct Solved {
 }
 
 /// The better of two searches of the same structure at the same point: the
-/// cheaper success; with no success the second's error (the cold starts'
-/// reason is the one to report).
+/// success that [`beats`] the other (`a` on equal terms); with no success
+/// the second's error (the cold starts' reason is the one to report).
 fn better(
     a: Result<Solution, SearchError>,
     b: Result<Solution, SearchError>,
 ) -> Result<Solution, SearchError> {
     match (a, b) {
-        (Ok(a), Ok(b)) => Ok(if b.gait.cost < a.gait.cost { b } else { a }),
+        (Ok(a), Ok(b)) => Ok(if beats(&b, &a) { b } else { a }),
         (Ok(a), Err(_)) => Ok(a),
         (Err(_), b) => b,
     }
