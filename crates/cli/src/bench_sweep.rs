@@ -45,6 +45,10 @@ pub struct BenchSweepArgs {
     /// removed at the end).
     #[arg(long, value_name = "DIR")]
     pub keep: Option<std::path::PathBuf>,
+    /// Work-cost smoothing ε, in [0, 1]; 0 (the default) solves the exact
+    /// work cost, 0.01 the paper's smoothed one.
+    #[arg(long, default_value_t = 0.0)]
+    pub smoothing: f64,
 }
 
 /// One run's records by linear index, its wall time and the process's CPU
@@ -117,9 +121,17 @@ pub fn run(a: BenchSweepArgs) -> i32 {
             return super::EXIT_BAD_INPUT;
         }
     };
+    if !(0.0..=1.0).contains(&a.smoothing) {
+        errln!(
+            "error: invalid `smoothing` = {}: must be a finite number in [0, 1]",
+            a.smoothing
+        );
+        return super::EXIT_BAD_INPUT;
+    }
     let mut base = ProblemSpec::new(1.0, 1.0);
     base.solver.intervals = a.intervals;
     base.solver.starts = a.starts;
+    base.cost.smoothing = a.smoothing;
     let grid = Grid { axes };
     let warm = Continuation {
         enabled: true,
@@ -220,6 +232,14 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         }
     }
     let pps = |r: &RunResult| n as f64 / r.wall_s.max(1e-9);
+    outln!(
+        "work cost:    {}",
+        if a.smoothing == 0.0 {
+            "exact (smoothing 0)".to_string()
+        } else {
+            format!("smoothed, ε = {}", a.smoothing)
+        }
+    );
     outln!(
         "continuation: {:8.1} s wall, {:6.3} points/s ({warm_wins} of {both} winners from a warm start)",
         cont.wall_s,
