@@ -93,17 +93,100 @@ fn sorted(records: &[Record]) -> Vec<&Record> {
     v
 }
 
-/// Write `points.csv` (floats in shortest round-trip form; an empty cell is
-/// a missing value) and, with the `parquet` feature, `points.parquet` into
-/// `dir`.
-pub fn write_tables(dir: &Path, fields: &[String], records: &[Record]) -> Result<()> {
-    let recs = sorted(records);
-    let mut rows: Vec<Vec<Cell>> = Vec::new();
-    for rec in &recs {
+/// The rows of the tables: one per (point, structure), sorted by point.
+fn rows_of(records: &[Record]) -> Vec<Vec<Cell>> {
+    let mut rows = Vec::new();
+    for rec in sorted(records) {
         for r in &rec.rows {
             rows.push(cells(rec, r));
         }
     }
+    rows
+}
+
+/// The cells of an empty row: the kind of each column (fixed per column).
+fn probe(fields: &[String]) -> Vec<Cell> {
+    cells(
+        &Record {
+            id: String::new(),
+            linear: 0,
+            position: 0,
+            index: Vec::new(),
+            values: vec![0.0; fields.len()],
+            rows: Vec::new(),
+        },
+        &super::point::Row::default(),
+    )
+}
+
+/// One column of the tables, typed as in `points.parquet`; `None` is a
+/// missing value (an empty cell of `points.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column {
+    /// Text (`point_id`, `structure`, `gait_class`, `status`, `message`).
+    Str(Vec<Option<String>>),
+    /// A float (the varied fields and the figures).
+    F64(Vec<Option<f64>>),
+    /// A count (`iterations`).
+    U64(Vec<Option<u64>>),
+    /// A flag (`symmetric`, `warm`, `winner`).
+    Bool(Vec<Option<bool>>),
+}
+
+/// The tables in memory: each column of [`header`] with its cells, rows in
+/// the order of `points.csv` (for front ends that hand the table over
+/// without reading a file, e.g. the Python module's DataFrame).
+pub fn columns(fields: &[String], records: &[Record]) -> Vec<(String, Column)> {
+    let rows = rows_of(records);
+    header(fields)
+        .into_iter()
+        .zip(probe(fields))
+        .enumerate()
+        .map(|(j, (name, kind))| {
+            let col = match kind {
+                Cell::Str(_) => Column::Str(
+                    rows.iter()
+                        .map(|r| match &r[j] {
+                            Cell::Str(s) => s.clone(),
+                            _ => None,
+                        })
+                        .collect(),
+                ),
+                Cell::F(_) => Column::F64(
+                    rows.iter()
+                        .map(|r| match &r[j] {
+                            Cell::F(f) => *f,
+                            _ => None,
+                        })
+                        .collect(),
+                ),
+                Cell::U(_) => Column::U64(
+                    rows.iter()
+                        .map(|r| match &r[j] {
+                            Cell::U(u) => *u,
+                            _ => None,
+                        })
+                        .collect(),
+                ),
+                Cell::B(_) => Column::Bool(
+                    rows.iter()
+                        .map(|r| match &r[j] {
+                            Cell::B(b) => *b,
+                            _ => None,
+                        })
+                        .collect(),
+                ),
+            };
+            (name, col)
+        })
+        .collect()
+}
+
+/// Write `points.csv` (floats in shortest round-trip form; an empty cell is
+/// a missing value) and, with the `parquet` feature, `points.parquet` into
+/// `dir`.
+pub fn write_tables(dir: &Path, fields: &[String], records: &[Record]) -> Result<()> {
+    let rows = rows_of(records);
     let head = header(fields);
 
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -128,25 +211,13 @@ pub fn write_tables(dir: &Path, fields: &[String], records: &[Record]) -> Result
 /// cells (the cell kinds are fixed per column).
 #[cfg(feature = "parquet")]
 fn write_parquet(dir: &Path, fields: &[String], head: &[String], rows: &[Vec<Cell>]) -> Result<()> {
-    let kinds: Vec<DataType> = (0..head.len())
-        .map(|j| {
-            let probe = cells(
-                &Record {
-                    id: String::new(),
-                    linear: 0,
-                    position: 0,
-                    index: Vec::new(),
-                    values: vec![0.0; fields.len()],
-                    rows: Vec::new(),
-                },
-                &super::point::Row::default(),
-            );
-            match probe[j] {
-                Cell::Str(_) => DataType::Utf8,
-                Cell::F(_) => DataType::Float64,
-                Cell::U(_) => DataType::UInt64,
-                Cell::B(_) => DataType::Boolean,
-            }
+    let kinds: Vec<DataType> = probe(fields)
+        .iter()
+        .map(|c| match c {
+            Cell::Str(_) => DataType::Utf8,
+            Cell::F(_) => DataType::Float64,
+            Cell::U(_) => DataType::UInt64,
+            Cell::B(_) => DataType::Boolean,
         })
         .collect();
     let schema = Arc::new(Schema::new(
