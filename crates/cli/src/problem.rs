@@ -5,7 +5,7 @@
 use clap::Args;
 use gaitopt::model::ModelKind;
 use gaitopt::spec::{ProblemSpec, SpecError, SpecPatch};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Problem flags shared by every command that poses a problem. Each overrides
 /// the same field of `--config`.
@@ -144,50 +144,9 @@ impl ProblemArgs {
     /// flags leave its problem unchanged: solver settings
     /// ([`gaitopt::spec::SolverSettings`]) may change, anything else drops it.
     pub fn to_spec_with_warnings(&self) -> Result<(ProblemSpec, Vec<String>), SpecError> {
-        let base = match &self.config {
-            Some(p) => ProblemSpec::from_toml_file(p)?,
-            None => ProblemSpec::default_case(),
-        };
-        let mut warnings = Vec::new();
-        let kept = self.drop_parts_of_another_leg(&base, &mut warnings);
-        let patch = self.patch()?;
-        let mut s = patch.apply(&kept)?;
-        s.validate()?;
-        if s.meta.is_some() && !s.same_problem(&base) {
-            s.meta = None;
-        }
-        let explicit: Vec<&str> = patch.fields().collect();
-        warnings.extend(s.warnings(&explicit));
-        Ok((s, warnings))
-    }
-
-    /// `base` without the spring or knee setting of the config that the leg
-    /// of `--model` lacks, dropped loudly; the same setting given as a flag
-    /// is an error (of validation).
-    fn drop_parts_of_another_leg(
-        &self,
-        base: &ProblemSpec,
-        warnings: &mut Vec<String>,
-    ) -> ProblemSpec {
-        let mut s = base.clone();
-        let Some(kind) = self.model.as_deref().and_then(ModelKind::parse) else {
-            return s;
-        };
-        if !kind.is_springy() && self.stiffness.is_none() {
-            if let Some(k) = s.model.stiffness.take() {
-                warnings.push(format!(
-                    "`--model {kind}` drops the config's `model.stiffness` = {k} (a {kind} leg has no spring)"
-                ));
-            }
-        }
-        if !kind.is_kneed() && self.knee_regularization.is_none() {
-            if let Some(e) = s.model.knee_regularization.take() {
-                warnings.push(format!(
-                    "`--model {kind}` drops the config's `model.knee_regularization` = {e} (a {kind} leg has no knee)"
-                ));
-            }
-        }
-        s
+        let base = base_spec(self.config.as_deref())?;
+        let leg = self.model.as_deref().and_then(ModelKind::parse);
+        spec_from_patch(&base, leg, &self.patch()?)
     }
 
     /// Every given flag, as the spec field it sets.
@@ -271,6 +230,71 @@ impl ProblemArgs {
         set!("time_limit_s", self.time_limit);
         Ok(p)
     }
+}
+
+/// The spec a problem starts from: `config` (a TOML file), or the
+/// built-in default case.
+pub fn base_spec(config: Option<&Path>) -> Result<ProblemSpec, SpecError> {
+    match config {
+        Some(p) => ProblemSpec::from_toml_file(p),
+        None => Ok(ProblemSpec::default_case()),
+    }
+}
+
+/// `base` with `patch` applied and validated, with the warnings to print:
+/// what the flags give ([`ProblemArgs::to_spec_with_warnings`]), for a
+/// patch made by any front end (the Python module's keyword arguments).
+/// `leg` is the model kind the patch sets, if it sets one: the spring or
+/// knee setting of `base` that this leg lacks is dropped with a warning,
+/// unless the patch sets it too (then validation refuses it).
+///
+/// A preset's `[meta]` survives only if the patch leaves its problem
+/// unchanged (solver settings aside).
+pub fn spec_from_patch(
+    base: &ProblemSpec,
+    leg: Option<ModelKind>,
+    patch: &SpecPatch,
+) -> Result<(ProblemSpec, Vec<String>), SpecError> {
+    let mut warnings = Vec::new();
+    let explicit: Vec<&str> = patch.fields().collect();
+    let kept = drop_parts_of_another_leg(base, leg, &explicit, &mut warnings);
+    let mut s = patch.apply(&kept)?;
+    s.validate()?;
+    if s.meta.is_some() && !s.same_problem(base) {
+        s.meta = None;
+    }
+    warnings.extend(s.warnings(&explicit));
+    Ok((s, warnings))
+}
+
+/// `base` without the spring or knee setting of the config that `leg`
+/// lacks, dropped loudly; the same setting given explicitly is an error
+/// (of validation).
+fn drop_parts_of_another_leg(
+    base: &ProblemSpec,
+    leg: Option<ModelKind>,
+    explicit: &[&str],
+    warnings: &mut Vec<String>,
+) -> ProblemSpec {
+    let mut s = base.clone();
+    let Some(kind) = leg else {
+        return s;
+    };
+    if !kind.is_springy() && !explicit.contains(&"model.stiffness") {
+        if let Some(k) = s.model.stiffness.take() {
+            warnings.push(format!(
+                "`--model {kind}` drops the config's `model.stiffness` = {k} (a {kind} leg has no spring)"
+            ));
+        }
+    }
+    if !kind.is_kneed() && !explicit.contains(&"model.knee_regularization") {
+        if let Some(e) = s.model.knee_regularization.take() {
+            warnings.push(format!(
+                "`--model {kind}` drops the config's `model.knee_regularization` = {e} (a {kind} leg has no knee)"
+            ));
+        }
+    }
+    s
 }
 
 /// A count as a TOML integer (counts beyond i64 saturate, and are then out

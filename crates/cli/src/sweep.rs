@@ -187,7 +187,9 @@ fn split_config(
     Ok((p, (axes, structures), Some(tmp)))
 }
 
-fn structures(
+/// The structures of a sweep's `--structures`: `auto` (or nothing: the
+/// base spec's), `all` (the six primary ones), or a comma-separated list.
+pub fn structures(
     choice: Option<&str>,
     base: &gaitopt::spec::ProblemSpec,
 ) -> Result<Vec<Structure>, SweepError> {
@@ -341,7 +343,23 @@ fn plan(a: &SweepRunArgs) -> Result<Plan, SweepError> {
     if let Some(w) = warning {
         eprintln!("warning: {w}");
     }
-    let continuation = match (a.cold, a.block) {
+    let continuation = continuation(a.cold, a.block)?;
+    Ok(Plan {
+        base,
+        grid,
+        structures,
+        shard,
+        continuation,
+    })
+}
+
+/// The continuation of `--cold` and `--block K`: warm starts in blocks of
+/// K points (default 20), or none; `--block` with `--cold`, or 0, is an error.
+pub fn continuation(
+    cold: bool,
+    block: Option<usize>,
+) -> Result<sweep::point::Continuation, SweepError> {
+    Ok(match (cold, block) {
         (true, Some(_)) => {
             return Err(SweepError::Grid {
                 field: "block".into(),
@@ -362,13 +380,6 @@ fn plan(a: &SweepRunArgs) -> Result<Plan, SweepError> {
             }
             c
         }
-    };
-    Ok(Plan {
-        base,
-        grid,
-        structures,
-        shard,
-        continuation,
     })
 }
 
