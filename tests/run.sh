@@ -6,7 +6,7 @@
 # with the pinned PyPI packages it needs).
 #
 # Usage: tests/run.sh [SUITE...]   (default: all; names: cargo shm viewer
-# sweep slurm rclpy docs readme vendor)
+# sweep python slurm rclpy docs readme vendor)
 #
 # Every suite runs, whatever the others did; the failures are listed at the
 # end, followed by one line `N passed, N failed` (suites), and the exit code
@@ -86,6 +86,41 @@ suite_sweep() {
     .venv/bin/python -m pytest tests/sweep -q -p no:cacheprovider
 }
 # == end sweep tables
+
+# == Python package
+# The PyO3 module (crates/python) as a wheel, built the way `pip install .`
+# builds it (pyproject.toml's maturin backend; the pinned maturin of .venv,
+# so without build isolation, and on PATH for the backend) into
+# target/wheels/python, reusing target/. It must be the one abi3 wheel for
+# CPython >= 3.9. pip installs it into .venv
+# with the pinned packages of tests/python/requirements.txt, and pytest runs
+# tests/python against the release CLI: solve equals `gaitopt solve --json`,
+# sweep equals points.parquet, bad fields, Ctrl-C in a solve and a sweep,
+# the GIL, the README's and the book's examples, and the notebook
+# examples/notebook.ipynb executed. Any setup failure fails the suite;
+# nothing is skipped.
+suite_python() {
+    if [ ! -x .venv/bin/python ]; then
+        setup python3.11 -m venv .venv
+    fi
+    setup .venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+    setup .venv/bin/python -c "import maturin, numpy, pandas, pyarrow, nbclient, ipykernel, matplotlib, pytest"
+    setup cargo build --release --bins
+    rm -rf target/wheels/python
+    local t0=$SECONDS
+    setup env CARGO_TARGET_DIR="$PWD/target" PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip wheel --quiet \
+        --disable-pip-version-check --no-build-isolation --no-deps -w target/wheels/python .
+    local wheel
+    wheel=$(ls target/wheels/python/gaitopt-*-cp39-abi3-*.whl) || {
+        echo "SETUP FAILED: no abi3 wheel for CPython >= 3.9 in target/wheels/python: $(ls target/wheels/python)" >&2
+        return 1
+    }
+    echo "wheel built in $((SECONDS - t0)) s: $wheel ($(du -h "$wheel" | cut -f1))"
+    setup .venv/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$wheel"
+    setup .venv/bin/python -c "import gaitopt; print('gaitopt', gaitopt.__version__, gaitopt.__file__)"
+    .venv/bin/python -m pytest tests/python -q -p no:cacheprovider -rA
+}
+# == end Python package
 
 # == viewer in a browser
 # The HTML gait viewer (`gaitopt view`, `solve --html`, reproduce's
@@ -184,12 +219,13 @@ suite_vendor() {
     tests/vendor/run.sh
 }
 
-suites=(cargo shm viewer sweep slurm rclpy docs readme vendor)
+suites=(cargo shm viewer sweep python slurm rclpy docs readme vendor)
 declare -A titles=(
     [cargo]="cargo test"
     [shm]="shm end-to-end"
     [viewer]="viewer in a browser"
     [sweep]="sweep tables"
+    [python]="Python package"
     [slurm]="sweep on a real Slurm"
     [rclpy]="rclpy end-to-end"
     [docs]="the book and its links"
