@@ -186,6 +186,67 @@ pub struct Summary {
     pub failed: usize,
     /// Wall time of the solves, seconds.
     pub wall_time_s: f64,
+    /// What a resume found and set right (journal lines quarantined, gait
+    /// files missing), one message each; [`prepare_resume`] returns the same
+    /// before the run.
+    pub warnings: Vec<String>,
+}
+
+/// Check the journal of the sweep in `out` before a resume of `plan`: lines
+/// that are not records of its grid are quarantined
+/// ([`journal::quarantine`]), and so are records whose winning gait file is
+/// missing (their points are solved again). The warnings, one per line,
+/// with line numbers. Nothing to do (empty) without a journal, or when `out`
+/// holds another sweep ([`run`] refuses that one).
+pub fn prepare_resume(plan: &Plan, out: &Path) -> Result<Vec<String>, SweepError> {
+    let jpath = out.join(JOURNAL);
+    if !jpath.exists() || !out.join(MANIFEST).exists() {
+        return Ok(Vec::new());
+    }
+    let old = read_manifest(out)?;
+    if old.same_sweep(&manifest(plan)).is_some() {
+        return Ok(Vec::new());
+    }
+    let text =
+        std::fs::read_to_string(&jpath).with_context(|| format!("reading {}", jpath.display()))?;
+    let mut checked = journal::parse_checked(&text, &plan.grid);
+    // the line number of each record's first occurrence
+    let lines = line_numbers(&text);
+    for r in &checked.records {
+        if r.rows.iter().any(|row| row.winner) && !gait_path(out, &r.id).is_file() {
+            let line = lines.get(&r.id).copied().unwrap_or(0);
+            checked.bad.push(journal::BadLine {
+                line,
+                reason: format!(
+                    "point {}: its gait file {} is missing, so the point is solved again",
+                    r.id,
+                    gait_path(out, &r.id).display()
+                ),
+                text: text
+                    .lines()
+                    .nth(line.saturating_sub(1))
+                    .unwrap_or("")
+                    .into(),
+            });
+        }
+    }
+    checked.bad.sort_by_key(|b| b.line);
+    Ok(journal::quarantine(out, &checked.bad)?)
+}
+
+/// The line number (from 1) of the first journal line of each id.
+fn line_numbers(text: &str) -> std::collections::HashMap<String, usize> {
+    #[derive(Deserialize)]
+    struct Id {
+        id: String,
+    }
+    let mut out = std::collections::HashMap::new();
+    for (k, line) in text.lines().enumerate() {
+        if let Ok(r) = serde_json::from_str::<Id>(line) {
+            out.entry(r.id).or_insert(k + 1);
+        }
+    }
+    out
 }
 
 /// The grid point specs of the shard, in traversal order: (position,
@@ -249,6 +310,7 @@ pub fn run(
     let man = manifest(plan);
     let jpath = out.join(JOURNAL);
     let existing = journal::read(&jpath)?;
+    let mut warnings = Vec::new();
     if out.join(MANIFEST).exists() || !existing.is_empty() {
         if !resume {
             return Err(SweepError::Manifest(format!(
@@ -271,7 +333,9 @@ pub fn run(
                 man.shard
             )));
         }
+        warnings = prepare_resume(plan, out)?;
     }
+    let existing = journal::read_checked(&jpath, &plan.grid)?.records;
     std::fs::create_dir_all(out.join("gaits"))
         .with_context(|| format!("creating {}", out.display()))?;
     journal::write_atomic(
@@ -373,9 +437,14 @@ pub fn run(
             }
             Ok(())
         })?;
-    let _ = std::fs::remove_dir(out.join(WARM_DIR));
+    // Seeds are kept only for a later --resume of an interrupted run; after
+    // a complete one none is needed (a kill between a journal append and a
+    // seed's removal would otherwise leave it behind for good).
+    if !stop_requested(opts) {
+        let _ = std::fs::remove_dir_all(out.join(WARM_DIR));
+    }
     let wall = t0.elapsed().as_secs_f64();
-    let records = journal::read(&jpath)?;
+    let records = journal::read_checked(&jpath, &plan.grid)?.records;
     table::write_tables(out, &fields(&plan.grid), &records)?;
     Ok(Summary {
         shard_points: points.len(),
@@ -383,6 +452,7 @@ pub fn run(
         solved: points.len() - skipped,
         failed: failed.into_inner(),
         wall_time_s: wall,
+        warnings,
     })
 }
 
