@@ -461,3 +461,93 @@ fn a_stream_across_the_walk_run_transition_switches_class_once_at_a_stride_bound
         prev.actual_speed_mps
     );
 }
+
+/// The library of `lib`'s gaits `from..to`.
+fn part(lib: &Library, from: usize, to: usize) -> Arc<Library> {
+    Arc::new(
+        Library::from_references(
+            lib.model.clone(),
+            lib.cost_model.clone(),
+            lib.stride_law,
+            lib.gaits()[from..to].to_vec(),
+        )
+        .unwrap(),
+    )
+}
+
+#[test]
+fn a_library_switch_moves_the_speed_by_at_most_max_accel_per_stride() {
+    // from the slow half (0.47–0.64 m/s) at its slowest to a library of
+    // 0.64–1.01 m/s: clamping to the new range alone would jump at once
+    let lib = library();
+    let max_accel = 0.05;
+    let mut st = Stream::new(part(&lib, 0, 2), robot(), max_accel, 0.0).unwrap();
+    let new = part(&lib, 1, 4);
+    let (new_lo, _) = st.speed_range_mps();
+    st.set_library(Arc::clone(&new));
+    let dt = 0.002;
+    let mut prev = st.setpoint();
+    let mut switched = false;
+    for _ in 0..(60.0 / dt) as usize {
+        let s = st.advance(dt);
+        if s.stride_index != prev.stride_index {
+            let dv = (s.actual_speed_mps - prev.actual_speed_mps).abs();
+            assert!(
+                dv <= max_accel * prev.stride_period_s + 1e-9,
+                "speed {} → {} m/s in one {} s stride",
+                prev.actual_speed_mps,
+                s.actual_speed_mps,
+                prev.stride_period_s
+            );
+            switched |= !st.switch_pending();
+        }
+        prev = s;
+    }
+    assert!(switched, "the new library was never used");
+    assert!(new_lo < SPEEDS[1] * robot().velocity_mps());
+    let lo = SPEEDS[1] * robot().velocity_mps();
+    assert!(
+        prev.actual_speed_mps >= lo - 1e-9,
+        "the stream did not reach the new range: {} m/s",
+        prev.actual_speed_mps
+    );
+    assert_eq!(st.lookup_failures().0, 0, "{:?}", st.lookup_failures());
+}
+
+#[test]
+fn one_advance_crosses_at_most_one_stride_and_resyncs_past_it() {
+    let mut st = Stream::new(library(), robot(), 0.5, 0.8).unwrap();
+    let t = st.setpoint().stride_period_s;
+    // a stall of a million strides costs one call of bounded work
+    let s = st.advance(1e6 * t);
+    assert_eq!(s.stride_index, 1);
+    assert!((0.0..1.0).contains(&s.phase));
+    assert_eq!(st.resyncs(), 1);
+    // an ordinary tick does not count (it may still cross the boundary:
+    // the resynchronised phase keeps the wall clock's fraction of a stride)
+    let s = st.advance(0.002);
+    assert!(s.stride_index <= 2, "{}", s.stride_index);
+    assert_eq!(st.resyncs(), 1);
+    let before = s.stride_index;
+    let s = st.advance(f64::MAX);
+    assert_eq!(s.stride_index, before + 1);
+    assert!((0.0..1.0).contains(&s.phase));
+}
+
+#[test]
+fn a_command_at_the_range_end_never_fails_its_lookup() {
+    // the m/s of the range's ends, round-tripped through the robot's
+    // scaling, may land an ulp outside the non-dimensional range
+    let lib = library();
+    for (l, m) in [(0.9, 30.0), (0.7, 11.0), (1.3, 77.0), (0.31, 2.9)] {
+        let r = Robot::new(l, m, 9.81).unwrap();
+        let (lo, hi) = (SPEEDS[0] * r.velocity_mps(), SPEEDS[3] * r.velocity_mps());
+        for v in [lo, hi] {
+            let mut st = Stream::new(Arc::clone(&lib), r, 100.0, v).unwrap();
+            st.command(v);
+            let t = st.setpoint().stride_period_s;
+            st.advance(t * 1.01);
+            assert_eq!(st.lookup_failures().0, 0, "{:?}", st.lookup_failures());
+        }
+    }
+}

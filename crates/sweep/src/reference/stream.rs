@@ -156,6 +156,11 @@ pub struct Stream {
     origin_x_m: f64,
     /// Boundary offsets of x and z (m, m/s).
     offset: [Offset; 2],
+    /// See [`Stream::resyncs`].
+    resyncs: u64,
+    /// See [`Stream::lookup_failures`].
+    lookup_failures: u64,
+    last_lookup_error: Option<String>,
 }
 
 impl Stream {
@@ -178,8 +183,9 @@ impl Stream {
             return Err(StreamError::EmptyLibrary);
         }
         let target = clamp_to(&library, &robot, initial_speed_mps);
+        let (a, b) = library.speed_range();
         let current = library
-            .lookup(robot.speed_to_nondim(target))
+            .lookup(robot.speed_to_nondim(target).clamp(a, b))
             .map_err(|_| StreamError::EmptyLibrary)?;
         Ok(Stream {
             library,
@@ -192,6 +198,9 @@ impl Stream {
             phase: 0.0,
             origin_x_m: 0.0,
             offset: [Offset::default(); 2],
+            resyncs: 0,
+            lookup_failures: 0,
+            last_lookup_error: None,
         })
     }
 
@@ -219,8 +228,11 @@ impl Stream {
         }
     }
 
-    /// Replace the library at the next stride boundary (the target is then
-    /// clamped to the new library's range).
+    /// Replace the library at a stride boundary: the first one at which the
+    /// speed, moved at most `max_accel_mps2` × T towards the target clamped
+    /// to the new library's range, lies in that range (until then the
+    /// running library carries the speed towards it). The target is then
+    /// clamped to the new library's range.
     pub fn set_library(&mut self, library: Arc<Library>) {
         if !library.is_empty() {
             self.pending = Some(library);
@@ -239,6 +251,13 @@ impl Stream {
 
     /// Advance by `dt_s` seconds of elapsed (monotonic) time and return the
     /// setpoint there. A negative or non-finite `dt_s` advances nothing.
+    ///
+    /// At most one stride boundary is crossed per call: the work of a call
+    /// is bounded whatever `dt_s` and the period are (a stall of the caller,
+    /// or a very short stride, must not turn one tick into millions of
+    /// strides). A call that would cross more resynchronises instead: the
+    /// phase keeps only its fractional part, and
+    /// [`Stream::resyncs`] counts it.
     pub fn advance(&mut self, dt_s: f64) -> Setpoint {
         let dt = if dt_s.is_finite() && dt_s > 0.0 {
             dt_s
@@ -247,13 +266,40 @@ impl Stream {
         };
         let ts = self.robot.time_s();
         self.phase += dt / (self.current.period * ts);
-        // a dt longer than a stride crosses several boundaries, one by one
-        while self.phase >= 1.0 {
+        if self.phase >= 1.0 {
             let left_s = (self.phase - 1.0) * self.current.period * ts;
             self.next_stride();
             self.phase = left_s / (self.current.period * ts);
+            // NaN included: a phase that is not below 1 resynchronises
+            if self.phase.partial_cmp(&1.0) != Some(std::cmp::Ordering::Less) {
+                self.resyncs += 1;
+                self.phase = if self.phase.is_finite() {
+                    self.phase.fract()
+                } else {
+                    0.0
+                };
+            }
         }
         self.setpoint()
+    }
+
+    /// How many [`Stream::advance`] calls had to drop whole strides to stay
+    /// bounded (a tick longer than the next stride).
+    pub fn resyncs(&self) -> u64 {
+        self.resyncs
+    }
+
+    /// Lookups of the next stride's gait that failed (the running gait was
+    /// kept for one more stride), and the last error: a failure is reported
+    /// here rather than dropped.
+    pub fn lookup_failures(&self) -> (u64, Option<&str>) {
+        (self.lookup_failures, self.last_lookup_error.as_deref())
+    }
+
+    /// Whether a new library waits for the speed to come within its range
+    /// at `max_accel_mps2` (see [`Stream::set_library`]).
+    pub fn switch_pending(&self) -> bool {
+        self.pending.is_some()
     }
 
     /// The setpoint at the current phase, without advancing.
@@ -311,19 +357,43 @@ impl Stream {
         let end_x = self.origin_x_m + end.position[0] * l + ox;
         let end_z = end.position[1] * l + oz;
         let end_v = [end.velocity[0] * vs + dox, end.velocity[1] * vs + doz];
-        if let Some(lib) = self.pending.take() {
-            self.library = lib;
-            self.target_mps = clamp_to(&self.library, &self.robot, self.target_mps);
-        }
         let last = self.current.speed * vs;
         let step = self.max_accel_mps2 * end_tau;
+        // The rate limit comes last, after any clamp to a new library's
+        // range, so no switch can step the speed by more than
+        // max_accel_mps2 × T. A new library whose range the limited speed
+        // does not reach yet stays pending, and the running library carries
+        // the speed towards it, stride by stride.
+        let mut target = self.target_mps;
+        if let Some(lib) = self.pending.take() {
+            let wanted = clamp_to(&lib, &self.robot, target);
+            let next = wanted.clamp(last - step, last + step);
+            if in_range(&lib, &self.robot, next) {
+                self.library = lib;
+                self.target_mps = wanted;
+                target = wanted;
+            } else {
+                target = wanted;
+                self.pending = Some(lib);
+            }
+        }
         let next_mps = clamp_to(
             &self.library,
             &self.robot,
-            self.target_mps.clamp(last - step, last + step),
+            target.clamp(last - step, last + step),
         );
-        if let Ok(next) = self.library.lookup(r.speed_to_nondim(next_mps)) {
-            self.current = next;
+        // the m/s → non-dimensional round trip may land an ulp outside the
+        // range; that is the range's end, not a failed lookup
+        let (a, b) = self.library.speed_range();
+        let nd = r.speed_to_nondim(next_mps).clamp(a, b);
+        match self.library.lookup(nd) {
+            Ok(next) => self.current = next,
+            Err(e) => {
+                self.lookup_failures += 1;
+                self.last_lookup_error = Some(format!(
+                    "no gait at {next_mps} m/s: {e}; the running gait is kept"
+                ));
+            }
         }
         self.stride_index += 1;
         self.origin_x_m = end_x;
@@ -342,6 +412,13 @@ impl Stream {
             },
         ];
     }
+}
+
+/// Whether `speed_mps` lies in `library`'s range in m/s.
+fn in_range(library: &Library, robot: &Robot, speed_mps: f64) -> bool {
+    let (a, b) = library.speed_range();
+    let s = robot.velocity_mps();
+    (a * s..=b * s).contains(&speed_mps)
 }
 
 /// `speed_mps` clamped to `library`'s range in m/s (negative → slowest).
