@@ -50,11 +50,13 @@ gaitopt:
     max_concurrent_solves: 2
 
     # Wall-time limit of one request in seconds, after which it is cancelled
-    # and answered `time_limit`; 0 = none. Range: [0, 86400] s (0 = none).
+    # and answered `time_limit`; 0 = none. Range: [0.1, 86400] s, or 0 for
+    # none.
     time_limit_s: 300.0
 
-    # Worker threads of one solve; 0 = all cores (rayon's shared pool). Range:
-    # [0, 256].
+    # Worker threads of one solve; 0 = all cores (rayon's shared pool).
+    # `threads × max_concurrent_solves` may be at most 4 × the cores (at least
+    # 16): more threads than that only contend. Range: [0, 256].
     threads: 0
 
     # `header.frame_id` of published messages.
@@ -127,6 +129,17 @@ gaitopt:
     # node keeps serving (load a good one with `~/load_library`).
     library: ""
 
+    # The directory `~/load_library` may load from: a requested path is
+    # canonicalised (symlinks resolved) and refused unless it lies inside. ""
+    # = `~/load_library` refuses every path (the operator's own `library`
+    # parameter is not restricted).
+    library_dir: ""
+
+    # Largest gait library in bytes: a cache file, or a sweep directory's
+    # manifest, journal and gait files together. Sizes are checked before
+    # reading, and reads stop at the limit. Range: [4096, 1073741824].
+    max_library_bytes: 67108864
+
     # `[from, to, steps]`: build the library at start-up, in the background,
     # at `steps` speeds from `from` to `to` m/s (progress on `/diagnostics`);
     # empty = none. The problem is the node's defaults (`model`, `cost`,
@@ -144,7 +157,7 @@ gaitopt:
     library_cache: ""
 
     # Rate of `~/setpoint` (and of the shared-memory setpoints). Range:
-    # (0, 1000] Hz.
+    # [1, 1000] Hz.
     rate_hz: 500.0
 
     # Largest change of the walking speed, applied stride by stride. Range:

@@ -3,7 +3,8 @@
 latched topics, the node's RSS sampled as it goes.
 
     . target/ros_msgs_install/env.sh        # rclpy + gaitopt_msgs (tests/rclpy/setup.sh)
-    tools/soak_node.py --requests 10000 --intervals 400          # starts its own node
+    tools/soak_node.py --intervals 20                # 10,000 calls, starts its own node
+    tools/soak_node.py --intervals 20 --action       # 10,000 action goals
     tools/soak_node.py --pid PID --domain D --requests 1000      # an already running node
 
 Every request is fig. 4a (V = 0.39, D = 1.36, walking, 1 start) at
@@ -52,8 +53,10 @@ def action_goal(executor, action, goal, timeout):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--requests", type=int, default=1000)
-    ap.add_argument("--warmup", type=int, default=20)
+    ap.add_argument("--requests", type=int, default=10000)
+    # long enough that the allocator's and the caches' start-up growth is
+    # over: a baseline taken earlier mistakes it for a leak
+    ap.add_argument("--warmup", type=int, default=2000)
     ap.add_argument("--intervals", type=int, default=400)
     ap.add_argument("--domain", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "77")))
     ap.add_argument("--pid", type=int, help="RSS of this running node (default: start one)")

@@ -47,9 +47,10 @@ def next_domain():
 class NodeProcess:
     """A running gaitopt_node."""
 
-    def __init__(self, domain, params=(), log=None):
+    def __init__(self, domain, params=(), log=None, env=None):
         assert NODE_BIN.exists(), f"{NODE_BIN} missing: cargo build --release first"
         self.domain = domain
+        extra_env = env
         env = dict(os.environ)
         env.update(
             ROS_DOMAIN_ID=str(domain),
@@ -57,6 +58,7 @@ class NodeProcess:
             ROS_DISTRO="kilted",
         )
         env.setdefault("RUST_LOG", "gaitopt=debug,rustdds=error,warn")
+        env.update(extra_env or {})
         args = [str(NODE_BIN), "--ros-args", "--params-file", str(PARAMS)]
         for p in params:
             args += ["-p", p]
@@ -136,8 +138,8 @@ def start_node(tmp_path):
     """start_node(domain, params=[...]) -> NodeProcess, stopped after the test."""
     started = []
 
-    def start(domain, params=()):
-        n = NodeProcess(domain, params, log=tmp_path / f"node-{domain}-{len(started)}.log")
+    def start(domain, params=(), env=None):
+        n = NodeProcess(domain, params, log=tmp_path / f"node-{domain}-{len(started)}.log", env=env)
         started.append(n)
         return n
 

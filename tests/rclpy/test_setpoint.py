@@ -9,6 +9,7 @@ module's temp dir; the other tests load that file (`library:=FILE`)."""
 
 import gc
 import json
+import shutil
 import math
 import subprocess
 import sys
@@ -371,8 +372,9 @@ def test_bad_commands_warn_and_the_stream_goes_on(domain, start_node, ros_factor
 
 
 def test_library_service_bad_then_good(domain, start_node, ros_factory, library_cache, tmp_path):
-    """Unknown path, corrupt cache, empty path: error responses naming the
-    problem; the node keeps serving, and a good load then succeeds."""
+    """Unknown path, corrupt cache, empty path: error responses (one generic
+    reply for whatever involves the file system: the log names the
+    problem); the node keeps serving, and a good load then succeeds."""
     corrupt = tmp_path / "corrupt.json"
     text = library_cache.read_text()
     i = text.index('"library"') + 40
@@ -381,15 +383,24 @@ def test_library_service_bad_then_good(domain, start_node, ros_factory, library_
     corrupt.write_text(text[:j] + str((int(text[j]) + 1) % 10) + text[j + 1:])  # one digit flipped
     truncated = tmp_path / "truncated.json"
     truncated.write_text(text[: len(text) // 2])
-    node = start_node(domain, ROBOT + [f"library:={tmp_path / 'missing.json'}"])
+    node = start_node(domain, ROBOT + [f"library:={tmp_path / 'missing.json'}",
+                                       f"library_dir:={library_cache.parent}"])
     node.wait_log("missing.json")
     ros = ros_factory(domain)
     c = load_client(ros)
-    for path, needle in [(tmp_path / "nope", "no such file"), (corrupt, "checksum"),
-                         (truncated, "truncated.json"), ("", "empty")]:
+    # the bad files inside library_dir, beside the good one
+    inside = library_cache.parent
+    corrupt = shutil.copy(corrupt, inside / f"corrupt-{domain}.json")
+    truncated = shutil.copy(truncated, inside / f"truncated-{domain}.json")
+    for path, needle in [(inside / "nope", "no such file"), (corrupt, "checksum"),
+                         (truncated, "truncated-"), ("", "empty")]:
         r = load(c, path)
         assert not r.success, (path, r.message)
-        assert needle in r.message, (needle, r.message)
+        if path == "":
+            assert needle in r.message, (needle, r.message)
+        else:
+            assert "library_dir" in r.message, r.message
+            node.wait_log(needle)
     # the existing service still serves
     oc = ros.node.create_client(OptimizeGait, "/gaitopt/optimize_gait")
     assert oc.wait_for_service(timeout_sec=10)
@@ -411,7 +422,8 @@ def test_diagnostics_and_corrupt_startup_cache_is_rebuilt(domain, start_node, ro
     on /diagnostics), and the rewritten cache loads."""
     cache = tmp_path / "cache.json"
     cache.write_text('{"format": "gaitopt-library-cache", "garbage": tru')
-    node = start_node(domain, ROBOT + FAST + [SPEEDS, f"library_cache:={cache}"])
+    node = start_node(domain, ROBOT + FAST + [SPEEDS, f"library_cache:={cache}",
+                                              f"library_dir:={tmp_path}"])
     ros = ros_factory(domain)
     diags = []
     ros.node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 10)

@@ -10,16 +10,42 @@
 //! (`tools/soak_node.py`, 60 solves at 400 intervals). Reused threads reuse
 //! their buffers. Concurrent searches each lease a pool of their own, so
 //! they still run side by side.
+//!
+//! An idle pool is dropped once it has been idle for [`IDLE_LIFETIME`]
+//! (checked whenever a pool is leased or returned, and by [`trim_idle`]):
+//! a burst of concurrent searches does not keep its threads for good.
 
 use rayon::{ThreadPool, ThreadPoolBuildError, ThreadPoolBuilder};
 use std::ops::Deref;
 use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 /// Idle pools kept beyond this many are dropped when returned (a burst of
 /// concurrent searches does not keep its threads forever).
 pub const MAX_IDLE_POOLS: usize = 8;
 
-static IDLE: Mutex<Vec<(usize, ThreadPool)>> = Mutex::new(Vec::new());
+/// How long a returned pool is kept for the next search.
+pub const IDLE_LIFETIME: Duration = Duration::from_secs(60);
+
+/// Idle pools: (threads, pool, returned at).
+static IDLE: Mutex<Vec<(usize, ThreadPool, Instant)>> = Mutex::new(Vec::new());
+
+/// Drop the pools idle for longer than [`IDLE_LIFETIME`]; how many were
+/// dropped. A long-running caller calls it now and then, so that idle
+/// threads end even when no search follows.
+pub fn trim_idle() -> usize {
+    let stale: Vec<ThreadPool> = {
+        let mut idle = IDLE.lock().unwrap_or_else(|e| e.into_inner());
+        let now = Instant::now();
+        let (keep, stale): (Vec<_>, Vec<_>) = idle
+            .drain(..)
+            .partition(|(_, _, t)| now.saturating_duration_since(*t) < IDLE_LIFETIME);
+        *idle = keep;
+        stale.into_iter().map(|(_, p, _)| p).collect()
+    };
+    // the pools end their threads as they drop here, after the lock is released
+    stale.len()
+}
 
 /// A pool of `threads` threads, held by one caller until dropped.
 pub struct PoolLease {
@@ -40,7 +66,7 @@ impl Drop for PoolLease {
         if let Some(pool) = self.pool.take() {
             let mut idle = IDLE.lock().unwrap_or_else(|e| e.into_inner());
             if idle.len() < MAX_IDLE_POOLS {
-                idle.push((self.threads, pool));
+                idle.push((self.threads, pool, Instant::now()));
             }
         }
     }
@@ -49,10 +75,11 @@ impl Drop for PoolLease {
 /// Lease an idle pool of `threads` threads (at least 1), or build one.
 pub fn lease(threads: usize) -> Result<PoolLease, ThreadPoolBuildError> {
     let threads = threads.max(1);
+    trim_idle();
     let reused = {
         let mut idle = IDLE.lock().unwrap_or_else(|e| e.into_inner());
         idle.iter()
-            .position(|(n, _)| *n == threads)
+            .position(|(n, _, _)| *n == threads)
             .map(|i| idle.swap_remove(i).1)
     };
     let pool = match reused {

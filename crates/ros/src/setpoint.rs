@@ -1,4 +1,4 @@
-//! The setpoint stream of the node (issue 9): a dedicated thread that, at
+//! The setpoint stream of the node: a dedicated thread that, at
 //! `rate_hz`, advances the [`Stream`] by the elapsed monotonic time and
 //! publishes a [`GaitSetpoint`] on `~/setpoint` (and a [`SetpointMessage`]
 //! on shared memory with `publish_setpoint_shm`).
@@ -15,6 +15,14 @@
 //!
 //! Commands (`cmd_vel`) and new libraries reach the thread over a channel, so
 //! the [`Stream`] is owned by one thread and never locked.
+//!
+//! # Watchdog
+//!
+//! The thread stamps [`TickStats`] on every tick; [`TickStats::health`]
+//! judges from the stamps whether it is waiting for a library, starting,
+//! running, stalled or dead (a panic), and the node's diagnostics report
+//! that and stop the node when the stream cannot recover. Stopping the
+//! thread waits for it at most [`JOIN_TIMEOUT`].
 
 use super::msgs::{GaitSetpoint, Header, LegSetpoint as LegMsg, Time, Vector3};
 use gaitopt_shm::setpoint::{SetpointMessage, SetpointPublisher, Stamp};
@@ -22,12 +30,23 @@ use gaitopt_sweep::reference::library::Library;
 use gaitopt_sweep::reference::stream::{CommandOutcome, Setpoint, Stream};
 use gaitopt_sweep::reference::units::Robot;
 use ros2_client::Publisher;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
-use tracing::{debug, info, warn};
+use tracing::{debug, error, info, warn};
+
+/// Longest wait for the setpoint thread to end when it is stopped; a thread
+/// that does not end by then is left behind (the process is exiting).
+pub const JOIN_TIMEOUT: Duration = Duration::from_secs(1);
+
+/// A running stream without a tick for this long is stalled (ERROR).
+pub const STALL_AFTER: Duration = Duration::from_secs(1);
+
+/// A stall this long, or a dead thread, stops the node (exit code 1): a
+/// robot must not take a frozen setpoint for a valid one.
+pub const FATAL_AFTER: Duration = Duration::from_secs(10);
 
 /// What the setpoint thread is told.
 pub enum Control {
@@ -55,12 +74,117 @@ pub struct StreamSettings {
 }
 
 /// Counters of the setpoint thread, readable from anywhere.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct TickStats {
     /// Setpoints published.
     pub published: AtomicU64,
     /// Deadlines missed (the thread was late past the next one).
     pub skipped: AtomicU64,
+    /// Ticks that dropped whole strides to stay bounded
+    /// ([`Stream::resyncs`]).
+    pub resyncs: AtomicU64,
+    /// Failed lookups of a next stride's gait ([`Stream::lookup_failures`]).
+    pub lookup_failures: AtomicU64,
+    /// The last lookup failure, for the diagnostics.
+    pub last_lookup_error: Mutex<Option<String>>,
+    /// Whether a new library waits for the speed to reach its range.
+    pub switch_pending: AtomicBool,
+    /// Whether the stream runs (it has had a library).
+    pub running: AtomicBool,
+    /// Set when the thread has ended; with `panic`, by a panic.
+    pub finished: AtomicBool,
+    /// The panic message of a thread that died.
+    pub panic: Mutex<Option<String>>,
+    /// The last tick, in ns since `epoch`.
+    last_tick_ns: AtomicU64,
+    /// The tick period, ns: a wait of up to a period is no stall.
+    pub period_ns: AtomicU64,
+    epoch: Instant,
+}
+
+impl Default for TickStats {
+    fn default() -> Self {
+        TickStats {
+            published: AtomicU64::new(0),
+            skipped: AtomicU64::new(0),
+            resyncs: AtomicU64::new(0),
+            lookup_failures: AtomicU64::new(0),
+            last_lookup_error: Mutex::new(None),
+            switch_pending: AtomicBool::new(false),
+            running: AtomicBool::new(false),
+            finished: AtomicBool::new(false),
+            panic: Mutex::new(None),
+            last_tick_ns: AtomicU64::new(0),
+            period_ns: AtomicU64::new(0),
+            epoch: Instant::now(),
+        }
+    }
+}
+
+/// What the watchdog makes of the setpoint thread.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Health {
+    /// No library yet: nothing to stream.
+    Waiting,
+    /// Ticking.
+    Running,
+    /// Running, but no tick for this long; past recovery when the stall
+    /// has lasted [`FATAL_AFTER`] (beyond two periods).
+    Stalled {
+        /// Time since the last tick.
+        quiet: Duration,
+        /// Whether the node must stop.
+        fatal: bool,
+    },
+    /// The thread has ended by itself (a panic): the reason.
+    Dead(String),
+}
+
+impl Health {
+    /// Whether the node must stop: the stream cannot recover.
+    pub fn fatal(&self) -> bool {
+        match self {
+            Health::Dead(_) => true,
+            Health::Stalled { fatal, .. } => *fatal,
+            _ => false,
+        }
+    }
+}
+
+impl TickStats {
+    /// Stamp a tick at `now`.
+    pub fn tick(&self, now: Instant) {
+        let ns = now.saturating_duration_since(self.epoch).as_nanos();
+        self.last_tick_ns
+            .store(u64::try_from(ns).unwrap_or(u64::MAX), Ordering::Relaxed);
+    }
+
+    /// The thread's health at `now`.
+    pub fn health(&self, now: Instant) -> Health {
+        if self.finished.load(Ordering::SeqCst) {
+            let why = self
+                .panic
+                .lock()
+                .ok()
+                .and_then(|p| p.clone())
+                .unwrap_or_else(|| "it ended".into());
+            return Health::Dead(why);
+        }
+        if !self.running.load(Ordering::SeqCst) {
+            return Health::Waiting;
+        }
+        let last = self.epoch + Duration::from_nanos(self.last_tick_ns.load(Ordering::Relaxed));
+        let quiet = now.saturating_duration_since(last);
+        let allowance = 2 * Duration::from_nanos(self.period_ns.load(Ordering::Relaxed));
+        if quiet >= STALL_AFTER + allowance {
+            Health::Stalled {
+                quiet,
+                fatal: quiet >= FATAL_AFTER + allowance,
+            }
+        } else {
+            Health::Running
+        }
+    }
 }
 
 /// At most one message per `period` (per key): clamped-command warnings
@@ -102,6 +226,8 @@ impl Throttle {
 pub struct SetpointThread {
     tx: Sender<Control>,
     handle: Option<JoinHandle<()>>,
+    /// Told when the thread ends, so that a stop can wait with a timeout.
+    done: Receiver<()>,
     /// Its counters.
     pub stats: Arc<TickStats>,
 }
@@ -114,14 +240,34 @@ impl SetpointThread {
         shm: Option<SetpointPublisher>,
     ) -> std::io::Result<Self> {
         let (tx, rx) = std::sync::mpsc::channel();
+        let (done_tx, done) = std::sync::mpsc::channel();
         let stats = Arc::new(TickStats::default());
         let st = Arc::clone(&stats);
         let handle = std::thread::Builder::new()
             .name("gaitopt-setpoint".into())
-            .spawn(move || run(settings, ros, shm, rx, st))?;
+            .spawn(move || {
+                let s2 = Arc::clone(&st);
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run(settings, ros, shm, rx, s2)
+                }));
+                if let Err(p) = r {
+                    let why = p
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| p.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "a panic".into());
+                    error!("the setpoint thread died: {why}");
+                    if let Ok(mut g) = st.panic.lock() {
+                        *g = Some(format!("panicked: {why}"));
+                    }
+                }
+                st.finished.store(true, Ordering::SeqCst);
+                let _ = done_tx.send(());
+            })?;
         Ok(SetpointThread {
             tx,
             handle: Some(handle),
+            done,
             stats,
         })
     }
@@ -133,10 +279,20 @@ impl SetpointThread {
 }
 
 impl Drop for SetpointThread {
+    /// Stop the thread and join it, waiting at most [`JOIN_TIMEOUT`]: a
+    /// thread stuck in a tick must not hold the node's shutdown.
     fn drop(&mut self) {
         let _ = self.tx.send(Control::Stop);
+        let ended = !matches!(
+            self.done.recv_timeout(JOIN_TIMEOUT),
+            Err(RecvTimeoutError::Timeout)
+        );
         if let Some(h) = self.handle.take() {
-            let _ = h.join();
+            if ended {
+                let _ = h.join();
+            } else {
+                warn!("the setpoint thread did not stop within {JOIN_TIMEOUT:?}; leaving it");
+            }
         }
     }
 }
@@ -304,7 +460,14 @@ fn run(
     rx: Receiver<Control>,
     stats: Arc<TickStats>,
 ) {
-    let period = Duration::from_secs_f64(1.0 / settings.rate_hz);
+    // checked at start-up ([1, 1000] Hz); never a panic here
+    let period = Duration::try_from_secs_f64(1.0 / settings.rate_hz)
+        .unwrap_or(Duration::from_secs(1))
+        .max(Duration::from_micros(100));
+    stats.period_ns.store(
+        u64::try_from(period.as_nanos()).unwrap_or(u64::MAX),
+        Ordering::Relaxed,
+    );
     let frame_id = settings.frame_id.clone();
     let mut state = State {
         settings,
@@ -325,6 +488,8 @@ fn run(
         }
     }
     let start = Instant::now();
+    stats.tick(start);
+    stats.running.store(true, Ordering::SeqCst);
     // Stamps are the monotonic tick instant on the wall clock's epoch,
     // anchored once: a stamp and the state it carries are of the same
     // instant (a preemption between reading the clock and stamping cannot
@@ -337,6 +502,7 @@ fn run(
     let mut ros_warn = Throttle::new(Duration::from_secs(1));
     let mut last_update = start;
     let mut late_warn = Throttle::new(Duration::from_secs(1));
+    let mut lookup_warn = Throttle::new(Duration::from_secs(1));
     loop {
         // wait for the absolute deadline, serving the channel meanwhile
         loop {
@@ -355,6 +521,7 @@ fn run(
             }
         }
         let now = Instant::now();
+        stats.tick(now);
         let dt = now.saturating_duration_since(last).as_secs_f64();
         last = now;
         let (n, skipped) = next_deadline(start, period, next + period, now);
@@ -369,6 +536,8 @@ fn run(
             continue;
         };
         let sp = stream.advance(dt);
+        stats.tick(Instant::now());
+        report_stream(stream, &stats, &mut lookup_warn, now);
         let kneed = stream.reference().kneed;
         let stamp_ns = start_wall_ns.saturating_add(
             u64::try_from(now.duration_since(start).as_nanos()).unwrap_or(u64::MAX),
@@ -403,6 +572,27 @@ fn run(
     }
 }
 
+/// Copy the stream's own reports into `stats`, and log a new lookup
+/// failure (throttled): a failed lookup is never silent.
+fn report_stream(stream: &Stream, stats: &TickStats, warn_throttle: &mut Throttle, now: Instant) {
+    stats.resyncs.store(stream.resyncs(), Ordering::Relaxed);
+    stats
+        .switch_pending
+        .store(stream.switch_pending(), Ordering::Relaxed);
+    let (n, last) = stream.lookup_failures();
+    if n != stats.lookup_failures.swap(n, Ordering::Relaxed) {
+        if let Ok(mut g) = stats.last_lookup_error.lock() {
+            *g = last.map(str::to_string);
+        }
+        if let Some(k) = warn_throttle.pass(now) {
+            warn!(
+                "setpoint stream: {} ({n} lookup failure(s) so far; {k} warnings not shown)",
+                last.unwrap_or("lookup failed")
+            );
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -421,6 +611,26 @@ mod tests {
         // exactly on a deadline: the following one
         let (n, _) = next_deadline(start, p, start + p, start + p);
         assert_eq!(n, start + 2 * p);
+    }
+
+    #[test]
+    fn the_watchdog_tells_waiting_running_stalled_and_dead_apart() {
+        let s = TickStats::default();
+        let t0 = Instant::now();
+        assert_eq!(s.health(t0), Health::Waiting);
+        s.running.store(true, Ordering::SeqCst);
+        s.tick(t0);
+        assert_eq!(s.health(t0 + Duration::from_millis(100)), Health::Running);
+        let h = s.health(t0 + Duration::from_secs(2));
+        assert!(matches!(h, Health::Stalled { .. }) && !h.fatal(), "{h:?}");
+        assert!(s.health(t0 + FATAL_AFTER + Duration::from_secs(1)).fatal());
+        s.tick(t0 + FATAL_AFTER);
+        assert!(!s.health(t0 + FATAL_AFTER).fatal());
+        *s.panic.lock().unwrap() = Some("panicked: boom".into());
+        s.finished.store(true, Ordering::SeqCst);
+        let h = s.health(t0);
+        assert_eq!(h, Health::Dead("panicked: boom".into()));
+        assert!(h.fatal());
     }
 
     #[test]

@@ -1,6 +1,6 @@
-//! Why the node could not start.
+//! Why the node could not start, or had to stop.
 
-/// Why the node could not start.
+/// Why the node could not start, or had to stop.
 #[derive(Debug, thiserror::Error)]
 pub enum NodeError {
     /// A name is not a valid ROS name.
@@ -19,6 +19,10 @@ pub enum NodeError {
         /// The middleware's message.
         message: String,
     },
+    /// The setpoint stream died or stalled past recovery: the node stopped
+    /// rather than leave a robot on a frozen setpoint.
+    #[error("stopped: {0}")]
+    Stream(String),
 }
 
 /// `map_err` of a failed creation of `what`.

@@ -49,7 +49,7 @@ pub async fn run(
     let p = &config.params;
     let ep = Endpoints::resolve(&config.namespace, &config.node_name, &config.remaps);
     let participant = participant(config.domain_id, p.loopback_only)?;
-    let mut node = ros_node(&participant, &config, &ep)?;
+    let (mut node, spinner) = ros_node(&participant, &config, &ep)?;
     let robot = robot(p)?;
     let outputs = Outputs::create(&mut node, &ep, p, robot, on_result)?;
     let server = Arc::new(service::create(&mut node, &ep)?);
@@ -72,6 +72,7 @@ pub async fn run(
         ep.reference_trajectory,
         ep.knee_joint_trajectory
     );
+    let mut fatal = robot_io.fatal.clone();
     let robot_tasks = robot_io.spawn(Arc::clone(&shared));
     let tasks = [
         tokio::spawn(service::receive_loop(
@@ -80,16 +81,55 @@ pub async fn run(
         )),
         tokio::spawn(action::goal_loop(Arc::clone(&shared), Arc::clone(&action))),
         tokio::spawn(action::cancel_loop(Arc::clone(&action))),
+        // idle solver pools end their threads after a while (`threads` > 0)
+        tokio::spawn(async {
+            let mut every = tokio::time::interval(Duration::from_secs(10));
+            loop {
+                every.tick().await;
+                gaitopt::thread_pool::trim_idle();
+            }
+        }),
     ];
-    shutdown.await;
+    let stopped_by = tokio::select! {
+        () = shutdown => None,
+        reason = async {
+            match fatal.wait_for(Option::is_some).await {
+                Ok(r) => r.clone(),
+                // the watchdog is gone (no robot): wait for the signal alone
+                Err(_) => std::future::pending().await,
+            }
+        } => reason,
+    };
     drain(&shared).await;
+    // Every endpoint before the node, and the node before the participant
+    // (in `shared`): an endpoint dropped after the participant's event loop
+    // has stopped cannot unregister, and rustdds logs that as an ERROR.
     for t in &tasks {
         t.abort();
     }
+    for t in tasks {
+        let _ = t.await;
+    }
     robot_tasks.stop().await;
+    drop(server);
+    drop(action);
+    // The node tells its spinner to stop; the spinner owns the parameter
+    // services, which it drops as it ends: wait for that, too.
     drop(node);
-    info!("stopped");
-    Ok(())
+    if tokio::time::timeout(Duration::from_secs(1), spinner)
+        .await
+        .is_err()
+    {
+        warn!("the node's spinner did not stop within 1 s");
+    }
+    drop(shared);
+    match stopped_by {
+        None => {
+            info!("stopped");
+            Ok(())
+        }
+        Some(why) => Err(NodeError::Stream(why)),
+    }
 }
 
 /// The DDS participant on `domain_id`; with `loopback_only`, on 127.0.0.1
@@ -105,12 +145,12 @@ fn participant(domain_id: u16, loopback_only: bool) -> Result<DomainParticipant,
 }
 
 /// The ROS node, its parameters declared, with its spinner running (without
-/// it rclpy's graph queries do not see the node).
+/// it rclpy's graph queries do not see the node), and the spinner's task.
 fn ros_node(
     participant: &DomainParticipant,
     config: &NodeConfig,
     ep: &Endpoints,
-) -> Result<ros2_client::Node, NodeError> {
+) -> Result<(ros2_client::Node, tokio::task::JoinHandle<()>), NodeError> {
     let context =
         Context::from_domain_participant(participant.clone()).map_err(create_err("ROS context"))?;
     let mut options = NodeOptions::new().enable_rosout(true);
@@ -138,12 +178,12 @@ fn ros_node(
         .new_node(node_name, options)
         .map_err(create_err("ROS node"))?;
     let spinner = node.spinner().map_err(create_err("node spinner"))?;
-    tokio::spawn(async move {
+    let task = tokio::spawn(async move {
         if let Err(e) = spinner.spin().await {
             warn!("node spinner ended: {e:?}");
         }
     });
-    Ok(node)
+    Ok((node, task))
 }
 
 /// The robot of the parameters (checked at start-up, so an error here is

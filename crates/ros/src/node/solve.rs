@@ -20,6 +20,13 @@ use tracing::{debug, info};
 /// iteration and then releases its slot).
 const TIME_LIMIT_GRACE: Duration = Duration::from_millis(500);
 
+/// Most trajectory samples of a reply cut short by the time limit: such a
+/// reply goes out at the deadline, and a large one (0.5 MB at 1000
+/// intervals) can need DDS repair rounds (a heartbeat period each) to
+/// arrive; a few kB arrive in one datagram round, so the bound on arrival
+/// holds too.
+pub(super) const TRUNCATED_SAMPLES: usize = 256;
+
 /// The cancel reason the node's own time limit gives.
 const TIME_LIMIT: &str = "time limit";
 
@@ -191,6 +198,17 @@ impl Shared {
             sol.total_wall_time_s
         );
         if truncated {
+            let mut traj = traj;
+            let full = traj.t.len();
+            decimate(&mut traj, TRUNCATED_SAMPLES);
+            let summary = if traj.t.len() < full {
+                format!(
+                    "{summary}; trajectory thinned to {} of its {full} samples (re-run without the time limit for all)",
+                    traj.t.len()
+                )
+            } else {
+                summary
+            };
             return OptimizeGaitResponse {
                 success: true,
                 status: "time_limit".into(),
@@ -209,5 +227,55 @@ impl Shared {
             message: summary,
             trajectory: traj,
         }
+    }
+}
+
+/// Keep at most `max` evenly spaced samples of `traj` (the first and the
+/// last always).
+fn decimate(traj: &mut GaitTrajectory, max: usize) {
+    let n = traj.t.len();
+    if n <= max || max < 2 {
+        return;
+    }
+    let keep: Vec<usize> = (0..max).map(|k| k * (n - 1) / (max - 1)).collect();
+    for v in [
+        &mut traj.t,
+        &mut traj.x,
+        &mut traj.y,
+        &mut traj.vx,
+        &mut traj.vy,
+        &mut traj.leg_force_1,
+        &mut traj.leg_force_2,
+        &mut traj.leg_length_1,
+        &mut traj.leg_length_2,
+        &mut traj.knee_moment_1,
+        &mut traj.knee_moment_2,
+        &mut traj.knee_angle_1,
+        &mut traj.knee_angle_2,
+    ] {
+        if v.len() == n {
+            *v = keep.iter().map(|&i| v[i]).collect();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_truncated_reply_keeps_a_bounded_even_sample_of_its_trajectory() {
+        let n = 4001;
+        let mut t = GaitTrajectory {
+            t: (0..n).map(f64::from).collect(),
+            x: (0..n).map(|i| f64::from(i) * 2.0).collect(),
+            ..GaitTrajectory::default()
+        };
+        decimate(&mut t, TRUNCATED_SAMPLES);
+        assert_eq!(t.t.len(), TRUNCATED_SAMPLES);
+        assert_eq!(t.x.len(), TRUNCATED_SAMPLES);
+        assert_eq!((t.t[0], *t.t.last().unwrap()), (0.0, 4000.0));
+        assert!(t.x.iter().zip(&t.t).all(|(x, t)| *x == 2.0 * t));
+        assert!(t.y.is_empty());
     }
 }

@@ -5,6 +5,31 @@
 use super::table::MAX_LIBRARY_STEPS;
 use super::{NodeParams, ParamError};
 
+/// The typed problem parameters, in the order an error is attributed.
+const TYPED_PROBLEM: [&str; 9] = [
+    "model",
+    "cost",
+    "structure",
+    "intervals",
+    "starts",
+    "max_leg_force",
+    "stride_length",
+    "speed",
+    "seed",
+];
+
+/// The cores of this machine (1 if unknown).
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The most solver threads that `threads × max_concurrent_solves` may ask
+/// for: 4 × the cores, at least 16. `threads = 0` shares rayon's one pool
+/// of a thread per core, whatever `max_concurrent_solves`.
+pub fn max_solve_threads() -> usize {
+    (4 * cores()).max(16)
+}
+
 /// `Err` naming `name` with `message`.
 fn bad(name: &str, message: String) -> Result<(), ParamError> {
     Err(ParamError::Value {
@@ -19,7 +44,62 @@ impl NodeParams {
     pub(super) fn check(&self) -> Result<(), ParamError> {
         self.check_ranges()?;
         self.check_serving()?;
-        self.check_robot()
+        self.check_threads()?;
+        self.check_robot()?;
+        self.check_default_problem().map(|_| ())
+    }
+
+    /// `threads × max_concurrent_solves` against [`max_solve_threads`].
+    fn check_threads(&self) -> Result<(), ParamError> {
+        let total = u64::from(self.threads) * u64::from(self.max_concurrent_solves);
+        let bound = max_solve_threads() as u64;
+        if total > bound {
+            return bad(
+                "threads",
+                format!(
+                    "{} threads × max_concurrent_solves {} = {total} solver threads, more than {bound} (4 × the {} cores, at least 16); lower threads or max_concurrent_solves",
+                    self.threads,
+                    self.max_concurrent_solves,
+                    cores()
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    /// The node's default problem, built and validated as a request that
+    /// sets nothing would be (with a stand-in V and D where the node has no
+    /// default): a bad default fails here, naming its parameter, instead of
+    /// failing every request later.
+    pub fn check_default_problem(&self) -> Result<gaitopt::spec::ProblemSpec, ParamError> {
+        use crate::msgs::OptimizeGaitRequest;
+        let req = OptimizeGaitRequest {
+            speed: if self.speed == 0.0 { 0.4 } else { 0.0 },
+            stride_length: if self.stride_length == 0.0 { 1.0 } else { 0.0 },
+            ..OptimizeGaitRequest::default()
+        };
+        let e = match crate::request::build_spec(self, &req) {
+            Ok(spec) => return Ok(spec),
+            Err(e) => e.to_string(),
+        };
+        // the typed parameters alone: does `options` make it fail?
+        let typed = NodeParams {
+            options: String::new(),
+            ..self.clone()
+        };
+        let name = if crate::request::build_spec(&typed, &req).is_ok() {
+            "options"
+        } else {
+            TYPED_PROBLEM
+                .iter()
+                .copied()
+                .find(|n| e.contains(&format!("`{n}`")))
+                .unwrap_or("model")
+        };
+        Err(ParamError::Value {
+            name: name.into(),
+            message: format!("the node's default problem is invalid: {e}"),
+        })
     }
 
     /// The defaults against the limits, `options`, and the shared-memory
@@ -140,6 +220,15 @@ impl NodeParams {
                 );
             }
         }
+        if !self.library_dir.is_empty() && !std::path::Path::new(&self.library_dir).is_dir() {
+            return bad(
+                "library_dir",
+                format!(
+                    "`{}` is not a directory: give the directory ~/load_library may load from, or \"\" for none",
+                    self.library_dir
+                ),
+            );
+        }
         let law_ok = match self.library_stride[..] {
             [d] => d.is_finite() && d > 0.0 && d <= 10.0,
             [c, e] => c.is_finite() && c > 0.0 && e.is_finite() && e.abs() <= 5.0,
@@ -231,8 +320,11 @@ mod tests {
             let e = err(name, v.into());
             assert!(e.contains(name), "{name}: {e}");
         }
+        // within its range, but 256 × 2 solves is more threads than cores × 4
+        let e = err("threads", 256.into());
+        assert!(e.contains("max_concurrent_solves"), "{e}");
         let (p, _) = NodeParams::from_values(vec![
-            ("threads".into(), 256.into()),
+            ("threads".into(), 8.into()),
             ("time_limit_s".into(), 86_400.0.into()),
             ("reply_match_timeout_s".into(), 60.0.into()),
         ])
@@ -255,6 +347,24 @@ mod tests {
             e.contains("intervals") && e.contains("max_intervals"),
             "{e}"
         );
+        // the default problem is built and validated, naming its parameter
+        for (name, v, named) in [
+            ("model", "bogus", "model"),
+            ("intervals", "3", "intervals"),
+            ("starts", "0", "starts"),
+            ("speed", "-1", "speed"),
+            ("speed", ".nan", "speed"),
+            ("max_leg_force", ".nan", "max_leg_force"),
+            ("options", "intervals = 5000", "options"),
+            ("time_limit_s", "1e-9", "time_limit_s"),
+        ] {
+            let v: serde_yaml::Value = serde_yaml::from_str(v).unwrap();
+            let e = err(name, v);
+            assert!(
+                e.starts_with(&format!("parameter `{named}`")),
+                "{name}: {e}"
+            );
+        }
         // unchecked, an impossible value still does not panic
         let p = NodeParams {
             time_limit_s: 1e300,
@@ -287,6 +397,8 @@ mod tests {
             ("library_speeds", "[0.3, 1.5, 2.5]", "whole number"),
             ("library_stride", "[1, 2, 3]", "library_stride"),
             ("rate_hz", "1001", "rate_hz"),
+            ("rate_hz", "1e-21", "rate_hz"),
+            ("library_dir", "/nonexistent/dir", "library_dir"),
             ("max_accel_mps2", "0", "max_accel_mps2"),
             ("strides", "0", "strides"),
             ("time_scale_s", "0.3", "time_scale_s"),
@@ -353,7 +465,7 @@ mod tests {
             (
                 "time_limit_s",
                 "-1",
-                "-1 is not allowed: must be a finite number in [0, 86400] s (0 = none)",
+                "-1 is not allowed: must be a finite number in [0.1, 86400] s, or 0 for none",
             ),
             ("time_scale_s", "0", "must be a finite number in (0, 1e6]"),
             (
@@ -379,7 +491,12 @@ mod tests {
             (
                 "rate_hz",
                 "1001",
-                "1001 is not allowed: must be a finite number in (0, 1000] Hz",
+                "1001 is not allowed: must be a finite number in [1, 1000] Hz",
+            ),
+            (
+                "max_library_bytes",
+                "100",
+                "100 is out of range: must be in [4096, 1073741824]",
             ),
             (
                 "max_accel_mps2",

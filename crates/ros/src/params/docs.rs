@@ -292,7 +292,7 @@ mod tests {
     #[test]
     fn docs_show_defaults_types_and_ranges() {
         let t = markdown_table(&Section::ALL);
-        assert!(t.contains("| `time_limit_s` | double | `300.0` | [0, 86400] s (0 = none) |"));
+        assert!(t.contains("| `time_limit_s` | double | `300.0` | [0.1, 86400] s, or 0 for none |"));
         assert!(t.contains("| `max_request_bytes` | integer | `65536` | [1024, 16777216] |"));
         assert!(t.contains("| `options` | string | `\"\"` |  |"));
         assert!(t.contains("| `library_stride` | double[] | `[2.5, 0.6]` |"));

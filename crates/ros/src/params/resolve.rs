@@ -8,6 +8,65 @@ use super::{NodeParams, PARAMETER_NAMES};
 use crate::args::RosArgs;
 use std::path::Path;
 
+/// Largest params file, in bytes: the node's own has a few kB.
+pub const MAX_PARAMS_FILE_BYTES: u64 = 1 << 20;
+
+/// Deepest nesting of a params file (mappings, sequences, flow brackets):
+/// the node's parameters are two levels under `node: ros__parameters:`.
+pub const MAX_PARAMS_FILE_DEPTH: usize = 32;
+
+/// The nesting depth of YAML `text`, estimated before parsing and never
+/// below the true depth: the indentation levels open on each line, plus
+/// the `- ` and `key:` markers that open a level on the same line, plus
+/// open flow brackets outside quotes. A file of 100,000 nested brackets
+/// would otherwise keep the parser busy for minutes.
+fn yaml_depth(text: &str) -> usize {
+    let mut indents: Vec<usize> = Vec::new();
+    let mut flow = 0usize;
+    let mut deepest = 0usize;
+    for line in text.lines() {
+        let body = line.trim_start_matches(' ');
+        let indent = line.len() - body.len();
+        let content = body.trim_end();
+        if content.is_empty() || content.starts_with('#') {
+            continue;
+        }
+        if flow == 0 {
+            while indents.last().is_some_and(|&i| i >= indent) {
+                indents.pop();
+            }
+            indents.push(indent);
+        }
+        // `- - - x` opens a sequence per dash on one line
+        let mut rest = content;
+        let mut inline = 0;
+        while let Some(r) = rest
+            .strip_prefix("- ")
+            .or_else(|| rest.strip_prefix('-').filter(|r| r.is_empty()))
+        {
+            inline += 1;
+            rest = r.trim_start();
+        }
+        let (mut quote, mut line_flow_max) = (None, flow);
+        for c in rest.chars() {
+            match (quote, c) {
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), _) => {}
+                (None, '"' | '\'') => quote = Some(c),
+                (None, '#') => break,
+                (None, '[' | '{') => {
+                    flow += 1;
+                    line_flow_max = line_flow_max.max(flow);
+                }
+                (None, ']' | '}') => flow = flow.saturating_sub(1),
+                _ => {}
+            }
+        }
+        deepest = deepest.max(indents.len() + inline + line_flow_max);
+    }
+    deepest
+}
+
 /// A parameter file or value that could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamError {
@@ -86,6 +145,12 @@ pub fn params_from_yaml(
         path: origin.to_string(),
         message,
     };
+    let depth = yaml_depth(text);
+    if depth > MAX_PARAMS_FILE_DEPTH {
+        return Err(file_err(format!(
+            "nested {depth} levels deep, more than {MAX_PARAMS_FILE_DEPTH}: not a params file"
+        )));
+    }
     let doc: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| file_err(e.to_string()))?;
     let mut out = Vec::new();
     let serde_yaml::Value::Mapping(top) = doc else {
@@ -118,10 +183,7 @@ impl NodeParams {
     pub fn resolve(args: &RosArgs, full_name: &str) -> Result<(Self, Vec<String>), ParamError> {
         let mut values: Vec<(String, serde_yaml::Value)> = Vec::new();
         for p in &args.params_files {
-            let text = std::fs::read_to_string(p).map_err(|e| ParamError::Io {
-                path: p.display().to_string(),
-                source: e,
-            })?;
+            let text = read_capped(p)?;
             values.extend(params_from_yaml(
                 &text,
                 full_name,
@@ -185,6 +247,32 @@ impl NodeParams {
         };
         Self::resolve(&args, full_name)
     }
+}
+
+/// The text of params file `p`, refused above [`MAX_PARAMS_FILE_BYTES`]
+/// (by its size before reading, and by what is read).
+fn read_capped(p: &Path) -> Result<String, ParamError> {
+    use std::io::Read;
+    let io = |e: std::io::Error| ParamError::Io {
+        path: p.display().to_string(),
+        source: e,
+    };
+    let too_big = || ParamError::File {
+        path: p.display().to_string(),
+        message: format!("larger than {MAX_PARAMS_FILE_BYTES} bytes: not a params file"),
+    };
+    let f = std::fs::File::open(p).map_err(io)?;
+    if f.metadata().map_err(io)?.len() > MAX_PARAMS_FILE_BYTES {
+        return Err(too_big());
+    }
+    let mut text = String::new();
+    f.take(MAX_PARAMS_FILE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(io)?;
+    if text.len() as u64 > MAX_PARAMS_FILE_BYTES {
+        return Err(too_big());
+    }
+    Ok(text)
 }
 
 fn yaml_inline(v: &serde_yaml::Value) -> String {
@@ -252,6 +340,18 @@ mod tests {
             .to_string();
         assert!(e.contains("options"), "{e}");
         assert!(key_matches_node("/**/gaitopt", "/a/b/gaitopt"));
+        // deep nesting is refused before parsing, ordinary files pass
+        let deep = format!("/**:\n  ros__parameters:\n    x: {}", "[".repeat(100_000));
+        let e = params_from_yaml(&deep, "/gaitopt", "deep.yaml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("deep.yaml") && e.contains("levels deep"), "{e}");
+        let dashes = format!("/**:\n  ros__parameters:\n    x:\n{}1\n", "- ".repeat(100));
+        assert!(params_from_yaml(&dashes, "/gaitopt", "d.yaml").is_err());
+        let ok =
+            "/**:\n  ros__parameters:\n    library_stride: [2.5, 0.6]\n    x: {a: [1, {b: 2}]}\n";
+        assert!(yaml_depth(ok) < 8, "{}", yaml_depth(ok));
+        assert!(params_from_yaml(ok, "/gaitopt", "ok.yaml").is_ok());
         assert!(!key_matches_node("/x/gaitopt", "/gaitopt"));
     }
 }

@@ -26,6 +26,14 @@ pub const MAX_JOBS: u32 = 4096;
 pub const MAX_REQUEST_BYTES: u32 = 16 << 20;
 /// Upper bound of `rate_hz`.
 pub const MAX_RATE_HZ: f64 = 1000.0;
+/// Lower bound of `rate_hz`: a setpoint a second. Slower is no stream, and
+/// a period of 1e21 s is beyond what the setpoint thread's clock can hold.
+pub const MIN_RATE_HZ: f64 = 1.0;
+/// Lower bound of a non-zero `time_limit_s`: a shorter limit answers every
+/// request `time_limit` before its first iteration.
+pub const MIN_TIME_LIMIT_S: f64 = 0.1;
+/// Upper bound of `max_library_bytes`: 1 GiB.
+pub const MAX_LIBRARY_BYTES: u32 = 1 << 30;
 /// Upper bound of `strides`.
 pub const MAX_STRIDES: u32 = 100;
 /// Upper bound of the `steps` of `library_speeds`.
@@ -65,8 +73,10 @@ declare_parameters! {
         /// Wall-time limit of one request in seconds, after which it is
         /// cancelled and answered `time_limit`; 0 = none.
         time_limit_s: f64 = 300.0,
-            range NumRange::closed(0.0, MAX_TIME_LIMIT_S).unit("s").note(" (0 = none)");
+            range NumRange::closed(MIN_TIME_LIMIT_S, MAX_TIME_LIMIT_S).unit("s").or_zero();
         /// Worker threads of one solve; 0 = all cores (rayon's shared pool).
+        /// `threads × max_concurrent_solves` may be at most 4 × the cores
+        /// (at least 16): more threads than that only contend.
         threads: u32 = 0, range IntRange::new(0, MAX_THREADS);
         /// `header.frame_id` of published messages.
         frame_id: String = "world".into();
@@ -122,6 +132,15 @@ declare_parameters! {
         /// and in the log, and the node keeps serving (load a good one with
         /// `~/load_library`).
         library: String = String::new();
+        /// The directory `~/load_library` may load from: a requested path
+        /// is canonicalised (symlinks resolved) and refused unless it lies
+        /// inside. "" = `~/load_library` refuses every path (the operator's
+        /// own `library` parameter is not restricted).
+        library_dir: String = String::new();
+        /// Largest gait library in bytes: a cache file, or a sweep
+        /// directory's manifest, journal and gait files together. Sizes are
+        /// checked before reading, and reads stop at the limit.
+        max_library_bytes: u32 = 64 << 20, range IntRange::new(4096, MAX_LIBRARY_BYTES);
         /// `[from, to, steps]`: build the library at start-up, in the
         /// background, at `steps` speeds from `from` to `to` m/s (progress
         /// on `/diagnostics`); empty = none. The problem is the node's
@@ -137,7 +156,7 @@ declare_parameters! {
         /// stale, corrupt) rebuilt with a warning and rewritten.
         library_cache: String = String::new();
         /// Rate of `~/setpoint` (and of the shared-memory setpoints).
-        rate_hz: f64 = 500.0, range NumRange::above(0.0, MAX_RATE_HZ).unit("Hz");
+        rate_hz: f64 = 500.0, range NumRange::closed(MIN_RATE_HZ, MAX_RATE_HZ).unit("Hz");
         /// Largest change of the walking speed, applied stride by stride.
         max_accel_mps2: f64 = 0.5, range NumRange::above(0.0, 100.0).unit("m/s²");
         /// Speed at which the stream starts before any `cmd_vel`; 0 = the

@@ -90,8 +90,18 @@ pub fn read_cache_any(path: &Path) -> Result<Library, String> {
 
 fn read_checked(path: &Path, key: Option<&str>) -> Result<Library, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("unreadable: {e}"))?;
+    parse_checked(&text, key)
+}
+
+/// [`read_cache_any`] of a cache file's text, read by the caller (which
+/// may bound what it reads).
+pub fn parse_cache_any(text: &str) -> Result<Library, String> {
+    parse_checked(text, None)
+}
+
+fn parse_checked(text: &str, key: Option<&str>) -> Result<Library, String> {
     let file: CacheFile =
-        serde_json::from_str(&text).map_err(|e| format!("not a valid cache file: {e}"))?;
+        serde_json::from_str(text).map_err(|e| format!("not a valid cache file: {e}"))?;
     if file.format != CACHE_FORMAT {
         return Err(format!("format `{}`, not `{CACHE_FORMAT}`", file.format));
     }

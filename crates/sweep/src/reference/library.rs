@@ -9,7 +9,7 @@
 
 use super::grid::{sample_point, PhaseGrid, StrideSample, PHASE_INTERVALS};
 use crate::journal::{self, JOURNAL};
-use crate::{gait_path, read_manifest, MANIFEST};
+use crate::{gait_path, MANIFEST};
 use gaitopt::gait::structure::PhaseKind;
 use gaitopt::gait::GaitClass;
 use gaitopt::search::{optimize, SearchError, SearchOptions};
@@ -521,15 +521,38 @@ impl Library {
         dir: &Path,
         law: Option<StrideLaw>,
     ) -> Result<Library, LibraryError> {
+        if !dir.join(MANIFEST).is_file() {
+            return Err(LibraryError::Sweep {
+                dir: dir.display().to_string(),
+                message: format!("no {MANIFEST} (not a gaitopt sweep output)"),
+            });
+        }
+        Self::from_sweep_dir_reading(dir, law, &mut |p: &Path| {
+            std::fs::read_to_string(p).map_err(|e| LibraryError::Io {
+                path: p.display().to_string(),
+                message: e.to_string(),
+            })
+        })
+    }
+
+    /// As [`Library::from_sweep_dir_with_law`], every file (the manifest,
+    /// the journal, the gait files) read through `read`, which may refuse a
+    /// path or bound what it reads. Journal lines that are not records of
+    /// the sweep's grid (see [`journal::parse_checked`]) fail the load,
+    /// naming their line numbers: a library is never made of part of a
+    /// damaged journal.
+    pub fn from_sweep_dir_reading(
+        dir: &Path,
+        law: Option<StrideLaw>,
+        read: &mut dyn FnMut(&Path) -> Result<String, LibraryError>,
+    ) -> Result<Library, LibraryError> {
         let shown = dir.display().to_string();
         let err = |message: String| LibraryError::Sweep {
             dir: shown.clone(),
             message,
         };
-        if !dir.join(MANIFEST).is_file() {
-            return Err(err(format!("no {MANIFEST} (not a gaitopt sweep output)")));
-        }
-        let man = read_manifest(dir).map_err(|e| err(e.to_string()))?;
+        let man: crate::Manifest = serde_json::from_str(&read(&dir.join(MANIFEST))?)
+            .map_err(|e| err(format!("{MANIFEST}: {e}")))?;
         if let Some(l) = &law {
             l.validate()?;
         }
@@ -576,7 +599,21 @@ impl Library {
                 )))
             }
         };
-        let records = journal::read(&dir.join(JOURNAL)).map_err(|e| err(format!("{e:#}")))?;
+        let checked = journal::parse_checked(&read(&dir.join(JOURNAL))?, &man.grid);
+        if !checked.bad.is_empty() {
+            let lines: Vec<String> = checked
+                .bad
+                .iter()
+                .take(10)
+                .map(|b| format!("line {}: {}", b.line, b.reason))
+                .collect();
+            return Err(err(format!(
+                "{JOURNAL} has {} line(s) that are not records of this sweep: {}",
+                checked.bad.len(),
+                lines.join("; ")
+            )));
+        }
+        let records = checked.records;
         if records.is_empty() {
             return Err(err(format!("no finished points in {JOURNAL}")));
         }
@@ -619,10 +656,7 @@ impl Library {
                 continue;
             }
             let p = gait_path(dir, &r.id);
-            let text = std::fs::read_to_string(&p).map_err(|e| LibraryError::Io {
-                path: p.display().to_string(),
-                message: e.to_string(),
-            })?;
+            let text = read(&p)?;
             let sol: SolutionFile = serde_json::from_str(&text).map_err(|e| LibraryError::Io {
                 path: p.display().to_string(),
                 message: format!("not a gait solution: {e}"),

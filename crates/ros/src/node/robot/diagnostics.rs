@@ -1,13 +1,17 @@
 //! `/diagnostics`: the gait library's status and the setpoint stream's rate
 //! and missed deadlines, published on every change and once a second (so a
-//! late subscriber sees the state).
+//! late subscriber sees the state). The once-a-second pass is also the
+//! stream's watchdog: a stalled setpoint thread is ERROR, one that is
+//! starting STALE, and a dead one (or a stall past
+//! [`crate::setpoint::FATAL_AFTER`]) stops the node with exit code 1.
 
 use super::libraries::{no_robot_message, Libraries};
 use crate::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
+use crate::setpoint::Health;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tracing::debug;
+use tracing::{debug, error};
 
 /// Publish the diagnostics once a second, until the task is aborted.
 pub(super) async fn every_second(libs: Arc<Libraries>) {
@@ -16,6 +20,20 @@ pub(super) async fn every_second(libs: Arc<Libraries>) {
     loop {
         tick.tick().await;
         libs.publish_diagnostics();
+        if let Some(stats) = &libs.stats {
+            let h = stats.health(Instant::now());
+            if h.fatal() && libs.fatal.borrow().is_none() {
+                let why = match h {
+                    Health::Dead(why) => format!("the setpoint thread has stopped: {why}"),
+                    Health::Stalled { quiet, .. } => {
+                        format!("the setpoint thread has published nothing for {quiet:.1?}")
+                    }
+                    _ => unreachable!("only a dead or stalled stream is fatal"),
+                };
+                error!("{why}; stopping the node");
+                let _ = libs.fatal.send(Some(why));
+            }
+        }
     }
 }
 
@@ -67,21 +85,61 @@ impl Libraries {
             }
             _ => (0.0, 0),
         };
-        if published == 0 {
-            d.message = "waiting for a gait library".into();
-        } else {
-            d.message = format!(
-                "{rate:.1} Hz (rate_hz {}), {missed} deadline(s) missed since the last report",
-                self.params.rate_hz
-            );
-            if missed > 0 {
-                d.level = DiagnosticStatus::WARN;
+        let handed = self.range_mps.lock().map(|r| r.is_some()).unwrap_or(false);
+        match stats.health(now) {
+            Health::Dead(why) => {
+                d.level = DiagnosticStatus::ERROR;
+                d.message = format!("the setpoint thread has stopped ({why}): no setpoints");
+            }
+            Health::Stalled { quiet, .. } => {
+                d.level = DiagnosticStatus::ERROR;
+                d.message = format!(
+                    "stalled: no setpoint for {quiet:.1?} (rate_hz {})",
+                    self.params.rate_hz
+                );
+            }
+            Health::Waiting if handed => {
+                d.level = DiagnosticStatus::STALE;
+                d.message = "starting: the stream has a library but has not ticked yet".into();
+            }
+            Health::Waiting => d.message = "waiting for a gait library".into(),
+            Health::Running if published == 0 => {
+                d.level = DiagnosticStatus::STALE;
+                d.message = "starting: no setpoint published yet".into();
+            }
+            Health::Running => {
+                d.message = format!(
+                    "{rate:.1} Hz (rate_hz {}), {missed} deadline(s) missed since the last report",
+                    self.params.rate_hz
+                );
+                if missed > 0 {
+                    d.level = DiagnosticStatus::WARN;
+                }
+                let failures = stats.lookup_failures.load(Ordering::Relaxed);
+                if failures > 0 {
+                    d.level = DiagnosticStatus::WARN;
+                    let last = stats.last_lookup_error.lock().ok().and_then(|g| g.clone());
+                    d.message = format!(
+                        "{}; {failures} gait lookup(s) failed, the last: {}",
+                        d.message,
+                        last.unwrap_or_default()
+                    );
+                }
             }
         }
         d.values = vec![
             kv("rate_hz", format!("{rate:.3}")),
             kv("published", published.to_string()),
             kv("missed_deadlines", skipped.to_string()),
+            kv("resyncs", stats.resyncs.load(Ordering::Relaxed).to_string()),
+            kv(
+                "lookup_failures",
+                stats.lookup_failures.load(Ordering::Relaxed).to_string(),
+            ),
+            kv(
+                "library_switch_pending",
+                stats.switch_pending.load(Ordering::Relaxed).to_string(),
+            ),
         ];
         d
     }

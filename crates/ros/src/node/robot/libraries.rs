@@ -1,10 +1,11 @@
 //! The setpoint stream's gait library: its status, where a new one goes, and
 //! which load is the latest.
 
-use crate::library::{LibraryState, LibraryStatus};
+use crate::library::{LibraryState, LibraryStatus, LoadPolicy};
 use crate::msgs::DiagnosticArray;
 use crate::params::NodeParams;
 use crate::setpoint::{speed_range_mps, Control, TickStats};
+use gaitopt::spec::ProblemSpec;
 use gaitopt_sweep::reference::library::Library;
 use gaitopt_sweep::reference::units::Robot;
 use ros2_client::Publisher;
@@ -35,6 +36,22 @@ pub(super) struct Libraries {
     pub(super) stats: Option<Arc<TickStats>>,
     /// (time, published, skipped) at the last diagnostics, for the rates.
     pub(super) last_stats: Mutex<Option<(Instant, u64, u64)>>,
+    /// The node's default problem, validated at start-up: a library's gaits
+    /// are checked against it as requests are.
+    pub(super) base_spec: ProblemSpec,
+    /// Where `~/load_library` may read (`None`: `library_dir` is not set,
+    /// and every remote load is refused).
+    pub(super) remote: Option<LoadPolicy>,
+    /// The operator's own `library` parameter: anywhere, same size limit.
+    pub(super) local: LoadPolicy,
+    /// Set while a `~/load_library` call loads: one at a time, the others
+    /// answer busy (a load holds up to `max_library_bytes` in memory).
+    pub(super) loading: std::sync::atomic::AtomicBool,
+    /// The speed range of the library handed to the stream, m/s.
+    pub(super) range_mps: Mutex<Option<(f64, f64)>>,
+    /// The stream's watchdog: set once it has judged the setpoint thread
+    /// dead or stalled past recovery (the node then stops, exit code 1).
+    pub(super) fatal: tokio::sync::watch::Sender<Option<String>>,
 }
 
 impl Libraries {
@@ -65,9 +82,22 @@ impl Libraries {
         }
         let (lo, hi) = speed_range_mps(&lib, robot);
         let n = lib.len();
+        // A switch moves the speed at most max_accel_mps2 per stride, within
+        // the running library until it meets the new range: a library whose
+        // range does not meet the running one could never be reached.
+        let mut range = self.range_mps.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((a, b)) = *range {
+            if hi < a || lo > b {
+                return Err(format!(
+                    "its speed range {lo:.4}–{hi:.4} m/s does not meet the running library's {a:.4}–{b:.4} m/s: the stream could not reach it within max_accel_mps2; not used"
+                ));
+            }
+        }
         if control.send(Control::Library(Arc::new(lib))).is_err() {
             return Err("the setpoint stream has stopped".into());
         }
+        *range = Some((lo, hi));
+        drop(range);
         info!("gait library `{source}`: {n} gaits over {lo:.4}–{hi:.4} m/s");
         self.set(LibraryState::Ready {
             gaits: n,
@@ -78,13 +108,14 @@ impl Libraries {
         Ok((n, lo, hi))
     }
 
-    /// A load or build failed: logged and shown, with whether the previous
-    /// library still streams.
-    pub(super) fn failed(&self, message: String) {
-        error!("{message}");
+    /// A load or build failed: `detail` logged, `public` shown on
+    /// `/diagnostics` (which anyone on the domain reads: it must not quote
+    /// a file), with whether the previous library still streams.
+    pub(super) fn failed(&self, detail: &str, public: String) {
+        error!("{detail}");
         let still_serving = self.status.serving();
         self.set(LibraryState::Failed {
-            message,
+            message: public,
             still_serving,
         });
     }

@@ -18,7 +18,7 @@ use super::endpoints::{ros_name, Endpoints};
 use super::error::{create_err, NodeError};
 use super::qos::{command_qos, sensor_qos, service_qos};
 use super::shared::Shared;
-use crate::library::{LibraryState, LibraryStatus};
+use crate::library::{LibraryState, LibraryStatus, LoadPolicy};
 use crate::msgs::{
     DiagnosticArray, GaitSetpoint, LoadLibraryRequest, LoadLibraryResponse, Twist, PACKAGE,
 };
@@ -36,6 +36,8 @@ type LoadServer = Server<LoadLibraryRequest, LoadLibraryResponse>;
 
 /// The robot's endpoints, before their tasks run.
 pub(super) struct RobotIo {
+    /// Set to the reason when the stream's watchdog stops the node.
+    pub(super) fatal: tokio::sync::watch::Receiver<Option<String>>,
     libraries: Arc<Libraries>,
     load_server: Arc<LoadServer>,
     cmd_vel: Option<Subscription<Twist>>,
@@ -83,6 +85,27 @@ impl RobotIo {
             }
             None => (None, None),
         };
+        let base_spec = p.check_default_problem().map_err(|e| NodeError::Create {
+            what: "default problem",
+            message: e.to_string(),
+        })?;
+        let max_bytes = u64::from(p.max_library_bytes);
+        let remote = if p.library_dir.is_empty() {
+            None
+        } else {
+            let root = std::path::Path::new(&p.library_dir)
+                .canonicalize()
+                .map_err(|e| NodeError::Create {
+                    what: "library_dir",
+                    message: format!("`{}`: {e}", p.library_dir),
+                })?;
+            info!("~/load_library loads from {} only", root.display());
+            Some(LoadPolicy {
+                root: Some(root),
+                max_bytes,
+            })
+        };
+        let (fatal_tx, fatal) = tokio::sync::watch::channel(None);
         let libraries = Arc::new(Libraries {
             params: p.clone(),
             robot,
@@ -93,8 +116,18 @@ impl RobotIo {
             cancel: Arc::new(AtomicBool::new(false)),
             stats: thread.as_ref().map(|t| Arc::clone(&t.stats)),
             last_stats: Mutex::new(None),
+            base_spec,
+            remote,
+            local: LoadPolicy {
+                root: None,
+                max_bytes,
+            },
+            loading: AtomicBool::new(false),
+            range_mps: Mutex::new(None),
+            fatal: fatal_tx,
         });
         Ok(RobotIo {
+            fatal,
             libraries,
             load_server: Arc::new(load_server),
             cmd_vel,
@@ -106,6 +139,7 @@ impl RobotIo {
     /// `~/cmd_vel` and `~/load_library`.
     pub(super) fn spawn(self, shared: Arc<Shared>) -> RobotTasks {
         let RobotIo {
+            fatal: _,
             libraries,
             load_server,
             cmd_vel,
@@ -147,14 +181,18 @@ impl RobotIo {
 
 impl RobotTasks {
     /// Stop a library build at its next iteration, the tasks, and the
-    /// setpoint thread.
+    /// setpoint thread; every endpoint of the robot is dropped when this
+    /// returns (before the DDS participant, which must outlive them).
     pub(super) async fn stop(mut self) {
         self.libraries.cancel.store(true, Ordering::SeqCst);
         for t in &self.tasks {
             t.abort();
         }
+        for t in self.tasks.drain(..) {
+            let _ = t.await;
+        }
         if let Some(t) = self.thread.take() {
-            // joins the thread (it wakes within one period)
+            // joins the thread, waiting at most setpoint::JOIN_TIMEOUT
             let _ = tokio::task::spawn_blocking(move || drop(t)).await;
         }
     }
