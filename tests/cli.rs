@@ -226,7 +226,7 @@ fn reproduce_writes_json_svg_and_a_summary_row_per_selected_case() {
             .unwrap()
             .contains("<svg"));
     }
-    // a later selection updates its own row and keeps the others (issue 12)
+    // a later selection updates its own row and keeps the others
     let out = gaitopt(&[
         "reproduce",
         "4d",
@@ -269,7 +269,7 @@ fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
-/// issue 12: `--symmetric` on a structure it does not apply to panicked (exit 101).
+/// `--symmetric` on a structure it does not apply to panicked (exit 101).
 #[test]
 fn symmetric_on_a_structure_it_does_not_apply_to_is_bad_input() {
     for st in ["s2 d s2 f", "f s1 d s2", "s1 d s1 f", "s2 d s1 f"] {
@@ -303,7 +303,7 @@ fn symmetric_on_a_structure_it_does_not_apply_to_is_bad_input() {
     assert!(!stdout.contains("tried        f s1 d s2"), "{stdout}");
 }
 
-/// issue 12: ignored or contradictory input is an error or a warning, never silent.
+/// Ignored or contradictory input is an error or a warning, never silent.
 #[test]
 fn ignored_and_contradictory_options_are_errors_or_warnings() {
     // a spring on a rigid leg: error
@@ -365,7 +365,7 @@ fn ignored_and_contradictory_options_are_errors_or_warnings() {
     );
 }
 
-/// issue 12: config errors name the real cause.
+/// Config errors name the real cause.
 #[test]
 fn config_errors_name_the_field_and_the_real_cause() {
     let dir = common::scratch("cli-cfg");
@@ -441,7 +441,7 @@ fn config_errors_name_the_field_and_the_real_cause() {
     assert!(err.contains("/dev/zero") && err.contains("1 MiB"), "{err}");
 }
 
-/// issue 12: negative and non-finite numbers are values, then validated.
+/// Negative and non-finite numbers are values, then validated.
 #[test]
 fn negative_and_infinite_numbers_are_values_and_are_rejected_by_name() {
     for (args, word) in [
@@ -461,7 +461,7 @@ fn negative_and_infinite_numbers_are_values_and_are_rejected_by_name() {
     }
 }
 
-/// issue 12: a write to a full stdout or stderr never panics (exit 101).
+/// A write to a full stdout or stderr never panics (exit 101).
 #[test]
 fn a_full_stdout_or_stderr_is_no_panic() {
     let full = || {
@@ -501,7 +501,7 @@ fn a_full_stdout_or_stderr_is_no_panic() {
     assert_ne!(out.status.code(), Some(101));
 }
 
-/// issue 12: a preset's provenance is reported only when the preset is what was solved.
+/// A preset's provenance is reported only when the preset is what was solved.
 #[test]
 fn preset_provenance_only_for_the_preset_problem() {
     let dir = common::scratch("cli-meta");
@@ -547,7 +547,7 @@ fn preset_provenance_only_for_the_preset_problem() {
     assert!(!String::from_utf8_lossy(&out.stdout).contains("fig04d"));
 }
 
-/// issue 12: no ANSI colour codes in logs that do not go to a terminal.
+/// No ANSI colour codes in logs that do not go to a terminal.
 #[test]
 fn logs_off_a_terminal_have_no_colour_codes() {
     let out = gaitopt_env(
@@ -567,4 +567,221 @@ fn logs_off_a_terminal_have_no_colour_codes() {
     assert!(err.contains("solving 1 structure(s)"), "{err}");
     assert!(!err.contains('\u{1b}'), "{err:?}");
     assert!(!String::from_utf8_lossy(&out.stdout).contains('\u{1b}'));
+}
+
+/// The value after `label` on the summary line labelled `label`.
+fn summary_line<'a>(summary: &'a str, label: &str) -> Vec<&'a str> {
+    summary
+        .lines()
+        .filter_map(|l| l.strip_prefix("  ")?.strip_prefix(label))
+        .filter(|rest| rest.starts_with(' '))
+        .map(str::trim)
+        .collect()
+}
+
+/// The summary counts starts as asked (cold starts per structure, then the
+/// polish and probe starts the search added), names pruned starts as such,
+/// and says where the winner came from, all agreeing with the JSON.
+#[test]
+fn the_solve_summary_counts_starts_as_asked_and_names_the_winner() {
+    let dir = common::scratch("cli-summary");
+    let json = dir.join("g.json");
+    let out = gaitopt(&[
+        "solve",
+        "--intervals",
+        "16",
+        "--starts",
+        "2",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = String::from_utf8_lossy(&out.stdout).into_owned();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let starts = v["starts"].as_array().unwrap();
+    let count = |f: &dyn Fn(&serde_json::Value) -> bool| starts.iter().filter(|s| f(s)).count();
+    let polish = count(&|s| !s["polished_from"].is_null());
+    let probe = count(&|s| s["polished_from"].is_null() && s["start"].as_u64().unwrap() >= 2);
+    let cold = count(&|s| s["polished_from"].is_null() && s["start"].as_u64().unwrap() < 2);
+    let pruned = count(&|s| s["status"] == "pruned");
+    assert_eq!(cold, 6, "2 cold starts × 3 structures");
+    let search = summary_line(&s, "search");
+    assert_eq!(search.len(), 1, "{s}");
+    let mut want = format!("2 cold starts asked per structure × 3 structures; {cold} cold");
+    if polish > 0 {
+        want += &format!(" + {polish} polish");
+    }
+    if probe > 0 {
+        want += &format!(" + {probe} probe");
+    }
+    want += &format!(" = {} starts run: ", starts.len());
+    assert!(search[0].starts_with(&want), "{want}\n{}", search[0]);
+    assert_eq!(search[0].contains("pruned"), pruned > 0, "{}", search[0]);
+    assert!(
+        !s.contains("succeeded") && !s.contains("multi-start start"),
+        "{s}"
+    );
+    // one `tried` line per structure, its starts adding up to the JSON's
+    let tried = summary_line(&s, "tried");
+    assert_eq!(tried.len(), 3, "{s}");
+    for (line, st) in tried.iter().zip(v["structures_tried"].as_array().unwrap()) {
+        let name = st["structure"].as_str().unwrap();
+        assert!(line.starts_with(name), "{line}");
+        let counts = line.rsplit(';').next().unwrap();
+        let (origins, outcomes) = counts.split_once(':').unwrap();
+        let total: u64 = origins
+            .split('+')
+            .map(|p| p.split_whitespace().next().unwrap().parse::<u64>().unwrap())
+            .sum();
+        assert_eq!(total, st["starts"].as_u64().unwrap(), "{line}");
+        let pruned = st["pruned_starts"].as_u64().unwrap();
+        assert_eq!(
+            outcomes.contains(&format!("{pruned} pruned")),
+            pruned > 0,
+            "{line}"
+        );
+    }
+    // how the cost was solved: exact by default
+    assert_eq!(v["cost_formulation"], "exact");
+    let objective = summary_line(&s, "objective");
+    assert_eq!(objective.len(), 1, "{s}");
+    assert!(objective[0].starts_with("solved exact, objective "), "{s}");
+    for line in &tried {
+        assert!(line.contains("best exact cost "), "{line}");
+    }
+    // where the winner came from, as the JSON says
+    let winner = summary_line(&s, "winner");
+    assert_eq!(winner.len(), 1, "{s}");
+    let structure = v["structure"].as_str().unwrap();
+    match v["polished_from"].as_str() {
+        Some(from) => assert_eq!(
+            winner[0],
+            format!("polish start of {structure}, mapped from the optimum of {from}")
+        ),
+        None => assert!(
+            (winner[0].starts_with("cold start #") || winner[0].starts_with("probe start #"))
+                && winner[0].contains(&format!(" of {structure} (")),
+            "{}",
+            winner[0]
+        ),
+    }
+}
+
+/// With a robot every physical value of the summary is in SI, rounded for
+/// reading; the non-dimensional ones left are labelled as such.
+#[test]
+fn with_a_robot_the_summary_is_in_si() {
+    let out = gaitopt(&[
+        "solve",
+        "--leg-length-m",
+        "0.9",
+        "--body-mass-kg",
+        "30",
+        "--speed-mps",
+        "1.0",
+        "--stride-m",
+        "1.17",
+        "--intervals",
+        "16",
+        "--starts",
+        "1",
+        "--structure",
+        "s1 d s2 d",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = String::from_utf8_lossy(&out.stdout).into_owned();
+    let header = s.lines().next().unwrap();
+    assert!(
+        header.contains("speed 1.00 m/s, stride 1.17 m, period 1.17 s"),
+        "{header}"
+    );
+    for (label, unit) in [
+        ("cost", " J per stride"),
+        ("objective", " J per stride"),
+        ("muscle work", " W"),
+        ("phases", " s "),
+        ("feet", " m"),
+        ("forces", " N"),
+        ("tried", " J per stride"),
+        ("resimulation", " J"),
+    ] {
+        let l = summary_line(&s, label);
+        assert!(
+            !l.is_empty() && l.iter().all(|l| l.contains(unit)),
+            "{label}: {l:?}"
+        );
+    }
+    for line in s.lines() {
+        // the resimulation's state defect has no single unit and says so
+        if !line.trim_start().starts_with("resimulation") {
+            for nondim in ["m g l", "√(l/g)", "√(g l)", "m g √"] {
+                assert!(!line.contains(nondim), "{line}");
+            }
+        }
+        // no 17-digit floats: rounded for reading
+        let digits = line
+            .split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(digits < 8, "{line}");
+    }
+    // the non-dimensional problem solved is still named
+    assert!(
+        summary_line(&s, "units")[0].contains("V = 0.3365, D = 1.3"),
+        "{s}"
+    );
+}
+
+/// A smoothed solve says so on its objective line, with its ε; `--thorough`
+/// runs at least 12 starts per structure, prunes none and says what it
+/// cost.
+#[test]
+fn the_summary_names_a_smoothed_formulation_and_thorough_counts_its_starts() {
+    let dir = common::scratch("cli-thorough");
+    let json = dir.join("g.json");
+    let out = gaitopt(&[
+        "solve",
+        "--intervals",
+        "12",
+        "--starts",
+        "1",
+        "--structure",
+        "s1 d s2 d",
+        "--smoothing",
+        "0.01",
+        "--thorough",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = String::from_utf8_lossy(&out.stdout).into_owned();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["cost_formulation"], "smoothed");
+    let objective = summary_line(&s, "objective");
+    assert!(
+        objective.len() == 1 && objective[0].starts_with("solved smoothed (ε = 0.01), objective "),
+        "{s}"
+    );
+    let starts = v["starts"].as_array().unwrap();
+    assert_eq!(starts.len(), 12, "max(4 × 1, 12) starts of one structure");
+    assert!(starts.iter().all(|s| s["status"] != "pruned"));
+    let err = stderr(&out);
+    assert!(
+        err.contains("thorough: 12 starts per structure (the default search runs 1), 12 starts run, none pruned"),
+        "{err}"
+    );
+    let search = summary_line(&s, "search");
+    assert!(
+        search[0].starts_with(
+            "12 cold starts asked per structure × 1 structure; 12 cold = 12 starts run: "
+        ),
+        "{}",
+        search[0]
+    );
+    // --thorough polishes: it cannot be combined with --no-polish
+    let out = gaitopt(&["solve", "--thorough", "--no-polish"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
 }

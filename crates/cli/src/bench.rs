@@ -1,10 +1,8 @@
 //! `gaitopt bench`: solve time, iterations, factorisations and W⁺ for the
-//! standard cases (fig. 4a walking, fig. 4d running, fig. 11 kneed walking,
-//! fig. 14 springy running and the springy k = 16, V = 1, D = 2.4 search of
-//! issue 11) from each start, each case's full default search wall time, and
-//! — when a Python with CasADi is available — the springless telescoping
-//! cases' transcription from the same starting points solved by CasADi +
-//! Ipopt (MUMPS), side by side.
+//! standard cases ([`CASES`]) from each start, each case's full default
+//! search wall time, and — when a Python with CasADi is available — the
+//! springless telescoping cases' transcription from the same starting
+//! points solved by CasADi + Ipopt (MUMPS), side by side.
 
 use clap::Args;
 use gaitopt::gait::structure::Structure;
@@ -13,9 +11,52 @@ use gaitopt::search::{cold_start_options, optimize, SearchOptions};
 use gaitopt::spec::ProblemSpec;
 use gaitopt::transcription::{guess::start_spec_for, transcribe, GaitNlp};
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
+
+/// The benchmark cases: name and what it is. The one list both [`cases`]
+/// (what `bench` runs) and the help ([`about`], `--case`) are made from.
+pub const CASES: [(&str, &str); 5] = [
+    (
+        "fig4a-walk",
+        "fig. 4a walking, V = 0.39, D = 1.36 (CasADi too)",
+    ),
+    (
+        "fig4d-run",
+        "fig. 4d running, V = 1.2, D = 2.8 (CasADi too)",
+    ),
+    ("fig11-kneed", "fig. 11 kneed walking, robot cost ∫M² dt"),
+    ("fig14-springy", "fig. 14 springy work-free running"),
+    ("springy-k16", "springy telescoping, k = 16, V = 1, D = 2.4"),
+];
+
+/// The names of [`CASES`].
+pub fn case_names() -> [&'static str; CASES.len()] {
+    CASES.map(|(name, _)| name)
+}
+
+/// The one-line help of `gaitopt bench`, naming every case.
+pub fn about() -> String {
+    format!(
+        "Benchmark the standard cases ({}), optionally against CasADi + Ipopt",
+        case_names().join(", ")
+    )
+}
+
+/// The long help of `gaitopt bench`: every case, and what is measured.
+pub fn long_about() -> String {
+    let mut s = String::from(
+        "Benchmark the standard cases: per case, each start solved alone (--starts rows, \
+         timed over --repeat runs) and the case's full default search as `gaitopt solve` runs it; \
+         with --casadi-python, the springless telescoping cases' starts also solved by \
+         CasADi + Ipopt from the same starting points.\n\nCases (--case NAME):",
+    );
+    for (name, what) in CASES {
+        s.push_str(&format!("\n  {name:<14} {what}"));
+    }
+    s
+}
 
 /// `gaitopt bench` flags.
 #[derive(Debug, Args)]
@@ -24,13 +65,17 @@ pub struct BenchArgs {
     /// `sweep`: the continuation benchmark; nothing: the standard cases.
     #[command(subcommand)]
     pub command: Option<BenchCommand>,
-    /// Collocation intervals per single-stance phase.
+    /// Collocation intervals per single-stance phase, in [4, 2000] (the
+    /// per-start rows and the full search).
     #[arg(long, default_value_t = 240)]
     pub intervals: usize,
-    /// Starts per case (the physical families first).
+    /// Per-start rows per case: its first N cold starts on the case's
+    /// structure (the physical families first). The full search keeps the
+    /// case's own starts per structure.
     #[arg(long, default_value_t = 3)]
     pub starts: usize,
-    /// Repetitions per start (the minimum time is reported).
+    /// Repetitions of each per-start solve, the fastest reported (the full
+    /// search runs once).
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
     /// Python interpreter with `casadi` installed, for the Ipopt comparison.
@@ -43,13 +88,12 @@ pub struct BenchArgs {
     /// Write all measurements as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Only export each case's first start as `<DIR>/<case>.json` (for the
-    /// CasADi script) and exit.
+    /// Only export the first start of each case the CasADi script
+    /// re-implements (fig4a-walk, fig4d-run) as `<DIR>/<case>.json`, and exit.
     #[arg(long, value_name = "DIR")]
     pub export: Option<PathBuf>,
-    /// Run only these cases (repeatable; names as in the table, e.g.
-    /// `fig4d-run`, `springy-k16`). Default: every case.
-    #[arg(long = "case", value_name = "NAME")]
+    /// Run only this case (repeatable). [default: every case]
+    #[arg(long = "case", value_name = "NAME", value_parser = clap::builder::PossibleValuesParser::new(case_names()))]
     pub only: Vec<String>,
     /// Skip the per-start rows; time only each case's full default search.
     #[arg(long, conflicts_with = "skip_search")]
@@ -71,7 +115,8 @@ pub struct BenchArgs {
 /// Subcommands of `bench`.
 #[derive(Debug, clap::Subcommand)]
 pub enum BenchCommand {
-    /// A 12 × 10 (V, D) sweep with continuation, then cold only.
+    /// The continuation benchmark: a (V, D) sweep, 12 × 10 by default, with
+    /// continuation and then cold only, compared.
     Sweep(super::bench_sweep::BenchSweepArgs),
 }
 
@@ -209,11 +254,17 @@ pub struct BenchCase {
     pub casadi: bool,
 }
 
-/// The benchmark cases, with the paper's smoothed work cost (ε = 0.01, as
-/// the CasADi script implements it; `--smoothing 0` benchmarks the exact
-/// one). The presets are embedded so that the bench does not depend on
-/// the working directory.
+/// The benchmark cases, in the order of [`CASES`], with the paper's
+/// smoothed work cost (ε = 0.01, as the CasADi script implements it;
+/// `--smoothing 0` benchmarks the exact one). The presets are embedded so
+/// that the bench does not depend on the working directory.
 pub fn cases() -> Vec<BenchCase> {
+    case_names().into_iter().filter_map(case).collect()
+}
+
+/// The case `name` of [`CASES`] (`None` for a name without a definition:
+/// `tests/help.rs` checks that every listed case runs).
+fn case(name: &'static str) -> Option<BenchCase> {
     let paper = |mut s: ProblemSpec| {
         s.cost.smoothing = 0.01;
         s
@@ -222,53 +273,55 @@ pub fn cases() -> Vec<BenchCase> {
         ProblemSpec::from_toml_str(text, origin).expect("embedded preset parses")
     };
     let parse = |s: &str| s.parse::<Structure>().expect("valid structure");
-    vec![
-        BenchCase {
-            name: "fig4a-walk",
-            spec: paper(ProblemSpec::new(0.39, 1.36)),
-            structure: Structure::walking(),
-            casadi: true,
-        },
-        BenchCase {
-            name: "fig4d-run",
-            spec: paper(ProblemSpec::new(1.2, 2.8)),
-            structure: Structure::running(),
-            casadi: true,
-        },
-        BenchCase {
-            name: "fig11-kneed",
-            spec: preset(
+    let (spec, structure, casadi) = match name {
+        "fig4a-walk" => (
+            paper(ProblemSpec::new(0.39, 1.36)),
+            Structure::walking(),
+            true,
+        ),
+        "fig4d-run" => (
+            paper(ProblemSpec::new(1.2, 2.8)),
+            Structure::running(),
+            true,
+        ),
+        "fig11-kneed" => (
+            preset(
                 include_str!("../../../config/cases/fig11_kneed_walk.toml"),
                 "fig11_kneed_walk.toml",
             ),
-            structure: parse("f s1 d s2"),
-            casadi: false,
-        },
-        BenchCase {
-            name: "fig14-springy",
-            spec: preset(
+            parse("f s1 d s2"),
+            false,
+        ),
+        "fig14-springy" => (
+            preset(
                 include_str!("../../../config/cases/fig14_springy_work_free.toml"),
                 "fig14_springy_work_free.toml",
             ),
-            structure: Structure::running(),
-            casadi: false,
-        },
-        BenchCase {
-            // issue 11's long tail: `f s1 d s2` from the pendular start
-            // crept at α ≈ 1e-4 to the iteration limit
-            name: "springy-k16",
-            spec: preset(
+            Structure::running(),
+            false,
+        ),
+        // the long tail this case keeps in view: `f s1 d s2` from the
+        // pendular start once crept at α ≈ 1e-4 to the iteration limit
+        "springy-k16" => (
+            preset(
                 "model = { kind = \"springy-telescoping\", stiffness = 16.0 }\n\
                  speed = 1.0\nstride_length = 2.4\nsmoothing = 0.01\n",
                 "springy-k16",
             ),
-            structure: parse("f s1 d s2"),
-            casadi: false,
-        },
-    ]
+            parse("f s1 d s2"),
+            false,
+        ),
+        _ => return None,
+    };
+    Some(BenchCase {
+        name,
+        spec,
+        structure,
+        casadi,
+    })
 }
 
-fn casadi(args: &BenchArgs, py: &PathBuf, exported: &ExportedProblem) -> Result<Row, String> {
+fn casadi(args: &BenchArgs, py: &Path, exported: &ExportedProblem) -> Result<Row, String> {
     let dir = std::env::temp_dir().join(format!("gaitopt-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let file = dir.join("problem.json");
@@ -314,14 +367,7 @@ pub fn run(args: BenchArgs) -> i32 {
         errln!("error: --intervals must be in [4, 2000], --starts and --repeat at least 1");
         return super::EXIT_BAD_INPUT;
     }
-    let known: Vec<&str> = cases().iter().map(|c| c.name).collect();
-    if let Some(bad) = args.only.iter().find(|n| !known.contains(&n.as_str())) {
-        errln!(
-            "error: --case `{bad}`: no such bench case (one of {})",
-            known.join(", ")
-        );
-        return super::EXIT_BAD_INPUT;
-    }
+    // `--case` names are checked by clap against `CASES`
     if let Some(e) = args.smoothing.filter(|e| !(0.0..=1.0).contains(e)) {
         errln!("error: invalid `smoothing` = {e}: must be a finite number in [0, 1]");
         return super::EXIT_BAD_INPUT;
@@ -336,34 +382,62 @@ pub fn run(args: BenchArgs) -> i32 {
             c
         })
         .collect();
-    if let Some(dir) = &args.export {
-        for case in selected.iter().filter(|c| c.casadi) {
-            let (name, structure) = (case.name, &case.structure);
-            let mut spec = case.spec.clone();
-            spec.solver.intervals = args.intervals;
-            let problem = match transcribe(&spec, structure, start_spec_for(0, &spec, structure)) {
-                Ok(p) => p,
-                Err(e) => {
-                    errln!("error: {name}: {e}");
-                    return super::EXIT_BAD_INPUT;
-                }
-            };
-            let path = dir.join(format!("{name}.json"));
-            let r = std::fs::create_dir_all(dir).and_then(|_| {
+    let result = match &args.export {
+        Some(dir) => export_cases(&args, &selected, dir),
+        None => measure(&args, &selected),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(code) => code,
+    }
+}
+
+/// The case's spec at the benchmark's intervals.
+fn spec_of(args: &BenchArgs, case: &BenchCase) -> ProblemSpec {
+    let mut spec = case.spec.clone();
+    spec.solver.intervals = args.intervals;
+    spec
+}
+
+/// `--export DIR`: write the first start of every CasADi case.
+fn export_cases(args: &BenchArgs, selected: &[BenchCase], dir: &Path) -> Result<(), i32> {
+    for case in selected.iter().filter(|c| c.casadi) {
+        let (name, structure) = (case.name, &case.structure);
+        let spec = spec_of(args, case);
+        let problem =
+            transcribe(&spec, structure, start_spec_for(0, &spec, structure)).map_err(|e| {
+                errln!("error: {name}: {e}");
+                super::EXIT_BAD_INPUT
+            })?;
+        let path = dir.join(format!("{name}.json"));
+        std::fs::create_dir_all(dir)
+            .and_then(|_| {
                 std::fs::write(
                     &path,
                     serde_json::to_string(&export(&spec, &problem)).unwrap_or_default(),
                 )
-            });
-            if let Err(e) = r {
+            })
+            .map_err(|e| {
                 errln!("error: writing {}: {e}", path.display());
-                return super::EXIT_BAD_INPUT;
-            }
-            outln!("wrote {}", path.display());
-        }
-        return 0;
+                super::EXIT_BAD_INPUT
+            })?;
+        outln!("wrote {}", path.display());
     }
-    let mut rows = Vec::new();
+    Ok(())
+}
+
+/// What the benchmark measured: every row, every full search, and the
+/// gaitopt/Ipopt time ratios of starts that reached the same optimum.
+#[derive(Default)]
+struct Measured {
+    rows: Vec<Row>,
+    searches: Vec<SearchRow>,
+    ratios: Vec<f64>,
+}
+
+/// The per-start rows and full searches of the selected cases, printed
+/// as they come, then the ratios and the JSON.
+fn measure(args: &BenchArgs, selected: &[BenchCase]) -> Result<(), i32> {
     outln!(
         "{:<13} {:>5} {:<13} {:<15} {:>6} {:>6} {:>10} {:>11} {:>11}",
         "case",
@@ -376,122 +450,145 @@ pub fn run(args: BenchArgs) -> i32 {
         "objective",
         "W+"
     );
-    let mut ratios = Vec::new();
-    let mut searches = Vec::new();
-    for case in &selected {
-        let (name, structure) = (case.name, &case.structure);
-        let mut spec = case.spec.clone();
-        spec.solver.intervals = args.intervals;
+    let mut m = Measured::default();
+    for case in selected {
+        let spec = spec_of(args, case);
         let per_start = if args.search_only { 0 } else { args.starts };
         for i in 0..per_start {
-            let start = start_spec_for(i, &spec, structure);
-            let problem = match transcribe(&spec, structure, start) {
-                Ok(p) => p,
-                Err(e) => {
-                    errln!("error: {name}: {e}");
-                    return super::EXIT_BAD_INPUT;
-                }
-            };
-            // the spec's iteration limit, as the search uses it
-            let mut opts = nlp::Options {
-                max_iter: spec.solver.max_iterations,
-                verbose: args.verbose,
-                ..nlp::Options::default()
-            };
-            cold_start_options(&mut opts, start);
-            let mut best: Option<(f64, nlp::Report)> = None;
-            for _ in 0..args.repeat {
-                let t0 = Instant::now();
-                let r = match nlp::solve(&problem, &opts) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        errln!("error: {e}");
-                        return 1;
-                    }
-                };
-                let t = t0.elapsed().as_secs_f64();
-                if best.as_ref().is_none_or(|(b, _)| t < *b) {
-                    best = Some((t, r));
-                }
-            }
-            let (t, r) = best.expect("repeat >= 1");
-            let (wp, _) = problem.work(&r.x);
-            let row = Row {
-                case: name.into(),
-                start: i,
-                solver: "gaitopt".into(),
-                status: r.status.to_string(),
-                iterations: r.stats.iterations,
-                factorizations: Some(r.stats.factorizations),
-                wall_time_s: t,
-                objective: r.objective,
-                positive_work: wp,
-            };
-            print_row(&row);
-            if let Some(py) = args.casadi_python.as_ref().filter(|_| case.casadi) {
-                match casadi(&args, py, &export(&spec, &problem)) {
-                    Ok(mut c) => {
-                        c.case = name.into();
-                        c.start = i;
-                        print_row(&c);
-                        if c.status == "converged" && r.status.is_success() {
-                            let same = (c.positive_work - wp).abs() <= 0.005 * wp.abs().max(1e-9);
-                            outln!(
-                                "{:<11} {:>5} ratio gaitopt/ipopt = {:.3}{}",
-                                name,
-                                i,
-                                t / c.wall_time_s,
-                                if same {
-                                    ""
-                                } else {
-                                    "  (different local optima: W+ differs by > 0.5 %)"
-                                }
-                            );
-                            if same {
-                                ratios.push(t / c.wall_time_s);
-                            }
-                        }
-                        rows.push(c);
-                    }
-                    Err(e) => errln!("casadi comparison failed: {e}"),
-                }
-            }
-            rows.push(row);
+            start_row(args, case, &spec, i, &mut m)?;
         }
         if !args.skip_search {
-            match search_row(name, &spec) {
-                Ok(r) => {
-                    print_search(&r);
-                    searches.push(r);
-                }
-                Err(e) => {
-                    errln!("error: {name}: full search: {e}");
-                    return 1;
-                }
-            }
+            let r = search_row(case.name, &spec).map_err(|e| {
+                errln!("error: {}: full search: {e}", case.name);
+                1
+            })?;
+            print_search(&r);
+            m.searches.push(r);
         }
     }
-    if !ratios.is_empty() {
-        let mut s = ratios.clone();
-        s.sort_by(f64::total_cmp);
-        let geo = (s.iter().map(|r| r.ln()).sum::<f64>() / s.len() as f64).exp();
-        outln!(
-            "time ratio gaitopt/ipopt at equal W+: geometric mean {:.3}, median {:.3}, max {:.3} over {} starts",
-            geo,
-            s[s.len() / 2],
-            s[s.len() - 1],
-            s.len()
-        );
-    }
+    print_ratios(&m.ratios);
     if let Some(p) = &args.json {
-        let doc = serde_json::json!({"starts": rows, "searches": searches});
+        let doc = serde_json::json!({"starts": m.rows, "searches": m.searches});
         let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
-        if let Err(e) = std::fs::write(p, text) {
+        std::fs::write(p, text).map_err(|e| {
             errln!("error: writing {}: {e}", p.display());
-            return super::EXIT_BAD_INPUT;
+            super::EXIT_BAD_INPUT
+        })?;
+    }
+    Ok(())
+}
+
+/// Start `i` of `case` solved alone, the fastest of `--repeat` runs, and
+/// (with `--casadi-python`) by CasADi + Ipopt from the same point.
+fn start_row(
+    args: &BenchArgs,
+    case: &BenchCase,
+    spec: &ProblemSpec,
+    i: usize,
+    m: &mut Measured,
+) -> Result<(), i32> {
+    let (name, structure) = (case.name, &case.structure);
+    let start = start_spec_for(i, spec, structure);
+    let problem = transcribe(spec, structure, start).map_err(|e| {
+        errln!("error: {name}: {e}");
+        super::EXIT_BAD_INPUT
+    })?;
+    // the spec's iteration limit, as the search uses it
+    let mut opts = nlp::Options {
+        max_iter: spec.solver.max_iterations,
+        verbose: args.verbose,
+        ..nlp::Options::default()
+    };
+    cold_start_options(&mut opts, start);
+    let mut best: Option<(f64, nlp::Report)> = None;
+    for _ in 0..args.repeat {
+        let t0 = Instant::now();
+        let r = nlp::solve(&problem, &opts).map_err(|e| {
+            errln!("error: {e}");
+            1
+        })?;
+        let t = t0.elapsed().as_secs_f64();
+        if best.as_ref().is_none_or(|(b, _)| t < *b) {
+            best = Some((t, r));
         }
     }
-    0
+    let (t, r) = best.expect("repeat >= 1");
+    let (wp, _) = problem.work(&r.x);
+    let row = Row {
+        case: name.into(),
+        start: i,
+        solver: "gaitopt".into(),
+        status: r.status.to_string(),
+        iterations: r.stats.iterations,
+        factorizations: Some(r.stats.factorizations),
+        wall_time_s: t,
+        objective: r.objective,
+        positive_work: wp,
+    };
+    print_row(&row);
+    if let Some(py) = args.casadi_python.as_ref().filter(|_| case.casadi) {
+        compare_casadi(args, py, (spec, &problem), &row, r.status.is_success(), m);
+    }
+    m.rows.push(row);
+    Ok(())
+}
+
+/// The CasADi + Ipopt row of the start of `ours`, and the time ratio when
+/// both reached the same optimum (W⁺ within 0.5 %).
+fn compare_casadi(
+    args: &BenchArgs,
+    py: &Path,
+    (spec, problem): (&ProblemSpec, &GaitNlp),
+    ours: &Row,
+    ours_ok: bool,
+    m: &mut Measured,
+) {
+    let mut c = match casadi(args, py, &export(spec, problem)) {
+        Ok(c) => c,
+        Err(e) => {
+            errln!("casadi comparison failed: {e}");
+            return;
+        }
+    };
+    c.case = ours.case.clone();
+    c.start = ours.start;
+    print_row(&c);
+    if c.status == "converged" && ours_ok {
+        let wp = ours.positive_work;
+        let same = (c.positive_work - wp).abs() <= 0.005 * wp.abs().max(1e-9);
+        let ratio = ours.wall_time_s / c.wall_time_s;
+        outln!(
+            "{:<11} {:>5} ratio gaitopt/ipopt = {ratio:.3}{}",
+            ours.case,
+            ours.start,
+            if same {
+                ""
+            } else {
+                "  (different local optima: W+ differs by > 0.5 %)"
+            }
+        );
+        if same {
+            m.ratios.push(ratio);
+        }
+    }
+    m.rows.push(c);
+}
+
+/// The time ratios' geometric mean, median and maximum.
+fn print_ratios(ratios: &[f64]) {
+    if ratios.is_empty() {
+        return;
+    }
+    let mut s = ratios.to_vec();
+    s.sort_by(f64::total_cmp);
+    let geo = (s.iter().map(|r| r.ln()).sum::<f64>() / s.len() as f64).exp();
+    outln!(
+        "time ratio gaitopt/ipopt at equal W+: geometric mean {:.3}, median {:.3}, max {:.3} over {} starts",
+        geo,
+        s[s.len() / 2],
+        s[s.len() - 1],
+        s.len()
+    );
 }
 
 /// One case's full default search (every structure × every start, pruning
@@ -547,14 +644,14 @@ fn search_row(name: &str, spec: &ProblemSpec) -> Result<SearchRow, String> {
 
 fn print_search(r: &SearchRow) {
     outln!(
-        "{:<13} full search {:>8.3} s  winner {} objective {:.6}{}; {} starts ({} polish), {} iterations, {} at the iteration limit, slowest start {:.3} s",
+        "{:<13} full search {:>8.3} s  winner {} smoothed objective {:.6}{}; {} starts run ({} polish), {} iterations, {} at the iteration limit, slowest start {:.3} s",
         r.case,
         r.wall_time_s,
         r.structure,
         r.objective,
         r.winner_polished_from
             .as_deref()
-            .map_or(String::new(), |f| format!(" (from a polish of `{f}`)")),
+            .map_or(String::new(), |f| format!(" (a polish start, mapped from the optimum of {f})")),
         r.starts,
         r.polish_starts,
         r.iterations,

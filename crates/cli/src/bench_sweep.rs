@@ -1,4 +1,4 @@
-//! `gaitopt bench sweep`: the continuation benchmark of issue 8. A 12 × 10
+//! `gaitopt bench sweep`: the continuation benchmark. A 12 × 10
 //! (V, D) map of the springless telescoping biped under the work cost C_w,
 //! the three structures of `auto`, run twice in one process: continuation
 //! (warm starts plus cold safety nets), then cold starts only. Prints wall
@@ -20,16 +20,16 @@ use gaitopt_sweep::{self as sweep, Plan};
 /// `gaitopt bench sweep` flags.
 #[derive(Debug, Args)]
 pub struct BenchSweepArgs {
-    /// Collocation intervals per single-stance phase.
+    /// Collocation intervals per single-stance phase, in [4, 2000].
     #[arg(long, default_value_t = 60)]
     pub intervals: usize,
     /// Cold starts per structure (the physical families first).
     #[arg(long, default_value_t = 3)]
     pub starts: usize,
-    /// Speeds V: `a:b:n` (linear, ends included).
+    /// Speeds V: `a:b:n` (linear, ends included), `log:a:b:n` or `[v1,v2,…]`.
     #[arg(long, default_value = "0.15:1.25:12")]
     pub speed: String,
-    /// Stride lengths D: `a:b:n`.
+    /// Stride lengths D, as for --speed.
     #[arg(long, default_value = "0.3:3.0:10")]
     pub stride_length: String,
     /// Points per continuation block (the first of each is cold).
@@ -97,44 +97,13 @@ fn axis(field: &str, spec: &str) -> Result<Axis, String> {
 
 /// Run the benchmark; returns the exit code.
 pub fn run(a: BenchSweepArgs) -> i32 {
-    if !(4..=gaitopt::spec::MAX_INTERVALS).contains(&a.intervals)
-        || a.starts == 0
-        || a.block == 0
-        || a.net_every == 0
-    {
-        errln!(
-            "error: --intervals must be in [4, 2000]; --starts, --block and --net-every at least 1"
-        );
-        return super::EXIT_BAD_INPUT;
-    }
-    let axes = match (
-        axis("speed", &a.speed),
-        axis("stride_length", &a.stride_length),
-    ) {
-        (Ok(v), Ok(d)) => vec![v, d],
-        (Err(e), _) | (_, Err(e)) => {
+    let mut plan = match plan_of(&a) {
+        Ok(p) => p,
+        Err(e) => {
             errln!("error: {e}");
             return super::EXIT_BAD_INPUT;
         }
     };
-    let mut base = ProblemSpec::new(1.0, 1.0);
-    base.solver.intervals = a.intervals;
-    base.solver.starts = a.starts;
-    let grid = Grid { axes };
-    let warm = Continuation {
-        enabled: true,
-        block: a.block,
-        net_every: a.net_every,
-        predictor: !a.no_predictor,
-    };
-    let mut plan = Plan {
-        base,
-        grid,
-        structures: Vec::new(),
-        shard: Shard::WHOLE,
-        continuation: warm,
-    };
-    plan.structures = plan.base.structures();
     let tmp = a.keep.clone().unwrap_or_else(|| {
         std::env::temp_dir().join(format!("gaitopt-bench-sweep-{}", std::process::id()))
     });
@@ -172,63 +141,143 @@ pub fn run(a: BenchSweepArgs) -> i32 {
     if a.keep.is_none() {
         let _ = std::fs::remove_dir_all(&tmp);
     }
-    let (mut agree, mut both, mut max_rel, mut warm_wins) = (0usize, 0usize, 0.0f64, 0usize);
-    let mut worst = String::new();
-    let mut disagreements = Vec::new();
-    // where the classes agree, which run found the cheaper optimum: both
-    // are local optima, so neither is the ground truth, and a difference
-    // is reported with its sign (continuation − cold, relative to cold)
-    let (mut lower, mut higher) = (Vec::new(), Vec::new());
-    for (w, c) in cont.records.iter().zip(&cold.records) {
-        match (winner(w), winner(c)) {
-            (Some((kw, cw, is_warm)), Some((kc, cc, _))) => {
-                both += 1;
-                warm_wins += is_warm as usize;
-                if kw == kc {
-                    agree += 1;
-                    let signed = (cw - cc) / cc.abs().max(1e-12);
-                    let rel = signed.abs();
-                    if rel > max_rel {
-                        max_rel = rel;
-                        worst = format!("{:?}: {cw:.6} vs {cc:.6}", w.values);
+    let c = Comparison::of(&cont.records, &cold.records);
+    print_comparison(&c, &cont, &cold, n);
+    print_breakdown(&cont.records);
+    for d in &c.higher {
+        outln!("  continuation worse at {d}");
+    }
+    for d in &c.lower {
+        outln!("  cold worse at {d}");
+    }
+    for d in &c.disagreements {
+        outln!("  differs at {d}");
+    }
+    0
+}
+
+/// The sweep the flags describe: the grid over V and D of the springless
+/// telescoping biped, `auto`'s structures, with continuation.
+fn plan_of(a: &BenchSweepArgs) -> Result<Plan, String> {
+    if !(4..=gaitopt::spec::MAX_INTERVALS).contains(&a.intervals)
+        || a.starts == 0
+        || a.block == 0
+        || a.net_every == 0
+    {
+        return Err(
+            "--intervals must be in [4, 2000]; --starts, --block and --net-every at least 1".into(),
+        );
+    }
+    let axes = vec![
+        axis("speed", &a.speed)?,
+        axis("stride_length", &a.stride_length)?,
+    ];
+    let mut base = ProblemSpec::new(1.0, 1.0);
+    base.solver.intervals = a.intervals;
+    base.solver.starts = a.starts;
+    let structures = base.structures();
+    Ok(Plan {
+        base,
+        grid: Grid { axes },
+        structures,
+        shard: Shard::WHOLE,
+        continuation: Continuation {
+            enabled: true,
+            block: a.block,
+            net_every: a.net_every,
+            predictor: !a.no_predictor,
+        },
+    })
+}
+
+/// The two runs point by point.
+#[derive(Default)]
+struct Comparison {
+    /// Points where both runs found a gait.
+    both: usize,
+    /// Of those, points whose winning class agrees.
+    agree: usize,
+    /// Points whose continuation winner came from a warm start.
+    warm_wins: usize,
+    /// The largest relative cost difference where the classes agree, and where.
+    max_rel: f64,
+    worst: String,
+    /// Where the classes agree and continuation is cheaper (lower) or
+    /// dearer (higher) than cold by more than [`SAME_OPTIMUM_TOLERANCE`].
+    lower: Vec<String>,
+    higher: Vec<String>,
+    /// Points whose classes differ, or where one run found no gait.
+    disagreements: Vec<String>,
+}
+
+impl Comparison {
+    fn of(cont: &[Record], cold: &[Record]) -> Self {
+        let mut c = Comparison::default();
+        for (w, k) in cont.iter().zip(cold) {
+            match (winner(w), winner(k)) {
+                (Some((kw, cw, is_warm)), Some((kc, cc, _))) => {
+                    c.both += 1;
+                    c.warm_wins += is_warm as usize;
+                    if kw == kc {
+                        c.agree += 1;
+                        c.same_class(w, kw, cw, cc);
+                    } else {
+                        c.disagreements.push(format!(
+                            "{:?}: continuation {kw} {cw:.6}, cold {kc} {cc:.6}",
+                            w.values
+                        ));
                     }
-                    if rel > SAME_OPTIMUM_TOLERANCE {
-                        let at = format!(
-                            "{:?} {kw}: continuation {cw:.6}, cold {cc:.6} ({:+.2} %)",
-                            w.values,
-                            100.0 * signed
-                        );
-                        if signed < 0.0 {
-                            lower.push(at);
-                        } else {
-                            higher.push(at);
-                        }
-                    }
-                } else {
-                    disagreements.push(format!(
-                        "{:?}: continuation {kw} {cw:.6}, cold {kc} {cc:.6}",
-                        w.values
-                    ));
                 }
+                (x, y) => c.disagreements.push(format!(
+                    "{:?}: continuation {}, cold {}",
+                    w.values,
+                    x.map_or("no gait", |x| x.0),
+                    y.map_or("no gait", |y| y.0)
+                )),
             }
-            (x, y) => disagreements.push(format!(
-                "{:?}: continuation {}, cold {}",
+        }
+        c
+    }
+
+    /// Where the classes agree, which run found the cheaper optimum: both
+    /// are local optima, so neither is the ground truth, and a difference
+    /// is reported with its sign (continuation − cold, relative to cold).
+    fn same_class(&mut self, w: &Record, class: &str, cw: f64, cc: f64) {
+        let signed = (cw - cc) / cc.abs().max(1e-12);
+        let rel = signed.abs();
+        if rel > self.max_rel {
+            self.max_rel = rel;
+            self.worst = format!("{:?}: {cw:.6} vs {cc:.6}", w.values);
+        }
+        if rel > SAME_OPTIMUM_TOLERANCE {
+            let at = format!(
+                "{:?} {class}: continuation {cw:.6}, cold {cc:.6} ({:+.2} %)",
                 w.values,
-                x.map_or("no gait", |x| x.0),
-                y.map_or("no gait", |y| y.0)
-            )),
+                100.0 * signed
+            );
+            if signed < 0.0 {
+                self.lower.push(at);
+            } else {
+                self.higher.push(at);
+            }
         }
     }
+}
+
+/// Times, speedup and agreement of the two runs over `n` points.
+fn print_comparison(c: &Comparison, cont: &RunResult, cold: &RunResult, n: usize) {
     let pps = |r: &RunResult| n as f64 / r.wall_s.max(1e-9);
     outln!(
-        "continuation: {:8.1} s wall, {:6.3} points/s ({warm_wins} of {both} winners from a warm start)",
+        "continuation: {:8.1} s wall, {:6.3} points/s ({} of {} winners from a warm start)",
         cont.wall_s,
-        pps(&cont)
+        pps(cont),
+        c.warm_wins,
+        c.both
     );
     outln!(
         "cold only:    {:8.1} s wall, {:6.3} points/s",
         cold.wall_s,
-        pps(&cold)
+        pps(cold)
     );
     outln!(
         "speedup:      {:8.2}x   (goal ≥ 3)",
@@ -241,35 +290,25 @@ pub fn run(a: BenchSweepArgs) -> i32 {
         );
     }
     outln!(
-        "class agrees: {:7.1} %  ({agree} of {n}; goal ≥ 98 %)",
-        100.0 * agree as f64 / n.max(1) as f64
+        "class agrees: {:7.1} %  ({} of {n}; goal ≥ 98 %)",
+        100.0 * c.agree as f64 / n.max(1) as f64,
+        c.agree
     );
     outln!(
         "max relative cost difference where classes agree: {:.2e} (goal ≤ 1e-3){}",
-        max_rel,
-        if worst.is_empty() {
+        c.max_rel,
+        if c.worst.is_empty() {
             String::new()
         } else {
-            format!(", at {worst}")
+            format!(", at {}", c.worst)
         }
     );
     outln!(
         "where classes agree, continuation higher (worse) than cold by more than {:.1} % at {} points, lower (better) at {}",
         100.0 * SAME_OPTIMUM_TOLERANCE,
-        higher.len(),
-        lower.len()
+        c.higher.len(),
+        c.lower.len()
     );
-    print_breakdown(&cont.records);
-    for d in &higher {
-        outln!("  continuation worse at {d}");
-    }
-    for d in &lower {
-        outln!("  cold worse at {d}");
-    }
-    for d in &disagreements {
-        outln!("  differs at {d}");
-    }
-    0
 }
 
 /// Where the continuation run's time went: its (point, structure) rows by

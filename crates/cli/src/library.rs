@@ -2,8 +2,10 @@
 //! built (and cached) from a speed range or read from a sweep directory,
 //! printed as a table in m/s and non-dimensional units.
 
-use super::robot::RobotArgs;
-use super::{ProblemArgs, EXIT_BAD_INPUT, EXIT_NO_GAIT};
+use super::problem::SpecArgs;
+use super::robot::{stride_to_nondim, RobotArgs};
+use super::summary::quantity::short;
+use super::{EXIT_BAD_INPUT, EXIT_NO_GAIT};
 use clap::{Args, Subcommand};
 use gaitopt::search::SearchOptions;
 use gaitopt_sweep::reference::cache::{read_cache_any, CacheStatus};
@@ -23,8 +25,8 @@ pub struct LibraryArgs {
 /// `library` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum LibraryCommand {
-    /// Build a library (one optimisation per speed, in parallel), or read it
-    /// from a sweep directory, cache it and print its table.
+    /// Build a library (one optimisation per speed, in parallel; cached with
+    /// --cache) or read it from a sweep directory, and print its table.
     #[command(allow_negative_numbers = true)]
     Build(Box<BuildArgs>),
     /// Print the table of a cached library or of a sweep directory.
@@ -34,35 +36,46 @@ pub enum LibraryCommand {
 /// `gaitopt library build`.
 #[derive(Debug, Args)]
 pub struct BuildArgs {
-    /// The problem flags.
+    /// The problem flags, without speed and stride: the library sets them
+    /// (`--speeds`/`--speeds-mps`, `--stride-law`/`--stride-m`).
     #[command(flatten)]
-    pub problem: ProblemArgs,
+    pub problem: SpecArgs,
     /// The robot flags (SI units).
     #[command(flatten)]
     pub robot: RobotArgs,
     /// Library speeds in m/s, `from:to:n` (n speeds, ends included) or
     /// `[v1, v2, …]`; needs a robot.
-    #[arg(long, value_name = "FROM:TO:N")]
+    #[arg(long, value_name = "FROM:TO:N", help_heading = "Library")]
     pub speeds_mps: Option<String>,
     /// Library speeds, non-dimensional V, `from:to:n` or `[v1, …]`.
-    #[arg(long, value_name = "FROM:TO:N")]
+    #[arg(long, value_name = "FROM:TO:N", help_heading = "Library")]
     pub speeds: Option<String>,
-    /// Take the gaits from this `gaitopt sweep` output directory instead of solving.
-    #[arg(long, value_name = "DIR")]
+    /// Take the gaits from this `gaitopt sweep` output directory instead of
+    /// solving (then no problem flags, speeds or cache).
+    #[arg(long, value_name = "DIR", help_heading = "Library")]
     pub sweep: Option<PathBuf>,
     /// Stride law, non-dimensional: `power:C:E` (D = C V^E) or `fixed:D`.
-    /// [default: power:2.5:0.6; --stride-m gives a fixed stride in metres]
-    #[arg(long, value_name = "LAW")]
+    /// [default: power:2.5:0.6]
+    #[arg(long, value_name = "LAW", help_heading = "Library")]
     pub stride_law: Option<String>,
+    /// A fixed stride in metres for every speed (needs a robot; instead of
+    /// --stride-law).
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "M",
+        help_heading = "Library"
+    )]
+    pub stride_m: Option<f64>,
     /// Cache file: used when valid for exactly this problem, else (re)built
     /// and written. [default: no cache]
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", help_heading = "Library")]
     pub cache: Option<PathBuf>,
-    /// Worker threads. [default: all cores]
-    #[arg(long)]
+    /// Worker threads, in [1, 256]. [default: all cores]
+    #[arg(long, help_heading = "Library")]
     pub threads: Option<usize>,
     /// Print only the table, errors and warnings.
-    #[arg(long, short)]
+    #[arg(long, short, help_heading = "Library")]
     pub quiet: bool,
 }
 
@@ -112,6 +125,18 @@ pub fn parse_stride_law(s: &str) -> Result<StrideLaw, String> {
     Ok(law)
 }
 
+/// A stride law for reading: `D = 2.5 V^0.6`, `D = 1.3` (not
+/// 1.2999999999999998, as an SI stride converts).
+fn law_text(law: StrideLaw) -> String {
+    match law {
+        StrideLaw::Fixed(d) => format!("D = {}", short(d)),
+        StrideLaw::Power {
+            coefficient,
+            exponent,
+        } => format!("D = {} V^{}", short(coefficient), short(exponent)),
+    }
+}
+
 /// The library table: speed (m/s with a robot, and V), gait class, stride
 /// (m and D), period (s and T), cost of transport.
 pub fn table(lib: &Library, robot: Option<&Robot>) -> String {
@@ -123,10 +148,10 @@ pub fn table(lib: &Library, robot: Option<&Robot>) -> String {
         lib.model,
         lib.cost_model,
         lib.len(),
-        lib.speed_range().0,
-        lib.speed_range().1,
+        short(lib.speed_range().0),
+        short(lib.speed_range().1),
         lib.stride_law
-            .map(|l| format!(", stride law {l}"))
+            .map(|l| format!(", stride law {}", law_text(l)))
             .unwrap_or_default()
     );
     match robot {
@@ -134,7 +159,9 @@ pub fn table(lib: &Library, robot: Option<&Robot>) -> String {
             let _ = writeln!(
                 o,
                 "robot: l = {} m, m = {} kg, g = {} m/s²",
-                r.leg_length_m, r.body_mass_kg, r.gravity_mps2
+                short(r.leg_length_m),
+                short(r.body_mass_kg),
+                short(r.gravity_mps2)
             );
             let _ = writeln!(
                 o,
@@ -207,99 +234,125 @@ fn exit_of(e: &LibraryError) -> i32 {
     }
 }
 
+/// A bad flag of `library build`: its message (exit 2).
+type Bad = String;
+
 fn build(a: BuildArgs) -> i32 {
-    macro_rules! bad {
-        ($($t:tt)*) => {{
-            errln!("error: {}", format!($($t)*));
+    let checked = check_build(&a);
+    let (robot, law) = match checked {
+        Ok(c) => c,
+        Err(e) => {
+            errln!("error: {e}");
             return EXIT_BAD_INPUT;
-        }};
-    }
-    if a.problem.speed.is_some() || a.robot.speed_mps.is_some() {
-        bad!("`--speed`/`--speed-mps` give one speed; a library takes `--speeds-mps FROM:TO:N` or `--speeds FROM:TO:N`");
-    }
-    if a.problem.stride.is_some() {
-        bad!("`--stride` gives one stride; a library takes `--stride-law fixed:D` or `power:C:E`");
-    }
-    if let Some(t) = a.threads.filter(|t| !(1..=256).contains(t)) {
-        bad!("invalid `threads` = {t}: must be an integer in [1, 256]");
-    }
-    let robot = match a.robot.robot() {
-        Ok(r) => r,
-        Err(e) => bad!("{e}"),
+        }
     };
-    let law = match (&a.stride_law, a.robot.stride_m) {
-        (Some(_), Some(_)) => {
-            bad!("`--stride-law` and `--stride-m` both given: give the stride once")
-        }
-        (Some(s), None) => match parse_stride_law(s) {
-            Ok(l) => Some(l),
-            Err(e) => bad!("{e}"),
-        },
-        (None, Some(d)) => {
-            // robot() has checked that a robot is given with --stride-m
-            let r = robot.expect("robot with --stride-m");
-            if !(d.is_finite() && d > 0.0) {
-                bad!("invalid `stride_m` = {d}: must be a finite number > 0");
-            }
-            Some(StrideLaw::Fixed(r.length_to_nondim(d)))
-        }
-        (None, None) => None,
-    };
-    if let Some(dir) = &a.sweep {
-        if a.speeds.is_some() || a.speeds_mps.is_some() {
-            bad!("`--sweep` takes its speeds from the sweep; drop `--speeds`/`--speeds-mps`");
-        }
-        if a.cache.is_some() {
-            bad!("`--cache` caches built libraries; a sweep directory is read as is");
-        }
-        return match Library::from_sweep_dir_with_law(dir, law) {
-            Ok(lib) => {
-                out!("{}", table(&lib, robot.as_ref()));
-                0
-            }
+    // `--units nondim` prints the non-dimensional table even with a robot
+    let shown = robot.filter(|r| a.robot.si_summary(Some(r)));
+    let result = match &a.sweep {
+        Some(dir) => Library::from_sweep_dir_with_law(dir, law),
+        None => match solve_library(&a, robot.as_ref(), law) {
+            Ok(r) => r,
             Err(e) => {
                 errln!("error: {e}");
-                exit_of(&e)
+                return EXIT_BAD_INPUT;
             }
-        };
-    }
-    let spec = match a.problem.to_spec_with_warnings() {
-        Ok((s, w)) => {
-            for w in w {
-                errln!("warning: {w}");
-            }
-            s
-        }
-        Err(e) => bad!("{e}"),
-    };
-    let speeds = match (&a.speeds, &a.speeds_mps) {
-        (Some(_), Some(_)) => {
-            bad!("`--speeds` and `--speeds-mps` both given: give the speeds once")
-        }
-        (None, None) => {
-            bad!("no speeds: give `--speeds-mps FROM:TO:N` (with a robot) or `--speeds FROM:TO:N`")
-        }
-        (Some(s), None) => match gaitopt_sweep::grid::parse_values("speeds", s) {
-            Ok(v) => v,
-            Err(e) => bad!("{e}"),
         },
+    };
+    match result {
+        Ok(lib) => {
+            out!("{}", table(&lib, shown.as_ref()));
+            0
+        }
+        Err(e) => {
+            errln!("error: {e}");
+            exit_of(&e)
+        }
+    }
+}
+
+/// The flags that do not depend on the source: threads, the robot and the
+/// stride law; with `--sweep`, that nothing asks for a solve.
+fn check_build(a: &BuildArgs) -> Result<(Option<Robot>, Option<StrideLaw>), Bad> {
+    if let Some(t) = a.threads.filter(|t| !(1..=256).contains(t)) {
+        return Err(format!(
+            "invalid `threads` = {t}: must be an integer in [1, 256]"
+        ));
+    }
+    let robot = a.robot.robot().map_err(|e| e.to_string())?;
+    let law = match (&a.stride_law, a.stride_m) {
+        (Some(_), Some(_)) => {
+            return Err("`--stride-law` and `--stride-m` both given: give the stride once".into())
+        }
+        (Some(s), None) => Some(parse_stride_law(s)?),
+        (None, Some(d)) => Some(StrideLaw::Fixed(
+            stride_to_nondim("stride_m", d, robot.as_ref()).map_err(|e| e.to_string())?,
+        )),
+        (None, None) => None,
+    };
+    if a.sweep.is_some() {
+        if a.speeds.is_some() || a.speeds_mps.is_some() {
+            return Err(
+                "`--sweep` takes its speeds from the sweep; drop `--speeds`/`--speeds-mps`".into(),
+            );
+        }
+        if a.cache.is_some() {
+            return Err("`--cache` caches built libraries; a sweep directory is read as is".into());
+        }
+        let given = a.problem.given().map_err(|e| e.to_string())?;
+        if !given.is_empty() {
+            return Err(format!(
+                "`--sweep` reads the sweep's gaits as they were solved: drop the problem flags ({})",
+                given.join(", ")
+            ));
+        }
+    }
+    Ok((robot, law))
+}
+
+/// The speeds of `--speeds` or `--speeds-mps`, non-dimensional.
+fn speeds_of(a: &BuildArgs, robot: Option<&Robot>) -> Result<Vec<f64>, Bad> {
+    match (&a.speeds, &a.speeds_mps) {
+        (Some(_), Some(_)) => {
+            Err("`--speeds` and `--speeds-mps` both given: give the speeds once".into())
+        }
+        (None, None) => Err(
+            "no speeds: give `--speeds-mps FROM:TO:N` (with a robot) or `--speeds FROM:TO:N`"
+                .into(),
+        ),
+        (Some(s), None) => {
+            gaitopt_sweep::grid::parse_values("speeds", s).map_err(|e| e.to_string())
+        }
         (None, Some(s)) => {
             let Some(r) = robot else {
-                bad!("`--speeds-mps` needs a robot: a speed in m/s becomes the model's V = v/√(g l) only for a leg length l; give --leg-length-m and --body-mass-kg");
+                return Err("`--speeds-mps` needs a robot: a speed in m/s becomes the model's V = v/√(g l) only for a leg length l; give --leg-length-m and --body-mass-kg".into());
             };
-            match gaitopt_sweep::grid::parse_values("speeds_mps", s) {
-                Ok(v) => v.into_iter().map(|x| r.speed_to_nondim(x)).collect(),
-                Err(e) => bad!("{e}"),
-            }
+            let v =
+                gaitopt_sweep::grid::parse_values("speeds_mps", s).map_err(|e| e.to_string())?;
+            Ok(v.into_iter().map(|x| r.speed_to_nondim(x)).collect())
         }
-    };
+    }
+}
+
+/// Solve the library (or load it from `--cache`): the outer error is a bad
+/// flag, the inner one the build's.
+fn solve_library(
+    a: &BuildArgs,
+    robot: Option<&Robot>,
+    law: Option<StrideLaw>,
+) -> Result<Result<Library, LibraryError>, Bad> {
+    let (spec, warnings) = a
+        .problem
+        .to_spec_with_warnings()
+        .map_err(|e| e.to_string())?;
+    for w in warnings {
+        errln!("warning: {w}");
+    }
+    let speeds = speeds_of(a, robot)?;
     let law = law.unwrap_or(StrideLaw::Power {
         coefficient: 2.5,
         exponent: 0.6,
     });
-    if let Err(e) = Library::specs(&spec, &speeds, law) {
-        bad!("{e}");
-    }
+    Library::specs(&spec, &speeds, law).map_err(|e| e.to_string())?;
     let bar = if a.quiet {
         ProgressBar::hidden()
     } else {
@@ -333,16 +386,7 @@ fn build(a: BuildArgs) -> i32 {
         None => Library::build(&spec, &speeds, law, &opts, &progress),
     };
     bar.finish_and_clear();
-    match result {
-        Ok(lib) => {
-            out!("{}", table(&lib, robot.as_ref()));
-            0
-        }
-        Err(e) => {
-            errln!("error: {e}");
-            exit_of(&e)
-        }
-    }
+    Ok(result)
 }
 
 fn show(a: ShowArgs) -> i32 {

@@ -7,10 +7,13 @@ use gaitopt::model::ModelKind;
 use gaitopt::spec::{ProblemSpec, SpecError, SpecPatch};
 use std::path::PathBuf;
 
-/// Problem flags shared by every command that poses a problem. Each overrides
-/// the same field of `--config`.
+/// Problem flags shared by every command that poses a problem: `solve` and
+/// `sweep` take them with the speed and stride ([`ProblemArgs`]), `library
+/// build` without (a library sets each gait's speed and stride itself).
+/// Each overrides the same field of `--config`.
 #[derive(Debug, Args, Clone, Default)]
-pub struct ProblemArgs {
+#[command(next_help_heading = "Problem")]
+pub struct SpecArgs {
     /// TOML problem spec (e.g. config/cases/fig04a_walk.toml). Flags override its fields.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
@@ -67,27 +70,15 @@ pub struct ProblemArgs {
     /// Impose left–right symmetry (stance 2 = stance 1 shifted by D/2).
     #[arg(long)]
     pub symmetric: bool,
-    /// Average speed V in √(g·l), in (0, 10]. [default: 0.39 without --config]
-    #[arg(long, allow_hyphen_values = true)]
-    pub speed: Option<f64>,
-    /// Stride length D in leg lengths, in (0, 10]; or `free`: D is optimised
-    /// at the given speed (in [--stride-min, --stride-max]) and the cost of
-    /// transport (cost / D) is minimised. [default: 1.36 without --config]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length")]
-    pub stride: Option<String>,
-    /// Lower bound of a free stride length (--stride free), leg lengths. [default: 0.2]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length-min")]
-    pub stride_min: Option<f64>,
-    /// Upper bound of a free stride length (--stride free), leg lengths. [default: 4]
-    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length-max")]
-    pub stride_max: Option<f64>,
     /// Maximum leg force F_max in body weights, in (0, 100]. [default: 3]
     #[arg(long, allow_hyphen_values = true, visible_alias = "max-leg-force")]
     pub fmax: Option<f64>,
     /// Maximum leg length l_max in leg lengths, in [0.5, 1]. [default: 1]
     #[arg(long, allow_hyphen_values = true, visible_alias = "max-leg-length")]
     pub lmax: Option<f64>,
-    /// Gait structure: auto, or a primary structure such as "s1 d s2 d". [default: auto]
+    /// Gait structure: auto (the config's auto_structures, else s1 f s2 f,
+    /// s1 d s2 d and f s1 d s2), or a primary structure such as "s1 d s2 d".
+    /// [default: auto]
     #[arg(long)]
     pub structure: Option<String>,
     /// Collocation intervals per single-stance phase, in [4, 2000]. [default: 240]
@@ -96,7 +87,8 @@ pub struct ProblemArgs {
     /// Collocation intervals per double-stance phase. [default: max(4, intervals/4)]
     #[arg(long)]
     pub double_intervals: Option<usize>,
-    /// Starts per structure, in [1, 256]. [default: 3]
+    /// Cold starts per structure, in [1, 256]; the cross-structure polish
+    /// may add starts of its own. [default: 3]
     #[arg(long)]
     pub starts: Option<usize>,
     /// Seed for the perturbed starts beyond the first three. [default: 0]
@@ -122,6 +114,38 @@ pub struct ProblemArgs {
     pub time_limit: Option<f64>,
 }
 
+/// The speed and stride of one gait (non-dimensional).
+#[derive(Debug, Args, Clone, Default)]
+#[command(next_help_heading = "Speed and stride")]
+pub struct PointArgs {
+    /// Average speed V in √(g·l), in (0, 10]. [default: 0.39 without --config]
+    #[arg(long, allow_hyphen_values = true)]
+    pub speed: Option<f64>,
+    /// Stride length D in leg lengths, in (0, 10]; or `free`: D is optimised
+    /// at the given speed (in [--stride-min, --stride-max]) and the cost of
+    /// transport (cost / D) is minimised. [default: 1.36 without --config]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length")]
+    pub stride: Option<String>,
+    /// Lower bound of a free stride length (--stride free), leg lengths. [default: 0.2]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length-min")]
+    pub stride_min: Option<f64>,
+    /// Upper bound of a free stride length (--stride free), leg lengths. [default: 4]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "stride-length-max")]
+    pub stride_max: Option<f64>,
+}
+
+/// The problem flags of a command that solves at one speed and stride:
+/// the spec and the point.
+#[derive(Debug, Args, Clone, Default)]
+pub struct ProblemArgs {
+    /// Model, cost, constraints and solver settings.
+    #[command(flatten)]
+    pub spec: SpecArgs,
+    /// Speed and stride.
+    #[command(flatten)]
+    pub point: PointArgs,
+}
+
 fn bad(field: &'static str, value: &str, allowed: &str) -> SpecError {
     SpecError::Invalid {
         field,
@@ -144,13 +168,37 @@ impl ProblemArgs {
     /// flags leave its problem unchanged: solver settings
     /// ([`gaitopt::spec::SolverSettings`]) may change, anything else drops it.
     pub fn to_spec_with_warnings(&self) -> Result<(ProblemSpec, Vec<String>), SpecError> {
+        self.spec.spec_with(Some(&self.point))
+    }
+}
+
+impl SpecArgs {
+    /// As [`ProblemArgs::to_spec_with_warnings`], with the speed and stride
+    /// of `--config` (or of the default case): for a caller that sets them
+    /// itself.
+    pub fn to_spec_with_warnings(&self) -> Result<(ProblemSpec, Vec<String>), SpecError> {
+        self.spec_with(None)
+    }
+
+    /// The spec fields the given flags set, and `config` if `--config` is
+    /// given: for a caller that solves nothing and must refuse them.
+    pub fn given(&self) -> Result<Vec<&'static str>, SpecError> {
+        let mut v: Vec<&'static str> = self.config.iter().map(|_| "config").collect();
+        v.extend(self.patch(None)?.fields());
+        Ok(v)
+    }
+
+    fn spec_with(
+        &self,
+        point: Option<&PointArgs>,
+    ) -> Result<(ProblemSpec, Vec<String>), SpecError> {
         let base = match &self.config {
             Some(p) => ProblemSpec::from_toml_file(p)?,
             None => ProblemSpec::default_case(),
         };
         let mut warnings = Vec::new();
         let kept = self.drop_parts_of_another_leg(&base, &mut warnings);
-        let patch = self.patch()?;
+        let patch = self.patch(point)?;
         let mut s = patch.apply(&kept)?;
         s.validate()?;
         if s.meta.is_some() && !s.same_problem(&base) {
@@ -191,7 +239,7 @@ impl ProblemArgs {
     }
 
     /// Every given flag, as the spec field it sets.
-    fn patch(&self) -> Result<SpecPatch, SpecError> {
+    fn patch(&self, point: Option<&PointArgs>) -> Result<SpecPatch, SpecError> {
         let mut p = SpecPatch::new();
         macro_rules! set {
             ($field:literal, $flag:expr) => {
@@ -230,23 +278,9 @@ impl ProblemArgs {
         if self.symmetric {
             p.set("symmetric", true)?;
         }
-        set!("speed", self.speed);
-        if let Some(d) = &self.stride {
-            if d.trim() == "free" {
-                p.set("stride_length", "free")?;
-            } else {
-                let v = d.trim().parse::<f64>().map_err(|_| {
-                    bad(
-                        "stride_length",
-                        d,
-                        "must be a number in (0, 10] (leg lengths) or `free`",
-                    )
-                })?;
-                p.set("stride_length", v)?;
-            }
+        if let Some(pt) = point {
+            pt.patch(&mut p)?;
         }
-        set!("stride_length_min", self.stride_min);
-        set!("stride_length_max", self.stride_max);
         set!("max_leg_force", self.fmax);
         set!("max_leg_length", self.lmax);
         set!("structure", self.structure.as_deref());
@@ -270,6 +304,36 @@ impl ProblemArgs {
         set!("max_iterations", self.max_iter.map(integer));
         set!("time_limit_s", self.time_limit);
         Ok(p)
+    }
+}
+
+impl PointArgs {
+    /// Set the given speed and stride flags in `p`.
+    fn patch(&self, p: &mut SpecPatch) -> Result<(), SpecError> {
+        if let Some(v) = self.speed {
+            p.set("speed", v)?;
+        }
+        if let Some(d) = &self.stride {
+            if d.trim() == "free" {
+                p.set("stride_length", "free")?;
+            } else {
+                let v = d.trim().parse::<f64>().map_err(|_| {
+                    bad(
+                        "stride_length",
+                        d,
+                        "must be a number in (0, 10] (leg lengths) or `free`",
+                    )
+                })?;
+                p.set("stride_length", v)?;
+            }
+        }
+        if let Some(v) = self.stride_min {
+            p.set("stride_length_min", v)?;
+        }
+        if let Some(v) = self.stride_max {
+            p.set("stride_length_max", v)?;
+        }
+        Ok(())
     }
 }
 

@@ -22,19 +22,21 @@ pub struct ReproduceArgs {
     /// Reproduce every preset.
     #[arg(long)]
     pub all: bool,
-    /// Output directory: one JSON and one SVG per case, and summary.md.
+    /// Output directory: a JSON, an SVG and an HTML viewer page per case,
+    /// summary.md and the index.html gallery.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Directory of the presets. [default: config/cases]
+    /// Directory of the presets. [default: config/cases, else the source
+    /// tree's config/cases]
     #[arg(long, value_name = "DIR")]
     pub cases: Option<PathBuf>,
     /// Override every preset's intervals per single stance.
     #[arg(long)]
     pub intervals: Option<usize>,
-    /// Override every preset's starts per structure.
+    /// Override every preset's cold starts per structure.
     #[arg(long)]
     pub starts: Option<usize>,
-    /// Print nothing but errors and the summary path.
+    /// Print nothing but errors and the paths of summary.md and index.html.
     #[arg(long, short)]
     pub quiet: bool,
 }

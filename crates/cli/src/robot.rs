@@ -1,12 +1,13 @@
-//! `gaitopt solve` robot flags (issue 9): the robot's leg length, mass and
-//! gravity, SI speed and stride, and the units of the printed summary.
+//! Robot flags of `gaitopt solve` and `gaitopt library build`: the robot's
+//! leg length, mass and gravity, the units of what is printed, and (for
+//! `solve`) the speed and stride in SI.
 
-use super::ProblemArgs;
+use super::problem::PointArgs;
 use clap::{Args, ValueEnum};
 use gaitopt::spec::ProblemSpec;
 use gaitopt_sweep::reference::units::{Robot, DEFAULT_GRAVITY_MPS2};
 
-/// Units of the printed summary.
+/// Units of what is printed (the `solve` summary, the `library` table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Units {
     /// SI for the robot given (needs --leg-length-m and --body-mass-kg).
@@ -15,23 +16,32 @@ pub enum Units {
     Nondim,
 }
 
-/// The robot flags, flattened into `solve` (and `library build`).
+/// The robot flags, flattened into `solve` and `library build`.
 #[derive(Debug, Args, Clone, Default)]
+#[command(next_help_heading = "Robot (SI units)")]
 pub struct RobotArgs {
-    /// Robot leg length l, metres (with --body-mass-kg: SI outputs and SI inputs).
+    /// Robot leg length l, metres. With --body-mass-kg it makes a robot:
+    /// values are printed in SI (see --units) and the SI flags are accepted.
     #[arg(long, allow_hyphen_values = true, value_name = "M")]
     pub leg_length_m: Option<f64>,
-    /// Robot body mass m, kilograms.
+    /// Robot body mass m, kilograms (with --leg-length-m).
     #[arg(long, allow_hyphen_values = true, value_name = "KG")]
     pub body_mass_kg: Option<f64>,
     /// Gravity g, m/s² (only with a robot). [default: 9.81]
     #[arg(long, allow_hyphen_values = true, value_name = "MPS2")]
     pub gravity_mps2: Option<f64>,
-    /// Units of the printed summary: si (needs a robot) or nondim. JSON and
-    /// CSV carry non-dimensional values always and, with a robot, SI copies
-    /// in a `units` block. [default: si with a robot, else nondim]
+    /// Units of what is printed: si (needs a robot) or nondim. Files keep
+    /// non-dimensional values whatever this says. [default: si with a
+    /// robot, else nondim]
     #[arg(long, value_enum)]
     pub units: Option<Units>,
+}
+
+/// The speed and stride in SI, flattened into `solve` (a library takes its
+/// speeds and stride law instead).
+#[derive(Debug, Args, Clone, Default)]
+#[command(next_help_heading = "Robot (SI units)")]
+pub struct SiPointArgs {
     /// Speed in m/s (needs a robot; instead of the non-dimensional --speed).
     #[arg(long, allow_hyphen_values = true, value_name = "M/S")]
     pub speed_mps: Option<f64>,
@@ -118,53 +128,80 @@ impl RobotArgs {
                         why: "SI values are the model's scaled by the robot's l, m and g",
                     });
                 }
-                if self.speed_mps.is_some() {
-                    return Err(RobotArgsError::NeedsRobot {
-                        flag: "speed-mps",
-                        why: "a speed in m/s becomes the model's V = v/√(g l) only for a leg length l",
-                    });
-                }
-                if self.stride_m.is_some() {
-                    return Err(RobotArgsError::NeedsRobot {
-                        flag: "stride-m",
-                        why: "a stride in metres becomes the model's D = stride/l only for a leg length l",
-                    });
-                }
                 Ok(None)
             }
         }
     }
 
-    /// Whether the summary is printed in SI.
+    /// Whether what is printed is in SI.
     pub fn si_summary(&self, robot: Option<&Robot>) -> bool {
         robot.is_some() && self.units != Some(Units::Nondim)
     }
+}
 
-    /// Check the flags against the problem flags and convert the SI speed
-    /// and stride into `spec` (validated again). Returns the robot, if any.
+/// Why `--speed-mps` needs a robot.
+const SPEED_NEEDS_ROBOT: &str =
+    "a speed in m/s becomes the model's V = v/√(g l) only for a leg length l";
+/// Why `--stride-m` needs a robot.
+const STRIDE_NEEDS_ROBOT: &str =
+    "a stride in metres becomes the model's D = stride/l only for a leg length l";
+
+/// A stride in metres as the model's D for `robot`: `field` names the flag
+/// in the error (exit 2) when there is no robot or the value is not a
+/// finite number > 0.
+pub fn stride_to_nondim(
+    field: &'static str,
+    stride_m: f64,
+    robot: Option<&Robot>,
+) -> Result<f64, RobotArgsError> {
+    let Some(r) = robot else {
+        return Err(RobotArgsError::NeedsRobot {
+            flag: "stride-m",
+            why: STRIDE_NEEDS_ROBOT,
+        });
+    };
+    if !(stride_m.is_finite() && stride_m > 0.0) {
+        return Err(RobotArgsError::Value {
+            field,
+            value: stride_m,
+        });
+    }
+    Ok(r.length_to_nondim(stride_m))
+}
+
+impl SiPointArgs {
+    /// Check the SI flags against the robot and the non-dimensional flags,
+    /// convert them into `spec` and validate it again. Returns the robot
+    /// of `robot_args`, if any.
     pub fn apply(
         &self,
-        problem: &ProblemArgs,
+        robot_args: &RobotArgs,
+        point: &PointArgs,
         spec: &mut ProblemSpec,
     ) -> Result<Option<Robot>, RobotArgsError> {
-        if problem.speed.is_some() && self.speed_mps.is_some() {
+        if point.speed.is_some() && self.speed_mps.is_some() {
             return Err(RobotArgsError::Both {
                 nondim: "speed",
                 si: "speed-mps",
                 what: "speed",
             });
         }
-        if problem.stride.is_some() && self.stride_m.is_some() {
+        if point.stride.is_some() && self.stride_m.is_some() {
             return Err(RobotArgsError::Both {
                 nondim: "stride",
                 si: "stride-m",
                 what: "stride length",
             });
         }
-        let robot = self.robot()?;
-        let Some(r) = robot else { return Ok(None) };
+        let robot = robot_args.robot()?;
         let before = spec.clone();
         if let Some(v) = self.speed_mps {
+            let Some(r) = robot else {
+                return Err(RobotArgsError::NeedsRobot {
+                    flag: "speed-mps",
+                    why: SPEED_NEEDS_ROBOT,
+                });
+            };
             if !(v.is_finite() && v > 0.0) {
                 return Err(RobotArgsError::Value {
                     field: "speed_mps",
@@ -174,18 +211,16 @@ impl RobotArgs {
             spec.speed = r.speed_to_nondim(v);
         }
         if let Some(d) = self.stride_m {
-            if !(d.is_finite() && d > 0.0) {
-                return Err(RobotArgsError::Value {
-                    field: "stride_m",
-                    value: d,
-                });
-            }
-            spec.stride = gaitopt::spec::Stride::Fixed(r.length_to_nondim(d));
+            let d = stride_to_nondim("stride_m", d, robot.as_ref())?;
+            spec.stride = gaitopt::spec::Stride::Fixed(d);
+        }
+        if robot.is_none() {
+            return Ok(None);
         }
         spec.validate()?;
         if spec.meta.is_some() && !spec.same_problem(&before) {
             spec.meta = None;
         }
-        Ok(Some(r))
+        Ok(robot)
     }
 }

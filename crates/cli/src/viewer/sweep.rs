@@ -180,6 +180,7 @@ fn expected_points(st: &SweepTable) -> Vec<(String, Vec<f64>)> {
 /// or a corrupt `points.csv` is an error naming the file; missing points
 /// and missing or bad gait files are shown in the page (and returned as
 /// warnings).
+#[allow(clippy::too_many_lines)] // 205 lines: the map data in one pass, still to be split
 pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewError> {
     let st = SweepTable::load(dir).map_err(|e| plot_err(dir, e))?;
     let man = &st.manifest;

@@ -5,7 +5,6 @@ use clap::{Args, Subcommand};
 use gaitopt::gait::structure::Structure;
 use gaitopt::search::SearchOptions;
 use gaitopt_sweep::grid::{self, Grid};
-use gaitopt_sweep::order::Shard;
 use gaitopt_sweep::plot::{self as sweep_plot, PlotError};
 use gaitopt_sweep::{self as sweep, merge, Plan, SweepError};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -22,11 +21,15 @@ pub const EXIT_INTERRUPTED: i32 = 130;
 /// Interval of the progress lines printed when stderr is not a terminal.
 pub const PROGRESS_LINE_INTERVAL: Duration = Duration::from_secs(30);
 
+mod shard;
+use shard::shard_from;
+pub use shard::SHARD_COUNT_ENV;
+
 /// `gaitopt sweep`: a grid of optimisations over numeric spec fields.
 #[derive(Debug, Args)]
 #[command(args_conflicts_with_subcommands = true, allow_negative_numbers = true)]
 pub struct SweepArgs {
-    /// `merge`, or nothing to run a sweep.
+    /// `merge`, `plot`, or nothing to run a sweep.
     #[command(subcommand)]
     pub command: Option<SweepCommand>,
     /// The sweep to run.
@@ -76,46 +79,47 @@ pub struct SweepRunArgs {
     /// The base spec (flags as for `solve`; `--config` may hold a `[sweep]` table).
     #[command(flatten)]
     pub problem: ProblemArgs,
-    /// Output directory: points.csv, points.parquet, gaits/, sweep.json, journal.jsonl.
-    #[arg(long, value_name = "DIR")]
+    /// Output directory: points.csv, points.parquet, gaits/, sweep.json,
+    /// journal.jsonl and plots/.
+    #[arg(long, value_name = "DIR", help_heading = "Sweep")]
     pub out: Option<PathBuf>,
     /// A grid axis FIELD=SPEC over a numeric spec field: a:b:n (linear, ends
     /// included), log:a:b:n, or [x1,x2,...]. Repeat for more axes (the first
     /// is the slowest). Replaces the config's [sweep.grid].
-    #[arg(long, value_name = "FIELD=SPEC")]
+    #[arg(long, value_name = "FIELD=SPEC", help_heading = "Sweep")]
     pub grid: Vec<String>,
     /// Structures at each point: auto (the base spec's: the three of auto, or
     /// its --structure), all (the six primary ones), or a comma-separated list. [default: auto]
-    #[arg(long)]
+    #[arg(long, help_heading = "Sweep")]
     pub structures: Option<String>,
     /// This process's shard I/N (0-based): a contiguous block of the
     /// traversal order. [default: SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT,
     /// or JOB_COMPLETION_INDEX/GAITOPT_SHARD_COUNT (Kubernetes Indexed Job),
     /// else 0/1; a flag that contradicts them wins, with a warning]
-    #[arg(long, value_name = "I/N")]
+    #[arg(long, value_name = "I/N", help_heading = "Sweep")]
     pub shard: Option<String>,
     /// Continue the sweep in --out, skipping journaled points.
-    #[arg(long)]
+    #[arg(long, help_heading = "Sweep")]
     pub resume: bool,
     /// No continuation: every point from cold starts only (default: warm
     /// starts from the previous point, with cold safety nets).
-    #[arg(long)]
+    #[arg(long, help_heading = "Sweep")]
     pub cold: bool,
     /// Points per continuation block, ≥ 1: each block's first point starts
     /// cold and the rest warm from their predecessor. Blocks are the unit of
     /// parallel work and of shards (a shard takes whole blocks, so a sharded
     /// sweep equals a single-process one). [default: 20]
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", help_heading = "Sweep")]
     pub block: Option<usize>,
     /// Worker threads, in [1, 256]. [default: all cores]
-    #[arg(long)]
+    #[arg(long, help_heading = "Sweep")]
     pub threads: Option<usize>,
-    /// Print nothing but errors.
-    #[arg(long, short)]
+    /// Print nothing but errors and warnings.
+    #[arg(long, short, help_heading = "Sweep")]
     pub quiet: bool,
     /// Check the sweep (base spec, grid, every point's spec, structures,
     /// shard) and print its size, without solving or writing anything.
-    #[arg(long)]
+    #[arg(long, help_heading = "Sweep")]
     pub dry_run: bool,
 }
 
@@ -134,7 +138,7 @@ type SweepTable = (Vec<grid::Axis>, Option<String>);
 fn split_config(
     problem: &ProblemArgs,
 ) -> Result<(ProblemArgs, SweepTable, Option<PathBuf>), SweepError> {
-    let Some(path) = &problem.config else {
+    let Some(path) = &problem.spec.config else {
         return Ok((problem.clone(), (Vec::new(), None), None));
     };
     let Ok(text) = std::fs::read_to_string(path) else {
@@ -183,7 +187,7 @@ fn split_config(
     let body = toml::to_string(&table).map_err(|e| gerr("config", e.to_string()))?;
     std::fs::write(&tmp, body).map_err(|e| gerr("config", format!("temporary file: {e}")))?;
     let mut p = problem.clone();
-    p.config = Some(tmp.clone());
+    p.spec.config = Some(tmp.clone());
     Ok((p, (axes, structures), Some(tmp)))
 }
 
@@ -205,107 +209,6 @@ fn structures(
     }
 }
 
-/// Environment variable giving the shard count of a Kubernetes Indexed Job
-/// (set it to the Job's `completions`); the index is Kubernetes'
-/// `JOB_COMPLETION_INDEX`.
-pub const SHARD_COUNT_ENV: &str = "GAITOPT_SHARD_COUNT";
-
-/// The shard an array engine's environment asks for: Slurm's
-/// `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT` (minus
-/// `SLURM_ARRAY_TASK_MIN`, for 1-based arrays), or Kubernetes'
-/// `JOB_COMPLETION_INDEX` with [`SHARD_COUNT_ENV`]. `None` when neither is
-/// set; an error when one is half set or the two disagree.
-fn shard_from_env(
-    env: &dyn Fn(&str) -> Option<String>,
-) -> Result<Option<(Shard, String)>, SweepError> {
-    let slurm = match (env("SLURM_ARRAY_TASK_ID"), env("SLURM_ARRAY_TASK_COUNT")) {
-        (None, None) => None,
-        (Some(i), Some(n)) => {
-            let min = env("SLURM_ARRAY_TASK_MIN")
-                .and_then(|m| m.trim().parse::<usize>().ok())
-                .unwrap_or(0);
-            let i: usize = i.trim().parse().map_err(|_| {
-                gerr(
-                    "shard",
-                    format!("SLURM_ARRAY_TASK_ID = `{i}` is not an integer"),
-                )
-            })?;
-            let sh = Shard::parse(&format!("{}/{}", i.saturating_sub(min), n.trim()))
-                .map_err(|e| gerr("shard", format!("from SLURM_ARRAY_TASK_ID/COUNT: {e}")))?;
-            Some((sh, "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT".to_string()))
-        }
-        _ => {
-            return Err(gerr(
-                "shard",
-                "SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT must be set together",
-            ))
-        }
-    };
-    let k8s = match (env("JOB_COMPLETION_INDEX"), env(SHARD_COUNT_ENV)) {
-        (None, None) => None,
-        (Some(i), Some(n)) => {
-            let sh = Shard::parse(&format!("{}/{}", i.trim(), n.trim())).map_err(|e| {
-                gerr(
-                    "shard",
-                    format!("from JOB_COMPLETION_INDEX/{SHARD_COUNT_ENV}: {e}"),
-                )
-            })?;
-            Some((sh, format!("JOB_COMPLETION_INDEX/{SHARD_COUNT_ENV}")))
-        }
-        (Some(_), None) => {
-            return Err(gerr(
-                "shard",
-                format!(
-                    "JOB_COMPLETION_INDEX is set but {SHARD_COUNT_ENV} is not: set it to the Indexed Job's completions"
-                ),
-            ))
-        }
-        (None, Some(_)) => {
-            return Err(gerr(
-                "shard",
-                format!("{SHARD_COUNT_ENV} is set but JOB_COMPLETION_INDEX is not"),
-            ))
-        }
-    };
-    match (slurm, k8s) {
-        (Some((a, wa)), Some((b, wb))) if a != b => Err(gerr(
-            "shard",
-            format!(
-                "{wa} say {}/{} but {wb} say {}/{}",
-                a.index, a.count, b.index, b.count
-            ),
-        )),
-        (Some(s), _) | (None, Some(s)) => Ok(Some(s)),
-        (None, None) => Ok(None),
-    }
-}
-
-/// The shard of this process: `--shard`, else the environment's (see
-/// [`shard_from_env`]), else the whole sweep. A flag that contradicts the
-/// environment wins, with a warning (returned) naming both.
-fn shard_from(
-    flag: Option<&str>,
-    env: &dyn Fn(&str) -> Option<String>,
-) -> Result<(Shard, Option<String>), SweepError> {
-    let from_env = shard_from_env(env);
-    let Some(s) = flag else {
-        return Ok((from_env?.map_or(Shard::WHOLE, |(s, _)| s), None));
-    };
-    let sh = Shard::parse(s)?;
-    let warning = match from_env {
-        Ok(Some((e, what))) if e != sh => Some(format!(
-            "--shard {}/{} overrides {what} ({}/{})",
-            sh.index, sh.count, e.index, e.count
-        )),
-        Err(e) => Some(format!(
-            "--shard {}/{} given; ignoring the environment: {e}",
-            sh.index, sh.count
-        )),
-        _ => None,
-    };
-    Ok((sh, warning))
-}
-
 fn process_env(name: &str) -> Option<String> {
     std::env::var(name).ok()
 }
@@ -318,7 +221,7 @@ fn plan(a: &SweepRunArgs) -> Result<Plan, SweepError> {
     }
     let base = spec.map_err(|e| {
         // name the user's file, not the temporary one
-        match (&problem.config, &a.problem.config) {
+        match (&problem.spec.config, &a.problem.spec.config) {
             (Some(t), Some(orig)) if t != orig => SweepError::Manifest(
                 e.to_string()
                     .replace(&t.display().to_string(), &orig.display().to_string()),
@@ -395,49 +298,9 @@ fn run_sweep(a: SweepRunArgs) -> i32 {
         Ok(p) => p,
         Err(e) => return fail(&e),
     };
-    // --resume continues a sweep with the continuation it was started with
-    // (an older gaitopt's defaults included), unless --block or --cold ask
-    // for other settings, which then must match
-    if let (true, None, false, Some(out)) = (a.resume, a.block, a.cold, a.out.as_ref()) {
-        if let Ok(old) = sweep::read_manifest(out) {
-            if old.continuation != plan.continuation {
-                if !a.quiet {
-                    eprintln!(
-                        "note: --resume keeps {}'s continuation settings (block {}, net every {}, predictor {}{})",
-                        out.display(),
-                        old.continuation.block,
-                        old.continuation.net_every,
-                        if old.continuation.predictor { "on" } else { "off" },
-                        if old.continuation.enabled { "" } else { "; cold" }
-                    );
-                }
-                plan.continuation = old.continuation;
-            }
-        }
-    }
+    keep_resumed_continuation(&a, &mut plan);
     if a.dry_run {
-        return match sweep::shard_points(&plan) {
-            Ok(points) => {
-                let fields: Vec<String> = plan
-                    .grid
-                    .axes
-                    .iter()
-                    .map(|ax| format!("{} ({} values)", ax.field, ax.values.len()))
-                    .collect();
-                println!(
-                    "dry run: {} points × {} structures = {} solves in shard {}/{} (grid of {} points over {})",
-                    points.len(),
-                    plan.structures.len(),
-                    points.len() * plan.structures.len(),
-                    plan.shard.index,
-                    plan.shard.count,
-                    plan.grid.len(),
-                    fields.join(", ")
-                );
-                0
-            }
-            Err(e) => fail(&e),
-        };
+        return dry_run(&plan);
     }
     let Some(out) = a.out.clone() else {
         eprintln!("error: invalid `out`: --out DIR is required");
@@ -447,72 +310,10 @@ fn run_sweep(a: SweepRunArgs) -> i32 {
         eprintln!("error: invalid `threads` = {t}: must be an integer in [1, 256]");
         return EXIT_BAD_INPUT;
     }
-    let tty = std::io::stderr().is_terminal();
-    let bar = if !a.quiet && tty {
-        ProgressBar::new(0)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} points, {per_sec}, ETA {eta} {msg}",
-        )
-        .expect("static template"),
-    );
-    // without a terminal (a batch job's log): a line every PROGRESS_LINE_INTERVAL
-    let lines = !a.quiet && !tty;
-    let progress = Mutex::new(Progress::default());
-    let on_start = |total: usize, skipped: usize| {
-        bar.set_length(total as u64);
-        bar.set_position(skipped as u64);
-        bar.reset_eta();
-        if let Ok(mut p) = progress.lock() {
-            *p = Progress {
-                total,
-                done: skipped,
-                skipped,
-                t0: Some(Instant::now()),
-                last_line: Some(Instant::now()),
-            };
-        }
-    };
-    let on_point = |r: &sweep::journal::Record| {
-        bar.inc(1);
-        if let Some(w) = r.rows.iter().find(|w| w.winner) {
-            bar.set_message(format!(
-                "last {}: {} {}",
-                r.id,
-                w.gait_class.as_deref().unwrap_or("?"),
-                w.cost.map(|c| format!("{c:.5}")).unwrap_or_default()
-            ));
-        }
-        if let Ok(mut p) = progress.lock() {
-            p.done += 1;
-            let due = p
-                .last_line
-                .is_none_or(|t| t.elapsed() >= PROGRESS_LINE_INTERVAL);
-            if lines && (due || p.done == p.total) {
-                p.last_line = Some(Instant::now());
-                eprintln!("{}", p.line());
-            }
-        }
-    };
-    // SIGINT/SIGTERM: stop launching points, cancel the running solves
-    // (their points are not journaled, so --resume redoes them); a second
-    // signal exits at once (the journal is consistent at any moment)
-    let cancel = Arc::new(AtomicBool::new(false));
-    {
-        let c = cancel.clone();
-        if let Err(e) = ctrlc::set_handler(move || {
-            if c.swap(true, Ordering::SeqCst) {
-                eprintln!("second interrupt: exiting now");
-                std::process::exit(EXIT_INTERRUPTED);
-            }
-            eprintln!("interrupt: finishing or cancelling the running points (again to exit now)");
-        }) {
-            eprintln!("warning: cannot install the SIGINT/SIGTERM handler ({e}); an interrupt kills the sweep, --resume still continues it");
-        }
-    }
+    let reporter = Reporter::new(a.quiet);
+    let on_start = |total: usize, skipped: usize| reporter.started(total, skipped);
+    let on_point = |r: &sweep::journal::Record| reporter.point(r);
+    let cancel = interrupt_flag();
     let opts = SearchOptions {
         cancel: Some(cancel.clone()),
         ..SearchOptions::default()
@@ -528,7 +329,7 @@ fn run_sweep(a: SweepRunArgs) -> i32 {
         },
         None => go(),
     };
-    bar.finish_and_clear();
+    reporter.bar.finish_and_clear();
     if cancel.load(Ordering::SeqCst) && result.is_ok() {
         let done = sweep::journal::read(&out.join(sweep::journal::JOURNAL))
             .map(|r| r.len())
@@ -543,30 +344,172 @@ fn run_sweep(a: SweepRunArgs) -> i32 {
     match result {
         Ok(s) => {
             if !a.quiet {
-                let rate = if s.wall_time_s > 0.0 {
-                    s.solved as f64 / s.wall_time_s
-                } else {
-                    0.0
-                };
-                println!(
-                    "sweep: {} points in shard {}/{} ({} already done, {} solved, {} without any converged structure) in {:.2} s, {:.3} points/s",
-                    s.shard_points,
-                    plan.shard.index,
-                    plan.shard.count,
-                    s.skipped,
-                    s.solved,
-                    s.failed,
-                    s.wall_time_s,
-                    rate
-                );
-                println!(
-                    "wrote {0}/points.csv, {0}/points.parquet, {0}/gaits/, {0}/sweep.json",
-                    out.display()
-                );
+                print_done(&s, &plan, &out);
             }
             run_plot(&out, a.quiet, true)
         }
         Err(e) => fail(&e),
+    }
+}
+
+/// `--resume` continues a sweep with the continuation it was started with
+/// (an older gaitopt's defaults included), unless `--block` or `--cold` ask
+/// for other settings, which then must match.
+fn keep_resumed_continuation(a: &SweepRunArgs, plan: &mut Plan) {
+    let (true, None, false, Some(out)) = (a.resume, a.block, a.cold, a.out.as_ref()) else {
+        return;
+    };
+    let Ok(old) = sweep::read_manifest(out) else {
+        return;
+    };
+    if old.continuation == plan.continuation {
+        return;
+    }
+    if !a.quiet {
+        eprintln!(
+            "note: --resume keeps {}'s continuation settings (block {}, net every {}, predictor {}{})",
+            out.display(),
+            old.continuation.block,
+            old.continuation.net_every,
+            if old.continuation.predictor { "on" } else { "off" },
+            if old.continuation.enabled { "" } else { "; cold" }
+        );
+    }
+    plan.continuation = old.continuation;
+}
+
+/// `--dry-run`: the sweep's size, nothing solved or written.
+fn dry_run(plan: &Plan) -> i32 {
+    match sweep::shard_points(plan) {
+        Ok(points) => {
+            let fields: Vec<String> = plan
+                .grid
+                .axes
+                .iter()
+                .map(|ax| format!("{} ({} values)", ax.field, ax.values.len()))
+                .collect();
+            println!(
+                "dry run: {} points × {} structures = {} solves in shard {}/{} (grid of {} points over {})",
+                points.len(),
+                plan.structures.len(),
+                points.len() * plan.structures.len(),
+                plan.shard.index,
+                plan.shard.count,
+                plan.grid.len(),
+                fields.join(", ")
+            );
+            0
+        }
+        Err(e) => fail(&e),
+    }
+}
+
+/// SIGINT/SIGTERM: stop launching points, cancel the running solves (their
+/// points are not journaled, so `--resume` redoes them); a second signal
+/// exits at once (the journal is consistent at any moment).
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let c = cancel.clone();
+    if let Err(e) = ctrlc::set_handler(move || {
+        if c.swap(true, Ordering::SeqCst) {
+            eprintln!("second interrupt: exiting now");
+            std::process::exit(EXIT_INTERRUPTED);
+        }
+        eprintln!("interrupt: finishing or cancelling the running points (again to exit now)");
+    }) {
+        eprintln!("warning: cannot install the SIGINT/SIGTERM handler ({e}); an interrupt kills the sweep, --resume still continues it");
+    }
+    cancel
+}
+
+/// The closing lines of a finished sweep.
+fn print_done(s: &sweep::Summary, plan: &Plan, out: &Path) {
+    let rate = if s.wall_time_s > 0.0 {
+        s.solved as f64 / s.wall_time_s
+    } else {
+        0.0
+    };
+    println!(
+        "sweep: {} points in shard {}/{} ({} already done, {} solved, {} without any converged structure) in {:.2} s, {:.3} points/s",
+        s.shard_points,
+        plan.shard.index,
+        plan.shard.count,
+        s.skipped,
+        s.solved,
+        s.failed,
+        s.wall_time_s,
+        rate
+    );
+    println!(
+        "wrote {0}/points.csv, {0}/points.parquet, {0}/gaits/, {0}/sweep.json",
+        out.display()
+    );
+}
+
+/// The progress of a running sweep: a bar on a terminal, else (unless
+/// quiet) a line every [`PROGRESS_LINE_INTERVAL`], for a batch job's log.
+struct Reporter {
+    bar: ProgressBar,
+    lines: bool,
+    progress: Mutex<Progress>,
+}
+
+impl Reporter {
+    fn new(quiet: bool) -> Self {
+        let tty = std::io::stderr().is_terminal();
+        let bar = if !quiet && tty {
+            ProgressBar::new(0)
+        } else {
+            ProgressBar::hidden()
+        };
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} points, {per_sec}, ETA {eta} {msg}",
+            )
+            .expect("static template"),
+        );
+        Reporter {
+            bar,
+            lines: !quiet && !tty,
+            progress: Mutex::new(Progress::default()),
+        }
+    }
+
+    fn started(&self, total: usize, skipped: usize) {
+        self.bar.set_length(total as u64);
+        self.bar.set_position(skipped as u64);
+        self.bar.reset_eta();
+        if let Ok(mut p) = self.progress.lock() {
+            *p = Progress {
+                total,
+                done: skipped,
+                skipped,
+                t0: Some(Instant::now()),
+                last_line: Some(Instant::now()),
+            };
+        }
+    }
+
+    fn point(&self, r: &sweep::journal::Record) {
+        self.bar.inc(1);
+        if let Some(w) = r.rows.iter().find(|w| w.winner) {
+            self.bar.set_message(format!(
+                "last {}: {} {}",
+                r.id,
+                w.gait_class.as_deref().unwrap_or("?"),
+                w.cost.map(|c| format!("{c:.5}")).unwrap_or_default()
+            ));
+        }
+        if let Ok(mut p) = self.progress.lock() {
+            p.done += 1;
+            let due = p
+                .last_line
+                .is_none_or(|t| t.elapsed() >= PROGRESS_LINE_INTERVAL);
+            if self.lines && (due || p.done == p.total) {
+                p.last_line = Some(Instant::now());
+                eprintln!("{}", p.line());
+            }
+        }
     }
 }
 
@@ -690,94 +633,5 @@ fn run_merge(m: MergeArgs) -> i32 {
             plotted
         }
         Err(e) => fail(&e),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::collections::HashMap;
-
-    fn env_of(pairs: &[(&str, &str)]) -> impl Fn(&str) -> Option<String> {
-        let m: HashMap<String, String> = pairs
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect();
-        move |k: &str| m.get(k).cloned()
-    }
-
-    fn shard(i: usize, n: usize) -> Shard {
-        Shard::new(i, n).unwrap()
-    }
-
-    #[test]
-    fn shard_defaults_from_slurm_and_kubernetes() {
-        let none = env_of(&[]);
-        assert_eq!(shard_from(None, &none).unwrap(), (Shard::WHOLE, None));
-        let slurm = env_of(&[
-            ("SLURM_ARRAY_TASK_ID", "3"),
-            ("SLURM_ARRAY_TASK_COUNT", "4"),
-        ]);
-        assert_eq!(shard_from(None, &slurm).unwrap(), (shard(3, 4), None));
-        // 1-based Slurm array --array=1-4
-        let slurm1 = env_of(&[
-            ("SLURM_ARRAY_TASK_ID", "4"),
-            ("SLURM_ARRAY_TASK_COUNT", "4"),
-            ("SLURM_ARRAY_TASK_MIN", "1"),
-        ]);
-        assert_eq!(shard_from(None, &slurm1).unwrap().0, shard(3, 4));
-        let k8s = env_of(&[("JOB_COMPLETION_INDEX", "2"), (SHARD_COUNT_ENV, "5")]);
-        assert_eq!(shard_from(None, &k8s).unwrap(), (shard(2, 5), None));
-        // both engines agreeing is fine
-        let both = env_of(&[
-            ("SLURM_ARRAY_TASK_ID", "2"),
-            ("SLURM_ARRAY_TASK_COUNT", "5"),
-            ("JOB_COMPLETION_INDEX", "2"),
-            (SHARD_COUNT_ENV, "5"),
-        ]);
-        assert_eq!(shard_from(None, &both).unwrap().0, shard(2, 5));
-    }
-
-    #[test]
-    fn contradictory_or_half_set_shard_environment_is_never_silent() {
-        let err = |pairs: &[(&str, &str)]| {
-            let e = shard_from(None, &env_of(pairs)).unwrap_err();
-            assert!(e.is_bad_input());
-            e.to_string()
-        };
-        let e = err(&[("JOB_COMPLETION_INDEX", "1")]);
-        assert!(e.contains("shard") && e.contains(SHARD_COUNT_ENV), "{e}");
-        let e = err(&[(SHARD_COUNT_ENV, "4")]);
-        assert!(e.contains("JOB_COMPLETION_INDEX"), "{e}");
-        let e = err(&[("JOB_COMPLETION_INDEX", "4"), (SHARD_COUNT_ENV, "4")]);
-        assert!(
-            e.contains("JOB_COMPLETION_INDEX") && e.contains("below N"),
-            "{e}"
-        );
-        let e = err(&[("JOB_COMPLETION_INDEX", "x"), (SHARD_COUNT_ENV, "4")]);
-        assert!(e.contains("JOB_COMPLETION_INDEX"), "{e}");
-        let e = err(&[("SLURM_ARRAY_TASK_ID", "1")]);
-        assert!(e.contains("SLURM_ARRAY_TASK_COUNT"), "{e}");
-        let e = err(&[
-            ("SLURM_ARRAY_TASK_ID", "1"),
-            ("SLURM_ARRAY_TASK_COUNT", "4"),
-            ("JOB_COMPLETION_INDEX", "2"),
-            (SHARD_COUNT_ENV, "4"),
-        ]);
-        assert!(e.contains("1/4") && e.contains("2/4"), "{e}");
-        // a flag wins over a contradicting environment, with a warning
-        let env = env_of(&[("JOB_COMPLETION_INDEX", "2"), (SHARD_COUNT_ENV, "4")]);
-        let (s, w) = shard_from(Some("1/4"), &env).unwrap();
-        assert_eq!(s, shard(1, 4));
-        let w = w.expect("a warning");
-        assert!(
-            w.contains("JOB_COMPLETION_INDEX") && w.contains("2/4"),
-            "{w}"
-        );
-        // an agreeing flag says nothing; a bad flag is an error even so
-        assert_eq!(shard_from(Some("2/4"), &env).unwrap().1, None);
-        assert!(shard_from(Some("5/4"), &env).is_err());
-        let (_, w) = shard_from(Some("0/2"), &env_of(&[("JOB_COMPLETION_INDEX", "0")])).unwrap();
-        assert!(w.unwrap().contains(SHARD_COUNT_ENV));
     }
 }
