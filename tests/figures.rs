@@ -1,5 +1,5 @@
 //! One test per figure preset of `config/cases/`, asserting the paper's claim
-//! (Srinivasan 2011, §7–§10) in numbers, plus the cross-checks of issue 3:
+//! (Srinivasan 2011, §7–§10) in numbers, plus two cross-checks:
 //! the stiff-spring limit and time reversal of g(v).
 //!
 //! Presets are solved at 120 intervals per stance (the presets use 240) to

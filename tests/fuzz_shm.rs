@@ -1,4 +1,4 @@
-//! Property-based fuzzing of the shared-memory decoder (issue 12): whatever
+//! Property-based fuzzing of the shared-memory decoder: whatever
 //! bytes a (buggy, hostile or newer) publisher leaves in a `GaitMessage`,
 //! gaitopt's read API (`len`, `samples`, `phases`, the name accessors and the
 //! code tables) never panics, never reads past the fixed capacities and

@@ -1,4 +1,4 @@
-//! Property-based fuzzing of problem-spec parsing and validation (issue 12):
+//! Property-based fuzzing of problem-spec parsing and validation:
 //! random TOML documents of spec fields (sane, extreme, mistyped and unknown
 //! values) and raw TOML-like text. Properties: nothing panics; every
 //! validation error is `SpecError::Invalid` naming a spec field; every parse

@@ -1,4 +1,4 @@
-//! The gait library and the setpoint stream (issue 9 checks, pure Rust):
+//! The gait library and the setpoint stream (pure Rust):
 //! lookups against direct solves, a blend at a midpoint against a direct
 //! solve there, a continuous stream through speed changes, and a cache that
 //! never trusts a stale or corrupt file.

@@ -1,4 +1,4 @@
-//! Issue 11, item 1: no long-tail starts. The springy telescoping biped at
+//! No long-tail starts. The springy telescoping biped at
 //! k = 16, V = 1, D = 2.4 (work cost) is the case whose `f s1 d s2` pendular
 //! start used to end at the iteration limit (3,000 iterations pinned by the
 //! filter at α = 2⁻¹⁷); its default search must now finish every start and

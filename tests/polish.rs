@@ -1,4 +1,4 @@
-//! Cross-structure polish (issue 11): after the multi-start, every other
+//! Cross-structure polish: after the multi-start, every other
 //! structure starts once from the winner's gait mapped onto its phases, so
 //! that the optimum no longer hangs on one start's path into its basin.
 //!

@@ -1,4 +1,4 @@
-//! The polish round's probe start (issue 11, `search::probe_start`): fig. 6a
+//! The polish round's probe start (`search::probe_start`): fig. 6a
 //! (telescoping legs, work cost, linear force–velocity bound, V = 0.39,
 //! D = 1.34) has two walking optima one structure boundary apart: the
 //! symmetric walk with both transitions instantaneous (also the `s1 f s2 f`

@@ -1,5 +1,5 @@
 //! A latched ROS topic (reliable, TRANSIENT_LOCAL, keep last 1) keeps only
-//! its last sample while nobody subscribes (issue 12; vendor/rustdds patch 3).
+//! its last sample while nobody subscribes (vendor/rustdds patch 3).
 //!
 //! Before the patch the rustdds writer kept every sample up to its
 //! 8192-sample resource limit: gaitopt_node grew by one GaitTrajectory per

@@ -1,4 +1,4 @@
-//! Shared-memory output (issue 5): publish/receive round trip bit for bit,
+//! Shared-memory output: publish/receive round trip bit for bit,
 //! late joiners, the too-large-payload refusal and the open errors.
 //!
 //! Every test uses its own service name (pid + test), so parallel runs don't

@@ -1,4 +1,4 @@
-//! Issue 11, item 1: the springy telescoping leg's spring-mass start and
+//! The springy telescoping leg's spring-mass start and
 //! the work cost's ε-floor that prunes walks of a springy search.
 //!
 //! - The spring-mass (SLIP) orbit the start is built from is a periodic

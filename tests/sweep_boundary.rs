@@ -1,5 +1,5 @@
 //! Walk–run maps of the springless telescoping biped under the work cost
-//! C_w (issue 8 checks), through the library API: the corners of the (V, D)
+//! C_w, through the library API: the corners of the (V, D)
 //! map, the walk→run boundary along the human stride curve D = 2.5 V^0.6
 //! (sweep vs single-point solves vs bisection vs Appendix C), and
 //! continuation vs cold starts on a small map.

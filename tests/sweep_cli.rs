@@ -1,7 +1,7 @@
 //! `gaitopt sweep` front end: an interrupted (SIGINT) sweep exits 130,
 //! journals only whole points and `--resume` completes it to the table of an
 //! uninterrupted run; the plots of a real sweep name every winning class
-//! once in the legend; the bad input of issue 8 exits 2 naming the field.
+//! once in the legend; bad input exits 2 naming the field.
 
 mod common;
 
@@ -360,7 +360,7 @@ fn one_axis_sweep_plots_cost_of_transport_per_class() {
 fn bad_input_exits_2_naming_the_field() {
     let d = common::scratch("sweep-cli-bad");
     let out = d.to_str().unwrap();
-    // issue 8's bad-input cases are in tests/sweep.rs; here the options
+    // the bad-input cases are in tests/sweep.rs; here the options
     // this file's features added
     for (args, word) in [
         // a zero continuation block, and --block with --cold (contradictory)
@@ -465,7 +465,7 @@ fn every_preset_parses_and_states_its_size() {
             p.display()
         );
     }
-    assert_eq!(n, 5, "the five presets of issue 8");
+    assert_eq!(n, 5, "the five sweep presets");
     // a dry run writes nothing and still rejects bad input
     let o = gaitopt(&["sweep", "--grid", "sped=[1]", "--dry-run"]);
     assert_eq!(o.status.code(), Some(2));

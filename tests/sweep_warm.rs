@@ -1,4 +1,4 @@
-//! Continuation (issue 8 item 3) against cold starts: on a small map both
+//! Continuation against cold starts: on a small map both
 //! reach the same winners and costs; a warm start that fails falls back to
 //! the structure's cold starts, and the row says so; the secant predictor
 //! reaches the plain warm start's optima; a structure far above the

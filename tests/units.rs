@@ -1,4 +1,4 @@
-//! Robot units through the setpoint stream (issue 9 checks, pure Rust): a
+//! Robot units through the setpoint stream (pure Rust): a
 //! 0.9 m, 30 kg robot carries its weight on average, its stride period is
 //! D/V in seconds, and a kneed robot's knee moment is the model's
 //! non-dimensional moment × m g l.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Receive optimal gaits from gaitopt over iceoryx2 shared memory (issue 5).
+"""Receive optimal gaits from gaitopt over iceoryx2 shared memory.
 
 Mirrors ``gaitopt_shm::GaitMessage`` (docs/shm.md, docs/gaitopt_shm.h) as a
 ``ctypes.Structure`` and decodes it zero-copy with numpy.

@@ -1,4 +1,4 @@
-"""Hardening of gaitopt_node (issue 12): bounded work per request, prompt
+"""Hardening of gaitopt_node: bounded work per request, prompt
 cancel and shutdown replies, a killed client's slot, honest switches, sizes,
 start-up validation, reporting. Every test runs its own node on its own
 ROS_DOMAIN_ID (see conftest.py), on loopback."""

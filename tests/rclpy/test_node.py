@@ -1,4 +1,4 @@
-"""End-to-end tests of gaitopt_node with a real rclpy client (issue 4).
+"""End-to-end tests of gaitopt_node with a real rclpy client.
 
 Every test starts its own target/release/gaitopt_node on loopback, on its own
 ROS_DOMAIN_ID, and talks to it from a fresh rclpy context."""

@@ -1,4 +1,4 @@
-"""End-to-end tests of the robot setpoint stream of gaitopt_node (issue 9):
+"""End-to-end tests of the robot setpoint stream of gaitopt_node:
 ~/setpoint, ~/cmd_vel, ~/load_library, /diagnostics, the SI knee
 JointTrajectory and the shared-memory setpoints, with a real rclpy client
 on loopback, every test on its own ROS domain.
@@ -156,8 +156,9 @@ def test_units_mean_vertical_force_and_stride_period(domain, start_node, ros_fac
     # ~/setpoint is best effort (sensor-data QoS): a sample may be lost on
     # the way, which the QoS allows, and under load a tick may be late (the
     # stream then advances by the measured dt). The check is of the stream,
-    # so it uses the first stride received whole, with at most 8 strides to
-    # find one: its largest phase gap at most 5 samples' worth, and any gap
+    # so it uses the first stride received whole, with at most 20 strides
+    # to find one (under a load of 5 on 2 cores 8 were once not enough):
+    # its largest phase gap at most 5 samples' worth, and any gap
     # over 1.5 samples inside one single stance. In single stance the force
     # is smooth (≲ 1.5 m g, slowly varying), so such a gap moves the
     # trapezoid by far less than the tolerance; around double support the
@@ -181,7 +182,7 @@ def test_units_mean_vertical_force_and_stride_period(domain, start_node, ros_fac
         return True
 
     full = None
-    for k in range(3, 11):
+    for k in range(3, 23):
         wait_for(lambda: col.boundaries >= k, 30, f"{k} stride boundaries")
         got = strides(list(col.msgs))
         full = next((s for s in got[:-1] if whole(s)), None)

@@ -1,4 +1,4 @@
-"""End-to-end tests of the iceoryx2 shared-memory output (issue 5), driving
+"""End-to-end tests of the iceoryx2 shared-memory output, driving
 the real release binaries: `gaitopt solve --publish-shm`, the Rust examples
 and tools/shm_consumer.py."""
 
@@ -175,7 +175,7 @@ def test_crash_recovery_and_no_stale_resources_across_5_kills(service, procs):
         # the consumer's connection segment is removed by the publisher's next
         # connection update (every 50 ms); kill only after it, so that every
         # cycle dies in the same state (killing earlier left 3 or 4 segments
-        # at random: the flake of issue 12)
+        # at random: a flake once seen)
         wait_for_files(idle, pub)
         pub.signal(signal.SIGKILL)
         assert pub.wait() == -signal.SIGKILL

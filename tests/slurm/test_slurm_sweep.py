@@ -1,4 +1,4 @@
-"""`gaitopt sweep` sharded over a real Slurm array job (issue 8).
+"""`gaitopt sweep` sharded over a real Slurm array job.
 
 A 3 × 4 (V, D) telescoping work-cost map at 30 intervals runs as
 `sbatch --array=0-3 --wait` of launch_scripts/slurm_sweep.sbatch (each task

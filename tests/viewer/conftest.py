@@ -1,5 +1,5 @@
 """Fixtures of the viewer's browser tests: the release binary, the four
-figure cases of issue 10 solved at 60 intervals and turned into pages by
+figure cases solved at 60 intervals and turned into pages by
 `gaitopt view`, and Debian's chromium driven by Playwright."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-//! The self-contained HTML gait viewer (issue 10): one page per gait, with
+//! The self-contained HTML gait viewer: one page per gait, with
 //! the gait JSON inlined, the animation and linked plots drawn by plain JS
 //! (`crates/cli/assets/viewer.{html,js,css}`, embedded at compile time), and a gallery
 //! page of the figure cases (`crates/cli/assets/gallery.{html,js}`), and the map of a

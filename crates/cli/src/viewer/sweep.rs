@@ -1,4 +1,4 @@
-//! The HTML map of a sweep directory (issue 8, item 7): one self-contained
+//! The HTML map of a sweep directory: one self-contained
 //! page (`crates/cli/assets/sweep.{html,js}`, data inlined) with the phase diagram over
 //! the sweep's first two varied axes (or the cost-of-transport curves of a
 //! one-axis sweep), and one gait-viewer page per point with a gait file,

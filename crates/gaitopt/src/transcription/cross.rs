@@ -1,4 +1,4 @@
-//! Cross-structure starts (issue 11): the starting vector of one structure
+//! Cross-structure starts: the starting vector of one structure
 //! built from a converged solution of *another* structure of the same spec,
 //! for the search's polish step.
 //!

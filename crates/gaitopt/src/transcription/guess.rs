@@ -64,7 +64,7 @@ pub fn start_spec(index: usize, seed: u64) -> StartSpec {
 /// the spring-mass orbit ([`GuessKind::SpringMass`]) where the structure
 /// has a flight and the orbit exists. The bouncing family's sinusoidal dip
 /// with windowed inverse-dynamics forces is far from work-free for a series
-/// spring (v_m = l̇ + Ḟ/k ≠ 0 throughout stance): under issue 11 every
+/// spring (v_m = l̇ + Ḟ/k ≠ 0 throughout stance): under the search's defaults every
 /// default start of the springy k = 16, V = 1, D = 2.4 search took 230–450
 /// iterations, most of them wandering at μ ≈ 1e-4 (cost between 1.1 and 4 ×
 /// its optimum) before finding the work-free gait, which the spring-mass

@@ -1,4 +1,4 @@
-//! Warm starts for continuation (issue 8): the starting vector of a structure
+//! Warm starts for continuation: the starting vector of a structure
 //! at a new (V, D, spec) built from a converged solution of the *same*
 //! structure at a neighbouring point.
 //!

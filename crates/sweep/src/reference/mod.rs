@@ -1,4 +1,4 @@
-//! Robot-ready references (issue 9): the robot's SI scaling ([`units`]),
+//! Robot-ready references: the robot's SI scaling ([`units`]),
 //! a library of optimal gaits over speed ([`library`], resampled onto a
 //! common phase grid, [`grid`], and cached on disk, [`cache`]), and the
 //! continuous setpoint stream a controller consumes ([`stream`]). Pure

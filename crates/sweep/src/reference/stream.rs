@@ -1,4 +1,4 @@
-//! The continuous setpoint generator (issue 9, items 3–4): stride after
+//! The continuous setpoint generator: stride after
 //! stride of library references in the robot's SI units, REP 103 axes
 //! (x forward, y left, z up; the model is planar, so every y is 0), driven
 //! by the elapsed time the caller measures.

@@ -1,4 +1,4 @@
-//! A robot's SI scaling of the non-dimensional model (issue 9, item 1).
+//! A robot's SI scaling of the non-dimensional model.
 //!
 //! gaitopt solves with leg length l, body mass m and gravity g all 1. A robot
 //! with leg length `l` (m), mass `m` (kg) under gravity `g` (m/s²) turns a

@@ -4,7 +4,7 @@
 //! stance and the muscle does no work (v_m = l̇ + Ḟ/k = 0, physics notes:
 //! springy telescoping). It is the work-free gait that §9 / fig. 14 find as
 //! the optimum of a springy biped's work cost, and the start of a springy
-//! search (issue 11).
+//! search.
 //!
 //! The orbit is symmetric: each stance is time-reversal symmetric about its
 //! mid-stance, where the leg is vertical and the body at its lowest, and the
