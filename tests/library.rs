@@ -551,3 +551,47 @@ fn a_command_at_the_range_end_never_fails_its_lookup() {
         }
     }
 }
+
+/// Springy telescoping, k = 16, fig. 14's bounds (|Ḟ| ≤ 20, l ≥ 0.7), D =
+/// 2.4, exact work cost: the run, gallop and skip optima there are all
+/// nearly work-free (cost ~1e-5 m g l), a tie under [`is_tie`]'s absolute
+/// floor, and which one a search ends on is decided by rounding. The
+/// library changes class only where one class is cheaper beyond the tie
+/// window, so here it keeps one class over every speed.
+#[test]
+fn a_library_keeps_its_class_through_work_free_ties() {
+    use gaitopt::search::is_tie;
+    let base = ProblemSpec::from_toml_str(
+        "model = { kind = \"springy-telescoping\", stiffness = 16.0 }\n\
+         speed = 1.0\nstride_length = 2.4\nforce_rate_max = 20.0\n\
+         min_leg_length = 0.7\nintervals = 60\n",
+        "springy-k16",
+    )
+    .expect("valid spec");
+    let speeds = [0.8, 0.9, 1.0, 1.1, 1.2];
+    let lib = Library::build(
+        &base,
+        &speeds,
+        StrideLaw::Fixed(2.4),
+        &SearchOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    let g = lib.gaits();
+    for r in g {
+        assert!(
+            is_tie(r.cost, 0.0),
+            "V = {}: {} costs {}, not work-free: the premise of this test fails",
+            r.speed,
+            r.gait_class.name(),
+            r.cost
+        );
+    }
+    for w in g.windows(2) {
+        assert_eq!(
+            w[0].gait_class, w[1].gait_class,
+            "the library switched class on a tie between V = {} and {} (notes: {:?})",
+            w[0].speed, w[1].speed, lib.notes
+        );
+    }
+}

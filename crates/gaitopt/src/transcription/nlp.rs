@@ -24,9 +24,15 @@ use super::node::{self, first_pass, NodeFirst, NodeModel, PathKind, NLOC, NOUT};
 use super::options::TranscriptionOptions;
 use super::pattern::{self, Which};
 use super::TranscriptionError;
-use crate::cost::CostModel;
+use crate::cost::{smooth_positive, CostModel};
 use crate::model::LegModel;
 use crate::nlp::Nlp;
+
+/// The ε (power, m g √(g l)) whose smoothed [P]⁺ places an unset work slack
+/// at the start: the figure presets' ε. A slack laid on τ [P]⁺ starts on
+/// the kink, and a start whose power changes sign where the optimum's does
+/// not can then crawl along it at a small μ for many iterations.
+pub const SLACK_INIT_SMOOTHING: f64 = 0.01;
 
 /// The gait NLP for one structure.
 #[derive(Debug)]
@@ -132,13 +138,12 @@ impl GaitNlp {
 
     /// `x` with every slack of an exact work cost feasible for e ≥ 0 and
     /// e ≥ τ P at its quadrature point: an unset slack (NaN, as cold and
-    /// cross-structure starts leave them) is laid just above τ [P]⁺, a set
-    /// one (a warm start's) is raised to τ [P]⁺ if below it. Keeping a warm
-    /// slack keeps the warm point on its optimum, where each slack sits on
-    /// its row or on e = 0.
+    /// cross-structure starts leave them) starts at τ times the smoothed
+    /// [P]⁺ of ε = [`SLACK_INIT_SMOOTHING`], strictly inside both bounds; a
+    /// set one (a warm start's) is raised to τ [P]⁺ if below it. Keeping a
+    /// warm slack keeps the warm point on its optimum, where each slack sits
+    /// on its row or on e = 0.
     pub fn with_work_slacks(&self, mut x: Vec<f64>) -> Vec<f64> {
-        /// How far above τ [P]⁺ a slack starts, in units of work.
-        const SLACK_PUSH: f64 = 1e-4;
         let Some(ws) = &self.layout.work_slacks else {
             return x;
         };
@@ -156,12 +161,12 @@ impl GaitNlp {
                     };
                     let o = self.node.eval(&v[..nl]);
                     let tau = x[ph.duration];
-                    let lower = tau * (o[3] * o[4]).max(0.0);
+                    let power = o[3] * o[4];
                     let e = &mut x[ws.index(&self.layout, p, c, q)];
                     *e = if e.is_nan() {
-                        lower + SLACK_PUSH
+                        tau * smooth_positive(power, SLACK_INIT_SMOOTHING)
                     } else {
-                        e.max(lower)
+                        e.max(tau * power.max(0.0))
                     };
                 }
             }

@@ -8,11 +8,12 @@
 //! the versioned disk cache of [`crate::reference::cache`].
 
 use super::grid::{sample_point, PhaseGrid, StrideSample, PHASE_INTERVALS};
+use super::tie_class::keep_class_through_ties;
 use crate::journal::{self, JOURNAL};
 use crate::{gait_path, MANIFEST};
 use gaitopt::gait::structure::PhaseKind;
 use gaitopt::gait::GaitClass;
-use gaitopt::search::{optimize, SearchError, SearchOptions};
+use gaitopt::search::{optimize, SearchError, SearchOptions, Solution};
 use gaitopt::solution::Gait;
 use gaitopt::spec::{ProblemSpec, Stride};
 use rayon::prelude::*;
@@ -450,25 +451,31 @@ impl Library {
         let done = AtomicUsize::new(0);
         let total = specs.len();
         let knee = knee_of(base);
-        let gaits: Vec<Reference> = specs
+        let mut sols: Vec<Solution> = specs
             .par_iter()
             .map(|spec| {
                 let sol = optimize(spec, opts, &|_| {}).map_err(|source| LibraryError::Solve {
                     speed: spec.speed,
                     source,
                 })?;
-                let r =
-                    Reference::from_gait(&sol.gait, sol.speed, sol.stride_length, sol.period, knee);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                Ok(r)
+                Ok(sol)
             })
             .collect::<Result<_, LibraryError>>()?;
-        Self::from_references(
+        let notes = keep_class_through_ties(&specs, &mut sols, opts)
+            .map_err(|(speed, source)| LibraryError::Solve { speed, source })?;
+        let gaits = sols
+            .iter()
+            .map(|s| Reference::from_gait(&s.gait, s.speed, s.stride_length, s.period, knee))
+            .collect();
+        let mut lib = Self::from_references(
             base.model.to_string(),
             base.cost.to_string(),
             Some(stride),
             gaits,
-        )
+        )?;
+        lib.notes = notes;
+        Ok(lib)
     }
 
     /// The spec of each library speed, validated before any solve.
