@@ -259,10 +259,16 @@ fn triggered_nets_skip_structures_dominated_at_the_point() {
         assert_eq!(row.status, "converged", "{ctx}");
         let c = row.cost.unwrap();
         if c > best * (1.0 + margin) {
-            // dominated: the warm optimum alone, the net recorded as skipped
+            // dominated: the full net recorded as skipped, one cold start
+            // (the probe) in its place, which cannot make the row worse
             assert_eq!(row.skipped_net.as_deref(), Some("class_jump"), "{ctx}");
-            assert_eq!(row.net, None, "{ctx}");
-            assert!(row.warm, "{ctx}");
+            assert_eq!(row.net.as_deref(), Some("probe"), "{ctx}");
+            let own = cold.rows.iter().find(|w| w.structure == row.structure);
+            let own = own.and_then(|w| w.cost).unwrap();
+            assert!(
+                c <= own * (1.0 + 1e-6),
+                "{ctx}: above its own optimum {own}"
+            );
             skipped += 1;
         } else {
             assert_eq!(row.net.as_deref(), Some("class_jump"), "{ctx}");

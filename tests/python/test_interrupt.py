@@ -13,7 +13,10 @@ import time
 from conftest import python_env
 
 SCRIPT = """
-import sys, time, gaitopt
+import signal, sys, time, gaitopt
+# Python leaves SIGINT ignored when it starts with it ignored (a test run
+# from a background job): install the KeyboardInterrupt handler explicitly
+signal.signal(signal.SIGINT, signal.default_int_handler)
 print("solving", flush=True)
 try:
     gaitopt.solve(speed=0.4, stride_length=1.2, intervals=400, starts=4, progress=False)

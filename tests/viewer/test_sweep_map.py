@@ -87,11 +87,12 @@ def slices(root) -> Sweep:
                                "--grid", "smoothing=[0.01,0.001]"])
 
 
-def atlas(root: Path, name: str) -> Sweep:
-    """A sweep of docs/atlas (solved by gaitopt, committed without gaits/)."""
+def atlas(root: Path, name: str, where: Path = ROOT / "docs" / "atlas") -> Sweep:
+    """A sweep of docs/atlas, or of `where` (solved by gaitopt, committed
+    without gaits/)."""
     s = Sweep.__new__(Sweep)
     s.dir = root / name
-    shutil.copytree(ROOT / "docs" / "atlas" / name, s.dir)
+    shutil.copytree(where / name, s.dir)
     s.view()
     return s
 
@@ -277,10 +278,12 @@ def test_free_stride_curve_shows_cot_per_class_and_the_optimal_stride(curve, wat
 
 
 def test_rings_mark_where_the_exact_cost_ranks_another_class_first(root, watched):
-    # The README's obs. 7 result: on the k = 16 map the class of least exact
-    # cost is the objective winner's at only 24 of 63 points; at k = 500 and
-    # springless at all 63. The map must show where, not only the README.
-    k16 = atlas(root, "springy_k16_map")
+    # A smoothed (eps = 0.01) run of the k = 16 preset on a 9 x 7 grid, kept
+    # as test data: there the class of least exact cost is the objective
+    # winner's at only 24 of 63 points. The map must show where. On the
+    # exact atlas maps (k = 500, springless) the winner is the least exact
+    # cost everywhere: no ring.
+    k16 = atlas(root, "springy_k16_smoothed", ROOT / "tests" / "data" / "sweeps")
     expected = least_exact_other(k16)
     assert len(k16.ids) == 63 and len(expected) == 63 - 24, len(expected)
     assert "63 points in all have no gait page" in k16.stderr  # one summary, not 63 lines
@@ -297,7 +300,7 @@ def test_rings_mark_where_the_exact_cost_ranks_another_class_first(root, watched
     banner = page.locator("#problems").inner_text()
     assert banner.count("cannot read") == 0 and "gaits does not exist" in banner, banner
     page.screenshot(path=str(SHOTS / "sweep_map_exact_rings.png"), full_page=True)
-    for name in ["springy_k500_map", "springless_cw_map_9x7"]:
+    for name in ["springy_k500_map", "springless_cw_map"]:
         s = atlas(root, name)
         assert least_exact_other(s) == {}, name
         w, page = open_map(watched, s)

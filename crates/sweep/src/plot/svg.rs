@@ -118,10 +118,11 @@ fn phase_diagram(
     let mut classes: BTreeSet<String> = BTreeSet::new();
     let mut any_failed = false;
     let mut cells = Vec::new();
+    let (mut ties, mut any_tie) = (Vec::new(), false);
     for i in 0..xs.len() {
         for j in 0..ny {
             let Some(p) = grid[i * ny + j] else { continue };
-            let colour = match &p.winner_class {
+            let fill = match &p.winner_class {
                 Some(c) => {
                     classes.insert(c.clone());
                     colour(c).mix(0.55).filled()
@@ -133,11 +134,22 @@ fn phase_diagram(
             };
             cells.push(Rectangle::new(
                 [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
-                colour,
+                fill,
             ));
+            // a tie: the lower-right half in the tied class's colour, as
+            // the HTML map draws it
+            if let Some(t) = p.tied_class() {
+                classes.insert(t.to_string());
+                any_tie = true;
+                ties.push(Polygon::new(
+                    vec![(ex[i + 1], ey[j + 1]), (ex[i + 1], ey[j]), (ex[i], ey[j])],
+                    colour(t).mix(0.55).filled(),
+                ));
+            }
         }
     }
     chart.draw_series(cells).map_err(&de)?;
+    chart.draw_series(ties).map_err(&de)?;
     let layers = phase_layers(xs, ys, grid);
     let grey = RGBColor(60, 60, 60);
     for (level, segs) in &layers.contours {
@@ -198,6 +210,23 @@ fn phase_diagram(
     if any_failed {
         swatch(y, RGBColor(235, 235, 235).filled(), "no converged gait")?;
         y += 26;
+    }
+    if any_tie {
+        right
+            .draw(&Text::new(
+                "split cell: a tie (within max(2e-5, 0.05 %)),",
+                (10, y - 7),
+                ("sans-serif", 11).into_font(),
+            ))
+            .map_err(&de)?;
+        right
+            .draw(&Text::new(
+                "winner upper left, tied class lower right",
+                (10, y + 7),
+                ("sans-serif", 11).into_font(),
+            ))
+            .map_err(&de)?;
+        y += 30;
     }
     y += 14;
     line(y, grey.stroke_width(1), "iso-COT (labelled)")?;

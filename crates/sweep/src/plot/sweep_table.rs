@@ -82,6 +82,16 @@ impl Point {
             .map(|(i, _)| i)
     }
 
+    /// The first gait class the winner ties with (its row's `tied_with`
+    /// lists `structure (class)` entries), if it ties.
+    pub fn tied_class(&self) -> Option<&str> {
+        let w = self.rows.iter().find(|r| r.winner)?;
+        let t = w.tied_with.as_deref()?;
+        let open = t.find('(')?;
+        let close = open + t[open..].find(')')?;
+        Some(&t[open + 1..close])
+    }
+
     /// The cheapest cost of transport over a family of classes (NaN if none).
     pub fn family_cot(&self, family: &[&str]) -> f64 {
         family

@@ -166,7 +166,8 @@ pub const WARM_NET_ITERATIONS: usize = 40;
 
 /// A structure whose warm optimum at a point is more than this (relative)
 /// above the point's best gets no triggered net (class jump, long way,
-/// boundary; the periodic nets still run): for its cold starts to change
+/// boundary; the periodic nets still run, and a class jump or long way
+/// still gets one cold start, [`Net::Probe`]): for its cold starts to change
 /// the point's winner they would have to find an optimum more than this
 /// below its own warm one. 5 %, the margin by which the search prunes a
 /// start as clearly dominated ([`gaitopt::search::PRUNE_MARGIN`]). On the
@@ -204,7 +205,9 @@ pub const ASYMMETRIC_NET_MARGIN: f64 = 0.01;
 /// branch flips the winner) or the point's winner is left–right asymmetric
 /// ([`Net::Asymmetric`]: near-tied rival branches). These triggered nets are
 /// skipped for a structure more than [`DOMINATED_NET_MARGIN`] above the
-/// point's best ([`ASYMMETRIC_NET_MARGIN`] for the asymmetric net). The
+/// point's best ([`ASYMMETRIC_NET_MARGIN`] for the asymmetric net); a
+/// skipped class-jump or long-way net still runs one cold start
+/// ([`Net::Probe`]). The
 /// defaults are measured on the bench-sweep map (README, Sweeps): mid-block
 /// periodic nets and blocks of 30 or 40 changed no winner class, but with a
 /// block start not at V = 0.35 (blocks of 30 or 40) `s1 d s2 d` followed a
@@ -289,6 +292,15 @@ pub enum Net {
     /// supports of 0.9 and 0.3 % of T) that a cold start finds. Only
     /// structures within [`ASYMMETRIC_NET_MARGIN`] of the best get it.
     Asymmetric,
+    /// One cold start (the structure's first) in place of a
+    /// [`Net::ClassJump`] or [`Net::LongWarm`] net skipped as dominated
+    /// (the row's `skipped_net` names it). Such a warm start may sit on a
+    /// branch far above the structure's own optimum: at V = 0.26, D = 2.64
+    /// of the springless C_w map, exact, `s1 f s2 f` warm stayed on a walk
+    /// of 0.969 m g l (155 iterations, 35 % above the point's best, a skip
+    /// at 0.716) while every cold start reaches its run at 0.702, the
+    /// point's optimum.
+    Probe,
 }
 
 impl Net {
@@ -302,6 +314,7 @@ impl Net {
             Net::LongWarm => "long_warm",
             Net::Boundary => "boundary",
             Net::Asymmetric => "asymmetric",
+            Net::Probe => "probe",
         }
     }
 }

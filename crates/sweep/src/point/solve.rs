@@ -263,6 +263,14 @@ impl<'a> PointSolver<'a> {
         timed(|| Search::new(&s).options(self.opts).incumbent(inc).run())
     }
 
+    /// Structure `i`'s first cold start alone ([`Net::Probe`]).
+    fn cold_probe(&self, i: usize, incumbent: Option<&Solution>) -> Timed {
+        let mut s = self.spec_of(i);
+        s.solver.starts = 1;
+        let inc = incumbent.map(|b| b.gait.objective);
+        timed(|| Search::new(&s).options(self.opts).incumbent(inc).run())
+    }
+
     /// Structure `i`'s warm start from `seed`, with its cold starts beside
     /// it when `net`.
     fn warm(&self, i: usize, seed: &Seed, net: bool) -> Timed {
@@ -410,6 +418,16 @@ impl<'a> PointSolver<'a> {
                 best_cost.is_finite() && s.gait.cost > best_cost + margin * best_cost.abs()
             });
             if dominated {
+                // a warm start that jumped class or took the long way says
+                // nothing of how far its branch lies above the structure's
+                // best: one cold start checks it (the full net stays skipped)
+                if matches!(why, Net::ClassJump | Net::LongWarm) {
+                    let (r2, t2) = self.cold_probe(i, res.result.as_ref().ok());
+                    let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
+                    res.result = better(r1, r2);
+                    res.time_s += t2;
+                    res.net = Some(Net::Probe);
+                }
                 continue;
             }
             let (r2, t2) = self.cold(i, res.result.as_ref().ok());
