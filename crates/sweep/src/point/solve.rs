@@ -258,15 +258,18 @@ impl<'a> PointSolver<'a> {
 
     /// Structure `i`'s cold starts, pruned against what it already reached.
     fn cold(&self, i: usize, incumbent: Option<&Solution>) -> Timed {
-        let s = self.spec_of(i);
-        let inc = incumbent.map(|b| b.gait.objective);
-        timed(|| Search::new(&s).options(self.opts).incumbent(inc).run())
+        self.cold_of(self.spec_of(i), incumbent)
     }
 
     /// Structure `i`'s first cold start alone ([`Net::Probe`]).
     fn cold_probe(&self, i: usize, incumbent: Option<&Solution>) -> Timed {
         let mut s = self.spec_of(i);
         s.solver.starts = 1;
+        self.cold_of(s, incumbent)
+    }
+
+    /// The cold starts of spec `s`, pruned against `incumbent`.
+    fn cold_of(&self, s: ProblemSpec, incumbent: Option<&Solution>) -> Timed {
         let inc = incumbent.map(|b| b.gait.objective);
         timed(|| Search::new(&s).options(self.opts).incumbent(inc).run())
     }
