@@ -2,6 +2,8 @@
 //! the paper's smoothed optima as ε → 0, it reports what it minimised, and
 //! the formulation is named on every output.
 
+mod common;
+
 use gaitopt::cost::CostFormulation;
 use gaitopt::search::{is_tie, optimize, SearchOptions, Solution};
 use gaitopt::spec::{ProblemSpec, StructureChoice};
@@ -64,13 +66,7 @@ fn exact_work_free_springy_gaits_tie_and_the_tie_rule_is_the_documented_one() {
     // work-free. Exact, their cost is zero up to the interior point's
     // complementarity gap, far below any gait that does work; every
     // structure that reaches one ties with every other.
-    let spec = ProblemSpec::from_toml_str(
-        "model = { kind = \"springy-telescoping\", stiffness = 16.0 }\n\
-         speed = 1.0\nstride_length = 2.4\nforce_rate_max = 20.0\n\
-         min_leg_length = 0.7\nintervals = 60\n",
-        "k16",
-    )
-    .expect("valid");
+    let spec = common::springy_k16_exact();
     let solved: Vec<(String, f64, bool)> = spec
         .structures()
         .into_iter()

@@ -561,13 +561,7 @@ fn a_command_at_the_range_end_never_fails_its_lookup() {
 #[test]
 fn a_library_keeps_its_class_through_work_free_ties() {
     use gaitopt::search::is_tie;
-    let base = ProblemSpec::from_toml_str(
-        "model = { kind = \"springy-telescoping\", stiffness = 16.0 }\n\
-         speed = 1.0\nstride_length = 2.4\nforce_rate_max = 20.0\n\
-         min_leg_length = 0.7\nintervals = 60\n",
-        "springy-k16",
-    )
-    .expect("valid spec");
+    let base = common::springy_k16_exact();
     let speeds = [0.8, 0.9, 1.0, 1.1, 1.2];
     let lib = Library::build(
         &base,

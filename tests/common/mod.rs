@@ -46,3 +46,16 @@ pub fn interp(ts: &[f64], vs: &[f64], t: f64) -> f64 {
         vs[j]
     }
 }
+
+/// Fig. 14's springy biped (k = 16, V = 1, D = 2.4, |Ḟ| ≤ 20, l ≥ 0.7) at
+/// 60 intervals with the exact work cost: its spring-mass gaits of several
+/// structures are all nearly work-free, a tie.
+pub fn springy_k16_exact() -> gaitopt::spec::ProblemSpec {
+    gaitopt::spec::ProblemSpec::from_toml_str(
+        "model = { kind = \"springy-telescoping\", stiffness = 16.0 }\n\
+         speed = 1.0\nstride_length = 2.4\nforce_rate_max = 20.0\n\
+         min_leg_length = 0.7\nintervals = 60\n",
+        "springy-k16",
+    )
+    .expect("valid spec")
+}
