@@ -13,27 +13,35 @@ use gaitopt::spec::{ForceVelocityKind, ProblemSpec, StructureChoice};
 use gaitopt::transcription::node::{second_pass, second_pass_ad, NodeSecond};
 use gaitopt::transcription::{start_spec, transcribe, GaitNlp};
 
+/// Relative tolerance of the derivative check: central differences of step
+/// 1e-6 are accurate to about this on the transcription's terms.
+const TOLERANCE: f64 = 2e-5;
+
 fn check(spec: &ProblemSpec, structures: &[Structure], label: &str) {
-    check_formulation(spec, structures, label);
+    check_with(spec, structures, label, TOLERANCE);
+}
+
+fn check_with(spec: &ProblemSpec, structures: &[Structure], label: &str, tol: f64) {
+    check_formulation(spec, structures, label, tol);
     if spec.cost.uses(TermKind::Work) {
         // the paper's ε-smoothing instead of the exact slack rows
         let mut smoothed = spec.clone();
         smoothed.cost.smoothing = 0.01;
-        check_formulation(&smoothed, structures, &format!("{label}, smoothed"));
+        check_formulation(&smoothed, structures, &format!("{label}, smoothed"), tol);
     }
 }
 
-fn check_formulation(spec: &ProblemSpec, structures: &[Structure], label: &str) {
-    check_one(spec, structures, label);
+fn check_formulation(spec: &ProblemSpec, structures: &[Structure], label: &str, tol: f64) {
+    check_one(spec, structures, label, tol);
     if !spec.constraints.symmetric {
         // D free in [1, 3]: the start (2.5 V^0.6 = 2.35 at V = 0.9) is interior
         let mut free = spec.clone();
         free.stride = gaitopt::spec::Stride::free(Some(1.0), Some(3.0));
-        check_one(&free, structures, &format!("{label}, free stride"));
+        check_one(&free, structures, &format!("{label}, free stride"), tol);
     }
 }
 
-fn check_one(spec: &ProblemSpec, structures: &[Structure], label: &str) {
+fn check_one(spec: &ProblemSpec, structures: &[Structure], label: &str, tol: f64) {
     spec.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
     for s in structures {
         for start in [0usize, 4] {
@@ -48,7 +56,7 @@ fn check_one(spec: &ProblemSpec, structures: &[Structure], label: &str) {
             let mut x = vec![0.0; nlp.num_variables()];
             nlp.initial_point(&mut x);
             let c = check_derivatives(&nlp, &x, 1e-6);
-            assert!(c.passes(2e-5), "{label}, {s}, start {start}: {c:?}");
+            assert!(c.passes(tol), "{label}, {s}, start {start}: {c:?}");
             hessian_is_linear_in_sigma_and_lambda(&nlp, &x, &format!("{label}, {s}"));
         }
     }
@@ -247,4 +255,40 @@ fn constraint_families() {
     f.constraints.symmetric = true;
     f.constraints.force_accel_max = Some(50.0);
     check(&f, &[Structure::walking()], "springy symmetric + F̈");
+}
+
+/// Both additive swing costs, on every primary structure (flight phases
+/// swing both legs), fixed and free stride, exact and smoothed, and on the
+/// kneed leg; the power law's D-only terms appear with the free stride.
+#[test]
+fn swing_costs() {
+    use gaitopt::cost::swing::SwingKind;
+    let mut bcb = base();
+    bcb.cost.swing.kind = SwingKind::BangCoastBang;
+    bcb.cost.swing.foot_mass = 0.08;
+    bcb.cost.b2 = 0.7;
+    // a start's short swing (s1 d s1 f swings leg 1 in its flight only)
+    // has curvature ∝ 1/t_sw⁴: the differences' error is about step/t_sw
+    check_with(
+        &bcb,
+        &Structure::all_primary(),
+        "bang-coast-bang swing",
+        1e-4,
+    );
+    let mut kneed = bcb.clone();
+    kneed.model.kind = ModelKind::Kneed;
+    check(
+        &kneed,
+        &[Structure::walking()],
+        "kneed, bang-coast-bang swing",
+    );
+    let mut pl = base();
+    pl.cost.swing.kind = SwingKind::PowerLaw;
+    pl.cost.swing.coefficient = 0.3;
+    pl.cost.swing.exponent = 3.5;
+    check(
+        &pl,
+        &[Structure::running(), Structure::walking()],
+        "power-law swing",
+    );
 }

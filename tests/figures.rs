@@ -1,6 +1,8 @@
 //! One test per figure preset of `config/cases/`, asserting the paper's claim
 //! (Srinivasan 2011, §7–§10) in numbers, plus two cross-checks:
-//! the stiff-spring limit and time reversal of g(v).
+//! the stiff-spring limit and time reversal of g(v); and that the verdicts
+//! `reproduce` prints (`crates/cli/src/reproduce/claims.rs`, whose stance
+//! helpers these tests share) hold, fig. 8 excepted (its hop).
 //!
 //! Presets are solved at 120 intervals per stance (the presets use 240) to
 //! keep the suite quick; the claims are qualitative and hold at both.
@@ -10,6 +12,9 @@ use gaitopt::gait::GaitClass;
 use gaitopt::search::{optimize, SearchOptions, Solution};
 use gaitopt::solution::Gait;
 use gaitopt::spec::{ProblemSpec, StructureChoice};
+use gaitopt_cli::reproduce::claims::{
+    active, force_compression_correlation, humps, stance, verdict,
+};
 use std::path::Path;
 
 fn preset(name: &str) -> ProblemSpec {
@@ -21,83 +26,6 @@ fn preset(name: &str) -> ProblemSpec {
 
 fn solve(spec: &ProblemSpec) -> Solution {
     optimize(spec, &SearchOptions::default(), &|_| {}).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn active(g: &Gait, name: &str) -> f64 {
-    g.active_constraints
-        .iter()
-        .find(|a| a.name == name)
-        .map_or(0.0, |a| a.active_fraction)
-}
-
-/// (time, force, leg length) of `leg`'s stance samples, touchdown to lift-off.
-fn stance(g: &Gait, leg: usize) -> Vec<(f64, f64, f64)> {
-    let s = &g.samples;
-    let (f, l) = if leg == 0 {
-        (&s.leg_force_1, &s.leg_length_1)
-    } else {
-        (&s.leg_force_2, &s.leg_length_2)
-    };
-    let on: Vec<bool> = l.iter().map(|v| *v > 0.0).collect();
-    // rotate so the stance is contiguous (it may wrap the stride end)
-    let n = on.len();
-    let start = (0..n).find(|&i| on[i] && !on[(i + n - 1) % n]).unwrap_or(0);
-    let period = s.t[n - 1];
-    (0..n)
-        .map(|k| (start + k) % n)
-        .take_while(|&i| on[i])
-        .map(|i| {
-            let t = if i < start { s.t[i] + period } else { s.t[i] };
-            (t, f[i], l[i])
-        })
-        .collect()
-}
-
-/// Local maxima of a force profile that stand out by `prominence` × peak.
-fn humps(p: &[(f64, f64, f64)], prominence: f64) -> usize {
-    let peak = p.iter().map(|q| q.1).fold(0.0, f64::max);
-    let mut count = 0;
-    let mut low = f64::INFINITY;
-    let mut rising = true;
-    let mut high = 0.0f64;
-    for q in p {
-        if rising {
-            high = high.max(q.1);
-            if q.1 < high - prominence * peak {
-                count += 1;
-                rising = false;
-                low = q.1;
-            }
-        } else {
-            low = low.min(q.1);
-            if q.1 > low + prominence * peak {
-                rising = true;
-                high = q.1;
-            }
-        }
-    }
-    // a profile that ends on a rise ends on a maximum
-    if rising && high > 0.0 {
-        count += 1;
-    }
-    count
-}
-
-/// Pearson correlation of force with leg compression 1 − l over a stance.
-fn force_compression_correlation(p: &[(f64, f64, f64)]) -> f64 {
-    let n = p.len() as f64;
-    let (mx, my) = (
-        p.iter().map(|q| 1.0 - q.2).sum::<f64>() / n,
-        p.iter().map(|q| q.1).sum::<f64>() / n,
-    );
-    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-    for q in p {
-        let (dx, dy) = (1.0 - q.2 - mx, q.1 - my);
-        sxy += dx * dy;
-        sxx += dx * dx;
-        syy += dy * dy;
-    }
-    sxy / (sxx * syy).sqrt()
 }
 
 fn assert_walking(g: &Gait, label: &str) {
@@ -446,23 +374,77 @@ fn time_reversal_maps_the_optimum_for_g_of_v_onto_g_of_minus_v() {
     assert_ne!(a.1.phases[0].kind, PhaseKind::Flight);
 }
 
+/// The verdict `reproduce` gives each preset (summary.md, the gallery's
+/// line) at these tests' resolution: every claim holds, except fig. 8's
+/// class, where the optimum is the two-legged hop that
+/// `fig08_force_squared_cost_runs_with_flight` asserts (beyond the paper),
+/// so its verdict must say the claim differs, and only there.
 #[test]
-fn hump_counter_and_correlation_helpers_measure_what_they_claim() {
-    let prof = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64, f64)> {
-        (0..=100)
-            .map(|i| i as f64 / 100.0)
-            .map(|s| (s, f(s), 1.0 - 0.1 * f(s)))
-            .collect()
-    };
-    let pi = std::f64::consts::PI;
-    assert_eq!(humps(&prof(&|s| (pi * s).sin()), 0.05), 1);
-    assert_eq!(
-        humps(
-            &prof(&|s| (pi * s).sin() * (1.0 - 0.8 * (pi * s).sin())),
-            0.05
-        ),
-        2
+fn every_preset_verdict_holds_but_fig8s_run() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/cases");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            let stem = p.file_stem()?.to_string_lossy().into_owned();
+            (p.extension()? == "toml").then_some(stem)
+        })
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 24, "23 figure presets and §11's swing case");
+    for name in &names {
+        let spec = preset(name);
+        let sol = solve(&spec);
+        let v =
+            verdict(name, &spec, &sol.gait).unwrap_or_else(|| panic!("{name}: no claim checks"));
+        if name == "fig08_force_squared_run" {
+            let failed: Vec<&str> = v
+                .checks
+                .iter()
+                .filter(|c| !c.holds)
+                .map(|c| c.claim.as_str())
+                .collect();
+            assert_eq!(
+                failed,
+                ["gait class run or pendular_run"],
+                "{name}: {}",
+                v.line()
+            );
+            assert!(
+                v.line()
+                    .starts_with("claim differs: gait class run or pendular_run (measured: hop"),
+                "{}",
+                v.line()
+            );
+        } else {
+            assert!(v.holds, "{name}: {}", v.line());
+        }
+    }
+}
+
+/// §11: at fig. 4a's V and D a swing cost of realistic size (bang-coast-bang,
+/// m_f = 0.05) leaves the gait a walk and its stance nearly the massless
+/// optimum: the stance's cost within 3 % of fig. 4a's (the swing lengthens
+/// the swing time a little, shortening double support), the swing cost
+/// about m_f (u² + V²) (b1 + b2) per stride with u ≈ V at duty factor ½.
+#[test]
+fn sec11_a_swing_cost_keeps_fig4as_walk_and_its_stance() {
+    let with = solve(&preset("sec11_swing_walk"));
+    let without = solve(&preset("fig04a_walk"));
+    assert_walking(&with.gait, "sec11");
+    let sw = with.gait.swing.as_ref().expect("a swing cost");
+    let massless = without.gait.metabolic_cost;
+    assert!(
+        (sw.stance_cost - massless).abs() < 0.03 * massless,
+        "stance {} vs massless {massless}",
+        sw.stance_cost
     );
-    assert_eq!(humps(&prof(&|s| 3.0 * (1.0 - s) + 0.1), 0.05), 1);
-    assert!((force_compression_correlation(&prof(&|s| (pi * s).sin())) - 1.0).abs() < 1e-12);
+    let v = 0.39;
+    let rough = 2.0 * 0.05 * (v * v + v * v);
+    assert!(
+        (sw.swing_cost - rough).abs() < 0.05 * rough,
+        "swing {} vs {rough}",
+        sw.swing_cost
+    );
+    assert!(with.gait.double_support_fraction <= without.gait.double_support_fraction + 1e-3);
 }

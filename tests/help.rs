@@ -281,17 +281,8 @@ fn tiny_sweep(dir: &std::path::Path) {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
-#[test]
-fn every_flag_library_build_lists_works_there() {
-    let dir = common::scratch("help-library");
-    let sweep = dir.join("sweep");
-    tiny_sweep(&sweep);
-    let cache = dir.join("lib.json");
-    let sweep_s = sweep.to_str().unwrap().to_string();
-    let cache_s = cache.to_str().unwrap().to_string();
-    let robot = ["--leg-length-m", "0.9", "--body-mass-kg", "30"];
-    // per flag: the arguments that use it, with what it needs beside it
-    let mut samples: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+/// `library build` samples of the model, cost and swing-cost flags.
+fn model_and_cost_samples<'a>(samples: &mut BTreeMap<&'a str, Vec<&'a str>>) {
     macro_rules! add {
         ($flag:expr, $args:expr $(,)?) => {
             samples.insert($flag, $args.to_vec())
@@ -314,6 +305,50 @@ fn every_flag_library_build_lists_works_there() {
         "g-constant",
         &["--cost", "generalized", "--g-constant", "0.1"],
     );
+    add!("swing-cost", &["--swing-cost", "bang-coast-bang"]);
+    add!(
+        "swing-foot-mass",
+        &[
+            "--swing-cost",
+            "bang-coast-bang",
+            "--swing-foot-mass",
+            "0.1"
+        ],
+    );
+    add!(
+        "swing-coefficient",
+        &["--swing-cost", "power-law", "--swing-coefficient", "0.1"],
+    );
+    add!(
+        "swing-exponent",
+        &[
+            "--swing-cost",
+            "power-law",
+            "--swing-coefficient",
+            "0.1",
+            "--swing-exponent",
+            "3",
+        ],
+    );
+}
+
+#[test]
+fn every_flag_library_build_lists_works_there() {
+    let dir = common::scratch("help-library");
+    let sweep = dir.join("sweep");
+    tiny_sweep(&sweep);
+    let cache = dir.join("lib.json");
+    let sweep_s = sweep.to_str().unwrap().to_string();
+    let cache_s = cache.to_str().unwrap().to_string();
+    let robot = ["--leg-length-m", "0.9", "--body-mass-kg", "30"];
+    // per flag: the arguments that use it, with what it needs beside it
+    let mut samples: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    macro_rules! add {
+        ($flag:expr, $args:expr $(,)?) => {
+            samples.insert($flag, $args.to_vec())
+        };
+    }
+    model_and_cost_samples(&mut samples);
     add!(
         "f0",
         &["--force-velocity", "linear", "--f0", "3", "--vmax", "2"],
@@ -427,7 +462,16 @@ fn every_flag_library_build_lists_works_there() {
             "{args:?}: exit {:?}: {err}",
             o.status.code()
         );
-        assert!(!err.contains("warning"), "{args:?}: {err}");
+        if ["swing-coefficient", "swing-exponent"].contains(&canonical) {
+            // a library's strides are fixed, where a power law of the stride
+            // frequency is a constant: it works, and says so
+            assert!(
+                err.contains("`swing_cost` has no effect") && err.matches("warning").count() == 1,
+                "{args:?}: {err}"
+            );
+        } else {
+            assert!(!err.contains("warning"), "{args:?}: {err}");
+        }
         assert!(
             stdout(&o).starts_with("library: "),
             "{args:?}: {}",
@@ -469,6 +513,14 @@ fn the_defaults_the_problem_flags_state_are_the_specs() {
         ("cost", spec_field("cost")),
         ("beta", spec_field("beta")),
         ("g-constant", spec_field("g_constant")),
+        (
+            "swing-foot-mass",
+            json!(gaitopt::spec::DEFAULT_SWING_FOOT_MASS),
+        ),
+        (
+            "swing-exponent",
+            json!(gaitopt::spec::DEFAULT_SWING_EXPONENT),
+        ),
         ("curvature", spec_field("curvature")),
         ("fmax", spec_field("max_leg_force")),
         ("lmax", spec_field("max_leg_length")),

@@ -397,7 +397,9 @@ fn a_speed_sweep_directory_is_a_library_and_other_sweeps_are_refused() {
 /// boundary lies at V ≈ 0.63 (tests/sweep_boundary.rs: between 0.55 and
 /// 0.65 on the map, 0.632 by bisection), so a library at V = 0.45, 0.55
 /// (walks) and 0.75, 0.85 (runs) straddles it with a margin of one library
-/// step on each side.
+/// step on each side. Those runs are pendular runs (each stance a vault on
+/// a straight leg, Srinivasan & Ruina 2006's regime between walking and
+/// impulsive running at long strides).
 #[test]
 fn a_stream_across_the_walk_run_transition_switches_class_once_at_a_stride_boundary() {
     use gaitopt::gait::classify::GaitClass;
@@ -411,14 +413,14 @@ fn a_stream_across_the_walk_run_transition_switches_class_once_at_a_stride_bound
         [
             GaitClass::Walk,
             GaitClass::Walk,
-            GaitClass::Run,
-            GaitClass::Run
+            GaitClass::PendularRun,
+            GaitClass::PendularRun
         ],
         "library classes at V = {speeds:?}"
     );
     // between neighbours of different classes the nearer one's class is used
     assert_eq!(lib.lookup(0.60).unwrap().gait_class, GaitClass::Walk);
-    assert_eq!(lib.lookup(0.70).unwrap().gait_class, GaitClass::Run);
+    assert_eq!(lib.lookup(0.70).unwrap().gait_class, GaitClass::PendularRun);
 
     let r = robot();
     let (lo, hi) = (speeds[0] * r.velocity_mps(), speeds[3] * r.velocity_mps());
@@ -448,7 +450,7 @@ fn a_stream_across_the_walk_run_transition_switches_class_once_at_a_stride_bound
         "one walk → run switch on the way up: {switches:?}"
     );
     let (_, from, to, v) = switches[0];
-    assert_eq!((from, to), (GaitClass::Walk, GaitClass::Run));
+    assert_eq!((from, to), (GaitClass::Walk, GaitClass::PendularRun));
     // the switch happens on the run side of the library's midpoint 0.65
     assert!(
         v / r.velocity_mps() > 0.65,
@@ -588,4 +590,59 @@ fn a_library_keeps_its_class_through_work_free_ties() {
             w[0].speed, w[1].speed, lib.notes
         );
     }
+}
+
+/// The optimal stride law: each library gait is the free-stride optimum of
+/// its speed (with a swing cost, an interior one), the stride a direct
+/// free-stride solve finds; without a swing cost the law is refused, and a
+/// sweep cannot be read with it.
+#[test]
+fn an_optimal_stride_library_holds_each_speeds_free_optimum() {
+    use gaitopt::cost::swing::SwingKind;
+    let law = StrideLaw::Optimal { min: 0.2, max: 4.0 };
+    let mut spec = base();
+    let e = Library::build(
+        &spec,
+        &[0.3, 0.4],
+        law,
+        &SearchOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("swing cost"), "{e}");
+    spec.cost.swing.kind = SwingKind::BangCoastBang;
+    let lib = Library::build(
+        &spec,
+        &[0.3, 0.4],
+        law,
+        &SearchOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    for r in lib.gaits() {
+        let mut s = spec.clone();
+        s.speed = r.speed;
+        s.stride = gaitopt::spec::Stride::free(Some(0.2), Some(4.0));
+        let sol = optimize(&s, &SearchOptions::default(), &|_| {}).unwrap();
+        let d = sol.gait.free_stride.as_ref().unwrap().stride_length;
+        // interior, and the same optimum (same solves, same starts)
+        assert!(0.3 < d && d < 3.0, "V = {}: D* = {d}", r.speed);
+        assert!(
+            (r.stride_length - d).abs() < 1e-3 * d,
+            "V = {}: library D {} vs direct {d}",
+            r.speed,
+            r.stride_length
+        );
+        assert!((r.period - d / r.speed).abs() < 1e-9 * r.period);
+    }
+    // faster, longer: D* rises with V (docs/atlas/free_stride_swing)
+    assert!(lib.gaits()[1].stride_length > lib.gaits()[0].stride_length);
+    let e = Library::from_sweep_dir_with_law(
+        std::path::Path::new("docs/atlas/free_stride_swing"),
+        Some(law),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("selects nothing"), "{e}");
 }

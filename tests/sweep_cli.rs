@@ -465,7 +465,7 @@ fn every_preset_parses_and_states_its_size() {
             p.display()
         );
     }
-    assert_eq!(n, 5, "the five sweep presets");
+    assert_eq!(n, 6, "the six sweep presets");
     // a dry run writes nothing and still rejects bad input
     let o = gaitopt(&["sweep", "--grid", "sped=[1]", "--dry-run"]);
     assert_eq!(o.status.code(), Some(2));

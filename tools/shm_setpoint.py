@@ -27,7 +27,7 @@ MAX_PUBLISHERS = 1
 MAX_SUBSCRIBERS = 8
 MAX_NODES = 20
 FLAG_KNEED = 1
-GAIT_CLASSES = ["other", "walk", "run", "grounded_run", "skip", "gallop", "hop"]
+GAIT_CLASSES = ["other", "walk", "run", "grounded_run", "skip", "gallop", "hop", "pendular_run"]
 
 V3 = ctypes.c_double * 3
 

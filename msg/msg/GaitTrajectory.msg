@@ -12,7 +12,7 @@ float64 speed                 # V
 float64 stride_length         # D; the period is D/V
 float64 period                # T = D/V
 string structure              # winning primary structure, e.g. 's1 d s2 d' (the template solved)
-string gait_class             # what the gait is by its actual phases: walk, run, grounded_run, skip, gallop, hop, other
+string gait_class             # what the gait is by its actual phases: walk, pendular_run, run, grounded_run, skip, gallop, hop, other
 
 # The result
 string cost_formulation       # 'exact' (work cost's [P]+- split into slacks, exact at the optimum) or 'smoothed'

@@ -21,7 +21,7 @@ from conftest import ROOT, SHOTS, run
 
 SPEEDS = [0.2, 0.6, 1.0, 1.4, 1.8]
 STRIDES = [0.8, 1.4, 2.0]
-RUNNING = {"run", "grounded_run"}
+RUNNING = {"run", "pendular_run", "grounded_run"}  # the run family (flight or bounce)
 
 
 def fmt4(v: float) -> str:
@@ -219,6 +219,42 @@ def test_click_loads_the_gait_of_that_cells_speed_and_stride(vmap, watched):
     assert w.failed == [], w.failed
 
 
+def test_the_map_works_from_the_keyboard(vmap, watched):
+    """One cell is in the tab order; arrow keys move along the grid (right:
+    next speed, up: next stride), focus shows the tooltip, Enter opens the
+    gait of the focused point."""
+    w, page = open_map(watched, vmap)
+    focused = "document.activeElement && [document.activeElement.dataset.id, +document.activeElement.dataset.x, +document.activeElement.dataset.y]"
+    assert page.locator("#map rect.cell[tabindex='0']").count() == 1
+    page.locator("#map rect.cell[tabindex='0']").focus()
+    pid, x0, y0 = page.evaluate(focused)
+    assert (x0, y0) == (min(SPEEDS), min(STRIDES))
+    assert page.locator("#tip").is_visible() and pid in page.locator("#tip").inner_text()
+    page.keyboard.press("ArrowRight")
+    pid1, x1, y1 = page.evaluate(focused)
+    assert (x1, y1) == (SPEEDS[1], y0) and pid1 != pid
+    page.keyboard.press("ArrowUp")
+    pid2, x2, y2 = page.evaluate(focused)
+    assert (x2, y2) == (SPEEDS[1], STRIDES[1])
+    assert pid2 in page.locator("#tip").inner_text()
+    # the roving tab stop followed the focus
+    assert page.locator("#map rect.cell[tabindex='0']").get_attribute("data-id") == pid2
+    # at the grid's edge a key does nothing
+    page.keyboard.press("ArrowLeft")
+    page.keyboard.press("ArrowLeft")
+    assert page.evaluate(focused)[1:] == [SPEEDS[0], STRIDES[1]]
+    pid3 = page.evaluate(focused)[0]
+    page.keyboard.press("Enter")
+    handle = page.locator("#gait-frame").element_handle().content_frame()
+    handle.wait_for_function("window.gaitViewer !== undefined && gaitViewer.data.speed !== undefined")
+    v, d = handle.evaluate("[gaitViewer.data.speed, gaitViewer.data.stride_length]")
+    assert (v, d) == (SPEEDS[0], STRIDES[1])
+    assert page.locator(f'#map rect.cell.selected[data-id="{pid3}"]').count() == 1
+    page.keyboard.press("Escape")
+    assert not page.locator("#tip").is_visible()
+    assert w.errors == [], w.errors
+
+
 def test_a_missing_gait_file_and_a_missing_point_are_shown_not_hidden(vmap, root, watched):
     d = root / "broken"
     shutil.copytree(vmap.dir, d)
@@ -298,7 +334,10 @@ def test_rings_mark_where_the_exact_cost_ranks_another_class_first(root, watched
     text = page.locator("#tip").inner_text()
     assert pid in text and "least exact cost" in text and expected[pid] in text, text
     banner = page.locator("#problems").inner_text()
-    assert banner.count("cannot read") == 0 and "gaits does not exist" in banner, banner
+    assert banner.count("cannot read") == 0 and "gaits/ does not exist" in banner, banner
+    # no path of the machine that built the page: the copy's parent dir
+    # appears nowhere in it (paths are relative to the sweep directory)
+    assert str(k16.dir.parent) not in page.content()
     page.screenshot(path=str(SHOTS / "sweep_map_exact_rings.png"), full_page=True)
     for name in ["springy_k500_map", "springless_cw_map"]:
         s = atlas(root, name)

@@ -6,6 +6,7 @@ and phases, and draws legs, springs, knees and forces to scale."""
 from __future__ import annotations
 
 import io
+import json
 import math
 import time
 
@@ -153,7 +154,9 @@ def test_plots_have_phase_bands_cursor_and_units(case, watched):
     w = watched()
     page = w.open(case.url)
     ids = page.eval_on_selector_all(".plot", "els => els.map(e => e.id)")
-    expected = ["plot-force", "plot-power"] + (["plot-knee-moment", "plot-knee-angle"] if case.key == "kneed" else [])
+    expected = (["plot-force", "plot-power", "plot-height", "plot-leg-length"]
+                + (["plot-spring-power", "plot-force-compression"] if case.key == "springy" else [])
+                + (["plot-knee-moment", "plot-knee-angle"] if case.key == "kneed" else []))
     assert ids == expected
     bands = page.eval_on_selector_all("#plot-force rect[fill]:not([fill=none])", "els => els.length")
     assert bands == len(case.data["phases"])
@@ -272,3 +275,90 @@ def test_page_of_a_240_interval_gait_is_under_1_5_mb():
         r = run(["view", json_path, "-o", WORK / f"{preset}-240-view.html"])
         assert r.returncode == 0, r.stderr
     print("page sizes at 240 intervals:", sizes)
+
+
+def test_a_robot_gait_opens_in_that_robots_si_units(watched):
+    """A gait solved for a robot (0.9 m leg, 30 kg) opens in SI for that
+    robot, not for 1 m and 70 kg, with a rounded title; the toggle still
+    goes to non-dimensional."""
+    json_path, html_path = WORK / "robot-0.9m-30kg.json", WORK / "robot-0.9m-30kg.html"
+    r = run(["solve", "--speed-mps", "1.0", "--stride-m", "1.2", "--leg-length-m", "0.9",
+             "--body-mass-kg", "30", "--structure", "s1 d s2 d", "--intervals", "30", "--quiet",
+             "--json", json_path])
+    assert r.returncode == 0, r.stderr
+    r = run(["view", json_path, "-o", html_path])
+    assert r.returncode == 0, r.stderr
+    data = json.loads(json_path.read_text())
+    w = watched()
+    page = w.open(html_path.as_uri())
+    page.wait_for_function("window.gaitViewer !== undefined")
+    assert w.errors == [], w.errors
+    assert page.evaluate("gaitViewer.units()") == {"sys": "si", "l": 0.9, "m": 30}
+    assert page.locator("input[name=units][value=si]").is_checked()
+    assert page.locator("#leg-m").input_value() == "0.9"
+    assert page.locator("#mass-kg").input_value() == "30"
+    # V = v / sqrt(g l) = 1 / sqrt(9.81 * 0.9) = 0.33655: three decimals, not 17 digits
+    title = page.locator("#title").inner_text()
+    assert f"V = {data['speed']:.3f}" in title and "1.00 m/s" in title and "1.20 m" in title, title
+    if data["cost_model"] == "work":
+        mc = page.locator("#metabolic-cost").inner_text()
+        assert mc.endswith(" J")
+        assert float(mc.split()[0]) == pytest.approx(data["metabolic_cost"] * 30 * 9.81 * 0.9, rel=2e-3, abs=1e-3)
+    page.evaluate("gaitViewer.setUnits('nd')")
+    assert page.evaluate("gaitViewer.units().sys") == "nd"
+    assert "stride time t (√(l/g))" in svg_texts(page, "#plot-force")
+
+
+def test_the_papers_panels_body_height_leg_length_and_spring_power(case, watched):
+    """y(t) and l(t) for every gait; for the springy fig. 14 (work-free) the
+    muscle's power is a small part of the spring's, and the two add up to
+    the leg's F l-dot sample by sample."""
+    w = watched()
+    page = w.open(case.url)
+    texts = " ".join(svg_texts(page, "#plot-height") + svg_texts(page, "#plot-leg-length"))
+    assert "Body height y" in texts and "Leg lengths l (stance)" in texts
+    if case.key != "springy":
+        assert page.locator("#plot-spring-power").count() == 0
+        return
+    d = page.evaluate("gaitViewer.derived")
+    t = case.data["samples"]["t"]
+    mus = spr = 0.0
+    for k in range(2):
+        for i in range(len(t) - 1):
+            dt = t[i + 1] - t[i]
+            m, s_, p = d["musclePower"][k][i], d["springPower"][k][i], d["legPower"][k][i]
+            if m is None or s_ is None or math.isnan(m) or math.isnan(s_):
+                continue  # off the ground
+            assert m + s_ == pytest.approx(p, abs=1e-9)
+            mus += abs(m) * dt
+            spr += abs(s_) * dt
+    assert spr > 0 and mus < 0.1 * spr, (mus, spr)
+    assert "Force against leg compression" in " ".join(svg_texts(page, "#plot-force-compression"))
+    assert page.locator("#plot-force-compression path.loop").count() == 2
+    # work-free: the loop collapses onto the spring's line F = k (c − c₀)
+    # from the touchdown compression c₀ (the muscle nearly isometric)
+    smp, k = case.data["samples"], case.data["spec"]["model"]["stiffness"]
+    on = [i for i, l in enumerate(smp["leg_length_1"]) if l > 0]
+    ls = smp["leg_length_1"]
+    touchdown = next(i for i in on if not ls[i - 1] > 0)  # cyclic: i = 0 looks at the last sample
+    c0 = 1 - ls[touchdown]
+    peak = max(smp["leg_force_1"][i] for i in on)
+    worst = max(abs(smp["leg_force_1"][i] - k * (1 - smp["leg_length_1"][i] - c0)) for i in on)
+    assert worst < 0.03 * peak, (worst, peak)
+    assert w.errors == [], w.errors
+
+
+def test_the_cost_is_named_by_its_integral_and_units(case, watched):
+    """The work cost is C_w with its impulsive limits; fig. 11's ∫M² is named
+    as the knee-moment integral with its units, without the work cost's
+    limits."""
+    w = watched()
+    page = w.open(case.url)
+    head = page.locator("#headline").inner_text()
+    if case.data["cost_model"] == "work":
+        assert "C_w = ∫ (b₁[P]⁺ + b₂[P]⁻) dt, in m g l" in head and "impulsive limits" in head, head
+    else:
+        assert case.key == "kneed" and case.data["cost_model"] == "force-power"
+        assert "∫ |M|² dt (knee moment M), in (m g l)² √(l/g)" in head, head
+        assert "impulsive limits" not in head, head
+    assert w.errors == [], w.errors

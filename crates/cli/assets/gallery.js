@@ -25,7 +25,8 @@
   cases.forEach(function (c) {
     var card = node('section', { 'class': 'card' + (c.measured ? '' : ' failed'), id: 'case-' + c.name, 'data-case': c.name });
     if (c.page) {
-      card.appendChild(node('iframe', { src: c.page + '#embed', title: c.name + ' animation', loading: 'lazy' }));
+      // loaded when the card nears the view (see `watch` below), not all at once
+      card.appendChild(node('iframe', { 'data-src': c.page + '#embed', title: c.name + ' animation' }));
     }
     var info = node('div', {});
     var h = node('h2', {});
@@ -34,6 +35,10 @@
     info.appendChild(h);
     if (c.claim) info.appendChild(node('p', { 'class': 'claim' }, 'Paper: ' + c.claim));
     var m = c.measured;
+    if (m && m.claim_verdict) {
+      var holds = m.claim_verdict === 'claim holds';
+      info.appendChild(node('p', { 'class': 'verdict ' + (holds ? 'holds' : 'differs') }, m.claim_verdict));
+    }
     if (m) {
       var rows = [
         ['model · cost', m.model + ' · ' + m.cost_model],
@@ -67,5 +72,46 @@
     card.appendChild(info);
     root.appendChild(card);
   });
-  window.gaitGallery = { cases: cases };
+  // Only cards in view animate: a card's page loads when it comes within
+  // a screen of the view, plays while any of it is visible and pauses when
+  // it leaves. "Pause all" stops every animation until pressed again.
+  var paused = false;
+  var visible = new Set();
+  function tell(frame, what) {
+    if (frame.contentWindow) frame.contentWindow.postMessage('gaitopt:' + what, '*');
+  }
+  function sync(frame) { tell(frame, !paused && visible.has(frame) ? 'play' : 'pause'); }
+  var frames = Array.prototype.slice.call(root.querySelectorAll('iframe[data-src]'));
+  frames.forEach(function (fr) { fr.addEventListener('load', function () { sync(fr); }); });
+  var near = new IntersectionObserver(function (entries) {
+    entries.forEach(function (e) {
+      var fr = e.target;
+      if (e.isIntersecting && !fr.getAttribute('src')) fr.setAttribute('src', fr.getAttribute('data-src'));
+    });
+  }, { rootMargin: '100% 0px' });
+  var seen = new IntersectionObserver(function (entries) {
+    entries.forEach(function (e) {
+      if (e.isIntersecting) visible.add(e.target); else visible.delete(e.target);
+      sync(e.target);
+    });
+  });
+  frames.forEach(function (fr) { near.observe(fr); seen.observe(fr); });
+  var button = document.getElementById('pause-all');
+  var reduced = window.matchMedia && window.matchMedia('(prefers-reduced-motion: reduce)').matches;
+  if (reduced) {
+    paused = true;
+    button.textContent = 'Animations off (reduced motion)';
+    button.disabled = true;
+  }
+  button.addEventListener('click', function () {
+    paused = !paused;
+    button.textContent = paused ? 'Play animations in view' : 'Pause all animations';
+    button.setAttribute('aria-pressed', paused ? 'true' : 'false');
+    frames.forEach(sync);
+  });
+  window.gaitGallery = {
+    cases: cases,
+    paused: function () { return paused; },
+    loaded: function () { return frames.filter(function (fr) { return fr.getAttribute('src'); }).length; }
+  };
 })();

@@ -156,6 +156,11 @@
     tip.style.top = Math.max(2, y) + 'px';
   }
   function hideTip() { tip.style.display = 'none'; }
+  // the tooltip beside an element (keyboard focus, a tap), not at a pointer
+  function showTipBy(e, content) {
+    var b = e.getBoundingClientRect();
+    showTip({ clientX: b.right, clientY: b.top }, content);
+  }
   function pointTip(p) {
     var d = node('div', {});
     d.appendChild(node('b', {}, p.id));
@@ -278,6 +283,36 @@
     }
     return null;
   }
+  // Keyboard and touch for the map's cells: one cell in the tab order (a
+  // roving tabindex), arrow keys move to the neighbouring grid point, Enter
+  // or Space opens its gait, and focus (or a tap) shows its tooltip.
+  function keyboard(grid) {
+    var at = [0, 0];
+    function cell(i, j) { return grid[i] && grid[i][j]; }
+    function go(i, j, focus) {
+      var old = cell(at[0], at[1]), e = cell(i, j);
+      if (!e) return;
+      if (old) old.setAttribute('tabindex', '-1');
+      e.setAttribute('tabindex', '0');
+      at = [i, j];
+      if (focus) e.focus();
+    }
+    grid.forEach(function (col, i) {
+      col.forEach(function (e, j) {
+        e.setAttribute('tabindex', i === 0 && j === 0 ? '0' : '-1');
+        e.setAttribute('role', 'button');
+        e.addEventListener('focus', function () { go(i, j, false); showTipBy(e, e.gaitoptTip()); });
+        e.addEventListener('blur', hideTip);
+        e.addEventListener('pointerup', function (ev) { if (ev.pointerType === 'touch') showTipBy(e, e.gaitoptTip()); });
+        e.addEventListener('keydown', function (ev) {
+          var d = { ArrowRight: [1, 0], ArrowLeft: [-1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] }[ev.key];
+          if (d) { ev.preventDefault(); go(i + d[0], j + d[1], true); }
+          else if (ev.key === 'Enter' || ev.key === ' ') { ev.preventDefault(); e.gaitoptOpen(); }
+          else if (ev.key === 'Escape') hideTip();
+        });
+      });
+    });
+  }
   var counts = {};
   var curveClasses = [];
   function drawMap(si) {
@@ -286,9 +321,10 @@
     var ex = edges(xs), ey = edges(ys);
     var sx = scale(ex[0], ex[ex.length - 1], M.l, W - M.r), sy = scale(ey[0], ey[ey.length - 1], H - M.b, M.t);
     var sl = data.slices[si];
-    var root = svg('svg', { id: 'map', viewBox: '0 0 ' + W + ' ' + H, role: 'img', 'aria-label': 'phase diagram: winning gait class over ' + axisTitle(kx) + ' and ' + axisTitle(ky) });
+    var root = svg('svg', { id: 'map', viewBox: '0 0 ' + W + ' ' + H, role: 'group', 'aria-label': 'phase diagram: winning gait class over ' + axisTitle(kx) + ' and ' + axisTitle(ky) + '; arrow keys move between points, Enter shows the gait' });
     defs(root);
     var cells = svg('g', { id: 'cells' });
+    var grid = [];
     var marks = [];
     counts = {};
     for (var i = 0; i < xs.length; i++) {
@@ -306,6 +342,9 @@
             r.addEventListener('mouseleave', hideTip);
             r.addEventListener('click', function () { selectMissing(m); });
           })(m);
+          r.gaitoptTip = (function (m) { return function () { return missingTip(m); }; })(m);
+          r.gaitoptOpen = (function (m) { return function () { selectMissing(m); }; })(m);
+          r.setAttribute('aria-label', 'missing point ' + valuesText(vals));
           counts.missing = (counts.missing || 0) + 1;
         } else {
           var p = data.points[idx];
@@ -314,7 +353,11 @@
           r = svg('rect', Object.assign(at, { 'class': 'cell', 'data-class': c, 'data-id': p.id, 'data-x': xs[i], 'data-y': ys[j],
             fill: c === 'failed' ? FAILED_FILL : colour[c] || colour.other, 'fill-opacity': c === 'failed' ? 1 : 0.62 }));
           hook(r, p);
+          r.gaitoptTip = (function (p) { return function () { return pointTip(p); }; })(p);
+          r.gaitoptOpen = (function (p) { return function () { select(p); }; })(p);
+          r.setAttribute('aria-label', p.id + ': ' + valuesText(p.values) + ', ' + c.replace('_', ' '));
         }
+        (grid[i] = grid[i] || [])[j] = r;
         cells.appendChild(r);
         var tie = idx === null || idx === undefined ? null : tiedClass(data.points[idx]);
         if (tie) {
@@ -338,6 +381,7 @@
       }
     }
     root.appendChild(cells);
+    keyboard(grid);
     counts.exactOther = marks.length;
     var cg = svg('g', { id: 'contours', 'pointer-events': 'none' });
     sl.contours.forEach(function (c) {
@@ -512,7 +556,7 @@
       var l1 = svg('svg', { width: 18, height: 14 }); l1.appendChild(svg('line', { x1: 0, y1: 7, x2: 18, y2: 7, stroke: '#3c3c3c', 'stroke-width': 1 }));
       item(l1, 'iso-COT', 'contours of the winner\'s cost of transport, labelled');
       var l2 = svg('svg', { width: 18, height: 14 }); l2.appendChild(svg('line', { x1: 0, y1: 7, x2: 18, y2: 7, stroke: '#000', 'stroke-width': 3 }));
-      item(l2, 'walk–run boundary', 'where the cheapest walk and the cheapest run (or grounded run) cost the same, interpolated between grid points');
+      item(l2, 'walk–run boundary', 'where the cheapest walk and the cheapest run (pendular, bouncing or grounded) cost the same, interpolated between grid points');
     }
     if (absent.length) lg.appendChild(node('p', { 'class': 'desc' }, 'Winning nowhere here: ' + absent.join(', ') + '.'));
   }

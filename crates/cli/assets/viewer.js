@@ -146,9 +146,15 @@
   })();
 
   // ---- units
+  // a gait solved for a robot (`units.robot`) opens in SI for that robot;
+  // the toggle still offers non-dimensional
   var units = { sys: 'nd', l: 1, m: 70 };
-  if (data.units && isFinite(data.units.leg_length_m) && data.units.leg_length_m > 0) units.l = +data.units.leg_length_m;
-  if (data.units && isFinite(data.units.body_mass_kg) && data.units.body_mass_kg > 0) units.m = +data.units.body_mass_kg;
+  var robot = data.units && (data.units.robot || data.units);
+  var posNum = function (v) { return typeof v === 'number' && isFinite(v) && v > 0; };
+  if (robot && posNum(robot.leg_length_m) && posNum(robot.body_mass_kg)) {
+    units = { sys: 'si', l: +robot.leg_length_m, m: +robot.body_mass_kg };
+    if (posNum(robot.gravity_mps2)) G = +robot.gravity_mps2;
+  }
   function U() {
     var si = units.sys === 'si', l = units.l, m = units.m;
     return si ? {
@@ -199,11 +205,27 @@
     return String(c);
   }
   function costIsWork() { return data.cost_model === 'work'; }
+  // The cost by what it is: its integral (§5) and its units. Only the work
+  // cost is an energy; the others are non-dimensional integrals of force
+  // (or knee moment) powers.
+  function costName() {
+    var c = (data.cost_model || '').trim(), b = isFinite(spec.beta) ? +spec.beta : 2;
+    var pw = b === 2 ? '²' : '^' + fmt(b, 2);
+    if (c === 'work') return { integral: 'C_w = ∫ (b₁[P]⁺ + b₂[P]⁻) dt', units: 'm g l' };
+    if (c === 'force-power') {
+      return kneed ? { integral: '∫ |M|' + pw + ' dt (knee moment M)', units: '(m g l)' + pw + ' √(l/g)' }
+        : { integral: '∫ |F|' + pw + ' dt (leg force F)', units: '(m g)' + pw + ' √(l/g)' };
+    }
+    if (c === 'generalized') return { integral: 'C_g = ∫ F g(v) dt, g = ' + (spec.g || 'v^2'), units: 'm g l (for g = v²)' };
+    if (c === 'minetti-alexander') return { integral: 'C_AM = ∫ F v_max γ/φ dt (Minetti–Alexander)', units: 'm g l' };
+    return { integral: c, units: 'non-dimensional' };
+  }
 
   function renderHeader() {
     var title = document.getElementById('title');
     if (meta && meta.name) title.textContent = meta.name + (meta.figure ? ' — fig. ' + meta.figure : '');
-    else title.textContent = 'gait: V = ' + V + ', D = ' + D;
+    else title.textContent = 'gait: V = ' + fmt(V, 3) + ', D = ' + fmt(D, 3)
+      + (units.sys === 'si' ? ' (' + fmt(V * Math.sqrt(G * units.l), 2) + ' m/s, ' + fmt(D * units.l, 2) + ' m)' : '');
     var claim = document.getElementById('claim');
     if (meta && meta.claim) { claim.hidden = false; claim.textContent = 'Paper’s claim: ' + meta.claim; }
     var badge = document.getElementById('status-badge');
@@ -215,7 +237,10 @@
     var headline = document.getElementById('headline');
     headline.innerHTML = '';
     var d1 = document.createElement('div'); d1.className = 'lbl';
-    d1.textContent = 'metabolic cost per stride' + (costIsWork() ? '' : ' (' + data.cost_model + ', non-dimensional)');
+    var cn = costName();
+    d1.textContent = 'metabolic cost per stride';
+    var d1b = document.createElement('div'); d1b.className = 'sub'; d1b.id = 'cost-integral';
+    d1b.textContent = cn.integral + ', in ' + cn.units;
     var d2 = document.createElement('div'); d2.className = 'big'; d2.id = 'metabolic-cost';
     d2.textContent = costIsWork() ? q(mc, 'work') : fmt(mc);
     var d3 = document.createElement('div'); d3.className = 'sub';
@@ -231,7 +256,8 @@
     var walk = V * V * D * D / 16, run = D * D / (16 * V * V);
     d5.textContent = 'muscle W⁺ ' + q(data.positive_work, 'work') + '; impulsive limits: walking V²D²/16 = ' +
       q(walk, 'work') + ', running D²/16V² = ' + q(run, 'work');
-    var lines = [d1, d2, d3, d4, d5];
+    // the impulsive limits are the work cost's (appendix C): shown for it only
+    var lines = costIsWork() ? [d1, d1b, d2, d3, d4, d5] : [d1, d1b, d2, d3, d4];
     if (data.work_free) {
       var d6 = document.createElement('div'); d6.className = 'sub';
       d6.textContent = 'work-free: the springs do the legs’ work (legs W⁺ ' + q(data.leg_positive_work, 'work') + ')';
@@ -646,10 +672,56 @@
     });
   }
 
+  // the stance leg lengths, NaN off the ground (the plots break there)
+  var STANCE_LEN = LEN.map(function (a) { return a.map(function (l) { return l > 0 ? l : NaN; }); });
+  // series spring (springy legs): compression δ = F/k, muscle length
+  // l_m = l + δ, so P_muscle = F (l̇ + Ḟ/k) and the spring returns
+  // P_spring = −F Ḟ/k; they add up to the leg's F l̇. Ḟ by central
+  // differences of the samples within a stance (a duplicated boundary
+  // sample is skipped).
+  function rate(a, i) {
+    var lo = i > 0 && S.t[i - 1] < S.t[i] && isFinite(a[i - 1]) ? i - 1 : i;
+    var hi = i + 1 < N && S.t[i + 1] > S.t[i] && isFinite(a[i + 1]) ? i + 1 : i;
+    return hi > lo ? (a[hi] - a[lo]) / (S.t[hi] - S.t[lo]) : 0;
+  }
+  var SPRING_POWER = [[], []], MUSCLE_POWER = [[], []];
+  if (springy && !kneed) {
+    for (var k2 = 0; k2 < 2; k2++) {
+      var fOn = FORCE[k2].map(function (f, i) { return LEN[k2][i] > 0 ? f : NaN; });
+      for (var i2 = 0; i2 < N; i2++) {
+        if (!(LEN[k2][i2] > 0)) { SPRING_POWER[k2].push(NaN); MUSCLE_POWER[k2].push(NaN); continue; }
+        var ps = -FORCE[k2][i2] * rate(fOn, i2) / stiffness;
+        SPRING_POWER[k2].push(ps);
+        MUSCLE_POWER[k2].push(POWER[k2][i2] - ps);
+      }
+    }
+  }
+
   function buildPlots() {
     makePlot({ id: 'force', title: 'Leg forces F', dim: 'force', zero: true, series: legSeries(FORCE, 'leg', 'force') });
-    makePlot({ id: 'power', title: 'Leg power P = F·l̇ (positive: leg extends, does work on the body)', dim: 'power', zero: true,
+    makePlot({ id: 'power', title: kneed ? 'Leg power P = F·l̇ (= knee power M·α̇: the knee does all the leg’s work)'
+      : 'Leg power P = F·l̇ (positive: leg extends, does work on the body)', dim: 'power', zero: true,
       series: legSeries(POWER, 'leg', 'power') });
+    makePlot({ id: 'height', title: 'Body height y', dim: 'length',
+      series: [{ name: 'body', short: 'y:', color: '#1d2330', y: S.y, at: function (st) { return st.y; } }] });
+    makePlot({ id: 'leg-length', title: 'Leg lengths l (stance)', dim: 'length',
+      series: legSeries(STANCE_LEN, 'leg', 'length').map(function (s, k) {
+        s.at = function (st) { return st.length[k] > 0 ? st.length[k] : NaN; };
+        return s;
+      }) });
+    if (springy && !kneed) {
+      var spring = [0, 1].map(function (k) {
+        return { name: 'spring ' + (k + 1), short: 'spring ' + (k + 1) + ':', color: ['#e8a598', '#93b4dc'][k], y: SPRING_POWER[k],
+          at: function (st) { return lerp(SPRING_POWER[k], st.index, 0); } };
+      });
+      var muscle = [0, 1].map(function (k) {
+        return { name: 'muscle ' + (k + 1), short: 'muscle ' + (k + 1) + ':', color: COLORS[k], y: MUSCLE_POWER[k],
+          at: function (st) { return lerp(MUSCLE_POWER[k], st.index, 0); } };
+      });
+      makePlot({ id: 'spring-power', title: 'Muscle, spring power (sum F·l̇)',
+        dim: 'power', zero: true, series: [muscle[0], spring[0], muscle[1], spring[1]] });
+      loopPlot();
+    }
     if (kneed) {
       makePlot({ id: 'knee-moment', title: 'Knee moments M = −(F/2) sin(α/2)', dim: 'moment', zero: true,
         series: legSeries(MOMENT, 'knee', 'kneeMoment') });
@@ -662,6 +734,67 @@
       });
       makePlot({ id: 'knee-angle', title: 'Knee angles α (stance; l = cos(α/2))', unit: 'degrees', zero: true, series: sr });
     }
+  }
+
+  // The force–compression loop of each stance (springy legs): F against the
+  // leg's compression 1 − l. A spring alone traces a line of slope k and
+  // back; the area the loop encloses is the net work the muscle did.
+  function loopPlot() {
+    var PW = 960, PH = 300, ml = 70, mr = 14, mt = 26, mb = 40;
+    var box = document.createElement('div');
+    box.className = 'plot';
+    box.id = 'plot-force-compression';
+    document.getElementById('plots').appendChild(box);
+    var g = el('svg', { viewBox: '0 0 ' + PW + ' ' + PH, role: 'img', 'aria-label': 'leg force against leg compression' }, box);
+    function build() {
+      while (g.firstChild) g.removeChild(g.firstChild);
+      var u = U(), lf = u.length.f, ff = u.force.f;
+      var xs = [], ys = [];
+      for (var k = 0; k < 2; k++) for (var i = 0; i < N; i++) if (LEN[k][i] > 0) { xs.push((1 - LEN[k][i]) * lf); ys.push(FORCE[k][i] * ff); }
+      if (!xs.length) return;
+      var x0 = Math.min(0, Math.min.apply(null, xs)), x1 = Math.max.apply(null, xs);
+      var y0 = Math.min(0, Math.min.apply(null, ys)), y1 = Math.max.apply(null, ys);
+      var xt = niceTicks(x0, x1 + 1e-12, 6), yt = niceTicks(y0, y1 + 1e-12, 4);
+      x0 = Math.min(x0, xt.ticks[0]); x1 = Math.max(x1, xt.ticks[xt.ticks.length - 1]);
+      y0 = Math.min(y0, yt.ticks[0]); y1 = Math.max(y1, yt.ticks[yt.ticks.length - 1]);
+      var X = function (v) { return ml + (v - x0) / ((x1 - x0) || 1) * (PW - ml - mr); };
+      var Y = function (v) { return mt + (1 - (v - y0) / ((y1 - y0) || 1)) * (PH - mt - mb); };
+      yt.ticks.forEach(function (v) {
+        el('line', { x1: ml, x2: PW - mr, y1: Y(v), y2: Y(v), stroke: v === 0 ? '#9aa1ad' : '#e3e6ec' }, g);
+        txt(g, ml - 6, Y(v) + 4, tickLabel(v, yt.step), { 'font-size': 11, fill: '#4a5160', 'text-anchor': 'end' });
+      });
+      xt.ticks.forEach(function (v) {
+        el('line', { x1: X(v), x2: X(v), y1: PH - mb, y2: PH - mb + 5, stroke: '#4a5160' }, g);
+        txt(g, X(v), PH - mb + 17, tickLabel(v, xt.step), { 'font-size': 11, fill: '#4a5160', 'text-anchor': 'middle' });
+      });
+      el('rect', { x: ml, y: mt, width: PW - ml - mr, height: PH - mt - mb, fill: 'none', stroke: '#9aa1ad' }, g);
+      txt(g, (ml + PW - mr) / 2, PH - 4, 'leg compression 1 − l (' + u.length.u + ')', { 'font-size': 12, fill: '#4a5160', 'text-anchor': 'middle' });
+      txt(g, 14, (mt + PH - mb) / 2, u.force.u, { 'font-size': 12, fill: '#4a5160', 'text-anchor': 'middle', transform: 'rotate(-90 14 ' + (mt + PH - mb) / 2 + ')' });
+      txt(g, ml, 17, 'Force against leg compression (dashed: the spring alone, k = ' + fmt(stiffness, 3) + ' m g/l; area: muscle work)',
+        { 'font-size': 13, 'font-weight': 600, fill: '#1d2330' });
+      // a muscle doing no work leaves the spring alone: F = k (c − c₀) from
+      // the touchdown compression c₀ (leg 1's first stance sample)
+      var c0 = NaN;
+      for (var i0 = 0; i0 < N && !isFinite(c0); i0++) {
+        if (LEN[0][i0] > 0 && (i0 === 0 || !(LEN[0][i0 - 1] > 0))) c0 = 1 - LEN[0][i0];
+      }
+      if (isFinite(c0)) {
+        var cEnd = Math.min(x1 / lf, c0 + y1 / ff / stiffness);
+        el('line', { x1: X(c0 * lf), y1: Y(0), x2: X(cEnd * lf), y2: Y(stiffness * (cEnd - c0) * ff),
+          stroke: '#9aa1ad', 'stroke-width': 3, 'stroke-dasharray': '6 5' }, g);
+      }
+      for (var kk = 0; kk < 2; kk++) {
+        var d = '', pen = false;
+        for (var j = 0; j < N; j++) {
+          if (!(LEN[kk][j] > 0)) { pen = false; continue; }
+          d += (pen ? 'L' : 'M') + X((1 - LEN[kk][j]) * lf).toFixed(2) + ',' + Y(FORCE[kk][j] * ff).toFixed(2);
+          pen = true;
+        }
+        el('path', { 'class': 'loop', d: d, fill: 'none', stroke: COLORS[kk], 'stroke-width': 2 }, g);
+      }
+    }
+    build();
+    plots.push({ build: build, cursor: function () {}, box: box });
   }
 
   // ---- controls
@@ -757,6 +890,9 @@
 
   document.getElementById('leg-m').value = String(units.l);
   document.getElementById('mass-kg').value = String(units.m);
+  Array.prototype.forEach.call(document.querySelectorAll('input[name=units]'), function (r) {
+    r.checked = r.value === units.sys;
+  });
   renderHeader();
   if (!embed) buildPlots();
   setSpeed(1);
@@ -767,7 +903,7 @@
     samples: S,
     phases: phases,
     period: T,
-    derived: { footX: FOOT, legRate: LDOT, legPower: POWER },
+    derived: { footX: FOOT, legRate: LDOT, legPower: POWER, springPower: SPRING_POWER, musclePower: MUSCLE_POWER },
     geometry: { width: W, height: H, ground: GROUND, pxPerLeg: PX, forcePerBodyWeight: FORCE_LEN, springRest: SPRING_REST },
     phaseAt: phaseAt,
     stateAt: stateAt,
@@ -784,5 +920,15 @@
     setUnits: setUnits,
     units: function () { return { sys: units.sys, l: units.l, m: units.m }; }
   };
-  if (embed || /(^|[#&])play(&|$)/.test(location.hash)) play();
+  // an embedded page (a gallery card) plays unless the reader asked for
+  // reduced motion; its gallery plays and pauses it by message (file://
+  // pages have opaque origins, so a message is the one way in)
+  var reduced = window.matchMedia && window.matchMedia('(prefers-reduced-motion: reduce)').matches;
+  if (embed) {
+    window.addEventListener('message', function (e) {
+      if (e.data === 'gaitopt:play' && !reduced) play();
+      else if (e.data === 'gaitopt:pause') pause();
+    });
+  }
+  if ((embed && !reduced) || /(^|[#&])play(&|$)/.test(location.hash)) play();
 })();

@@ -8,6 +8,7 @@ use super::summary::quantity::short;
 use super::{EXIT_BAD_INPUT, EXIT_NO_GAIT};
 use clap::{Args, Subcommand};
 use gaitopt::search::SearchOptions;
+use gaitopt::spec::{DEFAULT_STRIDE_LENGTH_MAX, DEFAULT_STRIDE_LENGTH_MIN};
 use gaitopt_sweep::reference::cache::{read_cache_any, CacheStatus};
 use gaitopt_sweep::reference::units::Robot;
 use gaitopt_sweep::reference::{Library, LibraryError, StrideLaw};
@@ -54,8 +55,9 @@ pub struct BuildArgs {
     /// solving (then no problem flags, speeds or cache).
     #[arg(long, value_name = "DIR", help_heading = "Library")]
     pub sweep: Option<PathBuf>,
-    /// Stride law, non-dimensional: `power:C:E` (D = C V^E) or `fixed:D`.
-    /// [default: power:2.5:0.6]
+    /// Stride law, non-dimensional: `power:C:E` (D = C V^E), `fixed:D`, or
+    /// `optimal[:MIN:MAX]` (each speed's stride of least cost of transport,
+    /// in [0.2, 4] by default; needs --swing-cost). [default: power:2.5:0.6]
     #[arg(long, value_name = "LAW", help_heading = "Library")]
     pub stride_law: Option<String>,
     /// A fixed stride in metres for every speed (needs a robot; instead of
@@ -115,9 +117,17 @@ pub fn parse_stride_law(s: &str) -> Result<StrideLaw, String> {
             coefficient: num(c)?,
             exponent: num(e)?,
         },
+        ["optimal"] => StrideLaw::Optimal {
+            min: DEFAULT_STRIDE_LENGTH_MIN,
+            max: DEFAULT_STRIDE_LENGTH_MAX,
+        },
+        ["optimal", lo, hi] => StrideLaw::Optimal {
+            min: num(lo)?,
+            max: num(hi)?,
+        },
         _ => {
             return Err(format!(
-                "invalid `stride_law` = `{s}`: must be `power:C:E` (D = C V^E) or `fixed:D`"
+                "invalid `stride_law` = `{s}`: must be `power:C:E` (D = C V^E), `fixed:D` or `optimal[:MIN:MAX]`"
             ))
         }
     };
@@ -134,6 +144,9 @@ fn law_text(law: StrideLaw) -> String {
             coefficient,
             exponent,
         } => format!("D = {} V^{}", short(coefficient), short(exponent)),
+        StrideLaw::Optimal { min, max } => {
+            format!("D optimal in [{}, {}]", short(min), short(max))
+        }
     }
 }
 

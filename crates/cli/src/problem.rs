@@ -41,6 +41,20 @@ pub struct SpecArgs {
     /// Constant added to g (a linear force cost), per unit force. [default: 0]
     #[arg(long, allow_hyphen_values = true)]
     pub g_constant: Option<f64>,
+    /// Additive leg-swing cost: none, bang-coast-bang (a point-mass foot
+    /// swung relative to the hip, appendix B) or power-law (c f^k of the
+    /// stride frequency). [default: none]
+    #[arg(long)]
+    pub swing_cost: Option<String>,
+    /// m_f of the bang-coast-bang swing cost, body masses per leg. [default: 0.05]
+    #[arg(long, allow_hyphen_values = true)]
+    pub swing_foot_mass: Option<f64>,
+    /// c of the power-law swing cost c f^k (per unit time). [no default]
+    #[arg(long, allow_hyphen_values = true)]
+    pub swing_coefficient: Option<f64>,
+    /// k of the power-law swing cost c f^k. [default: 4]
+    #[arg(long, allow_hyphen_values = true)]
+    pub swing_exponent: Option<f64>,
     /// Muscle isometric force F0 (body weights; knee moment for kneed legs). [no default]
     #[arg(long, allow_hyphen_values = true)]
     pub f0: Option<f64>,
@@ -223,6 +237,10 @@ impl SpecArgs {
         set!("beta", self.beta);
         set!("g", self.g.as_deref());
         set!("g_constant", self.g_constant);
+        set!("swing_cost", self.swing_cost.as_deref().map(str::trim));
+        set!("swing_foot_mass", self.swing_foot_mass);
+        set!("swing_coefficient", self.swing_coefficient);
+        set!("swing_exponent", self.swing_exponent);
         set!("f0", self.f0);
         set!("vmax", self.vmax);
         set!("curvature", self.curvature);

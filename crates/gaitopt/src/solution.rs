@@ -2,7 +2,7 @@
 //! trajectories and the summary metrics a locomotion researcher reads.
 
 use crate::cost::CostFormulation;
-use crate::gait::classify::classify;
+use crate::gait::classify::{classify, stance_shape, StanceShape};
 use crate::gait::structure::PhaseKind;
 use crate::gait::GaitClass;
 use crate::model::leg_length_and_rate;
@@ -88,8 +88,8 @@ pub struct Gait {
     /// Winning primary structure, e.g. `s1 d s2 d` (the template solved).
     pub structure: String,
     /// What the gait is by its actual phases (phases shorter than 1 % of T
-    /// dropped): `walk`, `run`, `grounded_run`, `skip`, `gallop`, `hop` or
-    /// `other` ([`GaitClass`]).
+    /// dropped): `walk`, `pendular_run`, `run`, `grounded_run`, `skip`,
+    /// `gallop`, `hop` or `other` ([`GaitClass`]).
     pub gait_class: GaitClass,
     /// How the cost was solved: `exact`, or `smoothed` with
     /// [`Gait::cost_smoothing`] ([`CostFormulation`]).
@@ -147,6 +147,12 @@ pub struct Gait {
     /// With a free stride also `stride_length_min` and `stride_length_max`
     /// (1 when D sits at that bound within 0.5 %, else 0).
     pub active_constraints: Vec<ActiveConstraint>,
+    /// The additive leg-swing cost, if the problem has one: its form, its
+    /// value and each leg's swing time. It is included in `cost`,
+    /// `metabolic_cost` and `cost_of_transport`; the work fields above are
+    /// the stance's only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swing: Option<SwingResult>,
     /// With a free stride length: the optimal D and T, the bounds, and
     /// which bound binds. Absent when D was fixed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -176,6 +182,24 @@ pub struct FreeStrideResult {
     /// gait's [`Gait::cost_formulation`] (ε-smoothed, or exact).
     #[serde(alias = "smoothed_cost_of_transport")]
     pub minimised_cost_of_transport: f64,
+}
+
+/// The swing cost of a gait, apart from its stance cost.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SwingResult {
+    /// The form and its parameters, e.g. `bang-coast-bang (m_f = 0.05)`.
+    pub model: String,
+    /// The swing cost per stride, both legs (m g l).
+    pub swing_cost: f64,
+    /// The stance cost per stride, `metabolic_cost` − `swing_cost` (m g l).
+    pub stance_cost: f64,
+    /// Each leg's swing time t_sw, the time it is off the ground (√(l/g)).
+    pub swing_time: [f64; 2],
+    /// Bang-coast-bang: each leg's positive work per swing, W⁺ = m_f (u² +
+    /// V²)/2 with u = D/t_sw − V (m g l; the negative work is the same).
+    /// Absent for the power law.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub positive_work: Option<[f64; 2]>,
 }
 
 /// One constraint and how much of the stance it binds.
@@ -224,6 +248,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         ((objective - regularization) * per_distance, objective)
     };
     let t_total = lay.period_at(x);
+    let swing = swing_result(nlp, x, d_opt, metabolic_cost);
     let phases = phases_of(nlp, x);
     let foot = [x[lay.foot[0]], x[lay.foot[1]]];
     let free_stride = lay.free_stride.map(|f| {
@@ -251,9 +276,17 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         .iter()
         .map(|p| (p.kind, p.start, p.duration))
         .collect();
-    let gait_class = classify(&spans, t_total, |start, dur| {
+    let gait_class = classify(&spans, t_total, |kind, start, dur| {
         let y = |t: f64| interpolate(&s.t, &s.y, t);
-        y(start + 0.5 * dur) > 0.5 * (y(start) + y(start + dur))
+        let leg = if kind == PhaseKind::Stance1 {
+            &s.leg_length_1
+        } else {
+            &s.leg_length_2
+        };
+        StanceShape {
+            vaults: y(start + 0.5 * dur) > 0.5 * (y(start) + y(start + dur)),
+            straight_leg: stance_shape(&s.t, &s.y, leg, t_total, start, dur).straight_leg,
+        }
     });
     let active_constraints = active_constraints(nlp, x, &phases, free_stride.as_ref());
     let frac = |k: PhaseKind| {
@@ -295,9 +328,33 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         symmetric: symmetry_error < SYMMETRY_TOLERANCE,
         time_reversal_asymmetry,
         active_constraints,
+        swing,
         free_stride,
         samples: s,
     }
+}
+
+/// The swing cost's part of the gait at `x` of stride length `d`, if it has
+/// one.
+fn swing_result(nlp: &GaitNlp, x: &[f64], d: f64, metabolic_cost: f64) -> Option<SwingResult> {
+    use crate::cost::swing::SwingCost;
+    use crate::transcription::families::swing_cost::swing_times;
+    let sc = nlp.options.swing_cost?;
+    let swing_cost = nlp.swing_cost(x);
+    let t = swing_times(nlp, x);
+    let v = nlp.options.speed;
+    Some(SwingResult {
+        model: sc.label(),
+        swing_cost,
+        stance_cost: metabolic_cost - swing_cost,
+        swing_time: t,
+        positive_work: match sc {
+            SwingCost::BangCoastBang { foot_mass, .. } => {
+                Some(t.map(|s| SwingCost::bang_coast_bang_work(foot_mass, v, d, s)))
+            }
+            SwingCost::PowerLaw { .. } => None,
+        },
+    })
 }
 
 /// The phases of the solved stride, with their start times.

@@ -102,7 +102,7 @@ pub struct GaitTrajectory {
     pub period: f64,
     /// Winning structure.
     pub structure: String,
-    /// Gait class by the actual phases (walk, run, grounded_run, skip, gallop, hop, other).
+    /// Gait class by the actual phases (walk, pendular_run, run, grounded_run, skip, gallop, hop, other).
     pub gait_class: String,
     /// `exact` or `smoothed`.
     pub cost_formulation: String,

@@ -54,6 +54,8 @@ pub mod gait_class_code {
     pub const GALLOP: u32 = 5;
     /// `hop`.
     pub const HOP: u32 = 6;
+    /// `pendular_run`.
+    pub const PENDULAR_RUN: u32 = 7;
 
     /// The code of a class.
     pub fn of(c: GaitClass) -> u32 {
@@ -64,6 +66,7 @@ pub mod gait_class_code {
             GaitClass::Skip => SKIP,
             GaitClass::Gallop => GALLOP,
             GaitClass::Hop => HOP,
+            GaitClass::PendularRun => PENDULAR_RUN,
             GaitClass::Other => OTHER,
         }
     }
@@ -77,6 +80,7 @@ pub mod gait_class_code {
             SKIP => GaitClass::Skip,
             GALLOP => GaitClass::Gallop,
             HOP => GaitClass::Hop,
+            PENDULAR_RUN => GaitClass::PendularRun,
             _ => GaitClass::Other,
         }
     }
@@ -399,15 +403,7 @@ mod tests {
 
     #[test]
     fn gait_class_codes_round_trip() {
-        for c in [
-            GaitClass::Walk,
-            GaitClass::Run,
-            GaitClass::GroundedRun,
-            GaitClass::Skip,
-            GaitClass::Gallop,
-            GaitClass::Hop,
-            GaitClass::Other,
-        ] {
+        for c in GaitClass::ALL {
             assert_eq!(gait_class_code::class(gait_class_code::of(c)), c);
         }
     }

@@ -18,6 +18,7 @@ pub mod order;
 pub mod plot;
 pub mod point;
 pub mod reference;
+pub mod stride_fit;
 pub mod table;
 
 use anyhow::Context;

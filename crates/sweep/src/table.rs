@@ -16,7 +16,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// Columns after the point id and the varied fields.
-pub const COLUMNS: [&str; 22] = [
+pub const COLUMNS: [&str; 23] = [
     "structure",
     "gait_class",
     "status",
@@ -25,6 +25,7 @@ pub const COLUMNS: [&str; 22] = [
     "positive_work",
     "negative_work",
     "cost_of_transport",
+    "swing_cost",
     "optimal_stride_length",
     "double_support_fraction",
     "flight_fraction",
@@ -61,6 +62,7 @@ fn cells(rec: &Record, r: &super::point::Row) -> Vec<Cell> {
         Cell::F(r.positive_work),
         Cell::F(r.negative_work),
         Cell::F(r.cost_of_transport),
+        Cell::F(r.swing_cost),
         Cell::F(r.optimal_stride_length),
         Cell::F(r.double_support_fraction),
         Cell::F(r.flight_fraction),

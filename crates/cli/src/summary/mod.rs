@@ -34,6 +34,7 @@ pub fn summary(sol: &Solution, robot: Option<&Robot>, si: bool) -> String {
     lines.push(s.objective());
     lines.extend(s.free_stride());
     lines.push(s.work());
+    lines.extend(s.swing());
     lines.extend(s.legs());
     lines.push(s.phases());
     lines.push(s.feet());
@@ -270,6 +271,31 @@ impl Summary<'_> {
                 u.work(run, 6)
             ),
         )
+    }
+
+    /// The additive swing cost, apart from the stance's, if there is one.
+    fn swing(&self) -> Option<Line> {
+        let (g, u) = (&self.sol.gait, self.u);
+        let w = g.swing.as_ref()?;
+        let t = |s: f64| u.time(s, 4);
+        let work = w.positive_work.map_or(String::new(), |p| {
+            format!(
+                "; W+ per swing {} and {} (W- the same)",
+                u.work(p[0], 6),
+                u.work(p[1], 6)
+            )
+        });
+        Some((
+            "swing",
+            format!(
+                "{}: {} per stride, added to the stance's {} (the work above is the stance's); swing times {} and {}{work}",
+                w.model,
+                u.work(w.swing_cost, 6),
+                u.work(w.stance_cost, 6),
+                t(w.swing_time[0]),
+                t(w.swing_time[1]),
+            ),
+        ))
     }
 
     /// The legs' work, where it differs from the muscles' (springs).

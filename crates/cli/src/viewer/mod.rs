@@ -18,6 +18,8 @@ use std::path::{Path, PathBuf};
 
 const PAGE: &str = include_str!("../../assets/viewer.html");
 const PAGE_JS: &str = include_str!("../../assets/viewer.js");
+/// Keeps SVG text at least 10.5 screen pixels on narrow screens (every page).
+pub(crate) const LEGIBLE_JS: &str = include_str!("../../assets/legible.js");
 pub(crate) const PAGE_CSS: &str = include_str!("../../assets/viewer.css");
 const GALLERY: &str = include_str!("../../assets/gallery.html");
 const GALLERY_JS: &str = include_str!("../../assets/gallery.js");
@@ -368,11 +370,19 @@ fn title_of(v: &Value) -> String {
     match (name, fig) {
         (Some(n), Some(f)) => format!("{n} (fig. {f}) — gaitopt"),
         (Some(n), None) => format!("{n} — gaitopt"),
-        _ => format!(
-            "gait V = {}, D = {} — gaitopt",
-            v.get("speed").map_or("?".into(), |x| x.to_string()),
-            v.get("stride_length").map_or("?".into(), |x| x.to_string())
-        ),
+        _ => {
+            // three decimals: V = 0.337, not 0.33654585156410144
+            let num = |k: &str| {
+                v.get(k)
+                    .and_then(Value::as_f64)
+                    .map_or("?".into(), |x| format!("{x:.3}"))
+            };
+            format!(
+                "gait V = {}, D = {} — gaitopt",
+                num("speed"),
+                num("stride_length")
+            )
+        }
     }
 }
 
@@ -384,7 +394,7 @@ fn page(v: &Value, json: &str) -> String {
             ("TITLE", &html_escape(&title_of(v))),
             ("VERSION", env!("CARGO_PKG_VERSION")),
             ("CSS", PAGE_CSS),
-            ("JS", PAGE_JS),
+            ("JS", &format!("{LEGIBLE_JS}\n{PAGE_JS}")),
             ("DATA", &script_safe_json(json)),
         ],
     )
@@ -460,7 +470,8 @@ pub struct Measured {
     pub stride_length: f64,
     /// Winning structure.
     pub structure: String,
-    /// Gait class, when the result carries one.
+    /// Gait class by the optimum's phases ([`gaitopt::gait::GaitClass`]);
+    /// none only in records written before it was kept.
     pub gait_class: Option<String>,
     /// Exact metabolic cost per stride.
     pub metabolic_cost: f64,
@@ -490,6 +501,9 @@ pub struct Measured {
     pub work_free: bool,
     /// Constraints binding on more than 5 % of stance nodes.
     pub active: Vec<String>,
+    /// `claim holds`, or `claim differs: …` with the failing checks
+    /// ([`crate::reproduce::claims`]); none for a case without a claim.
+    pub claim_verdict: Option<String>,
 }
 
 impl Measured {
@@ -502,7 +516,7 @@ impl Measured {
             speed: sol.speed,
             stride_length: sol.stride_length,
             structure: g.structure.clone(),
-            gait_class: None,
+            gait_class: Some(g.gait_class.name().to_string()),
             metabolic_cost: g.metabolic_cost,
             cost: g.cost,
             cost_formulation: g.cost_formulation.to_string(),
@@ -522,6 +536,7 @@ impl Measured {
                 .filter(|a| a.active_fraction > 0.05)
                 .map(|a| format!("{} {:.0} %", a.name, 100.0 * a.active_fraction))
                 .collect(),
+            claim_verdict: None,
         }
     }
 }
@@ -539,7 +554,7 @@ pub fn gallery_page(heading: &str, entries: &[GalleryEntry]) -> anyhow::Result<S
         &[
             ("TITLE", &html_escape(heading)),
             ("CSS", PAGE_CSS),
-            ("JS", GALLERY_JS),
+            ("JS", &format!("{LEGIBLE_JS}\n{GALLERY_JS}")),
             ("DATA", &script_safe_json(&json)),
         ],
     ))

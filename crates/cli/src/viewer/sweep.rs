@@ -27,14 +27,18 @@ const SWEEP_JS: &str = include_str!("../../assets/sweep.js");
 
 /// Gait classes in legend order, with what each means (by the actual phases
 /// of the optimum, `gaitopt::gait::classify`).
-pub const CLASSES: [(&str, &str); 7] = [
+pub const CLASSES: [(&str, &str); 8] = [
     (
         "walk",
         "no flight; the body vaults over the stance leg, highest at mid-stance (with or without double support)",
     ),
     (
+        "pendular_run",
+        "the phases of a run, but each stance a vault on a straight leg, the body highest at mid-stance (Srinivasan & Ruina 2006)",
+    ),
+    (
         "run",
-        "alternating single stances separated by two flights (s1 f s2 f)",
+        "alternating single stances separated by two flights (s1 f s2 f), bouncing: the leg compresses, the body lowest near mid-stance",
     ),
     (
         "grounded_run",
@@ -223,15 +227,9 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
     if gait_problems.len() > MAX_LISTED_PROBLEMS || !gait_problems.is_empty() && !gaits.is_dir() {
         let n = gait_problems.len();
         let why = if gaits.is_dir() {
-            format!(
-                "their files in {} are missing or unreadable",
-                gaits.display()
-            )
+            "their files in gaits/ are missing or unreadable".to_string()
         } else {
-            format!(
-                "{} does not exist (a sweep directory copied without its gaits)",
-                gaits.display()
-            )
+            "gaits/ does not exist (a sweep directory copied without its gaits)".to_string()
         };
         gait_problems.truncate(if gaits.is_dir() {
             MAX_LISTED_PROBLEMS
@@ -252,19 +250,17 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
     if !missing.is_empty() {
         let shown: Vec<&str> = missing.iter().take(8).map(|m| m.id.as_str()).collect();
         problems.push(format!(
-            "{} of {} grid points have no row in {} (a shard not merged, or a sweep cut short: `gaitopt sweep --resume` or `sweep merge` completes it): {}{}",
+            "{} of {} grid points have no row in points.csv (a shard not merged, or a sweep cut short: `gaitopt sweep --resume` or `sweep merge` completes it): {}{}",
             missing.len(),
             missing.len() + points.len() - st.off_grid.len(),
-            dir.join("points.csv").display(),
             shown.join(", "),
             if missing.len() > shown.len() { ", …" } else { "" }
         ));
     }
     if !st.off_grid.is_empty() {
         problems.push(format!(
-            "{} points of {} are not on the manifest's grid: {}",
+            "{} points of points.csv are not on the manifest's grid: {}",
             st.off_grid.len(),
-            dir.join("points.csv").display(),
             st.off_grid.join(", ")
         ));
     }
@@ -329,7 +325,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
     let data = MapData {
         title: format!("sweep {dir_name}: {model}, {cost} cost"),
         version: env!("CARGO_PKG_VERSION"),
-        dir: dir.display().to_string(),
+        dir: dir_name.clone(),
         model,
         cost,
         intervals: base.solver.intervals,
@@ -380,7 +376,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
             ("TITLE", &html_escape(&data.title)),
             ("VERSION", env!("CARGO_PKG_VERSION")),
             ("CSS", PAGE_CSS),
-            ("JS", SWEEP_JS),
+            ("JS", &format!("{}\n{SWEEP_JS}", super::LEGIBLE_JS)),
             ("DATA", &script_safe_json(&json)),
         ],
     );
@@ -393,10 +389,13 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
 
 /// The viewer page of a point's winning gait, `dir/gaits/<id>.json`,
 /// checked to be the gait of that point's winner.
+/// Its problems name the file relative to the sweep directory
+/// (`gaits/<id>.json`): the page may be read on another machine.
 fn point_page(dir: &Path, p: &Point) -> Result<String, ViewError> {
     let path = gaitopt_sweep::gait_path(dir, &p.id);
-    let text = std::fs::read_to_string(&path).map_err(|e| ViewError::Read(path.clone(), e))?;
-    page_from_json_text(&text, &path)
+    let shown = path.strip_prefix(dir).unwrap_or(&path).to_path_buf();
+    let text = std::fs::read_to_string(&path).map_err(|e| ViewError::Read(shown.clone(), e))?;
+    page_from_json_text(&text, &shown)
 }
 
 #[cfg(test)]
@@ -410,6 +409,7 @@ mod tests {
         assert_eq!(colours.len(), CLASSES.len());
         for c in [
             "walk",
+            "pendular_run",
             "run",
             "grounded_run",
             "skip",

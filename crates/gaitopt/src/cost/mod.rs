@@ -6,6 +6,7 @@
 
 mod formulation;
 pub mod minetti_alexander;
+pub mod swing;
 
 use num_dual::DualNum;
 use serde::{Deserialize, Serialize};

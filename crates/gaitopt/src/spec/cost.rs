@@ -1,5 +1,6 @@
 //! What the optimiser minimises: the cost expression and its parameters.
 
+use crate::cost::swing::{SwingCost, SwingKind};
 use crate::cost::{CostExpr, CostModel, CostTerm, GFunction, MinettiAlexander, TermKind};
 use std::fmt;
 
@@ -29,6 +30,44 @@ pub struct CostSpec {
     /// or Ḟ for springy legs), in [0, 1e-2]. Reported apart from the cost.
     /// Default 1e-6.
     pub force_regularization: f64,
+    /// The additive leg-swing cost (§11; [`crate::cost::swing`]). Default
+    /// none: massless legs swing for free.
+    pub swing: SwingSpec,
+}
+
+/// An additive leg-swing cost and its parameters, as written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwingSpec {
+    /// `none`, `bang-coast-bang` or `power-law`. Default `none`.
+    pub kind: SwingKind,
+    /// m_f of the bang-coast-bang swing: a point mass at the foot, body
+    /// masses per leg, in [0, 1]. Default 0.05.
+    pub foot_mass: f64,
+    /// c of the power law c f^k (cost per unit time at a stride frequency
+    /// of 1), in [0, 1e3]; must be positive for `power-law`. Default 0.
+    pub coefficient: f64,
+    /// k of the power law, in (0, 8]. Default 4 (Kuo 2001).
+    pub exponent: f64,
+}
+
+/// Default m_f of the bang-coast-bang swing: 0.05 body masses per leg.
+/// A human leg is about 16 % of body mass with its centre of mass 0.45 l
+/// below the hip and a radius of gyration of about 0.3 l, so its moment of
+/// inertia about the hip is 0.16 (0.45² + 0.3²) ≈ 0.047 m l²: a point
+/// mass of about 0.05 at the foot swings with the same kinetic energy.
+pub const DEFAULT_SWING_FOOT_MASS: f64 = 0.05;
+/// Default k of the power-law swing cost (Kuo 2001).
+pub const DEFAULT_SWING_EXPONENT: f64 = 4.0;
+
+impl Default for SwingSpec {
+    fn default() -> Self {
+        SwingSpec {
+            kind: SwingKind::None,
+            foot_mass: DEFAULT_SWING_FOOT_MASS,
+            coefficient: 0.0,
+            exponent: DEFAULT_SWING_EXPONENT,
+        }
+    }
 }
 
 /// Default smoothing ε of [P]±: 0, the exact work cost. (The paper's
@@ -50,6 +89,7 @@ impl Default for CostSpec {
             g: GFunction::default(),
             g_constant: 0.0,
             force_regularization: DEFAULT_FORCE_REGULARIZATION,
+            swing: SwingSpec::default(),
         }
     }
 }
@@ -71,6 +111,24 @@ impl CostSpec {
     pub fn uses_minetti_alexander(&self) -> bool {
         self.uses(TermKind::MinettiAlexander)
             || (self.uses(TermKind::Generalized) && self.g == GFunction::MinettiAlexander)
+    }
+
+    /// The swing cost to add, if any (b1 and b2 price the bang-coast-bang
+    /// swing's work).
+    pub fn swing_cost(&self) -> Option<SwingCost> {
+        let w = &self.swing;
+        match w.kind {
+            SwingKind::None => None,
+            SwingKind::BangCoastBang => Some(SwingCost::BangCoastBang {
+                foot_mass: w.foot_mass,
+                b1: self.b1,
+                b2: self.b2,
+            }),
+            SwingKind::PowerLaw => Some(SwingCost::PowerLaw {
+                coefficient: w.coefficient,
+                exponent: w.exponent,
+            }),
+        }
     }
 
     /// The cost model with its parameters; `muscle` is the Minetti–Alexander

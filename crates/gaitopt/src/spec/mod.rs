@@ -22,7 +22,10 @@ pub use constraints::{
     Constraints, ForceVelocityKind, MuscleSpec, DEFAULT_CURVATURE, DEFAULT_MAX_LEG_FORCE,
     DEFAULT_MAX_LEG_LENGTH, DEFAULT_MIN_STANCE_TIME, DEFAULT_SPRINGY_FORCE_RATE_MAX,
 };
-pub use cost::{CostSpec, DEFAULT_BETA, DEFAULT_FORCE_REGULARIZATION, DEFAULT_SMOOTHING};
+pub use cost::{
+    CostSpec, SwingSpec, DEFAULT_BETA, DEFAULT_FORCE_REGULARIZATION, DEFAULT_SMOOTHING,
+    DEFAULT_SWING_EXPONENT, DEFAULT_SWING_FOOT_MASS,
+};
 pub use error::SpecError;
 pub use load::MAX_SPEC_BYTES;
 pub use patch::SpecPatch;

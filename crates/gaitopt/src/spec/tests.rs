@@ -199,3 +199,58 @@ fn a_spec_round_trips_through_its_table() {
     let back: ProblemSpec = toml::Value::Table(s.to_table()).try_into().unwrap();
     assert_eq!(back, s);
 }
+
+#[test]
+fn swing_cost_parameters_are_checked_and_named() {
+    use crate::cost::swing::SwingKind;
+    let table = |extra: &str| -> Result<ProblemSpec, SpecError> {
+        let s: ProblemSpec = toml::from_str(&format!("speed = 0.4\nstride_length = 1.3\n{extra}"))
+            .map_err(|e| SpecError::Parse {
+                path: "test".into(),
+                message: e.to_string(),
+            })?;
+        s.validate().map(|_| s)
+    };
+    for (extra, field) in [
+        (
+            "swing_cost = \"bang-coast-bang\"\nswing_foot_mass = -0.1",
+            "swing_foot_mass",
+        ),
+        (
+            "swing_cost = \"bang-coast-bang\"\nswing_foot_mass = nan",
+            "swing_foot_mass",
+        ),
+        (
+            "swing_cost = \"power-law\"\nswing_coefficient = inf",
+            "swing_coefficient",
+        ),
+        ("swing_cost = \"power-law\"", "swing_coefficient"),
+        (
+            "swing_cost = \"power-law\"\nswing_coefficient = 1\nswing_exponent = 0",
+            "swing_exponent",
+        ),
+        ("swing_cost = \"wobble\"", "swing_cost"),
+    ] {
+        let e = table(extra).unwrap_err().to_string();
+        assert!(e.contains(field), "{extra}: {e}");
+    }
+    // a swing cost with a fixed stride is a valid problem (it changes the
+    // duty factor); it round-trips through the written form
+    let s = table("swing_cost = \"bang-coast-bang\"\nswing_foot_mass = 0.1").unwrap();
+    assert_eq!(s.cost.swing.kind, SwingKind::BangCoastBang);
+    assert!(s.warnings(&[]).is_empty(), "{:?}", s.warnings(&[]));
+    let back: ProblemSpec = toml::from_str(&toml::to_string(&s).unwrap()).unwrap();
+    assert_eq!(back, s);
+    // the power law is a constant at a fixed stride: valid, with a warning
+    let p = table("swing_cost = \"power-law\"\nswing_coefficient = 0.2").unwrap();
+    assert!(p.warnings(&[]).iter().any(|w| w.contains("swing_cost")));
+    // a parameter of the other form has no effect: a warning names it
+    let q = table("swing_foot_mass = 0.2").unwrap();
+    assert!(q
+        .warnings(&[])
+        .iter()
+        .any(|w| w.contains("swing_foot_mass")));
+    // without a swing cost nothing new is written
+    let plain = toml::to_string(&ProblemSpec::default_case()).unwrap();
+    assert!(!plain.contains("swing"), "{plain}");
+}

@@ -9,6 +9,7 @@ use super::{
     ProblemSpec, SpecError, StructureChoice, DEFAULT_MIN_STANCE_TIME, MAX_AUTO_STRUCTURES,
     MAX_COST_TERMS, MAX_COST_WEIGHT, MAX_G_COEFFICIENTS, MAX_PERIOD,
 };
+use crate::cost::swing::SwingKind;
 use crate::cost::GFunction;
 use crate::gait::structure::Structure;
 
@@ -17,6 +18,7 @@ impl ProblemSpec {
     pub fn validate(&self) -> Result<(), SpecError> {
         self.validate_motion()?;
         self.validate_cost()?;
+        self.validate_swing()?;
         self.validate_limits()?;
         self.validate_stance_time()?;
         self.validate_solver()?;
@@ -91,6 +93,23 @@ impl ProblemSpec {
         }
         if c.expr.terms.iter().all(|&(w, _)| w == 0.0) {
             return invalid("cost", text, "needs a positive weight");
+        }
+        Ok(())
+    }
+
+    /// The swing cost's parameters: each in range, and a power law with a
+    /// positive coefficient.
+    fn validate_swing(&self) -> Result<(), SpecError> {
+        let w = &self.cost.swing;
+        check_range("swing_foot_mass", w.foot_mass, 0.0, 1.0, false)?;
+        check_range("swing_coefficient", w.coefficient, 0.0, 1e3, false)?;
+        check_range("swing_exponent", w.exponent, 0.0, 8.0, true)?;
+        if w.kind == SwingKind::PowerLaw && w.coefficient == 0.0 {
+            return invalid(
+                "swing_coefficient",
+                "0",
+                "must be positive with swing_cost = \"power-law\" (the cost rate is swing_coefficient × f^swing_exponent)",
+            );
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 
 use super::wire::FlatSpec;
 use super::{ProblemSpec, StructureChoice};
+use crate::cost::swing::SwingKind;
 use crate::cost::TermKind;
 use crate::gait::structure::PhaseKind;
 
@@ -44,6 +45,27 @@ impl ProblemSpec {
                     "only a force–velocity bound or the Minetti–Alexander cost uses it".to_string(),
                 ));
             }
+        }
+        let swing = c.swing.kind;
+        if swing != SwingKind::BangCoastBang {
+            out.push((
+                "swing_foot_mass",
+                format!("only swing_cost = \"bang-coast-bang\" uses it (swing_cost = \"{swing}\")"),
+            ));
+        }
+        if swing != SwingKind::PowerLaw {
+            for f in ["swing_coefficient", "swing_exponent"] {
+                out.push((
+                    f,
+                    format!("only swing_cost = \"power-law\" uses it (swing_cost = \"{swing}\")"),
+                ));
+            }
+        }
+        if swing == SwingKind::PowerLaw && !self.stride.is_free() {
+            out.push((
+                "swing_cost",
+                "a power law of the stride frequency is a constant at a fixed stride length: it is added to the reported cost but cannot change the gait (use stride_length = \"free\", or bang-coast-bang, which depends on the swing time)".to_string(),
+            ));
         }
         if let StructureChoice::Fixed(s) = &self.structure {
             out.push(("auto_structures", format!("`structure` is fixed to `{s}`")));

@@ -5,11 +5,12 @@
 //! [`super::ProblemSpec`] is the typed form the code works with.
 
 use super::constraints::{Constraints, ForceVelocityKind, MuscleSpec};
-use super::cost::CostSpec;
+use super::cost::{CostSpec, SwingSpec};
 use super::de::{self, StrideLength};
 use super::solver::SolverSettings;
 use super::stride::Stride;
 use super::{CaseMeta, ProblemSpec, SpecError, StructureChoice};
+use crate::cost::swing::SwingKind;
 use crate::cost::{CostExpr, GFunction};
 use crate::gait::structure::Structure;
 use crate::model::ModelSpec;
@@ -129,6 +130,25 @@ named_fields! {
         /// ρ of the control smoothing. Default 1e-6.
         #[serde(default = "defaults::force_regularization")]
         pub force_regularization: f64,
+        /// Additive leg-swing cost: `none` (default), `bang-coast-bang` or
+        /// `power-law`.
+        #[serde(default, skip_serializing_if = "defaults::no_swing")]
+        pub swing_cost: SwingKind,
+        /// m_f of the bang-coast-bang swing (body masses per leg). Default 0.05.
+        #[serde(
+            default = "defaults::swing_foot_mass",
+            skip_serializing_if = "defaults::is_swing_foot_mass"
+        )]
+        pub swing_foot_mass: f64,
+        /// c of the power-law swing cost c f^k. Default 0.
+        #[serde(default, skip_serializing_if = "defaults::is_zero")]
+        pub swing_coefficient: f64,
+        /// k of the power-law swing cost. Default 4.
+        #[serde(
+            default = "defaults::swing_exponent",
+            skip_serializing_if = "defaults::is_swing_exponent"
+        )]
+        pub swing_exponent: f64,
         /// Imposed left–right symmetry.
         #[serde(default)]
         pub symmetric: bool,
@@ -174,6 +194,7 @@ pub fn canonical(field: &str) -> &str {
 
 mod defaults {
     use super::super::{constraints, cost, solver};
+    use crate::cost::swing::SwingKind;
     pub fn max_leg_force() -> f64 {
         constraints::DEFAULT_MAX_LEG_FORCE
     }
@@ -203,6 +224,24 @@ mod defaults {
     }
     pub fn force_regularization() -> f64 {
         cost::DEFAULT_FORCE_REGULARIZATION
+    }
+    pub fn no_swing(k: &SwingKind) -> bool {
+        *k == SwingKind::None
+    }
+    pub fn swing_foot_mass() -> f64 {
+        cost::DEFAULT_SWING_FOOT_MASS
+    }
+    pub fn is_swing_foot_mass(m: &f64) -> bool {
+        *m == cost::DEFAULT_SWING_FOOT_MASS
+    }
+    pub fn is_zero(c: &f64) -> bool {
+        *c == 0.0
+    }
+    pub fn swing_exponent() -> f64 {
+        cost::DEFAULT_SWING_EXPONENT
+    }
+    pub fn is_swing_exponent(k: &f64) -> bool {
+        *k == cost::DEFAULT_SWING_EXPONENT
     }
     pub fn curvature() -> f64 {
         super::super::constraints::DEFAULT_CURVATURE
@@ -247,6 +286,10 @@ impl From<&ProblemSpec> for FlatSpec {
             force_rate_max: k.force_rate_max,
             force_accel_max: k.force_accel_max,
             force_regularization: c.force_regularization,
+            swing_cost: c.swing.kind,
+            swing_foot_mass: c.swing.foot_mass,
+            swing_coefficient: c.swing.coefficient,
+            swing_exponent: c.swing.exponent,
             symmetric: k.symmetric,
             min_stance_time: k.min_stance_time,
             max_iterations: o.max_iterations,
@@ -298,6 +341,12 @@ impl TryFrom<FlatSpec> for ProblemSpec {
                 g: f.g,
                 g_constant: f.g_constant,
                 force_regularization: f.force_regularization,
+                swing: SwingSpec {
+                    kind: f.swing_cost,
+                    foot_mass: f.swing_foot_mass,
+                    coefficient: f.swing_coefficient,
+                    exponent: f.swing_exponent,
+                },
             },
             muscle: MuscleSpec {
                 f0: f.f0,

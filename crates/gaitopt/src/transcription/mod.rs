@@ -152,6 +152,8 @@ fn setup(spec: &ProblemSpec, structure: &Structure) -> (Layout, TranscriptionOpt
         max_knee_moment: spec.constraints.max_knee_moment,
         symmetric: spec.constraints.symmetric,
         control_regularization: spec.cost.force_regularization,
+        swing_cost: spec.cost.swing_cost(),
+        speed: spec.speed,
     };
     (layout, options)
 }

@@ -50,6 +50,9 @@ pub struct GaitNlp {
     pub work_slack_weight: f64,
     /// Options.
     pub options: TranscriptionOptions,
+    /// Per leg, the duration indices of the phases it swings in (the
+    /// swing cost's t_sw; [`families::swing_cost::swing_durations`]).
+    pub swing_durations: [Vec<usize>; 2],
     /// Per phase, whether it has rows of its own ([`Setup::active`]).
     active: Vec<bool>,
     families: Vec<Box<dyn ConstraintFamily>>,
@@ -118,8 +121,11 @@ impl GaitNlp {
                     .collect()
             })
             .collect();
+        let swing_durations =
+            std::array::from_fn(|leg| families::swing_cost::swing_durations(&layout, leg));
         let mut nlp = GaitNlp {
             m: rows.total(),
+            swing_durations,
             layout,
             node,
             model,
@@ -388,9 +394,16 @@ impl GaitNlp {
 
     /// The exact (unsmoothed, [`CostModel::unsmoothed`]) cost per stride,
     /// by the same Simpson quadrature as the objective, without the control
-    /// smoothing: b1 W⁺ + b2 W⁻ for the work cost.
+    /// smoothing: b1 W⁺ + b2 W⁻ for the work cost; plus the swing cost
+    /// ([`GaitNlp::swing_cost`]), if there is one.
     pub fn metabolic_cost(&self, x: &[f64]) -> f64 {
-        cost::exact_cost(self, self.cost.unsmoothed(), x)
+        cost::exact_cost(self, self.cost.unsmoothed(), x) + self.swing_cost(x)
+    }
+
+    /// The additive leg-swing cost per stride ([`families::swing_cost`]);
+    /// 0 without one.
+    pub fn swing_cost(&self, x: &[f64]) -> f64 {
+        families::swing_cost::value(self, x)
     }
 
     /// Per leg, the control variable indices along its stance (F, or Ḟ for

@@ -1,5 +1,6 @@
 //! Bounds and switches of the transcription that are not part of the layout.
 
+use crate::cost::swing::SwingCost;
 use crate::cost::MinettiAlexander;
 
 /// Bounds and options the transcription needs besides the layout.
@@ -27,4 +28,8 @@ pub struct TranscriptionOptions {
     pub symmetric: bool,
     /// ρ of the control smoothing penalty (0 to disable).
     pub control_regularization: f64,
+    /// The additive leg-swing cost, if any ([`super::families::swing_cost`]).
+    pub swing_cost: Option<SwingCost>,
+    /// The average speed V (the swing cost's hip speed).
+    pub speed: f64,
 }

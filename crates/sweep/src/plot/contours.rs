@@ -8,7 +8,7 @@ use super::sweep_table::Point;
 /// Gait classes of the walking family (vaulting over a stance leg).
 pub const WALK_FAMILY: [&str; 1] = ["walk"];
 /// Gait classes of the running family (bouncing on a stance leg).
-pub const RUN_FAMILY: [&str; 2] = ["run", "grounded_run"];
+pub const RUN_FAMILY: [&str; 3] = ["run", "pendular_run", "grounded_run"];
 
 /// The interpolated walk–run boundary. Where the four corners of a grid
 /// cell all have both a converged walk and a converged run (`walk`, `run`:

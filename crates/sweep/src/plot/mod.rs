@@ -5,7 +5,7 @@
 //!   first two varied axes, each cell coloured by its winner's `gait_class`,
 //!   with iso-cost-of-transport contours of the winning cost and the
 //!   interpolated walk–run boundary (where the cheapest walk and the
-//!   cheapest run or grounded run cost the same); one file per value of any
+//!   cheapest run (pendular, bouncing or grounded) cost the same); one file per value of any
 //!   further varied axis (`phase-<field>=<value>….svg`);
 //! - `plots/cot.svg` (one varied axis): cost of transport against the axis,
 //!   one curve per gait class (the cheapest structure of that class at each

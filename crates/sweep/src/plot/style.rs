@@ -12,16 +12,19 @@ impl Rgb {
     }
 }
 
-/// Colour of a gait class (a fixed map so every plot agrees).
+/// Colour of a gait class (a fixed map so every plot agrees): the
+/// Okabe–Ito palette, which readers with any common colour-vision
+/// deficiency can tell apart; the HTML map adds a letter per class too.
 pub fn class_colour(class: &str) -> Rgb {
     match class {
-        "walk" => Rgb(66, 133, 244),
-        "run" => Rgb(219, 68, 55),
-        "grounded_run" => Rgb(244, 160, 0),
-        "skip" => Rgb(15, 157, 88),
-        "gallop" => Rgb(142, 68, 173),
-        "hop" => Rgb(141, 85, 36),
-        _ => Rgb(150, 150, 150),
+        "walk" => Rgb(0, 114, 178),
+        "pendular_run" => Rgb(0, 158, 115),
+        "run" => Rgb(213, 94, 0),
+        "grounded_run" => Rgb(230, 159, 0),
+        "skip" => Rgb(86, 180, 233),
+        "gallop" => Rgb(204, 121, 167),
+        "hop" => Rgb(240, 228, 66),
+        _ => Rgb(153, 153, 153),
     }
 }
 

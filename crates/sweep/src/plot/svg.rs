@@ -5,6 +5,7 @@ use super::contours::phase_layers;
 use super::style::{axis_label, Rgb};
 use super::sweep_table::{Point, SweepTable};
 use super::PlotError;
+use crate::stride_fit::{PowerLaw, HUMAN_STRIDE};
 use plotters::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -56,8 +57,15 @@ pub fn write_plots(dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>), PlotError>
             written.push(f);
             if st.table.has_stride {
                 let f = out.join("stride.svg");
-                stride_curve(&f, &fields[k], k, &pts)?;
+                let bounds = st.manifest.base_spec.stride.bounds();
+                let fits = stride_fits(k, &pts, bounds);
+                stride_curve(&f, &fields[k], k, &pts, &fits)?;
                 written.push(f);
+                if fields[k] == "speed" && !fits.is_empty() {
+                    let f = out.join("stride_fit.json");
+                    write_fits(&f, &fits)?;
+                    written.push(f);
+                }
             } else {
                 notes.push(
                     "`optimal_stride_length` is empty (not a free-stride sweep): no optimal-stride plot".into(),
@@ -318,9 +326,56 @@ fn cot_curves(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<(), 
     Ok(())
 }
 
+/// Per winning gait class, the power law D = c V^e fitted to its optimal
+/// strides, leaving out strides at a bound of the free stride (within
+/// 0.5 %: the bound set those, not the model).
+fn stride_fits(k: usize, pts: &[&Point], bounds: Option<(f64, f64)>) -> Vec<(String, PowerLaw)> {
+    let at_bound =
+        |d: f64| bounds.is_some_and(|(lo, hi)| d <= lo * (1.0 + 5e-3) || d >= hi * (1.0 - 5e-3));
+    let mut by_class: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for p in pts {
+        if let (Some(d), Some(c)) = (p.winner_stride, &p.winner_class) {
+            if !at_bound(d) {
+                by_class
+                    .entry(c.clone())
+                    .or_default()
+                    .push((p.values[k], d));
+            }
+        }
+    }
+    by_class
+        .into_iter()
+        .filter_map(|(c, q)| PowerLaw::fit(&q).map(|f| (c, f)))
+        .collect()
+}
+
+/// `plots/stride_fit.json`: each class's fit and the human law.
+fn write_fits(path: &Path, fits: &[(String, PowerLaw)]) -> Result<(), PlotError> {
+    let body = serde_json::json!({
+        "law": "D = coefficient * V^exponent (leg lengths; V in sqrt(g l)), least squares on (ln V, ln D), strides at a bound left out",
+        "classes": fits.iter().map(|(c, f)| (c.clone(), *f)).collect::<BTreeMap<_, _>>(),
+        "human": { "coefficient": HUMAN_STRIDE.coefficient, "exponent": HUMAN_STRIDE.exponent, "source": "Alexander, D = 2.5 V^0.6" },
+    });
+    std::fs::write(
+        path,
+        serde_json::to_string_pretty(&body).unwrap_or_default() + "\n",
+    )
+    .map_err(|e| PlotError::Draw {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
 /// The winner's (optimal) stride length against the single varied axis,
-/// each point coloured by the winner's class.
-fn stride_curve(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<(), PlotError> {
+/// each point coloured by the winner's class; against speed also each
+/// class's fitted power law (solid) and the human law (dashed).
+fn stride_curve(
+    path: &Path,
+    field: &str,
+    k: usize,
+    pts: &[&Point],
+    fits: &[(String, PowerLaw)],
+) -> Result<(), PlotError> {
     let de = draw_err(path);
     let mut q: Vec<(f64, f64, String)> = pts
         .iter()
@@ -334,7 +389,17 @@ fn stride_curve(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<()
         .collect();
     q.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (x0, x1) = range_of(pts.iter().map(|p| p.values[k]));
-    let (y0, y1) = range_of(q.iter().map(|p| p.1));
+    let speed = field == "speed";
+    let human: Vec<(f64, f64)> = if speed {
+        (0..=60)
+            .map(|i| x0 + (x1 - x0) * i as f64 / 60.0)
+            .filter(|v| *v > 0.0)
+            .map(|v| (v, HUMAN_STRIDE.at(v)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let (y0, y1) = range_of(q.iter().map(|p| p.1).chain(human.iter().map(|p| p.1)));
     let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(&de)?;
     let mut chart = ChartBuilder::on(&root)
@@ -357,9 +422,28 @@ fn stride_curve(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<()
             BLACK.stroke_width(1),
         ))
         .map_err(&de)?;
+    if !human.is_empty() {
+        let grey = RGBColor(90, 90, 90);
+        chart
+            .draw_series(DashedLineSeries::new(human, 6, 4, grey.stroke_width(2)))
+            .map_err(&de)?
+            .label(format!("human: {HUMAN_STRIDE} (Alexander)"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], grey.stroke_width(2))
+            });
+    }
     let classes: BTreeSet<String> = q.iter().map(|p| p.2.clone()).collect();
     for c in classes {
         let col = colour(&c);
+        let fit = fits
+            .iter()
+            .find(|f| f.0 == c)
+            .map(|f| f.1)
+            .filter(|_| speed);
+        let label = match fit {
+            Some(f) => format!("{c}: fit {f} ({} points)", f.points),
+            None => c.clone(),
+        };
         chart
             .draw_series(
                 q.iter()
@@ -367,8 +451,22 @@ fn stride_curve(path: &Path, field: &str, k: usize, pts: &[&Point]) -> Result<()
                     .map(|p| Circle::new((p.0, p.1), 4, col.filled())),
             )
             .map_err(&de)?
-            .label(c.clone())
+            .label(label)
             .legend(move |(x, y)| Circle::new((x + 8, y), 4, col.filled()));
+        if let Some(f) = fit {
+            let vs: Vec<f64> = q.iter().filter(|p| p.2 == c).map(|p| p.0).collect();
+            let (a, b) = vs
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(*v), b.max(*v))
+                });
+            let line = (0..=40)
+                .map(|i| a + (b - a) * i as f64 / 40.0)
+                .map(|v| (v, f.at(v)));
+            chart
+                .draw_series(LineSeries::new(line, col.stroke_width(2)))
+                .map_err(&de)?;
+        }
     }
     chart
         .configure_series_labels()

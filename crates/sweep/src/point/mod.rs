@@ -37,6 +37,10 @@ pub struct Row {
     pub negative_work: Option<f64>,
     /// Cost per unit weight and distance.
     pub cost_of_transport: Option<f64>,
+    /// The additive leg-swing cost per stride, included in `cost` and
+    /// `metabolic_cost`; none without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swing_cost: Option<f64>,
     /// With a free stride length, the optimal D (leg lengths) at this point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimal_stride_length: Option<f64>,

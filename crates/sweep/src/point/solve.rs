@@ -26,6 +26,7 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
         positive_work: Some(g.positive_work),
         negative_work: Some(g.negative_work),
         cost_of_transport: Some(g.cost_of_transport),
+        swing_cost: g.swing.as_ref().map(|w| w.swing_cost),
         optimal_stride_length: g.free_stride.as_ref().map(|f| f.stride_length),
         double_support_fraction: Some(g.double_support_fraction),
         flight_fraction: Some(g.flight_fraction),

@@ -15,72 +15,13 @@ use gaitopt::gait::structure::PhaseKind;
 use gaitopt::gait::GaitClass;
 use gaitopt::search::{optimize, SearchError, SearchOptions, Solution};
 use gaitopt::solution::Gait;
-use gaitopt::spec::{ProblemSpec, Stride};
+use gaitopt::spec::ProblemSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// How a library chooses the stride length D at each speed V
-/// (non-dimensional). A free (optimal) stride is not offered yet: the free
-/// stride length of the `free` branch had not landed when this was written.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StrideLaw {
-    /// The same D at every speed.
-    Fixed(f64),
-    /// D = coefficient · V^exponent, e.g. the human-like D = 2.5 V^0.6 the
-    /// paper's fig. 5 uses.
-    Power {
-        /// c in D = c V^e.
-        coefficient: f64,
-        /// e in D = c V^e.
-        exponent: f64,
-    },
-}
-
-impl StrideLaw {
-    /// The stride length at speed `speed`.
-    pub fn stride_length(&self, speed: f64) -> f64 {
-        match *self {
-            StrideLaw::Fixed(d) => d,
-            StrideLaw::Power {
-                coefficient,
-                exponent,
-            } => coefficient * speed.powf(exponent),
-        }
-    }
-
-    /// Check the law's numbers (finite; D > 0).
-    pub fn validate(&self) -> Result<(), LibraryError> {
-        let ok = match *self {
-            StrideLaw::Fixed(d) => d.is_finite() && d > 0.0,
-            StrideLaw::Power {
-                coefficient,
-                exponent,
-            } => coefficient.is_finite() && coefficient > 0.0 && exponent.is_finite(),
-        };
-        if ok {
-            Ok(())
-        } else {
-            Err(LibraryError::StrideLaw(format!(
-                "{self:?}: D must be finite and > 0 (coefficient > 0, finite exponent)"
-            )))
-        }
-    }
-}
-
-impl std::fmt::Display for StrideLaw {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            StrideLaw::Fixed(d) => write!(f, "D = {d}"),
-            StrideLaw::Power {
-                coefficient,
-                exponent,
-            } => write!(f, "D = {coefficient} V^{exponent}"),
-        }
-    }
-}
+pub use super::stride_law::StrideLaw;
 
 /// Why a library could not be made or asked.
 #[derive(Debug, thiserror::Error)]
@@ -499,12 +440,20 @@ impl Library {
         if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
             return Err(LibraryError::DuplicateSpeed(w[0]));
         }
+        if matches!(stride, StrideLaw::Optimal { .. }) && base.cost.swing_cost().is_none() {
+            return Err(LibraryError::StrideLaw(
+                "the optimal stride law needs a swing cost (`swing_cost`, --swing-cost): \
+                 with massless legs that swing for free the cost of transport rises with D, \
+                 and every optimal stride would be the lower bound"
+                    .into(),
+            ));
+        }
         speeds
             .iter()
             .map(|&v| {
                 let mut s = base.clone();
                 s.speed = v;
-                s.stride = Stride::Fixed(stride.stride_length(v));
+                s.stride = stride.stride(v);
                 s.validate()
                     .map_err(|e| LibraryError::Spec(format!("at speed {v}: {e}")))?;
                 Ok(s)
@@ -562,6 +511,13 @@ impl Library {
             .map_err(|e| err(format!("{MANIFEST}: {e}")))?;
         if let Some(l) = &law {
             l.validate()?;
+            if matches!(l, StrideLaw::Optimal { .. }) {
+                return Err(err(
+                    "the optimal stride law solves each speed's stride; it selects nothing \
+                     from a sweep (build the library with it, or sweep with stride_length = \"free\")"
+                        .into(),
+                ));
+            }
         }
         let fields: Vec<&str> = man.grid.axes.iter().map(|a| a.field.as_str()).collect();
         let speed_axis = fields.iter().position(|f| *f == "speed").ok_or_else(|| {

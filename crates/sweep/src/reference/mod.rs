@@ -8,6 +8,7 @@ pub mod cache;
 pub mod grid;
 pub mod library;
 pub mod stream;
+pub mod stride_law;
 pub mod tie_class;
 pub mod units;
 

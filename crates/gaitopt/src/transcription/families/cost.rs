@@ -23,11 +23,14 @@
 //! stride is no objective then: C → 0 as D → 0 at any speed (T = D/V → 0),
 //! while what a walker at a given speed pays is energy per distance, the
 //! cost of transport C/D (for the work cost W/D, eq. 5.1 over one stride).
-//! C does not depend on D itself (D enters only linear rows, see
-//! `continuity`), so ∇²f = ∇²C/D (the node pass with σ/D, [`scale`]) plus
-//! a row and column for D: ∂²f/∂x∂D = −∇C/D², ∂²f/∂D² = 2C/D³.
+//! The stance cost does not depend on D itself (D enters only linear rows,
+//! see `continuity`), so ∇²f = ∇²C/D (the node pass with σ/D, [`scale`])
+//! plus a row and column for D: ∂²f/∂x∂D = −∇C/D², ∂²f/∂D² = 2C/D³. A
+//! swing cost ([`super::swing_cost`]) is part of C and does depend on D;
+//! its own terms, ∂²C/∂x∂D / D and ∂²C/∂D² / D − 2 ∂C/∂D / D², are
+//! emitted there.
 
-use super::ConstraintFamily;
+use super::{swing_cost, ConstraintFamily};
 use crate::cost::CostModel;
 use crate::model::leg_length_and_rate;
 use crate::transcription::emit::Emit;
@@ -77,6 +80,7 @@ impl ConstraintFamily for Cost {
             return;
         }
         free_stride_hessian(nlp, _x, sigma, e);
+        swing_cost::hessian(nlp, _x, sigma, e);
         let rho = sigma * nlp.options.control_regularization;
         let c = [1.0, -2.0, 1.0];
         let h: [[f64; 3]; 3] =
@@ -159,6 +163,7 @@ pub fn objective(nlp: &GaitNlp, x: &[f64]) -> f64 {
     if nlp.layout.work_slacks.is_some() {
         f += slack_cost(nlp, x);
     }
+    f += swing_cost::value(nlp, x);
     f * scale(nlp, x) + regularization(nlp, x)
 }
 
@@ -255,7 +260,8 @@ pub fn gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) {
     if let Some(f) = nlp.layout.free_stride {
         let d = x[f.index];
         grad.iter_mut().for_each(|g| *g /= d);
-        grad[f.index] = -c / (d * d);
+        // C's own ∂C/∂D (the swing cost's), over D, and −C/D²
+        grad[f.index] -= c / (d * d);
     }
     let rho = nlp.options.control_regularization;
     if rho > 0.0 {
@@ -270,8 +276,8 @@ pub fn gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) {
     }
 }
 
-/// Add ∇C, the gradient of the smoothed cost per stride, to `grad`, and
-/// return C (linear in each τ at fixed nodes: C = Σ τ ∂C/∂τ).
+/// Add ∇C, the gradient of the cost per stride as minimised (the smoothed
+/// or slack stance cost, plus the swing cost), to `grad`, and return C.
 fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
     let mut total = 0.0;
     // the rate and its gradient: closed-form where it exists
@@ -323,5 +329,5 @@ fn cost_gradient(nlp: &GaitNlp, x: &[f64], grad: &mut [f64]) -> f64 {
         grad[e] += b * w;
         total += b * w * x[e];
     });
-    total
+    total + swing_cost::add_gradient(nlp, x, grad)
 }

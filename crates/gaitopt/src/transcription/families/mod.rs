@@ -19,6 +19,7 @@ pub mod defects;
 pub mod force_rate;
 pub mod force_velocity;
 pub mod leg_length;
+pub mod swing_cost;
 pub mod symmetry;
 pub mod work_slack;
 

@@ -1,5 +1,8 @@
 //! `gaitopt reproduce`: solve the paper's figure presets in parallel and put
-//! each paper claim beside what gaitopt measured.
+//! each paper claim beside what gaitopt measured, with its verdict
+//! ([`claims`]).
+
+pub mod claims;
 
 use super::output;
 use crate::viewer::{GalleryEntry, Measured};
@@ -115,12 +118,16 @@ fn summary_row(case: &Case, r: &Result<Solution, String>, secs: f64) -> String {
                 .filter(|a| a.active_fraction > 0.05)
                 .map(|a| format!("{} {:.0} %", a.name, 100.0 * a.active_fraction))
                 .collect();
+            let verdict = claims::verdict(&case.name, &case.spec, g)
+                .map_or("-".to_string(), |v| v.line().replace('|', "/"));
             format!(
-                "| {} | {} | {} | {} | {:.5} | {:.5} | {:.1} | {:.1} | {:.3} | {} ({:.1} %) | {:.2e}{} | {} | {} | {:.1} |",
+                "| {} | {} | {} | {} | {} ({}) | {:.5} | {:.5} | {:.1} | {:.1} | {:.3} | {} ({:.1} %) | {:.2e}{} | {} | {} | {:.1} |",
                 case.name,
                 meta.figure,
                 claim,
+                verdict,
                 g.structure,
+                g.gait_class,
                 g.positive_work,
                 g.leg_positive_work,
                 100.0 * g.double_support_fraction,
@@ -136,7 +143,7 @@ fn summary_row(case: &Case, r: &Result<Solution, String>, secs: f64) -> String {
             )
         }
         Err(e) => format!(
-            "| {} | {} | {} | - | - | - | - | - | - | - | - | - | {} | {:.1} |",
+            "| {} | {} | {} | no gait | - | - | - | - | - | - | - | - | - | {} | {:.1} |",
             case.name,
             meta.figure,
             claim,
@@ -160,11 +167,15 @@ fn gallery_entry(case: &Case, r: &Result<Solution, String>, secs: f64) -> Galler
             Err(e) => e.clone(),
         },
         time_s: secs,
-        measured: r.as_ref().ok().map(Measured::of),
+        measured: r.as_ref().ok().map(|s| {
+            let mut m = Measured::of(s);
+            m.claim_verdict = claims::verdict(&case.name, &case.spec, &s.gait).map(|v| v.line());
+            m
+        }),
     }
 }
 
-const TABLE_HEADER: &str = "| case | fig. | paper's claim | structure | W⁺ | leg W⁺ | double support % | flight % | peak force | symmetric | muscle work | active constraints | status | time [s] |";
+const TABLE_HEADER: &str = "| case | fig. | paper's claim | verdict | structure (class) | W⁺ [m g l] | leg W⁺ [m g l] | double support % | flight % | peak force [m g] | symmetric | muscle work [m g l] | active constraints | status | time [s] |";
 
 /// The (case, row) pairs of the table of a summary.md.
 fn old_rows(md: &str) -> Vec<(String, String)> {
@@ -172,7 +183,8 @@ fn old_rows(md: &str) -> Vec<(String, String)> {
         .filter(|l| l.starts_with("| ") && *l != TABLE_HEADER)
         .filter_map(|l| {
             let name = l.split('|').nth(1)?.trim();
-            (!name.is_empty()).then(|| (name.to_string(), l.to_string()))
+            // an older summary's header (other columns) is not a row
+            (!name.is_empty() && name != "case").then(|| (name.to_string(), l.to_string()))
         })
         .collect()
 }
@@ -309,7 +321,7 @@ fn run_inner(args: &ReproduceArgs) -> Result<i32> {
     let _ = writeln!(md, "# gaitopt reproduce: Srinivasan (2011) figure cases\n");
     let _ = writeln!(
         md,
-        "{} cases in {:.1} s on {} threads.{note} W⁺ is the muscle's positive work per stride, leg W⁺ the legs' (they differ only with springs); muscle work is W⁺ + W⁻. Active constraints bind on more than 5 % of stance nodes.\n",
+        "{} cases in {:.1} s on {} threads.{note} The verdict checks each claim in numbers (`claims.rs`; \"claim differs\" names the check that fails and what was measured). W⁺ is the muscle's positive work per stride, leg W⁺ the legs' (they differ only with springs); muscle work is W⁺ + W⁻; all in m g l, forces in body weights m g. Active constraints bind on more than 5 % of stance nodes.\n",
         cases.len(),
         total,
         rayon::current_num_threads()
@@ -317,7 +329,7 @@ fn run_inner(args: &ReproduceArgs) -> Result<i32> {
     let _ = writeln!(md, "{TABLE_HEADER}");
     let _ = writeln!(
         md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for (_, row) in &rows {
         let _ = writeln!(md, "{row}");
