@@ -290,6 +290,9 @@ fn fig5_pendular_running_has_flight_and_long_stance() {
         "stance {stance} of T {}",
         sol.period
     );
+    // the caption's "non-impulsive analogue of pendular running": a vault
+    // on a straight leg between flights, classed so (Srinivasan & Ruina 2006)
+    assert_eq!(g.gait_class, gaitopt::gait::GaitClass::PendularRun);
     // cheaper than the walking structure at this speed
     let walk = sol
         .structures_tried

@@ -172,6 +172,23 @@ fn sigint_then_resume_equals_uninterrupted_and_plots_name_each_class() {
         svg.matches("opacity=\"0.55\"").count(),
         with_winner + winners.len()
     );
+    // a class letter in every cell (3 × 3 cells, big enough) and in its
+    // legend swatch: the map reads without its colours
+    for (c, letter) in [("walk", "W"), ("run", "R"), ("grounded_run", "G")] {
+        let cells = reference
+            .iter()
+            .filter(|r| {
+                r.rows
+                    .iter()
+                    .any(|w| w.winner && w.gait_class.as_deref() == Some(c))
+            })
+            .count();
+        assert_eq!(
+            count(&t, letter),
+            cells + (cells > 0) as usize,
+            "letters {letter}"
+        );
+    }
     // `sweep plot` rewrites the same file
     std::fs::remove_file(full.join("plots").join("phase.svg")).unwrap();
     let o = gaitopt(&["sweep", "plot", full.to_str().unwrap()]);

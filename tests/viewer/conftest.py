@@ -83,6 +83,24 @@ def cases() -> dict[str, Case]:
     return {k: Case(k, p) for k, p in CASES.items()}
 
 
+@pytest.fixture(scope="session")
+def pages(cases) -> dict[str, str]:
+    """One page of every kind, by name: the viewer page of each case, a
+    reproduce gallery (figs 4a and 10a) and the map of the k = 16 sweep."""
+    out = {f"viewer {k}": c.url for k, c in cases.items()}
+    gallery = WORK / "pages-gallery"
+    r = run(["reproduce", "4a", "10a", "--intervals", "40", "--out", gallery, "--quiet"])
+    assert r.returncode == 0, r.stderr
+    out["gallery"] = (gallery / "index.html").as_uri()
+    sweep = WORK / "pages-sweep"
+    shutil.rmtree(sweep, ignore_errors=True)
+    shutil.copytree(ROOT / "tests" / "data" / "sweeps" / "springy_k16_smoothed", sweep)
+    r = run(["view", sweep])
+    assert r.returncode == 0, r.stderr
+    out["sweep map"] = (sweep / "map.html").as_uri()
+    return out
+
+
 @pytest.fixture(params=list(CASES))
 def case(request, cases) -> Case:
     return cases[request.param]

@@ -53,6 +53,16 @@ def test_reproduce_all_writes_a_gallery_that_opens_every_case(watched):
             assert line.replace("|", "/") == verdicts[c["name"]], (line, verdicts[c["name"]])
             kind = "holds" if line == "claim holds" else "differs"
             assert card.locator(f".verdict.{kind}").count() == 1
+            # the force thumbnail: both legs over one stride, its top the
+            # gait's peak force (the highest sample, thinned, within 2 %)
+            thumb = card.locator("svg.thumb")
+            assert thumb.count() == 1 and thumb.locator("polyline").count() == 2
+            forces = [f for k in ("leg_force_1", "leg_force_2") for f in data["samples"][k]]
+            lf = c["measured"]["leg_forces"]
+            assert lf["t"][0] == 0.0 and lf["t"][-1] == 1.0 and len(lf["t"]) <= 110
+            top = max(lf["leg_force_1"] + lf["leg_force_2"])
+            assert abs(top - max(forces)) <= 0.02 * max(forces), (top, max(forces))
+            assert f"{data['peak_leg_force']:.2f} m g" in thumb.get_attribute("aria-label")
             # its embedded animation loads (lazy iframes load once scrolled to)
             card.scroll_into_view_if_needed()
             frame = page.frame_locator(f"#case-{c['name']} iframe")

@@ -1,16 +1,12 @@
 """Every kind of page works on a phone and on a wide screen: at 420 × 900
 and 1400 × 900 the page does not scroll sideways and no visible text is
 drawn below 10 px (SVG text measured on screen, through its transforms).
-Pages: a gait viewer page of each viewer case, a reproduce gallery and a
-sweep map."""
+Pages (the `pages` fixture): a gait viewer page of each viewer case, a
+reproduce gallery and a sweep map. On the map no two texts overprint."""
 
 from __future__ import annotations
 
-import shutil
-
 import pytest
-
-from conftest import ROOT, WORK, run
 
 MIN_TEXT_PX = 10.0
 
@@ -35,22 +31,6 @@ MEASURE = """() => {
 }""" % MIN_TEXT_PX
 
 
-@pytest.fixture(scope="module")
-def pages(cases) -> dict[str, str]:
-    out = {f"viewer {k}": c.url for k, c in cases.items()}
-    gallery = WORK / "responsive-gallery"
-    r = run(["reproduce", "4a", "10a", "--intervals", "40", "--out", gallery, "--quiet"])
-    assert r.returncode == 0, r.stderr
-    out["gallery"] = (gallery / "index.html").as_uri()
-    sweep = WORK / "responsive-sweep"
-    shutil.rmtree(sweep, ignore_errors=True)
-    shutil.copytree(ROOT / "tests" / "data" / "sweeps" / "springy_k16_smoothed", sweep)
-    r = run(["view", sweep])
-    assert r.returncode == 0, r.stderr
-    out["sweep map"] = (sweep / "map.html").as_uri()
-    return out
-
-
 @pytest.mark.parametrize("width", [420, 1400])
 def test_every_page_fits_the_screen_with_legible_text(pages, watched, width):
     for name, url in pages.items():
@@ -62,3 +42,29 @@ def test_every_page_fits_the_screen_with_legible_text(pages, watched, width):
         assert got["overflow"] <= 0, f"{name} at {width} px scrolls sideways by {got['overflow']} px"
         assert got["small"] == [], f"{name} at {width} px: {got['small'][:5]}"
         assert w.errors == [], (name, w.errors)
+
+
+OVERLAPS = """() => {
+  const t = Array.from(document.querySelectorAll('#map text')).filter(e => {
+    const cs = getComputedStyle(e);
+    return cs.display !== 'none' && getComputedStyle(e.parentNode).display !== 'none';
+  }).map(e => [e.textContent, e.getBoundingClientRect()]).filter(([_, r]) => r.width > 0);
+  const hits = [];
+  for (let i = 0; i < t.length; i++) for (let j = i + 1; j < t.length; j++) {
+    const [a, r] = t[i], [b, q] = t[j];
+    // 1 px of slack: glyph boxes include their side bearings
+    if (r.left < q.right - 1 && q.left < r.right - 1 && r.top < q.bottom - 1 && q.top < r.bottom - 1) hits.push(a + ' / ' + b);
+  }
+  return { texts: t.length, hits: hits };
+}"""
+
+
+@pytest.mark.parametrize("width", [420, 1400])
+def test_no_text_of_the_map_overprints_another(pages, watched, width):
+    # tick labels, axis titles, contour labels and cell letters: at a
+    # phone's width the text is drawn larger and the map must make room
+    page = watched(viewport=(width, 900)).open(pages["sweep map"])
+    page.wait_for_function("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))")
+    got = page.evaluate(OVERLAPS)
+    assert got["texts"] > 20, got
+    assert got["hits"] == [], f"at {width} px: {got['hits'][:8]}"

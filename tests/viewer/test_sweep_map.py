@@ -347,6 +347,77 @@ def test_rings_mark_where_the_exact_cost_ranks_another_class_first(root, watched
         assert "exact cost ranks" not in page.locator("#legend").inner_text()
 
 
+LETTERS = {"walk": "W", "pendular_run": "P", "run": "R", "grounded_run": "G", "skip": "S", "gallop": "Ga", "hop": "H", "other": "?"}
+FRAMES = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))"
+
+
+def is_round_step(ticks: list[float]) -> bool:
+    """Evenly spaced by 1, 2 or 5 times a power of ten, each a multiple of it."""
+    steps = [b - a for a, b in zip(ticks, ticks[1:])]
+    if len(steps) < 1 or max(steps) - min(steps) > 1e-9 * max(steps):
+        return False
+    e = math.floor(math.log10(steps[0]))
+    m = steps[0] / 10**e
+    return any(abs(m - k) < 1e-9 for k in (1, 2, 5, 10)) and all(abs(t / steps[0] - round(t / steps[0])) < 1e-9 for t in ticks)
+
+
+def test_contours_labelled_on_every_piece_letters_mark_classes_round_ticks(root, watched):
+    # the k = 16 atlas map: many contour pieces at log-spaced levels, the
+    # map on which the labels used to overprint
+    k16 = atlas(root, "springy_k16_map")
+    w, page = open_map(watched, k16)
+    page.wait_for_function(FRAMES)
+    got = page.evaluate("sweepMap.contourLabels()")
+    pieces = page.evaluate("sweepMap.data.slices[0].contours.reduce((n, c) => n + c.pieces.length, 0)")
+    assert pieces >= 5 and got["pieces"] == pieces, (got, pieces)
+    # every piece long enough to hold its label has one (none overprint:
+    # test_responsive checks every text of the map at two widths)
+    assert got["labelled"] + got["too_short"] == pieces, got
+    assert got["labelled"] >= pieces // 2 and got["blocked"] == [], got
+    assert page.locator("#contour-note").is_hidden()
+    # each label names a point on a piece of its own level (within 1 px of
+    # its stroke): where it sits, or where its leader starts when crowded
+    # lines moved it off; and it reads that level
+    far = page.evaluate("""() => {
+      const d = sweepMap.data.slices[0], root = document.getElementById('map');
+      const bad = [];
+      for (const t of root.querySelectorAll('#contour-labels text')) {
+        const c = d.contours.find(c => String(c.level) === t.dataset.level);
+        const [x, y] = t.dataset.anchor.split(',').map(Number);
+        const moved = x !== +t.getAttribute('x') || y !== +t.getAttribute('y');
+        if (moved && !root.querySelector('#contour-labels line.leader[x1="' + x.toFixed(1) + '"][y1="' + y.toFixed(1) + '"]')) bad.push('no leader ' + t.dataset.level);
+        const path = root.querySelector('#contours path[data-level="' + t.dataset.level + '"]');
+        const on = path && path.isPointInStroke ? (() => { const p = root.createSVGPoint(); p.x = x; p.y = y;
+          const w0 = path.style.strokeWidth; path.style.strokeWidth = '2px'; const r = path.isPointInStroke(p); path.style.strokeWidth = w0; return r; })() : false;
+        if (!c || !on || Number(t.textContent) !== c.level) bad.push(t.dataset.level + '@' + x + ',' + y);
+      }
+      return bad;
+    }""")
+    assert far == [], far
+    # letters: every letter shown is its cell's class, and at this width
+    # most cells show one
+    classes = {pid: cls for pid, cls, _, _ in cells(page)}
+    letters = page.eval_on_selector_all(
+        "#cell-letters text", "els => els.filter(e => getComputedStyle(e).display !== 'none').map(e => [e.dataset.id, e.textContent])")
+    assert letters and all(LETTERS[classes[pid]] == t for pid, t in letters), letters[:5]
+    assert len(letters) >= 0.7 * len(classes), (len(letters), len(classes))
+    legend = page.eval_on_selector_all("#legend svg text", "els => els.map(e => e.textContent)")
+    assert set(LETTERS[c] for c in set(classes.values()) if c in LETTERS) <= set(legend), legend
+    # round ticks on both axes
+    ticks = page.eval_on_selector_all("#map .axis text:not(.axis-title)", "els => els.map(e => [+e.getAttribute('x'), +e.getAttribute('y'), +e.textContent])")
+    ys = sorted({y for _, y, _ in ticks})
+    x_ticks = [v for _, y, v in ticks if y == ys[-1]]
+    y_ticks = sorted(v for x, y, v in ticks if y != ys[-1])
+    assert len(x_ticks) >= 3 and is_round_step(x_ticks), x_ticks
+    assert len(y_ticks) >= 3 and is_round_step(y_ticks), y_ticks
+    # the contours can be turned off, and on again
+    page.uncheck("#show-contours")
+    assert not page.locator("#contours").is_visible() and not page.locator("#contour-labels").is_visible()
+    page.check("#show-contours")
+    assert page.locator("#contours").is_visible()
+    assert w.errors == [], w.errors
+
+
 def test_a_third_axis_gives_one_phase_diagram_per_value_and_smaller_smoothing_costs_less(slices, watched):
     w, page = open_map(watched, slices)
     assert w.errors == [], w.errors

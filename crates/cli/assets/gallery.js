@@ -17,6 +17,34 @@
     if (text !== undefined) e.textContent = text;
     return e;
   }
+  // Both legs' forces over one stride (t/T from 0 to 1, force in m g), the
+  // colours of the gait page's legs.
+  var NS = 'http://www.w3.org/2000/svg';
+  var LEGS = ['#c0392b', '#1f5fa8'];
+  function el(tag, attrs, text) {
+    var e = document.createElementNS(NS, tag);
+    for (var k in attrs) if (Object.prototype.hasOwnProperty.call(attrs, k)) e.setAttribute(k, attrs[k]);
+    if (text !== undefined) e.textContent = text;
+    return e;
+  }
+  function thumbnail(lf, peak) {
+    var Wt = 300, Ht = 84, L = 34, R = 6, T = 8, B = 20;
+    var top = Math.max.apply(null, lf.leg_force_1.concat(lf.leg_force_2, [1e-9]));
+    var sx = function (t) { return L + t * (Wt - L - R); };
+    var sy = function (f) { return Ht - B - f / top * (Ht - B - T); };
+    var s = el('svg', { 'class': 'thumb', viewBox: '0 0 ' + Wt + ' ' + Ht, role: 'img',
+      'aria-label': 'leg forces over one stride, peak ' + f(peak, 2) + ' m g' });
+    s.appendChild(el('line', { x1: L, y1: sy(0), x2: Wt - R, y2: sy(0), stroke: '#9aa1ad' }));
+    s.appendChild(el('line', { x1: L, y1: T, x2: L, y2: sy(0), stroke: '#9aa1ad' }));
+    [lf.leg_force_1, lf.leg_force_2].forEach(function (v, k) {
+      s.appendChild(el('polyline', { fill: 'none', stroke: LEGS[k], 'stroke-width': 1.6,
+        points: v.map(function (x, i) { return sx(lf.t[i]).toFixed(1) + ',' + sy(x).toFixed(1); }).join(' ') }));
+    });
+    s.appendChild(el('text', { x: L - 4, y: T + 8, 'text-anchor': 'end' }, f(top, 1)));
+    s.appendChild(el('text', { x: L - 4, y: sy(0), 'text-anchor': 'end' }, '0'));
+    s.appendChild(el('text', { x: L, y: Ht - 4 }, 'F₁, F₂ [m g] over one stride, t/T 0 → 1'));
+    return s;
+  }
   var ok = cases.filter(function (c) { return c.measured; }).length;
   document.getElementById('intro').textContent = cases.length + ' figure cases of Srinivasan (2011), ' + ok +
     ' solved. Each animation is the case’s own viewer page (open it for the plots, units and controls). ' +
@@ -39,6 +67,7 @@
       var holds = m.claim_verdict === 'claim holds';
       info.appendChild(node('p', { 'class': 'verdict ' + (holds ? 'holds' : 'differs') }, m.claim_verdict));
     }
+    if (m && m.leg_forces && m.leg_forces.t.length > 1) info.appendChild(thumbnail(m.leg_forces, m.peak_leg_force));
     if (m) {
       var rows = [
         ['model · cost', m.model + ' · ' + m.cost_model],

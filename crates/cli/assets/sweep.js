@@ -11,7 +11,8 @@
   var NS = 'http://www.w3.org/2000/svg';
   var colour = {};
   var describe = {};
-  data.classes.forEach(function (c) { colour[c.name] = c.colour; describe[c.name] = c.description; });
+  var letter = {};
+  data.classes.forEach(function (c) { colour[c.name] = c.colour; describe[c.name] = c.description; letter[c.name] = c.letter; });
   var FAILED_FILL = 'url(#hatch-failed)';
 
   function svg(tag, attrs, text) {
@@ -35,6 +36,8 @@
     if (a < 1e-4 || a >= 1e4) return v.toExponential(3);
     return v.toFixed(Math.max(0, 3 - Math.floor(Math.log10(a))));
   }
+  // a contour level as its label reads: 0.05, 0.002, 5e-6
+  function levelText(v) { return Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(0) : short(v); }
   function short(v) { return String(Math.round(v * 1e6) / 1e6); }
   function tick(v) { return String(+v.toPrecision(3)); }
   function axisSym(k) { var a = data.axes[k]; return a.symbol || a.field; }
@@ -62,10 +65,6 @@
     for (var i = 0; i + 1 < v.length; i++) e.push((v[i] + v[i + 1]) / 2);
     e.push(v[v.length - 1] + (v[v.length - 1] - v[v.length - 2]) / 2);
     return e;
-  }
-  function ticks(values, max) {
-    var step = Math.max(1, Math.ceil(values.length / max));
-    return values.filter(function (_, i) { return i % step === 0 || i === values.length - 1 && values.length <= max; });
   }
   function niceTicks(lo, hi, n) {
     var raw = (hi - lo) / n, p = Math.pow(10, Math.floor(Math.log10(raw)));
@@ -246,6 +245,35 @@
   // ---- the phase diagram --------------------------------------------------
   var charts = document.getElementById('charts');
   var W = 780, H = 560, M = { l: 74, r: 14, t: 14, b: 58 };
+  // ---- layout: margins that fit the axis text at the size it is drawn ----
+  // On a narrow screen the chart shrinks and its text is drawn larger in
+  // viewBox units (legible.js: at least 10.5 screen px), so the margins
+  // grow with it: the y title stays clear of the tick labels.
+  var MIN_PX = 10.5;
+  function legibleSize(base, s) { return Math.max(base, MIN_PX / s); }
+  function chartScale() {
+    var w = charts.getBoundingClientRect().width - 22;   // the panel's padding and border
+    return w > 0 ? Math.min(w, W * 2) / W : 1;
+  }
+  function screenScale(root) {
+    var m = root.getScreenCTM();
+    var s = m ? Math.sqrt(Math.abs(m.a * m.d - m.b * m.c)) : 0;
+    return s > 0 ? s : chartScale();
+  }
+  var layoutScale = 1;
+  function fitMargins(yLabels) {
+    var s = chartScale();
+    layoutScale = s;
+    var fu = legibleSize(12, s), tu = legibleSize(13, s);
+    var n = Math.max.apply(null, yLabels.map(function (t) { return t.length; }).concat([1]));
+    M.l = Math.ceil(16 + 1.2 * tu + 0.6 * fu * n + 4);
+    M.b = Math.ceil(6 + fu + 8 + tu + 8);
+  }
+  // about `n` round ticks inside [lo, hi], fewer when their labels would crowd
+  function roundTicks(lo, hi, n) {
+    var t = niceTicks(lo, hi, n).filter(function (v) { return v >= lo - 1e-12 && v <= hi + 1e-12; });
+    return t.length >= 2 ? t : [lo, hi];
+  }
   function defs(root) {
     var d = svg('defs', {});
     var pat = svg('pattern', { id: 'hatch-failed', width: 8, height: 8, patternUnits: 'userSpaceOnUse', patternTransform: 'rotate(45)' });
@@ -259,17 +287,24 @@
     var y0 = H - M.b, x0 = M.l;
     g.appendChild(svg('line', { x1: M.l, y1: y0, x2: W - M.r, y2: y0 }));
     g.appendChild(svg('line', { x1: x0, y1: M.t, x2: x0, y2: y0 }));
+    var fu = legibleSize(12, layoutScale), tu = legibleSize(13, layoutScale);
     xt.forEach(function (v) {
       g.appendChild(svg('line', { x1: sx(v), y1: y0, x2: sx(v), y2: y0 + 5 }));
-      g.appendChild(svg('text', { x: sx(v), y: y0 + 18, 'text-anchor': 'middle' }, tick(v)));
+      g.appendChild(svg('text', { x: sx(v), y: y0 + 6 + fu, 'text-anchor': 'middle' }, tick(v)));
     });
     yt.forEach(function (v) {
       g.appendChild(svg('line', { x1: x0 - 5, y1: sy(v), x2: x0, y2: sy(v) }));
       g.appendChild(svg('text', { x: x0 - 8, y: sy(v) + 4, 'text-anchor': 'end' }, tick(v)));
     });
-    g.appendChild(svg('text', { 'class': 'axis-title', x: (M.l + W - M.r) / 2, y: H - 14, 'text-anchor': 'middle' }, xTitle));
-    g.appendChild(svg('text', { 'class': 'axis-title', x: 16, y: (M.t + H - M.b) / 2, 'text-anchor': 'middle', transform: 'rotate(-90 16 ' + (M.t + H - M.b) / 2 + ')' }, yTitle));
+    var tx = 8 + 0.8 * tu, ty = (M.t + H - M.b) / 2;
+    g.appendChild(svg('text', { 'class': 'axis-title', x: (M.l + W - M.r) / 2, y: H - 8, 'text-anchor': 'middle' }, xTitle));
+    g.appendChild(svg('text', { 'class': 'axis-title', x: tx, y: ty, 'text-anchor': 'middle', transform: 'rotate(-90 ' + tx + ' ' + ty + ')' }, yTitle));
     root.appendChild(g);
+  }
+  function piecePath(pieces, sx, sy) {
+    return pieces.map(function (p) {
+      return p.map(function (q, n) { return (n ? 'L' : 'M') + sx(q[0]).toFixed(1) + ' ' + sy(q[1]).toFixed(1); }).join('');
+    }).join('');
   }
   function pathOf(segs, sx, sy) {
     return segs.map(function (s) { return 'M' + sx(s[0][0]).toFixed(1) + ' ' + sy(s[0][1]).toFixed(1) + 'L' + sx(s[1][0]).toFixed(1) + ' ' + sy(s[1][1]).toFixed(1); }).join('');
@@ -313,17 +348,139 @@
       });
     });
   }
+  // ---- contour labels and cell letters, fitted to the drawn size --------
+  // where along a piece a label is tried, in order (as plots/phase.svg does)
+  // (the middle, then alternately further out, every 2.5 % of the length)
+  var ALONG = [0.5];
+  for (var k = 1; k <= 19; k++) ALONG.push(0.5 - 0.025 * k, 0.5 + 0.025 * k);
+  function arcLength(pts) {
+    var L = 0;
+    for (var n = 1; n < pts.length; n++) L += Math.hypot(pts[n][0] - pts[n - 1][0], pts[n][1] - pts[n - 1][1]);
+    return L;
+  }
+  function pointAlong(pts, at) {
+    var left = Math.max(0, at);
+    for (var n = 1; n < pts.length; n++) {
+      var d = Math.hypot(pts[n][0] - pts[n - 1][0], pts[n][1] - pts[n - 1][1]);
+      if (d > 0 && left <= d) { var t = left / d; return [pts[n - 1][0] + t * (pts[n][0] - pts[n - 1][0]), pts[n - 1][1] + t * (pts[n][1] - pts[n - 1][1])]; }
+      left -= d;
+    }
+    return pts[pts.length - 1];
+  }
+  // beside a crowded line: gaps nearest first, up and down first (as
+  // crates/sweep/src/plot/labels.rs)
+  var GAPS = [3, 8, 15, 24, 36];
+  var DIRS = [[0, -1], [0, 1], [1, -1], [-1, -1], [1, 1], [-1, 1], [1, 0], [-1, 0]];
+  // the first free place of a w × h label: on the line at a point along it,
+  // else beside one; {at, anchor, box} or null
+  function firstFree(it, w, h, boxes) {
+    function free(at) {
+      var b = { x0: at[0] - w / 2, x1: at[0] + w / 2, y0: at[1] - h / 2, y1: at[1] + h / 2 };
+      if (b.x0 < M.l || b.x1 > W - M.r || b.y0 < M.t || b.y1 > H - M.b) return null;
+      return boxes.some(function (o) { return overlaps(b, o, 2); }) ? null : b;
+    }
+    var pts = ALONG.map(function (f) { return pointAlong(it.pts, f * it.len); });
+    for (var k = 0; k < pts.length; k++) { var b = free(pts[k]); if (b) return { at: pts[k], anchor: pts[k], box: b }; }
+    for (var gi = 0; gi < GAPS.length; gi++) {
+      for (k = 0; k < pts.length; k++) {
+        for (var d = 0; d < DIRS.length; d++) {
+          var at = [pts[k][0] + DIRS[d][0] * (w / 2 + GAPS[gi]), pts[k][1] + DIRS[d][1] * (h / 2 + GAPS[gi])];
+          b = free(at);
+          if (b) return { at: at, anchor: pts[k], box: b };
+        }
+      }
+    }
+    return null;
+  }
+  function overlaps(a, b, pad) { return a.x0 < b.x1 + pad && b.x0 < a.x1 + pad && a.y0 < b.y1 + pad && b.y0 < a.y1 + pad; }
+  // One label on every contour piece at least as long as its label, at the
+  // first point along it (middle first) whose box stays inside the plot and
+  // clear of the labels already placed, or where contours crowd, beside
+  // one with a leader; longest pieces first. Measured at the size the label
+  // is drawn, so a phone's larger text still never overprints.
+  function placeContourLabels(v, s) {
+    var g = v.root.querySelector('#contour-labels');
+    g.replaceChildren();
+    var fs = legibleSize(11, s);
+    var items = [];
+    v.sl.contours.forEach(function (c) {
+      c.pieces.forEach(function (p) {
+        var px = p.map(function (q) { return [v.sx(q[0]), v.sy(q[1])]; });
+        items.push({ level: c.level, pts: px, len: arcLength(px) });
+      });
+    });
+    items.sort(function (a, b) { return b.len - a.len; });
+    var boxes = [], tooShort = 0, offLine = 0, blocked = [];
+    items.forEach(function (it) {
+      var t = svg('text', { 'class': 'contour-label', 'text-anchor': 'middle', 'dominant-baseline': 'central', 'data-base-font-size': 11, 'data-level': it.level }, levelText(it.level));
+      t.style.fontSize = fs.toFixed(2) + 'px';
+      g.appendChild(t);
+      var bb = t.getBBox(), w = bb.width + 4, h = bb.height;
+      if (it.len < w) { g.removeChild(t); tooShort++; return; }
+      var c = firstFree(it, w, h, boxes);
+      if (!c) { g.removeChild(t); blocked.push({ level: it.level, length: Math.round(it.len) }); return; }
+      t.setAttribute('x', c.at[0].toFixed(1));
+      t.setAttribute('y', c.at[1].toFixed(1));
+      t.setAttribute('data-anchor', c.anchor[0].toFixed(1) + ',' + c.anchor[1].toFixed(1));
+      if (c.at !== c.anchor) {
+        // moved off a crowded line: a leader back to its point on it
+        var e = [Math.min(Math.max(c.anchor[0], c.box.x0), c.box.x1), Math.min(Math.max(c.anchor[1], c.box.y0), c.box.y1)];
+        g.insertBefore(svg('line', { 'class': 'leader', x1: c.anchor[0].toFixed(1), y1: c.anchor[1].toFixed(1), x2: e[0].toFixed(1), y2: e[1].toFixed(1) }), t);
+        g.insertBefore(svg('circle', { 'class': 'leader', cx: c.anchor[0].toFixed(1), cy: c.anchor[1].toFixed(1), r: 2 }), t);
+        offLine++;
+      }
+      boxes.push(c.box);
+    });
+    v.labels = { pieces: items.length, labelled: boxes.length, off_line: offLine, too_short: tooShort, blocked: blocked };
+    var note = document.getElementById('contour-note');
+    note.hidden = !blocked.length;
+    note.textContent = blocked.length ? blocked.length + ' contour piece' + (blocked.length === 1 ? '' : 's') +
+      ' found no free place for a label at this width (left out rather than overprinted); a wider window labels them.' : '';
+    return boxes;
+  }
+  // A cell's class letter shows where it fits in the cell at the size it is
+  // drawn and no contour label covers it.
+  function fitLetters(v, s, labels) {
+    var fs = legibleSize(11, s);
+    Array.prototype.forEach.call(v.root.querySelectorAll('.cell-letter'), function (t) {
+      var w = +t.getAttribute('data-w'), h = +t.getAttribute('data-h');
+      var x = +t.getAttribute('x'), y = +t.getAttribute('y');
+      var lw = 0.7 * fs * t.textContent.length, lh = fs;
+      var b = { x0: x - lw / 2, x1: x + lw / 2, y0: y - lh / 2, y1: y + lh / 2 };
+      var show = lw <= 0.9 * w && lh <= 0.9 * h && !labels.some(function (o) { return overlaps(b, o, 0); });
+      t.style.fontSize = fs.toFixed(2) + 'px';
+      t.style.display = show ? '' : 'none';
+    });
+  }
+  var view = null;   // the map drawn now: {root, sl, sx, sy, si}
+  function relabel() {
+    if (!view) return;
+    var s = screenScale(view.root);
+    fitLetters(view, s, placeContourLabels(view, s));
+  }
+  var showContours = document.getElementById('show-contours');
+  function applyContours() {
+    ['contours', 'contour-labels'].forEach(function (id) {
+      var e = document.getElementById(id);
+      if (e) e.style.display = showContours.checked ? '' : 'none';
+    });
+  }
+  showContours.addEventListener('change', applyContours);
+
   var counts = {};
   var curveClasses = [];
   function drawMap(si) {
     var kx = data.plane[0], ky = data.plane[1];
     var xs = data.axes[kx].values, ys = data.axes[ky].values, ny = ys.length;
     var ex = edges(xs), ey = edges(ys);
+    var xt = roundTicks(ex[0], ex[ex.length - 1], 8), yt = roundTicks(ey[0], ey[ey.length - 1], 8);
+    fitMargins(yt.map(tick));
     var sx = scale(ex[0], ex[ex.length - 1], M.l, W - M.r), sy = scale(ey[0], ey[ey.length - 1], H - M.b, M.t);
     var sl = data.slices[si];
     var root = svg('svg', { id: 'map', viewBox: '0 0 ' + W + ' ' + H, role: 'group', 'aria-label': 'phase diagram: winning gait class over ' + axisTitle(kx) + ' and ' + axisTitle(ky) + '; arrow keys move between points, Enter shows the gait' });
     defs(root);
     var cells = svg('g', { id: 'cells' });
+    var letters = svg('g', { id: 'cell-letters', 'pointer-events': 'none', 'aria-hidden': 'true' });
     var grid = [];
     var marks = [];
     counts = {};
@@ -356,6 +513,8 @@
           r.gaitoptTip = (function (p) { return function () { return pointTip(p); }; })(p);
           r.gaitoptOpen = (function (p) { return function () { select(p); }; })(p);
           r.setAttribute('aria-label', p.id + ': ' + valuesText(p.values) + ', ' + c.replace('_', ' '));
+          if (letter[c]) letters.appendChild(svg('text', { 'class': 'cell-letter', 'data-id': p.id, 'data-base-font-size': 11, 'text-anchor': 'middle', 'dominant-baseline': 'central',
+            x: (at.x + at.width / 2).toFixed(1), y: (at.y + at.height / 2).toFixed(1), 'data-w': at.width.toFixed(1), 'data-h': at.height.toFixed(1) }, letter[c]));
         }
         (grid[i] = grid[i] || [])[j] = r;
         cells.appendChild(r);
@@ -381,23 +540,26 @@
       }
     }
     root.appendChild(cells);
+    root.appendChild(letters);
     keyboard(grid);
     counts.exactOther = marks.length;
     var cg = svg('g', { id: 'contours', 'pointer-events': 'none' });
     sl.contours.forEach(function (c) {
-      cg.appendChild(svg('path', { 'class': 'contour', d: pathOf(c.segments, sx, sy), 'data-level': c.level }));
-      var s = c.segments[Math.floor(c.segments.length / 2)];
-      cg.appendChild(svg('text', { 'class': 'contour-label', x: sx((s[0][0] + s[1][0]) / 2), y: sy((s[0][1] + s[1][1]) / 2), 'text-anchor': 'middle' }, short(c.level)));
+      cg.appendChild(svg('path', { 'class': 'contour', d: piecePath(c.pieces, sx, sy), 'data-level': c.level }));
     });
     root.appendChild(cg);
+    root.appendChild(svg('g', { id: 'contour-labels', 'pointer-events': 'none' }));
     root.appendChild(svg('path', { id: 'boundary', 'class': 'boundary', d: pathOf(sl.boundary, sx, sy), 'pointer-events': 'none' }));
     // above the contours and boundary, so they can be hovered and clicked
     var mg = svg('g', { id: 'exact-marks' });
     marks.forEach(function (m) { mg.appendChild(m); });
     root.appendChild(mg);
-    axes(root, sx, sy, ticks(xs, 12), ticks(ys, 14), axisTitle(kx), axisTitle(ky));
+    axes(root, sx, sy, xt, yt, axisTitle(kx), axisTitle(ky));
     var old = document.getElementById('map');
-    if (old) old.replaceWith(root); else charts.appendChild(root);
+    if (old) old.replaceWith(root); else charts.insertBefore(root, document.getElementById('contour-note'));
+    view = { root: root, sl: sl, sx: sx, sy: sy, si: si };
+    relabel();
+    applyContours();
     legend();
     if (selected) mark(selected.id);
   }
@@ -427,6 +589,10 @@
     if (!isFinite(lo)) { lo = 0; hi = 1; }
     var pad = hi > lo ? 0.06 * (hi - lo) : 0.1 * Math.max(Math.abs(lo), 1);
     var STRIP = 26;
+    var yt = niceTicks(lo - pad, hi + pad, 6);
+    fitMargins(yt.map(tick));
+    var xt = roundTicks(ex[0], ex[ex.length - 1], 8);
+    sx = scale(ex[0], ex[ex.length - 1], M.l, W - M.r);
     var sy = scale(lo - pad, hi + pad, H - M.b - STRIP - 8, M.t);
     var root = svg('svg', { id: 'map', 'class': 'chart', viewBox: '0 0 ' + W + ' ' + H, role: 'img', 'aria-label': 'cost of transport against ' + axisTitle(k) });
     defs(root);
@@ -473,8 +639,7 @@
         root.appendChild(d);
       });
     });
-    var yt = niceTicks(lo - pad, hi + pad, 6);
-    axes(root, sx, sy, ticks(xs, 13), yt, axisTitle(k), 'cost of transport (exact metabolic cost / (m g D)), per class');
+    axes(root, sx, sy, xt, yt, axisTitle(k), 'cost of transport (exact metabolic cost / (m g D)), per class');
     charts.appendChild(root);
     if (data.free_stride) drawStride(pts, k, xs, ex, sx);
     legend();
@@ -506,7 +671,7 @@
     });
     var atMin = bounds[0] !== null && ds.every(function (d) { return Math.abs(d - bounds[0]) <= 1e-3 * Math.max(1, bounds[0]); });
     var saveH = H; H = H2;
-    axes(root, sx, sy, ticks(xs, 13), niceTicks(lo - pad, hi + pad, 5), axisTitle(k), 'optimal stride length D [l] (winner)');
+    axes(root, sx, sy, roundTicks(ex[0], ex[ex.length - 1], 8), niceTicks(lo - pad, hi + pad, 5), axisTitle(k), 'optimal stride length D [l] (winner)');
     H = saveH;
     charts.appendChild(node('h2', { style: 'margin-top:8px' }, 'Optimal stride length of the winning gait' +
       (atMin ? ' — at its lower bound at every speed (an active constraint, not an interior optimum)' : '')));
@@ -527,18 +692,19 @@
       it.appendChild(t);
       lg.appendChild(it);
     }
-    function box(fill, extra) {
+    function box(fill, extra, text) {
       var s = svg('svg', { width: 18, height: 14 });
       if (fill === FAILED_FILL) defs(s);
       s.appendChild(svg('rect', Object.assign({ width: 18, height: 14, rx: 3, fill: fill, 'fill-opacity': fill === FAILED_FILL ? 1 : 0.62 }, extra || {})));
+      if (text) s.appendChild(svg('text', { 'class': 'cell-letter', x: 9, y: 7.5, 'text-anchor': 'middle', 'dominant-baseline': 'central' }, text));
       return s;
     }
     data.classes.forEach(function (c) {
-      if (counts[c.name]) item(box(c.colour), c.name, c.description, counts[c.name]);
+      if (counts[c.name]) item(box(c.colour, null, c.letter), c.name, c.description, counts[c.name]);
     });
     var curveOnly = data.classes.filter(function (c) { return !counts[c.name] && curveClasses.indexOf(c.name) >= 0; });
     if (curveOnly.length) lg.appendChild(node('h2', { style: 'margin-top:8px' }, 'Also a curve (winning nowhere)'));
-    curveOnly.forEach(function (c) { item(box(c.colour), c.name, c.description, 0); });
+    curveOnly.forEach(function (c) { item(box(c.colour, null, c.letter), c.name, c.description, 0); });
     var absent = data.classes.filter(function (c) { return !counts[c.name] && curveClasses.indexOf(c.name) < 0; }).map(function (c) { return c.name; });
     if (counts.failed) item(box(FAILED_FILL), 'no converged gait', 'every structure failed here (hover for each one\'s status); never shown as a class', counts.failed);
     if (counts.missing) item(box('#ffffff', { stroke: '#c0392b', 'stroke-dasharray': '3 2' }), 'missing', 'no row in points.csv: not solved, or a shard not merged', counts.missing);
@@ -554,7 +720,7 @@
     }
     if (data.plane) {
       var l1 = svg('svg', { width: 18, height: 14 }); l1.appendChild(svg('line', { x1: 0, y1: 7, x2: 18, y2: 7, stroke: '#3c3c3c', 'stroke-width': 1 }));
-      item(l1, 'iso-COT', 'contours of the winner\'s cost of transport, labelled');
+      item(l1, 'iso-COT', 'contours of the winner\'s cost of transport, a label on every piece long enough to hold one (the box above the map turns them off)');
       var l2 = svg('svg', { width: 18, height: 14 }); l2.appendChild(svg('line', { x1: 0, y1: 7, x2: 18, y2: 7, stroke: '#000', 'stroke-width': 3 }));
       item(l2, 'walk–run boundary', 'where the cheapest walk and the cheapest run (pendular, bouncing or grounded) cost the same, interpolated between grid points');
     }
@@ -563,6 +729,7 @@
 
   // ---- build --------------------------------------------------------------
   if (data.plane) {
+    document.getElementById('map-controls').hidden = false;
     if (data.slices.length > 1) {
       var row = document.getElementById('slice-row');
       var sel = document.getElementById('slice');
@@ -580,7 +747,19 @@
   document.getElementById('notes').textContent = 'gaitopt ' + data.version + ' · sweep directory ' + data.dir +
     ' · the same cells, contours and boundary as plots/phase.svg (gaitopt sweep plot).';
 
+  // a resize that changes the drawn size of the text lays the map out again
+  var resizing = false;
+  window.addEventListener('resize', function () {
+    if (resizing || !view) return;
+    resizing = true;
+    requestAnimationFrame(function () {
+      resizing = false;
+      if (Math.abs(chartScale() - layoutScale) > 0.02) drawMap(view.si); else relabel();
+    });
+  });
+
   window.sweepMap = {
+    contourLabels: function () { return view && view.labels ? Object.assign({}, view.labels) : null; },
     data: data,
     select: function (id) {
       var p = data.points.find(function (q) { return q.id === id; });

@@ -9,6 +9,9 @@
 //! as JSON escapes, so no string in the data can close the element.
 
 pub mod sweep;
+mod thumbnail;
+
+pub use thumbnail::ForceThumbnail;
 
 use gaitopt::search::Solution;
 use serde::Serialize;
@@ -504,6 +507,8 @@ pub struct Measured {
     /// `claim holds`, or `claim differs: …` with the failing checks
     /// ([`crate::reproduce::claims`]); none for a case without a claim.
     pub claim_verdict: Option<String>,
+    /// Both legs' forces over one stride, for the card's thumbnail.
+    pub leg_forces: ForceThumbnail,
 }
 
 impl Measured {
@@ -537,6 +542,7 @@ impl Measured {
                 .map(|a| format!("{} {:.0} %", a.name, 100.0 * a.active_fraction))
                 .collect(),
             claim_verdict: None,
+            leg_forces: ForceThumbnail::of(&g.samples),
         }
     }
 }

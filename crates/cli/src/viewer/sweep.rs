@@ -17,7 +17,8 @@ use super::{html_escape, page_from_json_text, script_safe_json, ViewError, PAGE_
 use gaitopt_sweep::journal::point_id;
 use gaitopt_sweep::order::snake;
 use gaitopt_sweep::plot::{
-    class_colour, field_unit, phase_layers, PlotError, Point, Segment, StructureRow, SweepTable,
+    class_colour, class_letter, field_unit, phase_layers, PlotError, Point, Polyline, Segment,
+    StructureRow, SweepTable,
 };
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -76,6 +77,8 @@ struct AxisData {
 struct ClassInfo {
     name: &'static str,
     colour: String,
+    /// The letter marking its cells ([`class_letter`]).
+    letter: &'static str,
     description: &'static str,
 }
 
@@ -98,7 +101,8 @@ struct PointData {
 #[derive(Debug, Serialize)]
 struct Contour {
     level: f64,
-    segments: Vec<Segment>,
+    /// Its connected pieces, each a polyline of (x, y).
+    pieces: Vec<Polyline>,
 }
 
 #[derive(Debug, Serialize)]
@@ -291,7 +295,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
                         contours: layers
                             .contours
                             .into_iter()
-                            .map(|(level, segments)| Contour { level, segments })
+                            .map(|(level, pieces)| Contour { level, pieces })
                             .collect(),
                         boundary: layers.boundary,
                     }
@@ -360,6 +364,7 @@ pub fn sweep_pages(dir: &Path, points_dir: &Path) -> Result<SweepPages, ViewErro
             .map(|(name, description)| ClassInfo {
                 name,
                 colour: class_colour(name).hex(),
+                letter: class_letter(name),
                 description,
             })
             .collect(),

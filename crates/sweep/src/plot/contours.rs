@@ -3,6 +3,7 @@
 //! and the running family.
 
 use super::marching::{cell_finite, cell_segments, isolines, Segment};
+use super::pieces::{chain, Polyline};
 use super::sweep_table::Point;
 
 /// Gait classes of the walking family (vaulting over a stance leg).
@@ -118,9 +119,10 @@ pub fn contour_levels(lo: f64, hi: f64) -> Vec<f64> {
 /// and the HTML map alike.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PhaseLayers {
-    /// Iso-cost-of-transport contours of the winners' COT: (level, segments),
-    /// at round levels, levels without a segment left out.
-    pub contours: Vec<(f64, Vec<Segment>)>,
+    /// Iso-cost-of-transport contours of the winners' COT: (level, its
+    /// pieces, [`chain`]ed from the marching-squares segments), at round
+    /// levels, levels without a piece left out.
+    pub contours: Vec<(f64, Vec<Polyline>)>,
     /// The interpolated walk–run boundary ([`walk_run_boundary`]).
     pub boundary: Vec<Segment>,
 }
@@ -140,7 +142,7 @@ pub fn phase_layers(xs: &[f64], ys: &[f64], grid: &[Option<&Point>]) -> PhaseLay
         });
     let contours = contour_levels(lo, hi)
         .into_iter()
-        .map(|level| (level, isolines(xs, ys, &cot, level)))
+        .map(|level| (level, chain(&isolines(xs, ys, &cot, level))))
         .filter(|(_, s)| !s.is_empty())
         .collect();
     let walk: Vec<f64> = grid

@@ -22,6 +22,9 @@
 //! HTML map from the same numbers through these paths):
 //!
 //! - `marching`: marching squares ([`isolines()`], [`Segment`]);
+//! - `pieces`: a level's segments chained into polylines ([`chain`]);
+//! - `labels`: contour labels, one per piece, never overprinting
+//!   ([`place_labels`]);
 //! - `contours`: the contour levels, the walk and run families and the
 //!   walk–run boundary ([`phase_layers`]);
 //! - `style`: class colours, field units and axis labels;
@@ -30,7 +33,9 @@
 //! - `svg`: the SVG files ([`write_plots`]).
 
 mod contours;
+mod labels;
 mod marching;
+mod pieces;
 mod style;
 #[cfg(feature = "plots")]
 mod svg;
@@ -40,8 +45,10 @@ pub use contours::{
     contour_levels, family_sign, nice_levels, phase_layers, walk_run_boundary, PhaseLayers,
     RUN_FAMILY, WALK_FAMILY,
 };
+pub use labels::{place_labels, LabelBox, Placed};
 pub use marching::{isolines, Segment};
-pub use style::{axis_label, class_colour, field_unit, Rgb};
+pub use pieces::{arc_length, chain, point_along, Polyline};
+pub use style::{axis_label, class_colour, class_letter, field_unit, Rgb};
 #[cfg(feature = "plots")]
 pub use svg::write_plots;
 pub use sweep_table::{read_table, Point, Slice, StructureRow, SweepTable, Table, MAX_SLICES};

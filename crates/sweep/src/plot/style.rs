@@ -14,7 +14,7 @@ impl Rgb {
 
 /// Colour of a gait class (a fixed map so every plot agrees): the
 /// Okabe–Ito palette, which readers with any common colour-vision
-/// deficiency can tell apart; the HTML map adds a letter per class too.
+/// deficiency can tell apart; the maps add [`class_letter`] too.
 pub fn class_colour(class: &str) -> Rgb {
     match class {
         "walk" => Rgb(0, 114, 178),
@@ -25,6 +25,21 @@ pub fn class_colour(class: &str) -> Rgb {
         "gallop" => Rgb(204, 121, 167),
         "hop" => Rgb(240, 228, 66),
         _ => Rgb(153, 153, 153),
+    }
+}
+
+/// The letter (or two) that marks a gait class on a map's cells, so the
+/// class reads without its colour: in print, in grey, to any eye.
+pub fn class_letter(class: &str) -> &'static str {
+    match class {
+        "walk" => "W",
+        "pendular_run" => "P",
+        "run" => "R",
+        "grounded_run" => "G",
+        "skip" => "S",
+        "gallop" => "Ga",
+        "hop" => "H",
+        _ => "?",
     }
 }
 
@@ -82,6 +97,14 @@ pub fn axis_label(field: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_class_has_its_own_letter() {
+        let classes = gaitopt::gait::GaitClass::ALL.map(|c| c.name());
+        let letters: std::collections::BTreeSet<&str> =
+            classes.iter().map(|c| class_letter(c)).collect();
+        assert_eq!(letters.len(), classes.len());
+    }
 
     #[test]
     fn labels_state_the_units_where_they_apply() {

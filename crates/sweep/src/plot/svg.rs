@@ -2,11 +2,15 @@
 //! curves and the optimal-stride curve, drawn with plotters.
 
 use super::contours::phase_layers;
-use super::style::{axis_label, Rgb};
+use super::labels::place_labels;
+use super::pieces::Polyline;
+use super::style::{axis_label, class_letter, Rgb};
 use super::sweep_table::{Point, SweepTable};
 use super::PlotError;
 use crate::stride_fit::{PowerLaw, HUMAN_STRIDE};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -158,25 +162,10 @@ fn phase_diagram(
     }
     chart.draw_series(cells).map_err(&de)?;
     chart.draw_series(ties).map_err(&de)?;
+    draw_letters(&chart, &left, (&ex, &ey), grid).map_err(&de)?;
     let layers = phase_layers(xs, ys, grid);
     let grey = RGBColor(60, 60, 60);
-    for (level, segs) in &layers.contours {
-        chart
-            .draw_series(
-                segs.iter()
-                    .map(|s| PathElement::new(vec![s[0], s[1]], grey.stroke_width(1))),
-            )
-            .map_err(&de)?;
-        let mid = segs[segs.len() / 2];
-        let at = ((mid[0].0 + mid[1].0) / 2.0, (mid[0].1 + mid[1].1) / 2.0);
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!("{level}"),
-                at,
-                ("sans-serif", 11).into_font().color(&grey),
-            )))
-            .map_err(&de)?;
-    }
+    draw_contours(&chart, &left, &layers.contours, grey).map_err(&de)?;
     chart
         .draw_series(
             layers
@@ -213,6 +202,9 @@ fn phase_diagram(
     };
     for c in &classes {
         swatch(y, colour(c).mix(0.55).filled(), c)?;
+        right
+            .draw(&Text::new(class_letter(c), (19, y), centred(11.0, BLACK)))
+            .map_err(&de)?;
         y += 26;
     }
     if any_failed {
@@ -248,6 +240,123 @@ fn phase_diagram(
         ))
         .map_err(&de)?;
     root.present().map_err(&de)?;
+    Ok(())
+}
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type Area<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;
+type DrawResult = Result<(), DrawingAreaErrorKind<std::io::Error>>;
+
+/// A contour level as its label reads: 0.05, 0.002, 5e-6.
+fn level_text(level: f64) -> String {
+    if level != 0.0 && level.abs() < 1e-3 {
+        format!("{level:.0e}")
+    } else {
+        format!("{level}")
+    }
+}
+
+/// A centred text style.
+fn centred(size: f64, colour: RGBColor) -> TextStyle<'static> {
+    ("sans-serif", size)
+        .into_font()
+        .color(&colour)
+        .pos(Pos::new(HPos::Center, VPos::Center))
+}
+
+/// The class letter of each cell ([`class_letter`]) at its centre, where
+/// the cell is big enough to hold it.
+fn draw_letters(
+    chart: &Chart,
+    area: &Area,
+    (ex, ey): (&[f64], &[f64]),
+    grid: &[Option<&Point>],
+) -> DrawResult {
+    let ny = ey.len() - 1;
+    for i in 0..ex.len() - 1 {
+        for j in 0..ny {
+            let Some(c) = grid[i * ny + j].and_then(|p| p.winner_class.as_deref()) else {
+                continue;
+            };
+            let (a, b) = (
+                chart.backend_coord(&(ex[i], ey[j])),
+                chart.backend_coord(&(ex[i + 1], ey[j + 1])),
+            );
+            if (b.0 - a.0).abs() < 16 || (b.1 - a.1).abs() < 13 {
+                continue;
+            }
+            let at = ((a.0 + b.0) / 2, (a.1 + b.1) / 2);
+            area.draw(&Text::new(
+                class_letter(c),
+                at,
+                centred(11.0, RGBColor(29, 35, 48)),
+            ))?;
+        }
+    }
+    Ok(())
+}
+
+/// The iso-COT contours, each piece a path, and a label on every piece
+/// long enough to carry one ([`place_labels`]), on a white box.
+fn draw_contours(
+    chart: &Chart,
+    area: &Area,
+    contours: &[(f64, Vec<Polyline>)],
+    grey: RGBColor,
+) -> DrawResult {
+    let mut pieces = Vec::new();
+    let mut texts = Vec::new();
+    for (level, ps) in contours {
+        for p in ps {
+            chart
+                .plotting_area()
+                .draw(&PathElement::new(p.clone(), grey.stroke_width(1)))?;
+            let px: Vec<(f64, f64)> = p
+                .iter()
+                .map(|q| {
+                    let b = chart.backend_coord(q);
+                    (b.0 as f64, b.1 as f64)
+                })
+                .collect();
+            pieces.push(px);
+            texts.push(level_text(*level));
+        }
+    }
+    // sans-serif at 11 px: about 6.2 px per character, 13 px tall
+    let sizes: Vec<(f64, f64)> = texts
+        .iter()
+        .map(|t| (6.2 * t.chars().count() as f64 + 4.0, 13.0))
+        .collect();
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let bounds = (
+        (xr.start as f64, yr.start as f64),
+        (xr.end as f64, yr.end as f64),
+    );
+    let px = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+    for ((t, size), placed) in texts
+        .iter()
+        .zip(&sizes)
+        .zip(place_labels(&pieces, &sizes, bounds, 2.0))
+    {
+        let Some(placed) = placed else { continue };
+        if placed.off_line() {
+            // moved off a crowded line: a leader back to its point on it
+            let end = placed.label.edge_towards(placed.anchor);
+            area.draw(&PathElement::new(
+                vec![px(placed.anchor), px(end)],
+                grey.stroke_width(1),
+            ))?;
+            area.draw(&Circle::new(px(placed.anchor), 2, grey.filled()))?;
+        }
+        let at = placed.label.at;
+        let (hw, hh) = (size.0 / 2.0, size.1 / 2.0);
+        let corner = |dx: f64, dy: f64| px((at.0 + dx, at.1 + dy));
+        area.draw(&Rectangle::new(
+            [corner(-hw, -hh), corner(hw, hh)],
+            WHITE.mix(0.85).filled(),
+        ))?;
+        area.draw(&Text::new(t.clone(), corner(0.0, 0.0), centred(11.0, grey)))?;
+    }
     Ok(())
 }
 
