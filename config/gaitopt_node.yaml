@@ -164,6 +164,18 @@ gaitopt:
     # (0, 100] m/s².
     max_accel_mps2: 0.5
 
+    # Solve each stride between the library's speeds: a background worker
+    # solves the periodic gait at the commanded speed, warm from the
+    # neighbouring library gaits, and the stream plays it from the next stride
+    # boundary once solved (a blend until then; `source` of `~/setpoint` says
+    # which). Solved gaits are kept in an LRU cache of 32. Needs a library
+    # built by the node (`library_speeds`) or its cache; false = blends only.
+    solve_between_speeds: true
+
+    # Wall-time limit of one such solve; past it the blend stays. Range:
+    # (0, 60] s.
+    resolve_deadline_s: 2.0
+
     # Speed at which the stream starts before any `cmd_vel`; 0 = the library's
     # slowest. Range: (0, 100] m/s, or 0 for none.
     initial_speed_mps: 0.0

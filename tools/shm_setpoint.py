@@ -28,6 +28,7 @@ MAX_SUBSCRIBERS = 8
 MAX_NODES = 20
 FLAG_KNEED = 1
 GAIT_CLASSES = ["other", "walk", "run", "grounded_run", "skip", "gallop", "hop", "pendular_run"]
+SOURCES = ["unstated", "library", "solved", "blend"]  # SetpointMessage.source codes
 
 V3 = ctypes.c_double * 3
 
@@ -58,7 +59,7 @@ class SetpointMessage(ctypes.Structure):
         ("monotonic_ns", ctypes.c_uint64),
         ("stride_index", ctypes.c_uint64),
         ("gait_class", ctypes.c_uint32),
-        ("reserved", ctypes.c_uint32),
+        ("source", ctypes.c_uint32),
         ("phase", ctypes.c_double),
         ("commanded_speed_mps", ctypes.c_double),
         ("actual_speed_mps", ctypes.c_double),
@@ -92,6 +93,7 @@ def to_dict(m: SetpointMessage) -> dict:
         sequence=m.sequence, stamp_ns=m.stamp_ns, monotonic_ns=m.monotonic_ns,
         stride_index=m.stride_index,
         gait_class=GAIT_CLASSES[m.gait_class] if m.gait_class < len(GAIT_CLASSES) else "other",
+        source=SOURCES[m.source] if m.source < len(SOURCES) else "unstated",
         phase=m.phase, commanded_speed_mps=m.commanded_speed_mps,
         actual_speed_mps=m.actual_speed_mps, stride_length_m=m.stride_length_m,
         stride_period_s=m.stride_period_s, com_position_m=list(m.com_position_m),

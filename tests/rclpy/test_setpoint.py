@@ -276,8 +276,14 @@ def test_continuity_under_speed_steps(domain, start_node, ros_factory, library_c
     time.sleep(1.0)
     command(pub, 0.7)
     wait_for(lambda: abs(col.msgs[-1].actual_speed - 0.7) < 1e-9, 40, "0.7 m/s reached")
+    # 0.7 m/s is no library speed: its gait is solved in the background,
+    # and played from a stride boundary once ready (a blend until then)
+    wait_for(lambda: col.msgs[-1].source == "solved", 40, "a solved stride at 0.7 m/s")
     time.sleep(1.0)
     ms = list(col.msgs)
+    assert {m.source for m in ms} <= {"library", "solved", "blend"}, {m.source for m in ms}
+    tail = [m for m in ms if m.stride_index > ms[-1].stride_index - 2]
+    assert all(m.source == "solved" and abs(m.actual_speed - 0.7) < 1e-9 for m in tail)
     assert ms[-1].stride_index - ms[0].stride_index >= 3, (ms[0].stride_index, ms[-1].stride_index)
     assert ms[-1].commanded_speed == 0.7
     worst = 0.0

@@ -118,6 +118,10 @@ pub enum BenchCommand {
     /// The continuation benchmark: a (V, D) sweep, 12 × 10 by default, with
     /// continuation and then cold only, compared.
     Sweep(super::bench_sweep::BenchSweepArgs),
+    /// The latency of a stride solved between library speeds, warm from
+    /// its neighbours (the setpoint stream's background solve), at 60 and
+    /// 120 intervals: p50, p99, max.
+    Resolve(super::bench_resolve::BenchResolveArgs),
 }
 
 /// The transcription handed to the CasADi script: the layout, the bounds'
@@ -357,8 +361,10 @@ fn casadi(args: &BenchArgs, py: &Path, exported: &ExportedProblem) -> Result<Row
 
 /// Run the benchmark; returns the exit code.
 pub fn run(args: BenchArgs) -> i32 {
-    if let Some(BenchCommand::Sweep(a)) = args.command {
-        return super::bench_sweep::run(a);
+    match args.command {
+        Some(BenchCommand::Sweep(a)) => return super::bench_sweep::run(a),
+        Some(BenchCommand::Resolve(a)) => return super::bench_resolve::run(a),
+        None => {}
     }
     if !(4..=gaitopt::spec::MAX_INTERVALS).contains(&args.intervals)
         || args.starts == 0

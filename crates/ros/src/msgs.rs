@@ -326,6 +326,8 @@ pub struct GaitSetpoint {
     pub phase: f64,
     /// Gait class of the stride being played.
     pub gait_class: String,
+    /// `library`, `solved` or `blend` ([`gaitopt_sweep::reference::Source`]).
+    pub source: String,
     /// Whether the legs are kneed.
     pub kneed: bool,
     /// Last speed command (clamped), m/s.

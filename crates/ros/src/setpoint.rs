@@ -27,6 +27,7 @@
 use super::msgs::{GaitSetpoint, Header, LegSetpoint as LegMsg, Time, Vector3};
 use gaitopt_shm::setpoint::{SetpointMessage, SetpointPublisher, Stamp};
 use gaitopt_sweep::reference::library::Library;
+use gaitopt_sweep::reference::resolve::{ResolveOptions, Resolver};
 use gaitopt_sweep::reference::stream::{CommandOutcome, Setpoint, Stream};
 use gaitopt_sweep::reference::units::Robot;
 use ros2_client::Publisher;
@@ -71,6 +72,9 @@ pub struct StreamSettings {
     pub initial_speed_mps: f64,
     /// `header.frame_id`.
     pub frame_id: String,
+    /// Solve strides between library speeds with these options (None:
+    /// blend them).
+    pub resolve: Option<ResolveOptions>,
 }
 
 /// Counters of the setpoint thread, readable from anywhere.
@@ -354,6 +358,7 @@ pub fn setpoint_message(sp: &Setpoint, stamp_ns: u64, frame_id: &str, kneed: boo
         stride_index: sp.stride_index,
         phase: sp.phase,
         gait_class: sp.gait_class.name().to_string(),
+        source: sp.source.name().to_string(),
         kneed,
         commanded_speed: sp.commanded_speed_mps,
         actual_speed: sp.actual_speed_mps,
@@ -419,13 +424,27 @@ impl State {
         }
     }
 
+    /// The resolver of `lib`, when strides between its speeds are solved
+    /// (and it holds its problem).
+    fn resolver_for(&self, lib: &Arc<Library>) -> Option<Arc<Resolver>> {
+        let opts = self.settings.resolve.clone()?;
+        match Resolver::for_library(Arc::clone(lib), opts) {
+            Ok(r) => Some(Arc::new(r)),
+            Err(e) => {
+                info!("strides between library speeds are blended: {e}");
+                None
+            }
+        }
+    }
+
     fn library(&mut self, lib: Arc<Library>) {
+        let resolver = self.resolver_for(&lib);
         if let Some(s) = self.stream.as_mut() {
             info!(
                 "new gait library ({} gaits): the stream switches at the next stride boundary",
                 lib.len()
             );
-            s.set_library(lib);
+            s.set_library_and_resolver(lib, resolver);
             return;
         }
         let (lo, hi) = speed_range_mps(&lib, &self.settings.robot);
@@ -440,7 +459,8 @@ impl State {
             self.settings.max_accel_mps2,
             v0,
         ) {
-            Ok(s) => {
+            Ok(mut s) => {
+                s.set_resolver(resolver);
                 info!(
                     "setpoint stream started at {v0:.4} m/s ({} gaits over {lo:.4}–{hi:.4} m/s), {} Hz",
                     lib.len(),

@@ -37,6 +37,28 @@ pub const SETPOINT_MAX_NODES: usize = 20;
 /// [`SetpointMessage::flags`] bit: the legs are kneed (knee fields hold data).
 pub const SETPOINT_FLAG_KNEED: u32 = 1 << 0;
 
+/// Source codes of [`SetpointMessage::source`]: what the stride is.
+pub mod source_code {
+    use gaitopt_sweep::reference::Source;
+    /// Not stated (a publisher older than the field, which wrote 0).
+    pub const UNSTATED: u32 = 0;
+    /// `library`: a library gait.
+    pub const LIBRARY: u32 = 1;
+    /// `solved`: the gait solved at this speed between library speeds.
+    pub const SOLVED: u32 = 2;
+    /// `blend`: two library gaits blended (while that solve runs).
+    pub const BLEND: u32 = 3;
+
+    /// The code of a source.
+    pub fn of(s: Source) -> u32 {
+        match s {
+            Source::Library => LIBRARY,
+            Source::Solved => SOLVED,
+            Source::Blend => BLEND,
+        }
+    }
+}
+
 /// Gait class codes of [`SetpointMessage::gait_class`].
 pub mod gait_class_code {
     use gaitopt::gait::GaitClass;
@@ -129,8 +151,9 @@ pub struct SetpointMessage {
     pub stride_index: u64,
     /// A [`gait_class_code`].
     pub gait_class: u32,
-    /// Always 0.
-    pub reserved: u32,
+    /// A [`source_code`]: what the stride is (0 from a publisher that
+    /// does not say).
+    pub source: u32,
     /// Normalised phase in [0, 1).
     pub phase: f64,
     /// Last speed command (clamped), m/s.
@@ -178,7 +201,7 @@ impl SetpointMessage {
             monotonic_ns: stamp.monotonic_ns,
             stride_index: sp.stride_index,
             gait_class: gait_class_code::of(sp.gait_class),
-            reserved: 0,
+            source: source_code::of(sp.source),
             phase: sp.phase,
             commanded_speed_mps: sp.commanded_speed_mps,
             actual_speed_mps: sp.actual_speed_mps,
@@ -388,7 +411,7 @@ mod tests {
         assert_eq!(offset_of!(SetpointMessage, monotonic_ns), 24);
         assert_eq!(offset_of!(SetpointMessage, stride_index), 32);
         assert_eq!(offset_of!(SetpointMessage, gait_class), 40);
-        assert_eq!(offset_of!(SetpointMessage, reserved), 44);
+        assert_eq!(offset_of!(SetpointMessage, source), 44);
         assert_eq!(offset_of!(SetpointMessage, phase), 48);
         assert_eq!(offset_of!(SetpointMessage, commanded_speed_mps), 56);
         assert_eq!(offset_of!(SetpointMessage, actual_speed_mps), 64);

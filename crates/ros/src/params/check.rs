@@ -504,6 +504,11 @@ mod tests {
                 "0 is not allowed: must be a finite number in (0, 100] m/s²",
             ),
             (
+                "resolve_deadline_s",
+                "0",
+                "0 is not allowed: must be a finite number in (0, 60] s",
+            ),
+            (
                 "initial_speed_mps",
                 ".nan",
                 "NaN is not allowed: must be a finite number in (0, 100] m/s, or 0 for none",

@@ -159,6 +159,16 @@ declare_parameters! {
         rate_hz: f64 = 500.0, range NumRange::closed(MIN_RATE_HZ, MAX_RATE_HZ).unit("Hz");
         /// Largest change of the walking speed, applied stride by stride.
         max_accel_mps2: f64 = 0.5, range NumRange::above(0.0, 100.0).unit("m/s²");
+        /// Solve each stride between the library's speeds: a background
+        /// worker solves the periodic gait at the commanded speed, warm
+        /// from the neighbouring library gaits, and the stream plays it
+        /// from the next stride boundary once solved (a blend until then;
+        /// `source` of `~/setpoint` says which). Solved gaits are kept in
+        /// an LRU cache of 32. Needs a library built by the node
+        /// (`library_speeds`) or its cache; false = blends only.
+        solve_between_speeds: bool = true;
+        /// Wall-time limit of one such solve; past it the blend stays.
+        resolve_deadline_s: f64 = 2.0, range NumRange::above(0.0, 60.0).unit("s");
         /// Speed at which the stream starts before any `cmd_vel`; 0 = the
         /// library's slowest.
         initial_speed_mps: f64 = 0.0,

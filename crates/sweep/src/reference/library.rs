@@ -16,6 +16,7 @@ use gaitopt::gait::GaitClass;
 use gaitopt::search::{optimize, SearchError, SearchOptions, Solution};
 use gaitopt::solution::Gait;
 use gaitopt::spec::ProblemSpec;
+use gaitopt::transcription::Seed;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -304,11 +305,23 @@ pub struct Library {
     /// Notes from building (sweep points skipped, …), for the caller to show.
     #[serde(default)]
     pub notes: Vec<String>,
+    /// The spec the gaits were solved from (speed and stride aside): with
+    /// [`Library::stride_law`], the problem of a stride between library
+    /// speeds ([`super::resolve`]). None for a library read from a sweep.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_spec: Option<ProblemSpec>,
     /// The gaits, sorted by speed, strictly increasing.
     gaits: Vec<Reference>,
+    /// The converged NLP point of each gait (aligned with `gaits`; empty
+    /// for a library read from a sweep, whose gait files hold none): the
+    /// warm start of a stride solved between library speeds
+    /// ([`super::resolve`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    seeds: Vec<Seed>,
 }
 
-fn knee_of(spec: &ProblemSpec) -> Option<f64> {
+/// The knee regularisation of a kneed spec (None for telescoping legs).
+pub(crate) fn knee_of(spec: &ProblemSpec) -> Option<f64> {
     use gaitopt::model::LegModel;
     match spec.model.leg_model() {
         LegModel::Kneed { regularization } | LegModel::SpringyKneed { regularization, .. } => {
@@ -347,7 +360,9 @@ impl Library {
             cost_model,
             stride_law,
             notes: Vec::new(),
+            base_spec: None,
             gaits,
+            seeds: Vec::new(),
         };
         lib.check()?;
         Ok(lib)
@@ -373,6 +388,13 @@ impl Library {
             if w[1].speed <= w[0].speed {
                 return Err(LibraryError::DuplicateSpeed(w[1].speed));
             }
+        }
+        if !self.seeds.is_empty() && self.seeds.len() != self.gaits.len() {
+            return Err(LibraryError::Invalid(format!(
+                "{} seeds for {} gaits",
+                self.seeds.len(),
+                self.gaits.len()
+            )));
         }
         Ok(())
     }
@@ -405,6 +427,7 @@ impl Library {
             .collect::<Result<_, LibraryError>>()?;
         let notes = keep_class_through_ties(&specs, &mut sols, opts)
             .map_err(|(speed, source)| LibraryError::Solve { speed, source })?;
+        sols.sort_by(|a, b| a.speed.total_cmp(&b.speed));
         let gaits = sols
             .iter()
             .map(|s| Reference::from_gait(&s.gait, s.speed, s.stride_length, s.period, knee))
@@ -416,6 +439,8 @@ impl Library {
             gaits,
         )?;
         lib.notes = notes;
+        lib.base_spec = Some(base.clone());
+        lib.seeds = sols.into_iter().map(|s| s.seed).collect();
         Ok(lib)
     }
 
@@ -697,6 +722,34 @@ impl Library {
     /// Whether the gaits have knees.
     pub fn kneed(&self) -> bool {
         self.gaits.first().is_some_and(|g| g.kneed)
+    }
+
+    /// Whether a library gait sits exactly at `speed`.
+    pub fn holds(&self, speed: f64) -> bool {
+        self.gaits
+            .binary_search_by(|g| g.speed.total_cmp(&speed))
+            .is_ok()
+    }
+
+    /// The seeds of the library gaits on either side of `speed`, the
+    /// nearer first (one at an end of the range, none for a library
+    /// without seeds).
+    pub fn seeds_around(&self, speed: f64) -> Vec<Seed> {
+        if self.seeds.len() != self.gaits.len() {
+            return Vec::new();
+        }
+        let j = self.gaits.partition_point(|g| g.speed < speed);
+        let mut near: Vec<usize> = [j.checked_sub(1), Some(j)]
+            .into_iter()
+            .flatten()
+            .filter(|&i| i < self.gaits.len())
+            .collect();
+        near.sort_by(|&a, &b| {
+            (self.gaits[a].speed - speed)
+                .abs()
+                .total_cmp(&(self.gaits[b].speed - speed).abs())
+        });
+        near.into_iter().map(|i| self.seeds[i].clone()).collect()
     }
 
     /// The reference at speed `speed` (non-dimensional, inside

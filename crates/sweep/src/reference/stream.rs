@@ -15,6 +15,10 @@
 //!   negative command is clamped to the slowest library speed the same way
 //!   (the library has only forward gaits; stopping is not a gait). NaN and
 //!   ±∞ are ignored ([`CommandOutcome::IgnoredNotFinite`]).
+//! - The gait of a stride is the library's where it holds that speed,
+//!   else, with a [`Resolver`], the gait solved at that speed once the
+//!   background solve is done, and a blend of the two neighbouring library
+//!   gaits until then; [`Setpoint::source`] says which.
 //! - x accumulates stride lengths. Where a new stride starts at another
 //!   height or velocity than the last one ended (a new gait, or a blend at
 //!   a new speed), the difference is carried by an offset that starts at
@@ -26,6 +30,7 @@
 
 use super::grid::StrideSample;
 use super::library::{Library, Reference};
+use super::resolve::Resolver;
 use super::units::Robot;
 use gaitopt::gait::GaitClass;
 use std::sync::Arc;
@@ -66,6 +71,30 @@ pub enum CommandOutcome {
     IgnoredNotFinite,
 }
 
+/// What the running stride is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// A library gait, solved at this speed.
+    Library,
+    /// A gait solved at this speed between library speeds ([`Resolver`]):
+    /// its forces produce its motion.
+    Solved,
+    /// A blend of the two neighbouring library gaits: played while a solve
+    /// runs, or with no resolver; not a solution of the dynamics.
+    Blend,
+}
+
+impl Source {
+    /// `library`, `solved` or `blend`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::Library => "library",
+            Source::Solved => "solved",
+            Source::Blend => "blend",
+        }
+    }
+}
+
 /// One leg's setpoint, SI, REP 103.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LegSetpoint {
@@ -96,6 +125,8 @@ pub struct Setpoint {
     pub phase: f64,
     /// Gait class of the running stride.
     pub gait_class: GaitClass,
+    /// What the running stride is: a library gait, a solved one, a blend.
+    pub source: Source,
     /// The target speed (after clamping), m/s.
     pub commanded_speed_mps: f64,
     /// The running stride's mean speed D / T, m/s.
@@ -145,11 +176,14 @@ impl Offset {
 #[derive(Debug, Clone)]
 pub struct Stream {
     library: Arc<Library>,
-    pending: Option<Arc<Library>>,
+    /// A library to switch to, and the resolver built on it.
+    pending: Option<(Arc<Library>, Option<Arc<Resolver>>)>,
     robot: Robot,
     max_accel_mps2: f64,
     target_mps: f64,
     current: Reference,
+    source: Source,
+    resolver: Option<Arc<Resolver>>,
     stride_index: u64,
     phase: f64,
     /// World x of the running stride's start, m.
@@ -184,9 +218,13 @@ impl Stream {
         }
         let target = clamp_to(&library, &robot, initial_speed_mps);
         let (a, b) = library.speed_range();
-        let current = library
-            .lookup(robot.speed_to_nondim(target).clamp(a, b))
-            .map_err(|_| StreamError::EmptyLibrary)?;
+        let nd = robot.speed_to_nondim(target).clamp(a, b);
+        let current = library.lookup(nd).map_err(|_| StreamError::EmptyLibrary)?;
+        let source = if library.holds(nd) {
+            Source::Library
+        } else {
+            Source::Blend
+        };
         Ok(Stream {
             library,
             pending: None,
@@ -194,6 +232,8 @@ impl Stream {
             max_accel_mps2,
             target_mps: target,
             current,
+            source,
+            resolver: None,
             stride_index: 0,
             phase: 0.0,
             origin_x_m: 0.0,
@@ -218,6 +258,7 @@ impl Stream {
         }
         let to = clamp_to(&self.library, &self.robot, speed_mps);
         self.target_mps = to;
+        self.ask_resolver();
         if to == speed_mps {
             CommandOutcome::Accepted
         } else {
@@ -228,14 +269,66 @@ impl Stream {
         }
     }
 
+    /// Solve strides between library speeds with `resolver` (built on this
+    /// stream's library and problem), or blend them (None). The target
+    /// speed is asked at once; from then on each stride boundary plays the
+    /// solved gait when it is ready, and a blend until then.
+    pub fn set_resolver(&mut self, resolver: Option<Arc<Resolver>>) {
+        self.resolver = resolver;
+        self.ask_resolver();
+    }
+
+    /// The resolver, if any.
+    pub fn resolver(&self) -> Option<&Resolver> {
+        self.resolver.as_deref()
+    }
+
+    /// Ask the resolver for the target speed's gait, unless the library
+    /// holds it.
+    fn ask_resolver(&self) {
+        let Some(r) = &self.resolver else { return };
+        let (a, b) = self.library.speed_range();
+        let nd = self.robot.speed_to_nondim(self.target_mps).clamp(a, b);
+        if !self.library.holds(nd) {
+            r.request(nd);
+        }
+    }
+
+    /// The gait at non-dimensional `nd` and what it is: the library's, a
+    /// solved one from the resolver, or a blend (asking the resolver).
+    fn reference_at(&self, nd: f64) -> Result<(Reference, Source), super::library::LibraryError> {
+        if self.library.holds(nd) {
+            return Ok((self.library.lookup(nd)?, Source::Library));
+        }
+        if let Some(r) = &self.resolver {
+            if let Some(g) = r.get(nd) {
+                return Ok((g, Source::Solved));
+            }
+            r.request(nd);
+        }
+        Ok((self.library.lookup(nd)?, Source::Blend))
+    }
+
     /// Replace the library at a stride boundary: the first one at which the
     /// speed, moved at most `max_accel_mps2` × T towards the target clamped
     /// to the new library's range, lies in that range (until then the
     /// running library carries the speed towards it). The target is then
-    /// clamped to the new library's range.
+    /// clamped to the new library's range. The resolver, built on the old
+    /// library, is dropped then ([`Stream::set_library_and_resolver`] gives
+    /// the new library's).
     pub fn set_library(&mut self, library: Arc<Library>) {
+        self.set_library_and_resolver(library, None);
+    }
+
+    /// [`Stream::set_library`], with the resolver of the new library: both
+    /// take over at the same stride boundary.
+    pub fn set_library_and_resolver(
+        &mut self,
+        library: Arc<Library>,
+        resolver: Option<Arc<Resolver>>,
+    ) {
         if !library.is_empty() {
-            self.pending = Some(library);
+            self.pending = Some((library, resolver));
         }
     }
 
@@ -325,6 +418,7 @@ impl Stream {
             stride_index: self.stride_index,
             phase: self.phase,
             gait_class: self.current.gait_class,
+            source: self.source,
             commanded_speed_mps: self.target_mps,
             actual_speed_mps: self.current.speed * vs,
             stride_length_m: self.current.stride_length * l,
@@ -365,16 +459,18 @@ impl Stream {
         // does not reach yet stays pending, and the running library carries
         // the speed towards it, stride by stride.
         let mut target = self.target_mps;
-        if let Some(lib) = self.pending.take() {
+        if let Some((lib, resolver)) = self.pending.take() {
             let wanted = clamp_to(&lib, &self.robot, target);
             let next = wanted.clamp(last - step, last + step);
             if in_range(&lib, &self.robot, next) {
                 self.library = lib;
+                self.resolver = resolver;
                 self.target_mps = wanted;
                 target = wanted;
+                self.ask_resolver();
             } else {
                 target = wanted;
-                self.pending = Some(lib);
+                self.pending = Some((lib, resolver));
             }
         }
         let next_mps = clamp_to(
@@ -386,8 +482,11 @@ impl Stream {
         // range; that is the range's end, not a failed lookup
         let (a, b) = self.library.speed_range();
         let nd = r.speed_to_nondim(next_mps).clamp(a, b);
-        match self.library.lookup(nd) {
-            Ok(next) => self.current = next,
+        match self.reference_at(nd) {
+            Ok((next, source)) => {
+                self.current = next;
+                self.source = source;
+            }
             Err(e) => {
                 self.lookup_failures += 1;
                 self.last_lookup_error = Some(format!(
