@@ -166,6 +166,13 @@ _Static_assert(sizeof(gaitopt_gait_message) == 426440, "gaitopt_gait_message lay
 #define GAITOPT_GAIT_CLASS_SKIP 4u
 #define GAITOPT_GAIT_CLASS_GALLOP 5u
 #define GAITOPT_GAIT_CLASS_HOP 6u
+#define GAITOPT_GAIT_CLASS_PENDULAR_RUN 7u
+
+/* gaitopt_setpoint_message.source: what the stride is */
+#define GAITOPT_SOURCE_UNSTATED 0u /* a publisher older than the field */
+#define GAITOPT_SOURCE_LIBRARY 1u  /* a library gait */
+#define GAITOPT_SOURCE_SOLVED 2u   /* solved at this speed between library speeds */
+#define GAITOPT_SOURCE_BLEND 3u    /* two library gaits blended while that solve runs */
 
 typedef struct gaitopt_setpoint_leg {
     double force_n[3];          /*  0: ground force on the body through this leg, N */
@@ -186,7 +193,7 @@ typedef struct gaitopt_setpoint_message {
     uint64_t monotonic_ns;            /*  24: monotonic ns since the stream started */
     uint64_t stride_index;            /*  32: +1 per stride boundary */
     uint32_t gait_class;              /*  40: GAITOPT_GAIT_CLASS_* */
-    uint32_t reserved;                /*  44: 0 */
+    uint32_t source;                  /*  44: GAITOPT_SOURCE_* */
     double phase;                     /*  48: [0, 1) */
     double commanded_speed_mps;       /*  56 */
     double actual_speed_mps;          /*  64 */

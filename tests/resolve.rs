@@ -1,5 +1,6 @@
 //! Strides solved between library speeds (`reference::resolve`): the
-//! solved stride is the direct optimum at its speed, periodic; a stream
+//! solved stride is the direct optimum at its speed, periodic, and its
+//! sampled forces produce its sampled motion (as every library gait's); a stream
 //! with a resolver plays a blend only until the solve is done, then the
 //! solved gait, with dv = a dt and dx = v dt between its samples; the LRU
 //! cache keeps what was asked last.
@@ -7,8 +8,8 @@
 use gaitopt::search::{optimize, SearchOptions};
 use gaitopt::spec::{ProblemSpec, Stride};
 use gaitopt_sweep::reference::{
-    solve_at, Library, ResolveError, ResolveOptions, ResolveSpec, Resolver, Robot, Source, Stream,
-    StrideLaw,
+    solve_at, Library, Reference, ResolveError, ResolveOptions, ResolveSpec, Resolver, Robot,
+    Source, Stream, StrideLaw,
 };
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
@@ -40,6 +41,31 @@ fn library() -> Arc<Library> {
 
 fn robot() -> Robot {
     Robot::new(0.9, 30.0, 9.81).unwrap()
+}
+
+/// The largest gap, in g, between a stride's sampled velocity change over
+/// each step of T/500 (a 500 Hz controller's step for a stride of 1 s) and
+/// what its sampled accelerations (each Σ F/m − g from the leg forces,
+/// eq. 2.1) integrate to over the step (trapezoid rule on 16 sub-steps),
+/// divided by the step: 0 for a stride whose forces produce its motion.
+fn dynamics_gap(r: &Reference) -> f64 {
+    let (n, sub) = (500, 16);
+    let dt = r.period / n as f64;
+    let mut worst: f64 = 0.0;
+    for k in 0..n {
+        let at = |j: usize| r.sample((k * sub + j) as f64 / (n * sub) as f64);
+        let (a, b) = (at(0), at(sub));
+        for c in 0..2 {
+            let integral: f64 = (0..sub)
+                .map(|j| {
+                    0.5 * (at(j).acceleration[c] + at(j + 1).acceleration[c]) * dt / sub as f64
+                })
+                .sum();
+            let dv = b.velocity[c] - a.velocity[c];
+            worst = worst.max((dv - integral).abs() / dt);
+        }
+    }
+    worst
 }
 
 /// Wait (polling) until the resolver is idle; fail after `limit`.
@@ -84,71 +110,96 @@ fn a_stride_solved_between_library_speeds_is_the_direct_optimum_there() {
     for c in 0..2 {
         assert!((a.velocity[c] - b.velocity[c]).abs() < 1e-6, "{a:?} {b:?}");
     }
+    // its forces produce its motion, sample by sample, as every library
+    // gait's do; a blend's do not
+    let gap = dynamics_gap(&solved);
+    assert!(gap < 0.05, "solved stride: dv − a dt off by {gap} g");
+    for g in lib.gaits() {
+        let gl = dynamics_gap(g);
+        assert!(gl < 0.05, "library gait at V = {}: {gl} g", g.speed);
+    }
     // what a blend would have played there: interpolated, not solved
     let blend = lib.lookup(v).unwrap();
     eprintln!(
         "V = {v}: warm solve {warm_s:.3} s; exact work cost solved {:.6}, direct {:.6}, \
-         blend {:.6} (log-log interpolated) m g l per stride",
-        solved.metabolic_cost, direct.gait.metabolic_cost, blend.metabolic_cost
+         blend {:.6} (log-log interpolated) m g l per stride; dv − ∫a dt: solved {gap:.2e} g, \
+         blend {:.2e} g",
+        solved.metabolic_cost,
+        direct.gait.metabolic_cost,
+        blend.metabolic_cost,
+        dynamics_gap(&blend)
     );
 }
 
 #[test]
 fn a_stream_plays_a_blend_until_the_solve_is_done_then_the_solved_gait() {
+    // up from a library speed, then down: each target is solved once
+    // commanded, while the rate-limited ramp (0.3 m/s² per stride) plays
     let lib = library();
     let r = robot();
     let scale = r.velocity_mps();
     let resolver = Resolver::spawn(lib.clone(), problem(), ResolveOptions::default()).unwrap();
-    let mut st = Stream::new(lib.clone(), r, 0.5, SPEEDS[1] * scale).unwrap();
+    let mut st = Stream::new(lib.clone(), r, 0.3, SPEEDS[1] * scale).unwrap();
     assert_eq!(st.setpoint().source, Source::Library);
     st.set_resolver(Some(Arc::new(resolver)));
-    let target = 0.25 * scale;
-    st.command(target);
     let dt = 0.002;
-    let t0 = Instant::now();
     let mut last = st.setpoint();
-    let mut sources = vec![last.source];
     let (mut worst_dv, mut worst_dx): (f64, f64) = (0.0, 0.0);
-    let mut solved_strides = 0;
-    while solved_strides < 3 {
+    for nd in [0.31, 0.19] {
+        let target = nd * scale;
+        st.command(target);
+        let t0 = Instant::now();
+        let mut sources = Vec::new();
+        let mut solved_strides = 0;
+        while solved_strides < 3 {
+            assert!(
+                t0.elapsed() < Duration::from_secs(60),
+                "no solved stride: {sources:?}"
+            );
+            if st.resolver().is_some_and(Resolver::busy) {
+                // real time for the background solve: the stream is simulated
+                std::thread::sleep(Duration::from_micros(200));
+            }
+            let s = st.advance(dt);
+            if s.stride_index != last.stride_index {
+                let at_target = (s.actual_speed_mps - target).abs() < 1e-9;
+                sources.push((s.source, at_target));
+                if s.source == Source::Solved {
+                    assert!(at_target, "a solved stride off the target: {s:?}");
+                    solved_strides += 1;
+                }
+            } else if s.source != Source::Blend {
+                // within a solved or library stride: dv = a dt (trapezoid)
+                // and dx = v dt between consecutive samples
+                for c in [0, 2] {
+                    let dv = s.com_velocity_mps[c] - last.com_velocity_mps[c];
+                    let a = 0.5 * (s.com_acceleration_mps2[c] + last.com_acceleration_mps2[c]);
+                    let dx = s.com_position_m[c] - last.com_position_m[c];
+                    let v = 0.5 * (s.com_velocity_mps[c] + last.com_velocity_mps[c]);
+                    worst_dv = worst_dv.max((dv - a * dt).abs() / 9.81);
+                    worst_dx = worst_dx.max((dx - v * dt).abs());
+                }
+            }
+            last = s;
+        }
+        // ramp strides are blends (each its own speed); at the target a
+        // blend only until the solve is done, then solved for good
+        let first = sources
+            .iter()
+            .position(|&(s, _)| s == Source::Solved)
+            .unwrap();
         assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "no solved stride: {sources:?}"
+            sources[first..].iter().all(|&(s, _)| s == Source::Solved),
+            "{sources:?}"
         );
-        if st.resolver().is_some_and(Resolver::busy) {
-            // real time for the background solve: the stream is simulated
-            std::thread::sleep(Duration::from_micros(200));
-        }
-        let s = st.advance(dt);
-        if s.stride_index != last.stride_index {
-            sources.push(s.source);
-            if s.source == Source::Solved {
-                solved_strides += 1;
-                assert!((s.actual_speed_mps - target).abs() < 1e-9, "{s:?}");
-            }
-        }
-        // consecutive samples: dv = a dt (trapezoid) and dx = v dt
-        for c in [0, 2] {
-            let dv = s.com_velocity_mps[c] - last.com_velocity_mps[c];
-            let a = 0.5 * (s.com_acceleration_mps2[c] + last.com_acceleration_mps2[c]);
-            let dx = s.com_position_m[c] - last.com_position_m[c];
-            let v = 0.5 * (s.com_velocity_mps[c] + last.com_velocity_mps[c]);
-            if s.source == Source::Solved && last.source == Source::Solved {
-                worst_dv = worst_dv.max((dv - a * dt).abs() / 9.81);
-                worst_dx = worst_dx.max((dx - v * dt).abs());
-            }
-        }
-        last = s;
+        assert!(
+            sources[..first].iter().all(|&(s, _)| s == Source::Blend),
+            "{sources:?}"
+        );
     }
-    // a blend at most while the solve ran; once solved, solved for good
-    let first = sources.iter().position(|&s| s == Source::Solved).unwrap();
-    assert!(
-        sources[first..].iter().all(|&s| s == Source::Solved),
-        "{sources:?}"
-    );
-    assert!(sources[..first].iter().all(|&s| s != Source::Solved));
     assert!(worst_dv < 0.05, "dv vs a dt: {worst_dv} g");
     assert!(worst_dx < 0.002, "dx vs v dt: {worst_dx} m");
+    eprintln!("stream: dv − a dt within {worst_dv:.2e} g, dx − v dt within {worst_dx:.2e} m");
 }
 
 #[test]

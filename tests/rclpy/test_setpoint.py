@@ -282,8 +282,10 @@ def test_continuity_under_speed_steps(domain, start_node, ros_factory, library_c
     time.sleep(1.0)
     ms = list(col.msgs)
     assert {m.source for m in ms} <= {"library", "solved", "blend"}, {m.source for m in ms}
-    tail = [m for m in ms if m.stride_index > ms[-1].stride_index - 2]
-    assert all(m.source == "solved" and abs(m.actual_speed - 0.7) < 1e-9 for m in tail)
+    # the stride now playing is the solved one at 0.7 m/s
+    tail = [m for m in ms if m.stride_index == ms[-1].stride_index]
+    assert all(m.source == "solved" and abs(m.actual_speed - 0.7) < 1e-9 for m in tail), \
+        sorted({(m.stride_index, m.source, m.actual_speed) for m in ms})
     assert ms[-1].stride_index - ms[0].stride_index >= 3, (ms[0].stride_index, ms[-1].stride_index)
     assert ms[-1].commanded_speed == 0.7
     worst = 0.0

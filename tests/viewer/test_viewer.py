@@ -65,19 +65,26 @@ def test_animation_moves_while_playing_and_is_still_while_paused(case, watched):
     page.evaluate("gaitViewer.setTime(0.05 * gaitViewer.period)")
     page.evaluate("gaitViewer.play()")
     page.wait_for_timeout(100)
-    t0, w0 = page.evaluate("[gaitViewer.time(), performance.now()]")
     a = stage_png(page)
     time.sleep(0.5)
     b = stage_png(page)
-    t1, w1 = page.evaluate("[gaitViewer.time(), performance.now()]")
     assert page.evaluate("gaitViewer.isPlaying()")
     assert changed_pixels(a, b) > 200, "the figure did not move while playing"
     # 1x is real time for a 1 m leg: a second is sqrt(9.81) = 3.13 time units
     # (less if frames were late, as on a loaded machine: a frame advances at
-    # most 0.1 s of wall time)
+    # most 0.1 s of wall time). The clock wraps every 3 periods, so the
+    # window must stay shorter than that: measured without screenshots, and
+    # again if a loaded machine stretched it past half a loop
     loop = 3 * case.data["period"]
-    advanced = (t1 - t0) % loop
-    expected = (w1 - w0) / 1000 * math.sqrt(9.81)
+    for _ in range(3):
+        t0, w0 = page.evaluate("[gaitViewer.time(), performance.now()]")
+        time.sleep(0.3)
+        t1, w1 = page.evaluate("[gaitViewer.time(), performance.now()]")
+        advanced = (t1 - t0) % loop
+        expected = (w1 - w0) / 1000 * math.sqrt(9.81)
+        if expected < 0.5 * loop:
+            break
+    assert expected < 0.5 * loop, f"a 0.3 s window took {expected / math.sqrt(9.81):.2f} s three times"
     assert 0.05 * expected < advanced < 1.05 * expected + 0.05, (advanced, expected)
     page.evaluate("gaitViewer.pause()")
     page.wait_for_timeout(100)

@@ -2,6 +2,10 @@
 //! samples (non-uniform in time, with repeated boundary times where forces
 //! jump) resampled at φ = k/N, k = 0..=N, so that every library gait has the
 //! same grid and a blend of two gaits is a weighted sum of arrays.
+//! The body's velocity and position are then the integrals of the
+//! acceleration the leg forces give (eq. 2.1), not the solver's samples,
+//! so that a stream's sampled motion is what its sampled forces produce
+//! ([`PhaseGrid::at`]).
 
 use gaitopt::solution::Gait;
 use serde::{Deserialize, Serialize};
@@ -16,14 +20,23 @@ pub const PHASE_INTERVALS: usize = 1024;
 /// (l = m = g = 1), x forward and y up, x(0) = 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PhaseGrid {
-    /// Body horizontal position at φ = k/N (x(0) = 0, x(1) = D).
+    /// Body horizontal position at φ = k/N (x(0) = 0, x(1) = D): the
+    /// integral of `vx`.
     pub x: Vec<f64>,
     /// Body height.
     pub y: Vec<f64>,
-    /// Body horizontal velocity (d x / d t, not per phase).
+    /// Body horizontal velocity (d x / d t, not per phase): the integral
+    /// of `ax` from the solved velocity at φ = 0 ([`PhaseGrid::integrate`]).
     pub vx: Vec<f64>,
-    /// Body vertical velocity.
+    /// Body vertical velocity, the integral of `ay`.
     pub vy: Vec<f64>,
+    /// Body acceleration Σ F_i / m − g at each grid point (eq. 2.1), from
+    /// the leg forces and the geometry. Between grid points it is linear in
+    /// time and the velocity its exact integral (quadratic), so a sampled
+    /// velocity change is what the sampled forces produce.
+    pub ax: Vec<f64>,
+    /// Vertical acceleration.
+    pub ay: Vec<f64>,
     /// Compressive leg force of each leg (0 off the ground).
     pub leg_force: [Vec<f64>; 2],
     /// Horizontal foot position of each leg: the contact point in stance; in
@@ -63,6 +76,8 @@ impl PhaseGrid {
             &self.y,
             &self.vx,
             &self.vy,
+            &self.ax,
+            &self.ay,
             &self.leg_force[0],
             &self.leg_force[1],
             &self.foot_x[0],
@@ -84,6 +99,8 @@ impl PhaseGrid {
             y,
             vx,
             vy,
+            ax,
+            ay,
             leg_force,
             foot_x,
             contact,
@@ -97,7 +114,9 @@ impl PhaseGrid {
         let [l0, l1] = leg_length;
         let [a0, a1] = knee_angle;
         let [m0, m1] = knee_moment;
-        vec![x, y, vx, vy, f0, f1, p0, p1, c0, c1, l0, l1, a0, a1, m0, m1]
+        vec![
+            x, y, vx, vy, ax, ay, f0, f1, p0, p1, c0, c1, l0, l1, a0, a1, m0, m1,
+        ]
     }
 
     /// Why this grid is unusable (wrong length, non-finite values), if it is.
@@ -154,6 +173,8 @@ impl PhaseGrid {
             y: Vec::with_capacity(n + 1),
             vx: Vec::with_capacity(n + 1),
             vy: Vec::with_capacity(n + 1),
+            ax: vec![0.0; n + 1],
+            ay: vec![0.0; n + 1],
             leg_force: Default::default(),
             foot_x: Default::default(),
             contact: Default::default(),
@@ -230,12 +251,83 @@ impl PhaseGrid {
         for leg in 0..2 {
             fill_swing(&mut g.foot_x[leg], d);
         }
+        g.integrate(d, t);
         g
     }
 
-    /// The state at phase `phase` ∈ [0, 1] (linear interpolation between
-    /// grid points; clamped outside).
-    pub fn at(&self, phase: f64) -> GridPoint {
+    /// Make the stride's motion the one its forces produce: `ax`, `ay`
+    /// from the forces and geometry at each grid point (eq. 2.1), the
+    /// velocity their integral from the solved velocity at φ = 0 and the
+    /// position the integral of the velocity from the solved position there
+    /// (exact for an acceleration linear in each cell). The solver's own
+    /// samples differ from these integrals by the collocation's error; what
+    /// is left over the stride is taken off as a constant: from the
+    /// acceleration (so the velocity ends where it starts) and from the
+    /// velocity (so the body ends D further on, at the height it starts
+    /// at). Both constants are of the order of the solver's tolerance.
+    fn integrate(&mut self, d: f64, period: f64) {
+        let n = self.len() - 1;
+        for k in 0..=n {
+            let a = sample_point(&self.node(k), 0.0, period, None).acceleration;
+            self.ax[k] = a[0];
+            self.ay[k] = a[1];
+        }
+        let h = period / n as f64;
+        let axes = [
+            (&mut self.x, &mut self.vx, &mut self.ax, d),
+            (&mut self.y, &mut self.vy, &mut self.ay, 0.0),
+        ];
+        for (x, v, a, advance) in axes {
+            let mut vi = vec![v[0]; n + 1];
+            for k in 1..=n {
+                vi[k] = vi[k - 1] + 0.5 * (a[k - 1] + a[k]) * h;
+            }
+            let ca = (vi[n] - v[0]) / period;
+            for (k, (vk, ak)) in vi.iter_mut().zip(a.iter_mut()).enumerate() {
+                *vk -= ca * h * k as f64;
+                *ak -= ca;
+            }
+            // ∫ v over a cell, v quadratic: h (v_i + v_{i+1}) / 2 − h² (a_{i+1} − a_i) / 12
+            let mut xi = vec![x[0]; n + 1];
+            for k in 1..=n {
+                xi[k] =
+                    xi[k - 1] + 0.5 * h * (vi[k - 1] + vi[k]) - h * h * (a[k] - a[k - 1]) / 12.0;
+            }
+            let cv = (xi[n] - x[0] - advance) / period;
+            for (k, (xk, vk)) in xi.iter_mut().zip(vi.iter_mut()).enumerate() {
+                *xk -= cv * h * k as f64;
+                *vk -= cv;
+            }
+            *x = xi;
+            *v = vi;
+        }
+    }
+
+    /// The grid point `k` as a [`GridPoint`] (no interpolation).
+    fn node(&self, k: usize) -> GridPoint {
+        let n = self.len() - 1;
+        let i = k.min(n - 1);
+        let rate = |a: &Vec<f64>| (a[i + 1] - a[i]) * n as f64;
+        GridPoint {
+            x: self.x[k],
+            y: self.y[k],
+            vx: self.vx[k],
+            vy: self.vy[k],
+            leg_force: [self.leg_force[0][k], self.leg_force[1][k]],
+            foot_x: [self.foot_x[0][k], self.foot_x[1][k]],
+            contact: [self.contact[0][k], self.contact[1][k]],
+            leg_length: [self.leg_length[0][k], self.leg_length[1][k]],
+            knee_angle: [self.knee_angle[0][k], self.knee_angle[1][k]],
+            knee_moment: [self.knee_moment[0][k], self.knee_moment[1][k]],
+            knee_angle_rate: [rate(&self.knee_angle[0]), rate(&self.knee_angle[1])],
+        }
+    }
+
+    /// The state at phase `phase` ∈ [0, 1] of a stride of `period`
+    /// (clamped outside): linear interpolation between grid points, but
+    /// for the body's velocity and position, the exact integrals of its
+    /// acceleration, linear in the cell.
+    pub fn at(&self, phase: f64, period: f64) -> GridPoint {
         let n = self.len() - 1;
         let p = if phase.is_finite() {
             phase.clamp(0.0, 1.0)
@@ -246,11 +338,22 @@ impl PhaseGrid {
         let i = (u.floor() as usize).min(n - 1);
         let w = u - i as f64;
         let l = |v: &Vec<f64>| v[i] + w * (v[i + 1] - v[i]);
+        // a linear in the cell, v its integral, x the integral of v:
+        // v(τ) = v_i + a_i τ + (a_{i+1} − a_i) τ² / (2h), τ = w h
+        let (h, tau) = (period / n as f64, w * period / n as f64);
+        let q = |v: &Vec<f64>, a: &Vec<f64>| {
+            v[i] + a[i] * tau + (a[i + 1] - a[i]) * tau * tau / (2.0 * h)
+        };
+        let c = |x: &Vec<f64>, v: &Vec<f64>, a: &Vec<f64>| {
+            x[i] + v[i] * tau
+                + a[i] * tau * tau / 2.0
+                + (a[i + 1] - a[i]) * tau * tau * tau / (6.0 * h)
+        };
         GridPoint {
-            x: l(&self.x),
-            y: l(&self.y),
-            vx: l(&self.vx),
-            vy: l(&self.vy),
+            x: c(&self.x, &self.vx, &self.ax),
+            y: c(&self.y, &self.vy, &self.ay),
+            vx: q(&self.vx, &self.ax),
+            vy: q(&self.vy, &self.ay),
             leg_force: [l(&self.leg_force[0]), l(&self.leg_force[1])],
             foot_x: [l(&self.foot_x[0]), l(&self.foot_x[1])],
             contact: [l(&self.contact[0]), l(&self.contact[1])],

@@ -295,16 +295,15 @@ impl Stream {
     }
 
     /// The gait at non-dimensional `nd` and what it is: the library's, a
-    /// solved one from the resolver, or a blend (asking the resolver).
+    /// solved one from the resolver, or a blend. Only the target speed is
+    /// asked of the resolver ([`Stream::command`]): the strides of a
+    /// rate-limited ramp each have a speed of their own, played once.
     fn reference_at(&self, nd: f64) -> Result<(Reference, Source), super::library::LibraryError> {
         if self.library.holds(nd) {
             return Ok((self.library.lookup(nd)?, Source::Library));
         }
-        if let Some(r) = &self.resolver {
-            if let Some(g) = r.get(nd) {
-                return Ok((g, Source::Solved));
-            }
-            r.request(nd);
+        if let Some(g) = self.resolver.as_ref().and_then(|r| r.get(nd)) {
+            return Ok((g, Source::Solved));
         }
         Ok((self.library.lookup(nd)?, Source::Blend))
     }
