@@ -10,6 +10,7 @@ pub mod grid;
 pub mod library;
 pub mod resolve;
 pub mod stream;
+pub mod stride;
 pub mod stride_law;
 pub mod tie_class;
 pub mod units;
