@@ -14,6 +14,7 @@ use gaitopt::search::{Search, SearchError, SearchOptions};
 use gaitopt::spec::ProblemSpec;
 use lru::LruCache;
 use std::num::NonZeroUsize;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -82,6 +83,18 @@ pub fn solve_at(
     threads: usize,
     deadline: Duration,
 ) -> Result<Reference, ResolveError> {
+    solve_cancellable(library, problem, speed, threads, deadline, None)
+}
+
+/// [`solve_at`], stopped early when `cancel` is set.
+fn solve_cancellable(
+    library: &Library,
+    problem: &ResolveSpec,
+    speed: f64,
+    threads: usize,
+    deadline: Duration,
+    cancel: Option<Arc<AtomicBool>>,
+) -> Result<Reference, ResolveError> {
     let spec = Library::specs(&problem.base, &[speed], problem.stride)?.remove(0);
     let seeds = library.seeds_around(speed);
     // No cross-structure polish: a stride between two library gaits
@@ -92,6 +105,7 @@ pub fn solve_at(
         threads: Some(threads.max(1)),
         deadline: Some(Instant::now() + deadline),
         cross_structure_polish: false,
+        cancel,
         ..SearchOptions::default()
     };
     // the nearer neighbour's seed alone first (one warm start, the common
@@ -170,11 +184,13 @@ struct State {
 struct Shared {
     state: Mutex<State>,
     wake: Condvar,
+    /// Set on drop: the running solve stops.
+    cancel: Arc<AtomicBool>,
 }
 
 /// Background solves of strides between library speeds, with an LRU cache
-/// of their results. Dropping it stops the worker (after the running solve,
-/// bounded by the deadline).
+/// of their results. Dropping it cancels the running solve and stops the
+/// worker, without waiting for it.
 pub struct Resolver {
     shared: Arc<Shared>,
     worker: Option<JoinHandle<()>>,
@@ -244,6 +260,7 @@ impl Resolver {
                 shutdown: false,
             }),
             wake: Condvar::new(),
+            cancel: Arc::new(AtomicBool::new(false)),
         });
         let s = shared.clone();
         let worker = std::thread::Builder::new()
@@ -300,12 +317,15 @@ impl Resolver {
 }
 
 impl Drop for Resolver {
+    /// Stops the worker without waiting for it: the running solve is
+    /// cancelled and the thread ends by itself. The owner may be a
+    /// real-time thread (the setpoint stream drops its resolver when a new
+    /// library switches in), which must not block on a solve.
     fn drop(&mut self) {
         self.lock().shutdown = true;
+        self.shared.cancel.store(true, Ordering::Relaxed);
         self.shared.wake.notify_all();
-        if let Some(w) = self.worker.take() {
-            let _ = w.join();
-        }
+        drop(self.worker.take());
     }
 }
 
@@ -326,7 +346,14 @@ fn work(shared: &Shared, library: &Library, problem: &ResolveSpec, options: &Res
             }
         };
         let t0 = Instant::now();
-        let got = solve_at(library, problem, speed, options.threads, options.deadline);
+        let got = solve_cancellable(
+            library,
+            problem,
+            speed,
+            options.threads,
+            options.deadline,
+            Some(shared.cancel.clone()),
+        );
         let mut st = shared.state.lock().unwrap_or_else(|e| e.into_inner());
         st.running = None;
         match got {
