@@ -53,8 +53,10 @@ pub const FATAL_AFTER: Duration = Duration::from_secs(10);
 pub enum Control {
     /// A `cmd_vel` speed, m/s (any value: the stream decides).
     Command(f64),
-    /// A new library; the stream switches at its next stride boundary.
-    Library(Arc<Library>),
+    /// A new library, and the resolver of the strides between its speeds
+    /// (built by the sender: the setpoint thread starts no thread); the
+    /// stream switches at its next stride boundary.
+    Library(Arc<Library>, Option<Arc<Resolver>>),
     /// End the thread.
     Stop,
 }
@@ -72,9 +74,18 @@ pub struct StreamSettings {
     pub initial_speed_mps: f64,
     /// `header.frame_id`.
     pub frame_id: String,
-    /// Solve strides between library speeds with these options (None:
-    /// blend them).
-    pub resolve: Option<ResolveOptions>,
+}
+
+/// The resolver of `lib` when strides between its speeds are solved
+/// (`options`; None: blended) and it holds its problem; else None, logged.
+pub fn resolver_for(lib: &Arc<Library>, options: Option<ResolveOptions>) -> Option<Arc<Resolver>> {
+    match Resolver::for_library(Arc::clone(lib), options?) {
+        Ok(r) => Some(Arc::new(r)),
+        Err(e) => {
+            info!("strides between library speeds are blended: {e}");
+            None
+        }
+    }
 }
 
 /// Counters of the setpoint thread, readable from anywhere.
@@ -391,7 +402,7 @@ impl State {
         match c {
             Control::Stop => return false,
             Control::Command(v) => self.command(v),
-            Control::Library(lib) => self.library(lib),
+            Control::Library(lib, resolver) => self.library(lib, resolver),
         }
         true
     }
@@ -424,21 +435,7 @@ impl State {
         }
     }
 
-    /// The resolver of `lib`, when strides between its speeds are solved
-    /// (and it holds its problem).
-    fn resolver_for(&self, lib: &Arc<Library>) -> Option<Arc<Resolver>> {
-        let opts = self.settings.resolve.clone()?;
-        match Resolver::for_library(Arc::clone(lib), opts) {
-            Ok(r) => Some(Arc::new(r)),
-            Err(e) => {
-                info!("strides between library speeds are blended: {e}");
-                None
-            }
-        }
-    }
-
-    fn library(&mut self, lib: Arc<Library>) {
-        let resolver = self.resolver_for(&lib);
+    fn library(&mut self, lib: Arc<Library>, resolver: Option<Arc<Resolver>>) {
         if let Some(s) = self.stream.as_mut() {
             info!(
                 "new gait library ({} gaits): the stream switches at the next stride boundary",

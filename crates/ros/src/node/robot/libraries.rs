@@ -4,14 +4,15 @@
 use crate::library::{LibraryState, LibraryStatus, LoadPolicy};
 use crate::msgs::DiagnosticArray;
 use crate::params::NodeParams;
-use crate::setpoint::{speed_range_mps, Control, TickStats};
+use crate::setpoint::{resolver_for, speed_range_mps, Control, TickStats};
 use gaitopt::spec::ProblemSpec;
 use gaitopt_sweep::reference::library::Library;
+use gaitopt_sweep::reference::resolve::ResolveOptions;
 use gaitopt_sweep::reference::units::Robot;
 use ros2_client::Publisher;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 use tracing::{error, info, warn};
 
 /// The gait library of the stream: its status, where it goes, and which
@@ -93,7 +94,13 @@ impl Libraries {
                 ));
             }
         }
-        if control.send(Control::Library(Arc::new(lib))).is_err() {
+        let lib = Arc::new(lib);
+        let options = self.params.solve_between_speeds.then(|| ResolveOptions {
+            deadline: Duration::from_secs_f64(self.params.resolve_deadline_s),
+            ..ResolveOptions::default()
+        });
+        let resolver = resolver_for(&lib, options);
+        if control.send(Control::Library(lib, resolver)).is_err() {
             return Err("the setpoint stream has stopped".into());
         }
         *range = Some((lo, hi));

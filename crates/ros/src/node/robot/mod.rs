@@ -24,13 +24,11 @@ use crate::msgs::{
 };
 use crate::params::NodeParams;
 use crate::setpoint::{SetpointThread, StreamSettings};
-use gaitopt_sweep::reference::resolve::ResolveOptions;
 use gaitopt_sweep::reference::units::Robot;
 use libraries::{no_robot_message, Libraries};
 use ros2_client::{MessageTypeName, Server, ServiceMapping, ServiceTypeName, Subscription};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
 use tracing::{error, info};
 
 /// The `~/load_library` server.
@@ -239,10 +237,6 @@ fn start_stream(
         max_accel_mps2: p.max_accel_mps2,
         initial_speed_mps: p.initial_speed_mps,
         frame_id: p.setpoint_frame_id.clone(),
-        resolve: p.solve_between_speeds.then(|| ResolveOptions {
-            deadline: Duration::from_secs_f64(p.resolve_deadline_s),
-            ..ResolveOptions::default()
-        }),
     };
     let thread =
         SetpointThread::start(settings, sp_pub, shm).map_err(create_err("setpoint thread"))?;
