@@ -83,6 +83,12 @@ def cases() -> dict[str, Case]:
     return {k: Case(k, p) for k, p in CASES.items()}
 
 
+def settle(page) -> None:
+    """Wait two animation frames: the page's legibility pass and label
+    placement run on the frame after a load or resize."""
+    page.wait_for_function("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))")
+
+
 @pytest.fixture(scope="session")
 def pages(cases) -> dict[str, str]:
     """One page of every kind, by name: the viewer page of each case, a

@@ -10,6 +10,8 @@ from __future__ import annotations
 import pytest
 from axe_playwright_python.sync_playwright import Axe
 
+from conftest import settle
+
 AXE = Axe()
 
 
@@ -26,7 +28,7 @@ def test_every_page_has_no_axe_violations(pages, watched, width):
     for name, url in pages.items():
         w = watched(viewport=(width, 900))
         page = w.open(url)
-        page.wait_for_function("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))")
+        settle(page)
         # frames are left out: an embedded gait page is tested as a page of
         # its own, and axe's messages to a file:// frame only raise warnings
         got = AXE.run(page, options={"resultTypes": ["violations"], "iframes": False}).response

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import pytest
 
+from conftest import settle
+
 MIN_TEXT_PX = 10.0
 
 MEASURE = """() => {
@@ -37,7 +39,7 @@ def test_every_page_fits_the_screen_with_legible_text(pages, watched, width):
         w = watched(viewport=(width, 900))
         page = w.open(url)
         # the legibility pass runs on the next animation frame after load
-        page.wait_for_function("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))")
+        settle(page)
         got = page.evaluate(MEASURE)
         assert got["overflow"] <= 0, f"{name} at {width} px scrolls sideways by {got['overflow']} px"
         assert got["small"] == [], f"{name} at {width} px: {got['small'][:5]}"
@@ -64,7 +66,7 @@ def test_no_text_of_the_map_overprints_another(pages, watched, width):
     # tick labels, axis titles, contour labels and cell letters: at a
     # phone's width the text is drawn larger and the map must make room
     page = watched(viewport=(width, 900)).open(pages["sweep map"])
-    page.wait_for_function("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))")
+    settle(page)
     got = page.evaluate(OVERLAPS)
     assert got["texts"] > 20, got
     assert got["hits"] == [], f"at {width} px: {got['hits'][:8]}"

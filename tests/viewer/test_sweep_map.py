@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, SHOTS, run
+from conftest import ROOT, SHOTS, run, settle
 
 SPEEDS = [0.2, 0.6, 1.0, 1.4, 1.8]
 STRIDES = [0.8, 1.4, 2.0]
@@ -348,7 +348,6 @@ def test_rings_mark_where_the_exact_cost_ranks_another_class_first(root, watched
 
 
 LETTERS = {"walk": "W", "pendular_run": "P", "run": "R", "grounded_run": "G", "skip": "S", "gallop": "Ga", "hop": "H", "other": "?"}
-FRAMES = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))"
 
 
 def is_round_step(ticks: list[float]) -> bool:
@@ -366,7 +365,7 @@ def test_contours_labelled_on_every_piece_letters_mark_classes_round_ticks(root,
     # map on which the labels used to overprint
     k16 = atlas(root, "springy_k16_map")
     w, page = open_map(watched, k16)
-    page.wait_for_function(FRAMES)
+    settle(page)
     got = page.evaluate("sweepMap.contourLabels()")
     pieces = page.evaluate("sweepMap.data.slices[0].contours.reduce((n, c) => n + c.pieces.length, 0)")
     assert pieces >= 5 and got["pieces"] == pieces, (got, pieces)

@@ -26,7 +26,7 @@ pub struct PhaseGrid {
     /// Body height.
     pub y: Vec<f64>,
     /// Body horizontal velocity (d x / d t, not per phase): the integral
-    /// of `ax` from the solved velocity at φ = 0 ([`PhaseGrid::integrate`]).
+    /// of `ax` from the solved velocity at φ = 0 (when resampled, [`PhaseGrid::from_gait`]).
     pub vx: Vec<f64>,
     /// Body vertical velocity, the integral of `ay`.
     pub vy: Vec<f64>,

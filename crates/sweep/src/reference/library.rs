@@ -1,6 +1,6 @@
 //! A gait library: optimal gaits over speed for one model and cost, each at
 //! the stride length of a [`StrideLaw`], resampled at load time onto the
-//! common phase grid ([`PhaseGrid`]) so that [`Library::lookup`] is a
+//! common phase grid ([`super::grid::PhaseGrid`]) so that [`Library::lookup`] is a
 //! weighted sum of two arrays, never a solve.
 //!
 //! Three sources: [`Library::build`] (one [`optimize`] per speed, in

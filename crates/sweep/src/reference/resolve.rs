@@ -7,7 +7,8 @@
 //! them in a background worker, one at a time, the latest request first,
 //! and keeps the results in a bounded LRU cache, so a speed commanded again
 //! is there at once. The setpoint stream ([`super::stream::Stream`]) asks
-//! it at every stride boundary and plays a blend only while the solve runs.
+//! it for the target speed when one is commanded, looks the solved gait up
+//! at every stride boundary, and plays a blend only while the solve runs.
 
 use super::library::{knee_of, Library, LibraryError, Reference, StrideLaw};
 use gaitopt::search::{Search, SearchError, SearchOptions};
