@@ -160,6 +160,13 @@ gaitopt:
     # [1, 1000] Hz.
     rate_hz: 500.0
 
+    # Real-time priority of the setpoint thread: 0 = normal scheduling; 1–99 =
+    # SCHED_FIFO at this priority. Needs CAP_SYS_NICE or an RLIMIT_RTPRIO of
+    # at least this; where it is refused, the log and `/diagnostics`
+    # (`scheduling`) say why, and the stream runs at normal priority. Range:
+    # [0, 99].
+    setpoint_priority: 0
+
     # Largest change of the walking speed, applied stride by stride. Range:
     # (0, 100] m/s².
     max_accel_mps2: 0.5

@@ -5,7 +5,7 @@
 
 mod common;
 
-use gaitopt::gait::structure::Structure;
+use gaitopt::gait::structure::{PhaseKind, Structure};
 use gaitopt::model::{ModelKind, ModelSpec};
 use gaitopt::search::{optimize, SearchOptions, Solution};
 use gaitopt::spec::{ProblemSpec, StructureChoice};
@@ -141,6 +141,7 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
     let (v, d) = (0.39, 1.38);
     let (lib, sol) = one_gait_library(&base, v, d);
     assert!(lib.kneed());
+    let model = base.model.leg_model();
     let r = robot();
     let mgl = 30.0 * 9.81 * 0.9;
     let mut st = Stream::new(Arc::new(lib), r, 1.0, v * r.velocity_mps()).unwrap();
@@ -161,12 +162,18 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
             st.advance(dt)
         };
         let t = sp.phase * sol.period;
+        // the model's moment M(F, l) (§8) of the decoder's force and leg
+        // length at this time, interpolated between its samples
         let direct = [
-            common::interp(&s.t, &s.knee_moment_1, t),
-            common::interp(&s.t, &s.knee_moment_2, t),
-        ];
+            (&s.leg_force_1, &s.leg_length_1),
+            (&s.leg_force_2, &s.leg_length_2),
+        ]
+        .map(|(f, l)| {
+            let (f, l) = (common::interp(&s.t, f, t), common::interp(&s.t, l, t));
+            model.knee(f, l).map_or(0.0, |(_, m)| m)
+        });
         for (leg, d) in sp.legs.iter().zip(direct) {
-            // the decoder's moment × m g l; away from the force jumps, where
+            // that moment × m g l; away from the force jumps, where
             // interpolating either side is ill-defined, the two agree to
             // interpolation error (< 2 % of the peak at 50 intervals)
             let m_nm = leg.knee_moment_nm;
@@ -187,6 +194,93 @@ fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
         }
     }
     assert!(compared > n / 2, "only {compared} stance samples compared");
+}
+
+#[test]
+fn knee_values_are_computed_from_each_samples_leg_in_a_gait_and_a_blend() {
+    // the kneed ∫M² walk at two speeds, and a blend between them: at every
+    // stance sample α = 2 acos(l), M = −(F/2) sin(α/2) and M α̇ = F l̇ from
+    // that sample's own force, length and rate (§8), never interpolated
+    // knee arrays; in a library gait α̇ is also dα/dt along the stride
+    let mut base = walk_spec();
+    base.model = ModelSpec {
+        kind: ModelKind::Kneed,
+        ..ModelSpec::default()
+    };
+    base.cost.expr = "force-power".parse().unwrap();
+    base.cost.beta = 2.0;
+    base.solver.intervals = 50;
+    let lib = Library::build(
+        &base,
+        &[0.36, 0.42],
+        StrideLaw::Fixed(1.38),
+        &SearchOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    let eps = base.model.leg_model();
+    let eps = match eps {
+        gaitopt::model::LegModel::Kneed { regularization } => regularization,
+        m => panic!("not kneed: {m}"),
+    };
+    let n = 2000;
+    for speed in [0.36, 0.39] {
+        let r = lib.lookup(speed).unwrap();
+        let samples: Vec<_> = (0..=n).map(|k| r.sample(k as f64 / n as f64)).collect();
+        let mut rates = 0;
+        for (k, s) in samples.iter().enumerate() {
+            for (leg, g) in s.legs.iter().enumerate() {
+                if !g.contact {
+                    assert_eq!(
+                        (g.knee_angle, g.knee_velocity, g.knee_moment),
+                        (0.0, 0.0, 0.0)
+                    );
+                    continue;
+                }
+                let l = g.leg_length;
+                assert!((g.knee_angle - 2.0 * l.min(1.0).acos()).abs() < 1e-12);
+                let m = -0.5 * g.leg_force * gaitopt::model::knee_sin(l, eps);
+                assert!((g.knee_moment - m).abs() < 1e-12, "V {speed} leg {leg}");
+                let (p_knee, p_leg) = (
+                    g.knee_moment * g.knee_velocity,
+                    g.leg_force * g.leg_length_rate,
+                );
+                assert!(
+                    (p_knee - p_leg).abs() < 1e-9 * (1.0 + p_leg.abs()),
+                    "{p_knee} vs {p_leg}"
+                );
+                // dα/dt by central differences where the knee is clearly bent,
+                // inside a single stance: its 50 intervals resolve l (a long
+                // double stance's few nodes leave l a chord between them,
+                // while l̇ is the body's own rate) and the solved samples'
+                // kinks are at phase boundaries
+                let (Some(a), Some(b)) = (samples.get(k.wrapping_sub(1)), samples.get(k + 1))
+                else {
+                    continue;
+                };
+                let inside = r.phases.iter().any(|p| {
+                    matches!(p.kind, PhaseKind::Stance1 | PhaseKind::Stance2)
+                        && s.phase > p.start + 0.005
+                        && s.phase < p.start + p.duration - 0.005
+                });
+                if speed == 0.36 && l < 0.98 && inside {
+                    let dt = 2.0 * r.period / n as f64;
+                    let fd = (b.legs[leg].knee_angle - a.legs[leg].knee_angle) / dt;
+                    let scale = 1.0 + fd.abs().max(g.knee_velocity.abs());
+                    assert!(
+                        (g.knee_velocity - fd).abs() < 0.05 * scale,
+                        "phase {}: α̇ {} vs dα/dt {fd}",
+                        s.phase,
+                        g.knee_velocity
+                    );
+                    rates += 1;
+                }
+            }
+        }
+        if speed == 0.36 {
+            assert!(rates > n / 20, "only {rates} bent-knee samples compared");
+        }
+    }
 }
 
 #[test]

@@ -428,11 +428,12 @@ def test_library_service_bad_then_good(domain, start_node, ros_factory, library_
 def test_diagnostics_and_corrupt_startup_cache_is_rebuilt(domain, start_node, ros_factory, tmp_path):
     """library_speeds with a corrupt library_cache: the cache is not
     trusted, the library is rebuilt with a warning (progress and the result
-    on /diagnostics), and the rewritten cache loads."""
+    on /diagnostics), and the rewritten cache loads. With setpoint_priority
+    the stream's status names its scheduling."""
     cache = tmp_path / "cache.json"
     cache.write_text('{"format": "gaitopt-library-cache", "garbage": tru')
     node = start_node(domain, ROBOT + FAST + [SPEEDS, f"library_cache:={cache}",
-                                              f"library_dir:={tmp_path}"])
+                                              f"library_dir:={tmp_path}", "setpoint_priority:=10"])
     ros = ros_factory(domain)
     diags = []
     ros.node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 10)
@@ -450,6 +451,15 @@ def test_diagnostics_and_corrupt_startup_cache_is_rebuilt(domain, start_node, ro
     # the stream's own status (1 Hz): its measured rate
     wait_for(lambda: any(s.name == "gaitopt: setpoint stream" and "Hz" in s.message
                          for d in diags for s in d.status), 5, "a setpoint stream status with its rate")
+    # setpoint_priority:=10: SCHED_FIFO where permitted, else a warning why
+    stream = [s for d in diags for s in d.status if s.name == "gaitopt: setpoint stream" and "Hz" in s.message][-1]
+    sched = dict((kv.key, kv.value) for kv in stream.values)["scheduling"]
+    if sched != "SCHED_FIFO 10":
+        assert sched == "SCHED_OTHER" and "setpoint_priority" in stream.message \
+            and "refused" in stream.message and stream.level in (1, b"\x01"), (sched, stream.message)
+        assert "setpoint_priority: SCHED_FIFO at priority 10 was refused" in node.log_path.read_text()
+    else:
+        assert "runs under SCHED_FIFO at priority 10" in node.log_path.read_text()
     assert ready[-1].hardware_id == "/gaitopt"
     c = load_client(ros)
     r = load(c, cache)

@@ -7,7 +7,8 @@
 //! - [`node`]: the runtime (one module per concept; see its docs).
 //! - [`app`]: the `gaitopt_node` program (its `main`).
 //! - [`setpoint`]: the setpoint stream's thread (`~/setpoint`, shared-memory setpoints);
-//!   [`library`]: where its gait library comes from, and its `/diagnostics` status.
+//!   [`library`]: where its gait library comes from, and its `/diagnostics` status;
+//!   [`realtime`]: SCHED_FIFO for that thread.
 
 pub mod app;
 pub mod args;
@@ -15,5 +16,6 @@ pub mod library;
 pub mod msgs;
 pub mod node;
 pub mod params;
+pub mod realtime;
 pub mod request;
 pub mod setpoint;

@@ -243,9 +243,7 @@ pub fn validate_library(lib: &Library, spec: &ProblemSpec) -> Result<(), String>
             .into_iter()
             .chain(grid.leg_force.iter())
             .chain(grid.foot_x.iter())
-            .chain(grid.leg_length.iter())
-            .chain(grid.knee_angle.iter())
-            .chain(grid.knee_moment.iter());
+            .chain(grid.leg_length.iter());
         for v in series.flatten() {
             if !v.is_finite() || v.abs() > MAX_GRID_MAGNITUDE {
                 return Err(format!(

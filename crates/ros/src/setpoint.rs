@@ -74,6 +74,8 @@ pub struct StreamSettings {
     pub initial_speed_mps: f64,
     /// `header.frame_id`.
     pub frame_id: String,
+    /// SCHED_FIFO priority of the thread; 0 = normal scheduling.
+    pub priority: u32,
 }
 
 /// The resolver of `lib` when strides between its speeds are solved
@@ -110,6 +112,9 @@ pub struct TickStats {
     pub finished: AtomicBool,
     /// The panic message of a thread that died.
     pub panic: Mutex<Option<String>>,
+    /// The thread's scheduling (`SCHED_FIFO 80`, `SCHED_OTHER`), and why a
+    /// real-time priority asked for was refused, if it was.
+    pub scheduling: Mutex<(String, Option<String>)>,
     /// The last tick, in ns since `epoch`.
     last_tick_ns: AtomicU64,
     /// The tick period, ns: a wait of up to a period is no stall.
@@ -129,6 +134,7 @@ impl Default for TickStats {
             running: AtomicBool::new(false),
             finished: AtomicBool::new(false),
             panic: Mutex::new(None),
+            scheduling: Mutex::new((String::new(), None)),
             last_tick_ns: AtomicU64::new(0),
             period_ns: AtomicU64::new(0),
             epoch: Instant::now(),
@@ -470,6 +476,27 @@ impl State {
     }
 }
 
+/// Give the calling (setpoint) thread SCHED_FIFO at `priority` (0: leave
+/// it), and record what it runs under in `stats`.
+fn schedule(priority: u32, stats: &TickStats) {
+    let refused = match priority {
+        0 => None,
+        p => match crate::realtime::set_fifo(p) {
+            Ok(()) => {
+                info!("the setpoint thread runs under SCHED_FIFO at priority {p}");
+                None
+            }
+            Err(e) => {
+                warn!("setpoint_priority: {e}");
+                Some(e.to_string())
+            }
+        },
+    };
+    if let Ok(mut g) = stats.scheduling.lock() {
+        *g = (crate::realtime::current_policy(), refused);
+    }
+}
+
 fn run(
     settings: StreamSettings,
     ros: Publisher<GaitSetpoint>,
@@ -485,6 +512,7 @@ fn run(
         u64::try_from(period.as_nanos()).unwrap_or(u64::MAX),
         Ordering::Relaxed,
     );
+    schedule(settings.priority, &stats);
     let frame_id = settings.frame_id.clone();
     let mut state = State {
         settings,

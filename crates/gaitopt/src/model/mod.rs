@@ -286,6 +286,20 @@ pub fn knee_sin<T: DualNum<Primitive = f64> + Copy>(l: T, eps: f64) -> T {
     (-(ls * ls) + 1.0).sqrt()
 }
 
+/// Knee angular velocity α̇ of a leg lengthening at l̇, given sin(α/2):
+/// l = cos(α/2) (§8) gives l̇ = −(α̇/2) sin(α/2), so α̇ = −2 l̇ / sin(α/2).
+/// With the regularised [`knee_sin`] (the knee moment's own), M α̇ = F l̇
+/// holds exactly: the knee does all the leg's work. 0 where sin(α/2) is
+/// not positive (a straight leg).
+#[inline]
+pub fn knee_velocity(leg_length_rate: f64, sin_half: f64) -> f64 {
+    if sin_half > 0.0 {
+        -2.0 * leg_length_rate / sin_half
+    } else {
+        0.0
+    }
+}
+
 /// Leg length and lengthening rate for a foot at horizontal offset
 /// `dx = x − x_c` below a body at height `y` moving with (vx, vy):
 /// l = √(dx² + y²), l̇ = (dx·vx + y·vy)/l.

@@ -274,6 +274,9 @@ impl NodeParams {
                 self.library_cache
             ));
         }
+        if self.setpoint_priority != 0 && !self.has_robot() {
+            w.push("setpoint_priority applies to the setpoint thread of a robot (leg_length_m, body_mass_kg); ignored without one".into());
+        }
         if self.strides != 1 && !self.has_robot() {
             w.push("strides applies to the SI knee JointTrajectory of a robot (leg_length_m, body_mass_kg); ignored without one".into());
         }
@@ -401,6 +404,7 @@ mod tests {
             ("library_dir", "/nonexistent/dir", "library_dir"),
             ("max_accel_mps2", "0", "max_accel_mps2"),
             ("strides", "0", "strides"),
+            ("setpoint_priority", "-1", "setpoint_priority"),
             ("time_scale_s", "0.3", "time_scale_s"),
         ] {
             let mut vals = robot();
@@ -514,6 +518,11 @@ mod tests {
                 "NaN is not allowed: must be a finite number in (0, 100] m/s, or 0 for none",
             ),
             ("strides", "0", "0 is out of range: must be in [1, 100]"),
+            (
+                "setpoint_priority",
+                "100",
+                "100 is out of range: must be in [0, 99]",
+            ),
         ];
         for (name, v, message) in cases {
             let v: serde_yaml::Value = serde_yaml::from_str(v).unwrap();

@@ -125,11 +125,53 @@ pub fn knee_trajectory(traj: &GaitTrajectory, time_scale_s: f64) -> Option<Joint
     })
 }
 
+/// The knee angular velocity α̇ of `leg` at sample `i`, non-dimensional:
+/// −2 l̇ / sin(α/2) ([`gaitopt::model::knee_velocity`]), with the rate
+/// l̇ = ((x − x_c) ẋ + y ẏ) / l from the solved state, never a difference of
+/// samples. sin(α/2) is the solved moment's own, −2M/F (regularised as the
+/// model is, so that M α̇ = F l̇), or √(1 − l²) where the leg carries no
+/// force. 0 in swing.
+pub fn knee_velocity_at(traj: &GaitTrajectory, leg: usize, i: usize) -> f64 {
+    let (lens, forces, moments) = if leg == 0 {
+        (&traj.leg_length_1, &traj.leg_force_1, &traj.knee_moment_1)
+    } else {
+        (&traj.leg_length_2, &traj.leg_force_2, &traj.knee_moment_2)
+    };
+    let at = |v: &Vec<f64>| v.get(i).copied();
+    let (Some(l), Some(x), Some(y), Some(vx), Some(vy), Some(&xc)) = (
+        at(lens),
+        at(&traj.x),
+        at(&traj.y),
+        at(&traj.vx),
+        at(&traj.vy),
+        traj.foot_positions.get(leg),
+    ) else {
+        return 0.0;
+    };
+    if l <= 0.0 {
+        return 0.0;
+    }
+    // the contact point: x_c, or x_c ± D for a stance wrapping the stride end
+    let d = traj.stride_length;
+    let dx = [x - xc, x - xc - d, x - xc + d]
+        .into_iter()
+        .min_by(|a, b| (a.hypot(y) - l).abs().total_cmp(&(b.hypot(y) - l).abs()))
+        .unwrap_or(x - xc);
+    let ldot = (dx * vx + y * vy) / l;
+    let (f, m) = (at(forces).unwrap_or(0.0), at(moments).unwrap_or(0.0));
+    let sin_half = if f > 1e-9 && m != 0.0 {
+        -2.0 * m / f
+    } else {
+        (1.0 - l * l).max(0.0).sqrt()
+    };
+    gaitopt::model::knee_velocity(ldot, sin_half)
+}
+
 /// The knee `JointTrajectory` of a gait message in SI units for `robot`,
 /// spanning `strides` strides (parameter `strides`), or `None` unless it has
 /// knee samples. `time_from_start` is t·√(l/g) s (stride k shifted by k·T),
 /// positions are knee angles in rad, velocities their time derivative in rad/s
-/// (central differences of the samples; one-sided at the ends of the stride),
+/// (from each sample's solved state, [`knee_velocity_at`]),
 /// efforts knee moments × m g l in N·m (README "Robot units").
 ///
 /// When the samples end at t₀ + T, that last sample is the next stride's
@@ -144,17 +186,8 @@ pub fn knee_trajectory_si(
     let t0 = traj.t[0];
     let time_s = robot.time_s();
     let moment_nm = robot.moment_nm();
-    let rate = |a: &[f64], i: usize| -> f64 {
-        let (j, k) = (i.saturating_sub(1), (i + 1).min(n - 1));
-        let dt = traj.t[k] - traj.t[j];
-        if dt > 0.0 {
-            (a[k] - a[j]) / (dt * time_s)
-        } else {
-            0.0
-        }
-    };
     let velocities: Vec<[f64; 2]> = (0..n)
-        .map(|i| [rate(&traj.knee_angle_1, i), rate(&traj.knee_angle_2, i)])
+        .map(|i| [0, 1].map(|leg| knee_velocity_at(traj, leg, i) / time_s))
         .collect();
     let period = traj.period;
     let closes = period > 0.0 && ((traj.t[n - 1] - t0) - period).abs() <= 1e-9 * period.max(1.0);
@@ -217,6 +250,55 @@ mod tests {
     }
 
     #[test]
+    fn knee_velocity_is_the_time_derivative_of_the_knee_angle() {
+        // leg 1 on a foot at 0 under a body moving level at 0.8 from
+        // x = −0.4: l = |(x, 0.9)|, α = 2 acos(l), M = −(F/2) sin(α/2)
+        let (y, v) = (0.9, 0.8);
+        let x = |t: f64| -0.4 + v * t;
+        let len = |t: f64| x(t).hypot(y);
+        let ts = [0.0, 0.25, 0.5, 0.75, 1.0];
+        let g = GaitTrajectory {
+            period: 1.0,
+            stride_length: 0.8,
+            foot_positions: vec![0.0, 0.4],
+            t: ts.to_vec(),
+            x: ts.iter().map(|&t| x(t)).collect(),
+            y: vec![y; 5],
+            vx: vec![v; 5],
+            vy: vec![0.0; 5],
+            leg_force_1: vec![1.2; 5],
+            leg_force_2: vec![0.0; 5],
+            leg_length_1: ts.iter().map(|&t| len(t)).collect(),
+            leg_length_2: vec![0.0; 5],
+            knee_angle_1: ts.iter().map(|&t| 2.0 * len(t).acos()).collect(),
+            knee_angle_2: vec![0.0; 5],
+            knee_moment_1: ts
+                .iter()
+                .map(|&t| -0.6 * (1.0 - len(t).powi(2)).sqrt())
+                .collect(),
+            knee_moment_2: vec![0.0; 5],
+            ..Default::default()
+        };
+        let robot = gaitopt_sweep::reference::units::Robot::new(0.9, 30.0, 9.81).unwrap();
+        let k = knee_trajectory_si(&g, &robot, 1).unwrap();
+        let time_s = robot.time_s();
+        for (p, &t) in k.points.iter().zip(&ts) {
+            let h = 1e-6;
+            let fd = (2.0 * len(t + h).acos() - 2.0 * len(t - h).acos()) / (2.0 * h);
+            assert!(
+                (p.velocities[0] - fd / time_s).abs() < 1e-6 * (1.0 + fd.abs()),
+                "t = {t}: {} vs {} rad/s",
+                p.velocities[0],
+                fd / time_s
+            );
+            // the leg in swing has no knee velocity
+            assert_eq!(p.velocities[1], 0.0);
+        }
+        // the knee bends while the leg shortens to mid-stance, then straightens
+        assert!(k.points[0].velocities[0] > 0.0 && k.points[4].velocities[0] < 0.0);
+    }
+
+    #[test]
     fn knee_trajectory_si_scales_and_repeats_strides() {
         let g = GaitTrajectory {
             period: 1.0,
@@ -241,10 +323,8 @@ mod tests {
         // efforts: moment × m g l
         let mgl = 30.0 * 9.81 * 0.9;
         assert!((k.points[1].effort[0] - 2.0 * mgl).abs() < 1e-9 * mgl);
-        // velocity at the middle sample: central difference (0.1 − 0.1) / …
-        assert_eq!(k.points[1].velocities[0], 0.0);
-        // one-sided at the start: (0.3 − 0.1) / (0.5 √(l/g)) rad/s
-        assert!((k.points[0].velocities[0] - 0.2 / (0.5 * ts)).abs() < 1e-12);
+        // no body state in this message: no knee velocity to compute
+        assert!(k.points.iter().all(|p| p.velocities == vec![0.0, 0.0]));
         let ns: Vec<i64> = k
             .points
             .iter()

@@ -17,7 +17,7 @@ use std::path::Path;
 pub const CACHE_FORMAT: &str = "gaitopt-library-cache";
 /// Version of the cache layout; bump on any change to [`Library`]'s
 /// serialized form or the phase grid.
-pub const CACHE_FORMAT_VERSION: u32 = 2;
+pub const CACHE_FORMAT_VERSION: u32 = 3;
 
 #[derive(Serialize, Deserialize)]
 struct CacheFile {

@@ -7,6 +7,7 @@
 //! so that a stream's sampled motion is what its sampled forces produce
 //! ([`PhaseGrid::at`]).
 
+use gaitopt::model::{knee_sin, knee_velocity};
 use gaitopt::solution::Gait;
 use serde::{Deserialize, Serialize};
 
@@ -49,14 +50,9 @@ pub struct PhaseGrid {
     /// swing). Kept rather than recomputed from the interpolated body and
     /// foot: between nodes a straight chord of the body's arc would shorten
     /// a straight leg, and the knee angle 2 acos(l) and moment are steep in
-    /// l near l = 1.
+    /// l near l = 1. The knee's values are computed from it and the force
+    /// at each sample ([`sample_point`]), never interpolated.
     pub leg_length: [Vec<f64>; 2],
-    /// Knee angle α of each leg (kneed models, stance; else 0), interpolated
-    /// from the solved samples for the same reason.
-    pub knee_angle: [Vec<f64>; 2],
-    /// Knee moment M of each leg (kneed models, stance; else 0), from the
-    /// solved samples: M = −(F/2) sin(α/2) is steep in l near a straight leg.
-    pub knee_moment: [Vec<f64>; 2],
 }
 
 impl PhaseGrid {
@@ -86,10 +82,6 @@ impl PhaseGrid {
             &self.contact[1],
             &self.leg_length[0],
             &self.leg_length[1],
-            &self.knee_angle[0],
-            &self.knee_angle[1],
-            &self.knee_moment[0],
-            &self.knee_moment[1],
         ]
     }
 
@@ -105,18 +97,12 @@ impl PhaseGrid {
             foot_x,
             contact,
             leg_length,
-            knee_angle,
-            knee_moment,
         } = self;
         let [f0, f1] = leg_force;
         let [p0, p1] = foot_x;
         let [c0, c1] = contact;
         let [l0, l1] = leg_length;
-        let [a0, a1] = knee_angle;
-        let [m0, m1] = knee_moment;
-        vec![
-            x, y, vx, vy, ax, ay, f0, f1, p0, p1, c0, c1, l0, l1, a0, a1, m0, m1,
-        ]
+        vec![x, y, vx, vy, ax, ay, f0, f1, p0, p1, c0, c1, l0, l1]
     }
 
     /// Why this grid is unusable (wrong length, non-finite values), if it is.
@@ -179,15 +165,8 @@ impl PhaseGrid {
             foot_x: Default::default(),
             contact: Default::default(),
             leg_length: Default::default(),
-            knee_angle: Default::default(),
-            knee_moment: Default::default(),
         };
         let m = s.t.len();
-        let zeros = vec![0.0; m];
-        let knee_a =
-            [&s.knee_angle_1, &s.knee_angle_2].map(|v| if v.len() == m { v } else { &zeros });
-        let knee_m =
-            [&s.knee_moment_1, &s.knee_moment_2].map(|v| if v.len() == m { v } else { &zeros });
         for k in 0..=n {
             let tq = t * k as f64 / n as f64;
             // right limit at a repeated boundary time: the last sample at or
@@ -224,24 +203,18 @@ impl PhaseGrid {
                         g.foot_x[leg].push(a + w * (b - a));
                         g.contact[leg].push(1.0);
                         g.leg_length[leg].push(lerp(lens[leg]));
-                        g.knee_angle[leg].push(lerp(knee_a[leg]));
-                        g.knee_moment[leg].push(lerp(knee_m[leg]));
                     }
                     (Some(a), None) if w == 0.0 => {
                         g.leg_force[leg].push(legs[leg][i0].max(0.0));
                         g.foot_x[leg].push(a);
                         g.contact[leg].push(1.0);
                         g.leg_length[leg].push(lens[leg][i0]);
-                        g.knee_angle[leg].push(knee_a[leg][i0]);
-                        g.knee_moment[leg].push(knee_m[leg][i0]);
                     }
                     _ => {
                         g.leg_force[leg].push(0.0);
                         g.foot_x[leg].push(f64::NAN);
                         g.contact[leg].push(0.0);
                         g.leg_length[leg].push(0.0);
-                        g.knee_angle[leg].push(0.0);
-                        g.knee_moment[leg].push(0.0);
                     }
                 }
             }
@@ -268,7 +241,7 @@ impl PhaseGrid {
     fn integrate(&mut self, d: f64, period: f64) {
         let n = self.len() - 1;
         for k in 0..=n {
-            let a = sample_point(&self.node(k), 0.0, period, None).acceleration;
+            let a = sample_point(&self.node(k), 0.0, None).acceleration;
             self.ax[k] = a[0];
             self.ay[k] = a[1];
         }
@@ -305,9 +278,6 @@ impl PhaseGrid {
 
     /// The grid point `k` as a [`GridPoint`] (no interpolation).
     fn node(&self, k: usize) -> GridPoint {
-        let n = self.len() - 1;
-        let i = k.min(n - 1);
-        let rate = |a: &Vec<f64>| (a[i + 1] - a[i]) * n as f64;
         GridPoint {
             x: self.x[k],
             y: self.y[k],
@@ -317,9 +287,6 @@ impl PhaseGrid {
             foot_x: [self.foot_x[0][k], self.foot_x[1][k]],
             contact: [self.contact[0][k], self.contact[1][k]],
             leg_length: [self.leg_length[0][k], self.leg_length[1][k]],
-            knee_angle: [self.knee_angle[0][k], self.knee_angle[1][k]],
-            knee_moment: [self.knee_moment[0][k], self.knee_moment[1][k]],
-            knee_angle_rate: [rate(&self.knee_angle[0]), rate(&self.knee_angle[1])],
         }
     }
 
@@ -358,11 +325,6 @@ impl PhaseGrid {
             foot_x: [l(&self.foot_x[0]), l(&self.foot_x[1])],
             contact: [l(&self.contact[0]), l(&self.contact[1])],
             leg_length: [l(&self.leg_length[0]), l(&self.leg_length[1])],
-            knee_angle: [l(&self.knee_angle[0]), l(&self.knee_angle[1])],
-            knee_moment: [l(&self.knee_moment[0]), l(&self.knee_moment[1])],
-            // dα/dφ on the grid cell (α is piecewise linear in phase)
-            knee_angle_rate: [0, 1]
-                .map(|k| (self.knee_angle[k][i + 1] - self.knee_angle[k][i]) * n as f64),
         }
     }
 }
@@ -386,12 +348,6 @@ pub struct GridPoint {
     pub contact: [f64; 2],
     /// Stance leg length × contact weight.
     pub leg_length: [f64; 2],
-    /// Knee angle × contact weight.
-    pub knee_angle: [f64; 2],
-    /// Knee moment.
-    pub knee_moment: [f64; 2],
-    /// dα/dφ (per unit phase).
-    pub knee_angle_rate: [f64; 2],
 }
 
 /// Fill the swing (NaN) stretches of a periodic foot track by straight
@@ -467,20 +423,22 @@ pub struct LegSample {
     pub leg_length_rate: f64,
     /// On the ground.
     pub contact: bool,
-    /// Knee angle α = 2 acos(l) (kneed legs; 0 otherwise and in swing), as
-    /// solved (interpolated in phase; blended for a blend).
+    /// Knee angle α = 2 acos(l) (kneed legs in stance; else 0), from this
+    /// sample's leg length (§8: l = cos(α/2)).
     pub knee_angle: f64,
-    /// Knee angular velocity α̇ = dα/dt on the phase grid (kneed legs, stance).
+    /// Knee angular velocity α̇ = −2 l̇ / sin(α/2), from this sample's
+    /// lengthening rate ([`gaitopt::model::knee_velocity`]), with sin(α/2)
+    /// regularised as the model's knee moment is, so that M α̇ = F l̇
+    /// (kneed legs in stance; else 0).
     pub knee_velocity: f64,
-    /// Knee moment M = −(F/2) sin(α/2) (§8 with the erratum's ½; kneed
-    /// legs), as solved (interpolated in phase; blended for a blend).
+    /// Knee moment M = −(F/2) sin(α/2) (§8 with the erratum's ½), from this
+    /// sample's force and leg length (kneed legs in stance; else 0).
     pub knee_moment: f64,
 }
 
-/// The sample at grid point `g`, phase `phase` of a stride of period
-/// `period`; `knee` is the knee regularisation ε of a kneed model (None for
+/// The sample at grid point `g`, phase `phase`; `knee` is the knee regularisation ε of a kneed model (None for
 /// telescoping legs).
-pub fn sample_point(g: &GridPoint, phase: f64, period: f64, knee: Option<f64>) -> StrideSample {
+pub fn sample_point(g: &GridPoint, phase: f64, knee: Option<f64>) -> StrideSample {
     let mut acc = [0.0, -1.0];
     let mut legs = [LegSample::default(); 2];
     for (leg, out) in legs.iter_mut().enumerate() {
@@ -516,10 +474,13 @@ pub fn sample_point(g: &GridPoint, phase: f64, period: f64, knee: Option<f64>) -
         out.contact = contact;
         acc[0] += f * ux;
         acc[1] += f * uy;
-        if let (Some(_), true) = (knee, contact) {
-            out.knee_angle = g.knee_angle[leg] / g.contact[leg];
-            out.knee_velocity = g.knee_angle_rate[leg] / period;
-            out.knee_moment = g.knee_moment[leg];
+        if let (Some(eps), true) = (knee, contact) {
+            // computed from this sample's force, length and rate (a blend's
+            // too), so the knee is consistent with the leg it drives
+            let sin_half = knee_sin(l, eps);
+            out.knee_angle = 2.0 * l.clamp(-1.0, 1.0).acos();
+            out.knee_moment = -0.5 * f * sin_half;
+            out.knee_velocity = knee_velocity(ldot, sin_half);
         }
     }
     StrideSample {

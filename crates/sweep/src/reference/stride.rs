@@ -102,12 +102,7 @@ impl Reference {
         } else {
             0.0
         };
-        sample_point(
-            &self.grid.at(p, self.period),
-            p,
-            self.period,
-            self.knee_regularization,
-        )
+        sample_point(&self.grid.at(p, self.period), p, self.knee_regularization)
     }
 
     /// The blend (1 − w) a + w b of two gaits of the same class (w outside

@@ -127,8 +127,18 @@ impl Libraries {
                 }
             }
         }
+        let (scheduling, refused) = stats
+            .scheduling
+            .lock()
+            .map(|g| g.clone())
+            .unwrap_or_default();
+        if let (Some(why), DiagnosticStatus::OK | DiagnosticStatus::WARN) = (&refused, d.level) {
+            d.level = DiagnosticStatus::WARN;
+            d.message = format!("{}; setpoint_priority: {why}", d.message);
+        }
         d.values = vec![
             kv("rate_hz", format!("{rate:.3}")),
+            kv("scheduling", scheduling),
             kv("published", published.to_string()),
             kv("missed_deadlines", skipped.to_string()),
             kv("resyncs", stats.resyncs.load(Ordering::Relaxed).to_string()),

@@ -237,6 +237,7 @@ fn start_stream(
         max_accel_mps2: p.max_accel_mps2,
         initial_speed_mps: p.initial_speed_mps,
         frame_id: p.setpoint_frame_id.clone(),
+        priority: p.setpoint_priority,
     };
     let thread =
         SetpointThread::start(settings, sp_pub, shm).map_err(create_err("setpoint thread"))?;
