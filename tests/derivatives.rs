@@ -292,3 +292,59 @@ fn swing_costs() {
         "power-law swing",
     );
 }
+
+/// Transitions (open layouts: no periodicity, junction rows at both ends,
+/// a footfall per run of contact): walk → run and run → walk, springless
+/// and springy, exact and smoothed, at the starting point and perturbed.
+#[test]
+fn transitions() {
+    use gaitopt::search::{optimize, SearchOptions};
+    use gaitopt::transition::TransitionProblem;
+    let solve = |spec: &ProblemSpec, s: Structure, v: f64, d: f64| {
+        let mut spec = spec.clone();
+        spec.structure = StructureChoice::Fixed(s);
+        spec.speed = v;
+        spec.stride = gaitopt::spec::Stride::Fixed(d);
+        spec.solver.starts = 1;
+        optimize(&spec, &SearchOptions::default(), &|_| {}).unwrap()
+    };
+    let mut springy = base();
+    springy.model.kind = ModelKind::SpringyTelescoping;
+    springy.model.stiffness = Some(16.0);
+    let mut smoothed = base();
+    smoothed.cost.smoothing = 0.01;
+    for (label, spec) in [
+        ("springless", base()),
+        ("springless, smoothed", smoothed),
+        ("springy", springy),
+    ] {
+        let walk = solve(&spec, Structure::walking(), 0.4, 1.0);
+        let run = solve(&spec, Structure::running(), 0.9, 2.0);
+        for (a, b, n) in [(&walk, &run, 2), (&run, &walk, 1)] {
+            let p = TransitionProblem {
+                spec: &spec,
+                from: &a.seed,
+                to: &b.seed,
+                strides: n,
+                deadline: None,
+            };
+            let nlp = p.nlp().unwrap_or_else(|e| panic!("{label}: {e}"));
+            let mut x = vec![0.0; nlp.num_variables()];
+            nlp.initial_point(&mut x);
+            for (k, scale) in [0.0, 1e-3].into_iter().enumerate() {
+                let y: Vec<f64> = x
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| v + scale * (((i * 7919) % 17) as f64 / 8.5 - 1.0))
+                    .collect();
+                let c = check_derivatives(&nlp, &y, 1e-6);
+                let what = format!(
+                    "{label}, {} → {}, {n} strides, point {k}",
+                    a.gait.structure, b.gait.structure
+                );
+                assert!(c.passes(TOLERANCE), "{what}: {c:?}");
+                hessian_is_linear_in_sigma_and_lambda(&nlp, &y, &what);
+            }
+        }
+    }
+}

@@ -37,6 +37,7 @@ pub mod shm;
 pub mod solve;
 pub mod summary;
 pub mod sweep;
+pub mod transition;
 pub mod view;
 pub mod viewer;
 
@@ -96,6 +97,11 @@ pub enum Command {
     /// Gait libraries over speed for a robot: `build` (solved, optionally
     /// cached, or read from a sweep) and `show`.
     Library(Box<library::LibraryArgs>),
+    /// Solve the optimal transition of 1–3 strides from one periodic gait
+    /// to another (a speed change, or walk → run): both gaits, then the
+    /// strides between them, dynamically consistent; JSON, CSV and HTML.
+    #[command(allow_negative_numbers = true)]
+    Transition(Box<transition::TransitionArgs>),
 }
 
 /// Run the CLI; returns the process exit code.
@@ -107,5 +113,6 @@ pub fn run(cli: Cli) -> i32 {
         Command::View(a) => view::run(a),
         Command::Sweep(a) => sweep::run(*a),
         Command::Library(a) => library::run(*a),
+        Command::Transition(a) => transition::run(&a),
     }
 }

@@ -275,22 +275,36 @@ pub fn write_json_units(solution: &Solution, robot: Option<&Robot>, path: &Path)
 /// only for kneed legs); with a robot, the SI columns (unit-suffixed names)
 /// follow the non-dimensional ones.
 pub fn write_csv_units(gait: &Gait, robot: Option<&Robot>, path: &Path) -> Result<()> {
+    let si = robot.map(|r| si_columns(gait, r)).unwrap_or_default();
+    write_samples_csv(&gait.samples, &si, path)
+}
+
+/// Write `samples` as CSV, one row per sample: a column per non-empty
+/// [`gaitopt::solution::Samples::columns`] array, then the `extra` columns
+/// (as long as `t`).
+pub fn write_samples_csv(
+    samples: &gaitopt::solution::Samples,
+    extra: &[(&str, Vec<f64>)],
+    path: &Path,
+) -> Result<()> {
     ensure_parent(path)?;
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
-    let nd: Vec<(&str, &Vec<f64>)> = gait
-        .samples
+    let nd: Vec<(&str, &Vec<f64>)> = samples
         .columns()
         .into_iter()
         .filter(|(_, v)| !v.is_empty())
         .collect();
-    let si = robot.map(|r| si_columns(gait, r)).unwrap_or_default();
-    w.write_record(nd.iter().map(|(n, _)| *n).chain(si.iter().map(|(n, _)| *n)))?;
-    for i in 0..gait.samples.t.len() {
+    w.write_record(
+        nd.iter()
+            .map(|(n, _)| *n)
+            .chain(extra.iter().map(|(n, _)| *n)),
+    )?;
+    for i in 0..samples.t.len() {
         w.write_record(
             nd.iter()
                 .map(|(_, v)| format!("{:.10e}", v[i]))
-                .chain(si.iter().map(|(_, v)| format!("{:.10e}", v[i]))),
+                .chain(extra.iter().map(|(_, v)| format!("{:.10e}", v[i]))),
         )?;
     }
     w.flush()?;

@@ -358,7 +358,7 @@ fn swing_result(nlp: &GaitNlp, x: &[f64], d: f64, metabolic_cost: f64) -> Option
 }
 
 /// The phases of the solved stride, with their start times.
-fn phases_of(nlp: &GaitNlp, x: &[f64]) -> Vec<Phase> {
+pub(crate) fn phases_of(nlp: &GaitNlp, x: &[f64]) -> Vec<Phase> {
     let mut phases = Vec::new();
     let mut t0 = 0.0;
     for ph in &nlp.layout.phases {
@@ -375,7 +375,7 @@ fn phases_of(nlp: &GaitNlp, x: &[f64]) -> Vec<Phase> {
 
 /// The sampled trajectories (every collocation node, 17 points of each
 /// ballistic arc) and the peak leg force.
-fn samples(nlp: &GaitNlp, x: &[f64], phases: &[Phase]) -> (Samples, f64) {
+pub(crate) fn samples(nlp: &GaitNlp, x: &[f64], phases: &[Phase]) -> (Samples, f64) {
     let lay = &nlp.layout;
     let mut s = Samples::default();
     let mut peak: f64 = 0.0;

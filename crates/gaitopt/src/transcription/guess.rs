@@ -469,8 +469,7 @@ fn shape_stance_forces(layout: &Layout, x: &mut [f64], t_start: &[f64], o: &Tran
                 x[j] = rate[i];
             }
             // the next phase's first node duplicates a phase's last node
-            if n.1 == ph.intervals {
-                let (q, _) = layout.successor(n.0);
+            if let (true, Some((q, _))) = (n.1 == ph.intervals, layout.successor(n.0)) {
                 let nq = &layout.phases[q];
                 if let Some(cq) = nq.contact_index(leg) {
                     x[nq.force(0, cq)] = f[i];

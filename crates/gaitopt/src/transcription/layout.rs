@@ -122,6 +122,23 @@ impl PhaseLayout {
     pub fn last_node(&self) -> usize {
         self.node(self.intervals)
     }
+    /// The state (x, y, vx, vy) at the phase's end: its last node, or the
+    /// exact ballistic arc of flight from its start.
+    pub fn end_state(&self, x: &[f64]) -> [f64; 4] {
+        if self.is_collocated() {
+            let b = self.last_node();
+            [x[b], x[b + 1], x[b + 2], x[b + 3]]
+        } else {
+            let b = self.node(0);
+            let t = x[self.duration];
+            [
+                x[b] + x[b + 2] * t,
+                x[b + 1] + x[b + 3] * t - 0.5 * t * t,
+                x[b + 2],
+                x[b + 3] - t,
+            ]
+        }
+    }
     /// Whether the phase is collocated (has stance dynamics).
     pub fn is_collocated(&self) -> bool {
         self.kind != PhaseKind::Flight
@@ -153,6 +170,18 @@ pub struct Layout {
     pub per_contact: usize,
     /// The slacks of an exact work cost, if the cost is exact.
     pub work_slacks: Option<WorkSlacks>,
+    /// Periodic (one stride, its end is its start shifted by D), or open
+    /// (a transition: fixed states at both ends, [`super::open`]).
+    pub ends: Ends,
+}
+
+/// How a layout's two ends are joined.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ends {
+    /// One periodic stride: the last phase leads into the first.
+    Periodic,
+    /// A transition of several strides between two gaits' boundary states.
+    Open(Box<super::open::Junctions>),
 }
 
 /// One node of a leg's stance, in time order: (phase, node index, contact index).
@@ -229,6 +258,7 @@ impl Layout {
             free_stride: None,
             per_contact,
             work_slacks: None,
+            ends: Ends::Periodic,
         }
     }
 
@@ -333,13 +363,41 @@ impl Layout {
     }
 
     /// The phase after `p` (cyclically) and the x-shift across the boundary:
-    /// D when `p` is the last phase (periodicity), else 0.
-    pub fn successor(&self, p: usize) -> (usize, f64) {
-        if p + 1 == self.phases.len() {
-            (0, self.stride_length)
-        } else {
-            (p + 1, 0.0)
+    /// D when `p` is the last phase (periodicity), else 0. `None` after the
+    /// last phase of an open layout.
+    pub fn successor(&self, p: usize) -> Option<(usize, f64)> {
+        match (p + 1 == self.phases.len(), &self.ends) {
+            (false, _) => Some((p + 1, 0.0)),
+            (true, Ends::Periodic) => Some((0, self.stride_length)),
+            (true, Ends::Open(_)) => None,
         }
+    }
+
+    /// Every leg's stance chains, each in time order: one per leg for a
+    /// periodic stride ([`Layout::stance_chain`]), one per footfall for an
+    /// open layout (a leg's phases in contact, run by run).
+    pub fn stance_chains(&self) -> Vec<Vec<ChainNode>> {
+        if matches!(self.ends, Ends::Periodic) {
+            return (0..2).map(|leg| self.stance_chain(leg)).collect();
+        }
+        let mut chains = Vec::new();
+        for leg in 0..2 {
+            let mut run: Vec<ChainNode> = Vec::new();
+            for (p, ph) in self.phases.iter().enumerate() {
+                match ph.contact_index(leg) {
+                    Some(c) => {
+                        let first = if run.is_empty() { 0 } else { 1 };
+                        run.extend((first..ph.nodes()).map(|k| (p, k, c)));
+                    }
+                    None if !run.is_empty() => chains.push(std::mem::take(&mut run)),
+                    None => {}
+                }
+            }
+            if !run.is_empty() {
+                chains.push(run);
+            }
+        }
+        chains
     }
 }
 

@@ -8,13 +8,15 @@ pub mod guess;
 pub mod layout;
 pub mod nlp;
 pub mod node;
+pub mod open;
 pub mod options;
 pub mod pattern;
 pub mod warm;
 
 pub use guess::{start_spec, GuessKind, StartSpec};
-pub use layout::{Layout, PhaseLayout};
+pub use layout::{Ends, Layout, PhaseLayout};
 pub use nlp::GaitNlp;
+pub use open::{Boundary, Junctions, LegBoundary};
 pub use options::TranscriptionOptions;
 pub use warm::{warm_point, Seed, WarmError};
 
@@ -139,8 +141,40 @@ fn setup(spec: &ProblemSpec, structure: &Structure) -> (Layout, TranscriptionOpt
     if spec.cost_model().exact_work().is_some() {
         layout = layout.with_work_slacks();
     }
+    (layout, options_of(spec))
+}
+
+/// Transcribe an open `layout` (a transition, [`open`]) of `spec`'s model,
+/// cost and constraints, starting from `x0` (work slacks, if any, unset:
+/// NaN, or set).
+pub fn transcribe_open(
+    spec: &ProblemSpec,
+    layout: Layout,
+    x0: Vec<f64>,
+) -> Result<GaitNlp, TranscriptionError> {
+    let layout = if spec.cost_model().exact_work().is_some() {
+        layout.with_work_slacks()
+    } else {
+        layout
+    };
+    let mut x0 = x0;
+    x0.resize(layout.n, f64::NAN);
+    layout.unset_work_slacks(&mut x0);
+    let mut options = options_of(spec);
+    options.symmetric = false;
+    GaitNlp::new(
+        layout,
+        spec.model.leg_model(),
+        spec.cost_model(),
+        options,
+        x0,
+    )
+}
+
+/// The transcription options of `spec`: its bounds and switches.
+fn options_of(spec: &ProblemSpec) -> TranscriptionOptions {
     let (linear, ma) = spec.force_velocity_bounds();
-    let options = TranscriptionOptions {
+    TranscriptionOptions {
         max_leg_force: spec.constraints.max_leg_force,
         max_leg_length: spec.constraints.max_leg_length,
         min_leg_length: spec.constraints.min_leg_length,
@@ -154,6 +188,5 @@ fn setup(spec: &ProblemSpec, structure: &Structure) -> (Layout, TranscriptionOpt
         control_regularization: spec.cost.force_regularization,
         swing_cost: spec.cost.swing_cost(),
         speed: spec.speed,
-    };
-    (layout, options)
+    }
 }

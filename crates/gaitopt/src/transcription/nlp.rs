@@ -108,10 +108,11 @@ impl GaitNlp {
         for f in &mut families {
             f.allocate(&setup, None, &mut rows);
         }
-        let control_chains = (0..2)
-            .map(|leg| {
-                layout
-                    .stance_chain(leg)
+        let control_chains = layout
+            .stance_chains()
+            .into_iter()
+            .map(|chain| {
+                chain
                     .iter()
                     .map(|n| {
                         let ph = &layout.phases[n.0];
@@ -308,19 +309,7 @@ impl GaitNlp {
 
     /// End state of phase `ph`: the last node, or the ballistic arc of flight.
     pub(super) fn end_state(&self, x: &[f64], ph: &PhaseLayout) -> [f64; 4] {
-        if ph.is_collocated() {
-            let b = ph.last_node();
-            [x[b], x[b + 1], x[b + 2], x[b + 3]]
-        } else {
-            let b = ph.node(0);
-            let t = x[ph.duration];
-            [
-                x[b] + x[b + 2] * t,
-                x[b + 1] + x[b + 3] * t - 0.5 * t * t,
-                x[b + 2],
-                x[b + 3] - t,
-            ]
-        }
+        ph.end_state(x)
     }
 
     /// Constraint values and/or Jacobian entries: every family's rows, phase

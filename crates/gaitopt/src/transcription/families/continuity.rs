@@ -33,7 +33,9 @@ impl Continuity {
         let lay = setup.layout;
         let shared = (0..lay.phases.len())
             .map(|p| {
-                let (q, _) = lay.successor(p);
+                let Some((q, _)) = lay.successor(p) else {
+                    return Vec::new();
+                };
                 let next = &lay.phases[q];
                 lay.phases[p]
                     .contacts
@@ -59,7 +61,7 @@ impl ConstraintFamily for Continuity {
 
     fn allocate(&mut self, setup: &Setup, phase: Option<usize>, rows: &mut RowCounter) {
         match phase {
-            Some(p) if setup.active[p] => {
+            Some(p) if setup.active[p] && setup.layout.successor(p).is_some() => {
                 let per = setup.layout.per_contact;
                 self.start[p] = Some(rows.take(STATE + self.shared[p].len() * per));
             }
@@ -102,7 +104,7 @@ impl ConstraintFamily for Continuity {
             if let Some(s) = start {
                 // start_q.x − end_p.x = −D across the stride end (periodicity)
                 // (a free stride moves D into the row: start_q.x − end_p.x + D = 0)
-                let (_, shift) = lay.successor(p);
+                let shift = lay.successor(p).map_or(0.0, |(_, d)| d);
                 let rhs = if free.is_some() { 0.0 } else { -shift };
                 g_l[*s] = rhs;
                 g_u[*s] = rhs;
@@ -124,7 +126,9 @@ impl ConstraintFamily for Continuity {
         let ph = &lay.phases[p];
         let tau = x[ph.duration];
         // state: start_q − end_p = (−shift, 0, 0, 0)
-        let (q, _) = lay.successor(p);
+        let Some((q, _)) = lay.successor(p) else {
+            return;
+        };
         let sq = lay.phases[q].node(0);
         let end = nlp.end_state(x, ph);
         for i in 0..STATE {

@@ -178,11 +178,17 @@ impl ConstraintFamily for ForceRate {
                 }
             }
         }
-        // forces rise from and return to zero in every stance
+        // forces rise from and return to zero in every stance (but for a
+        // stance an open layout's junction continues: its force is the
+        // other gait's)
         if nlp.force_ends_zero() {
-            for leg in 0..2 {
-                let chain = lay.stance_chain(leg);
-                for n in [chain.first(), chain.last()].into_iter().flatten() {
+            for chain in lay.stance_chains() {
+                let ends = [chain.first(), chain.last()];
+                for n in ends
+                    .into_iter()
+                    .flatten()
+                    .filter(|n| !lay.junction_holds(**n))
+                {
                     let i = lay.phases[n.0].force(n.1, n.2);
                     x_l[i] = 0.0;
                     x_u[i] = 0.0;

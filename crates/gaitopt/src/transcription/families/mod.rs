@@ -18,6 +18,7 @@ pub mod cost;
 pub mod defects;
 pub mod force_rate;
 pub mod force_velocity;
+pub mod junction;
 pub mod leg_length;
 pub mod swing_cost;
 pub mod symmetry;
@@ -160,8 +161,9 @@ pub trait ConstraintFamily: std::fmt::Debug + Send + Sync {
 
 /// Every family, in allocation and bounds order. Per phase: defects,
 /// force–velocity, leg length, force rate, continuity, the exact work's
-/// slack rows; globally: second-derivative bounds, symmetry, Σ τ = T. (`bench`'s CasADi
-/// re-implementation follows this row order.)
+/// slack rows; globally: second-derivative bounds, symmetry, Σ τ = T, an
+/// open layout's junctions. (`bench`'s CasADi re-implementation follows
+/// this row order; it has no open layouts.)
 pub fn registry(setup: &Setup) -> Result<Vec<Box<dyn ConstraintFamily>>, TranscriptionError> {
     Ok(vec![
         Box::new(defects::Defects::new(setup)),
@@ -170,6 +172,7 @@ pub fn registry(setup: &Setup) -> Result<Vec<Box<dyn ConstraintFamily>>, Transcr
         Box::new(force_rate::ForceRate::new(setup)),
         Box::new(symmetry::Symmetry::new(setup)?),
         Box::new(continuity::Continuity::new(setup)),
+        Box::new(junction::Junction::new(setup)),
         Box::new(work_slack::WorkSlack::new(setup)),
         Box::new(cost::Cost),
     ])
