@@ -73,6 +73,20 @@ fn assert_joins(t: &Transition, a: &Solution, b: &Solution) {
         assert!((u - v).abs() < 1e-6, "{what}: {u} vs {v}");
     }
     assert!(t.boundary_error < 1e-6, "{}", t.boundary_error);
+    // each stance sample's leg length is its distance to its foot
+    for leg in 0..2 {
+        let (feet, lens) = (
+            &t.stance_foot_x[leg],
+            [&s.leg_length_1, &s.leg_length_2][leg],
+        );
+        assert_eq!(feet.len(), s.t.len());
+        for (i, f) in feet.iter().enumerate() {
+            match f {
+                Some(f) => assert!(((s.x[i] - f).hypot(s.y[i]) - lens[i]).abs() < 1e-12),
+                None => assert_eq!(lens[i], 0.0),
+            }
+        }
+    }
     // leg 1 opens both strides (s1 first): where it stands on at the end
     // of a walk's stride, and where it stands at the start of the next
     if a.gait.gait_class == gaitopt::gait::GaitClass::Walk {

@@ -373,8 +373,11 @@ pub(crate) fn phases_of(nlp: &GaitNlp, x: &[f64]) -> Vec<Phase> {
     phases
 }
 
-/// The sampled trajectories (every collocation node, 17 points of each
-/// ballistic arc) and the peak leg force.
+/// Samples of each ballistic arc, its ends included.
+pub const FLIGHT_SAMPLES: usize = 17;
+
+/// The sampled trajectories (every collocation node, [`FLIGHT_SAMPLES`]
+/// points of each ballistic arc) and the peak leg force.
 pub(crate) fn samples(nlp: &GaitNlp, x: &[f64], phases: &[Phase]) -> (Samples, f64) {
     let lay = &nlp.layout;
     let mut s = Samples::default();
@@ -431,7 +434,7 @@ pub(crate) fn samples(nlp: &GaitNlp, x: &[f64], phases: &[Phase]) -> (Samples, f
         } else {
             // sample the ballistic arc, endpoints included
             let b = ph.node(0);
-            let m = 16;
+            let m = FLIGHT_SAMPLES - 1;
             for i in 0..=m {
                 let t = dur * i as f64 / m as f64;
                 let st = [

@@ -15,7 +15,7 @@ mod prune;
 mod request;
 mod run;
 mod tie;
-mod warm;
+pub(crate) mod warm;
 
 pub use options::SearchOptions;
 pub use outcome::{

@@ -47,7 +47,7 @@ pub const WARM_DUAL_BOUND_PUSH: f64 = 1e-6;
 /// The solver options of a warm start: primal-only (μ₀ =
 /// [`WARM_MU_INIT`]) or, with the neighbour's multipliers, Ipopt's
 /// `warm_start_init_point` with μ₀ from the neighbour's complementarity.
-pub(super) fn warm_options(o: &mut nlp::Options, duals: Option<&Multipliers>) {
+pub(crate) fn warm_options(o: &mut nlp::Options, duals: Option<&Multipliers>) {
     match duals {
         None => {
             o.mu_init = WARM_MU_INIT;

@@ -145,8 +145,8 @@ fn setup(spec: &ProblemSpec, structure: &Structure) -> (Layout, TranscriptionOpt
 }
 
 /// Transcribe an open `layout` (a transition, [`open`]) of `spec`'s model,
-/// cost and constraints, starting from `x0` (work slacks, if any, unset:
-/// NaN, or set).
+/// cost and constraints, starting from `x0` (without work slacks: an exact
+/// cost's start on τ [P]⁺ of `x0`, as a warm start's do).
 pub fn transcribe_open(
     spec: &ProblemSpec,
     layout: Layout,
@@ -157,9 +157,9 @@ pub fn transcribe_open(
     } else {
         layout
     };
+    // slacks start on τ [P]⁺ of the start, as a warm start's do
     let mut x0 = x0;
-    x0.resize(layout.n, f64::NAN);
-    layout.unset_work_slacks(&mut x0);
+    x0.resize(layout.n, 0.0);
     let mut options = options_of(spec);
     options.symmetric = false;
     GaitNlp::new(

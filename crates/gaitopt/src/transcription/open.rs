@@ -100,7 +100,8 @@ pub fn seed_layout(seed: &Seed) -> Layout {
     )
 }
 
-/// The two ends of a transition and the distance it covers.
+/// The two ends of a transition, the distance it covers, and where each
+/// of its strides but the last ends.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Junctions {
     /// The gait it leaves, at its stride end.
@@ -109,6 +110,20 @@ pub struct Junctions {
     pub end: Boundary,
     /// Distance from start to end (the body's x at the end; x(0) = 0).
     pub distance: f64,
+    /// The strides' ends before the last: each stride covers its planned
+    /// length in its planned period (the last one's follow from the totals).
+    pub stride_ends: Vec<StrideEnd>,
+}
+
+/// The end of one stride of an open layout.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StrideEnd {
+    /// Its first and last phase.
+    pub phases: (usize, usize),
+    /// The body's x at its end (x(0) = 0).
+    pub x: f64,
+    /// Its duration, Σ τ over its phases.
+    pub duration: f64,
 }
 
 impl Layout {
@@ -243,6 +258,7 @@ mod tests {
             start: b.clone(),
             end: b,
             distance: 2.0,
+            stride_ends: Vec::new(),
         }
     }
 

@@ -75,6 +75,9 @@ pub struct Transition {
     pub peak_leg_force: f64,
     /// The trajectories over all strides (t from the start).
     pub samples: Samples,
+    /// Per leg, the x of the foot it stands on at each sample (None in
+    /// swing): with `samples`, the geometry of every leg force.
+    pub stance_foot_x: [Vec<Option<f64>>; 2],
     /// The solver's final status.
     pub solver_status: nlp::Status,
     /// Interior-point iterations.
@@ -126,11 +129,31 @@ pub(super) fn decode(
         boundary_error: boundary_error(nlp, x),
         resimulation,
         peak_leg_force: peak,
+        stance_foot_x: stance_feet(nlp, x),
         samples: s,
         solver_status: report.status,
         iterations: report.stats.iterations,
         wall_time_s,
     }
+}
+
+/// The stance foot of each leg at each sample, in the order
+/// [`crate::solution::samples`] writes them (every node of a collocated
+/// phase, 17 points of each flight).
+fn stance_feet(nlp: &GaitNlp, x: &[f64]) -> [Vec<Option<f64>>; 2] {
+    let mut out: [Vec<Option<f64>>; 2] = Default::default();
+    for ph in &nlp.layout.phases {
+        let count = if ph.is_collocated() {
+            ph.nodes()
+        } else {
+            crate::solution::FLIGHT_SAMPLES
+        };
+        for (leg, feet) in out.iter_mut().enumerate() {
+            let foot = ph.contact_index(leg).map(|c| ph.contacts[c].position(x));
+            feet.extend(std::iter::repeat_n(foot, count));
+        }
+    }
+    out
 }
 
 /// Largest mismatch of the ends against the junctions' targets.

@@ -10,10 +10,10 @@
 //! - **Ends.** It starts at `from`'s stride end (y, ẋ, ẏ, and each leg still
 //!   on the ground there keeps its foot and force) and ends at `to`'s
 //!   stride start alike ([`crate::transcription::open`]).
-//! - **Distance and time.** Stride i of N covers D_i and lasts T_i, each
-//!   stepped linearly from `from`'s to `to`'s at i/(N + 1); their sums fix
-//!   the transition's distance and duration. Within them, every phase
-//!   duration and footfall is free.
+//! - **Distance and time.** Stride i of N covers D_i in T_i, each stepped
+//!   linearly from `from`'s to `to`'s at i/(N + 1), so its mean speed
+//!   steps between the two gaits' stride by stride. Within a stride every
+//!   phase duration and footfall is free.
 //! - **Cost.** The total cost over the transition (the periodic gait's
 //!   integrand over all its strides), with the same formulation (exact or
 //!   smoothed) as the spec's.
@@ -30,7 +30,7 @@ pub use decode::{Footfall, Transition};
 use crate::nlp;
 use crate::resimulate::resimulate;
 use crate::spec::ProblemSpec;
-use crate::transcription::open::{Boundary, Junctions};
+use crate::transcription::open::{Boundary, Junctions, StrideEnd};
 use crate::transcription::{transcribe_open, GaitNlp, Layout, Seed, TranscriptionError};
 use std::time::{Duration, Instant};
 
@@ -160,10 +160,25 @@ impl TransitionProblem<'_> {
     /// The open layout of this transition, without work slacks.
     pub fn layout(&self) -> Layout {
         let strides = self.strides();
+        let per = self.to.structure.phases().len();
+        let mut x = 0.0;
+        let stride_ends = strides[..strides.len() - 1]
+            .iter()
+            .enumerate()
+            .map(|(i, &(d, t))| {
+                x += d;
+                StrideEnd {
+                    phases: (i * per, (i + 1) * per - 1),
+                    x,
+                    duration: t,
+                }
+            })
+            .collect();
         let junctions = Junctions {
             start: Boundary::end_of(self.from),
             end: Boundary::start_of(self.to),
             distance: strides.iter().map(|s| s.0).sum(),
+            stride_ends,
         };
         Layout::open(
             &self.to.structure,
@@ -188,7 +203,24 @@ impl TransitionProblem<'_> {
     }
 }
 
-/// Solve the transition `problem`.
+/// The two starts of a transition solve, the better optimum kept. The
+/// start (the two gaits blended) is near an optimum, often with phases
+/// near zero (a walk's short double stances). A barrier of μ₀ = 1e-5 with
+/// bound pushes of 1e-6 keeps it in that basin, where μ₀ ≥ 1e-4 pushed a
+/// gait-into-itself transition 0.8 % above the gait's own cost; the primal
+/// warm start (μ₀ = 1e-3) is the robust one from a start far from
+/// feasible.
+const START_OPTIONS: [fn(&mut nlp::Options); 2] = [
+    |o| {
+        o.mu_init = 1e-5;
+        o.bound_push = 1e-6;
+        o.bound_frac = 1e-6;
+    },
+    |o| crate::search::warm::warm_options(o, None),
+];
+
+/// Solve the transition `problem`: from both starts of [`START_OPTIONS`],
+/// the lower objective kept.
 pub fn solve_transition(problem: &TransitionProblem) -> Result<Transition, TransitionError> {
     let nlp_problem = problem.nlp()?;
     let limit = problem.deadline.or(problem
@@ -196,22 +228,39 @@ pub fn solve_transition(problem: &TransitionProblem) -> Result<Transition, Trans
         .solver
         .time_limit_s
         .map(Duration::from_secs_f64));
-    let options = nlp::Options {
+    let base = nlp::Options {
         max_iter: problem.spec.solver.max_iterations,
         max_wall_time: limit,
         ..nlp::Options::default()
     };
     let t0 = Instant::now();
-    let report =
-        nlp::solve(&nlp_problem, &options).map_err(|e| TransitionError::Internal(e.to_string()))?;
+    let mut best: Option<nlp::Report> = None;
+    let mut last_failure = None;
+    for start in START_OPTIONS {
+        let mut options = base.clone();
+        start(&mut options);
+        if let Some(l) = limit {
+            options.max_wall_time = Some(l.saturating_sub(t0.elapsed()));
+        }
+        let report = nlp::solve(&nlp_problem, &options)
+            .map_err(|e| TransitionError::Internal(e.to_string()))?;
+        if !report.status.is_success() {
+            last_failure = Some((report.status, report.stats.iterations));
+            continue;
+        }
+        if best.as_ref().is_none_or(|b| report.objective < b.objective) {
+            best = Some(report);
+        }
+    }
     let wall_time_s = t0.elapsed().as_secs_f64();
-    if !report.status.is_success() {
+    let Some(report) = best else {
+        let (status, iterations) = last_failure.unwrap_or((nlp::Status::IterationLimit, 0));
         return Err(TransitionError::NotSolved {
-            status: report.status,
-            iterations: report.stats.iterations,
+            status,
+            iterations,
             wall_time_s,
         });
-    }
+    };
     let resim = resimulate(&nlp_problem, &report.x);
     Ok(decode::decode(
         problem,

@@ -8,6 +8,10 @@
 //! x − x_c and its F (Ḟ) are fixed to the other gait's. A leg that touches
 //! down or lifts off at the junction is free. x(0) = 0 is continuity's
 //! bound, so the start fixes y, ẋ, ẏ only.
+//!
+//! Between them, each stride but the last ends at its planned x (its last
+//! phase's end state, as above) after its planned duration (Σ τ over its
+//! phases); the last stride's follow from the totals.
 
 use super::{ConstraintFamily, RowCounter, Setup};
 use crate::transcription::emit::{Emit, Rows};
@@ -31,6 +35,9 @@ pub struct Junction {
     end_row: usize,
     end_legs: Vec<LegRows>,
     per_contact: usize,
+    /// First of the stride-end rows: per stride but the last, x then Σ τ.
+    stride_row: usize,
+    strides: usize,
 }
 
 /// The contacts of `ph` whose legs are on the ground at `other`.
@@ -57,6 +64,7 @@ impl Junction {
             start_legs: shared(&lay.phases[0], &j.start),
             end_legs: shared(&lay.phases[lay.phases.len() - 1], &j.end),
             per_contact: lay.per_contact,
+            strides: j.stride_ends.len(),
             ..Junction::default()
         }
     }
@@ -111,6 +119,35 @@ impl Junction {
     }
 }
 
+/// The first `count` of the end-state rows (x, y, ẋ, ẏ) of phase `ph` from
+/// `row` on: its last node, or the ballistic arc x + ẋ τ, y + ẏ τ − τ²/2,
+/// ẋ, ẏ − τ of flight.
+fn end_rows(ph: &PhaseLayout, x: &[f64], row: usize, count: usize, out: &mut Rows) {
+    let e = ph.end_state(x);
+    for (i, v) in e.iter().take(count).enumerate() {
+        out.set(row + i, *v);
+    }
+    if ph.is_collocated() {
+        let n = ph.last_node();
+        for i in 0..count {
+            out.jac(row + i, n + i, 1.0);
+        }
+        return;
+    }
+    let (b, d, tau) = (ph.node(0), ph.duration, x[ph.duration]);
+    let jac: [&[(usize, f64)]; 4] = [
+        &[(b, 1.0), (b + 2, tau), (d, x[b + 2])],
+        &[(b + 1, 1.0), (b + 3, tau), (d, x[b + 3] - tau)],
+        &[(b + 2, 1.0)],
+        &[(b + 3, 1.0), (d, -1.0)],
+    ];
+    for (i, entries) in jac.iter().take(count).enumerate() {
+        for &(col, v) in *entries {
+            out.jac(row + i, col, v);
+        }
+    }
+}
+
 impl ConstraintFamily for Junction {
     fn name(&self) -> &'static str {
         "junction"
@@ -122,6 +159,7 @@ impl ConstraintFamily for Junction {
         }
         self.start_row = rows.take(3 + self.start_legs.len() * self.per_leg());
         self.end_row = rows.take(4 + self.end_legs.len() * self.per_leg());
+        self.stride_row = rows.take(2 * self.strides);
     }
 
     fn bounds(
@@ -146,6 +184,11 @@ impl ConstraintFamily for Junction {
             g_u[self.end_row + i] = *v;
         }
         self.leg_bounds(&self.end_legs, self.end_row + 4, g_l, g_u);
+        for (i, e) in j.stride_ends.iter().enumerate() {
+            let r = self.stride_row + 2 * i;
+            (g_l[r], g_u[r]) = (e.x, e.x);
+            (g_l[r + 1], g_u[r + 1]) = (e.duration, e.duration);
+        }
     }
 
     fn global_rows(&self, nlp: &GaitNlp, x: &[f64], out: &mut Rows) {
@@ -173,28 +216,23 @@ impl ConstraintFamily for Junction {
         // the end: the last phase's end state
         let last = &lay.phases[lay.phases.len() - 1];
         let e = last.end_state(x);
-        let r = self.end_row;
-        for (i, v) in e.iter().enumerate() {
-            out.set(r + i, *v);
-        }
+        end_rows(last, x, self.end_row, 4, out);
         if last.is_collocated() {
             let n = last.last_node();
-            for i in 0..4 {
-                out.jac(r + i, n + i, 1.0);
+            let r = self.end_row + 4;
+            self.leg_rows(&self.end_legs, last, last.intervals, x, e[0], n, r, out);
+        }
+        // each stride but the last: its end's x, and its duration
+        let Some(j) = lay.junctions() else { return };
+        for (i, se) in j.stride_ends.iter().enumerate() {
+            let r = self.stride_row + 2 * i;
+            end_rows(&lay.phases[se.phases.1], x, r, 1, out);
+            let mut sum = 0.0;
+            for ph in &lay.phases[se.phases.0..=se.phases.1] {
+                sum += x[ph.duration];
+                out.jac(r + 1, ph.duration, 1.0);
             }
-            self.leg_rows(&self.end_legs, last, last.intervals, x, e[0], n, r + 4, out);
-        } else {
-            // x + ẋ τ, y + ẏ τ − τ²/2, ẋ, ẏ − τ
-            let (b, d, tau) = (last.node(0), last.duration, x[last.duration]);
-            out.jac(r, b, 1.0);
-            out.jac(r, b + 2, tau);
-            out.jac(r, d, x[b + 2]);
-            out.jac(r + 1, b + 1, 1.0);
-            out.jac(r + 1, b + 3, tau);
-            out.jac(r + 1, d, x[b + 3] - tau);
-            out.jac(r + 2, b + 2, 1.0);
-            out.jac(r + 3, b + 3, 1.0);
-            out.jac(r + 3, d, -1.0);
+            out.set(r + 1, sum);
         }
     }
 
@@ -210,14 +248,23 @@ impl ConstraintFamily for Junction {
         e: &mut Emit,
     ) {
         let lay = &nlp.layout;
-        let last = &lay.phases[lay.phases.len() - 1];
-        if phase.is_some() || !self.open || last.is_collocated() {
+        let Some(j) = lay.junctions().filter(|_| phase.is_none() && self.open) else {
             return;
+        };
+        let last = &lay.phases[lay.phases.len() - 1];
+        if !last.is_collocated() {
+            let (b, d) = (last.node(0), last.duration);
+            let (lx, ly) = (lambda[self.end_row], lambda[self.end_row + 1]);
+            e.push_sym(d, b + 2, lx);
+            e.push_sym(d, b + 3, ly);
+            e.push_sym(d, d, -ly);
         }
-        let (b, d) = (last.node(0), last.duration);
-        let (lx, ly) = (lambda[self.end_row], lambda[self.end_row + 1]);
-        e.push_sym(d, b + 2, lx);
-        e.push_sym(d, b + 3, ly);
-        e.push_sym(d, d, -ly);
+        for (i, se) in j.stride_ends.iter().enumerate() {
+            let ph = &lay.phases[se.phases.1];
+            if !ph.is_collocated() {
+                let lx = lambda[self.stride_row + 2 * i];
+                e.push_sym(ph.duration, ph.node(0) + 2, lx);
+            }
+        }
     }
 }
