@@ -183,6 +183,14 @@ gaitopt:
     # (0, 60] s.
     resolve_deadline_s: 2.0
 
+    # Strides of the optimal transition played between two gaits (a speed
+    # change, walk → run), 1–3: the running gait is held while it is solved
+    # (at most 3 strides), then the transition plays and the gait it joins
+    # (`source` `transition`). A change with no transition in time falls back
+    # to the rate-limited periodic one (`/diagnostics` counts it). 0 = no
+    # transitions. Needs `solve_between_speeds`. Range: [0, 3].
+    transition_strides: 2
+
     # Speed at which the stream starts before any `cmd_vel`; 0 = the library's
     # slowest. Range: (0, 100] m/s, or 0 for none.
     initial_speed_mps: 0.0

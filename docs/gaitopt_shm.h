@@ -173,6 +173,7 @@ _Static_assert(sizeof(gaitopt_gait_message) == 426440, "gaitopt_gait_message lay
 #define GAITOPT_SOURCE_LIBRARY 1u  /* a library gait */
 #define GAITOPT_SOURCE_SOLVED 2u   /* solved at this speed between library speeds */
 #define GAITOPT_SOURCE_BLEND 3u    /* two library gaits blended while that solve runs */
+#define GAITOPT_SOURCE_TRANSITION 4u /* a stride of an optimal transition between two gaits */
 
 typedef struct gaitopt_setpoint_leg {
     double force_n[3];          /*  0: ground force on the body through this leg, N */

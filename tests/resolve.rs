@@ -134,11 +134,16 @@ fn a_stride_solved_between_library_speeds_is_the_direct_optimum_there() {
 #[test]
 fn a_stream_plays_a_blend_until_the_solve_is_done_then_the_solved_gait() {
     // up from a library speed, then down: each target is solved once
-    // commanded, while the rate-limited ramp (0.3 m/s² per stride) plays
+    // commanded, while the rate-limited ramp (0.3 m/s² per stride) plays;
+    // without transitions (tests/stream_transition.rs has them)
     let lib = library();
     let r = robot();
     let scale = r.velocity_mps();
-    let resolver = Resolver::spawn(lib.clone(), problem(), ResolveOptions::default()).unwrap();
+    let periodic = ResolveOptions {
+        transition_strides: 0,
+        ..ResolveOptions::default()
+    };
+    let resolver = Resolver::spawn(lib.clone(), problem(), periodic).unwrap();
     let mut st = Stream::new(lib.clone(), r, 0.3, SPEEDS[1] * scale).unwrap();
     assert_eq!(st.setpoint().source, Source::Library);
     st.set_resolver(Some(Arc::new(resolver)));

@@ -112,8 +112,23 @@ fn a_speed_change_joins_both_gaits_and_balances_the_bodys_energy() {
     assert_joins(&t, &a, &b);
     assert_eq!(t.cost_formulation.to_string(), "exact");
     assert!(t.metabolic_cost.is_finite() && t.metabolic_cost > 0.0);
-    // strides at 1/3 and 2/3 of the way: D = 1.0 + 0.08/3 and 1.0 + 0.16/3
-    assert!((t.distance - 2.08).abs() < 1e-12, "{}", t.distance);
+    // strides at 1/3 and 2/3 of the way: V 0.32 and 0.34, T from 10/3 to
+    // 3 in steps of 1/9, D = V T
+    let want = 0.32 * (10.0 / 3.0 - 1.0 / 9.0) + 0.34 * (10.0 / 3.0 - 2.0 / 9.0);
+    assert!(
+        (t.distance - want).abs() < 1e-12,
+        "{} vs {want}",
+        t.distance
+    );
+    // each stride as planned: its speed, D_i / T_i, by its samples
+    for (r, plan) in t.stride_samples.iter().zip(&t.stride_plan) {
+        let s = &t.samples;
+        let (dx, dt) = (s.x[r[1]] - s.x[r[0]], s.t[r[1]] - s.t[r[0]]);
+        assert!(
+            (dx - plan[0]).abs() < 1e-6 && (dt - plan[1]).abs() < 1e-6,
+            "{dx} {dt} vs {plan:?}"
+        );
+    }
     // dynamically consistent as a periodic gait is: re-integrated under its
     // own forces, no interval ends farther from its node than theirs do
     let periodic = a.resimulation.max_defect.max(b.resimulation.max_defect);

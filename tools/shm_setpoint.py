@@ -28,7 +28,7 @@ MAX_SUBSCRIBERS = 8
 MAX_NODES = 20
 FLAG_KNEED = 1
 GAIT_CLASSES = ["other", "walk", "run", "grounded_run", "skip", "gallop", "hop", "pendular_run"]
-SOURCES = ["unstated", "library", "solved", "blend"]  # SetpointMessage.source codes
+SOURCES = ["unstated", "library", "solved", "blend", "transition"]  # SetpointMessage.source codes
 
 V3 = ctypes.c_double * 3
 

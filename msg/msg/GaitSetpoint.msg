@@ -8,7 +8,7 @@ std_msgs/Header header         # stamp: the node's clock (system time) when comp
 uint64 stride_index            # 0, 1, 2, ...: +1 at every stride boundary
 float64 phase                  # normalised phase within the stride, [0, 1)
 string gait_class              # gait class of this stride by its actual phases: walk, pendular_run, run, grounded_run, skip, gallop, hop, other
-string source                  # what this stride is: library (a library gait), solved (the periodic gait solved at this speed between library speeds), blend (two library gaits blended while that solve runs: not a solution of the dynamics)
+string source                  # what this stride is: library (a library gait), solved (the periodic gait solved at this speed between library speeds), blend (two library gaits blended while that solve runs: not a solution of the dynamics), transition (a stride of the optimal transition from one gait to the next)
 bool kneed                     # the legs are kneed (knee fields hold data)
 float64 commanded_speed        # m/s: the last speed command (cmd_vel linear.x, clamped to the library's range)
 float64 actual_speed           # m/s: the speed of the stride being played (rate-limited by max_accel_mps2, changed stride by stride)

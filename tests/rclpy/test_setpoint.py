@@ -281,7 +281,7 @@ def test_continuity_under_speed_steps(domain, start_node, ros_factory, library_c
     wait_for(lambda: col.msgs[-1].source == "solved", 40, "a solved stride at 0.7 m/s")
     time.sleep(1.0)
     ms = list(col.msgs)
-    assert {m.source for m in ms} <= {"library", "solved", "blend"}, {m.source for m in ms}
+    assert {m.source for m in ms} <= {"library", "solved", "blend", "transition"}, {m.source for m in ms}
     # the stride now playing is the solved one at 0.7 m/s
     tail = [m for m in ms if m.stride_index == ms[-1].stride_index]
     assert all(m.source == "solved" and abs(m.actual_speed - 0.7) < 1e-9 for m in tail), \
@@ -325,6 +325,99 @@ def test_continuity_under_speed_steps(domain, start_node, ros_factory, library_c
             assert excess <= 1.0, (c, dv, amax, dt, a.stride_index, a.phase)
     assert all(abs(m.com_position.y) == 0.0 for m in ms)
     print(f"continuity: {len(ms)} setpoints, speeds {sorted(speeds_seen)}, worst |Δv| excess {worst:.4f} g·dt")
+
+
+# A library across the walk-run change for the 0.9 m leg: 1.34, 2.0 and
+# 2.67 m/s (V = 0.45, 0.675, 0.9; D = 2.5 V^0.6): a walk at the slowest, a
+# run at the fastest, every structure tried.
+CLASSES = ["intervals:=24", "starts:=2", "library_speeds:=[1.3370, 2.6740, 3]"]
+# The trapezoid ½(a₀ + a₁)·dt is the exact integral of an acceleration
+# linear over the step; a kink within it (a grid node, the start or end of
+# a force jump) leaves at most ½|a₁ − a₀|. Steps over which Σ F/m changes
+# by more than this (touchdowns, lift-offs, push-offs at the force bound)
+# are not compared, and counted: on the others the trapezoid's error is
+# at most 0.025 g, half the check's tolerance.
+MAX_STEP_DA = 0.05  # g
+
+
+@pytest.fixture(scope="module")
+def class_library(tmp_path_factory):
+    d = tmp_path_factory.mktemp("classes")
+    cache = d / "walk-run-0.9m.json"
+    n = NodeProcess(next_domain(), ROBOT + CLASSES + [f"library_cache:={cache}"],
+                    log=d / "build.log")
+    try:
+        n.wait_log("setpoint stream started", timeout=600)
+        assert cache.is_file(), n.log_path.read_text()[-3000:]
+    finally:
+        n.stop()
+    return cache
+
+
+def test_walk_to_run_and_back_every_step_follows_from_its_forces(domain, start_node, ros_factory,
+                                                                  class_library):
+    """cmd_vel across the walk-run change and back, at 1 kHz: every stride
+    is a library, solved or transition stride (no blend); between every two
+    consecutive samples the velocity changes by (ΣF/m − g)·dt within
+    0.05 g·dt (steps over a force jump aside, counted: MAX_STEP_DA) and the
+    position by v·dt within 2 mm; the speed steps within the rate limit and
+    reaches the commanded one."""
+    a_max, lo, hi, rate = 0.5, 1.3370, 2.6740, 1000.0
+    node = start_node(domain, ROBOT + [f"library:={class_library}", f"rate_hz:={rate:g}",
+                                       f"max_accel_mps2:={a_max}", f"initial_speed_mps:={lo}"])
+    ros = ros_factory(domain)
+    col = Collector(ros)
+    pub = ros.node.create_publisher(Twist, "/gaitopt/cmd_vel", 10)
+    node.wait_log("setpoint stream started")
+    wait_for(lambda: ros.node.count_subscribers("/gaitopt/cmd_vel") > 0, 10, "cmd_vel matched")
+    wait_for(lambda: col.boundaries >= 2, 20, "two strides of the walk")
+    command(pub, hi)
+    wait_for(lambda: abs(col.msgs[-1].actual_speed - hi) < 1e-6 and col.msgs[-1].source == "library",
+             60, f"{hi} m/s reached")
+    b0 = col.boundaries
+    wait_for(lambda: col.boundaries >= b0 + 1, 10, "a stride at the run")
+    command(pub, lo)
+    wait_for(lambda: abs(col.msgs[-1].actual_speed - lo) < 1e-6 and col.msgs[-1].source == "library",
+             60, f"back at {lo} m/s")
+    ms = list(col.msgs)
+    sources = {m.source for m in ms}
+    assert "transition" in sources and sources <= {"library", "solved", "transition"}, sources
+    classes = {m.gait_class for m in ms}
+    assert "walk" in classes and len(classes) >= 2, classes
+    worst_dv = worst_dx = 0.0
+    compared = jumps = lost = 0
+    for a, b in zip(ms, ms[1:]):
+        dt = stamp_s(b) - stamp_s(a)
+        assert dt > 0, dt
+        if b.stride_index != a.stride_index:
+            assert b.stride_index == a.stride_index + 1
+            assert abs(b.actual_speed - a.actual_speed) <= a_max * a.stride_period + 1e-9, \
+                (a.actual_speed, b.actual_speed, a.stride_period)
+        if dt > 1.5 / rate:
+            lost += 1  # a sample lost in between (best effort): no pair
+            continue
+        for c in "xz":
+            dx = getattr(b.com_position, c) - getattr(a.com_position, c)
+            v = 0.5 * (getattr(a.com_velocity, c) + getattr(b.com_velocity, c))
+            worst_dx = max(worst_dx, abs(dx - v * dt))
+        fa = [(l.force.x, l.force.z) for l in a.legs]
+        fb = [(l.force.x, l.force.z) for l in b.legs]
+        accs = [[sum(f[i] for f in fs) / M - (G if i == 1 else 0.0) for fs in (fa, fb)] for i in (0, 1)]
+        if any(abs(acc[1] - acc[0]) > MAX_STEP_DA * G for acc in accs):
+            jumps += 1
+            continue
+        for i, c in enumerate("xz"):
+            acc = accs[i]
+            dv = getattr(b.com_velocity, c) - getattr(a.com_velocity, c)
+            gap = abs(dv / dt - 0.5 * (acc[0] + acc[1])) / G
+            worst_dv = max(worst_dv, gap)
+        compared += 1
+    print(f"walk-run: {len(ms)} setpoints, {compared} steps compared, {jumps} with |Δa| > {MAX_STEP_DA} g (force jumps, steep rises), "
+          f"{lost} lost; |Δv/dt − (ΣF/m − g)| ≤ {worst_dv:.3f} g, |Δx − v dt| ≤ {worst_dx * 1e3:.3f} mm; "
+          f"sources {sorted(sources)}, classes {sorted(classes)}")
+    assert compared > 0.8 * len(ms), (compared, jumps, lost, len(ms))  # most steps are smooth
+    assert worst_dv <= 0.05, worst_dv
+    assert worst_dx <= 2e-3, worst_dx
 
 
 def test_rate_200_hz_over_5_s(domain, start_node, ros_factory, library_cache):

@@ -276,18 +276,7 @@ pub fn decode(nlp: &GaitNlp, x: &[f64], objective: f64) -> Gait {
         .iter()
         .map(|p| (p.kind, p.start, p.duration))
         .collect();
-    let gait_class = classify(&spans, t_total, |kind, start, dur| {
-        let y = |t: f64| interpolate(&s.t, &s.y, t);
-        let leg = if kind == PhaseKind::Stance1 {
-            &s.leg_length_1
-        } else {
-            &s.leg_length_2
-        };
-        StanceShape {
-            vaults: y(start + 0.5 * dur) > 0.5 * (y(start) + y(start + dur)),
-            straight_leg: stance_shape(&s.t, &s.y, leg, t_total, start, dur).straight_leg,
-        }
-    });
+    let gait_class = classify_samples(&spans, &s, t_total);
     let active_constraints = active_constraints(nlp, x, &phases, free_stride.as_ref());
     let frac = |k: PhaseKind| {
         phases
@@ -371,6 +360,25 @@ pub(crate) fn phases_of(nlp: &GaitNlp, x: &[f64]) -> Vec<Phase> {
         t0 += d;
     }
     phases
+}
+
+/// The gait class of a stride of `period` with phases `spans` (kind,
+/// start, duration) and samples `s` (t from the stride's start): by its
+/// actual phases, each stance told vaulting or bouncing by the body's
+/// height ([`classify`]).
+pub fn classify_samples(spans: &[(PhaseKind, f64, f64)], s: &Samples, period: f64) -> GaitClass {
+    classify(spans, period, |kind, start, dur| {
+        let y = |t: f64| interpolate(&s.t, &s.y, t);
+        let leg = if kind == PhaseKind::Stance1 {
+            &s.leg_length_1
+        } else {
+            &s.leg_length_2
+        };
+        StanceShape {
+            vaults: y(start + 0.5 * dur) > 0.5 * (y(start) + y(start + dur)),
+            straight_leg: stance_shape(&s.t, &s.y, leg, period, start, dur).straight_leg,
+        }
+    })
 }
 
 /// Samples of each ballistic arc, its ends included.

@@ -104,6 +104,12 @@ pub struct TickStats {
     pub lookup_failures: AtomicU64,
     /// The last lookup failure, for the diagnostics.
     pub last_lookup_error: Mutex<Option<String>>,
+    /// Transitions played ([`Stream::transitions`]).
+    pub transitions: AtomicU64,
+    /// Speed changes that fell back to the rate-limited periodic change.
+    pub transition_fallbacks: AtomicU64,
+    /// Why the last one fell back.
+    pub last_transition_fallback: Mutex<Option<String>>,
     /// Whether a new library waits for the speed to reach its range.
     pub switch_pending: AtomicBool,
     /// Whether the stream runs (it has had a library).
@@ -130,6 +136,9 @@ impl Default for TickStats {
             resyncs: AtomicU64::new(0),
             lookup_failures: AtomicU64::new(0),
             last_lookup_error: Mutex::new(None),
+            transitions: AtomicU64::new(0),
+            transition_fallbacks: AtomicU64::new(0),
+            last_transition_fallback: Mutex::new(None),
             switch_pending: AtomicBool::new(false),
             running: AtomicBool::new(false),
             finished: AtomicBool::new(false),
@@ -624,6 +633,21 @@ fn report_stream(stream: &Stream, stats: &TickStats, warn_throttle: &mut Throttl
     stats
         .switch_pending
         .store(stream.switch_pending(), Ordering::Relaxed);
+    let t = stream.transitions();
+    stats.transitions.store(t.played, Ordering::Relaxed);
+    if t.fallbacks
+        != stats
+            .transition_fallbacks
+            .swap(t.fallbacks, Ordering::Relaxed)
+    {
+        if let Ok(mut g) = stats.last_transition_fallback.lock() {
+            g.clone_from(&t.last_fallback);
+        }
+        info!(
+            "setpoint stream: a speed change fell back to the rate-limited periodic change: {}",
+            t.last_fallback.as_deref().unwrap_or("no transition")
+        );
+    }
     let (n, last) = stream.lookup_failures();
     if n != stats.lookup_failures.swap(n, Ordering::Relaxed) {
         if let Ok(mut g) = stats.last_lookup_error.lock() {

@@ -48,6 +48,8 @@ pub mod source_code {
     pub const SOLVED: u32 = 2;
     /// `blend`: two library gaits blended (while that solve runs).
     pub const BLEND: u32 = 3;
+    /// `transition`: a stride of an optimal transition between two gaits.
+    pub const TRANSITION: u32 = 4;
 
     /// The code of a source.
     pub fn of(s: Source) -> u32 {
@@ -55,6 +57,7 @@ pub mod source_code {
             Source::Library => LIBRARY,
             Source::Solved => SOLVED,
             Source::Blend => BLEND,
+            Source::Transition => TRANSITION,
         }
     }
 }

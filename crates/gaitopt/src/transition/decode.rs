@@ -78,6 +78,10 @@ pub struct Transition {
     /// Per leg, the x of the foot it stands on at each sample (None in
     /// swing): with `samples`, the geometry of every leg force.
     pub stance_foot_x: [Vec<Option<f64>>; 2],
+    /// Each stride's samples, [first, last] (the boundary sample is each
+    /// side's own: a stride's last is its end state, the next one's first
+    /// its start).
+    pub stride_samples: Vec<[usize; 2]>,
     /// The solver's final status.
     pub solver_status: nlp::Status,
     /// Interior-point iterations.
@@ -130,6 +134,7 @@ pub(super) fn decode(
         resimulation,
         peak_leg_force: peak,
         stance_foot_x: stance_feet(nlp, x),
+        stride_samples: stride_samples(nlp, problem.strides),
         samples: s,
         solver_status: report.status,
         iterations: report.stats.iterations,
@@ -142,18 +147,40 @@ pub(super) fn decode(
 /// phase, 17 points of each flight).
 fn stance_feet(nlp: &GaitNlp, x: &[f64]) -> [Vec<Option<f64>>; 2] {
     let mut out: [Vec<Option<f64>>; 2] = Default::default();
-    for ph in &nlp.layout.phases {
-        let count = if ph.is_collocated() {
-            ph.nodes()
-        } else {
-            crate::solution::FLIGHT_SAMPLES
-        };
+    for (ph, count) in nlp.layout.phases.iter().zip(phase_samples(nlp)) {
         for (leg, feet) in out.iter_mut().enumerate() {
             let foot = ph.contact_index(leg).map(|c| ph.contacts[c].position(x));
             feet.extend(std::iter::repeat_n(foot, count));
         }
     }
     out
+}
+
+/// The sample count of each phase, as [`crate::solution::samples`] writes.
+fn phase_samples(nlp: &GaitNlp) -> impl Iterator<Item = usize> + '_ {
+    nlp.layout.phases.iter().map(|ph| {
+        if ph.is_collocated() {
+            ph.nodes()
+        } else {
+            crate::solution::FLIGHT_SAMPLES
+        }
+    })
+}
+
+/// [first, last] sample of each of the `strides` strides.
+fn stride_samples(nlp: &GaitNlp, strides: usize) -> Vec<[usize; 2]> {
+    let counts: Vec<usize> = phase_samples(nlp).collect();
+    let per = counts.len() / strides.max(1);
+    let mut first = 0;
+    counts
+        .chunks(per)
+        .map(|c| {
+            let n: usize = c.iter().sum();
+            let r = [first, first + n - 1];
+            first += n;
+            r
+        })
+        .collect()
 }
 
 /// Largest mismatch of the ends against the junctions' targets.

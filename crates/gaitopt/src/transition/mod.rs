@@ -10,10 +10,11 @@
 //! - **Ends.** It starts at `from`'s stride end (y, ẋ, ẏ, and each leg still
 //!   on the ground there keeps its foot and force) and ends at `to`'s
 //!   stride start alike ([`crate::transcription::open`]).
-//! - **Distance and time.** Stride i of N covers D_i in T_i, each stepped
-//!   linearly from `from`'s to `to`'s at i/(N + 1), so its mean speed
-//!   steps between the two gaits' stride by stride. Within a stride every
-//!   phase duration and footfall is free.
+//! - **Distance and time.** Stride i of N has the mean speed V_i and the
+//!   period T_i, both stepped linearly from `from`'s to `to`'s at
+//!   i/(N + 1), and covers D_i = V_i T_i: the speed steps by (V_to −
+//!   V_from)/(N + 1) at every stride boundary. Within a stride every phase
+//!   duration and footfall is free.
 //! - **Cost.** The total cost over the transition (the periodic gait's
 //!   integrand over all its strides), with the same formulation (exact or
 //!   smoothed) as the spec's.
@@ -112,18 +113,21 @@ pub struct TransitionProblem<'a> {
 }
 
 impl TransitionProblem<'_> {
-    /// (D_i, T_i) of each stride: stepped linearly from `from`'s to `to`'s
-    /// at i/(N + 1).
+    /// (D_i, T_i) of each stride: its mean speed V_i and its period T_i
+    /// stepped linearly from `from`'s to `to`'s at i/(N + 1), D_i = V_i T_i
+    /// (so the speed steps by the same amount at every stride boundary).
     pub fn strides(&self) -> Vec<(f64, f64)> {
         let n = self.strides;
+        let (va, vb) = (
+            self.from.stride_length / self.from.period,
+            self.to.stride_length / self.to.period,
+        );
         (1..=n)
             .map(|i| {
                 let w = i as f64 / (n + 1) as f64;
-                let lerp = |a: f64, b: f64| a + w * (b - a);
-                (
-                    lerp(self.from.stride_length, self.to.stride_length),
-                    lerp(self.from.period, self.to.period),
-                )
+                let v = va + w * (vb - va);
+                let t = self.from.period + w * (self.to.period - self.from.period);
+                (v * t, t)
             })
             .collect()
     }

@@ -274,6 +274,9 @@ impl NodeParams {
                 self.library_cache
             ));
         }
+        if self.transition_strides != 2 && !self.solve_between_speeds {
+            w.push("transition_strides needs solve_between_speeds (transitions are solved by its worker); ignored with solve_between_speeds:=false".into());
+        }
         if self.setpoint_priority != 0 && !self.has_robot() {
             w.push("setpoint_priority applies to the setpoint thread of a robot (leg_length_m, body_mass_kg); ignored without one".into());
         }
@@ -522,6 +525,11 @@ mod tests {
                 "setpoint_priority",
                 "100",
                 "100 is out of range: must be in [0, 99]",
+            ),
+            (
+                "transition_strides",
+                "4",
+                "4 is out of range: must be in [0, 3]",
             ),
         ];
         for (name, v, message) in cases {

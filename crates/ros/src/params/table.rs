@@ -175,6 +175,14 @@ declare_parameters! {
         solve_between_speeds: bool = true;
         /// Wall-time limit of one such solve; past it the blend stays.
         resolve_deadline_s: f64 = 2.0, range NumRange::above(0.0, 60.0).unit("s");
+        /// Strides of the optimal transition played between two gaits (a
+        /// speed change, walk → run), 1–3: the running gait is held while
+        /// it is solved (at most 3 strides), then the transition plays and
+        /// the gait it joins (`source` `transition`). A change with no
+        /// transition in time falls back to the rate-limited periodic one
+        /// (`/diagnostics` counts it). 0 = no transitions. Needs
+        /// `solve_between_speeds`.
+        transition_strides: u32 = 2, range IntRange::new(0, 3);
         /// Speed at which the stream starts before any `cmd_vel`; 0 = the
         /// library's slowest.
         initial_speed_mps: f64 = 0.0,

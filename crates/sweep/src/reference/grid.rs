@@ -8,7 +8,7 @@
 //! ([`PhaseGrid::at`]).
 
 use gaitopt::model::{knee_sin, knee_velocity};
-use gaitopt::solution::Gait;
+use gaitopt::solution::{Gait, Samples};
 use serde::{Deserialize, Serialize};
 
 /// Intervals N of the common phase grid (N + 1 points, φ = 0 and φ = 1 both
@@ -137,8 +137,6 @@ impl PhaseGrid {
     /// Resample `gait` (stride length `d`, period `t`) onto the grid.
     pub fn from_gait(gait: &Gait, d: f64, t: f64) -> PhaseGrid {
         let s = &gait.samples;
-        let n = PHASE_INTERVALS;
-        let legs = [&s.leg_force_1, &s.leg_force_2];
         let lens = [&s.leg_length_1, &s.leg_length_2];
         // the contact point of each sample in stance (x_c, x_c ± D: a stance
         // wrapping the stride end stands on the shifted foot)
@@ -154,6 +152,47 @@ impl PhaseGrid {
                 (la - l).abs().total_cmp(&(lb - l).abs())
             })
         };
+        let mut g = Self::resample(s, t, foot_at, |_, _, _, _| f64::NAN);
+        // the last grid point is the stride end x(T) = D exactly as the
+        // periodicity constraint makes it, up to the solver's tolerance
+        for leg in 0..2 {
+            fill_swing(&mut g.foot_x[leg], d);
+        }
+        let end = [d, 0.0, g.vx[0], g.vy[0]];
+        g.integrate(end, t);
+        g
+    }
+
+    /// One stride of a non-periodic sequence (a transition's): samples `s`
+    /// (t from the stride's start) over `period`, each leg's foot at every
+    /// sample in `feet` (the stance foot, or in swing a line to the next
+    /// touchdown), and `end` = (Δx, Δy, ẋ, ẏ): the body's advance over the
+    /// stride and its end velocity, where the integrated motion is made to
+    /// arrive (the next stride's start).
+    pub fn from_stride(s: &Samples, feet: [&[f64]; 2], period: f64, end: [f64; 4]) -> PhaseGrid {
+        let lens = [&s.leg_length_1, &s.leg_length_2];
+        let foot_at = |leg: usize, i: usize| (lens[leg][i] > 0.0).then(|| feet[leg][i]);
+        let swing_at = |leg: usize, i0: usize, i1: usize, w: f64| {
+            feet[leg][i0] + w * (feet[leg][i1] - feet[leg][i0])
+        };
+        let mut g = Self::resample(s, period, foot_at, swing_at);
+        g.integrate(end, period);
+        g
+    }
+
+    /// Samples `s` resampled at φ = k/N of `t`: linear between samples,
+    /// the right limit at a repeated time; each leg's contact by
+    /// `foot_at(leg, sample)` (its stance foot, or None in swing), its swing
+    /// foot `swing_at(leg, i0, i1, w)` between samples i0 and i1.
+    fn resample(
+        s: &Samples,
+        t: f64,
+        foot_at: impl Fn(usize, usize) -> Option<f64>,
+        swing_at: impl Fn(usize, usize, usize, f64) -> f64,
+    ) -> PhaseGrid {
+        let n = PHASE_INTERVALS;
+        let legs = [&s.leg_force_1, &s.leg_force_2];
+        let lens = [&s.leg_length_1, &s.leg_length_2];
         let mut g = PhaseGrid {
             x: Vec::with_capacity(n + 1),
             y: Vec::with_capacity(n + 1),
@@ -212,19 +251,13 @@ impl PhaseGrid {
                     }
                     _ => {
                         g.leg_force[leg].push(0.0);
-                        g.foot_x[leg].push(f64::NAN);
+                        g.foot_x[leg].push(swing_at(leg, i0, i1, w));
                         g.contact[leg].push(0.0);
                         g.leg_length[leg].push(0.0);
                     }
                 }
             }
         }
-        // the last grid point is the stride end x(T) = D exactly as the
-        // periodicity constraint makes it, up to the solver's tolerance
-        for leg in 0..2 {
-            fill_swing(&mut g.foot_x[leg], d);
-        }
-        g.integrate(d, t);
         g
     }
 
@@ -235,10 +268,11 @@ impl PhaseGrid {
     /// (exact for an acceleration linear in each cell). The solver's own
     /// samples differ from these integrals by the collocation's error; what
     /// is left over the stride is taken off as a constant: from the
-    /// acceleration (so the velocity ends where it starts) and from the
-    /// velocity (so the body ends D further on, at the height it starts
-    /// at). Both constants are of the order of the solver's tolerance.
-    fn integrate(&mut self, d: f64, period: f64) {
+    /// acceleration (so the velocity ends at `end`'s ẋ, ẏ: for a periodic
+    /// stride where it starts) and from the velocity (so the body advances
+    /// by `end`'s Δx, Δy: for a periodic stride D and 0). Both constants
+    /// are of the order of the solver's tolerance.
+    fn integrate(&mut self, end: [f64; 4], period: f64) {
         let n = self.len() - 1;
         for k in 0..=n {
             let a = sample_point(&self.node(k), 0.0, None).acceleration;
@@ -247,15 +281,15 @@ impl PhaseGrid {
         }
         let h = period / n as f64;
         let axes = [
-            (&mut self.x, &mut self.vx, &mut self.ax, d),
-            (&mut self.y, &mut self.vy, &mut self.ay, 0.0),
+            (&mut self.x, &mut self.vx, &mut self.ax, end[0], end[2]),
+            (&mut self.y, &mut self.vy, &mut self.ay, end[1], end[3]),
         ];
-        for (x, v, a, advance) in axes {
+        for (x, v, a, advance, v_end) in axes {
             let mut vi = vec![v[0]; n + 1];
             for k in 1..=n {
                 vi[k] = vi[k - 1] + 0.5 * (a[k - 1] + a[k]) * h;
             }
-            let ca = (vi[n] - v[0]) / period;
+            let ca = (vi[n] - v_end) / period;
             for (k, (vk, ak)) in vi.iter_mut().zip(a.iter_mut()).enumerate() {
                 *vk -= ca * h * k as f64;
                 *ak -= ca;

@@ -535,6 +535,18 @@ impl Library {
             .is_ok()
     }
 
+    /// The seed of the library gait at exactly `speed`, if it holds one.
+    pub fn seed_at(&self, speed: f64) -> Option<&Seed> {
+        if self.seeds.len() != self.gaits.len() {
+            return None;
+        }
+        let i = self
+            .gaits
+            .binary_search_by(|g| g.speed.total_cmp(&speed))
+            .ok()?;
+        self.seeds.get(i)
+    }
+
     /// The seeds of the library gaits on either side of `speed`, the
     /// nearer first (one at an end of the range, none for a library
     /// without seeds).

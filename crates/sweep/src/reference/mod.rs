@@ -2,7 +2,8 @@
 //! a library of optimal gaits over speed ([`library`], resampled onto a
 //! common phase grid, [`grid`], and cached on disk, [`cache`]), and the
 //! continuous setpoint stream a controller consumes ([`stream`]), which
-//! plays strides solved between library speeds ([`resolve`]). Pure
+//! plays strides solved between library speeds ([`resolve`]) and the
+//! optimal strides from one gait to the next ([`transition`]). Pure
 //! Rust; the ROS node and shared memory sit above this.
 
 pub mod cache;
@@ -13,6 +14,7 @@ pub mod stream;
 pub mod stride;
 pub mod stride_law;
 pub mod tie_class;
+pub mod transition;
 pub mod units;
 
 pub use cache::{load_or_build_cached, CacheStatus, Cached};

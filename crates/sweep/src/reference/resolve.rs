@@ -11,8 +11,11 @@
 //! at every stride boundary, and plays a blend only while the solve runs.
 
 use super::library::{knee_of, Library, LibraryError, Reference, StrideLaw};
+use super::transition::strides_of;
 use gaitopt::search::{Search, SearchError, SearchOptions};
 use gaitopt::spec::ProblemSpec;
+use gaitopt::transcription::Seed;
+use gaitopt::transition::{solve_transition, TransitionError, TransitionProblem};
 use lru::LruCache;
 use std::num::NonZeroUsize;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -38,6 +41,17 @@ pub enum ResolveError {
     /// A setting is invalid.
     #[error("invalid resolver setting: {0}")]
     Setting(String),
+    /// A transition could not be solved (in time).
+    #[error("no transition from V = {from} to V = {to}: {source}")]
+    Transition {
+        /// From speed.
+        from: f64,
+        /// To speed.
+        to: f64,
+        /// Why.
+        #[source]
+        source: TransitionError,
+    },
 }
 
 /// How the background solves run.
@@ -51,6 +65,9 @@ pub struct ResolveOptions {
     /// Threads of one solve (1 leaves the other cores to the setpoint
     /// thread and the rest of the robot).
     pub threads: usize,
+    /// Strides of a transition between two gaits
+    /// ([`gaitopt::transition`]), 1–3; 0 = no transitions.
+    pub transition_strides: usize,
 }
 
 impl Default for ResolveOptions {
@@ -59,8 +76,22 @@ impl Default for ResolveOptions {
             deadline: Duration::from_secs(2),
             cache_capacity: 32,
             threads: 1,
+            transition_strides: 2,
         }
     }
+}
+
+/// Where a transition between two speeds stands ([`Resolver::transition`]).
+#[derive(Debug, Clone)]
+pub enum TransitionState {
+    /// Transitions are off (`transition_strides` = 0).
+    Off,
+    /// Asked for: its destination gait or itself is being solved.
+    Pending,
+    /// Solved: its strides, to play in order before the destination gait.
+    Ready(Arc<Vec<Reference>>),
+    /// It cannot be had: why (a speed without a seed, a failed solve).
+    Failed(String),
 }
 
 /// The problem a library was built on: what a stride between its speeds
@@ -84,7 +115,15 @@ pub fn solve_at(
     threads: usize,
     deadline: Duration,
 ) -> Result<Reference, ResolveError> {
-    solve_cancellable(library, problem, speed, threads, deadline, None)
+    solve_cancellable(library, problem, speed, threads, deadline, None).map(|s| s.reference)
+}
+
+/// A solved stride and the converged point it came from (the seed of a
+/// transition to or from it).
+#[derive(Debug, Clone)]
+struct Solved {
+    reference: Reference,
+    seed: Seed,
 }
 
 /// [`solve_at`], stopped early when `cancel` is set.
@@ -95,7 +134,7 @@ fn solve_cancellable(
     threads: usize,
     deadline: Duration,
     cancel: Option<Arc<AtomicBool>>,
-) -> Result<Reference, ResolveError> {
+) -> Result<Solved, ResolveError> {
     let spec = Library::specs(&problem.base, &[speed], problem.stride)?.remove(0);
     let seeds = library.seeds_around(speed);
     // No cross-structure polish: a stride between two library gaits
@@ -120,7 +159,7 @@ fn solve_cancellable(
             .cold_starts(0)
             .run()
         {
-            Ok(sol) => return Ok(reference_of(&sol, problem)),
+            Ok(sol) => return Ok(solved_of(sol, problem)),
             Err(e) => last = Some(e),
         }
     }
@@ -131,18 +170,21 @@ fn solve_cancellable(
         .options(&opts)
         .run()
         .map_err(|source| ResolveError::Solve { speed, source })?;
-    Ok(reference_of(&sol, problem))
+    Ok(solved_of(sol, problem))
 }
 
-/// The library reference of a solved stride.
-fn reference_of(sol: &gaitopt::search::Solution, problem: &ResolveSpec) -> Reference {
-    Reference::from_gait(
-        &sol.gait,
-        sol.speed,
-        sol.stride_length,
-        sol.period,
-        knee_of(&problem.base),
-    )
+/// The library reference of a solved stride, and its seed.
+fn solved_of(sol: gaitopt::search::Solution, problem: &ResolveSpec) -> Solved {
+    Solved {
+        reference: Reference::from_gait(
+            &sol.gait,
+            sol.speed,
+            sol.stride_length,
+            sol.period,
+            knee_of(&problem.base),
+        ),
+        seed: sol.seed,
+    }
 }
 
 /// The cache key of a speed: its value to 1e-9 (speeds commanded in m/s
@@ -167,10 +209,27 @@ pub struct ResolveStats {
     pub last_solve_s: Option<f64>,
     /// Gaits in the cache.
     pub cached: usize,
+    /// Transitions solved.
+    pub transitions_solved: u64,
+    /// Transitions that failed or ran out of time.
+    pub transitions_failed: u64,
+    /// Wall time of the last transition solved, s.
+    pub last_transition_s: Option<f64>,
 }
 
+/// A transition's cache key: its two speeds' keys.
+type Pair = (i64, i64);
+
 struct State {
-    cache: LruCache<i64, Reference>,
+    cache: LruCache<i64, Solved>,
+    /// Solved transitions.
+    transitions: LruCache<Pair, Arc<Vec<Reference>>>,
+    /// The next transition to solve (after any wanted gait), and the one
+    /// being solved.
+    wanted_transition: Option<(f64, f64)>,
+    running_transition: Option<Pair>,
+    /// Transitions that failed, with why.
+    failed_transitions: Vec<(Pair, String)>,
     /// The next speed to solve (a newer request replaces an older one not
     /// yet started: only the latest command matters).
     wanted: Option<f64>,
@@ -195,6 +254,8 @@ struct Shared {
 pub struct Resolver {
     shared: Arc<Shared>,
     worker: Option<JoinHandle<()>>,
+    library: Arc<Library>,
+    transition_strides: usize,
 }
 
 impl std::fmt::Debug for Resolver {
@@ -254,6 +315,10 @@ impl Resolver {
         let shared = Arc::new(Shared {
             state: Mutex::new(State {
                 cache: LruCache::new(capacity),
+                transitions: LruCache::new(capacity),
+                wanted_transition: None,
+                running_transition: None,
+                failed_transitions: Vec::new(),
                 wanted: None,
                 running: None,
                 failed: Vec::new(),
@@ -263,14 +328,25 @@ impl Resolver {
             wake: Condvar::new(),
             cancel: Arc::new(AtomicBool::new(false)),
         });
+        if options.transition_strides > gaitopt::transition::MAX_STRIDES {
+            return Err(ResolveError::Setting(format!(
+                "transition_strides = {} (0 to {})",
+                options.transition_strides,
+                gaitopt::transition::MAX_STRIDES
+            )));
+        }
         let s = shared.clone();
+        let lib = Arc::clone(&library);
+        let strides = options.transition_strides;
         let worker = std::thread::Builder::new()
             .name("gaitopt-resolve".into())
-            .spawn(move || work(&s, &library, &problem, &options))
+            .spawn(move || work(&s, &lib, &problem, &options))
             .map_err(|e| ResolveError::Setting(format!("cannot start the worker: {e}")))?;
         Ok(Resolver {
             shared,
             worker: Some(worker),
+            library,
+            transition_strides: strides,
         })
     }
 
@@ -292,13 +368,64 @@ impl Resolver {
 
     /// The solved gait at `speed`, if it is cached (and marks it used).
     pub fn get(&self, speed: f64) -> Option<Reference> {
-        self.lock().cache.get(&key(speed)).cloned()
+        self.lock()
+            .cache
+            .get(&key(speed))
+            .map(|s| s.reference.clone())
+    }
+
+    /// The transition from the gait at `from` to the gait at `to` (library
+    /// or solved, non-dimensional speeds), asked for if it is not known:
+    /// first the destination gait, if neither the library nor the cache
+    /// holds it, then the transition.
+    pub fn transition(&self, from: f64, to: f64) -> TransitionState {
+        if self.transition_strides == 0 {
+            return TransitionState::Off;
+        }
+        let pair = (key(from), key(to));
+        let mut st = self.lock();
+        if let Some(t) = st.transitions.get(&pair) {
+            return TransitionState::Ready(Arc::clone(t));
+        }
+        if let Some((_, why)) = st.failed_transitions.iter().find(|(p, _)| *p == pair) {
+            return TransitionState::Failed(why.clone());
+        }
+        if st.running_transition == Some(pair) {
+            return TransitionState::Pending;
+        }
+        let has = |st: &mut State, v: f64| self.library.holds(v) || st.cache.contains(&key(v));
+        if !has(&mut st, from) {
+            return TransitionState::Failed(format!(
+                "the gait at V = {from} is no library or solved gait (a blend): no transition from it"
+            ));
+        }
+        if !has(&mut st, to) {
+            if st.failed.contains(&key(to)) {
+                return TransitionState::Failed(format!("no gait at V = {to}"));
+            }
+            if st.running.map(key) != Some(key(to)) {
+                st.wanted = Some(to);
+                self.shared.wake.notify_one();
+            }
+            return TransitionState::Pending;
+        }
+        st.wanted_transition = Some((from, to));
+        self.shared.wake.notify_one();
+        TransitionState::Pending
+    }
+
+    /// Strides of its transitions; 0 = none.
+    pub fn transition_strides(&self) -> usize {
+        self.transition_strides
     }
 
     /// Whether a solve is queued or running.
     pub fn busy(&self) -> bool {
         let st = self.lock();
-        st.wanted.is_some() || st.running.is_some()
+        st.wanted.is_some()
+            || st.running.is_some()
+            || st.wanted_transition.is_some()
+            || st.running_transition.is_some()
     }
 
     /// What the worker has done.
@@ -330,10 +457,17 @@ impl Drop for Resolver {
     }
 }
 
-/// The worker: wait for a wanted speed, solve it, cache the result.
+/// One job of the worker.
+enum Job {
+    Gait(f64),
+    Transition(f64, f64),
+}
+
+/// The worker: wait for a wanted gait (first) or transition, solve it,
+/// cache the result.
 fn work(shared: &Shared, library: &Library, problem: &ResolveSpec, options: &ResolveOptions) {
     loop {
-        let speed = {
+        let job = {
             let mut st = shared.state.lock().unwrap_or_else(|e| e.into_inner());
             loop {
                 if st.shutdown {
@@ -341,36 +475,111 @@ fn work(shared: &Shared, library: &Library, problem: &ResolveSpec, options: &Res
                 }
                 if let Some(v) = st.wanted.take() {
                     st.running = Some(v);
-                    break v;
+                    break Job::Gait(v);
+                }
+                if let Some((a, b)) = st.wanted_transition.take() {
+                    st.running_transition = Some((key(a), key(b)));
+                    break Job::Transition(a, b);
                 }
                 st = shared.wake.wait(st).unwrap_or_else(|e| e.into_inner());
             }
         };
-        let t0 = Instant::now();
-        let got = solve_cancellable(
-            library,
-            problem,
-            speed,
-            options.threads,
-            options.deadline,
-            Some(shared.cancel.clone()),
-        );
+        match job {
+            Job::Gait(speed) => gait_job(shared, library, problem, options, speed),
+            Job::Transition(a, b) => transition_job(shared, library, problem, options, a, b),
+        }
+    }
+}
+
+fn gait_job(
+    shared: &Shared,
+    library: &Library,
+    problem: &ResolveSpec,
+    options: &ResolveOptions,
+    speed: f64,
+) {
+    let t0 = Instant::now();
+    let got = solve_cancellable(
+        library,
+        problem,
+        speed,
+        options.threads,
+        options.deadline,
+        Some(shared.cancel.clone()),
+    );
+    let mut st = shared.state.lock().unwrap_or_else(|e| e.into_inner());
+    st.running = None;
+    match got {
+        Ok(r) => {
+            st.cache.put(key(speed), r);
+            st.stats.solved += 1;
+            st.stats.last_solve_s = Some(t0.elapsed().as_secs_f64());
+        }
+        Err(e) => {
+            if st.failed.len() >= MAX_FAILED {
+                st.failed.remove(0);
+            }
+            st.failed.push(key(speed));
+            st.stats.failed += 1;
+            st.stats.last_error = Some(e.to_string());
+        }
+    }
+}
+
+/// The seed of the gait at `speed`: the library's, or a solved one's.
+fn seed_of(st: &mut State, library: &Library, speed: f64) -> Option<Seed> {
+    library
+        .seed_at(speed)
+        .cloned()
+        .or_else(|| st.cache.get(&key(speed)).map(|s| s.seed.clone()))
+}
+
+fn transition_job(
+    shared: &Shared,
+    library: &Library,
+    problem: &ResolveSpec,
+    options: &ResolveOptions,
+    from: f64,
+    to: f64,
+) {
+    let t0 = Instant::now();
+    let seeds = {
         let mut st = shared.state.lock().unwrap_or_else(|e| e.into_inner());
-        st.running = None;
-        match got {
-            Ok(r) => {
-                st.cache.put(key(speed), r);
-                st.stats.solved += 1;
-                st.stats.last_solve_s = Some(t0.elapsed().as_secs_f64());
+        (
+            seed_of(&mut st, library, from),
+            seed_of(&mut st, library, to),
+        )
+    };
+    let got = match seeds {
+        (Some(a), Some(b)) => solve_transition(&TransitionProblem {
+            spec: &problem.base,
+            from: &a,
+            to: &b,
+            strides: options.transition_strides,
+            deadline: Some(options.deadline),
+        })
+        .map(|t| strides_of(&t, knee_of(&problem.base)))
+        .map_err(|source| ResolveError::Transition { from, to, source }),
+        _ => Err(ResolveError::Setting(format!(
+            "no seed for the gait at V = {from} or V = {to}"
+        ))),
+    };
+    let pair = (key(from), key(to));
+    let mut st = shared.state.lock().unwrap_or_else(|e| e.into_inner());
+    st.running_transition = None;
+    match got {
+        Ok(strides) => {
+            st.transitions.put(pair, Arc::new(strides));
+            st.stats.transitions_solved += 1;
+            st.stats.last_transition_s = Some(t0.elapsed().as_secs_f64());
+        }
+        Err(e) => {
+            if st.failed_transitions.len() >= MAX_FAILED {
+                st.failed_transitions.remove(0);
             }
-            Err(e) => {
-                if st.failed.len() >= MAX_FAILED {
-                    st.failed.remove(0);
-                }
-                st.failed.push(key(speed));
-                st.stats.failed += 1;
-                st.stats.last_error = Some(e.to_string());
-            }
+            st.failed_transitions.push((pair, e.to_string()));
+            st.stats.transitions_failed += 1;
+            st.stats.last_error = Some(e.to_string());
         }
     }
 }

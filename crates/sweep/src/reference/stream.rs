@@ -31,8 +31,10 @@
 use super::grid::StrideSample;
 use super::library::{Library, Reference};
 use super::resolve::Resolver;
+use super::resolve::TransitionState;
 use super::units::Robot;
 use gaitopt::gait::GaitClass;
+use std::collections::VecDeque;
 use std::sync::Arc;
 
 /// Share of the new stride's period over which a boundary mismatch decays.
@@ -82,15 +84,19 @@ pub enum Source {
     /// A blend of the two neighbouring library gaits: played while a solve
     /// runs, or with no resolver; not a solution of the dynamics.
     Blend,
+    /// A stride of an optimal transition from one gait to the next
+    /// ([`gaitopt::transition`]): its forces produce its motion.
+    Transition,
 }
 
 impl Source {
-    /// `library`, `solved` or `blend`.
+    /// `library`, `solved`, `blend` or `transition`.
     pub fn name(self) -> &'static str {
         match self {
             Source::Library => "library",
             Source::Solved => "solved",
             Source::Blend => "blend",
+            Source::Transition => "transition",
         }
     }
 }
@@ -195,7 +201,29 @@ pub struct Stream {
     /// See [`Stream::lookup_failures`].
     lookup_failures: u64,
     last_lookup_error: Option<String>,
+    /// Strides planned next: a transition's, then the gait it joins.
+    queue: VecDeque<(Reference, Source)>,
+    /// Strides held on the running gait while its transition is solved.
+    held: u32,
+    /// See [`Stream::transitions`].
+    transitions: TransitionCounts,
 }
+
+/// What became of the stream's transitions ([`Stream::transitions`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TransitionCounts {
+    /// Transitions played.
+    pub played: u64,
+    /// Speed changes that fell back to the rate-limited periodic change
+    /// (no transition in time, or none to be had).
+    pub fallbacks: u64,
+    /// Why the last one fell back.
+    pub last_fallback: Option<String>,
+}
+
+/// Strides the running gait is held while a transition from it is solved,
+/// before the change falls back to the rate-limited periodic one.
+pub const MAX_HELD_STRIDES: u32 = 3;
 
 impl Stream {
     /// A stream at rest in phase 0 of the gait at `initial_speed_mps`
@@ -241,6 +269,9 @@ impl Stream {
             resyncs: 0,
             lookup_failures: 0,
             last_lookup_error: None,
+            queue: VecDeque::new(),
+            held: 0,
+            transitions: TransitionCounts::default(),
         })
     }
 
@@ -388,6 +419,11 @@ impl Stream {
         (self.lookup_failures, self.last_lookup_error.as_deref())
     }
 
+    /// The transitions played and the speed changes that fell back.
+    pub fn transitions(&self) -> &TransitionCounts {
+        &self.transitions
+    }
+
     /// Whether a new library waits for the speed to come within its range
     /// at `max_accel_mps2` (see [`Stream::set_library`]).
     pub fn switch_pending(&self) -> bool {
@@ -481,16 +517,20 @@ impl Stream {
         // range; that is the range's end, not a failed lookup
         let (a, b) = self.library.speed_range();
         let nd = r.speed_to_nondim(next_mps).clamp(a, b);
-        match self.reference_at(nd) {
-            Ok((next, source)) => {
-                self.current = next;
-                self.source = source;
-            }
-            Err(e) => {
-                self.lookup_failures += 1;
-                self.last_lookup_error = Some(format!(
-                    "no gait at {next_mps} m/s: {e}; the running gait is kept"
-                ));
+        if let Some(next) = self.queue.pop_front() {
+            (self.current, self.source) = next;
+        } else if !self.plan_transition(target, end_tau) {
+            match self.reference_at(nd) {
+                Ok((next, source)) => {
+                    self.current = next;
+                    self.source = source;
+                }
+                Err(e) => {
+                    self.lookup_failures += 1;
+                    self.last_lookup_error = Some(format!(
+                        "no gait at {next_mps} m/s: {e}; the running gait is kept"
+                    ));
+                }
             }
         }
         self.stride_index += 1;
@@ -509,6 +549,92 @@ impl Stream {
                 span,
             },
         ];
+    }
+}
+
+impl Stream {
+    /// At a stride boundary with the speed to change: play the transition
+    /// to the farthest gait towards `target_mps` that its strides reach
+    /// within the rate limit, if it is solved; hold the running gait while
+    /// it is solved (at most [`MAX_HELD_STRIDES`]); else (no resolver, a
+    /// blend running, a library switch pending, a failed or slow solve)
+    /// return false: the caller makes the rate-limited periodic change.
+    /// Returns true when the next stride is chosen (held, or the
+    /// transition's first).
+    fn plan_transition(&mut self, target_mps: f64, period_s: f64) -> bool {
+        let Some(resolver) = self.resolver.clone() else {
+            return false;
+        };
+        let r = self.robot;
+        let vs = r.velocity_mps();
+        let last = self.current.speed * vs;
+        if (target_mps - last).abs() <= 1e-9 * vs
+            || self.pending.is_some()
+            || !matches!(self.source, Source::Library | Source::Solved)
+        {
+            self.held = 0;
+            return false;
+        }
+        // N strides and the arrival step the speed evenly: each step within
+        // max_accel × the shorter of the two periods
+        let n = resolver.transition_strides();
+        let (a, b) = self.library.speed_range();
+        // (a thousandth short: the solved strides meet their plan to the
+        // solver's tolerance, not exactly)
+        let reach =
+            0.999 * (n + 1) as f64 * self.max_accel_mps2 * period_s.min(self.period_at(target_mps));
+        let hop_mps = target_mps.clamp(last - reach, last + reach);
+        let to = r.speed_to_nondim(hop_mps).clamp(a, b);
+        let from = self.current.speed;
+        let fallback = |s: &mut Stream, why: String| {
+            s.held = 0;
+            s.transitions.fallbacks += 1;
+            s.transitions.last_fallback = Some(why);
+            false
+        };
+        match resolver.transition(from, to) {
+            TransitionState::Off => false,
+            TransitionState::Ready(strides) => match self.reference_at(to) {
+                Ok((dest, source)) if matches!(source, Source::Library | Source::Solved) => {
+                    self.held = 0;
+                    self.transitions.played += 1;
+                    self.queue = strides
+                        .iter()
+                        .map(|s| (s.clone(), Source::Transition))
+                        .chain(std::iter::once((dest, source)))
+                        .collect();
+                    if let Some(first) = self.queue.pop_front() {
+                        (self.current, self.source) = first;
+                    }
+                    true
+                }
+                _ => fallback(self, format!("the gait at {hop_mps:.4} m/s is not solved")),
+            },
+            TransitionState::Pending if self.held < MAX_HELD_STRIDES => {
+                // the running gait once more: it ends where it starts
+                self.held += 1;
+                true
+            }
+            TransitionState::Pending => fallback(
+                self,
+                format!(
+                    "the transition to {hop_mps:.4} m/s was not solved within {MAX_HELD_STRIDES} strides"
+                ),
+            ),
+            TransitionState::Failed(why) => fallback(self, why),
+        }
+    }
+
+    /// The period, s, of the library's stride law at `speed_mps` (the
+    /// running stride's, without a law): the arrival gait's, for the rate
+    /// limit of a transition to it.
+    fn period_at(&self, speed_mps: f64) -> f64 {
+        let r = self.robot;
+        let v = r.speed_to_nondim(speed_mps);
+        match self.library.stride_law {
+            Some(law) if v > 0.0 => law.stride_length(v) / v * r.time_s(),
+            _ => self.current.period * r.time_s(),
+        }
     }
 }
 

@@ -127,6 +127,16 @@ impl Libraries {
                 }
             }
         }
+        let fallbacks = stats.transition_fallbacks.load(Ordering::Relaxed);
+        if fallbacks > 0
+            && d.level == DiagnosticStatus::OK
+            && matches!(stats.health(now), Health::Running)
+        {
+            d.message = format!(
+                "{}; {fallbacks} speed change(s) fell back to the rate-limited periodic change (no transition in time)",
+                d.message
+            );
+        }
         let (scheduling, refused) = stats
             .scheduling
             .lock()
@@ -149,6 +159,20 @@ impl Libraries {
             kv(
                 "library_switch_pending",
                 stats.switch_pending.load(Ordering::Relaxed).to_string(),
+            ),
+            kv(
+                "transitions",
+                stats.transitions.load(Ordering::Relaxed).to_string(),
+            ),
+            kv("transition_fallbacks", fallbacks.to_string()),
+            kv(
+                "last_transition_fallback",
+                stats
+                    .last_transition_fallback
+                    .lock()
+                    .ok()
+                    .and_then(|g| g.clone())
+                    .unwrap_or_default(),
             ),
         ];
         d

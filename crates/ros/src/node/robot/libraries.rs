@@ -97,6 +97,7 @@ impl Libraries {
         let lib = Arc::new(lib);
         let options = self.params.solve_between_speeds.then(|| ResolveOptions {
             deadline: Duration::from_secs_f64(self.params.resolve_deadline_s),
+            transition_strides: self.params.transition_strides as usize,
             ..ResolveOptions::default()
         });
         let resolver = resolver_for(&lib, options);
