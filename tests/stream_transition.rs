@@ -170,3 +170,45 @@ fn walk_to_run_and_back_through_transitions_whose_forces_make_the_motion() {
     assert!(worst_dv < 0.05, "{worst_dv} g");
     assert!(worst_dx < 2e-3, "{worst_dx} m");
 }
+
+#[test]
+fn a_transition_not_solved_in_time_falls_back_and_the_stream_goes_on() {
+    // a deadline no solve meets: every transition fails, and each speed
+    // change falls back to the rate-limited periodic one, counted, with
+    // its reason; the stream still reaches the commanded speed
+    let lib = library();
+    let robot = Robot::new(0.9, MASS, G).unwrap();
+    let vs = robot.velocity_mps();
+    let resolver = Arc::new(
+        Resolver::for_library(
+            Arc::clone(&lib),
+            ResolveOptions {
+                deadline: Duration::from_micros(1),
+                ..ResolveOptions::default()
+            },
+        )
+        .unwrap(),
+    );
+    let mut st = Stream::new(Arc::clone(&lib), robot, 0.5, SPEEDS[0] * vs).unwrap();
+    st.set_resolver(Some(Arc::clone(&resolver)));
+    let hi = SPEEDS[2] * vs;
+    st.command(hi);
+    let mut sps = Vec::new();
+    run(&mut st, &resolver, 0.002, 40, &mut sps, |s| {
+        (s.actual_speed_mps - hi).abs() < 1e-9
+    });
+    assert!(
+        (sps.last().unwrap().0.actual_speed_mps - hi).abs() < 1e-9,
+        "never reached {hi}"
+    );
+    let t = st.transitions();
+    assert_eq!(t.played, 0, "{t:?}");
+    assert!(t.fallbacks >= 1, "{t:?}");
+    let why = t.last_fallback.as_deref().unwrap_or("");
+    assert!(
+        why.contains("no gait") || why.contains("transition"),
+        "{why}"
+    );
+    // the fallback's strides are the rate-limited blends and solved gaits
+    assert!(sps.iter().all(|(s, _)| s.source.name() != "transition"));
+}

@@ -122,6 +122,9 @@ pub enum BenchCommand {
     /// its neighbours (the setpoint stream's background solve), at 60 and
     /// 120 intervals: p50, p99, max.
     Resolve(super::bench_resolve::BenchResolveArgs),
+    /// The setpoint stream's tick lateness, idle and with strides solved
+    /// in the background: p50, p99, max, and the p99 ratio.
+    Jitter(super::bench_jitter::BenchJitterArgs),
 }
 
 /// The transcription handed to the CasADi script: the layout, the bounds'
@@ -364,6 +367,7 @@ pub fn run(args: BenchArgs) -> i32 {
     match args.command {
         Some(BenchCommand::Sweep(a)) => return super::bench_sweep::run(a),
         Some(BenchCommand::Resolve(a)) => return super::bench_resolve::run(a),
+        Some(BenchCommand::Jitter(a)) => return super::bench_jitter::run(a),
         None => {}
     }
     if !(4..=gaitopt::spec::MAX_INTERVALS).contains(&args.intervals)

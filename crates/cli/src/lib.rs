@@ -26,6 +26,7 @@ macro_rules! errln {
 }
 
 pub mod bench;
+pub mod bench_jitter;
 pub mod bench_resolve;
 pub mod bench_sweep;
 pub mod library;

@@ -7,8 +7,7 @@
 //! - [`node`]: the runtime (one module per concept; see its docs).
 //! - [`app`]: the `gaitopt_node` program (its `main`).
 //! - [`setpoint`]: the setpoint stream's thread (`~/setpoint`, shared-memory setpoints);
-//!   [`library`]: where its gait library comes from, and its `/diagnostics` status;
-//!   [`realtime`]: SCHED_FIFO for that thread.
+//!   [`library`]: where its gait library comes from, and its `/diagnostics` status.
 
 pub mod app;
 pub mod args;
@@ -16,6 +15,5 @@ pub mod library;
 pub mod msgs;
 pub mod node;
 pub mod params;
-pub mod realtime;
 pub mod request;
 pub mod setpoint;

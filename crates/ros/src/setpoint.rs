@@ -490,7 +490,7 @@ impl State {
 fn schedule(priority: u32, stats: &TickStats) {
     let refused = match priority {
         0 => None,
-        p => match crate::realtime::set_fifo(p) {
+        p => match gaitopt_sweep::reference::realtime::set_fifo(p) {
             Ok(()) => {
                 info!("the setpoint thread runs under SCHED_FIFO at priority {p}");
                 None
@@ -502,7 +502,10 @@ fn schedule(priority: u32, stats: &TickStats) {
         },
     };
     if let Ok(mut g) = stats.scheduling.lock() {
-        *g = (crate::realtime::current_policy(), refused);
+        *g = (
+            gaitopt_sweep::reference::realtime::current_policy(),
+            refused,
+        );
     }
 }
 

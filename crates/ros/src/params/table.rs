@@ -162,7 +162,7 @@ declare_parameters! {
         /// CAP_SYS_NICE or an RLIMIT_RTPRIO of at least this; where it is
         /// refused, the log and `/diagnostics` (`scheduling`) say why, and
         /// the stream runs at normal priority.
-        setpoint_priority: u32 = 0, range IntRange::new(0, crate::realtime::MAX_FIFO_PRIORITY);
+        setpoint_priority: u32 = 0, range IntRange::new(0, gaitopt_sweep::reference::realtime::MAX_FIFO_PRIORITY);
         /// Largest change of the walking speed, applied stride by stride.
         max_accel_mps2: f64 = 0.5, range NumRange::above(0.0, 100.0).unit("m/s²");
         /// Solve each stride between the library's speeds: a background

@@ -9,6 +9,7 @@
 pub mod cache;
 pub mod grid;
 pub mod library;
+pub mod realtime;
 pub mod resolve;
 pub mod stream;
 pub mod stride;

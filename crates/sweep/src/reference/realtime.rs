@@ -1,6 +1,6 @@
-//! Real-time priority for the setpoint thread (parameter
-//! `setpoint_priority`): SCHED_FIFO where the process may use it, else a
-//! clear reason and normal scheduling.
+//! Real-time priority for a setpoint thread (the node's parameter
+//! `setpoint_priority`, `gaitopt bench jitter --fifo`): SCHED_FIFO where
+//! the process may use it, else a clear reason and normal scheduling.
 
 /// Highest SCHED_FIFO priority Linux accepts.
 pub const MAX_FIFO_PRIORITY: u32 = 99;
