@@ -327,6 +327,7 @@ fn transitions() {
                 to: &b.seed,
                 strides: n,
                 deadline: None,
+                cancel: None,
             };
             let nlp = p.nlp().unwrap_or_else(|e| panic!("{label}: {e}"));
             let mut x = vec![0.0; nlp.num_variables()];

@@ -44,6 +44,7 @@ fn problem<'a>(
         to: &b.seed,
         strides,
         deadline: None,
+        cancel: None,
     }
 }
 

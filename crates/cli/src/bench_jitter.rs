@@ -69,9 +69,10 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 /// Run the benchmark; returns the exit code.
 pub fn run(args: BenchJitterArgs) -> i32 {
     let rate_ok = (1.0..=1000.0).contains(&args.rate_hz);
-    let seconds_ok = args.seconds > 0.0 && args.seconds <= 600.0;
+    // at least one tick per phase
+    let seconds_ok = args.seconds <= 600.0 && args.seconds * args.rate_hz >= 1.0;
     if !rate_ok || !seconds_ok || !(4..=gaitopt::spec::MAX_INTERVALS).contains(&args.intervals) {
-        errln!("error: --rate-hz must be in [1, 1000], --seconds in (0, 600], --intervals in [4, 2000]");
+        errln!("error: --rate-hz must be in [1, 1000], --seconds in [1/rate, 600] (a tick at least), --intervals in [4, 2000]");
         return super::EXIT_BAD_INPUT;
     }
     let stride = StrideLaw::Power {
@@ -110,26 +111,27 @@ pub fn run(args: BenchJitterArgs) -> i32 {
         lib.len(),
         args.intervals
     );
-    if let Some(p) = args.fifo {
-        if let Err(e) = gaitopt_sweep::reference::realtime::set_fifo(p) {
-            errln!("error: --fifo: {e}");
-            return 1;
-        }
-    }
-    println!(
-        "tick thread: {}",
-        gaitopt_sweep::reference::realtime::current_policy()
-    );
-    let (idle, idle_work) = tick(&mut stream, args.rate_hz, args.seconds);
-    // the background: solve stride after stride between library speeds
+    // the background: solve stride after stride between library speeds,
+    // on a thread started before the tick thread takes SCHED_FIFO (so it
+    // and its pool keep normal priority, as the node's resolver does);
+    // it waits for `go`
     let stop = Arc::new(AtomicBool::new(false));
+    let go = Arc::new(AtomicBool::new(false));
     let solves = Arc::new(AtomicU64::new(0));
     let worker = {
-        let (stop, solves, lib) = (Arc::clone(&stop), Arc::clone(&solves), Arc::clone(&lib));
+        let (stop, go, solves, lib) = (
+            Arc::clone(&stop),
+            Arc::clone(&go),
+            Arc::clone(&solves),
+            Arc::clone(&lib),
+        );
         let problem = ResolveSpec { base, stride };
         std::thread::Builder::new()
             .name("bench-solve".into())
             .spawn(move || {
+                while !go.load(Ordering::Relaxed) && !stop.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(5));
+                }
                 let mut k = 0u64;
                 while !stop.load(Ordering::Relaxed) {
                     let v = 0.2 + 0.3 * ((k as f64 * 0.618_034).fract());
@@ -141,6 +143,19 @@ pub fn run(args: BenchJitterArgs) -> i32 {
             })
             .expect("a thread")
     };
+    if let Some(p) = args.fifo {
+        if let Err(e) = gaitopt_sweep::reference::realtime::set_fifo(p) {
+            errln!("error: --fifo: {e}");
+            stop.store(true, Ordering::Relaxed);
+            return 1;
+        }
+    }
+    println!(
+        "tick thread: {}",
+        gaitopt_sweep::reference::realtime::current_policy()
+    );
+    let (idle, idle_work) = tick(&mut stream, args.rate_hz, args.seconds);
+    go.store(true, Ordering::Relaxed);
     let (busy, busy_work) = tick(&mut stream, args.rate_hz, args.seconds);
     stop.store(true, Ordering::Relaxed);
     let _ = worker.join();

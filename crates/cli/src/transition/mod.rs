@@ -93,6 +93,7 @@ pub fn run(args: &TransitionArgs) -> i32 {
         to: &b.seed,
         strides: args.strides,
         deadline: None,
+        cancel: None,
     };
     let t = match solve_transition(&problem) {
         Ok(t) => t,
@@ -202,8 +203,7 @@ fn document(t: &Transition, a: &Solution, b: &Solution) -> serde_json::Value {
 }
 
 /// The stride (1..=N) each sample of `t` lies in: by its phases (each
-/// stride has the same count; only the durations' sum is fixed, so the
-/// strides' own durations are the solved ones, not the plan's).
+/// stride has the same count).
 fn stride_column(t: &Transition) -> Vec<f64> {
     let per = t.phases.len() / t.strides.max(1);
     let starts: Vec<f64> = (0..t.strides).map(|i| t.phases[i * per].start).collect();

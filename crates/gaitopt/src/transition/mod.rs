@@ -33,6 +33,8 @@ use crate::resimulate::resimulate;
 use crate::spec::ProblemSpec;
 use crate::transcription::open::{Boundary, Junctions, StrideEnd};
 use crate::transcription::{transcribe_open, GaitNlp, Layout, Seed, TranscriptionError};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Most strides of a transition.
@@ -98,7 +100,7 @@ pub fn supported(spec: &ProblemSpec) -> Result<(), TransitionError> {
 
 /// A transition to solve: between two converged periodic gaits of `spec`
 /// (their NLP points, as a search or a library keeps them).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct TransitionProblem<'a> {
     /// Model, cost, constraints and intervals (its V and D are the gaits').
     pub spec: &'a ProblemSpec,
@@ -110,6 +112,8 @@ pub struct TransitionProblem<'a> {
     pub strides: usize,
     /// Wall-time limit of the solve (the spec's `time_limit_s` otherwise).
     pub deadline: Option<Duration>,
+    /// Set to stop the solve early (checked every iteration).
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 impl TransitionProblem<'_> {
@@ -161,8 +165,9 @@ impl TransitionProblem<'_> {
         Ok(())
     }
 
-    /// The open layout of this transition, without work slacks.
-    pub fn layout(&self) -> Layout {
+    /// The open layout of this transition, without work slacks (after
+    /// [`Self::check`]).
+    fn layout(&self) -> Layout {
         let strides = self.strides();
         let per = self.to.structure.phases().len();
         let mut x = 0.0;
@@ -246,7 +251,11 @@ pub fn solve_transition(problem: &TransitionProblem) -> Result<Transition, Trans
         if let Some(l) = limit {
             options.max_wall_time = Some(l.saturating_sub(t0.elapsed()));
         }
-        let report = nlp::solve(&nlp_problem, &options)
+        let hooks = nlp::Hooks {
+            cancel: problem.cancel.clone(),
+            ..nlp::Hooks::default()
+        };
+        let report = nlp::solve_with_hooks(&nlp_problem, &options, &hooks)
             .map_err(|e| TransitionError::Internal(e.to_string()))?;
         if !report.status.is_success() {
             last_failure = Some((report.status, report.stats.iterations));

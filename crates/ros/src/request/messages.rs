@@ -129,8 +129,10 @@ pub fn knee_trajectory(traj: &GaitTrajectory, time_scale_s: f64) -> Option<Joint
 /// −2 l̇ / sin(α/2) ([`gaitopt::model::knee_velocity`]), with the rate
 /// l̇ = ((x − x_c) ẋ + y ẏ) / l from the solved state, never a difference of
 /// samples. sin(α/2) is the solved moment's own, −2M/F (regularised as the
-/// model is, so that M α̇ = F l̇), or √(1 − l²) where the leg carries no
-/// force. 0 in swing.
+/// model is, so that M α̇ = F l̇), or where the leg carries no force the
+/// model's regularised sine at its default ε. 0 in swing. Near a straight
+/// leg the regularisation makes α̇ differ from the derivative of the
+/// published angle 2 acos l, as the model's moment does.
 pub fn knee_velocity_at(traj: &GaitTrajectory, leg: usize, i: usize) -> f64 {
     let (lens, forces, moments) = if leg == 0 {
         (&traj.leg_length_1, &traj.leg_force_1, &traj.knee_moment_1)
@@ -159,10 +161,12 @@ pub fn knee_velocity_at(traj: &GaitTrajectory, leg: usize, i: usize) -> f64 {
         .unwrap_or(x - xc);
     let ldot = (dx * vx + y * vy) / l;
     let (f, m) = (at(forces).unwrap_or(0.0), at(moments).unwrap_or(0.0));
+    // where the leg carries no force the moment tells nothing: the model's
+    // regularised sine at its default ε (the message does not carry ε)
     let sin_half = if f > 1e-9 && m != 0.0 {
         -2.0 * m / f
     } else {
-        (1.0 - l * l).max(0.0).sqrt()
+        gaitopt::model::knee_sin(l, gaitopt::model::DEFAULT_KNEE_REGULARIZATION)
     };
     gaitopt::model::knee_velocity(ldot, sin_half)
 }

@@ -224,8 +224,11 @@ struct State {
     cache: LruCache<i64, Solved>,
     /// Solved transitions.
     transitions: LruCache<Pair, Arc<Vec<Reference>>>,
-    /// The next transition to solve (after any wanted gait), and the one
-    /// being solved.
+    /// The destination gait of a wanted transition (solved first: the
+    /// stream holds its running gait for it), the next transition to solve
+    /// (then), and the one being solved. A commanded speed's gait
+    /// (`wanted`) comes after both.
+    wanted_hop: Option<f64>,
     wanted_transition: Option<(f64, f64)>,
     running_transition: Option<Pair>,
     /// Transitions that failed, with why.
@@ -316,6 +319,7 @@ impl Resolver {
             state: Mutex::new(State {
                 cache: LruCache::new(capacity),
                 transitions: LruCache::new(capacity),
+                wanted_hop: None,
                 wanted_transition: None,
                 running_transition: None,
                 failed_transitions: Vec::new(),
@@ -404,7 +408,7 @@ impl Resolver {
                 return TransitionState::Failed(format!("no gait at V = {to}"));
             }
             if st.running.map(key) != Some(key(to)) {
-                st.wanted = Some(to);
+                st.wanted_hop = Some(to);
                 self.shared.wake.notify_one();
             }
             return TransitionState::Pending;
@@ -424,6 +428,7 @@ impl Resolver {
         let st = self.lock();
         st.wanted.is_some()
             || st.running.is_some()
+            || st.wanted_hop.is_some()
             || st.wanted_transition.is_some()
             || st.running_transition.is_some()
     }
@@ -463,8 +468,9 @@ enum Job {
     Transition(f64, f64),
 }
 
-/// The worker: wait for a wanted gait (first) or transition, solve it,
-/// cache the result.
+/// The worker: wait for a wanted transition's destination gait, the
+/// transition, or a commanded speed's gait (in that order), solve it, cache
+/// the result.
 fn work(shared: &Shared, library: &Library, problem: &ResolveSpec, options: &ResolveOptions) {
     loop {
         let job = {
@@ -473,13 +479,17 @@ fn work(shared: &Shared, library: &Library, problem: &ResolveSpec, options: &Res
                 if st.shutdown {
                     return;
                 }
-                if let Some(v) = st.wanted.take() {
+                if let Some(v) = st.wanted_hop.take() {
                     st.running = Some(v);
                     break Job::Gait(v);
                 }
                 if let Some((a, b)) = st.wanted_transition.take() {
                     st.running_transition = Some((key(a), key(b)));
                     break Job::Transition(a, b);
+                }
+                if let Some(v) = st.wanted.take() {
+                    st.running = Some(v);
+                    break Job::Gait(v);
                 }
                 st = shared.wake.wait(st).unwrap_or_else(|e| e.into_inner());
             }
@@ -557,6 +567,7 @@ fn transition_job(
             to: &b,
             strides: options.transition_strides,
             deadline: Some(options.deadline),
+            cancel: Some(shared.cancel.clone()),
         })
         .map(|t| strides_of(&t, knee_of(&problem.base)))
         .map_err(|source| ResolveError::Transition { from, to, source }),

@@ -494,7 +494,14 @@ impl Stream {
         // does not reach yet stays pending, and the running library carries
         // the speed towards it, stride by stride.
         let mut target = self.target_mps;
-        if let Some((lib, resolver)) = self.pending.take() {
+        // a transition under way plays to its end on the library it came
+        // from before a new library is considered
+        let switch = if self.queue.is_empty() {
+            self.pending.take()
+        } else {
+            None
+        };
+        if let Some((lib, resolver)) = switch {
             let wanted = clamp_to(&lib, &self.robot, target);
             let next = wanted.clamp(last - step, last + step);
             if in_range(&lib, &self.robot, next) {
@@ -581,9 +588,12 @@ impl Stream {
         let (a, b) = self.library.speed_range();
         // (a thousandth short: the solved strides meet their plan to the
         // solver's tolerance, not exactly)
-        let reach =
-            0.999 * (n + 1) as f64 * self.max_accel_mps2 * period_s.min(self.period_at(target_mps));
-        let hop_mps = target_mps.clamp(last - reach, last + reach);
+        let reach = |to_mps: f64| {
+            0.999 * (n + 1) as f64 * self.max_accel_mps2 * period_s.min(self.period_at(to_mps))
+        };
+        let mut hop_mps = target_mps.clamp(last - reach(target_mps), last + reach(target_mps));
+        // the arrival gait's own period bounds the steps too
+        hop_mps = hop_mps.clamp(last - reach(hop_mps), last + reach(hop_mps));
         let to = r.speed_to_nondim(hop_mps).clamp(a, b);
         let from = self.current.speed;
         let fallback = |s: &mut Stream, why: String| {
@@ -596,6 +606,9 @@ impl Stream {
             TransitionState::Off => false,
             TransitionState::Ready(strides) => match self.reference_at(to) {
                 Ok((dest, source)) if matches!(source, Source::Library | Source::Solved) => {
+                    if let Some(why) = self.beyond_rate_limit(&strides, &dest) {
+                        return fallback(self, why);
+                    }
                     self.held = 0;
                     self.transitions.played += 1;
                     self.queue = strides
@@ -623,6 +636,28 @@ impl Stream {
             ),
             TransitionState::Failed(why) => fallback(self, why),
         }
+    }
+
+    /// Why the speeds of the running stride, `strides` and `dest` step past
+    /// `max_accel_mps2` × T at some boundary (T the stride that ends
+    /// there), if they do: the plan's periods are the stride law's, the
+    /// solved ones their own.
+    fn beyond_rate_limit(&self, strides: &[Reference], dest: &Reference) -> Option<String> {
+        let (vs, ts) = (self.robot.velocity_mps(), self.robot.time_s());
+        let seq: Vec<&Reference> = std::iter::once(&self.current)
+            .chain(strides.iter())
+            .chain(std::iter::once(dest))
+            .collect();
+        seq.windows(2).find_map(|w| {
+            let step = (w[1].speed - w[0].speed).abs() * vs;
+            let limit = self.max_accel_mps2 * w[0].period * ts;
+            (step > limit + 1e-9).then(|| {
+                format!(
+                    "the transition steps the speed by {step:.4} m/s after a stride of {:.4} s, past max_accel_mps2",
+                    w[0].period * ts
+                )
+            })
+        })
     }
 
     /// The period, s, of the library's stride law at `speed_mps` (the

@@ -26,7 +26,9 @@ pub fn strides_of(t: &Transition, knee: Option<f64>) -> Vec<Reference> {
             let f: [Vec<f64>; 2] =
                 [0, 1].map(|leg| feet[leg][a..=b].iter().map(|v| v - x0).collect());
             let grid = PhaseGrid::from_stride(&s, [&f[0], &f[1]], period, end);
-            let phases: Vec<PhaseSpan> = t.phases[i * per..(i + 1) * per]
+            // (each stride has `per` phases, as the transition laid them out)
+            let own = t.phases.get(i * per..(i + 1) * per).unwrap_or(&[]);
+            let phases: Vec<PhaseSpan> = own
                 .iter()
                 .map(|p| PhaseSpan {
                     kind: p.kind,
@@ -34,7 +36,7 @@ pub fn strides_of(t: &Transition, knee: Option<f64>) -> Vec<Reference> {
                     duration: p.duration / period,
                 })
                 .collect();
-            let spans: Vec<_> = t.phases[i * per..(i + 1) * per]
+            let spans: Vec<_> = own
                 .iter()
                 .map(|p| (p.kind, p.start - t0, p.duration))
                 .collect();
