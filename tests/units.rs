@@ -25,6 +25,20 @@ fn walk_spec() -> ProblemSpec {
     s
 }
 
+/// The kneed biped under the robot cost ∫ M² dt (force-power, β = 2),
+/// walking, 50 intervals.
+fn kneed_m2_spec() -> ProblemSpec {
+    let mut base = walk_spec();
+    base.model = ModelSpec {
+        kind: ModelKind::Kneed,
+        ..ModelSpec::default()
+    };
+    base.cost.expr = "force-power".parse().unwrap();
+    base.cost.beta = 2.0;
+    base.solver.intervals = 50;
+    base
+}
+
 fn one_gait_library(base: &ProblemSpec, v: f64, d: f64) -> (Library, Solution) {
     let lib = Library::build(
         base,
@@ -130,14 +144,7 @@ fn stride_period_in_seconds_is_stride_length_over_speed() {
 #[test]
 fn knee_moment_in_newton_metres_is_the_models_moment_times_m_g_l() {
     // fig. 11: the kneed biped under the robot cost ∫ M² dt, walking
-    let mut base = walk_spec();
-    base.model = ModelSpec {
-        kind: ModelKind::Kneed,
-        ..ModelSpec::default()
-    };
-    base.cost.expr = "force-power".parse().unwrap();
-    base.cost.beta = 2.0;
-    base.solver.intervals = 50;
+    let base = kneed_m2_spec();
     let (v, d) = (0.39, 1.38);
     let (lib, sol) = one_gait_library(&base, v, d);
     assert!(lib.kneed());
@@ -202,14 +209,7 @@ fn knee_values_are_computed_from_each_samples_leg_in_a_gait_and_a_blend() {
     // stance sample α = 2 acos(l), M = −(F/2) sin(α/2) and M α̇ = F l̇ from
     // that sample's own force, length and rate (§8), never interpolated
     // knee arrays; in a library gait α̇ is also dα/dt along the stride
-    let mut base = walk_spec();
-    base.model = ModelSpec {
-        kind: ModelKind::Kneed,
-        ..ModelSpec::default()
-    };
-    base.cost.expr = "force-power".parse().unwrap();
-    base.cost.beta = 2.0;
-    base.solver.intervals = 50;
+    let base = kneed_m2_spec();
     let lib = Library::build(
         &base,
         &[0.36, 0.42],

@@ -85,9 +85,15 @@ def stamp_s(m):
 @pytest.fixture(scope="module")
 def library_cache(tmp_path_factory):
     """A library cache file built by a node from library_speeds."""
-    d = tmp_path_factory.mktemp("library")
-    cache = d / "walk-0.9m.json"
-    n = NodeProcess(next_domain(), ROBOT + FAST + [SPEEDS, f"library_cache:={cache}"],
+    return build_library(tmp_path_factory, "walk-0.9m", FAST + [SPEEDS])
+
+
+def build_library(tmp_path_factory, name, args):
+    """The cache file of the library a node builds with `args`, in a temp
+    dir of its own (on a domain of its own)."""
+    d = tmp_path_factory.mktemp(name)
+    cache = d / f"{name}.json"
+    n = NodeProcess(next_domain(), ROBOT + args + [f"library_cache:={cache}"],
                     log=d / "build.log")
     try:
         n.wait_log("setpoint stream started", timeout=600)
@@ -342,16 +348,7 @@ MAX_STEP_DA = 0.05  # g
 
 @pytest.fixture(scope="module")
 def class_library(tmp_path_factory):
-    d = tmp_path_factory.mktemp("classes")
-    cache = d / "walk-run-0.9m.json"
-    n = NodeProcess(next_domain(), ROBOT + CLASSES + [f"library_cache:={cache}"],
-                    log=d / "build.log")
-    try:
-        n.wait_log("setpoint stream started", timeout=600)
-        assert cache.is_file(), n.log_path.read_text()[-3000:]
-    finally:
-        n.stop()
-    return cache
+    return build_library(tmp_path_factory, "walk-run-0.9m", CLASSES)
 
 
 def test_walk_to_run_and_back_every_step_follows_from_its_forces(domain, start_node, ros_factory,

@@ -8,6 +8,7 @@
 //! on the core a solve runs on may wait out the scheduler's wakeup
 //! granularity (about 2 ms on the 2-core test machine).
 
+use super::bench_resolve::quantile;
 use clap::Args;
 use gaitopt::search::SearchOptions;
 use gaitopt::spec::ProblemSpec;
@@ -58,12 +59,6 @@ fn tick(stream: &mut Stream, rate_hz: f64, seconds: f64) -> (Vec<f64>, f64) {
     }
     late.sort_by(f64::total_cmp);
     (late, work)
-}
-
-/// The q-quantile (nearest rank) of sorted `v`.
-fn quantile(v: &[f64], q: f64) -> f64 {
-    let i = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
-    v[i]
 }
 
 /// Run the benchmark; returns the exit code.
@@ -177,16 +172,4 @@ pub fn run(args: BenchJitterArgs) -> i32 {
         solves.load(Ordering::Relaxed)
     );
     0
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn quantiles_are_nearest_rank() {
-        let v = [1.0, 2.0, 3.0, 4.0];
-        assert_eq!(quantile(&v, 0.5), 2.0);
-        assert_eq!(quantile(&v, 0.99), 4.0);
-    }
 }

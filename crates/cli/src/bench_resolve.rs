@@ -47,7 +47,7 @@ fn parse_speeds(s: &str) -> Result<Vec<f64>, String> {
 }
 
 /// The q-quantile (nearest rank) of sorted `v`.
-fn quantile(v: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile(v: &[f64], q: f64) -> f64 {
     let i = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
     v[i]
 }
