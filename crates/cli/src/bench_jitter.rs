@@ -8,11 +8,9 @@
 //! on the core a solve runs on may wait out the scheduler's wakeup
 //! granularity (about 2 ms on the 2-core test machine).
 
-use super::bench_resolve::quantile;
+use super::bench_resolve::{quantile, walking_library, STRIDE};
 use clap::Args;
-use gaitopt::search::SearchOptions;
-use gaitopt::spec::ProblemSpec;
-use gaitopt_sweep::reference::{solve_at, Library, ResolveSpec, Robot, Stream, StrideLaw};
+use gaitopt_sweep::reference::{solve_at, ResolveSpec, Robot, Stream};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -70,21 +68,8 @@ pub fn run(args: BenchJitterArgs) -> i32 {
         errln!("error: --rate-hz must be in [1, 1000], --seconds in [1/rate, 600] (a tick at least), --intervals in [4, 2000]");
         return super::EXIT_BAD_INPUT;
     }
-    let stride = StrideLaw::Power {
-        coefficient: 2.5,
-        exponent: 0.6,
-    };
-    let speeds = [0.2, 0.3, 0.4, 0.5];
-    let mut base = ProblemSpec::new(speeds[0], 1.0);
-    base.solver.intervals = args.intervals;
-    let lib = match Library::build(
-        &base,
-        &speeds,
-        stride,
-        &SearchOptions::default(),
-        &|_, _| {},
-    ) {
-        Ok(l) => Arc::new(l),
+    let (lib, base) = match walking_library(&[0.2, 0.3, 0.4, 0.5], args.intervals) {
+        Ok((l, b)) => (Arc::new(l), b),
         Err(e) => {
             errln!("error: building the library: {e}");
             return 1;
@@ -120,7 +105,10 @@ pub fn run(args: BenchJitterArgs) -> i32 {
             Arc::clone(&solves),
             Arc::clone(&lib),
         );
-        let problem = ResolveSpec { base, stride };
+        let problem = ResolveSpec {
+            base,
+            stride: STRIDE,
+        };
         std::thread::Builder::new()
             .name("bench-solve".into())
             .spawn(move || {

@@ -46,6 +46,25 @@ fn parse_speeds(s: &str) -> Result<Vec<f64>, String> {
         .collect())
 }
 
+/// The stride law of the benchmark libraries: D = 2.5 V^0.6.
+pub(crate) const STRIDE: StrideLaw = StrideLaw::Power {
+    coefficient: 2.5,
+    exponent: 0.6,
+};
+
+/// The benchmarks' walking library at `speeds`: springless telescoping,
+/// exact work cost, [`STRIDE`], `intervals` per single stance; with the
+/// base spec it was built from.
+pub(crate) fn walking_library(
+    speeds: &[f64],
+    intervals: usize,
+) -> Result<(Library, ProblemSpec), gaitopt_sweep::reference::LibraryError> {
+    let mut base = ProblemSpec::new(speeds[0], 1.0);
+    base.solver.intervals = intervals;
+    let lib = Library::build(&base, speeds, STRIDE, &SearchOptions::default(), &|_, _| {})?;
+    Ok((lib, base))
+}
+
 /// The q-quantile (nearest rank) of sorted `v`.
 pub(crate) fn quantile(v: &[f64], q: f64) -> f64 {
     let i = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
@@ -71,26 +90,14 @@ pub fn run(args: BenchResolveArgs) -> i32 {
         errln!("error: every --intervals must be in [4, 2000], --threads at least 1");
         return super::EXIT_BAD_INPUT;
     }
-    let stride = StrideLaw::Power {
-        coefficient: 2.5,
-        exponent: 0.6,
-    };
     println!(
         "warm re-solve latency (springless telescoping, exact work cost, D = 2.5 V^0.6; \
          library at V = {}; {} thread(s) per solve)",
         args.speeds, args.threads
     );
     for &n in &args.intervals {
-        let mut base = ProblemSpec::new(speeds[0], 1.0);
-        base.solver.intervals = n;
         let t0 = Instant::now();
-        let lib = match Library::build(
-            &base,
-            &speeds,
-            stride,
-            &SearchOptions::default(),
-            &|_, _| {},
-        ) {
+        let (lib, base) = match walking_library(&speeds, n) {
             Ok(l) => l,
             Err(e) => {
                 errln!("error: building the library at {n} intervals: {e}");
@@ -98,7 +105,10 @@ pub fn run(args: BenchResolveArgs) -> i32 {
             }
         };
         let build_s = t0.elapsed().as_secs_f64();
-        let problem = ResolveSpec { base, stride };
+        let problem = ResolveSpec {
+            base,
+            stride: STRIDE,
+        };
         let mut lat = Vec::new();
         let mut failed = 0;
         for w in speeds.windows(2) {

@@ -162,13 +162,7 @@ pub fn transcribe_open(
     x0.resize(layout.n, 0.0);
     let mut options = options_of(spec);
     options.symmetric = false;
-    GaitNlp::new(
-        layout,
-        spec.model.leg_model(),
-        spec.cost_model(),
-        options,
-        x0,
-    )
+    finish(spec, layout, options, x0)
 }
 
 /// The transcription options of `spec`: its bounds and switches.
