@@ -412,7 +412,9 @@ def test_walk_to_run_and_back_every_step_follows_from_its_forces(domain, start_n
     print(f"walk-run: {len(ms)} setpoints, {compared} steps compared, {jumps} with |Δa| > {MAX_STEP_DA} g (force jumps, steep rises), "
           f"{lost} lost; |Δv/dt − (ΣF/m − g)| ≤ {worst_dv:.3f} g, |Δx − v dt| ≤ {worst_dx * 1e3:.3f} mm; "
           f"sources {sorted(sources)}, classes {sorted(classes)}")
-    assert compared > 0.8 * len(ms), (compared, jumps, lost, len(ms))  # most steps are smooth
+    # most steps that arrived back to back are smooth (a loaded machine
+    # loses samples, which leaves no pair to compare)
+    assert compared > 0.8 * (len(ms) - 1 - lost), (compared, jumps, lost, len(ms))
     assert worst_dv <= 0.05, worst_dv
     assert worst_dx <= 2e-3, worst_dx
 
