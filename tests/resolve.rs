@@ -245,3 +245,31 @@ fn the_cache_keeps_what_was_asked_last_and_bad_settings_are_errors() {
         Err(ResolveError::Setting(_))
     ));
 }
+
+#[test]
+fn a_failed_speed_waits_out_its_back_off_then_is_tried_again() {
+    // −0.2 fails at once (the stride law takes no negative speed), so the
+    // back-off starts when the request is answered; it is the deadline.
+    let deadline = Duration::from_millis(1500);
+    let opts = ResolveOptions {
+        deadline,
+        ..ResolveOptions::default()
+    };
+    let r = Resolver::spawn(library(), problem(), opts).unwrap();
+    let limit = Duration::from_secs(60);
+    r.request(-0.2);
+    idle(&r, limit);
+    let failed_at = Instant::now();
+    assert_eq!(r.stats().failed, 1, "{:?}", r.stats());
+    r.request(-0.2);
+    assert!(!r.busy(), "asked again within its back-off");
+    std::thread::sleep(deadline.saturating_sub(failed_at.elapsed()) + Duration::from_millis(100));
+    r.request(-0.2);
+    idle(&r, limit);
+    let s = r.stats();
+    assert_eq!(s.failed, 2, "tried again after its back-off: {s:?}");
+    assert!(
+        s.last_error.as_ref().is_some_and(|e| e.contains("-0.2")),
+        "{s:?}"
+    );
+}

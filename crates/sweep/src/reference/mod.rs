@@ -7,6 +7,7 @@
 //! Rust; the ROS node and shared memory sit above this.
 
 pub mod cache;
+pub mod failures;
 pub mod grid;
 pub mod library;
 pub mod realtime;

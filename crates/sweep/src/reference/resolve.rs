@@ -10,6 +10,7 @@
 //! it for the target speed when one is commanded, looks the solved gait up
 //! at every stride boundary, and plays a blend only while the solve runs.
 
+use super::failures::Failures;
 use super::library::{knee_of, Library, LibraryError, Reference, StrideLaw};
 use super::transition::strides_of;
 use gaitopt::search::{Search, SearchError, SearchOptions};
@@ -193,9 +194,6 @@ fn key(speed: f64) -> i64 {
     (speed * 1e9).round() as i64
 }
 
-/// Failed speeds remembered (not asked again), oldest forgotten first.
-const MAX_FAILED: usize = 64;
-
 /// What the worker has done, for diagnostics.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ResolveStats {
@@ -231,15 +229,15 @@ struct State {
     wanted_hop: Option<f64>,
     wanted_transition: Option<(f64, f64)>,
     running_transition: Option<Pair>,
-    /// Transitions that failed, with why.
-    failed_transitions: Vec<(Pair, String)>,
+    /// Transitions that failed, in their back-off.
+    failed_transitions: Failures<Pair>,
     /// The next speed to solve (a newer request replaces an older one not
     /// yet started: only the latest command matters).
     wanted: Option<f64>,
     /// The speed being solved now.
     running: Option<f64>,
-    /// Speeds that failed, not asked again until the library changes.
-    failed: Vec<i64>,
+    /// Speeds that failed, not asked again until their back-off has passed.
+    failed: Failures<i64>,
     stats: ResolveStats,
     shutdown: bool,
 }
@@ -322,10 +320,10 @@ impl Resolver {
                 wanted_hop: None,
                 wanted_transition: None,
                 running_transition: None,
-                failed_transitions: Vec::new(),
+                failed_transitions: Failures::new(options.deadline),
                 wanted: None,
                 running: None,
-                failed: Vec::new(),
+                failed: Failures::new(options.deadline),
                 stats: ResolveStats::default(),
                 shutdown: false,
             }),
@@ -355,15 +353,16 @@ impl Resolver {
     }
 
     /// Ask for the gait at `speed` (non-dimensional). Returns at once; a
-    /// speed already cached, being solved, or failed before is not asked
-    /// again.
+    /// speed already cached, being solved, or failed within its back-off
+    /// ([`super::failures`]) is not asked again.
     pub fn request(&self, speed: f64) {
         if !speed.is_finite() {
             return;
         }
         let mut st = self.lock();
         let k = key(speed);
-        if st.cache.contains(&k) || st.failed.contains(&k) || st.running.map(key) == Some(k) {
+        let failed = st.failed.blocked(k, Instant::now()).is_some();
+        if st.cache.contains(&k) || failed || st.running.map(key) == Some(k) {
             return;
         }
         st.wanted = Some(speed);
@@ -391,8 +390,9 @@ impl Resolver {
         if let Some(t) = st.transitions.get(&pair) {
             return TransitionState::Ready(Arc::clone(t));
         }
-        if let Some((_, why)) = st.failed_transitions.iter().find(|(p, _)| *p == pair) {
-            return TransitionState::Failed(why.clone());
+        let now = Instant::now();
+        if let Some(why) = st.failed_transitions.blocked(pair, now) {
+            return TransitionState::Failed(why.to_string());
         }
         if st.running_transition == Some(pair) {
             return TransitionState::Pending;
@@ -404,8 +404,8 @@ impl Resolver {
             ));
         }
         if !has(&mut st, to) {
-            if st.failed.contains(&key(to)) {
-                return TransitionState::Failed(format!("no gait at V = {to}"));
+            if let Some(why) = st.failed.blocked(key(to), now) {
+                return TransitionState::Failed(format!("no gait at V = {to}: {why}"));
             }
             if st.running.map(key) != Some(key(to)) {
                 st.wanted_hop = Some(to);
@@ -521,15 +521,13 @@ fn gait_job(
     st.running = None;
     match got {
         Ok(r) => {
+            st.failed.forget(key(speed));
             st.cache.put(key(speed), r);
             st.stats.solved += 1;
             st.stats.last_solve_s = Some(t0.elapsed().as_secs_f64());
         }
         Err(e) => {
-            if st.failed.len() >= MAX_FAILED {
-                st.failed.remove(0);
-            }
-            st.failed.push(key(speed));
+            st.failed.record(key(speed), e.to_string(), Instant::now());
             st.stats.failed += 1;
             st.stats.last_error = Some(e.to_string());
         }
@@ -580,15 +578,14 @@ fn transition_job(
     st.running_transition = None;
     match got {
         Ok(strides) => {
+            st.failed_transitions.forget(pair);
             st.transitions.put(pair, Arc::new(strides));
             st.stats.transitions_solved += 1;
             st.stats.last_transition_s = Some(t0.elapsed().as_secs_f64());
         }
         Err(e) => {
-            if st.failed_transitions.len() >= MAX_FAILED {
-                st.failed_transitions.remove(0);
-            }
-            st.failed_transitions.push((pair, e.to_string()));
+            st.failed_transitions
+                .record(pair, e.to_string(), Instant::now());
             st.stats.transitions_failed += 1;
             st.stats.last_error = Some(e.to_string());
         }
