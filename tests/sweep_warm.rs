@@ -2,7 +2,8 @@
 //! reach the same winners and costs; a warm start that fails falls back to
 //! the structure's cold starts, and the row says so; the secant predictor
 //! reaches the plain warm start's optima; a structure far above the
-//! point's best skips a triggered net and keeps its warm row.
+//! point's best skips a triggered net and keeps its warm row; a branch the
+//! path left behind is reached again from across the serpentine.
 
 mod common;
 
@@ -13,7 +14,7 @@ use gaitopt_sweep::grid::{parse_flag, Grid};
 use gaitopt_sweep::journal::{self, Record};
 use gaitopt_sweep::order::Shard;
 use gaitopt_sweep::point::{
-    solve_point, solve_point_at, solve_point_warm, Continuation, Neighbour,
+    solve_point, solve_point_across, solve_point_at, solve_point_warm, Continuation, Neighbour,
 };
 use gaitopt_sweep::{self as sweep, Plan};
 
@@ -88,11 +89,13 @@ fn continuation_and_cold_agree_on_a_small_map() {
         let ((kw, cw, is_warm), (kc, cc, _)) = (winner(w), winner(c));
         warm_winners += is_warm as usize;
         assert_eq!(kw, kc, "{:?}: class", w.values);
-        // both runs solve the same NLPs to tol 1e-8; on this part of the
-        // map each class has one optimum, which both must reach: 0.1 % is
-        // the search's own same-optimum window (SAME_OPTIMUM_TOLERANCE)
-        // and the goal, far above solver round-off (~1e-6)
-        let rel = (cw - cc).abs() / cc;
+        // both runs solve the same NLPs to tol 1e-8, and continuation must
+        // reach at least the cold starts' optimum: 0.1 % is the search's
+        // own same-optimum window (SAME_OPTIMUM_TOLERANCE), far above
+        // solver round-off (~1e-6). It may find a lower one: at V = 0.5,
+        // D = 1.0 near-tied walks cross, and continuation reaches one
+        // 0.16 % below the cold starts' best.
+        let rel = (cw - cc) / cc;
         assert!(
             rel <= 1e-3,
             "{:?}: {cw} (continuation) vs {cc} (cold)",
@@ -277,4 +280,50 @@ fn triggered_nets_skip_structures_dominated_at_the_point() {
         }
     }
     assert!(skipped >= 1 && netted >= 1, "{:?}", r.rows);
+}
+
+#[test]
+fn a_branch_left_behind_across_the_serpentine_wins_again() {
+    // The exact bench-sweep map's V = 1.25, D = 0.3 (60 intervals): the
+    // path comes from D = 0.6, where `s1 d s2 d` is a grounded run; across,
+    // at V = 1.15, D = 0.3, the same structure wins with a walk of ~92 %
+    // double support, and that walk is the point's optimum (cold starts
+    // agree). In the bench sweep no net fired there and the run won,
+    // 4.5 % dearer; here the point must reach the walk, from a warm start.
+    let at = |v: f64, d: f64| {
+        let mut s = ProblemSpec::new(v, d);
+        s.solver.intervals = 60;
+        s
+    };
+    let spec = at(1.25, 0.3);
+    let structures = spec.structures();
+    let opts = SearchOptions::default();
+    let path = solve_point(&at(1.25, 0.6), &structures, &opts).neighbour;
+    let across = solve_point(&at(1.15, 0.3), &structures, &opts).neighbour;
+    assert_eq!(across.winner_class.as_deref(), Some("walk"));
+    let cont = Continuation::default();
+    let r = solve_point_across(
+        &spec,
+        &[1.25, 0.3],
+        &structures,
+        Some(&path),
+        &[&across],
+        1,
+        &cont,
+        &opts,
+    );
+    let cold = solve_point(&spec, &structures, &opts);
+    let (kw, cw, warm) = winner_row(&r.rows);
+    let (kc, cc, _) = winner_row(&cold.rows);
+    assert_eq!((kw.as_str(), kc.as_str()), ("walk", "walk"), "{:?}", r.rows);
+    assert!(cw <= cc * (1.0 + 1e-3), "continuation {cw} vs cold {cc}");
+    assert!(warm, "the walk came from a warm start: {:?}", r.rows);
+    // the structure that won across ran its across start here
+    let ran = r.rows.iter().filter(|w| w.structure == "s1 d s2 d");
+    assert!(ran.clone().all(|w| w.net.is_some()), "{:?}", r.rows);
+}
+
+fn winner_row(rows: &[gaitopt_sweep::point::Row]) -> (String, f64, bool) {
+    let w = rows.iter().find(|w| w.winner).expect("a winner");
+    (w.gait_class.clone().unwrap(), w.cost.unwrap(), w.warm)
 }

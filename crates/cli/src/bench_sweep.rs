@@ -4,9 +4,11 @@
 //! (warm starts plus cold safety nets), then cold starts only. Prints wall
 //! time and points/s of both, the speedup, the share of points whose
 //! winning gait class agrees, the largest relative cost difference of the
-//! points where it agrees, and, with its sign, every point where one run
-//! found an optimum more than 0.1 % cheaper than the other (both are local
-//! optima: the cheaper one is the better answer, whichever run found it).
+//! points where it agrees, and every point where one run's winner ranks
+//! above the other's as the search ranks optima: a resolved one above an
+//! unresolved one, else the one more than 0.1 % cheaper, whatever their
+//! classes (both are local optima: the better one is the better answer,
+//! whichever run found it).
 
 use clap::Args;
 use gaitopt::search::{SearchOptions, SAME_OPTIMUM_TOLERANCE};
@@ -87,12 +89,33 @@ fn run_once(plan: &Plan, dir: &std::path::Path) -> Result<RunResult, String> {
     })
 }
 
-/// The winning (class, cost) of a point.
-fn winner(r: &Record) -> Option<(&str, f64, bool)> {
-    r.rows
-        .iter()
-        .find(|w| w.winner)
-        .and_then(|w| Some((w.gait_class.as_deref()?, w.cost?, w.warm)))
+/// A point's winner, as the comparison needs it.
+struct Winner<'a> {
+    class: &'a str,
+    cost: f64,
+    warm: bool,
+    /// Whether its collocation resolves its work (a journal without the
+    /// field counts as resolved).
+    resolved: bool,
+}
+
+impl Winner<'_> {
+    /// `class cost`, with `(unresolved)` where it is.
+    fn describe(&self) -> String {
+        let note = if self.resolved { "" } else { " (unresolved)" };
+        format!("{} {:.6}{note}", self.class, self.cost)
+    }
+}
+
+/// The winner of a point.
+fn winner(r: &Record) -> Option<Winner<'_>> {
+    let w = r.rows.iter().find(|w| w.winner)?;
+    Some(Winner {
+        class: w.gait_class.as_deref()?,
+        cost: w.cost?,
+        warm: w.warm,
+        resolved: w.resolved.unwrap_or(true),
+    })
 }
 
 fn axis(field: &str, spec: &str) -> Result<Axis, String> {
@@ -213,8 +236,9 @@ struct Comparison {
     /// The largest relative cost difference where the classes agree, and where.
     max_rel: f64,
     worst: String,
-    /// Where the classes agree and continuation is cheaper (lower) or
-    /// dearer (higher) than cold by more than [`SAME_OPTIMUM_TOLERANCE`].
+    /// Where continuation's winner ranks above (`lower`) or below
+    /// (`higher`) cold's: resolved against unresolved, else cheaper or
+    /// dearer by more than [`SAME_OPTIMUM_TOLERANCE`], any class.
     lower: Vec<String>,
     higher: Vec<String>,
     /// Points whose classes differ, or where one run found no gait.
@@ -226,51 +250,65 @@ impl Comparison {
         let mut c = Comparison::default();
         for (w, k) in cont.iter().zip(cold) {
             match (winner(w), winner(k)) {
-                (Some((kw, cw, is_warm)), Some((kc, cc, _))) => {
+                (Some(a), Some(b)) => {
                     c.both += 1;
-                    c.warm_wins += is_warm as usize;
-                    if kw == kc {
+                    c.warm_wins += a.warm as usize;
+                    if a.class == b.class {
                         c.agree += 1;
-                        c.same_class(w, kw, cw, cc);
+                        c.same_class(w, a.cost, b.cost);
                     } else {
                         c.disagreements.push(format!(
-                            "{:?}: continuation {kw} {cw:.6}, cold {kc} {cc:.6}",
-                            w.values
+                            "{:?}: continuation {}, cold {}",
+                            w.values,
+                            a.describe(),
+                            b.describe()
                         ));
                     }
+                    c.rank(w, &a, &b);
                 }
                 (x, y) => c.disagreements.push(format!(
                     "{:?}: continuation {}, cold {}",
                     w.values,
-                    x.map_or("no gait", |x| x.0),
-                    y.map_or("no gait", |y| y.0)
+                    x.map_or("no gait", |x| x.class),
+                    y.map_or("no gait", |y| y.class)
                 )),
             }
         }
         c
     }
 
-    /// Where the classes agree, which run found the cheaper optimum: both
-    /// are local optima, so neither is the ground truth, and a difference
-    /// is reported with its sign (continuation − cold, relative to cold).
-    fn same_class(&mut self, w: &Record, class: &str, cw: f64, cc: f64) {
-        let signed = (cw - cc) / cc.abs().max(1e-12);
-        let rel = signed.abs();
+    /// Where the classes agree, the largest relative cost difference.
+    fn same_class(&mut self, w: &Record, cw: f64, cc: f64) {
+        let rel = ((cw - cc) / cc.abs().max(1e-12)).abs();
         if rel > self.max_rel {
             self.max_rel = rel;
             self.worst = format!("{:?}: {cw:.6} vs {cc:.6}", w.values);
         }
-        if rel > SAME_OPTIMUM_TOLERANCE {
-            let at = format!(
-                "{:?} {class}: continuation {cw:.6}, cold {cc:.6} ({:+.2} %)",
-                w.values,
-                100.0 * signed
-            );
-            if signed < 0.0 {
-                self.lower.push(at);
-            } else {
-                self.higher.push(at);
-            }
+    }
+
+    /// Which run's winner is the better answer, as the search ranks optima
+    /// (a resolved one first, then the cheaper): both are local optima, so
+    /// neither is the ground truth, and a cost difference is reported with
+    /// its sign (continuation − cold, relative to cold).
+    fn rank(&mut self, w: &Record, a: &Winner, b: &Winner) {
+        let signed = (a.cost - b.cost) / b.cost.abs().max(1e-12);
+        let worse = match (a.resolved, b.resolved) {
+            (false, true) => true,
+            (true, false) => false,
+            _ if signed.abs() > SAME_OPTIMUM_TOLERANCE => signed > 0.0,
+            _ => return,
+        };
+        let at = format!(
+            "{:?}: continuation {}, cold {} ({:+.2} %)",
+            w.values,
+            a.describe(),
+            b.describe(),
+            100.0 * signed
+        );
+        if worse {
+            self.higher.push(at);
+        } else {
+            self.lower.push(at);
         }
     }
 }
@@ -323,7 +361,7 @@ fn print_comparison(c: &Comparison, cont: &RunResult, cold: &RunResult, n: usize
         }
     );
     outln!(
-        "where classes agree, continuation higher (worse) than cold by more than {:.1} % at {} points, lower (better) at {}",
+        "continuation ranks below cold (unresolved against resolved, or dearer by more than {:.1} %) at {} points (goal 0), above at {}",
         100.0 * SAME_OPTIMUM_TOLERANCE,
         c.higher.len(),
         c.lower.len()

@@ -374,6 +374,9 @@ pub fn run(
         .into_par_iter()
         .try_for_each(|range| -> Result<(), SweepError> {
             let mut prev: Option<(String, Neighbour)> = None;
+            // the block's points so far (grid index, id, what each left):
+            // a point's grid neighbours among them seed it across
+            let mut solved: Vec<(Vec<usize>, String, Neighbour)> = Vec::new();
             let mut interrupted = false;
             for item in &points[range.start - first..range.end - first] {
                 // an interrupt: launch no further point
@@ -386,14 +389,26 @@ pub fn run(
                 let id = point_id(linear);
                 if is_done(idx) {
                     // resume: the neighbour a journaled point left, if kept
-                    prev = read_seed(out, &id).map(|n| (id, n));
+                    prev = read_seed(out, &id).map(|n| (id.clone(), n));
+                    if let Some((_, n)) = &prev {
+                        solved.push((idx.clone(), id, n.clone()));
+                    }
                     continue;
                 }
                 let step = pos % block;
                 let nb = prev.as_ref().map(|p| &p.1);
+                let across = across_of(&solved, idx, prev.as_ref().map(|p| p.0.as_str()));
                 let values = plan.grid.values(idx);
-                let res =
-                    point::solve_point_at(spec, &values, &plan.structures, nb, step, &cont, opts);
+                let res = point::solve_point_across(
+                    spec,
+                    &values,
+                    &plan.structures,
+                    nb,
+                    &across,
+                    step,
+                    &cont,
+                    opts,
+                );
                 // a point the interrupt reached is not journaled: --resume
                 // redoes it. Not only a cancelled row marks one: a cold net
                 // cut short leaves its structure's warm row converged but
@@ -424,17 +439,17 @@ pub fn run(
                 };
                 j.append(&rec)?;
                 on_point(&rec);
-                // the previous point's seed is no longer needed once this
-                // point is journaled
-                if let Some((pid, _)) = &prev {
-                    let _ = std::fs::remove_file(seed_path(out, pid));
+                if cont.enabled {
+                    solved.push((idx.clone(), id.clone(), res.neighbour.clone()));
                 }
                 prev = Some((id, res.neighbour));
             }
-            // an interrupted block keeps its last seed, so --resume warms the
+            // an interrupted block keeps its seeds, so --resume warms the
             // next point exactly as an uninterrupted run would
-            if let Some((pid, _)) = prev.as_ref().filter(|_| !interrupted) {
-                let _ = std::fs::remove_file(seed_path(out, pid));
+            if !interrupted {
+                for (_, pid, _) in &solved {
+                    let _ = std::fs::remove_file(seed_path(out, pid));
+                }
             }
             Ok(())
         })?;
@@ -455,6 +470,25 @@ pub fn run(
         wall_time_s: wall,
         warnings,
     })
+}
+
+/// The points of `solved` next to grid point `idx` (one step along one
+/// axis), but for the one before it on the path (`prev`, its neighbour).
+fn across_of<'s>(
+    solved: &'s [(Vec<usize>, String, Neighbour)],
+    idx: &[usize],
+    prev: Option<&str>,
+) -> Vec<&'s Neighbour> {
+    solved
+        .iter()
+        .filter(|(i, id, _)| Some(id.as_str()) != prev && grid_step(i, idx))
+        .map(|(_, _, n)| n)
+        .collect()
+}
+
+/// Whether two grid indices are one step apart along one axis.
+fn grid_step(a: &[usize], b: &[usize]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).sum::<usize>() == 1
 }
 
 fn seed_path(dir: &Path, id: &str) -> PathBuf {

@@ -129,6 +129,10 @@ pub struct Neighbour {
     pub structures: Vec<Option<StructureSeed>>,
     /// The point's winning gait class, if any structure succeeded.
     pub winner_class: Option<String>,
+    /// The winning structure's index in the sweep's order (`None` in a
+    /// seed written before the field).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub winner: Option<usize>,
     /// The point's grid values (empty when the caller gave none: then no
     /// secant predictor starts from it).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -305,6 +309,29 @@ pub enum Net {
     /// at 0.716) while every cold start reaches its run at 0.702, the
     /// point's optimum.
     Probe,
+    /// The point's cheapest optimum is unresolved
+    /// ([`gaitopt::resimulate::Resimulation::resolved`]), whether it won
+    /// (no optimum there is resolved) or a dearer resolved one did: its
+    /// cost was found between the quadrature points, and says nothing of
+    /// where a resolved optimum lies, so no structure is skipped as
+    /// dominated. Warm starts follow their neighbour's branch: on the exact
+    /// bench-sweep map at V = 0.25, D = 0.6 every warm walk kept a double
+    /// support of 0.07–0.14 % of T (unresolved, 0.005491 m g l), while a
+    /// cold `f s1 d s2` start finds a resolved walk with 2.3 % double
+    /// support at 0.005352; smoothed, at V = 0.15, D = 2.4, the warm
+    /// starts reach unresolved walks at 0.644 and a resolved one at 0.941,
+    /// and cold starts a resolved gallop at 0.755.
+    Unresolved,
+    /// Not cold starts: a warm start of the winning structure of the
+    /// point's other solved grid neighbour in its block (the one across the
+    /// serpentine, not the one before it), from its optimum there. A branch
+    /// the path left behind may win again here: on the exact bench-sweep
+    /// map the path reaches V = 1.25, D = 0.3 from D = 0.6 along a grounded
+    /// run, while the walk with 92 % double support that wins at V = 1.15,
+    /// D = 0.3, across, is 4.5 % cheaper than the run that won; and at
+    /// V = 0.25, D = 0.6–1.2 walks from across are 2.7–4.3 % cheaper than
+    /// the cold starts' optima.
+    Across,
 }
 
 impl Net {
@@ -319,6 +346,8 @@ impl Net {
             Net::Boundary => "boundary",
             Net::Asymmetric => "asymmetric",
             Net::Probe => "probe",
+            Net::Unresolved => "unresolved",
+            Net::Across => "across",
         }
     }
 }
@@ -357,5 +386,25 @@ pub fn solve_point_at(
     cont: &Continuation,
     opts: &SearchOptions,
 ) -> PointResult {
-    solve::PointSolver::new(spec, values, structures, neighbour, step, cont, opts).solve()
+    solve_point_across(spec, values, structures, neighbour, &[], step, cont, opts)
+}
+
+/// [`solve_point_at`], with the point's other solved grid neighbours of
+/// its block (`across`): each one's winning structure also starts warm
+/// from its optimum there ([`Net::Across`]), and the better optimum is
+/// kept.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_point_across(
+    spec: &ProblemSpec,
+    values: &[f64],
+    structures: &[Structure],
+    neighbour: Option<&Neighbour>,
+    across: &[&Neighbour],
+    step: usize,
+    cont: &Continuation,
+    opts: &SearchOptions,
+) -> PointResult {
+    solve::PointSolver::new(spec, values, structures, neighbour, step, cont, opts)
+        .across(across)
+        .solve()
 }

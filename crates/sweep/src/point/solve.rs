@@ -162,6 +162,13 @@ fn ties(rows: &[Row], w: usize) -> Option<String> {
     (!tied.is_empty()).then(|| tied.join("; "))
 }
 
+/// The point's cheapest success, resolved or not.
+fn cheapest(res: &[Solved]) -> Option<&Solution> {
+    res.iter()
+        .filter_map(|r| r.result.as_ref().ok())
+        .min_by(|a, b| a.gait.cost.total_cmp(&b.gait.cost))
+}
+
 /// The gait class of the point's winner.
 fn winner_class(res: &[Solved]) -> Option<String> {
     winner_of(res).map(|s| s.gait.gait_class.name().to_string())
@@ -191,6 +198,8 @@ pub(super) struct PointSolver<'a> {
     /// Whether the periodic net is due here: every structure's cold starts
     /// run beside its warm start.
     net_due: bool,
+    /// The point's other solved grid neighbours in its block.
+    across: &'a [&'a Neighbour],
     opts: &'a SearchOptions,
 }
 
@@ -218,8 +227,17 @@ impl<'a> PointSolver<'a> {
             neighbour,
             ratio,
             net_due: step.is_multiple_of(cont.net_every.max(1)),
+            across: &[],
             opts,
         }
+    }
+
+    /// The point's other solved grid neighbours (continuation only).
+    pub(super) fn across(mut self, across: &'a [&'a Neighbour]) -> Self {
+        if self.neighbour.is_some() {
+            self.across = across;
+        }
+        self
     }
 
     /// Solve every structure, run the nets, and pick the winner.
@@ -229,6 +247,7 @@ impl<'a> PointSolver<'a> {
             .collect();
         self.run_pending(&mut results);
         self.point_nets(&mut results);
+        self.across_starts(&mut results);
         self.pick_winner(results)
     }
 
@@ -257,22 +276,21 @@ impl<'a> PointSolver<'a> {
         s
     }
 
-    /// Structure `i`'s cold starts, pruned against what it already reached.
-    fn cold(&self, i: usize, incumbent: Option<&Solution>) -> Timed {
-        self.cold_of(self.spec_of(i), incumbent)
+    /// Structure `i`'s cold starts, pruned against the objective `bound`.
+    fn cold(&self, i: usize, bound: Option<f64>) -> Timed {
+        self.cold_of(self.spec_of(i), bound)
     }
 
     /// Structure `i`'s first cold start alone ([`Net::Probe`]).
-    fn cold_probe(&self, i: usize, incumbent: Option<&Solution>) -> Timed {
+    fn cold_probe(&self, i: usize, bound: Option<f64>) -> Timed {
         let mut s = self.spec_of(i);
         s.solver.starts = 1;
-        self.cold_of(s, incumbent)
+        self.cold_of(s, bound)
     }
 
-    /// The cold starts of spec `s`, pruned against `incumbent`.
-    fn cold_of(&self, s: ProblemSpec, incumbent: Option<&Solution>) -> Timed {
-        let inc = incumbent.map(|b| b.gait.objective);
-        timed(|| Search::new(&s).options(self.opts).incumbent(inc).run())
+    /// The cold starts of spec `s`, pruned against the objective `bound`.
+    fn cold_of(&self, s: ProblemSpec, bound: Option<f64>) -> Timed {
+        timed(|| Search::new(&s).options(self.opts).incumbent(bound).run())
     }
 
     /// Structure `i`'s warm start from `seed`, with its cold starts beside
@@ -403,19 +421,26 @@ impl<'a> PointSolver<'a> {
     }
 
     /// The pending nets, except for structures clearly above the point's
-    /// best: their cold starts could only change the winner by finding an
-    /// optimum more than the margin below their own warm one. A skipped
-    /// net stays pending (the row's `skipped_net`).
+    /// best (its winner so far, [`beats`]): their cold starts could only
+    /// change the winner by finding an optimum more than the margin below
+    /// their own warm one. A skipped net stays pending (the row's
+    /// `skipped_net`). The cold starts are pruned against a resolved
+    /// winner's objective, where they could no longer win; an unresolved
+    /// one prunes nothing, as within a search (a resolved optimum above it
+    /// may be the answer: 40 % above it at V = 0.15, D = 2.1 of the exact
+    /// bench-sweep map).
     fn run_pending(&self, results: &mut [Solved]) {
-        let best_cost = results
-            .iter()
-            .filter_map(|r| r.result.as_ref().ok())
-            .map(|s| s.gait.cost)
-            .fold(f64::INFINITY, f64::min);
+        let winner = winner_of(results);
+        let best_cost = winner.map_or(f64::INFINITY, |s| s.gait.cost);
+        let bound = winner
+            .filter(|s| s.resimulation.resolved)
+            .map(|s| s.gait.objective);
         for (i, res) in results.iter_mut().enumerate() {
             let Some(why) = res.pending else { continue };
             let margin = match why {
                 Net::Asymmetric => ASYMMETRIC_NET_MARGIN,
+                // an unresolved best bounds nothing
+                Net::Unresolved => f64::INFINITY,
                 _ => DOMINATED_NET_MARGIN,
             };
             let dominated = res.result.as_ref().is_ok_and(|s| {
@@ -426,7 +451,7 @@ impl<'a> PointSolver<'a> {
                 // nothing of how far its branch lies above the structure's
                 // best: one cold start checks it (the full net stays skipped)
                 if matches!(why, Net::ClassJump | Net::LongWarm) {
-                    let (r2, t2) = self.cold_probe(i, res.result.as_ref().ok());
+                    let (r2, t2) = self.cold_probe(i, bound);
                     let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
                     res.result = better(r1, r2);
                     res.time_s += t2;
@@ -434,7 +459,7 @@ impl<'a> PointSolver<'a> {
                 }
                 continue;
             }
-            let (r2, t2) = self.cold(i, res.result.as_ref().ok());
+            let (r2, t2) = self.cold(i, bound);
             let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
             res.result = better(r1, r2);
             res.time_s += t2;
@@ -447,7 +472,9 @@ impl<'a> PointSolver<'a> {
     /// class boundary (the winner's class differs from the neighbour's),
     /// then for an asymmetric winner, whose near-tied rival branch
     /// (symmetric, mirrored or another asymmetric walk) may be cheaper,
-    /// which only cold starts can tell.
+    /// which only cold starts can tell; last where the point's cheapest
+    /// optimum is unresolved (whether it won or a dearer resolved one did),
+    /// which only cold starts can check.
     fn point_nets(&self, results: &mut [Solved]) {
         if let Some(nb) = self.neighbour {
             if winner_class(results) != nb.winner_class {
@@ -459,6 +486,35 @@ impl<'a> PointSolver<'a> {
             mark_pending(results, Net::Asymmetric);
             self.run_pending(results);
         }
+        if cheapest(results).is_some_and(|s| !s.resimulation.resolved) {
+            // over any net skipped as dominated by that winner
+            for res in results.iter_mut().filter(|r| r.net.is_none()) {
+                res.pending = Some(Net::Unresolved);
+            }
+            self.run_pending(results);
+        }
+    }
+
+    /// A warm start of each across neighbour's winning structure from its
+    /// seed there ([`Net::Across`]).
+    fn across_starts(&self, results: &mut [Solved]) {
+        for nb in self.across {
+            let Some(w) = nb.winner else {
+                continue;
+            };
+            let Some(st) = self.structures.get(w) else {
+                continue;
+            };
+            let Some(seed) = seed_of(nb, st, w) else {
+                continue;
+            };
+            let (r2, t2) = self.warm(w, &seed.seed, false);
+            let res = &mut results[w];
+            let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
+            res.result = better(r1, r2);
+            res.time_s += t2;
+            res.net.get_or_insert(Net::Across);
+        }
     }
 
     /// What this point leaves for the next one, whose point before it in
@@ -467,6 +523,7 @@ impl<'a> PointSolver<'a> {
         Neighbour {
             structures: Vec::with_capacity(self.structures.len()),
             winner_class,
+            winner: None,
             values: self.values.to_vec(),
             // the predictor needs only its primal points (extrapolating the
             // multipliers too took more iterations, not fewer: 76 against 72
@@ -530,6 +587,7 @@ impl<'a> PointSolver<'a> {
             row.predicted = solved.predicted;
             rows.push(row);
         }
+        next.winner = best_row;
         if let Some(i) = best_row {
             rows[i].winner = true;
             rows[i].tied_with = ties(&rows, i);
