@@ -248,22 +248,29 @@ fn the_cache_keeps_what_was_asked_last_and_bad_settings_are_errors() {
 
 #[test]
 fn a_failed_speed_waits_out_its_back_off_then_is_tried_again() {
-    // −0.2 fails at once (the stride law takes no negative speed), so the
-    // back-off starts when the request is answered; it is the deadline.
-    let deadline = Duration::from_millis(1500);
+    // −0.2 fails at once (the stride law takes no negative speed), so its
+    // back-off (the deadline) starts after `t0` and ends after t0 + deadline.
+    let deadline = Duration::from_secs(2);
     let opts = ResolveOptions {
         deadline,
         ..ResolveOptions::default()
     };
     let r = Resolver::spawn(library(), problem(), opts).unwrap();
     let limit = Duration::from_secs(60);
+    let t0 = Instant::now();
     r.request(-0.2);
     idle(&r, limit);
-    let failed_at = Instant::now();
+    let failed_by = Instant::now();
     assert_eq!(r.stats().failed, 1, "{:?}", r.stats());
     r.request(-0.2);
-    assert!(!r.busy(), "asked again within its back-off");
-    std::thread::sleep(deadline.saturating_sub(failed_at.elapsed()) + Duration::from_millis(100));
+    idle(&r, limit);
+    // asked within the back-off for sure only if this much is known
+    if t0.elapsed() >= deadline {
+        eprintln!("the machine stalled past the back-off: its check is skipped");
+        return;
+    }
+    assert_eq!(r.stats().failed, 1, "asked again within its back-off");
+    std::thread::sleep((failed_by + deadline + Duration::from_millis(100)) - Instant::now());
     r.request(-0.2);
     idle(&r, limit);
     let s = r.stats();

@@ -318,9 +318,10 @@ fn a_branch_left_behind_across_the_serpentine_wins_again() {
     assert_eq!((kw.as_str(), kc.as_str()), ("walk", "walk"), "{:?}", r.rows);
     assert!(cw <= cc * (1.0 + 1e-3), "continuation {cw} vs cold {cc}");
     assert!(warm, "the walk came from a warm start: {:?}", r.rows);
-    // the structure that won across ran its across start here
-    let ran = r.rows.iter().filter(|w| w.structure == "s1 d s2 d");
-    assert!(ran.clone().all(|w| w.net.is_some()), "{:?}", r.rows);
+    // the structure that won across ran its across start here, and only it
+    for w in &r.rows {
+        assert_eq!(w.across, w.structure == "s1 d s2 d", "{w:?}");
+    }
 }
 
 fn winner_row(rows: &[gaitopt_sweep::point::Row]) -> (String, f64, bool) {

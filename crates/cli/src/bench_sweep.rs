@@ -377,6 +377,12 @@ fn print_breakdown(records: &[Record]) {
     let mut kinds: std::collections::BTreeMap<&str, (usize, f64)> = Default::default();
     let (mut pred, mut plain) = ((0usize, 0u64), (0usize, 0u64));
     let mut skipped: std::collections::BTreeMap<&str, usize> = Default::default();
+    let (mut across, mut across_won) = (0usize, 0usize);
+    for rec in records {
+        let best = rec.rows.iter().find(|w| w.winner);
+        across += rec.rows.iter().filter(|w| w.across).count();
+        across_won += best.is_some_and(|w| w.across) as usize;
+    }
     for r in records.iter().flat_map(|r| &r.rows) {
         if let Some(k) = r.skipped_net.as_deref() {
             *skipped.entry(k).or_default() += 1;
@@ -409,6 +415,9 @@ fn print_breakdown(records: &[Record]) {
                 .join(", ")
         );
     }
+    outln!(
+        "  across starts (from the other solved neighbour; in the rows' times): {across} rows ran one, {across_won} of them the point's winning row"
+    );
     let mean = |(n, it): (usize, u64)| it as f64 / n.max(1) as f64;
     outln!(
         "warm starts: {} from the predictor ({:.1} iterations on average), {} from the neighbour ({:.1})",

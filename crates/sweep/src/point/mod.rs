@@ -106,6 +106,18 @@ pub struct Row {
     /// Journal only, like `net`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub predicted: bool,
+    /// Whether this structure also started warm from its optimum at the
+    /// point's other solved grid neighbour in the block, the one across
+    /// the serpentine (not the one before it), where it won
+    /// ([`solve_point_across`]). A branch the path left behind may win
+    /// again here: on the exact bench-sweep map the path reaches V = 1.25,
+    /// D = 0.3 from D = 0.6 along a grounded run, while the walk with 92 %
+    /// double support that wins at V = 1.15, D = 0.3, across, is 4.5 %
+    /// cheaper than the run that won; and at V = 0.25, D = 0.6–1.2 walks
+    /// from across are 2.7–4.3 % cheaper than the cold starts' optima.
+    /// Journal only, like `net`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub across: bool,
 }
 
 /// A solved point: its rows, the winning solution and the neighbour it
@@ -322,16 +334,6 @@ pub enum Net {
     /// starts reach unresolved walks at 0.644 and a resolved one at 0.941,
     /// and cold starts a resolved gallop at 0.755.
     Unresolved,
-    /// Not cold starts: a warm start of the winning structure of the
-    /// point's other solved grid neighbour in its block (the one across the
-    /// serpentine, not the one before it), from its optimum there. A branch
-    /// the path left behind may win again here: on the exact bench-sweep
-    /// map the path reaches V = 1.25, D = 0.3 from D = 0.6 along a grounded
-    /// run, while the walk with 92 % double support that wins at V = 1.15,
-    /// D = 0.3, across, is 4.5 % cheaper than the run that won; and at
-    /// V = 0.25, D = 0.6–1.2 walks from across are 2.7–4.3 % cheaper than
-    /// the cold starts' optima.
-    Across,
 }
 
 impl Net {
@@ -347,7 +349,6 @@ impl Net {
             Net::Asymmetric => "asymmetric",
             Net::Probe => "probe",
             Net::Unresolved => "unresolved",
-            Net::Across => "across",
         }
     }
 }
@@ -391,8 +392,8 @@ pub fn solve_point_at(
 
 /// [`solve_point_at`], with the point's other solved grid neighbours of
 /// its block (`across`): each one's winning structure also starts warm
-/// from its optimum there ([`Net::Across`]), and the better optimum is
-/// kept.
+/// from its optimum there ([`Row::across`]), before the nets, and the
+/// better optimum is kept.
 #[allow(clippy::too_many_arguments)]
 pub fn solve_point_across(
     spec: &ProblemSpec,

@@ -46,6 +46,7 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
         warm_iterations: None,
         warm_cost: None,
         predicted: false,
+        across: false,
     }
 }
 
@@ -73,6 +74,10 @@ struct Solved {
     pending: Option<Net>,
     /// The warm start's failure, if cold starts replaced it.
     fallback: Option<String>,
+    /// Whether an across start ran ([`PointSolver::across_starts`]), and
+    /// whether its optimum is the one kept.
+    across: bool,
+    across_won: bool,
     /// Iterations of the warm start that counted (the predictor's, or the
     /// plain one's when the predictor failed).
     warm_iterations: Option<u64>,
@@ -245,9 +250,11 @@ impl<'a> PointSolver<'a> {
         let mut results: Vec<Solved> = (0..self.structures.len())
             .map(|i| self.solve_structure(i))
             .collect();
+        // the across starts first: what they find feeds the nets' triggers,
+        // their dominance test and their pruning bound
+        self.across_starts(&mut results);
         self.run_pending(&mut results);
         self.point_nets(&mut results);
-        self.across_starts(&mut results);
         self.pick_winner(results)
     }
 
@@ -319,6 +326,8 @@ impl<'a> PointSolver<'a> {
                 net: Some(Net::First),
                 pending: None,
                 fallback: None,
+                across: false,
+                across_won: false,
                 warm_iterations: None,
                 warm_cost: None,
                 predicted: false,
@@ -377,6 +386,8 @@ impl<'a> PointSolver<'a> {
                     net: Some(Net::WarmFailed),
                     pending: None,
                     fallback: Some(format!("warm start failed ({}: {e})", e.status())),
+                    across: false,
+                    across_won: false,
                     warm_iterations,
                     warm_cost,
                     predicted,
@@ -402,6 +413,8 @@ impl<'a> PointSolver<'a> {
                     net: None,
                     pending: Some(why),
                     fallback: None,
+                    across: false,
+                    across_won: false,
                     warm_iterations,
                     warm_cost,
                     predicted,
@@ -413,6 +426,8 @@ impl<'a> PointSolver<'a> {
                 net: net_due.then_some(Net::Periodic),
                 pending: None,
                 fallback: None,
+                across: false,
+                across_won: false,
                 warm_iterations,
                 warm_cost,
                 predicted,
@@ -496,7 +511,7 @@ impl<'a> PointSolver<'a> {
     }
 
     /// A warm start of each across neighbour's winning structure from its
-    /// seed there ([`Net::Across`]).
+    /// seed there (the row's `across`).
     fn across_starts(&self, results: &mut [Solved]) {
         for nb in self.across {
             let Some(w) = nb.winner else {
@@ -511,9 +526,14 @@ impl<'a> PointSolver<'a> {
             let (r2, t2) = self.warm(w, &seed.seed, false);
             let res = &mut results[w];
             let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
+            res.across_won = match (&r1, &r2) {
+                (Ok(a), Ok(b)) => beats(b, a),
+                (Err(_), Ok(_)) => true,
+                _ => false,
+            } || res.across_won;
             res.result = better(r1, r2);
             res.time_s += t2;
-            res.net.get_or_insert(Net::Across);
+            res.across = true;
         }
     }
 
@@ -556,9 +576,12 @@ impl<'a> PointSolver<'a> {
                 Ok(sol) => {
                     let mut row = row_of(&sol, dt);
                     row.warm = sol.warm;
-                    row.message = solved
-                        .fallback
-                        .map(|f| format!("{f}; solved from cold starts"));
+                    let by = if solved.across_won {
+                        "the across start"
+                    } else {
+                        "cold starts"
+                    };
+                    row.message = solved.fallback.map(|f| format!("{f}; solved from {by}"));
                     next.structures.push(Some(StructureSeed {
                         seed: sol.seed.clone(),
                         gait_class: sol.gait.gait_class.name().to_string(),
@@ -585,6 +608,7 @@ impl<'a> PointSolver<'a> {
             row.warm_iterations = solved.warm_iterations;
             row.warm_cost = solved.warm_cost;
             row.predicted = solved.predicted;
+            row.across = solved.across;
             rows.push(row);
         }
         next.winner = best_row;

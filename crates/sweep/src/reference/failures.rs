@@ -5,7 +5,9 @@
 //! failure is not asked again until its back-off has passed: the deadline
 //! first, doubled at every further failure of the same key, up to
 //! [`MAX_BACKOFF`]. A speed that cannot be solved thus costs one solve per
-//! back-off, not one per stride; one that failed under load is tried again.
+//! back-off, not one per stride; one that failed under load is tried again
+//! when it is next asked for after its back-off (a command, or a stride
+//! boundary's transition to it), not by itself.
 
 use std::time::{Duration, Instant};
 

@@ -242,6 +242,14 @@ struct State {
     shutdown: bool,
 }
 
+impl State {
+    /// Whether the gait at `speed` is cached, or failed within its back-off.
+    fn settled(&self, speed: f64) -> bool {
+        let k = key(speed);
+        self.cache.contains(&k) || self.failed.blocked(k, Instant::now()).is_some()
+    }
+}
+
 struct Shared {
     state: Mutex<State>,
     wake: Condvar,
@@ -479,7 +487,9 @@ fn work(shared: &Shared, library: &Library, problem: &ResolveSpec, options: &Res
                 if st.shutdown {
                     return;
                 }
-                if let Some(v) = st.wanted_hop.take() {
+                // a speed may be asked twice (a command, then a transition's
+                // hop to it): once solved or failed, it is not solved again
+                if let Some(v) = st.wanted_hop.take().filter(|&v| !st.settled(v)) {
                     st.running = Some(v);
                     break Job::Gait(v);
                 }
@@ -487,7 +497,7 @@ fn work(shared: &Shared, library: &Library, problem: &ResolveSpec, options: &Res
                     st.running_transition = Some((key(a), key(b)));
                     break Job::Transition(a, b);
                 }
-                if let Some(v) = st.wanted.take() {
+                if let Some(v) = st.wanted.take().filter(|&v| !st.settled(v)) {
                     st.running = Some(v);
                     break Job::Gait(v);
                 }
