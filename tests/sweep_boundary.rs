@@ -219,6 +219,14 @@ fn continuation_and_cold_sweeps_agree_on_class_and_cost() {
         assert!(!was_warm, "a cold sweep has no warm rows");
         warm_winners += is_warm as usize;
         assert_eq!(kw, kc, "{:?}: class {kw} vs {kc}", w.values);
+        // an unresolved winner (V = 0.3, D = 1.2 at 30 intervals: every
+        // structure's work hides between quadrature points) is ranked by
+        // its cost plus its resimulation error, no one NLP's optimum: there
+        // the class is what both runs must agree on
+        let resolved = |r: &Record| r.rows.iter().any(|x| x.winner && x.resolved != Some(false));
+        if !(resolved(w) && resolved(c)) {
+            continue;
+        }
         // the tolerance: same optimum reached from another start
         assert!(
             (cw - cc).abs() <= 1e-3 * cc.abs(),

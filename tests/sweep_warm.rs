@@ -45,9 +45,18 @@ fn run(plan: &Plan, dir: &std::path::Path) -> Vec<Record> {
     r
 }
 
+/// A point's winner: its class, the cost it won by (its ranked cost: the
+/// cost, plus the work's resimulation error where it is unresolved, as at
+/// V = 0.3 here) and whether it came from a warm start.
+fn resolved(r: &Record) -> bool {
+    let w = r.rows.iter().find(|w| w.winner).expect("a winner");
+    w.resolved.unwrap_or(true)
+}
+
 fn winner(r: &Record) -> (String, f64, bool) {
     let w = r.rows.iter().find(|w| w.winner).expect("a winner");
-    (w.gait_class.clone().unwrap(), w.cost.unwrap(), w.warm)
+    let ranked = w.ranked_cost.or(w.cost).unwrap();
+    (w.gait_class.clone().unwrap(), ranked, w.warm)
 }
 
 /// The regression map of the long-way net
@@ -89,12 +98,18 @@ fn continuation_and_cold_agree_on_a_small_map() {
         let ((kw, cw, is_warm), (kc, cc, _)) = (winner(w), winner(c));
         warm_winners += is_warm as usize;
         assert_eq!(kw, kc, "{:?}: class", w.values);
+        // V = 0.3 is unresolved at 30 intervals (every structure's work
+        // hides between quadrature points): there the ranked cost mixes
+        // the cost with its resimulation error, no one NLP's optimum, and
+        // the class is what both runs must agree on
+        if !(resolved(w) && resolved(c)) {
+            continue;
+        }
         // both runs solve the same NLPs to tol 1e-8, and continuation must
         // reach at least the cold starts' optimum: 0.1 % is the search's
         // own same-optimum window (SAME_OPTIMUM_TOLERANCE), far above
-        // solver round-off (~1e-6). It may find a lower one: at V = 0.5,
-        // D = 1.0 near-tied walks cross, and continuation reaches one
-        // 0.16 % below the cold starts' best.
+        // solver round-off (~1e-6). It may find a lower one where near-tied
+        // walks cross (at V = 0.5, D = 1.0).
         let rel = (cw - cc) / cc;
         assert!(
             rel <= 1e-3,

@@ -5,10 +5,10 @@
 //! time and points/s of both, the speedup, the share of points whose
 //! winning gait class agrees, the largest relative cost difference of the
 //! points where it agrees, and every point where one run's winner ranks
-//! above the other's as the search ranks optima: a resolved one above an
-//! unresolved one, else the one more than 0.1 % cheaper, whatever their
-//! classes (both are local optima: the better one is the better answer,
-//! whichever run found it).
+//! above the other's as the search ranks optima (by more than 0.1 % in
+//! ranked cost: the cost, plus the work's resimulation error of an
+//! unresolved optimum), whatever their classes (both are local optima: the
+//! better one is the better answer, whichever run found it).
 
 use clap::Args;
 use gaitopt::search::{SearchOptions, SAME_OPTIMUM_TOLERANCE};
@@ -97,6 +97,8 @@ struct Winner<'a> {
     /// Whether its collocation resolves its work (a journal without the
     /// field counts as resolved).
     resolved: bool,
+    /// The cost the search ranks it by (`cost` in a journal without it).
+    ranked: f64,
 }
 
 impl Winner<'_> {
@@ -115,6 +117,7 @@ fn winner(r: &Record) -> Option<Winner<'_>> {
         cost: w.cost?,
         warm: w.warm,
         resolved: w.resolved.unwrap_or(true),
+        ranked: w.ranked_cost.or(w.cost)?,
     })
 }
 
@@ -287,17 +290,17 @@ impl Comparison {
     }
 
     /// Which run's winner is the better answer, as the search ranks optima
-    /// (a resolved one first, then the cheaper): both are local optima, so
-    /// neither is the ground truth, and a cost difference is reported with
-    /// its sign (continuation − cold, relative to cold).
+    /// (by ranked cost: an unresolved one's cost plus its work's
+    /// resimulation error): both are local optima, so neither is the ground
+    /// truth, and a cost difference is reported with its sign
+    /// (continuation − cold, relative to cold).
     fn rank(&mut self, w: &Record, a: &Winner, b: &Winner) {
         let signed = (a.cost - b.cost) / b.cost.abs().max(1e-12);
-        let worse = match (a.resolved, b.resolved) {
-            (false, true) => true,
-            (true, false) => false,
-            _ if signed.abs() > SAME_OPTIMUM_TOLERANCE => signed > 0.0,
-            _ => return,
-        };
+        let by_rank = (a.ranked - b.ranked) / b.ranked.abs().max(1e-12);
+        if by_rank.abs() <= SAME_OPTIMUM_TOLERANCE {
+            return;
+        }
+        let worse = by_rank > 0.0;
         let at = format!(
             "{:?}: continuation {}, cold {} ({:+.2} %)",
             w.values,
@@ -361,7 +364,7 @@ fn print_comparison(c: &Comparison, cont: &RunResult, cold: &RunResult, n: usize
         }
     );
     outln!(
-        "continuation ranks below cold (unresolved against resolved, or dearer by more than {:.1} %) at {} points (goal 0), above at {}",
+        "continuation ranks below cold (ranked cost higher by more than {:.1} %) at {} points (goal 0), above at {}",
         100.0 * SAME_OPTIMUM_TOLERANCE,
         c.higher.len(),
         c.lower.len()
@@ -401,7 +404,7 @@ fn print_breakdown(records: &[Record]) {
     let total: f64 = kinds.values().map(|k| k.1).sum();
     outln!("continuation rows by why cold starts ran (summed search time {total:.1} s):");
     for (k, (n, t)) in &kinds {
-        outln!("  {k:<12} {n:4} rows {t:7.1} s");
+        outln!("  {k:<15} {n:4} rows {t:7.1} s");
     }
     if !skipped.is_empty() {
         outln!(

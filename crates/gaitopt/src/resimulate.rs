@@ -29,10 +29,35 @@ pub struct Resimulation {
     /// the work's sign between quadrature points): `work_error` ≤
     /// [`RESOLVED_RELATIVE`] · (W⁺ + W⁻) + [`RESOLVED_LEG_RELATIVE`] · (the
     /// legs' W⁺ + W⁻) + [`RESOLVED_ABSOLUTE`]. An optimum
-    /// that fails it found its low cost between the quadrature points (the
-    /// exact cost's kink lets the power change sign unseen there), not in
-    /// the dynamics: the search ranks it below every resolved optimum.
+    /// that fails it may have found its low cost between the quadrature
+    /// points (the exact cost's kink lets the power change sign unseen
+    /// there), not in the dynamics: the search ranks it by
+    /// [`Resimulation::ranked_cost`].
     pub resolved: bool,
+    /// What the work's disagreement is worth in the cost: Σ w (b₁ |ΔW⁺| +
+    /// b₂ |ΔW⁻|) over the cost's work terms (m g l per stride).
+    pub cost_error: f64,
+}
+
+impl Resimulation {
+    /// The cost the search ranks an optimum of cost `cost` by: `cost` if
+    /// it is resolved, else `cost` + [`Resimulation::cost_error`], the
+    /// cost priced at its worse of the collocated and the integrated work.
+    /// An unresolved optimum thus loses to a resolved one that its
+    /// quadrature alone made it beat (a short-stance walk at V = 1.8,
+    /// D = 0.4, 30 intervals: 8 % below the run that wins at 60, with 14 %
+    /// more work integrated), but not to a resolved one far above it: at
+    /// V = 0.15, D = 2.1 and 60 intervals the unresolved `s1 d s2 d` walk
+    /// (0.2759 m g l) is within 3.6 % of the walk resolved at 240 intervals
+    /// (0.2663), and the resolved optimum at 60 is a walk at 0.3851; at
+    /// V = 0.1 resolved gallop-classed optima cost 2–8 times the walks.
+    pub fn ranked_cost(&self, cost: f64) -> f64 {
+        if self.resolved {
+            cost
+        } else {
+            cost + self.cost_error
+        }
+    }
 }
 
 /// Relative part of the [`Resimulation::resolved`] test, set between the
@@ -120,6 +145,7 @@ pub fn resimulate(nlp: &GaitNlp, x: &[f64]) -> Resimulation {
         negative_work: 0.0,
         work_error: 0.0,
         resolved: true,
+        cost_error: 0.0,
     };
     for ph in lay.phases.iter().filter(|p| p.is_collocated()) {
         let h = x[ph.duration] / ph.intervals as f64;
@@ -195,6 +221,19 @@ pub fn resimulate(nlp: &GaitNlp, x: &[f64]) -> Resimulation {
         .terms
         .iter()
         .any(|(w, t)| *w != 0.0 && matches!(t, CostTerm::Work { .. }));
+    out.cost_error = nlp
+        .cost
+        .terms
+        .iter()
+        .map(|(w, t)| match t {
+            CostTerm::Work { b1, b2, .. } => {
+                w.abs()
+                    * (b1.abs() * (out.positive_work - wp).abs()
+                        + b2.abs() * (out.negative_work - wn).abs())
+            }
+            _ => 0.0,
+        })
+        .sum();
     // NaN (a failed integration) is not resolved
     out.resolved = out.max_defect.is_finite() && (!work_cost || out.work_error <= tolerance);
     out

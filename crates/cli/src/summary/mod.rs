@@ -564,7 +564,7 @@ impl Summary<'_> {
         (!self.sol.resimulation.resolved).then(|| {
             (
                 "warning",
-                "the collocation does not resolve this gait's work (no resolved start was found): its cost is a discretisation artefact; raise --intervals".to_string(),
+                format!("the collocation does not resolve this gait's work: its resimulation finds {} more or less work, so its cost is uncertain by that much (it won at its cost plus that error, against every resolved optimum); raise --intervals", self.u.work(self.sol.resimulation.cost_error, 6)),
             )
         })
     }

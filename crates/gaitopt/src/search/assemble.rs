@@ -63,12 +63,13 @@ pub(super) fn structures_tried(
             let name = s.to_string();
             let mine: Vec<&StartOutcome> = done.iter().filter(|d| d.structure == name).collect();
             let ok: Vec<&&StartOutcome> = mine.iter().filter(|d| d.status.is_success()).collect();
-            // the best start as the search ranks them: resolved ones first
+            // the best start as the search ranks them (by ranked cost)
+            let rank = |d: &StartOutcome| d.ranked_cost.unwrap_or(d.cost);
             let best = ok
                 .iter()
                 .copied()
                 .fold(None, |b: Option<&&StartOutcome>, d| match b {
-                    Some(b) if (b.resolved, -b.cost) >= (d.resolved, -d.cost) => Some(b),
+                    Some(b) if rank(b) <= rank(d) => Some(b),
                     _ => Some(d),
                 });
             StructureResult {
@@ -227,6 +228,7 @@ mod tests {
     fn start(structure: &str, durations: &[f64], feet: [f64; 2]) -> StartOutcome {
         StartOutcome {
             resolved: Some(true),
+            ranked_cost: Some(1.0),
             structure: structure.into(),
             start: 0,
             guess: Some(GuessKind::Pendular),

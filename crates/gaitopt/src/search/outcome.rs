@@ -56,8 +56,12 @@ pub struct StartOutcome {
     pub objective: f64,
     /// For a successful start, whether its resimulation agrees with its
     /// work ([`crate::resimulate::Resimulation::resolved`]); `null` else.
-    /// The best start is the cheapest resolved one, if any start is.
     pub resolved: Option<bool>,
+    /// For a successful start, the cost the search ranks it by
+    /// ([`crate::resimulate::Resimulation::ranked_cost`]: its cost, plus
+    /// its work's resimulation error if it is unresolved); `null` else.
+    /// The best start is the one of least ranked cost.
+    pub ranked_cost: Option<f64>,
     /// Interior-point iterations.
     pub iterations: usize,
     /// Numerical LDLᵀ factorisations of the start, inertia-correcting
@@ -76,8 +80,8 @@ pub struct StartOutcome {
 pub struct StructureResult {
     /// The structure.
     pub structure: String,
-    /// Cost of its best successful start, if any succeeded: the cheapest
-    /// resolved one, or the cheapest if none is resolved.
+    /// Cost of its best successful start, if any succeeded: the one of
+    /// least ranked cost ([`StartOutcome::ranked_cost`]).
     pub best_cost: Option<f64>,
     /// Whether that start is resolved ([`StartOutcome::resolved`]).
     pub resolved: Option<bool>,

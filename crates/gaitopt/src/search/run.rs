@@ -21,8 +21,8 @@ use std::time::{Duration, Instant};
 pub(super) struct Best {
     pub job: usize,
     pub cost: f64,
-    /// Whether its resimulation agrees with its work.
-    pub resolved: bool,
+    /// The cost it is ranked by ([`StartOutcome::ranked_cost`]).
+    pub ranked_cost: f64,
     pub report: nlp::Report,
     /// The layout of its NLP (the source of a polish round).
     pub layout: Layout,
@@ -217,6 +217,11 @@ impl<'a> Runner<'a> {
         wall_time_s: f64,
     ) -> StartOutcome {
         let start = start_spec_for(job.start, self.spec, &job.structure);
+        let cost = start_cost(problem, report);
+        let resim = report
+            .status
+            .is_success()
+            .then(|| resimulate(problem, &report.x));
         StartOutcome {
             structure: job.structure.to_string(),
             start: job.start,
@@ -225,12 +230,10 @@ impl<'a> Runner<'a> {
             perturbed: !job.seeded() && start.perturbation.is_some(),
             polished_from: job.cross.as_ref().map(|s| s.structure.to_string()),
             status: report.status,
-            cost: start_cost(problem, report),
+            cost,
             objective: report.objective,
-            resolved: report
-                .status
-                .is_success()
-                .then(|| resimulate(problem, &report.x).resolved),
+            resolved: resim.map(|r| r.resolved),
+            ranked_cost: resim.map(|r| r.ranked_cost(cost)),
             iterations: report.stats.iterations,
             factorizations: report.stats.factorizations,
             wall_time_s,
@@ -244,9 +247,10 @@ impl<'a> Runner<'a> {
         }
     }
 
-    /// Lower the incumbent objective, and keep the report of the cheapest
-    /// start, resolved starts first ([`StartOutcome::resolved`]): an
-    /// under-resolved optimum neither prunes others nor beats a resolved one.
+    /// Lower the incumbent objective, and keep the report of the start of
+    /// least ranked cost ([`StartOutcome::ranked_cost`]): an under-resolved
+    /// optimum prunes no other start, and is ranked at its cost plus its
+    /// work's resimulation error.
     fn record_best(&self, j: usize, outcome: &StartOutcome, report: nlp::Report, layout: &Layout) {
         let mut b = self.best.lock().expect("best lock");
         let resolved = outcome.resolved == Some(true);
@@ -254,14 +258,13 @@ impl<'a> Runner<'a> {
             self.incumbent
                 .store(report.objective.to_bits(), Ordering::Relaxed);
         }
-        let better = b
-            .as_ref()
-            .is_none_or(|b| (resolved, -outcome.cost) > (b.resolved, -b.cost));
+        let ranked_cost = outcome.ranked_cost.unwrap_or(outcome.cost);
+        let better = b.as_ref().is_none_or(|b| ranked_cost < b.ranked_cost);
         if better {
             *b = Some(Best {
                 job: j,
                 cost: outcome.cost,
-                resolved,
+                ranked_cost,
                 report,
                 layout: layout.clone(),
             });

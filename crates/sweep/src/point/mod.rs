@@ -76,7 +76,8 @@ pub struct Row {
     pub tied_with: Option<String>,
     /// Whether the resimulation agrees with the gait's work
     /// ([`gaitopt::resimulate::Resimulation::resolved`]); an unresolved row
-    /// wins only where no row is resolved. None when the solve failed.
+    /// is ranked at its cost plus its work's resimulation error
+    /// ([`ranked_cost`](Row::ranked_cost)). None when the solve failed.
     #[serde(default)]
     pub resolved: Option<bool>,
     /// Error message of a failed solve, or, for a solved one, a note: the
@@ -118,6 +119,12 @@ pub struct Row {
     /// Journal only, like `net`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub across: bool,
+    /// The cost the point's winner is chosen by
+    /// ([`gaitopt::resimulate::Resimulation::ranked_cost`]): `cost`, plus
+    /// the work's resimulation error where the row is unresolved. Journal
+    /// only, like `net`; none when the solve failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ranked_cost: Option<f64>,
 }
 
 /// A solved point: its rows, the winning solution and the neighbour it
@@ -312,6 +319,14 @@ pub enum Net {
     /// supports of 0.9 and 0.3 % of T) that a cold start finds. Only
     /// structures within [`ASYMMETRIC_NET_MARGIN`] of the best get it.
     Asymmetric,
+    /// The point's winner is symmetric, but another structure's optimum
+    /// within [`ASYMMETRIC_NET_MARGIN`] of it is asymmetric: the same
+    /// region of crossing branches, seen from the other side. One cold
+    /// start (the first) of each structure within the margin: at V = 0.5,
+    /// D = 1.0 of `tests/sweep_warm.rs`'s map the continuation's symmetric
+    /// `s1 d s2 d` walk is 0.11 % above the asymmetric walk a cold start
+    /// finds, while its `f s1 d s2` walk, asymmetric, is 0.16 % above it.
+    NearAsymmetric,
     /// One cold start (the structure's first) in place of a
     /// [`Net::ClassJump`] or [`Net::LongWarm`] net skipped as dominated
     /// (the row's `skipped_net` names it). Such a warm start may sit on a
@@ -347,6 +362,7 @@ impl Net {
             Net::LongWarm => "long_warm",
             Net::Boundary => "boundary",
             Net::Asymmetric => "asymmetric",
+            Net::NearAsymmetric => "near_asymmetric",
             Net::Probe => "probe",
             Net::Unresolved => "unresolved",
         }

@@ -40,6 +40,7 @@ fn row_of(sol: &Solution, time_s: f64) -> Row {
         cost_smoothing: Some(g.cost_smoothing),
         tied_with: None,
         resolved: Some(sol.resimulation.resolved),
+        ranked_cost: Some(ranked(sol)),
         message: None,
         net: None,
         skipped_net: None,
@@ -88,18 +89,27 @@ struct Solved {
 }
 
 /// The better of two searches of the same structure at the same point: the
-/// success that [`beats`] the other (`a` on equal terms); with no success
-/// the second's error (the cold starts' reason is the one to report).
+/// success that [`beats`] the other by more than round-off (`a`, the warm
+/// one, when both reach the same optimum); with no success the second's
+/// error (the cold starts' reason is the one to report).
 fn better(
     a: Result<Solution, SearchError>,
     b: Result<Solution, SearchError>,
 ) -> Result<Solution, SearchError> {
     match (a, b) {
-        (Ok(a), Ok(b)) => Ok(if beats(&b, &a) { b } else { a }),
+        (Ok(a), Ok(b)) => Ok(if ranked(&b) < ranked(&a) - SAME_POINT * ranked(&a).abs() {
+            b
+        } else {
+            a
+        }),
         (Ok(a), Err(_)) => Ok(a),
         (Err(_), b) => b,
     }
 }
+
+/// Relative cost difference below which two optima of one structure are
+/// the same (the solver's tolerance is 1e-8; costs agree to ~1e-7).
+const SAME_POINT: f64 = 1e-6;
 
 /// A search and its wall time, seconds.
 type Timed = (Result<Solution, SearchError>, f64);
@@ -129,12 +139,17 @@ fn warm_start(r: &Result<Solution, SearchError>) -> Option<(u64, f64)> {
         .map(|o| (o.iterations as u64, o.cost))
 }
 
-/// Whether `a` beats `b` for a point's win: a resolved optimum
-/// ([`gaitopt::resimulate::Resimulation::resolved`]) beats an unresolved
-/// one, then the lower cost wins (the first on equal costs).
+/// Whether `a` beats `b` for a point's win: the lower ranked cost wins
+/// ([`gaitopt::resimulate::Resimulation::ranked_cost`]: an unresolved
+/// optimum's cost plus its work's resimulation error), the first on equal
+/// ones.
 fn beats(a: &Solution, b: &Solution) -> bool {
-    let key = |s: &Solution| (s.resimulation.resolved, -s.gait.cost);
-    key(a) > key(b)
+    ranked(a) < ranked(b)
+}
+
+/// The cost a solution is ranked by.
+fn ranked(s: &Solution) -> f64 {
+    s.resimulation.ranked_cost(s.gait.cost)
 }
 
 /// The point's winner: its best structure by [`beats`].
@@ -165,6 +180,18 @@ fn ties(rows: &[Row], w: usize) -> Option<String> {
         })
         .collect();
     (!tied.is_empty()).then(|| tied.join("; "))
+}
+
+/// Whether a success within [`ASYMMETRIC_NET_MARGIN`] of the point's
+/// winner is left–right asymmetric ([`Net::NearAsymmetric`]).
+fn near_asymmetric(res: &[Solved]) -> bool {
+    let Some(w) = winner_of(res) else {
+        return false;
+    };
+    let limit = ranked(w) * (1.0 + ASYMMETRIC_NET_MARGIN);
+    res.iter()
+        .filter_map(|r| r.result.as_ref().ok())
+        .any(|s| !s.gait.symmetric && ranked(s) <= limit)
 }
 
 /// The point's cheapest success, resolved or not.
@@ -453,7 +480,7 @@ impl<'a> PointSolver<'a> {
         for (i, res) in results.iter_mut().enumerate() {
             let Some(why) = res.pending else { continue };
             let margin = match why {
-                Net::Asymmetric => ASYMMETRIC_NET_MARGIN,
+                Net::Asymmetric | Net::NearAsymmetric => ASYMMETRIC_NET_MARGIN,
                 // an unresolved best bounds nothing
                 Net::Unresolved => f64::INFINITY,
                 _ => DOMINATED_NET_MARGIN,
@@ -474,7 +501,11 @@ impl<'a> PointSolver<'a> {
                 }
                 continue;
             }
-            let (r2, t2) = self.cold(i, bound);
+            let (r2, t2) = if why == Net::NearAsymmetric {
+                self.cold_probe(i, bound)
+            } else {
+                self.cold(i, bound)
+            };
             let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
             res.result = better(r1, r2);
             res.time_s += t2;
@@ -499,6 +530,9 @@ impl<'a> PointSolver<'a> {
         }
         if winner_of(results).is_some_and(|s| !s.gait.symmetric) {
             mark_pending(results, Net::Asymmetric);
+            self.run_pending(results);
+        } else if near_asymmetric(results) {
+            mark_pending(results, Net::NearAsymmetric);
             self.run_pending(results);
         }
         if cheapest(results).is_some_and(|s| !s.resimulation.resolved) {
@@ -561,7 +595,7 @@ impl<'a> PointSolver<'a> {
         }
     }
 
-    /// The rows, the winner ([`beats`]: the cheapest resolved success) and
+    /// The rows, the winner ([`beats`]: the success of least ranked cost) and
     /// the neighbour this point leaves, with every converged structure's
     /// seed.
     fn pick_winner(&self, results: Vec<Solved>) -> PointResult {
