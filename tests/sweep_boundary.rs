@@ -225,6 +225,7 @@ fn continuation_and_cold_sweeps_agree_on_class_and_cost() {
         // the class is what both runs must agree on
         let resolved = |r: &Record| r.rows.iter().any(|x| x.winner && x.resolved != Some(false));
         if !(resolved(w) && resolved(c)) {
+            assert_eq!(w.values[0], 0.3, "{:?}: unresolved off V = 0.3", w.values);
             continue;
         }
         // the tolerance: same optimum reached from another start

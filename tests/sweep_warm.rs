@@ -45,14 +45,15 @@ fn run(plan: &Plan, dir: &std::path::Path) -> Vec<Record> {
     r
 }
 
-/// A point's winner: its class, the cost it won by (its ranked cost: the
-/// cost, plus the work's resimulation error where it is unresolved, as at
-/// V = 0.3 here) and whether it came from a warm start.
+/// Whether a point's winner is resolved.
 fn resolved(r: &Record) -> bool {
     let w = r.rows.iter().find(|w| w.winner).expect("a winner");
     w.resolved.unwrap_or(true)
 }
 
+/// A point's winner: its class, the cost it won by (its ranked cost: the
+/// cost, plus the work's resimulation error where it is unresolved, as at
+/// V = 0.3 here) and whether it came from a warm start.
 fn winner(r: &Record) -> (String, f64, bool) {
     let w = r.rows.iter().find(|w| w.winner).expect("a winner");
     let ranked = w.ranked_cost.or(w.cost).unwrap();
@@ -103,6 +104,7 @@ fn continuation_and_cold_agree_on_a_small_map() {
         // the cost with its resimulation error, no one NLP's optimum, and
         // the class is what both runs must agree on
         if !(resolved(w) && resolved(c)) {
+            assert_eq!(w.values[0], 0.3, "{:?}: unresolved off V = 0.3", w.values);
             continue;
         }
         // both runs solve the same NLPs to tol 1e-8, and continuation must

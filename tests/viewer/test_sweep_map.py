@@ -436,8 +436,11 @@ def test_a_third_axis_gives_one_phase_diagram_per_value_and_smaller_smoothing_co
             shown[(v, d, eps)] = pid
     # [P]+ ≈ (P + √(P² + ε²))/2 is increasing in ε and ≥ [P]+ for every
     # trajectory, so the least smoothed cost cannot rise as ε falls and
-    # stays above the exact cost, by a gap that shrinks with ε (1e-6 rel
-    # covers the solver tolerance). Walking at V = 0.2, running at 1.8 in both.
+    # stays above the exact cost, by a gap that shrinks with ε for one gait
+    # (1e-6 rel covers the solver tolerance); where the winning class
+    # changes with ε (at V = 1.0, D = 0.8 a run at 0.01, a walk at 0.001)
+    # the two gaps belong to different gaits. Walking at V = 0.2, running
+    # at 1.8 in both.
     for v in [0.2, 1.0, 1.8]:
         for d in [0.8, 1.6]:
             coarse, fine = (slices.winners[shown[(v, d, e)]] for e in (0.01, 0.001))
@@ -445,7 +448,8 @@ def test_a_third_axis_gives_one_phase_diagram_per_value_and_smaller_smoothing_co
             m1, m2 = float(coarse["metabolic_cost"]), float(fine["metabolic_cost"])
             assert c2 <= c1 * (1 + 1e-6), (v, d, c1, c2)
             assert c1 >= m1 * (1 - 1e-9) and c2 >= m2 * (1 - 1e-9), (v, d)
-            assert c2 - m2 < c1 - m1, (v, d)
+            if coarse["gait_class"] == fine["gait_class"]:
+                assert c2 - m2 < c1 - m1, (v, d)
     for e in (0.01, 0.001):
         assert slices.winners[shown[(0.2, 0.8, e)]]["gait_class"] == "walk"
         assert slices.winners[shown[(1.8, 1.6, e)]]["gait_class"] in RUNNING

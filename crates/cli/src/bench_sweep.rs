@@ -240,8 +240,8 @@ struct Comparison {
     max_rel: f64,
     worst: String,
     /// Where continuation's winner ranks above (`lower`) or below
-    /// (`higher`) cold's: resolved against unresolved, else cheaper or
-    /// dearer by more than [`SAME_OPTIMUM_TOLERANCE`], any class.
+    /// (`higher`) cold's by more than [`SAME_OPTIMUM_TOLERANCE`] in ranked
+    /// cost, any class.
     lower: Vec<String>,
     higher: Vec<String>,
     /// Points whose classes differ, or where one run found no gait.
@@ -302,10 +302,11 @@ impl Comparison {
         }
         let worse = by_rank > 0.0;
         let at = format!(
-            "{:?}: continuation {}, cold {} ({:+.2} %)",
+            "{:?}: continuation {}, cold {} (ranked cost {:+.2} %, cost {:+.2} %)",
             w.values,
             a.describe(),
             b.describe(),
+            100.0 * by_rank,
             100.0 * signed
         );
         if worse {

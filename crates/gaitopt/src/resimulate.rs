@@ -51,8 +51,12 @@ impl Resimulation {
     /// (0.2759 m g l) is within 3.6 % of the walk resolved at 240 intervals
     /// (0.2663), and the resolved optimum at 60 is a walk at 0.3851; at
     /// V = 0.1 resolved gallop-classed optima cost 2–8 times the walks.
+    /// A failed integration (a non-finite defect or work) ranks below
+    /// every optimum: +∞.
     pub fn ranked_cost(&self, cost: f64) -> f64 {
-        if self.resolved {
+        if !(self.max_defect.is_finite() && self.cost_error.is_finite()) {
+            f64::INFINITY
+        } else if self.resolved {
             cost
         } else {
             cost + self.cost_error
@@ -205,7 +209,11 @@ pub fn resimulate(nlp: &GaitNlp, x: &[f64]) -> Resimulation {
                 }
             };
             for i in 0..4 {
-                out.max_defect = out.max_defect.max((end[i] - x[b + i]).abs());
+                // NaN-propagating: f64::max would drop a NaN defect
+                let d = (end[i] - x[b + i]).abs();
+                if d.is_nan() || d > out.max_defect {
+                    out.max_defect = d;
+                }
             }
             out.positive_work += end[4];
             out.negative_work += end[5];

@@ -1,5 +1,6 @@
 //! From the starts' outcomes to the search's result: the solution of the
-//! cheapest start, decoded and checked, or the reason there is none.
+//! best start (least ranked cost), decoded and checked, or the reason
+//! there is none.
 
 use super::jobs::Job;
 use super::outcome::{SearchError, Solution, SolverSummary, StartOutcome, StructureResult};

@@ -1,6 +1,6 @@
 //! Multi-start structure search (supplement §1): every requested structure
-//! from every start, in parallel (rayon); the lowest-cost converged optimum
-//! wins.
+//! from every start, in parallel (rayon); the converged optimum of least
+//! ranked cost ([`crate::resimulate::Resimulation::ranked_cost`]) wins.
 //!
 //! A search is set up as a [`Search`] request (the spec, then warm seeds,
 //! an incumbent, a progress callback, as needed) and run once; [`optimize`]
@@ -35,7 +35,7 @@ use crate::spec::ProblemSpec;
 /// Relative cost window within which a start counts as reaching the best.
 pub const SAME_OPTIMUM_TOLERANCE: f64 = 1e-3;
 
-/// Solve `spec`: every structure × every start, keep the cheapest
+/// Solve `spec`: every structure × every start, keep the best
 /// ([`Search`] with `opts` and `progress`).
 ///
 /// The work is bounded: once [`SearchOptions::cancel`] is set or

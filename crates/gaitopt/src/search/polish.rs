@@ -83,7 +83,7 @@ pub(super) fn rounds<'s>(
             (
                 Arc::new(Seed::new(&b.layout, b.report.x.clone())),
                 b.job,
-                b.cost,
+                b.ranked_cost,
             )
         };
         let base = jobs.len();
@@ -102,9 +102,9 @@ pub(super) fn rounds<'s>(
         runner.total.store(jobs.len(), Ordering::Relaxed);
         results.extend(runner.run_from(jobs, base));
         let b = runner.best.lock().expect("best lock");
-        let improved = b
-            .as_ref()
-            .is_some_and(|b| b.job != from && b.cost < cost - SAME_OPTIMUM_TOLERANCE * cost.abs());
+        let improved = b.as_ref().is_some_and(|b| {
+            b.job != from && b.ranked_cost < cost - SAME_OPTIMUM_TOLERANCE * cost.abs()
+        });
         if !improved {
             break;
         }

@@ -83,7 +83,8 @@ impl<'a> Search<'a> {
         self
     }
 
-    /// Run every job, the polish rounds, and keep the cheapest.
+    /// Run every job, the polish rounds, and keep the best (least ranked
+    /// cost).
     pub fn run(self) -> Result<Solution, SearchError> {
         let (spec, opts) = (self.spec, &self.options);
         spec.validate()?;

@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// The lowest-cost successful start so far: its job and its full report (the
+/// The successful start of least ranked cost so far: its job and its full report (the
 /// only report kept; every other start keeps just its [`StartOutcome`]).
 pub(super) struct Best {
     pub job: usize,
@@ -233,7 +233,14 @@ impl<'a> Runner<'a> {
             cost,
             objective: report.objective,
             resolved: resim.map(|r| r.resolved),
-            ranked_cost: resim.map(|r| r.ranked_cost(cost)),
+            // a free stride's cost is per distance: so is its error
+            ranked_cost: resim.map(|r| {
+                let d = problem
+                    .layout
+                    .free_stride
+                    .map_or(1.0, |_| problem.layout.stride_length_at(&report.x));
+                cost + (r.ranked_cost(cost * d) - cost * d) / d
+            }),
             iterations: report.stats.iterations,
             factorizations: report.stats.factorizations,
             wall_time_s,

@@ -1,6 +1,7 @@
 //! Solving one grid point: one search per structure (the spec's
 //! `structure` fixed to it), so every structure gets a full row of gait
-//! figures, not only a best cost. The cheapest successful structure wins.
+//! figures, not only a best cost. The successful structure of least
+//! ranked cost ([`gaitopt::resimulate::Resimulation::ranked_cost`]) wins.
 //! Continuation ([`Continuation`]) starts each structure warm from the
 //! previous point's solution of the same structure.
 
@@ -338,8 +339,8 @@ pub enum Net {
     Probe,
     /// The point's cheapest optimum is unresolved
     /// ([`gaitopt::resimulate::Resimulation::resolved`]), whether it won
-    /// (no optimum there is resolved) or a dearer resolved one did: its
-    /// cost was found between the quadrature points, and says nothing of
+    /// or a dearer resolved one did: its cost may have been found between
+    /// the quadrature points, and says nothing of
     /// where a resolved optimum lies, so no structure is skipped as
     /// dominated. Warm starts follow their neighbour's branch: on the exact
     /// bench-sweep map at V = 0.25, D = 0.6 every warm walk kept a double

@@ -97,11 +97,7 @@ fn better(
     b: Result<Solution, SearchError>,
 ) -> Result<Solution, SearchError> {
     match (a, b) {
-        (Ok(a), Ok(b)) => Ok(if ranked(&b) < ranked(&a) - SAME_POINT * ranked(&a).abs() {
-            b
-        } else {
-            a
-        }),
+        (Ok(a), Ok(b)) => Ok(if improves(&b, &a) { b } else { a }),
         (Ok(a), Err(_)) => Ok(a),
         (Err(_), b) => b,
     }
@@ -110,6 +106,12 @@ fn better(
 /// Relative cost difference below which two optima of one structure are
 /// the same (the solver's tolerance is 1e-8; costs agree to ~1e-7).
 const SAME_POINT: f64 = 1e-6;
+
+/// Whether `new` is a better optimum than `old` by more than round-off.
+fn improves(new: &Solution, old: &Solution) -> bool {
+    let (n, o) = (ranked(new), ranked(old));
+    n < o - SAME_POINT * o.abs().max(1e-3)
+}
 
 /// A search and its wall time, seconds.
 type Timed = (Result<Solution, SearchError>, f64);
@@ -188,7 +190,7 @@ fn near_asymmetric(res: &[Solved]) -> bool {
     let Some(w) = winner_of(res) else {
         return false;
     };
-    let limit = ranked(w) * (1.0 + ASYMMETRIC_NET_MARGIN);
+    let limit = ranked(w) + ASYMMETRIC_NET_MARGIN * ranked(w).abs();
     res.iter()
         .filter_map(|r| r.result.as_ref().ok())
         .any(|s| !s.gait.symmetric && ranked(s) <= limit)
@@ -473,7 +475,7 @@ impl<'a> PointSolver<'a> {
     /// bench-sweep map).
     fn run_pending(&self, results: &mut [Solved]) {
         let winner = winner_of(results);
-        let best_cost = winner.map_or(f64::INFINITY, |s| s.gait.cost);
+        let best_cost = winner.map_or(f64::INFINITY, ranked);
         let bound = winner
             .filter(|s| s.resimulation.resolved)
             .map(|s| s.gait.objective);
@@ -486,7 +488,7 @@ impl<'a> PointSolver<'a> {
                 _ => DOMINATED_NET_MARGIN,
             };
             let dominated = res.result.as_ref().is_ok_and(|s| {
-                best_cost.is_finite() && s.gait.cost > best_cost + margin * best_cost.abs()
+                best_cost.is_finite() && ranked(s) > best_cost + margin * best_cost.abs()
             });
             if dominated {
                 // a warm start that jumped class or took the long way says
@@ -561,7 +563,7 @@ impl<'a> PointSolver<'a> {
             let res = &mut results[w];
             let r1 = std::mem::replace(&mut res.result, Err(SearchError::Cancelled));
             res.across_won = match (&r1, &r2) {
-                (Ok(a), Ok(b)) => beats(b, a),
+                (Ok(a), Ok(b)) => improves(b, a),
                 (Err(_), Ok(_)) => true,
                 _ => false,
             } || res.across_won;
