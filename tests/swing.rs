@@ -316,3 +316,30 @@ fn appendix_b_isolated_swing_reaches_its_analytic_minimum() {
         }
     }
 }
+
+#[test]
+fn a_free_stride_sweep_point_is_won_by_its_least_cost_of_transport() {
+    // The swing preset's V = 1.2 (docs/atlas/free_stride_swing): each
+    // structure finds its own D*, so only cost per distance compares; by
+    // cost per stride a skip of shorter stride won over a run of 2 % lower
+    // cost of transport.
+    let mut s = ProblemSpec::new(1.2, 1.0);
+    s.stride = Stride::Free { min: 0.2, max: 4.0 };
+    s.solver.intervals = 60;
+    s.solver.starts = 2;
+    s.cost.swing.kind = SwingKind::BangCoastBang;
+    s.cost.swing.foot_mass = 0.05;
+    s.validate().unwrap();
+    let structures = s.structures();
+    let r = gaitopt_sweep::point::solve_point(&s, &structures, &Default::default());
+    let cot = |w: &gaitopt_sweep::point::Row| w.cost.unwrap() / w.optimal_stride_length.unwrap();
+    let win = r.rows.iter().find(|w| w.winner).expect("a winner");
+    for w in r
+        .rows
+        .iter()
+        .filter(|w| w.cost.is_some() && w.resolved == Some(true))
+    {
+        assert!(cot(win) <= cot(w) * (1.0 + 1e-9), "winner {win:?} vs {w:?}");
+    }
+    assert_eq!(win.gait_class.as_deref(), Some("run"), "{win:?}");
+}

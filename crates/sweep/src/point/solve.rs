@@ -149,9 +149,17 @@ fn beats(a: &Solution, b: &Solution) -> bool {
     ranked(a) < ranked(b)
 }
 
-/// The cost a solution is ranked by.
+/// The cost a solution is ranked by: per stride, or with a free stride per
+/// unit distance (the free stride's objective: each structure has its own
+/// optimal D, so per-stride costs do not compare; ranking by them made
+/// `f s1 d s2` skips win the swing preset at V ≥ 0.9 over runs of 2 % lower
+/// cost of transport).
 fn ranked(s: &Solution) -> f64 {
-    s.resimulation.ranked_cost(s.gait.cost)
+    let per_stride = s.resimulation.ranked_cost(s.gait.cost);
+    match &s.gait.free_stride {
+        Some(f) => per_stride / f.stride_length,
+        None => per_stride,
+    }
 }
 
 /// The point's winner: its best structure by [`beats`].
