@@ -478,9 +478,9 @@ impl<'a> PointSolver<'a> {
     /// their own warm one. A skipped net stays pending (the row's
     /// `skipped_net`). The cold starts are pruned against a resolved
     /// winner's objective, where they could no longer win; an unresolved
-    /// one prunes nothing, as within a search (a resolved optimum above it
-    /// may be the answer: 40 % above it at V = 0.15, D = 2.1 of the exact
-    /// bench-sweep map).
+    /// one prunes nothing, as within a search (its cost is no bound: at
+    /// V = 0.15, D = 2.1 of the exact bench-sweep map every cold start was
+    /// pruned against an unresolved warm walk before it converged).
     fn run_pending(&self, results: &mut [Solved]) {
         let winner = winner_of(results);
         let best_cost = winner.map_or(f64::INFINITY, ranked);
