@@ -54,12 +54,18 @@ impl Resimulation {
     /// A failed integration (a non-finite defect or work) ranks below
     /// every optimum: +∞.
     pub fn ranked_cost(&self, cost: f64) -> f64 {
+        cost + self.rank_penalty()
+    }
+
+    /// What [`Resimulation::ranked_cost`] adds to the cost per stride: 0
+    /// if resolved, `cost_error` if not, +∞ for a failed integration.
+    pub fn rank_penalty(&self) -> f64 {
         if !(self.max_defect.is_finite() && self.cost_error.is_finite()) {
             f64::INFINITY
         } else if self.resolved {
-            cost
+            0.0
         } else {
-            cost + self.cost_error
+            self.cost_error
         }
     }
 }

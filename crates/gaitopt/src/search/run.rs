@@ -239,7 +239,7 @@ impl<'a> Runner<'a> {
                     .layout
                     .free_stride
                     .map_or(1.0, |_| problem.layout.stride_length_at(&report.x));
-                cost + (r.ranked_cost(cost * d) - cost * d) / d
+                cost + r.rank_penalty() / d
             }),
             iterations: report.stats.iterations,
             factorizations: report.stats.factorizations,
